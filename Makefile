@@ -1,0 +1,40 @@
+# The two commands of the README: `make demo` and `make test`. Each installs what is missing.
+BUILD ?= build
+ASAN_BUILD ?= build-asan
+DEMO_OUT ?= out/demo
+CMAKE_FLAGS ?=
+
+.PHONY: all deps build test test-fast sanitize demo bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
+	@cmake --build $(BUILD)
+
+# The whole suite: the release build, then the sanitizer build (ASan + UBSan).
+test: build
+	ctest --test-dir $(BUILD) --output-on-failure -j 2
+	@$(MAKE) --no-print-directory sanitize
+
+test-fast: build
+	ctest --test-dir $(BUILD) --output-on-failure -j 2
+
+sanitize: deps
+	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_SANITIZE=ON \
+	  -DANICOAT_BUILD_BENCH=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build $(ASAN_BUILD)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j 2
+
+demo: build
+	$(BUILD)/app/anicoat demo --out $(DEMO_OUT)
+
+bench: build
+	@for b in $(BUILD)/bench/anicoat_bench_*; do [ -x "$$b" ] && "$$b"; done
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD)

@@ -1,0 +1,11 @@
+// Subcommands of the anicoat executable. Each add*Commands registers its subcommands on the
+// application; a callback reports its exit status through `rc`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace anicoat::cli {
+
+void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
+
+}  // namespace anicoat::cli

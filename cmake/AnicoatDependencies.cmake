@@ -1,0 +1,28 @@
+# Every dependency comes from a Debian 12 package, through find_package or pkg-config.
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3f)
+
+# Debian's OpenImageIO config names /usr/include/opencv4, which libopenimageio-dev does not
+# install; CMake then refuses the target. Drop the missing directory from the imported targets.
+find_package(OpenImageIO REQUIRED CONFIG)
+foreach(_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${_oiio_target})
+    foreach(_prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+      get_target_property(_dirs ${_oiio_target} ${_prop})
+      if(_dirs)
+        set(_kept "")
+        foreach(_d IN LISTS _dirs)
+          if(EXISTS "${_d}")
+            list(APPEND _kept "${_d}")
+          endif()
+        endforeach()
+        set_target_properties(${_oiio_target} PROPERTIES ${_prop} "${_kept}")
+      endif()
+    endforeach()
+  endif()
+endforeach()

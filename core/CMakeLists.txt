@@ -1,0 +1,17 @@
+# anicoat_core: data model, geometry, dataset I/O, synthetic coatings, framework, CPU shading.
+# No OpenGL, window, serial or Ceres dependency.
+add_library(anicoat_core
+  src/characteristic.cpp
+  src/coating.cpp
+  src/dataset.cpp
+  src/error.cpp
+  src/grid.cpp
+  src/halfdiff.cpp
+  src/image.cpp
+  src/image_io.cpp
+  src/parallel.cpp
+)
+target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(anicoat_core
+  PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)

@@ -1,0 +1,9 @@
+anicoat_test(anicoat_core_tests
+  test_halfdiff.cpp
+  test_grid.cpp
+  test_dataset.cpp
+  test_characteristic.cpp
+  LIBS anicoat_core
+)
+target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
+)

@@ -1,0 +1,322 @@
+#include <fstream>
+#include <random>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/dataset.h"
+#include "anicoat/core/error.h"
+#include "anicoat/core/image_io.h"
+#include "common/temp_dir.h"
+
+using namespace anicoat;
+namespace fs = std::filesystem;
+
+namespace {
+
+Image randomImage(int w, int h, std::mt19937& rng, float scale) {
+    std::uniform_real_distribution<float> u(0.0f, scale);
+    Image img(w, h, 3);
+    for (float& v : img.values()) v = u(rng);
+    roundToHalf(img);
+    return img;
+}
+
+// A small coating with all three parts: 3 x 2 x 4 grid, 8 x 6 tiles.
+Coating smallCoating(bool withFull = true) {
+    Coating c;
+    c.name = "small";
+    c.grid = AngularGrid::uniformDeg(3, 5.0, 2, 15.0, 4, 90.0, 90.0);
+    c.tileWidthPx = 8;
+    c.tileHeightPx = 6;
+    c.pixelPitchUm = 42.0;
+    c.provenance = {{"source", "test"}};
+    std::mt19937 rng(42);
+    CharacteristicSlice ch;
+    ch.phi_h = degToRad(90.0);
+    for (std::size_t i = 0; i < c.grid.nTheta_h() * c.grid.nTheta_d(); ++i) ch.images.push_back(randomImage(8, 6, rng, 3.0f));
+    c.characteristic = ch;
+    AnisotropicSlice an;
+    std::uniform_real_distribution<double> u(0.01, 5.0);
+    for (std::size_t i = 0; i < c.grid.nTheta_h() * c.grid.nPhi_h(); ++i) an.values.push_back(u(rng));
+    c.anisotropic = an;
+    if (withFull) {
+        FullSet f;
+        for (std::size_t i = 0; i < c.grid.nTheta_h() * c.grid.nTheta_d() * c.grid.nPhi_h(); ++i)
+            f.images.push_back(randomImage(8, 6, rng, 2.0f));
+        c.full = f;
+    }
+    return c;
+}
+
+nlohmann::json readManifest(const fs::path& dir) {
+    std::ifstream in(dir / kManifestName);
+    return nlohmann::json::parse(in);
+}
+
+void writeManifest(const fs::path& dir, const nlohmann::json& m) {
+    std::ofstream out(dir / kManifestName);
+    out << m.dump(1);
+}
+
+// The single problem of a folder after one defect was injected.
+DatasetIssue onlyIssue(const fs::path& dir) {
+    const auto issues = validateDataset(dir);
+    INFO("issues found: " << issues.size());
+    for (const auto& i : issues) UNSCOPED_INFO(i.message);
+    REQUIRE(issues.size() >= 1);
+    return issues.front();
+}
+
+std::string firstCharFile(const fs::path& dir) {
+    return readManifest(dir)["characteristic"]["images"][0]["file"].get<std::string>();
+}
+
+}  // namespace
+
+TEST_CASE("dataset save/load round trip is bit-exact for half floats", "[dataset]") {
+    test::TempDir tmp("ds");
+    const Coating c = smallCoating();
+    saveCoating(c, tmp / "coat");
+    CHECK(validateDataset(tmp / "coat").empty());
+    const Coating back = loadCoating(tmp / "coat");
+    CHECK(back.name == c.name);
+    CHECK(back.grid == c.grid);
+    CHECK(back.tileWidthPx == 8);
+    CHECK(back.tileHeightPx == 6);
+    CHECK(back.pixelPitchUm == 42.0);
+    CHECK(back.provenance == c.provenance);
+    REQUIRE(back.characteristic);
+    CHECK(back.characteristic->phi_h == c.characteristic->phi_h);
+    REQUIRE(back.characteristic->images.size() == c.characteristic->images.size());
+    for (std::size_t i = 0; i < c.characteristic->images.size(); ++i)
+        REQUIRE(back.characteristic->images[i] == c.characteristic->images[i]);
+    REQUIRE(back.anisotropic);
+    CHECK(back.anisotropic->values == c.anisotropic->values);
+    REQUIRE(back.full);
+    for (std::size_t i = 0; i < c.full->images.size(); ++i) REQUIRE(back.full->images[i] == c.full->images[i]);
+}
+
+TEST_CASE("file names carry the angles and the manifest all four angles", "[dataset]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(), tmp / "coat");
+    CHECK(fs::exists(tmp / "coat/characteristic/th05.00_td15.00.exr"));
+    CHECK(fs::exists(tmp / "coat/full/th10.00_td15.00_ph270.00.exr"));
+    const auto m = readManifest(tmp / "coat");
+    const auto& e = m["characteristic"]["images"][3];
+    CHECK(e.contains("theta_h_deg"));
+    CHECK(e.contains("theta_d_deg"));
+    CHECK(e["phi_h_deg"].get<double>() == 90.0);
+    CHECK(e["phi_d_deg"].get<double>() == 90.0);
+}
+
+TEST_CASE("actual angles survive the round trip", "[dataset]") {
+    test::TempDir tmp("ds");
+    Coating c = smallCoating(false);
+    c.anisotropic->actual.assign(c.anisotropic->values.size(), HalfDiff{0.1, 0.2, degToRad(2.0), degToRad(90.0)});
+    c.characteristic->actual.assign(c.characteristic->images.size(), HalfDiff{0.3, 0.4, 0.5, degToRad(90.0)});
+    saveCoating(c, tmp / "coat");
+    const Coating back = loadCoating(tmp / "coat");
+    REQUIRE(back.anisotropic->actual.size() == c.anisotropic->actual.size());
+    CHECK(back.anisotropic->actual[5].theta_d == Approx(degToRad(2.0)));
+    REQUIRE(back.characteristic->actual.size() == c.characteristic->actual.size());
+    CHECK(back.characteristic->actual[2].theta_d == Approx(0.5));
+}
+
+TEST_CASE("bad dataset: missing manifest", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    fs::remove(tmp / "coat" / kManifestName);
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::MissingManifest);
+    CHECK_THROWS_AS(loadCoating(tmp / "coat"), FormatError);
+    CHECK_THROWS_WITH(loadCoating(tmp / "coat"), Catch::Contains("coating.json"));
+}
+
+TEST_CASE("bad dataset: manifest is not JSON", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    std::ofstream(tmp / "coat" / kManifestName) << "{ not json";
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::BadManifest);
+    CHECK_THAT(i.message, Catch::Contains("coating.json") && Catch::Contains("JSON"));
+}
+
+TEST_CASE("bad dataset: unknown format version", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    auto m = readManifest(tmp / "coat");
+    m["format_version"] = 99;
+    writeManifest(tmp / "coat", m);
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::UnknownVersion);
+    CHECK_THAT(i.message, Catch::Contains("99"));
+}
+
+TEST_CASE("bad dataset: missing image file", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    const std::string rel = firstCharFile(tmp / "coat");
+    fs::remove(tmp / "coat" / rel);
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::MissingFile);
+    CHECK_THAT(i.message, Catch::Contains(rel));
+}
+
+TEST_CASE("bad dataset: extra file", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    std::ofstream(tmp / "coat/characteristic/stray.exr") << "x";
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::ExtraFile);
+    CHECK_THAT(i.message, Catch::Contains("stray.exr"));
+}
+
+TEST_CASE("bad dataset: wrong image size", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    const std::string rel = firstCharFile(tmp / "coat");
+    writeExr(tmp / "coat" / rel, Image(9, 6, 3, 0.5f));
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::BadImageSize);
+    CHECK_THAT(i.message, Catch::Contains(rel) && Catch::Contains("9x6"));
+}
+
+TEST_CASE("bad dataset: wrong channel count", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    const std::string rel = firstCharFile(tmp / "coat");
+    writeExr(tmp / "coat" / rel, Image(8, 6, 1, 0.5f));
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::BadChannelCount);
+    CHECK_THAT(i.message, Catch::Contains(rel) && Catch::Contains("1 channels"));
+}
+
+TEST_CASE("bad dataset: NaN, infinite and negative image values", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    const std::string rel = firstCharFile(tmp / "coat");
+    const float bad = GENERATE(std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(), -1.0f);
+    Image img(8, 6, 3, 0.5f);
+    img.at(3, 2, 1) = bad;
+    writeExr(tmp / "coat" / rel, img, PixelStorage::Float);
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::BadValue);
+    CHECK_THAT(i.message, Catch::Contains(rel) && Catch::Contains(bad < 0 ? "negative" : "NaN or infinite"));
+}
+
+TEST_CASE("bad dataset: NaN in the anisotropic table", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    std::ofstream(tmp / "coat/anisotropic.csv", std::ios::app) << "";
+    std::ifstream in(tmp / "coat/anisotropic.csv");
+    std::string all((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    const auto pos = all.find('\n', all.find('\n') + 1);  // end of first data row
+    const auto comma = all.rfind(',', pos);
+    all.replace(comma + 1, pos - comma - 1, "nan");
+    std::ofstream(tmp / "coat/anisotropic.csv") << all;
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::BadValue);
+    CHECK_THAT(i.message, Catch::Contains("anisotropic.csv") && Catch::Contains("line 2"));
+}
+
+TEST_CASE("bad dataset: grid disagrees with the files", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    auto m = readManifest(tmp / "coat");
+    m["grid"]["theta_h_deg"].push_back(15.0);
+    writeManifest(tmp / "coat", m);
+    const auto issues = validateDataset(tmp / "coat");
+    REQUIRE(!issues.empty());
+    bool mismatch = false;
+    for (const auto& i : issues) mismatch |= i.problem == DatasetProblem::GridMismatch;
+    CHECK(mismatch);
+    CHECK_THROWS_WITH(loadCoating(tmp / "coat"), Catch::Contains("grid"));
+}
+
+TEST_CASE("bad dataset: an image whose angles are off the grid", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    auto m = readManifest(tmp / "coat");
+    m["characteristic"]["images"][1]["theta_d_deg"] = 7.5;
+    writeManifest(tmp / "coat", m);
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::GridMismatch);
+    CHECK_THAT(i.message, Catch::Contains("not on the grid"));
+}
+
+TEST_CASE("bad dataset: a path that leaves the folder", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    auto m = readManifest(tmp / "coat");
+    const std::string rel = m["characteristic"]["images"][0]["file"];
+    fs::rename(tmp / "coat" / rel, tmp / "outside.exr");
+    m["characteristic"]["images"][0]["file"] = "../outside.exr";
+    writeManifest(tmp / "coat", m);
+    const DatasetIssue i = onlyIssue(tmp / "coat");
+    CHECK(i.problem == DatasetProblem::UnsafePath);
+    CHECK_THAT(i.message, Catch::Contains("../outside.exr") && Catch::Contains("leaves"));
+}
+
+TEST_CASE("bad dataset: an absolute path", "[dataset][bad]") {
+    test::TempDir tmp("ds");
+    saveCoating(smallCoating(false), tmp / "coat");
+    auto m = readManifest(tmp / "coat");
+    m["characteristic"]["images"][0]["file"] = "/etc/passwd";
+    writeManifest(tmp / "coat", m);
+    const auto issues = validateDataset(tmp / "coat");
+    bool unsafe = false;
+    for (const auto& i : issues) unsafe |= i.problem == DatasetProblem::UnsafePath;
+    CHECK(unsafe);
+}
+
+TEST_CASE("an interrupted save leaves the previous coating in place", "[dataset][atomic]") {
+    test::TempDir tmp("ds");
+    Coating first = smallCoating(false);
+    first.name = "first";
+    saveCoating(first, tmp / "coat");
+    Coating second = smallCoating(true);
+    second.name = "second";
+    const std::size_t failAt = GENERATE(1, 5, 20, 32);  // 32 files in all: the manifest is the last
+    SaveOptions o;
+    o.onFileWritten = [failAt](std::size_t n) {
+        if (n == failAt) throw IoError("injected failure");
+    };
+    CHECK_THROWS_WITH(saveCoating(second, tmp / "coat", o), Catch::Contains("injected"));
+    CHECK(validateDataset(tmp / "coat").empty());
+    CHECK(loadCoating(tmp / "coat").name == "first");
+    // No temporary folder is left beside it.
+    int entries = 0;
+    for (const auto& e : fs::directory_iterator(tmp.path())) {
+        (void)e;
+        ++entries;
+    }
+    CHECK(entries == 1);
+}
+
+TEST_CASE("an interrupted first save leaves nothing", "[dataset][atomic]") {
+    test::TempDir tmp("ds");
+    SaveOptions o;
+    o.onFileWritten = [](std::size_t n) {
+        if (n == 3) throw IoError("injected failure");
+    };
+    CHECK_THROWS(saveCoating(smallCoating(false), tmp / "coat", o));
+    CHECK_FALSE(fs::exists(tmp / "coat"));
+}
+
+TEST_CASE("saving refuses to replace a folder that is not a coating", "[dataset][atomic]") {
+    test::TempDir tmp("ds");
+    fs::create_directories(tmp / "precious");
+    std::ofstream(tmp / "precious/thesis.txt") << "keep me";
+    CHECK_THROWS_WITH(saveCoating(smallCoating(false), tmp / "precious"), Catch::Contains("not a coating"));
+    CHECK(fs::exists(tmp / "precious/thesis.txt"));
+}
+
+TEST_CASE("describeCoating lists the slices", "[dataset]") {
+    const std::string s = describeCoating(smallCoating());
+    CHECK_THAT(s, Catch::Contains("characteristic:  6 RGB images"));
+    CHECK_THAT(s, Catch::Contains("anisotropic:     12 luminance values"));
+    CHECK_THAT(s, Catch::Contains("full set:        24 RGB images"));
+}
