@@ -21,6 +21,10 @@ include(AnicoatHelpers)
 add_subdirectory(core)
 add_subdirectory(app)
 
+if(ANICOAT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
 if(ANICOAT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
