@@ -9,6 +9,7 @@ add_library(anicoat_core
   src/halfdiff.cpp
   src/image.cpp
   src/image_io.cpp
+  src/import.cpp
   src/parallel.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,5 +7,6 @@
 namespace anicoat::cli {
 
 void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
+void addImportCommands(CLI::App& app, int& rc);   // import
 
 }  // namespace anicoat::cli
