@@ -1,7 +1,10 @@
 # anicoat_core: data model, geometry, dataset I/O, synthetic coatings, framework, CPU shading.
 # No OpenGL, window, serial or Ceres dependency.
 add_library(anicoat_core
+  src/averaging.cpp
+  src/baselines.cpp
   src/characteristic.cpp
+  src/composition.cpp
   src/coating.cpp
   src/dataset.cpp
   src/error.cpp
@@ -10,6 +13,7 @@ add_library(anicoat_core
   src/image.cpp
   src/image_io.cpp
   src/parallel.cpp
+  src/shift_table.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core

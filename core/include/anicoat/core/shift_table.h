@@ -1,0 +1,60 @@
+// Anisotropy shifting in the SVBRDF (Filip et al. 2021, Sec. 6, step 4, Fig. 13): every target
+// image (θh, θd, φh) is a scaled copy of one characteristic image at the same θd, chosen by
+// luminance. The table (source index and scale per cell) is what the renderer's table-driven
+// mode and live editing use; materializeShift expands it into the full image set.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "anicoat/core/coating.h"
+#include "anicoat/core/grid.h"
+
+namespace anicoat {
+
+enum class ShiftSearch {
+    // The source is the characteristic image whose B_C(iS, θd) is the closest value at or above
+    // the target B(iT, θd, φh), searched over all θh indices, below or above iT; ties go to the
+    // index nearest iT, then to the lower index.
+    Nearest,
+    // The paper pseudocode's literal variant (Fig. 13, line 7): only indices iS < iT are
+    // searched. Row iT = 0 has nothing below it and keeps its own image.
+    BelowOnly,
+};
+
+// 4: a cell whose target is brighter than every source takes the brightest source scaled by at
+// most 4×. Beyond that a scaled copy multiplies the brightest image's sparkle contrast into an
+// implausible glare; such cells are counted (ShiftTable::cappedCells, gainLimitedCells) and on
+// the synthetic presets they only occur at the specular peak (docs/framework.md).
+inline constexpr double kDefaultShiftMaxGain = 4.0;
+
+struct ShiftOptions {
+    ShiftSearch search = ShiftSearch::Nearest;
+    double maxGain = kDefaultShiftMaxGain;  // upper bound of s where no source is bright enough
+    // Throws ValueError unless maxGain is finite and >= 1.
+    void validate() const;
+};
+
+// One entry per target cell, AngularGrid::fullIndex(iT, id, ip) layout.
+struct ShiftTable {
+    AngularGrid grid;
+    std::vector<std::uint16_t> source;  // iS: θh index into the characteristic slice (same θd)
+    std::vector<float> scale;           // s = B(iT, θd, φh) / B_C(iS, θd), capped at maxGain
+    std::size_t cappedCells = 0;        // cells where no source was at least as bright as the target
+    std::size_t gainLimitedCells = 0;   // of those, cells where the cap bit (s = maxGain < wanted)
+
+    std::size_t size() const { return source.size(); }
+};
+
+// Builds the table from B_C (charIndex layout) and the composed B (fullIndex layout).
+// Throws ValueError when sizes disagree with the grid or values are NaN, infinite or negative,
+// or when a θd column of B_C is entirely zero while a target there is positive.
+ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& bc, const std::vector<double>& b,
+                           const ShiftOptions& options = {});
+
+// The shifted image set: image fullIndex(iT, id, ip) = s · S_C(iS, id). Throws FormatError when
+// the slice does not match the table's grid or its images differ in shape.
+FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& table);
+
+}  // namespace anicoat
