@@ -1,6 +1,7 @@
 # anicoat_core: data model, geometry, dataset I/O, synthetic coatings, framework, CPU shading.
 # No OpenGL, window, serial or Ceres dependency.
 add_library(anicoat_core
+  src/aniso_model.cpp
   src/characteristic.cpp
   src/coating.cpp
   src/dataset.cpp
