@@ -10,6 +10,9 @@ add_library(anicoat_core
   src/image.cpp
   src/image_io.cpp
   src/parallel.cpp
+  src/synth.cpp
+  src/synth_optics.cpp
+  src/synth_params.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core

@@ -3,6 +3,7 @@ anicoat_test(anicoat_core_tests
   test_grid.cpp
   test_dataset.cpp
   test_characteristic.cpp
+  test_synth.cpp
   LIBS anicoat_core
 )
 target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
