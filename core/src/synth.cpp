@@ -157,6 +157,10 @@ struct Flake {
 
 constexpr int kCos = 65;          // reflectance table columns over cos θ in [0, 1]
 constexpr int kThicknessBins = 16;
+// Copies of an isotropic flake at equal azimuth steps; 24 matches the 15° steps of the paper's
+// grid (and its divisors 30°, 45°, 60°, 90°).
+constexpr int kOrbit = 24;
+constexpr int kPlacementTries = 200;
 
 // Thickness of bin b of a class with mean μ and spread σ: bins cover μ ± 2.5σ.
 double binThickness(const FlakeClass& c, int b, int bins) {
@@ -234,84 +238,146 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     const LowFrequencyField field = makeField(p, tileW * 1e-3, tileH * 1e-3, rng);
     const double densityMax = 1.0 + p.cloudiness + p.flowLines;
 
-    // Flake placement: a Boolean model of discs. Covering a fraction C of the area needs discs of
-    // total area −ln(1 − C) × A (Chiu et al., Stochastic Geometry, Sec. 3.1); the density field
-    // thins the candidates (Lewis & Shedler thinning).
-    const double sigmaLog = p.flakeSizeSpread;
-    const double meanArea = kPi * 0.25 * p.flakeSizeUm * p.flakeSizeUm * std::exp(2.0 * sigmaLog * sigmaLog);
-    const double targetArea = -std::log(1.0 - p.coverage) * tileW * tileH * densityMax;
-    const std::size_t nCandidates = std::size_t(std::llround(targetArea / meanArea));
+    // Flake groups. An isotropic flake comes as an orbit of kOrbit copies with the same size,
+    // class and tilt at azimuths 2π j / kOrbit apart, each at its own random position: the
+    // orientation distribution of the tile is then exactly kOrbit-fold symmetric (a stratified
+    // sample of the isotropic one), so that its mean BRDF is azimuthally flat at the 15° steps of
+    // the capture grid already for a few hundred flakes, while every pixel sees random flakes.
+    // An aligned flake is a single flake.
+    struct Group {
+        double radius;
+        int cls, tableRow;
+        bool aligned;
+        double tilt = 0.0, phi = 0.0;
+    };
     double weightSum = 0.0;
     for (const auto& c : p.flakes) weightSum += c.weight;
-
-    std::vector<Flake> flakes;
-    flakes.reserve(nCandidates);
-    for (std::size_t i = 0; i < nCandidates; ++i) {
-        Flake f;
-        f.x = rng.uniform() * tileW;
-        f.y = rng.uniform() * tileH;
-        f.radius = 0.5 * p.flakeSizeUm * std::exp(sigmaLog * rng.normal());
+    const double sigmaLog = p.flakeSizeSpread;
+    // Coverage counts the flakes' discs face-on: Σ π r² = C × A.
+    const double targetArea = p.coverage * tileW * tileH;
+    std::vector<Group> groups;
+    double area = 0.0;
+    while (area < targetArea) {
+        Group gr;
+        gr.radius = 0.5 * p.flakeSizeUm * std::exp(sigmaLog * std::clamp(rng.normal(), -3.0, 3.0));
         double u = rng.uniform() * weightSum;
-        f.cls = 0;
-        while (f.cls + 1 < int(p.flakes.size()) && u >= p.flakes[f.cls].weight) u -= p.flakes[f.cls++].weight;
-        const FlakeClass& fc = p.flakes[f.cls];
-        const int bins = binsOf(fc);
+        gr.cls = 0;
+        while (gr.cls + 1 < int(p.flakes.size()) && u >= p.flakes[gr.cls].weight) u -= p.flakes[gr.cls++].weight;
+        const int bins = binsOf(p.flakes[gr.cls]);
         int bin = 0;
         if (bins > 1) {
             const double z = std::clamp(rng.normal(), -2.5, 2.4999);
             bin = std::clamp(int((z + 2.5) / 5.0 * bins), 0, bins - 1);
         }
-        f.tableRow = rowOffset[f.cls] + bin;
-        f.aligned = rng.uniform() < p.alignedFraction;
-        const double keep = rng.uniform();  // drawn always, so the sequence does not depend on the field
-        if (keep * densityMax > field.density(f.x / tileW, f.y / tileH)) continue;
-        flakes.push_back(f);
+        gr.tableRow = rowOffset[gr.cls] + bin;
+        // alignedFraction counts flakes; an isotropic group holds kOrbit of them.
+        const double a = p.alignedFraction;
+        gr.aligned = rng.uniform() < a * kOrbit / (1.0 - a + a * kOrbit);
+        area += kPi * gr.radius * gr.radius * (gr.aligned ? 1.0 : double(kOrbit));
+        groups.push_back(gr);
     }
 
-    // Orientations, stratified: within each population, flakes sorted by size take successive
-    // points of the R2 low-discrepancy sequence (Roberts 2018) with a random shift. The tilt and
-    // azimuth histograms of every size range are then nearly exact, so that an isotropic tile is
-    // azimuthally uniform already at a few thousand flakes, while each pixel stays random (the
-    // positions are independent of the order).
+    // Orientations, stratified: within each population, groups sorted by size take successive
+    // points of the R2 low-discrepancy sequence (Roberts 2018) with a random shift, so that the
+    // tilt and azimuth histograms of every size range are nearly exact.
     const double g = 1.32471795724474602596;  // plastic number
     const double a1 = 1.0 / g, a2 = 1.0 / (g * g);
     const VonMisesInverse vonMises(p.alignmentConcentration);
     const double phi0 = degToRad(p.alignmentAzimuthDeg);
     for (int population = 0; population < 2; ++population) {
         std::vector<std::size_t> order;
-        for (std::size_t i = 0; i < flakes.size(); ++i)
-            if (flakes[i].aligned == (population == 1)) order.push_back(i);
-        std::sort(order.begin(), order.end(),
-                  [&](std::size_t a, std::size_t b) { return flakes[a].radius < flakes[b].radius; });
+        for (std::size_t i = 0; i < groups.size(); ++i)
+            if (groups[i].aligned == (population == 1)) order.push_back(i);
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t a, std::size_t b) { return groups[a].radius < groups[b].radius; });
         const double s1 = rng.uniform(), s2 = rng.uniform();
         for (std::size_t n = 0; n < order.size(); ++n) {
-            Flake& f = flakes[order[n]];
+            Group& gr = groups[order[n]];
             const double u1 = frac(s1 + a1 * double(n + 1)), u2 = frac(s2 + a2 * double(n + 1));
-            double tilt = 0.0, phi = 0.0;
             if (population == 0) {
                 // Rayleigh tilt: the slopes of the flakes are a 2D Gaussian.
-                tilt = degToRad(p.tiltSigmaDeg) * std::sqrt(-2.0 * std::log(1.0 - u2 * (1.0 - 1e-12)));
-                phi = 2.0 * kPi * u1;
+                gr.tilt = degToRad(p.tiltSigmaDeg) * std::sqrt(-2.0 * std::log(1.0 - u2 * (1.0 - 1e-12)));
+                gr.phi = 2.0 * kPi * u1 / kOrbit;
             } else {
                 // Signed tilt in the plane of the alignment azimuth; a negative tilt leans the
-                // other way. Pereira et al. 2017 describe magnetic flakes so.
-                tilt = degToRad(p.alignedTiltMeanDeg) + degToRad(p.alignedTiltSigmaDeg) * inverseNormalCdf(u2);
-                phi = phi0 + vonMises(u1);
-                if (p.symmetry == AlignmentSymmetry::TwoSided && n % 2 == 1) phi += kPi;
-                // Flow lines bend the alignment locally (up to ±0.5 rad at flowLines = 1).
-                phi += 0.5 * p.flowLines * field.flowWave(f.x / tileW, f.y / tileH);
-                if (tilt < 0.0) {
-                    tilt = -tilt;
-                    phi += kPi;
+                // other way (magnetic flakes follow the field lines, Pereira et al. 2017).
+                gr.tilt = degToRad(p.alignedTiltMeanDeg) + degToRad(p.alignedTiltSigmaDeg) * inverseNormalCdf(u2);
+                gr.phi = phi0 + vonMises(u1);
+                if (p.symmetry == AlignmentSymmetry::TwoSided && n % 2 == 1) gr.phi += kPi;
+                if (gr.tilt < 0.0) {
+                    gr.tilt = -gr.tilt;
+                    gr.phi += kPi;
                 }
             }
-            tilt = std::min(tilt, degToRad(75.0));
-            f.normal = sphericalDirection(tilt, phi);
+            gr.tilt = std::min(gr.tilt, degToRad(75.0));
         }
     }
 
+    std::vector<Flake> flakes;
+    for (const Group& gr : groups) {
+        const int copies = gr.aligned ? 1 : kOrbit;
+        for (int j = 0; j < copies; ++j) {
+            Flake f;
+            f.radius = gr.radius;
+            f.cls = gr.cls;
+            f.tableRow = gr.tableRow;
+            f.aligned = gr.aligned;
+            f.normal = sphericalDirection(gr.tilt, gr.phi + 2.0 * kPi * j / copies);
+            flakes.push_back(f);
+        }
+    }
+
+    // Placement: random sequential adsorption of non-overlapping discs (Feder 1980), the largest
+    // first, on the periodic tile. Positions are drawn with the density of the low-frequency field
+    // (rejection sampling), so clouds and flow lines change where flakes lie, not how they are
+    // oriented. A flake that finds no free place in kPlacementTries lies over others.
+    std::stable_sort(flakes.begin(), flakes.end(), [](const Flake& a, const Flake& b) { return a.radius > b.radius; });
+    double rMax = 0.0;
+    for (const Flake& f : flakes) rMax = std::max(rMax, f.radius);
+    const double hashCell = std::max(2.0 * rMax, 1e-3);
+    const int hx = std::max(1, int(tileW / hashCell)), hy = std::max(1, int(tileH / hashCell));
+    const double hcw = tileW / hx, hch = tileH / hy;
+    std::vector<std::vector<std::uint32_t>> hash(std::size_t(hx) * hy);
+    auto wrapDelta = [](double d, double period) { return d - period * std::round(d / period); };
+    auto overlaps = [&](double x, double y, double r) {
+        const int cx = std::min(hx - 1, int(x / hcw)), cy = std::min(hy - 1, int(y / hch));
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const int nx = ((cx + dx) % hx + hx) % hx, ny = ((cy + dy) % hy + hy) % hy;
+                for (std::uint32_t o : hash[std::size_t(ny) * hx + nx]) {
+                    const Flake& q = flakes[o];
+                    const double ddx = wrapDelta(x - q.x, tileW), ddy = wrapDelta(y - q.y, tileH);
+                    const double rr = r + q.radius;
+                    if (ddx * ddx + ddy * ddy < rr * rr) return true;
+                }
+            }
+        return false;
+    };
+    for (std::size_t i = 0; i < flakes.size(); ++i) {
+        Flake& f = flakes[i];
+        for (int t = 0; t < kPlacementTries; ++t) {
+            double x, y;
+            do {
+                x = rng.uniform() * tileW;
+                y = rng.uniform() * tileH;
+            } while (rng.uniform() * densityMax > field.density(x / tileW, y / tileH));
+            f.x = x;
+            f.y = y;
+            if (!overlaps(x, y, f.radius)) break;
+        }
+        if (f.aligned && p.flowLines > 0.0) {
+            // Flow lines bend the alignment locally (up to ±0.5 rad at flowLines = 1).
+            const double tilt = std::acos(std::clamp(f.normal.z, -1.0, 1.0));
+            const double phi = std::atan2(f.normal.y, f.normal.x) +
+                               0.5 * p.flowLines * field.flowWave(f.x / tileW, f.y / tileH);
+            f.normal = sphericalDirection(tilt, phi);
+        }
+        const int cx = std::min(hx - 1, int(f.x / hcw)), cy = std::min(hy - 1, int(f.y / hch));
+        hash[std::size_t(cy) * hx + cx].push_back(std::uint32_t(i));
+    }
+
     // Rasterize the flakes (tilted discs project to ellipses) into an S × S sub-grid per pixel,
-    // in placement order: a later flake lies above an earlier one and hides it.
+    // in placement order: where discs still overlap, the later one lies above.
     const int S = std::clamp(int(std::ceil(2.5 * pixelPitchUm / p.flakeSizeUm)), 2, 8);
     const int gw = widthPx * S, gh = heightPx * S;
     const double cell = pixelPitchUm / S;
@@ -339,29 +405,29 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
         }
     }
+    std::vector<std::uint32_t> cellsOf(flakes.size() + 1, 0u);
+    for (std::uint32_t o : owner) ++cellsOf[o];
 
-    // Per pixel: the visible flakes with their area fractions.
+    // Per pixel: the visible flakes. Each flake's share of a pixel is its fraction of sub-cells
+    // there times its exact projected area π r² cos τ, so that raster steps do not change how
+    // much a flake reflects in total (and the orbits above stay exactly symmetric).
     const std::size_t nPixels = std::size_t(widthPx) * heightPx;
+    const double pixelArea = pixelPitchUm * pixelPitchUm;
     m_pixelStart.assign(nPixels + 1, 0u);
     m_uncovered.assign(nPixels, 0.f);
     m_body.assign(nPixels, glm::vec3(0.f));
     std::vector<std::uint32_t> ids;
     std::vector<int> counts;
-    std::vector<char> seen(flakes.size() + 1, 0);
-    const double invCells = 1.0 / (S * S);
+    std::vector<double> shares;
     for (int py = 0; py < heightPx; ++py)
         for (int px = 0; px < widthPx; ++px) {
             const std::size_t pix = std::size_t(py) * widthPx + px;
             ids.clear();
             counts.clear();
-            int empty = 0;
             for (int sy = 0; sy < S; ++sy)
                 for (int sx = 0; sx < S; ++sx) {
                     const std::uint32_t o = owner[std::size_t(py * S + sy) * gw + (px * S + sx)];
-                    if (o == 0) {
-                        ++empty;
-                        continue;
-                    }
+                    if (o == 0) continue;
                     auto it = std::find(ids.begin(), ids.end(), o);
                     if (it == ids.end()) {
                         ids.push_back(o);
@@ -370,11 +436,20 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                         ++counts[std::size_t(it - ids.begin())];
                     }
                 }
-            m_uncovered[pix] = float(empty * invCells);
+            shares.assign(ids.size(), 0.0);
+            double covered = 0.0;
+            for (std::size_t k = 0; k < ids.size(); ++k) {
+                const Flake& f = flakes[ids[k] - 1];
+                shares[k] = double(counts[k]) / cellsOf[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
+                covered += shares[k];
+            }
+            // Flakes cannot cover more than the whole pixel.
+            const double scale = covered > 1.0 ? 1.0 / covered : 1.0;
+            m_uncovered[pix] = float(std::max(0.0, 1.0 - covered * scale));
             for (std::size_t k = 0; k < ids.size(); ++k) {
                 const Flake& f = flakes[ids[k] - 1];
                 const FlakeClass& fc = p.flakes[f.cls];
-                const double area = counts[k] * invCells;
+                const double share = shares[k] * scale;
                 const double sigma = degToRad(fc.roughnessDeg);
                 const double kappa = 1.0 / (sigma * sigma);
                 m_normal.push_back(float(f.normal.x));
@@ -382,20 +457,18 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                 m_normal.push_back(float(f.normal.z));
                 // Area fraction over cos(tilt): the flakes' normal distribution is normalized
                 // to their projected area (Walter et al. 2007, Eq. 4).
-                m_weight.push_back(float(area / f.normal.z));
+                m_weight.push_back(float(share / f.normal.z));
                 m_kappa.push_back(float(kappa));
                 // Spherical Gaussian normalized over the sphere: κ / (2π (1 − e^{−2κ})).
                 m_lobeNorm.push_back(float(kappa / (2.0 * kPi * (1.0 - std::exp(-2.0 * kappa)))));
                 // e^{−9.2} ≈ 1e-4 of the peak.
                 m_cosCut.push_back(float(1.0 - 9.2 / kappa));
                 m_table.push_back(std::uint16_t(f.tableRow));
-                if (fc.kind == FlakeKind::Pearl) m_body[pix] += glm::vec3(area * kPearlBodyShare * fc.tint);
+                if (fc.kind == FlakeKind::Pearl) m_body[pix] += glm::vec3(share * kPearlBodyShare * fc.tint);
             }
             m_pixelStart[pix + 1] = std::uint32_t(m_weight.size());
         }
-    std::vector<char> visible(flakes.size() + 1, 0);
-    for (std::uint32_t o : owner) visible[o] = 1;
-    m_flakeCount = std::size_t(std::count(visible.begin() + 1, visible.end(), char(1)));
+    m_flakeCount = std::size_t(std::count_if(cellsOf.begin() + 1, cellsOf.end(), [](std::uint32_t c) { return c > 0; }));
 }
 
 namespace {

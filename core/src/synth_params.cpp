@@ -84,7 +84,7 @@ void SynthParams::validate() const {
                              " flakes");
     }
     if (!(total > 0.0)) throw ValueError("synth parameter 'flakes[].weight' must not all be zero");
-    requireRange(coverage, 0.0, 0.95, "coverage");
+    requireRange(coverage, 0.0, 0.6, "coverage");
     requireRange(flakeSizeUm, 2.0, 200.0, "flakeSizeUm");
     requireRange(flakeSizeSpread, 0.0, 1.0, "flakeSizeSpread");
     requireRange(tiltSigmaDeg, 0.0, 40.0, "tiltSigmaDeg");
@@ -255,16 +255,16 @@ std::vector<PresetEntry> makePresets() {
     {   // coating1 analogue: strongly aligned fine silver.
         SynthParams p = aligned(0.85, 8.0, 20.0, 6.0, 0.0, 20.0);
         p.flakes = {metallic({0.97, 0.97, 0.98}, 2.0)};
-        p.coverage = 0.55;
+        p.coverage = 0.5;
         v.push_back({{"aligned-silver", "strongly aligned silver aluminium flakes, 20 um, tilt 20 deg towards 0 deg", true},
                      p});
     }
     {   // coating2 analogue: weaker alignment, gold tint, larger tilt, larger flakes.
-        SynthParams p = aligned(0.6, 3.0, 24.0, 8.0, 90.0, 28.0);
+        SynthParams p = aligned(0.7, 4.5, 21.0, 7.0, 90.0, 28.0);
         p.flakes = {metallic({1.0, 0.80, 0.45}, 2.5)};
         p.coverage = 0.5;
         p.cloudiness = 0.15;
-        v.push_back({{"aligned-gold", "moderately aligned gold-tinted metallic, 28 um, tilt 24 deg towards 90 deg", true},
+        v.push_back({{"aligned-gold", "moderately aligned gold-tinted metallic, 28 um, tilt 21 deg towards 90 deg", true},
                      p});
     }
     {   // coating3 analogue: coarse sparkling bronze, small tilt.
@@ -280,18 +280,18 @@ std::vector<PresetEntry> makePresets() {
     {   // coating4 analogue: aligned interference pigment mixed with silver, colour shifting.
         SynthParams p = aligned(0.75, 5.0, 19.0, 6.0, 135.0, 16.0);
         p.flakes = {film(FlakeKind::Interference, 330.0, 15.0, {0, 0, 0}, 2.0, 0.6), metallic({0.9, 0.9, 0.95}, 2.0, 0.4)};
-        p.coverage = 0.6;
+        p.coverage = 0.5;
         v.push_back({{"aligned-violet-interference",
                       "aligned violet/blue interference flakes with silver, 16 um, tilt 19 deg towards 135 deg", true},
                      p});
     }
     {
         SynthParams p;
-        p.flakes = {metallic({0.97, 0.97, 0.98}, 3.0)};
-        p.flakeSizeUm = 10.0;
-        p.coverage = 0.6;
+        p.flakes = {metallic({0.97, 0.97, 0.98}, 2.0)};
+        p.flakeSizeUm = 12.0;
+        p.coverage = 0.5;
         p.tiltSigmaDeg = 10.0;
-        v.push_back({{"silver-fine", "isotropic fine silver metallic, 10 um flakes, smooth sparkle", false}, p});
+        v.push_back({{"silver-fine", "isotropic fine silver metallic, 12 um flakes, fine sparkle", false}, p});
     }
     {
         SynthParams p;
@@ -303,17 +303,17 @@ std::vector<PresetEntry> makePresets() {
     }
     {
         SynthParams p;
-        p.flakes = {film(FlakeKind::Interference, 260.0, 20.0, {0, 0, 0}, 2.5)};
-        p.flakeSizeUm = 14.0;
-        p.coverage = 0.6;
+        p.flakes = {film(FlakeKind::Interference, 260.0, 20.0, {0, 0, 0}, 1.5)};
+        p.flakeSizeUm = 16.0;
+        p.coverage = 0.5;
         p.tiltSigmaDeg = 10.0;
         v.push_back({{"interference-gonio", "isotropic goniochromatic interference pigment (TiO2 on mica)", false}, p});
     }
     {
         SynthParams p;
-        p.flakes = {film(FlakeKind::Pearl, 120.0, 10.0, {0.55, 0.08, 0.06}, 4.0)};
-        p.flakeSizeUm = 14.0;
-        p.coverage = 0.6;
+        p.flakes = {film(FlakeKind::Pearl, 140.0, 10.0, {0.4, 0.05, 0.04}, 1.8)};
+        p.flakeSizeUm = 18.0;
+        p.coverage = 0.5;
         p.tiltSigmaDeg = 10.0;
         p.baseColor = {0.03, 0.01, 0.01};
         v.push_back({{"pearl-red", "isotropic red pearl (coloured mica) with a soft white sheen", false}, p});
@@ -322,11 +322,13 @@ std::vector<PresetEntry> makePresets() {
         SynthParams p;
         p.flakes = {metallic({0.97, 0.97, 0.98}, 2.5)};
         p.flakeSizeUm = 14.0;
-        p.coverage = 0.55;
+        // Well below the jamming limit of the placement (≈ 0.55), so that the density field
+        // really moves flakes around.
+        p.coverage = 0.35;
         p.tiltSigmaDeg = 11.0;
-        p.cloudiness = 0.3;
+        p.cloudiness = 0.5;
         p.cloudScaleMm = 2.5;
-        p.flowLines = 0.2;
+        p.flowLines = 0.3;
         p.flowPeriodMm = 1.5;
         p.flowAzimuthDeg = 30.0;
         v.push_back({{"silver-cloudy", "isotropic silver with clouds and applicator flow lines (low frequencies)", false},

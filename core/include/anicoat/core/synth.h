@@ -45,13 +45,13 @@ struct FlakeClass {
 struct SynthParams {
     // Binder and top interface.
     double binderIndex = 1.5;                     // refractive index of the clear binder
-    double glossRoughness = 0.06;                 // GGX α of the top interface (Walter et al. 2007)
+    double glossRoughness = 0.05;                 // GGX α of the top interface (Walter et al. 2007)
     glm::dvec3 binderAbsorption{0.0, 0.0, 0.0};   // optical depth of the binder layer per channel
     glm::dvec3 baseColor{0.02, 0.02, 0.02};       // diffuse albedo of the black base under the binder
 
     // Flakes.
     std::vector<FlakeClass> flakes{FlakeClass{}};
-    double coverage = 0.5;            // fraction of the area covered by flakes (seen from above)
+    double coverage = 0.45;           // fraction of the area covered by flake discs (face-on), ≤ 0.6
     double flakeSizeUm = 20.0;        // median flake diameter
     double flakeSizeSpread = 0.3;     // σ of log(diameter)
 
