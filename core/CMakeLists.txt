@@ -4,15 +4,18 @@ add_library(anicoat_core
   src/averaging.cpp
   src/baselines.cpp
   src/characteristic.cpp
-  src/composition.cpp
   src/coating.cpp
+  src/compare.cpp
+  src/composition.cpp
   src/dataset.cpp
   src/error.cpp
   src/grid.cpp
   src/halfdiff.cpp
   src/image.cpp
   src/image_io.cpp
+  src/lowfreq.cpp
   src/parallel.cpp
+  src/reconstruct.cpp
   src/shift_table.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

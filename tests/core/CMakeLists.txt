@@ -4,6 +4,7 @@ anicoat_test(anicoat_core_tests
   test_dataset.cpp
   test_characteristic.cpp
   test_framework.cpp
+  test_framework_validation.cpp
   LIBS anicoat_core
 )
 target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests

@@ -1,0 +1,128 @@
+#include "anicoat/core/reconstruct.h"
+
+#include <cmath>
+#include <string>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/averaging.h"
+#include "anicoat/core/baselines.h"
+#include "anicoat/core/composition.h"
+#include "anicoat/core/error.h"
+#include "anicoat/core/lowfreq.h"
+
+namespace anicoat {
+
+void ReconstructOptions::validate() const {
+    shift.validate();
+    if (lowFreqCutoff < 0)
+        throw ValueError("reconstruct option lowFreqCutoff = " + std::to_string(lowFreqCutoff) + " must be >= 0");
+}
+
+ReconstructMethod parseReconstructMethod(const std::string& word) {
+    if (word == "shift") return ReconstructMethod::Shift;
+    if (word == "weight") return ReconstructMethod::Weight;
+    if (word == "iso") return ReconstructMethod::Isotropic;
+    throw ValueError("reconstruction method '" + word + "' is not one of shift, weight, iso");
+}
+
+ShiftSearch parseShiftSearch(const std::string& word) {
+    if (word == "nearest") return ShiftSearch::Nearest;
+    if (word == "below") return ShiftSearch::BelowOnly;
+    throw ValueError("shift search '" + word + "' is not one of nearest, below");
+}
+
+const char* methodName(ReconstructMethod method) {
+    switch (method) {
+        case ReconstructMethod::Shift: return "shift";
+        case ReconstructMethod::Weight: return "weight";
+        case ReconstructMethod::Isotropic: return "iso";
+    }
+    return "?";
+}
+
+const char* searchName(ShiftSearch search) { return search == ShiftSearch::Nearest ? "nearest" : "below"; }
+
+namespace {
+
+bool sameAxis(const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (std::abs(a[i] - b[i]) > degToRad(1e-6)) return false;  // the dataset's angle tolerance
+    return true;
+}
+
+}  // namespace
+
+Coating withAnisotropy(const Coating& target, const AnisotropicSlice& slice, const AngularGrid& sliceGrid) {
+    if (!sameAxis(target.grid.theta_h, sliceGrid.theta_h))
+        throw FormatError("anisotropy source: its theta_h axis (" + std::to_string(sliceGrid.nTheta_h()) +
+                          " values) differs from that of coating '" + target.name + "' (" +
+                          std::to_string(target.grid.nTheta_h()) + " values)");
+    if (!sameAxis(target.grid.phi_h, sliceGrid.phi_h))
+        throw FormatError("anisotropy source: its phi_h axis (" + std::to_string(sliceGrid.nPhi_h()) +
+                          " values) differs from that of coating '" + target.name + "' (" +
+                          std::to_string(target.grid.nPhi_h()) + " values)");
+    checkBrdfValues(slice.values, target.grid.nTheta_h() * target.grid.nPhi_h(), "anisotropy source slice");
+    Coating out;
+    out.name = target.name;
+    out.grid = target.grid;
+    out.tileWidthPx = target.tileWidthPx;
+    out.tileHeightPx = target.tileHeightPx;
+    out.pixelPitchUm = target.pixelPitchUm;
+    out.provenance = target.provenance;
+    out.characteristic = target.characteristic;
+    out.anisotropic = slice;
+    return out;
+}
+
+Coating reconstructCoating(const Coating& input, const ReconstructOptions& options, ReconstructSummary* summary) {
+    options.validate();
+    Coating out;
+    out.name = input.name;
+    out.grid = input.grid;
+    out.tileWidthPx = input.tileWidthPx;
+    out.tileHeightPx = input.tileHeightPx;
+    out.pixelPitchUm = input.pixelPitchUm;
+    out.provenance = input.provenance;
+    out.characteristic = input.characteristic;
+    out.anisotropic = input.anisotropic;
+
+    const std::vector<double> bcCheck = characteristicBrdf(out);  // presence and shape
+    const std::vector<double> ba = anisotropicBrdf(out);
+    const std::size_t phiStar = characteristicPhiIndex(out);
+    if (options.lowFreqCutoff > 0) removeLowFrequencies(out.characteristic->images, options.lowFreqCutoff);
+    const std::vector<double> bc = options.lowFreqCutoff > 0 ? characteristicBrdf(out) : bcCheck;
+    const std::vector<double> b = composeBrdf(out.grid, bc, ba, phiStar);
+
+    ReconstructSummary s;
+    s.phiStarIndex = phiStar;
+    s.cells = b.size();
+    s.guardedRows = guardedCompositionRows(out.grid, ba, phiStar);
+    switch (options.method) {
+        case ReconstructMethod::Shift: {
+            const ShiftTable t = buildShiftTable(out.grid, bc, b, options.shift);
+            s.cappedCells = t.cappedCells;
+            s.gainLimitedCells = t.gainLimitedCells;
+            out.full = materializeShift(*out.characteristic, t);
+            break;
+        }
+        case ReconstructMethod::Weight: out.full = weightingBaseline(out, b); break;
+        case ReconstructMethod::Isotropic: out.full = isotropicBaseline(out); break;
+    }
+    nlohmann::json rec = {{"method", methodName(options.method)},
+                          {"phi_star_deg", radToDeg(out.grid.phi_h[phiStar])},
+                          {"lowfreq_cutoff", options.lowFreqCutoff},
+                          {"guarded_rows", s.guardedRows}};
+    if (options.method == ReconstructMethod::Shift) {
+        rec["search"] = searchName(options.shift.search);
+        rec["max_gain"] = options.shift.maxGain;
+        rec["capped_cells"] = s.cappedCells;
+        rec["gain_limited_cells"] = s.gainLimitedCells;
+    }
+    if (!out.provenance.is_object()) out.provenance = nlohmann::json::object();
+    out.provenance["reconstruction"] = rec;
+    if (summary) *summary = s;
+    return out;
+}
+
+}  // namespace anicoat
