@@ -3,6 +3,7 @@
 add_library(anicoat_core
   src/averaging.cpp
   src/baselines.cpp
+  src/aniso_model.cpp
   src/characteristic.cpp
   src/coating.cpp
   src/compare.cpp
@@ -13,6 +14,7 @@ add_library(anicoat_core
   src/halfdiff.cpp
   src/image.cpp
   src/image_io.cpp
+  src/import.cpp
   src/lowfreq.cpp
   src/parallel.cpp
   src/reconstruct.cpp

@@ -3,6 +3,7 @@ anicoat_test(anicoat_core_tests
   test_grid.cpp
   test_dataset.cpp
   test_characteristic.cpp
+  test_import.cpp
   test_framework.cpp
   test_framework_validation.cpp
   LIBS anicoat_core
