@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -219,6 +220,24 @@ nlohmann::json ComparisonReport::toJson() const {
                        {"near_specular", c.nearSpecular}});
     j["images"] = ims;
     return j;
+}
+
+void saveComparisonJson(const ComparisonReport& report, const std::filesystem::path& path) {
+    namespace fs = std::filesystem;
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw IoError(tmp.string() + ": cannot be opened for writing");
+        out << report.toJson().dump(1) << "\n";
+        out.flush();
+        if (!out) throw IoError(tmp.string() + ": write failed");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw IoError(path.string() + ": cannot be written (" + ec.message() + ")");
+    }
 }
 
 }  // namespace anicoat

@@ -8,5 +8,6 @@ namespace anicoat::cli {
 
 void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
 void addImportCommands(CLI::App& app, int& rc);   // import
+void addFrameworkCommands(CLI::App& app, int& rc);  // reconstruct, compare
 
 }  // namespace anicoat::cli

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <filesystem>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -59,6 +60,10 @@ struct ComparisonReport {
 
     nlohmann::json toJson() const;
 };
+
+// Writes report.toJson() to `path` atomically (temporary file, then rename); IoError naming
+// the file on failure.
+void saveComparisonJson(const ComparisonReport& report, const std::filesystem::path& path);
 
 // Throws FormatError when the sets do not match the grid or each other image by image.
 ComparisonReport compareSets(const AngularGrid& grid, const FullSet& reconstruction, const FullSet& reference,
