@@ -99,7 +99,7 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
     return t;
 }
 
-FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& table) {
+void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& table, FullSet& out) {
     const AngularGrid& g = table.grid;
     const std::size_t expected = g.nTheta_h() * g.nTheta_d();
     if (slice.images.size() != expected)
@@ -111,10 +111,7 @@ FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& tab
     for (const Image& im : slice.images)
         if (!im.sameShape(slice.images.front()) || im.empty())
             throw FormatError("shift: characteristic images differ in size or are empty");
-    const int w = slice.images.front().width(), h = slice.images.front().height(),
-              c = slice.images.front().channels();
 
-    FullSet out;
     out.images.resize(table.size());
     const std::size_t np = g.nPhi_h();
     parallelFor(table.size(), [&](std::size_t cell) {
@@ -124,13 +121,28 @@ FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& tab
         ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
         const Image& src = slice.images[g.charIndex(iS, id)];
         const float s = table.scale[cell];
-        Image dst(w, h, c);
-        const float* in = src.data();
-        float* o = dst.data();
-        const std::size_t n = src.values().size();
-        for (std::size_t k = 0; k < n; ++k) o[k] = s * in[k];  // Fig. 13, line 9
-        out.images[cell] = std::move(dst);
+        Image& dst = out.images[cell];
+        if (dst.sameShape(src)) {
+            const float* in = src.data();
+            float* o = dst.data();
+            const std::size_t n = src.values().size();
+            for (std::size_t k = 0; k < n; ++k) o[k] = s * in[k];  // Fig. 13, line 9
+            return;
+        }
+        // Copy-construct, then scale in place: no zero fill of the new image, and the second
+        // pass runs on a tile that is still in cache (270 KiB at 150 × 150 RGB).
+        dst = src;
+        if (s != 1.0f) {
+            float* o = dst.data();
+            const std::size_t n = dst.values().size();
+            for (std::size_t k = 0; k < n; ++k) o[k] *= s;  // Fig. 13, line 9
+        }
     }, 8);
+}
+
+FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& table) {
+    FullSet out;
+    materializeShiftInto(slice, table, out);
     return out;
 }
 

@@ -272,3 +272,20 @@ TEST_CASE("baselines: isotropic replication and image weighting", "[framework][b
             }
     CHECK_THROWS_AS(weightingBaseline(c, std::vector<double>(5, 1.0)), ValueError);
 }
+
+TEST_CASE("materializing into an existing set gives the same images", "[framework][shift]") {
+    const Coating c = tinyCoating();
+    const auto bc = characteristicBrdf(c);
+    const auto b = composeBrdf(c.grid, bc, anisotropicBrdf(c), 1);
+    const ShiftTable t = buildShiftTable(c.grid, bc, b);
+    const FullSet fresh = materializeShift(*c.characteristic, t);
+    // Start from a set of other content (and one image of another shape) and overwrite it.
+    FullSet reused = isotropicBaseline(c);
+    reused.images[5] = Image(2, 2, 3, 9.0f);
+    materializeShiftInto(*c.characteristic, t, reused);
+    REQUIRE(reused.images.size() == fresh.images.size());
+    for (std::size_t i = 0; i < fresh.images.size(); ++i) CHECK(reused.images[i] == fresh.images[i]);
+    ShiftTable broken = t;
+    broken.scale.pop_back();
+    CHECK_THROWS_AS(materializeShift(*c.characteristic, broken), FormatError);
+}

@@ -57,4 +57,9 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
 // the slice does not match the table's grid or its images differ in shape.
 FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& table);
 
+// The same into an existing set: images that already have the slice's shape are overwritten
+// in place (no allocation, no page faults: the steady state of live editing, where the table
+// changes and the set is rebuilt); others are (re)allocated.
+void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& table, FullSet& out);
+
 }  // namespace anicoat

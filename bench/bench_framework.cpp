@@ -1,0 +1,115 @@
+// Framework speed at the paper's size: 2160 images of 150 × 150 RGB from 90 characteristic tiles.
+// Targets (issue 4): materializing within 2× of a plain scaled copy of the same number of bytes,
+// measured in this run; the shift table in under 1 ms (the paper's MATLAB took seconds).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "anicoat/core/averaging.h"
+#include "anicoat/core/composition.h"
+#include "anicoat/core/compare.h"
+#include "anicoat/core/lowfreq.h"
+#include "anicoat/core/parallel.h"
+#include "anicoat/core/shift_table.h"
+#include "bench_util.h"
+
+using namespace anicoat;
+
+int main() {
+    Coating c;
+    c.name = "bench";
+    c.grid = AngularGrid::paperDefault();
+    const AngularGrid& g = c.grid;
+    const int n = 150;
+    CharacteristicSlice s;
+    s.phi_h = g.phi_h[3];
+    unsigned seed = 12345u;
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
+            Image im(n, n, 3);
+            const double level = 50.0 * std::exp(-0.25 * double(ih)) * (1.0 - 0.1 * double(id)) + 0.05;
+            for (float& v : im.values()) {
+                seed = seed * 1664525u + 1013904223u;
+                v = float(level * (0.2 + 1.6 * double(seed >> 8) / double(1u << 24)));
+            }
+            s.images.push_back(im);
+        }
+    c.characteristic = s;
+    const std::vector<double> bc = characteristicBrdf(c);
+    std::vector<double> ba(g.nTheta_h() * g.nPhi_h());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
+            ba[g.anisoIndex(ih, ip)] =
+                bc[g.charIndex(ih, 0)] * (1.0 + 2.0 * std::exp(-std::pow((g.phi_h[ip] - 1.0) / 0.4, 2.0)) * (ih > 2));
+    const std::size_t phiStar = 3;
+
+    std::vector<double> b;
+    const double composeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar); });
+    ShiftTable t;
+    const double tableMs = bench::medianMs(200, [&] { t = buildShiftTable(g, bc, b); });
+    // Floor of the table: one pass reading every target and writing one entry per cell.
+    std::vector<float> sink(b.size());
+    const double passMs = bench::medianMs(200, [&] {
+        for (std::size_t i = 0; i < b.size(); ++i) sink[i] = float(b[i] * 0.5);
+    });
+
+    const std::size_t perImage = std::size_t(n) * n * 3;
+    std::vector<float> flat(t.size() * perImage);
+    const double copyMs = bench::medianMs(5, [&] {
+        for (std::size_t cell = 0; cell < t.size(); ++cell) {
+            const float* in = s.images[(cell / g.nPhi_h())].data();
+            float* o = flat.data() + cell * perImage;
+            const float k = t.scale[cell];
+            for (std::size_t i = 0; i < perImage; ++i) o[i] = k * in[i];
+        }
+    });
+    // Median of `repeats` timed calls of make(); the previous result is released before each
+    // call, untimed, so that neither side pays for freeing 556 MiB.
+    auto timedFresh = [](int repeats, auto make) {
+        std::vector<double> ms;
+        decltype(make()) keep = make();  // warm-up
+        for (int r = 0; r < repeats; ++r) {
+            keep = {};
+            const auto t0 = std::chrono::steady_clock::now();
+            keep = make();
+            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+        std::sort(ms.begin(), ms.end());
+        return ms[ms.size() / 2];
+    };
+    // The same copy into newly allocated buffers, one per image as an image set needs: the page
+    // faults of new output memory included, as any producer of a new image set pays them.
+    const double freshMs = timedFresh(5, [&] {
+        std::vector<std::vector<float>> out(t.size());
+        for (std::size_t cell = 0; cell < t.size(); ++cell) {
+            const float* in = s.images[(cell / g.nPhi_h())].data();
+            out[cell].resize(perImage);
+            float* o = out[cell].data();
+            const float k = t.scale[cell];
+            for (std::size_t i = 0; i < perImage; ++i) o[i] = k * in[i];
+        }
+        return out;
+    });
+    const double matMs = timedFresh(5, [&] { return materializeShift(s, t); });
+    FullSet reused = materializeShift(s, t);
+    const double intoMs = bench::medianMs(5, [&] { materializeShiftInto(s, t, reused); });
+
+    std::vector<Image> tiles(s.images.begin(), s.images.end());
+    const double lowMs = bench::medianMs(3, [&] { removeLowFrequencies(tiles, 4); });
+    const double mb = double(t.size() * perImage * sizeof(float)) / (1024.0 * 1024.0);
+
+    std::printf("framework benchmark: grid 18x5x24, %d x %d RGB float tiles, %u worker threads\n", n, n, workerCount());
+    std::printf("  %zu cells, %zu capped, output %.0f MiB\n", t.size(), t.cappedCells, mb);
+    bench::report("composeBrdf (2160 cells)", composeMs, "one pass over 2160 cells", passMs);
+    bench::report("buildShiftTable (2160 cells)", tableMs, "one pass over 2160 cells", passMs);
+    bench::report("materializeShiftInto (existing set)", intoMs, "scaled copy, same bytes, 1 thread", copyMs);
+    bench::report("materializeShift (new set)", matMs, "scaled copy into new buffers", freshMs);
+    bench::report("materializeShift (new set)", matMs, "scaled copy, same bytes, 1 thread", copyMs);
+    std::printf("  shift table under 1 ms: %s; materialize within 2x of the copy: existing set %s, new set %s\n",
+                tableMs < 1.0 ? "yes" : "NO", intoMs < 2.0 * copyMs ? "yes" : "NO",
+                matMs < 2.0 * freshMs ? "yes (vs new buffers)" : "NO");
+    std::printf("  removeLowFrequencies, 90 tiles, cut-off 4: %.1f ms (%.2f ms per tile)\n", lowMs, lowMs / 90.0);
+    return 0;
+}
