@@ -80,7 +80,8 @@ nlohmann::json aggregateJson(const ComparisonAggregate& a) {
             {"mean_relative_brdf_error", number(a.meanRelativeBrdfError)},
             {"max_relative_brdf_error", number(a.maxRelativeBrdfError)},
             {"median_sparkle_fidelity", number(a.medianSparkleFidelity)},
-            {"fraction_fidelity_in_band", number(a.fractionFidelityInBand)}};
+            {"fraction_fidelity_in_band", number(a.fractionFidelityInBand)},
+            {"typical_fidelity_factor", number(a.typicalFidelityFactor)}};
 }
 
 }  // namespace
@@ -115,17 +116,20 @@ ComparisonAggregate aggregate(const std::vector<ImageComparison>& images, const 
     a.images = images.size();
     if (images.empty()) {
         a.meanRmse = a.meanRelativeBrdfError = a.maxRelativeBrdfError = a.medianSparkleFidelity =
-            a.fractionFidelityInBand = std::numeric_limits<double>::quiet_NaN();
+            a.fractionFidelityInBand = a.typicalFidelityFactor = std::numeric_limits<double>::quiet_NaN();
         return a;
     }
     std::vector<double> fid;
     std::size_t inBand = 0;
+    double sumAbsLog = 0.0;
     for (const ImageComparison& c : images) {
         a.meanRmse += c.rmse;
         a.meanRelativeBrdfError += c.relativeBrdfError;
         a.maxRelativeBrdfError = std::max(a.maxRelativeBrdfError, c.relativeBrdfError);
         if (std::isfinite(c.sparkleFidelity)) {
             fid.push_back(c.sparkleFidelity);
+            // 1e-12: a reconstruction with no texture at all counts as ~28 orders off, not −∞.
+            sumAbsLog += std::abs(std::log(std::max(c.sparkleFidelity, 1e-12)));
             if (c.sparkleFidelity >= options.fidelityLow && c.sparkleFidelity <= options.fidelityHigh) ++inBand;
         }
     }
@@ -133,6 +137,7 @@ ComparisonAggregate aggregate(const std::vector<ImageComparison>& images, const 
     a.meanRelativeBrdfError /= double(images.size());
     a.medianSparkleFidelity = median(fid);
     a.fractionFidelityInBand = fid.empty() ? std::numeric_limits<double>::quiet_NaN() : double(inBand) / double(fid.size());
+    a.typicalFidelityFactor = fid.empty() ? std::numeric_limits<double>::quiet_NaN() : std::exp(sumAbsLog / double(fid.size()));
     return a;
 }
 

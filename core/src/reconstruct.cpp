@@ -116,6 +116,7 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
     if (options.method == ReconstructMethod::Shift) {
         rec["search"] = searchName(options.shift.search);
         rec["max_gain"] = options.shift.maxGain;
+        rec["own_gain_tolerance"] = options.shift.ownGainTolerance;
         rec["capped_cells"] = s.cappedCells;
         rec["gain_limited_cells"] = s.gainLimitedCells;
     }

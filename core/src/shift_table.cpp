@@ -15,6 +15,9 @@ namespace anicoat {
 void ShiftOptions::validate() const {
     if (!std::isfinite(maxGain) || maxGain < 1.0)
         throw ValueError("shift option maxGain = " + std::to_string(maxGain) + " must be finite and at least 1");
+    if (!std::isfinite(ownGainTolerance) || ownGainTolerance < 1.0)
+        throw ValueError("shift option ownGainTolerance = " + std::to_string(ownGainTolerance) +
+                         " must be finite and at least 1");
 }
 
 namespace {
@@ -76,6 +79,12 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
                         found = true;
                     }
                     if (i == 0 || brighter(v, i, column[bright], bright, iT)) bright = i;
+                }
+                const double own = column[iT];
+                const bool keepOwn = target > own && own > 0.0 && target <= options.ownGainTolerance * own;
+                if (keepOwn) {
+                    above = iT;
+                    found = true;
                 }
                 const std::size_t iS = found ? above : bright;
                 const double src = column[iS];

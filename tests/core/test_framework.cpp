@@ -289,3 +289,22 @@ TEST_CASE("materializing into an existing set gives the same images", "[framewor
     broken.scale.pop_back();
     CHECK_THROWS_AS(materializeShift(*c.characteristic, broken), FormatError);
 }
+
+TEST_CASE("the own-image tolerance keeps slightly brighter targets on their own image", "[framework][shift]") {
+    const AngularGrid g = AngularGrid::uniformDeg(3, 10, 1, 15, 1, 15, 90);
+    const std::vector<double> bc = {8.0, 2.0, 1.0};
+    const std::vector<double> b = {8.0, 2.4, 1.5};  // rows 1 and 2 need 1.2x and 1.5x
+    const ShiftTable paper = buildShiftTable(g, bc, b);
+    CHECK(paper.source[1] == 0);  // the paper's rule jumps to the 4x brighter image
+    CHECK(paper.scale[1] == Approx(0.3f));
+    ShiftOptions o;
+    o.ownGainTolerance = 1.25;
+    const ShiftTable tol = buildShiftTable(g, bc, b, o);
+    CHECK(tol.source[1] == 1);
+    CHECK(tol.scale[1] == Approx(1.2f));
+    CHECK(tol.source[2] == 1);  // 1.5x is beyond the tolerance: closest brighter, row 1
+    CHECK(tol.scale[2] == Approx(0.75f));
+    CHECK(tol.cappedCells == 0);
+    o.ownGainTolerance = 0.9;
+    CHECK_THROWS_WITH(buildShiftTable(g, bc, b, o), Catch::Contains("ownGainTolerance"));
+}

@@ -22,6 +22,7 @@ namespace {
 struct ReconstructArgs {
     std::string in, out, method = "shift", search = "nearest", anisotropy;
     double maxGain = kDefaultShiftMaxGain;
+    double ownTolerance = 1.0;
     int lowFreq = 0;
 };
 
@@ -52,9 +53,9 @@ Coating applyAnisotropySource(const Coating& target, const fs::path& source) {
 
 void printAggregate(const char* what, const ComparisonAggregate& a) {
     std::printf("%-14s %5zu images  RMSE %.4g  rel. BRDF error mean %.4f max %.4f  sparkle fidelity median %.3f "
-                "(in band %.0f%%)\n",
+                "(in band %.0f%%, typically off by %.2fx)\n",
                 what, a.images, a.meanRmse, a.meanRelativeBrdfError, a.maxRelativeBrdfError, a.medianSparkleFidelity,
-                100.0 * a.fractionFidelityInBand);
+                100.0 * a.fractionFidelityInBand, a.typicalFidelityFactor);
 }
 
 }  // namespace
@@ -74,6 +75,9 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         ->capture_default_str();
     rec->add_option("--max-gain", r->maxGain, "Largest scale for cells no source is bright enough for")
         ->capture_default_str();
+    rec->add_option("--own-gain-tolerance", r->ownTolerance,
+                    "Keep a target's own image when it needs at most this gain (1 = the paper's rule)")
+        ->capture_default_str();
     rec->add_option("--anisotropy", r->anisotropy, "Take the anisotropic slice from another coating folder or from a "
                                                    "parametric-model params file (anicoat fit)");
     rec->add_option("--lowfreq-cutoff", r->lowFreq, "Remove spatial frequencies up to K cycles per tile from the "
@@ -84,6 +88,7 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         o.method = parseReconstructMethod(r->method);
         o.shift.search = parseShiftSearch(r->search);
         o.shift.maxGain = r->maxGain;
+        o.shift.ownGainTolerance = r->ownTolerance;
         o.lowFreqCutoff = r->lowFreq;
         o.validate();
         LoadOptions lo;

@@ -49,6 +49,9 @@ struct ComparisonAggregate {
     double maxRelativeBrdfError = 0.0;
     double medianSparkleFidelity = 0.0;     // over images with a defined fidelity
     double fractionFidelityInBand = 0.0;    // share of those within [fidelityLow, fidelityHigh]
+    // exp(mean |ln fidelity|): the typical factor by which the sparkle energy is off (1 = exact).
+    // The median alone hides a two-sided spread, since the images at φ* all sit at 1.
+    double typicalFidelityFactor = 0.0;
 };
 
 struct ComparisonReport {

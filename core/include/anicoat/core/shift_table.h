@@ -32,7 +32,11 @@ inline constexpr double kDefaultShiftMaxGain = 4.0;
 struct ShiftOptions {
     ShiftSearch search = ShiftSearch::Nearest;
     double maxGain = kDefaultShiftMaxGain;  // upper bound of s where no source is bright enough
-    // Throws ValueError unless maxGain is finite and >= 1.
+    // A target that needs at most this gain over its own image B_C(iT, θd) keeps that image
+    // (s = B / B_C(iT) ≤ ownGainTolerance) instead of jumping to a brighter θh. 1 is the paper's
+    // rule; 1.25 lets an isotropic coating (φh variation below 1.25×) pass through unchanged.
+    double ownGainTolerance = 1.0;
+    // Throws ValueError unless maxGain and ownGainTolerance are finite and >= 1.
     void validate() const;
 };
 
