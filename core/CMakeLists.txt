@@ -5,8 +5,9 @@ add_library(anicoat_core
   src/baselines.cpp
   src/aniso_model.cpp
   src/characteristic.cpp
-  src/composition.cpp
   src/coating.cpp
+  src/compare.cpp
+  src/composition.cpp
   src/dataset.cpp
   src/error.cpp
   src/grid.cpp
@@ -14,7 +15,9 @@ add_library(anicoat_core
   src/image.cpp
   src/image_io.cpp
   src/import.cpp
+  src/lowfreq.cpp
   src/parallel.cpp
+  src/reconstruct.cpp
   src/shift_table.cpp
   src/synth.cpp
   src/synth_optics.cpp
