@@ -2,6 +2,7 @@ anicoat_test(anicoat_core_tests
   test_halfdiff.cpp
   test_grid.cpp
   test_dataset.cpp
+  test_aniso_model.cpp
   test_characteristic.cpp
   LIBS anicoat_core
 )
