@@ -1,8 +1,11 @@
 # anicoat_core: data model, geometry, dataset I/O, synthetic coatings, framework, CPU shading.
 # No OpenGL, window, serial or Ceres dependency.
 add_library(anicoat_core
+  src/averaging.cpp
+  src/baselines.cpp
   src/aniso_model.cpp
   src/characteristic.cpp
+  src/composition.cpp
   src/coating.cpp
   src/dataset.cpp
   src/error.cpp
@@ -10,7 +13,9 @@ add_library(anicoat_core
   src/halfdiff.cpp
   src/image.cpp
   src/image_io.cpp
+  src/import.cpp
   src/parallel.cpp
+  src/shift_table.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core
