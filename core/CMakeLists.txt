@@ -15,6 +15,7 @@ add_library(anicoat_core
   src/image_io.cpp
   src/import.cpp
   src/parallel.cpp
+  src/plot.cpp
   src/shift_table.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

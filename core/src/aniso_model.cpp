@@ -9,6 +9,7 @@
 
 #include "anicoat/core/characteristic.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/plot.h"
 
 namespace anicoat {
 
@@ -360,6 +361,112 @@ void rotate(AnisoModelParams& p, double angle) {
     if (!std::isfinite(angle)) throw ValueError("edit: rotation angle must be finite");
     p.muPhi1 = wrapAzimuth(p.muPhi1 + angle);
     p.muPhi2 = wrapAzimuth(p.muPhi2 + angle);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fit figure
+
+Image renderFitFigure(const AngularGrid& grid, const std::vector<double>& measured, const AnisoModelParams& fitted,
+                      const FitSummary* summary, const std::string& title) {
+    const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h();
+    if (measured.size() != nT * nP)
+        throw ValueError("fit figure: the slice has " + std::to_string(measured.size()) + " values, the grid needs " +
+                         std::to_string(nT * nP));
+    std::vector<double> meas(nT * nP), model = evaluateSliceRemapped(fitted, grid), resid(nT * nP);
+    for (std::size_t ih = 0; ih < nT; ++ih)
+        for (std::size_t ip = 0; ip < nP; ++ip) {
+            const std::size_t k = grid.anisoIndex(ih, ip);
+            meas[k] = remap(measured[k], grid.theta_h[ih], fitted.rhoRef);
+            resid[k] = model[k] - meas[k];
+        }
+    double lo = meas[0], hi = meas[0];
+    for (std::size_t k = 0; k < meas.size(); ++k) {
+        lo = std::min({lo, meas[k], model[k]});
+        hi = std::max({hi, meas[k], model[k]});
+    }
+    auto heat = [&](const std::string& t, const std::vector<double>& v, plot::ColorMap map, const std::string& bar) {
+        plot::HeatMap h;
+        h.title = t;
+        h.values = v;
+        h.rows = nT;
+        h.cols = nP;
+        h.xFirst = radToDeg(grid.phi_h.front());
+        h.xLast = radToDeg(grid.phi_h.back());
+        h.yFirst = radToDeg(grid.theta_h.front());
+        h.yLast = radToDeg(grid.theta_h.back());
+        h.xLabel = "φh [°]";
+        h.yLabel = "θh [°]";
+        h.colorbarLabel = bar;
+        h.map = map;
+        if (map == plot::ColorMap::Viridis) {
+            h.vmin = lo;
+            h.vmax = hi;
+        }
+        return plot::renderHeatMap(h, 440, 320);
+    };
+    std::vector<Image> panels;
+    panels.push_back(heat("measured", meas, plot::ColorMap::Viridis, "ρ̃"));
+    panels.push_back(heat("fitted", model, plot::ColorMap::Viridis, "ρ̃"));
+    panels.push_back(heat("residual fitted − measured", resid, plot::ColorMap::Diverging, "Δρ̃"));
+
+    // Profiles at the grid rows nearest 0°, 15°, 30°, 45° (distinct rows only).
+    std::vector<std::size_t> rows;
+    for (double deg : {0.0, 15.0, 30.0, 45.0}) {
+        std::size_t best = 0;
+        for (std::size_t ih = 1; ih < nT; ++ih)
+            if (std::abs(grid.theta_h[ih] - degToRad(deg)) < std::abs(grid.theta_h[best] - degToRad(deg))) best = ih;
+        if (std::find(rows.begin(), rows.end(), best) == rows.end()) rows.push_back(best);
+    }
+    plot::LineChart remapped, linear;
+    remapped.title = "azimuthal profiles, remapped";
+    remapped.xLabel = "φh [°]";
+    remapped.yLabel = "ρ̃";
+    remapped.xMin = 0;
+    remapped.xMax = 360;
+    linear = remapped;
+    linear.title = "azimuthal profiles, BRDF";
+    linear.yLabel = "BRDF [1/sr]";
+    linear.logY = true;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        const std::size_t ih = rows[r];
+        const plot::Rgb color = plot::seriesColor(r);
+        plot::Series dots, dotsLin, curve, curveLin;
+        char label[48];
+        std::snprintf(label, sizeof label, "θh = %g°", std::round(radToDeg(grid.theta_h[ih]) * 100) / 100);
+        dots.style = dotsLin.style = plot::SeriesStyle::Points;
+        dots.color = dotsLin.color = curve.color = curveLin.color = color;
+        curve.label = curveLin.label = label;
+        for (std::size_t ip = 0; ip < nP; ++ip) {
+            dots.x.push_back(radToDeg(grid.phi_h[ip]));
+            dots.y.push_back(meas[grid.anisoIndex(ih, ip)]);
+            dotsLin.x.push_back(radToDeg(grid.phi_h[ip]));
+            dotsLin.y.push_back(measured[grid.anisoIndex(ih, ip)]);
+        }
+        for (int deg = 0; deg <= 360; ++deg) {
+            const double v = evalAnisoModel(fitted, grid.theta_h[ih], degToRad(deg));
+            curve.x.push_back(deg);
+            curve.y.push_back(v);
+            curveLin.x.push_back(deg);
+            curveLin.y.push_back(std::max(0.0, unremap(v, grid.theta_h[ih], fitted.rhoRef)));
+        }
+        remapped.series.push_back(curve);
+        remapped.series.push_back(dots);
+        linear.series.push_back(curveLin);
+        linear.series.push_back(dotsLin);
+    }
+    std::vector<Image> charts{plot::renderLineChart(remapped, 664, 360), plot::renderLineChart(linear, 664, 360)};
+
+    std::string head = title;
+    if (summary) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "  ·  %s lobe%s, RMSE %.4f remapped, %.4g 1/sr linear, %d it, %.1f ms",
+                      lobeTypeName(fitted.lobe), fitted.symmetric ? " (symmetric)" : "", summary->rmseRemapped,
+                      summary->rmseLinear, summary->iterations, summary->timeMs);
+        head += buf;
+    }
+    const Image top = plot::composeGrid(panels, 3, 8);
+    const Image bottom = plot::composeGrid(charts, 2, 8);
+    return plot::composeGrid({top, bottom}, 1, 0, head);
 }
 
 // ---------------------------------------------------------------------------------------------

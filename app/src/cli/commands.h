@@ -8,5 +8,6 @@ namespace anicoat::cli {
 
 void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
 void addImportCommands(CLI::App& app, int& rc);   // import
+void addModelCommands(CLI::App& app, int& rc);    // fit, edit, slice, transfer
 
 }  // namespace anicoat::cli

@@ -17,6 +17,7 @@
 #include "anicoat/core/angles.h"
 #include "anicoat/core/coating.h"
 #include "anicoat/core/grid.h"
+#include "anicoat/core/image.h"
 
 namespace anicoat {
 
@@ -178,6 +179,13 @@ void scaleIntensity(AnisoModelParams& p, double k);
 void scaleWidth(AnisoModelParams& p, double k);
 // Rotates both lobes about the normal: μφ1 and μφ2 += angle (radians), wrapped to [0, 2π).
 void rotate(AnisoModelParams& p, double angle);
+
+// The fit at a glance (after Filip et al. 2021, Fig. 15): measured and fitted slices as heat
+// maps over θh × φh in the remapped domain with their residual, and azimuthal profiles at a few
+// θh (remapped and linear BRDF on a log axis) with the measured cells as dots and the model as
+// lines. Display values for plot::savePng.
+Image renderFitFigure(const AngularGrid& grid, const std::vector<double>& measured, const AnisoModelParams& fitted,
+                      const FitSummary* summary, const std::string& title);
 
 // Anisotropy transfer (Filip et al. 2021, Sec. 8.4). The source's azimuthal modulation
 // M(θh, φh) = B_A,src(θh, φh) / B_A,src(θh, φ*_src), relative to its characteristic azimuth φ*
