@@ -4,6 +4,7 @@ anicoat_test(anicoat_core_tests
   test_dataset.cpp
   test_aniso_model.cpp
   test_characteristic.cpp
+  test_plot.cpp
   test_import.cpp
   test_framework.cpp
   LIBS anicoat_core
