@@ -28,6 +28,7 @@ struct RecoveryCount {
     int within2Sigma = 0;
     int atNoiseFloor = 0;
     int recovered = 0;
+    int paramsWithin2Sigma = 0;
     double worstCostRatio = 0.0;
     double maxMs = 0.0;
 };
@@ -50,7 +51,11 @@ RecoveryCount recoverDraws(int draws, LobeType lobe, bool symmetric, std::uint64
         const double trueCost = sliceCost(truth, grid, slice);
         const double ratio = r.summary.cost / trueCost;
         bool all2 = true;
-        for (std::size_t i = 0; i < kAnisoParamCount; ++i) all2 = all2 && errorInSigmas(truth, r, i) <= 2.0;
+        for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
+            const bool ok = errorInSigmas(truth, r, i) <= 2.0;
+            count.paramsWithin2Sigma += ok;
+            all2 = all2 && ok;
+        }
         const bool floor = ratio <= 1.0 + 1e-9;
         count.within2Sigma += all2;
         count.atNoiseFloor += floor;
@@ -61,10 +66,10 @@ RecoveryCount recoverDraws(int draws, LobeType lobe, bool symmetric, std::uint64
             std::printf("draw %d not recovered: cost %.5g vs truth %.5g\n", d, r.summary.cost, trueCost);
         }
     }
-    std::printf("%-9s sym=%d: %d/%d recovered (%d all params within 2 sigma, %d at the noise floor), "
-                "worst cost/true cost %.6f, slowest fit %.1f ms\n",
+    std::printf("%-9s sym=%d: %d/%d recovered (%d with all params within 2 sigma, %d at the noise floor; "
+                "%d/%d single params within 2 sigma), worst cost/true cost %.6f, slowest fit %.1f ms\n",
                 lobeTypeName(lobe), int(symmetric), count.recovered, draws, count.within2Sigma, count.atNoiseFloor,
-                count.worstCostRatio, count.maxMs);
+                count.paramsWithin2Sigma, draws * int(kAnisoParamCount), count.worstCostRatio, count.maxMs);
     return count;
 }
 
@@ -79,4 +84,73 @@ TEST_CASE("fit recovers heavy-tailed and symmetric model draws", "[fit]") {
     CHECK(recoverDraws(5, LobeType::Cauchy, false, 7).recovered == 5);
     CHECK(recoverDraws(5, LobeType::StudentT, false, 8).recovered == 5);
     CHECK(recoverDraws(5, LobeType::Gaussian, true, 9).recovered == 5);
+}
+
+TEST_CASE("the best-lobe helper picks the lobe the data were made with", "[fit]") {
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(31);
+    for (LobeType lobe : {LobeType::Gaussian, LobeType::Cauchy}) {
+        AnisoModelParams truth = test::drawParams(rng, lobe);
+        const std::vector<double> slice = test::noisySlice(truth, grid, 0.02, rng);
+        FitOptions o;
+        o.rhoRef = truth.rhoRef;
+        const BestLobeReport rep = fitBestLobe(grid, slice, o);
+        REQUIRE(rep.fits.size() == 3);
+        for (const auto& f : rep.fits)
+            std::printf("data %-9s lobe %-9s RMSE remapped %.5f\n", lobeTypeName(lobe), lobeTypeName(f.lobe),
+                        f.result.summary.rmseRemapped);
+        CHECK(rep.fits[rep.best].lobe == lobe);
+        CHECK(rep.fits[rep.best].result.summary.rmseRemapped < 0.025);  // 2% noise: RMSE ≈ 0.02
+    }
+}
+
+TEST_CASE("the fit summary is complete and the fitted slice matches the data", "[fit]") {
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(77);
+    const AnisoModelParams truth = test::drawParams(rng);
+    const std::vector<double> slice = test::noisySlice(truth, grid, 0.02, rng);
+    FitOptions o;  // ρ_ref from the data (its minimum), as the CLI does
+    const FitResult r = fitAnisotropicSlice(grid, slice, o);
+    CHECK(r.params.rhoRef == Approx(defaultRhoRef(slice)));
+    CHECK(r.summary.starts == 8);
+    CHECK(r.startCosts.size() == 8);
+    CHECK(r.summary.iterations > 0);
+    CHECK(r.summary.timeMs > 0.0);
+    CHECK(r.summary.rmseRemapped == Approx(std::sqrt(2.0 * r.summary.cost / double(slice.size()))));
+    CHECK(r.summary.cost == Approx(sliceCost(r.params, grid, slice)).epsilon(1e-9));
+    for (double c : r.startCosts) CHECK(r.summary.cost <= c * (1.0 + 1e-12));
+    // Linear RMSE relative to the slice's mean brightness: a few percent.
+    double mean = 0;
+    for (double v : slice) mean += v / double(slice.size());
+    std::printf("data-driven rho_ref %.5g (truth 0.02): RMSE remapped %.4f, linear %.4g 1/sr (mean %.4g)\n",
+                r.params.rhoRef, r.summary.rmseRemapped, r.summary.rmseLinear, mean);
+    CHECK(r.summary.rmseLinear < 0.1 * mean);
+    CHECK_NOTHROW(r.params.validate());
+    // The fit figure renders (heat maps and profiles) at its fixed layout.
+    const Image fig = renderFitFigure(grid, slice, r.params, &r.summary, "draw 77");
+    CHECK(fig.width() > 1200);
+    CHECK(fig.height() > 600);
+}
+
+TEST_CASE("fit options and inputs are validated", "[fit]") {
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::vector<double> slice(grid.nTheta_h() * grid.nPhi_h(), 1.0);
+    FitOptions o;
+    o.multiStart = 0;
+    CHECK_THROWS_WITH(fitAnisotropicSlice(grid, slice, o), Catch::Matchers::Contains("multiStart"));
+    o = FitOptions{};
+    o.nu = 0.2;
+    CHECK_THROWS_WITH(fitAnisotropicSlice(grid, slice, o), Catch::Matchers::Contains("nu"));
+    o = FitOptions{};
+    o.rhoRef = -1.0;
+    CHECK_THROWS_AS(fitAnisotropicSlice(grid, slice, o), ValueError);
+    o = FitOptions{};
+    std::vector<double> shortSlice(10, 1.0);
+    CHECK_THROWS_WITH(fitAnisotropicSlice(grid, shortSlice, o), Catch::Matchers::Contains("values"));
+    slice[5] = std::nan("");
+    CHECK_THROWS_WITH(fitAnisotropicSlice(grid, slice, o), Catch::Matchers::Contains("NaN"));
+    slice[5] = 1.0;
+    // A flat slice is a legitimate (isotropic, featureless) input: the fit must not fail on it.
+    const FitResult flat = fitAnisotropicSlice(grid, slice, o);
+    CHECK(flat.summary.rmseRemapped < 1e-3);
 }
