@@ -18,6 +18,7 @@ add_library(anicoat_core
   src/lowfreq.cpp
   src/parallel.cpp
   src/reconstruct.cpp
+  src/plot.cpp
   src/shift_table.cpp
   src/synth.cpp
   src/synth_optics.cpp
@@ -27,3 +28,4 @@ target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
+add_subdirectory(fit)

@@ -2,7 +2,9 @@ anicoat_test(anicoat_core_tests
   test_halfdiff.cpp
   test_grid.cpp
   test_dataset.cpp
+  test_aniso_model.cpp
   test_characteristic.cpp
+  test_plot.cpp
   test_import.cpp
   test_framework.cpp
   test_synth.cpp

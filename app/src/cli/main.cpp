@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     anicoat::cli::addDatasetCommands(app, rc);
     anicoat::cli::addImportCommands(app, rc);
     anicoat::cli::addFrameworkCommands(app, rc);
+    anicoat::cli::addModelCommands(app, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
