@@ -3,13 +3,16 @@
 add_library(anicoat_core
   src/characteristic.cpp
   src/coating.cpp
+  src/cpu_render.cpp
   src/dataset.cpp
   src/error.cpp
   src/grid.cpp
   src/halfdiff.cpp
   src/image.cpp
   src/image_io.cpp
+  src/mesh.cpp
   src/parallel.cpp
+  src/shading.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core

@@ -1,0 +1,551 @@
+#include "anicoat/app/coating_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/error.h"
+#include "render/gl_api.h"
+
+namespace anicoat {
+
+namespace {
+
+// A texture array holding one atlas with its mips, and the tile means next to it.
+struct AtlasTexture {
+    GLuint atlas = 0;
+    GLuint means = 0;
+    int meansWidth = 1;
+    AtlasLayout layout;
+    std::size_t bytes = 0;
+};
+
+struct TableTexture {
+    GLuint texture = 0;
+    TileSource tiles = TileSource::Characteristic;
+    std::size_t bytes = 0;
+};
+
+struct Program {
+    GLuint id = 0;
+    std::map<std::string, GLint> uniforms;
+};
+
+}  // namespace
+
+struct CoatingRenderer::Impl {
+    detail::GlApi gl;
+    RendererOptions options;
+    RendererLimits limits;
+    std::vector<std::string> shaderLog;
+
+    Program coating, floor;
+    GLuint vao = 0, vbo = 0, ibo = 0;
+    GLsizei indexCount = 0;
+    Bounds bounds;
+    double uvScale = 1.0;
+
+    bool hasCoating = false;
+    AngularGrid grid;
+    UniformAxes axes;
+    double tileSizeMm = 6.3;
+    AtlasTexture charAtlas, fullAtlas;
+    std::map<RenderMode, TableTexture> tables;
+    RenderMode mode = RenderMode::Isotropic;
+
+    ShadingSettings settings;
+    GLuint fbo = 0, colorTex = 0, depthRb = 0;
+    int fbW = 0, fbH = 0;
+    bool rendered = false;
+    std::string lastError;
+
+    GLint uniform(Program& p, const char* name) {
+        auto it = p.uniforms.find(name);
+        if (it != p.uniforms.end()) return it->second;
+        const GLint loc = gl.GetUniformLocation(p.id, name);
+        p.uniforms.emplace(name, loc);
+        return loc;
+    }
+
+    GLuint compile(GLenum stage, const std::string& name) {
+        const ShaderSource src = options.shaders.load(name);
+        shaderLog.push_back(name + ": " + src.origin);
+        const GLuint s = gl.CreateShader(stage);
+        const char* text = src.text.c_str();
+        gl.ShaderSource(s, 1, &text, nullptr);
+        gl.CompileShader(s);
+        GLint ok = 0;
+        gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+        if (!ok) {
+            char log[4096] = {0};
+            gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+            gl.DeleteShader(s);
+            throw Error("shader " + name + " (" + src.origin + ") does not compile: " + log);
+        }
+        return s;
+    }
+
+    Program link(const std::string& vert, const std::string& frag) {
+        const GLuint vs = compile(GL_VERTEX_SHADER, vert);
+        GLuint fs = 0;
+        try {
+            fs = compile(GL_FRAGMENT_SHADER, frag);
+        } catch (...) {
+            gl.DeleteShader(vs);
+            throw;
+        }
+        const GLuint p = gl.CreateProgram();
+        gl.AttachShader(p, vs);
+        gl.AttachShader(p, fs);
+        gl.LinkProgram(p);
+        gl.DeleteShader(vs);
+        gl.DeleteShader(fs);
+        GLint ok = 0;
+        gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+        if (!ok) {
+            char log[4096] = {0};
+            gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+            gl.DeleteProgram(p);
+            throw Error("shaders " + vert + " + " + frag + " do not link: " + log);
+        }
+        return {p, {}};
+    }
+
+    void buildPrograms() {
+        shaderLog.clear();
+        Program c = link("surface_coating.vert", "surface_coating.frag");
+        Program f;
+        try {
+            f = link("surface_coating.vert", "bench_floor.frag");
+        } catch (...) {
+            gl.DeleteProgram(c.id);
+            throw;
+        }
+        if (coating.id) gl.DeleteProgram(coating.id);
+        if (floor.id) gl.DeleteProgram(floor.id);
+        coating = std::move(c);
+        floor = std::move(f);
+    }
+
+    void checkGl(const char* what) {
+        const GLenum e = gl.GetError();
+        if (e != GL_NO_ERROR) {
+            // Drain the queue so the next check starts clean.
+            while (gl.GetError() != GL_NO_ERROR) {
+            }
+            throw Error(std::string("OpenGL error 0x") + [&] {
+                char b[16];
+                std::snprintf(b, sizeof b, "%04x", e);
+                return std::string(b);
+            }() + " during " + what);
+        }
+    }
+
+    AtlasTexture uploadAtlas(const std::vector<const Image*>& tiles, int tileW, int tileH) {
+        AtlasTexture t;
+        t.layout = makeAtlasLayout(tiles.size(), tileW, tileH, limits.maxArrayLayers, limits.maxTextureSize);
+        const AtlasLayout& l = t.layout;
+        gl.GenTextures(1, &t.atlas);
+        gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas);
+        for (int lv = 0; lv < l.levels(); ++lv)
+            gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGBA16F, l.layerW >> lv, l.layerH >> lv, l.layers, 0, GL_RGBA,
+                          GL_FLOAT, nullptr);
+        gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0);
+        gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, kAtlasMaxLod);
+        gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        for (int layer = 0; layer < l.layers; ++layer) {
+            const AtlasLayer data = buildAtlasLayer(l, tiles, layer, false);
+            for (int lv = 0; lv < l.levels(); ++lv)
+                gl.TexSubImage3D(GL_TEXTURE_2D_ARRAY, lv, 0, 0, layer, l.layerW >> lv, l.layerH >> lv, 1, GL_RGBA,
+                                 GL_FLOAT, data.levels[lv].data());
+        }
+        t.bytes = l.bytesRgba16f();
+
+        const auto means = tileMeans(tiles);
+        t.meansWidth = static_cast<int>(std::min<std::size_t>(means.size(), 1024));
+        const int rows = static_cast<int>((means.size() + t.meansWidth - 1) / t.meansWidth);
+        std::vector<float> m(static_cast<std::size_t>(t.meansWidth) * rows * 3, 0.0f);
+        for (std::size_t i = 0; i < means.size(); ++i)
+            for (int c = 0; c < 3; ++c) m[i * 3 + c] = means[i][c];
+        gl.GenTextures(1, &t.means);
+        gl.BindTexture(GL_TEXTURE_2D, t.means);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, t.meansWidth, rows, 0, GL_RGB, GL_FLOAT, m.data());
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        t.bytes += m.size() * sizeof(float);
+        return t;
+    }
+
+    void freeAtlas(AtlasTexture& t) {
+        if (t.atlas) gl.DeleteTextures(1, &t.atlas);
+        if (t.means) gl.DeleteTextures(1, &t.means);
+        t = AtlasTexture{};
+    }
+
+    TableTexture uploadTable(const RenderTable& table) {
+        TableTexture t;
+        t.tiles = table.tiles;
+        const int w = axes.nPhi_h, h = axes.nTheta_h * axes.nTheta_d;
+        std::vector<float> texels(static_cast<std::size_t>(w) * h * 2);
+        for (int ih = 0; ih < axes.nTheta_h; ++ih)
+            for (int id = 0; id < axes.nTheta_d; ++id)
+                for (int ip = 0; ip < axes.nPhi_h; ++ip) {
+                    const std::size_t iT = grid.fullIndex(ih, id, ip);
+                    const std::size_t texel = static_cast<std::size_t>(ih * axes.nTheta_d + id) * w + ip;
+                    texels[texel * 2] = static_cast<float>(table.source[iT]);
+                    texels[texel * 2 + 1] = table.scale[iT];
+                }
+        gl.GenTextures(1, &t.texture);
+        gl.BindTexture(GL_TEXTURE_2D, t.texture);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, w, h, 0, GL_RG, GL_FLOAT, texels.data());
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        t.bytes = texels.size() * sizeof(float);
+        return t;
+    }
+
+    void freeTables() {
+        for (auto& [m, t] : tables)
+            if (t.texture) gl.DeleteTextures(1, &t.texture);
+        tables.clear();
+    }
+
+    bool ensureFramebuffer(int w, int h) {
+        if (fbo && fbW == w && fbH == h) return true;
+        if (!fbo) {
+            gl.GenFramebuffers(1, &fbo);
+            gl.GenTextures(1, &colorTex);
+            gl.GenRenderbuffers(1, &depthRb);
+        }
+        gl.BindTexture(GL_TEXTURE_2D, colorTex);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, depthRb);
+        gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+        gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+        gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTex, 0);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
+        if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            lastError = "the float framebuffer is incomplete";
+            return false;
+        }
+        fbW = w;
+        fbH = h;
+        return true;
+    }
+
+    glm::mat4 viewProjection(int w, int h) const {
+        const Camera& c = settings.camera;
+        const glm::dmat4 view = glm::lookAt(c.eye, c.target, c.up);
+        const double radius = std::max(0.5 * glm::length(bounds.extent()), 1e-6);
+        const double dist = glm::length(c.eye - bounds.center());
+        const double zFar = dist + 2.0 * radius;
+        const double zNear = std::max(dist - 1.5 * radius, zFar * 1e-4);
+        const glm::dmat4 proj = glm::perspective(degToRad(c.fovYDeg), static_cast<double>(w) / h, zNear, zFar);
+        return glm::mat4(proj * view);
+    }
+
+    // Draws with the current framebuffer bound. Throws; callers catch.
+    void draw(bool useFloor, int x, int y, int w, int h) {
+        if (!hasCoating) throw Error("no coating uploaded");
+        if (!indexCount) throw Error("no mesh set");
+        const auto it = tables.find(mode);
+        if (it == tables.end()) throw Error(std::string("mode ") + renderModeName(mode) + " has no table");
+        const TableTexture& table = it->second;
+        const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
+        if (!atlas.atlas) throw Error("the mode's tiles are not uploaded");
+        Program& p = useFloor ? floor : coating;
+
+        gl.Viewport(x, y, w, h);
+        gl.Enable(GL_DEPTH_TEST);
+        gl.DepthFunc(GL_LESS);
+        gl.ClearColor(static_cast<float>(settings.background.x), static_cast<float>(settings.background.y),
+                      static_cast<float>(settings.background.z), 1.0f);
+        gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        gl.UseProgram(p.id);
+        gl.ActiveTexture(GL_TEXTURE0);
+        gl.BindTexture(GL_TEXTURE_2D_ARRAY, atlas.atlas);
+        gl.ActiveTexture(GL_TEXTURE1);
+        gl.BindTexture(GL_TEXTURE_2D, table.texture);
+        gl.ActiveTexture(GL_TEXTURE2);
+        gl.BindTexture(GL_TEXTURE_2D, atlas.means);
+        gl.ActiveTexture(GL_TEXTURE0);
+
+        const glm::mat4 vp = viewProjection(w, h);
+        gl.UniformMatrix4fv(uniform(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+        gl.Uniform1i(uniform(p, "uAtlas"), 0);
+        const double tileScale = settings.metresPerUnit * uvScale / (tileSizeMm * 1e-3);
+        const AtlasLayout& l = atlas.layout;
+        if (useFloor) {
+            gl.Uniform1f(uniform(p, "uTileScale"), static_cast<float>(tileScale * l.tileW / l.layerW));
+            gl.Uniform1i(uniform(p, "uLayers"), l.layers);
+        } else {
+            gl.Uniform1i(uniform(p, "uTable"), 1);
+            gl.Uniform1i(uniform(p, "uMeans"), 2);
+            gl.Uniform1i(uniform(p, "uMeansWidth"), atlas.meansWidth);
+            gl.Uniform3f(uniform(p, "uAxisStart"), static_cast<float>(axes.theta_h0), static_cast<float>(axes.theta_d0),
+                         static_cast<float>(axes.phi_h0));
+            gl.Uniform3f(uniform(p, "uAxisStep"), static_cast<float>(axes.dTheta_h), static_cast<float>(axes.dTheta_d),
+                         static_cast<float>(axes.dPhi_h));
+            gl.Uniform3i(uniform(p, "uAxisCount"), axes.nTheta_h, axes.nTheta_d, axes.nPhi_h);
+            gl.Uniform4i(uniform(p, "uAtlasGrid"), l.cols, l.tilesPerLayer(), l.cellW, l.cellH);
+            gl.Uniform2f(uniform(p, "uLayerSize"), static_cast<float>(l.layerW), static_cast<float>(l.layerH));
+            gl.Uniform2f(uniform(p, "uTileSizePx"), static_cast<float>(l.tileW), static_cast<float>(l.tileH));
+            gl.Uniform1f(uniform(p, "uPad"), static_cast<float>(kAtlasPad));
+            gl.Uniform1f(uniform(p, "uMaxLod"), static_cast<float>(kAtlasMaxLod));
+            const double span = std::max(1.0, std::log2(std::max(l.tileW, l.tileH)) - kAtlasMaxLod);
+            gl.Uniform1f(uniform(p, "uMeanSpan"), static_cast<float>(span));
+            gl.Uniform1f(uniform(p, "uTileScale"), static_cast<float>(tileScale));
+            const glm::vec3 eye(settings.camera.eye), light(settings.light.position);
+            gl.Uniform3f(uniform(p, "uEye"), eye.x, eye.y, eye.z);
+            gl.Uniform3f(uniform(p, "uLightPos"), light.x, light.y, light.z);
+            gl.Uniform1f(uniform(p, "uLightIntensity"), static_cast<float>(settings.light.intensity));
+            const double a = degToRad(settings.alignmentDeg);
+            gl.Uniform2f(uniform(p, "uAlignment"), static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
+            gl.Uniform1i(uniform(p, "uAxisMode"), settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0);
+            const glm::vec3 ad(glm::normalize(settings.axisDirection));
+            gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
+        }
+        gl.BindVertexArray(vao);
+        gl.DrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
+        gl.BindVertexArray(0);
+        gl.UseProgram(0);
+        checkGl("drawing");
+    }
+
+    bool renderOwn(bool useFloor, int w, int h) {
+        try {
+            if (w <= 0 || h <= 0 || w > limits.maxTextureSize || h > limits.maxTextureSize)
+                throw Error("render size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range");
+            if (!ensureFramebuffer(w, h)) return false;
+            gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+            draw(useFloor, 0, 0, w, h);
+            gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+            rendered = true;
+            lastError.clear();
+            return true;
+        } catch (const std::exception& e) {
+            gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+            lastError = e.what();
+            return false;
+        }
+    }
+};
+
+CoatingRenderer::CoatingRenderer(GlGetProcAddress getProcAddress, RendererOptions options)
+    : m_impl(std::make_unique<Impl>()) {
+    Impl& d = *m_impl;
+    d.options = std::move(options);
+    detail::loadGlApi(d.gl, getProcAddress);
+    while (d.gl.GetError() != GL_NO_ERROR) {
+    }
+    d.gl.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &d.limits.maxArrayLayers);
+    d.gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &d.limits.maxTextureSize);
+    auto str = [&](GLenum e) {
+        const auto* s = d.gl.GetString(e);
+        return s ? std::string(reinterpret_cast<const char*>(s)) : std::string("?");
+    };
+    d.limits.version = str(GL_VERSION);
+    d.limits.renderer = str(GL_RENDERER);
+    d.buildPrograms();
+    d.gl.GenVertexArrays(1, &d.vao);
+    d.gl.GenBuffers(1, &d.vbo);
+    d.gl.GenBuffers(1, &d.ibo);
+    d.checkGl("renderer set-up");
+}
+
+CoatingRenderer::~CoatingRenderer() {
+    Impl& d = *m_impl;
+    d.freeAtlas(d.charAtlas);
+    d.freeAtlas(d.fullAtlas);
+    d.freeTables();
+    if (d.coating.id) d.gl.DeleteProgram(d.coating.id);
+    if (d.floor.id) d.gl.DeleteProgram(d.floor.id);
+    if (d.vao) d.gl.DeleteVertexArrays(1, &d.vao);
+    if (d.vbo) d.gl.DeleteBuffers(1, &d.vbo);
+    if (d.ibo) d.gl.DeleteBuffers(1, &d.ibo);
+    if (d.fbo) d.gl.DeleteFramebuffers(1, &d.fbo);
+    if (d.colorTex) d.gl.DeleteTextures(1, &d.colorTex);
+    if (d.depthRb) d.gl.DeleteRenderbuffers(1, &d.depthRb);
+}
+
+const RendererLimits& CoatingRenderer::limits() const { return m_impl->limits; }
+const std::vector<std::string>& CoatingRenderer::shaderLog() const { return m_impl->shaderLog; }
+bool CoatingRenderer::hasCoating() const { return m_impl->hasCoating; }
+const AngularGrid& CoatingRenderer::grid() const { return m_impl->grid; }
+RenderMode CoatingRenderer::mode() const { return m_impl->mode; }
+const Bounds& CoatingRenderer::meshBounds() const { return m_impl->bounds; }
+const ShadingSettings& CoatingRenderer::settings() const { return m_impl->settings; }
+const std::string& CoatingRenderer::lastError() const { return m_impl->lastError; }
+
+UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
+    Impl& d = *m_impl;
+    const auto t0 = std::chrono::steady_clock::now();
+    const UniformAxes axes = uniformAxes(coating.grid);
+    if (!coating.characteristic && !coating.full)
+        throw ValueError("coating '" + coating.name + "' has neither a characteristic slice nor a full set");
+    AtlasTexture charAtlas, fullAtlas;
+    try {
+        if (coating.characteristic)
+            charAtlas = d.uploadAtlas(tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
+                                      coating.tileHeightPx);
+        if (coating.full && d.options.uploadFullSet)
+            fullAtlas = d.uploadAtlas(tileImages(coating, TileSource::Full), coating.tileWidthPx, coating.tileHeightPx);
+        d.checkGl("uploading the coating");
+    } catch (...) {
+        d.freeAtlas(charAtlas);
+        d.freeAtlas(fullAtlas);
+        throw;
+    }
+    d.freeAtlas(d.charAtlas);
+    d.freeAtlas(d.fullAtlas);
+    d.freeTables();
+    d.charAtlas = charAtlas;
+    d.fullAtlas = fullAtlas;
+    d.grid = coating.grid;
+    d.axes = axes;
+    d.tileSizeMm = coating.tileSizeMm();
+    d.hasCoating = true;
+    if (d.charAtlas.atlas) d.tables[RenderMode::Isotropic] = d.uploadTable(isotropicTable(d.grid));
+    if (d.fullAtlas.atlas) d.tables[RenderMode::Reference] = d.uploadTable(referenceTable(d.grid));
+    d.mode = d.fullAtlas.atlas ? RenderMode::Reference : RenderMode::Isotropic;
+    d.gl.Finish();
+    UploadSummary s;
+    s.uploadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    s.characteristicLayout = d.charAtlas.layout;
+    s.fullLayout = d.fullAtlas.layout;
+    s.gpuBytes = d.charAtlas.bytes + d.fullAtlas.bytes;
+    return s;
+}
+
+void CoatingRenderer::setTable(RenderMode mode, const RenderTable& table) {
+    Impl& d = *m_impl;
+    if (!d.hasCoating) throw ValueError("setTable: no coating uploaded");
+    const AtlasTexture& atlas = table.tiles == TileSource::Full ? d.fullAtlas : d.charAtlas;
+    if (!atlas.atlas) throw ValueError(std::string("setTable: the coating has no ") +
+                                       (table.tiles == TileSource::Full ? "full set" : "characteristic slice"));
+    table.validate(d.grid, atlas.layout.tiles);
+    TableTexture t = d.uploadTable(table);
+    auto it = d.tables.find(mode);
+    if (it != d.tables.end() && it->second.texture) d.gl.DeleteTextures(1, &it->second.texture);
+    d.tables[mode] = t;
+}
+
+bool CoatingRenderer::hasMode(RenderMode mode) const { return m_impl->tables.count(mode) != 0; }
+
+void CoatingRenderer::setMode(RenderMode mode) {
+    if (!hasMode(mode)) throw ValueError(std::string("render mode ") + renderModeName(mode) + " is not available");
+    m_impl->mode = mode;
+}
+
+void CoatingRenderer::setMesh(const Mesh& mesh) {
+    Impl& d = *m_impl;
+    mesh.validate();
+    if (mesh.indices.size() > static_cast<std::size_t>(std::numeric_limits<GLsizei>::max()))
+        throw FormatError("mesh '" + mesh.name + "' has too many indices");
+    struct Vertex {
+        float p[3], n[3], uv[2], t[4];
+    };
+    std::vector<Vertex> v(mesh.vertexCount());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const auto& P = mesh.positions[i];
+        const auto& N = mesh.normals[i];
+        const auto& U = mesh.uvs[i];
+        const auto& T = mesh.tangents[i];
+        v[i] = {{P.x, P.y, P.z}, {N.x, N.y, N.z}, {U.x, U.y}, {T.x, T.y, T.z, T.w}};
+    }
+    d.gl.BindVertexArray(d.vao);
+    d.gl.BindBuffer(GL_ARRAY_BUFFER, d.vbo);
+    d.gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
+    d.gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, d.ibo);
+    d.gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+                    mesh.indices.data(), GL_STATIC_DRAW);
+    const auto stride = static_cast<GLsizei>(sizeof(Vertex));
+    d.gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, p)));
+    d.gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, n)));
+    d.gl.VertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, uv)));
+    d.gl.VertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(Vertex, t)));
+    for (GLuint a = 0; a < 4; ++a) d.gl.EnableVertexAttribArray(a);
+    d.gl.BindVertexArray(0);
+    d.checkGl("uploading the mesh");
+    d.indexCount = static_cast<GLsizei>(mesh.indices.size());
+    d.bounds = anicoat::meshBounds(mesh);
+    d.uvScale = mesh.uvScale;
+}
+
+void CoatingRenderer::setSettings(const ShadingSettings& settings) {
+    settings.validate();
+    m_impl->settings = settings;
+}
+
+bool CoatingRenderer::render(int width, int height) { return m_impl->renderOwn(false, width, height); }
+bool CoatingRenderer::renderFloor(int width, int height) { return m_impl->renderOwn(true, width, height); }
+
+bool CoatingRenderer::renderTo(unsigned framebuffer, int x, int y, int width, int height) {
+    Impl& d = *m_impl;
+    try {
+        if (width <= 0 || height <= 0) throw Error("empty viewport");
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+        d.draw(false, x, y, width, height);
+        d.lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        d.lastError = e.what();
+        return false;
+    }
+}
+
+Image CoatingRenderer::readPixels() const {
+    Impl& d = *m_impl;
+    if (!d.rendered) return {};
+    std::vector<float> rgba(static_cast<std::size_t>(d.fbW) * d.fbH * 4);
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, d.fbo);
+    d.gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    d.gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    d.gl.ReadPixels(0, 0, d.fbW, d.fbH, GL_RGBA, GL_FLOAT, rgba.data());
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    Image out(d.fbW, d.fbH, 3);
+    for (int y = 0; y < d.fbH; ++y) {
+        const float* src = &rgba[static_cast<std::size_t>(d.fbH - 1 - y) * d.fbW * 4];  // GL rows go up
+        for (int x = 0; x < d.fbW; ++x)
+            for (int c = 0; c < 3; ++c) out.at(x, y, c) = src[x * 4 + c];
+    }
+    return out;
+}
+
+void CoatingRenderer::finish() const { m_impl->gl.Finish(); }
+
+std::size_t CoatingRenderer::gpuBytes(RenderMode mode) const {
+    const Impl& d = *m_impl;
+    const auto it = d.tables.find(mode);
+    if (it == d.tables.end()) return 0;
+    const AtlasTexture& atlas = it->second.tiles == TileSource::Full ? d.fullAtlas : d.charAtlas;
+    return atlas.bytes + it->second.bytes;
+}
+
+bool CoatingRenderer::reloadShaders() {
+    try {
+        m_impl->buildPrograms();
+        return true;
+    } catch (const std::exception& e) {
+        m_impl->lastError = e.what();
+        return false;
+    }
+}
+
+}  // namespace anicoat

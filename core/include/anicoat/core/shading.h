@@ -1,0 +1,165 @@
+// The shading model shared by the GL renderer (shaders/surface_coating.frag) and the CPU
+// reference (cpu_render.h): scene settings, the per-fragment half/difference lookup with
+// trilinear interpolation, the render tables that drive every mode, and the tile atlas layout
+// with its mip chain. The GLSL side mirrors these functions name for name.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "anicoat/core/coating.h"
+#include "anicoat/core/grid.h"
+#include "anicoat/core/image.h"
+
+namespace anicoat {
+
+// ---------------------------------------------------------------------------------------------
+// Scene
+
+struct Camera {
+    glm::dvec3 eye{0.0, 0.6, 4.2};
+    glm::dvec3 target{0.0, 0.0, 0.0};
+    glm::dvec3 up{0.0, 1.0, 0.0};
+    double fovYDeg = 30.0;  // vertical field of view
+    void validate() const;
+};
+
+// A point light: radiance = BRDF · cosθi · intensity / r², r in scene units.
+struct PointLight {
+    glm::dvec3 position{2.5, 3.0, 4.0};
+    double intensity = 30.0;
+    void validate() const;
+};
+
+enum class AnisotropyAxis {
+    UvTangent,       // the mesh's tangent (∂P/∂u)
+    WorldDirection,  // a world direction projected onto the tangent plane
+};
+
+struct ShadingSettings {
+    Camera camera;
+    PointLight light;
+    double alignmentDeg = 0.0;  // rotation of the anisotropy tangent about the normal
+    AnisotropyAxis axis = AnisotropyAxis::UvTangent;
+    glm::dvec3 axisDirection{0.0, 0.0, 1.0};  // for WorldDirection
+    double metresPerUnit = 0.03;              // physical size of one scene unit
+    glm::dvec3 background{0.0, 0.0, 0.0};     // linear RGB where no surface is hit
+    void validate() const;
+};
+
+// The local shading frame: n = z, t = x (φ = 0), b = y (MERL convention, halfdiff.h).
+struct ShadingFrame {
+    glm::dvec3 t, b, n;
+};
+
+// Frame from a normal and a raw tangent (orthogonalized, then rotated by `alignment` radians
+// about n). For WorldDirection the raw tangent is the direction projected onto the plane; when
+// it is parallel to n the uv tangent is used instead.
+ShadingFrame shadingFrame(const glm::dvec3& normal, const glm::dvec3& uvTangent, const ShadingSettings& s);
+
+// The lookup angles of one fragment. θd = angle(ωi, h) (Rusinkiewicz 1998); φd is not looked
+// up: it is fixed by the capture (Filip et al. 2021, Sec. 4).
+struct LookupAngles {
+    double theta_h = 0.0, phi_h = 0.0, theta_d = 0.0;
+    double cosTheta_i = 0.0, cosTheta_o = 0.0;
+};
+LookupAngles lookupAngles(const glm::dvec3& wiLocal, const glm::dvec3& woLocal);
+
+// ---------------------------------------------------------------------------------------------
+// Trilinear lookup over the grid
+
+// A uniform grid as the shader sees it: start, step and count per axis.
+struct UniformAxes {
+    double theta_h0 = 0, dTheta_h = 0, theta_d0 = 0, dTheta_d = 0, phi_h0 = 0, dPhi_h = 0;
+    int nTheta_h = 0, nTheta_d = 0, nPhi_h = 0;
+};
+// Throws ValueError when an axis is not uniform (within 1e-6 rad) or φh does not cover the full
+// circle (nφh · Δφh = 2π); the GL renderer needs both.
+UniformAxes uniformAxes(const AngularGrid& grid);
+
+// The eight (θh, θd, φh) grid corners around a lookup, with weights summing to 1.
+// Clamping (documented in docs/renderer.md): θh and θd outside the captured range take the
+// nearest captured value (the edge image, no extrapolation); φh wraps around the circle.
+struct Corner {
+    int ih, id, ip;
+    double weight;
+};
+std::array<Corner, 8> lookupCorners(const UniformAxes& axes, double theta_h, double theta_d, double phi_h);
+
+// ---------------------------------------------------------------------------------------------
+// Render tables: every mode is "image source[iT] scaled by scale[iT]" for each grid cell iT
+// (fullIndex layout). Reference: source = iT over the full set. Isotropic: the characteristic
+// image of the same (θh, θd), s = 1. Weighting: the same image, s = B/B_C (Filip et al. 2021,
+// Sec. 6 step 3). Shift and parametric: the shift table (Sec. 6 step 4, Fig. 13).
+
+enum class RenderMode { Reference, Shift, Isotropic, Weighting, Parametric };
+const char* renderModeName(RenderMode mode);
+RenderMode parseRenderMode(const std::string& name);  // throws ValueError listing the names
+
+enum class TileSource { Full, Characteristic };
+
+struct RenderTable {
+    TileSource tiles = TileSource::Characteristic;
+    std::vector<std::uint32_t> source;  // image index into the full set or characteristic slice
+    std::vector<float> scale;
+    void validate(const AngularGrid& grid, std::size_t imageCount) const;
+};
+
+RenderTable referenceTable(const AngularGrid& grid);
+RenderTable isotropicTable(const AngularGrid& grid);
+// `scale` in fullIndex layout (B/B_C for the weighting baseline).
+RenderTable characteristicScaledTable(const AngularGrid& grid, const std::vector<float>& scale);
+// A shift table: θh source indices (iS, same θd) and scales, both in fullIndex layout.
+RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
+                             const std::vector<float>& scale);
+
+// ---------------------------------------------------------------------------------------------
+// Tile atlas: tiles packed several per array layer, each padded with its own wrapped content so
+// that hardware bilinear filtering and the mip chain never mix neighbouring tiles.
+
+inline constexpr int kAtlasMaxLod = 3;  // mip levels 0..3 are stored
+// 12 texels of wrap padding: at level 3 (8:1) the bilinear footprint reaches 1.5 level-3 texels
+// = 12 level-0 texels outside the tile, so every texel that can be fetched is a wrapped copy.
+inline constexpr int kAtlasPad = 12;
+
+struct AtlasLayout {
+    int tileW = 0, tileH = 0;
+    int cellW = 0, cellH = 0;   // tile + 2 pad, rounded up to a multiple of 2^kAtlasMaxLod
+    int cols = 0, rows = 0;     // cells per layer
+    int layers = 0;
+    int layerW = 0, layerH = 0;
+    std::size_t tiles = 0;
+    int tilesPerLayer() const { return cols * rows; }
+    int levels() const { return kAtlasMaxLod + 1; }
+    // Bytes of one RGBA16F copy with all stored levels.
+    std::size_t bytesRgba16f() const;
+};
+
+// Packs `tiles` tiles into as few layers as the limits allow (then as square layers as possible).
+// Throws ValueError when they cannot fit.
+AtlasLayout makeAtlasLayout(std::size_t tiles, int tileW, int tileH, int maxLayers, int maxTextureSize);
+
+// One layer of the atlas at every stored level, RGBA float (alpha 1). Level 0 holds each tile
+// with its wrapped padding; level L is the 2×2 box average of level L−1.
+struct AtlasLayer {
+    std::vector<std::vector<float>> levels;  // levels[L]: (layerW >> L) × (layerH >> L) × 4
+};
+AtlasLayer buildAtlasLayer(const AtlasLayout& layout, const std::vector<const Image*>& tiles, int layer,
+                           bool roundToHalf);
+
+// The per-image spatial means (RGB), used where a pixel covers more than 2^kAtlasMaxLod texels.
+std::vector<glm::vec3> tileMeans(const std::vector<const Image*>& tiles);
+
+// The images a table refers to, in order.
+std::vector<const Image*> tileImages(const Coating& coating, TileSource source);
+
+// The mip level the renderer uses for a footprint of `texelsPerPixel` level-0 texels.
+inline double mipLevel(double texelsPerPixel) { return texelsPerPixel > 1.0 ? std::log2(texelsPerPixel) : 0.0; }
+
+}  // namespace anicoat

@@ -1,0 +1,328 @@
+#include "anicoat/core/shading.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/error.h"
+
+namespace anicoat {
+
+namespace {
+
+bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Round to the nearest IEEE half (as a GL_RGBA16F upload stores it), keeping the CPU reference
+// on exactly the values the GPU samples.
+float toHalfPrecision(float v) {
+    if (v == 0.0f || !std::isfinite(v)) return v;
+    const float a = std::fabs(v);
+    if (a >= 65504.0f) return std::copysign(65504.0f, v);
+    int e;
+    std::frexp(a, &e);                            // a = m · 2^e, m in [0.5, 1)
+    const int exp = std::max(e - 1, -14);         // half's smallest normal exponent is −14
+    const float ulp = std::ldexp(1.0f, exp - 10); // 10 mantissa bits
+    return std::copysign(std::nearbyint(a / ulp) * ulp, v);
+}
+
+}  // namespace
+
+void Camera::validate() const {
+    if (!finite(eye) || !finite(target) || !finite(up)) throw ValueError("camera: eye, target and up must be finite");
+    if (glm::length(eye - target) < 1e-9) throw ValueError("camera: eye and target coincide");
+    if (glm::length(glm::cross(glm::normalize(target - eye), up)) < 1e-6)
+        throw ValueError("camera: up is parallel to the viewing direction");
+    if (!(fovYDeg > 0.5 && fovYDeg < 179.0)) throw ValueError("camera: fov must be in (0.5°, 179°)");
+}
+
+void PointLight::validate() const {
+    if (!finite(position)) throw ValueError("light: position must be finite");
+    if (!(intensity >= 0.0) || !std::isfinite(intensity)) throw ValueError("light: intensity must be >= 0");
+}
+
+void ShadingSettings::validate() const {
+    camera.validate();
+    light.validate();
+    if (!std::isfinite(alignmentDeg)) throw ValueError("alignment must be finite");
+    if (axis == AnisotropyAxis::WorldDirection && !(glm::length(axisDirection) > 1e-9 && finite(axisDirection)))
+        throw ValueError("anisotropy axis direction must be a finite non-zero vector");
+    if (!(metresPerUnit > 0.0) || !std::isfinite(metresPerUnit)) throw ValueError("metres per scene unit must be > 0");
+    if (!finite(background)) throw ValueError("background must be finite");
+}
+
+ShadingFrame shadingFrame(const glm::dvec3& normal, const glm::dvec3& uvTangent, const ShadingSettings& s) {
+    const glm::dvec3 n = glm::normalize(normal);
+    glm::dvec3 raw = uvTangent;
+    if (s.axis == AnisotropyAxis::WorldDirection) {
+        const glm::dvec3 d = glm::normalize(s.axisDirection);
+        const glm::dvec3 p = d - n * glm::dot(n, d);
+        if (glm::length(p) > 1e-4) raw = p;
+    }
+    glm::dvec3 t = raw - n * glm::dot(n, raw);
+    const double len = glm::length(t);
+    if (len > 1e-12) {
+        t /= len;
+    } else {
+        const glm::dvec3 a = std::fabs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+        t = glm::normalize(glm::cross(n, a));
+    }
+    glm::dvec3 b = glm::cross(n, t);
+    const double a = degToRad(s.alignmentDeg);
+    const double c = std::cos(a), sn = std::sin(a);
+    const glm::dvec3 tr = c * t + sn * b;
+    return {tr, glm::cross(n, tr), n};
+}
+
+LookupAngles lookupAngles(const glm::dvec3& wiLocal, const glm::dvec3& woLocal) {
+    LookupAngles la;
+    const glm::dvec3 wi = glm::normalize(wiLocal), wo = glm::normalize(woLocal);
+    la.cosTheta_i = wi.z;
+    la.cosTheta_o = wo.z;
+    glm::dvec3 h = wi + wo;
+    const double len = glm::length(h);
+    h = len > 1e-12 ? h / len : glm::dvec3(0, 0, 1);
+    la.theta_h = std::acos(std::clamp(h.z, -1.0, 1.0));
+    la.phi_h = std::atan2(h.y, h.x);
+    if (la.phi_h < 0.0) la.phi_h += 2.0 * kPi;
+    la.theta_d = std::acos(std::clamp(glm::dot(wi, h), -1.0, 1.0));
+    return la;
+}
+
+UniformAxes uniformAxes(const AngularGrid& grid) {
+    grid.validate();
+    UniformAxes u;
+    auto axis = [](const std::vector<double>& v, const char* name, double& start, double& step, int& count) {
+        start = v.front();
+        count = static_cast<int>(v.size());
+        step = count > 1 ? (v.back() - v.front()) / (count - 1) : 1.0;
+        for (int i = 0; i < count; ++i)
+            if (std::fabs(v[i] - (start + i * step)) > 1e-6)
+                throw ValueError(std::string("the renderer needs a uniform grid; axis ") + name + " is not uniform");
+    };
+    axis(grid.theta_h, "theta_h", u.theta_h0, u.dTheta_h, u.nTheta_h);
+    axis(grid.theta_d, "theta_d", u.theta_d0, u.dTheta_d, u.nTheta_d);
+    axis(grid.phi_h, "phi_h", u.phi_h0, u.dPhi_h, u.nPhi_h);
+    if (u.nPhi_h > 1 && std::fabs(u.nPhi_h * u.dPhi_h - 2.0 * kPi) > 1e-6)
+        throw ValueError("the renderer needs phi_h to cover the full circle (n_phi_h * step = 360°)");
+    if (u.nPhi_h == 1) u.dPhi_h = 2.0 * kPi;
+    return u;
+}
+
+namespace {
+
+// Clamped linear position along an axis: lower index, upper index, fraction.
+void clampedSegment(double x, double x0, double dx, int n, int& i0, int& i1, double& f) {
+    double p = n > 1 ? (x - x0) / dx : 0.0;
+    p = std::clamp(p, 0.0, static_cast<double>(n - 1));
+    i0 = std::min(static_cast<int>(std::floor(p)), n - 1);
+    i1 = std::min(i0 + 1, n - 1);
+    f = p - i0;
+}
+
+}  // namespace
+
+std::array<Corner, 8> lookupCorners(const UniformAxes& a, double theta_h, double theta_d, double phi_h) {
+    int h0, h1, d0, d1;
+    double fh, fd;
+    clampedSegment(theta_h, a.theta_h0, a.dTheta_h, a.nTheta_h, h0, h1, fh);
+    clampedSegment(theta_d, a.theta_d0, a.dTheta_d, a.nTheta_d, d0, d1, fd);
+    // φh wraps: position in [0, n).
+    double p = (phi_h - a.phi_h0) / a.dPhi_h;
+    p = std::fmod(p, static_cast<double>(a.nPhi_h));
+    if (p < 0.0) p += a.nPhi_h;
+    int p0 = static_cast<int>(std::floor(p));
+    if (p0 >= a.nPhi_h) p0 = 0;
+    const double fp = std::clamp(p - p0, 0.0, 1.0);
+    const int p1 = (p0 + 1) % a.nPhi_h;
+    std::array<Corner, 8> c{};
+    int k = 0;
+    for (int ih = 0; ih < 2; ++ih)
+        for (int id = 0; id < 2; ++id)
+            for (int ip = 0; ip < 2; ++ip) {
+                const double w = (ih ? fh : 1 - fh) * (id ? fd : 1 - fd) * (ip ? fp : 1 - fp);
+                c[k++] = {ih ? h1 : h0, id ? d1 : d0, ip ? p1 : p0, w};
+            }
+    return c;
+}
+
+const char* renderModeName(RenderMode mode) {
+    switch (mode) {
+        case RenderMode::Reference: return "reference";
+        case RenderMode::Shift: return "shift";
+        case RenderMode::Isotropic: return "iso";
+        case RenderMode::Weighting: return "weight";
+        case RenderMode::Parametric: return "parametric";
+    }
+    return "?";
+}
+
+RenderMode parseRenderMode(const std::string& name) {
+    for (RenderMode m : {RenderMode::Reference, RenderMode::Shift, RenderMode::Isotropic, RenderMode::Weighting,
+                         RenderMode::Parametric})
+        if (name == renderModeName(m)) return m;
+    if (name == "isotropic") return RenderMode::Isotropic;
+    if (name == "weighting") return RenderMode::Weighting;
+    throw ValueError("unknown render mode '" + name + "' (reference, shift, iso, weight, parametric)");
+}
+
+void RenderTable::validate(const AngularGrid& grid, std::size_t imageCount) const {
+    const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
+    if (source.size() != n || scale.size() != n)
+        throw ValueError("render table has " + std::to_string(source.size()) + " entries, the grid needs " +
+                         std::to_string(n));
+    for (std::size_t i = 0; i < n; ++i) {
+        if (source[i] >= imageCount)
+            throw ValueError("render table entry " + std::to_string(i) + " refers to image " +
+                             std::to_string(source[i]) + " of " + std::to_string(imageCount));
+        if (!(scale[i] >= 0.0f) || !std::isfinite(scale[i]))
+            throw ValueError("render table entry " + std::to_string(i) + " has scale " + std::to_string(scale[i]));
+    }
+}
+
+RenderTable referenceTable(const AngularGrid& grid) {
+    RenderTable t;
+    t.tiles = TileSource::Full;
+    const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
+    t.source.resize(n);
+    for (std::size_t i = 0; i < n; ++i) t.source[i] = static_cast<std::uint32_t>(i);
+    t.scale.assign(n, 1.0f);
+    return t;
+}
+
+RenderTable characteristicScaledTable(const AngularGrid& grid, const std::vector<float>& scale) {
+    RenderTable t;
+    t.tiles = TileSource::Characteristic;
+    const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
+    ANICOAT_CHECK(scale.size() == n, "characteristicScaledTable: scale size");
+    t.source.resize(n);
+    for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < grid.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip)
+                t.source[grid.fullIndex(ih, id, ip)] = static_cast<std::uint32_t>(grid.charIndex(ih, id));
+    t.scale = scale;
+    return t;
+}
+
+RenderTable isotropicTable(const AngularGrid& grid) {
+    return characteristicScaledTable(grid, std::vector<float>(grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h(), 1.0f));
+}
+
+RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
+                             const std::vector<float>& scale) {
+    const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
+    if (sourceTheta_h.size() != n || scale.size() != n)
+        throw ValueError("shift table size does not match the grid");
+    RenderTable t;
+    t.tiles = TileSource::Characteristic;
+    t.source.resize(n);
+    for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < grid.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip) {
+                const std::size_t iT = grid.fullIndex(ih, id, ip);
+                if (sourceTheta_h[iT] >= grid.nTheta_h())
+                    throw ValueError("shift table entry " + std::to_string(iT) + " has theta_h source " +
+                                     std::to_string(sourceTheta_h[iT]) + " outside the grid");
+                t.source[iT] = static_cast<std::uint32_t>(grid.charIndex(sourceTheta_h[iT], id));
+            }
+    t.scale = scale;
+    return t;
+}
+
+std::size_t AtlasLayout::bytesRgba16f() const {
+    std::size_t total = 0;
+    for (int l = 0; l < levels(); ++l)
+        total += static_cast<std::size_t>(layerW >> l) * (layerH >> l) * layers * 8;
+    return total;
+}
+
+AtlasLayout makeAtlasLayout(std::size_t tiles, int tileW, int tileH, int maxLayers, int maxTextureSize) {
+    if (tiles == 0 || tileW <= 0 || tileH <= 0) throw ValueError("atlas: no tiles to pack");
+    AtlasLayout l;
+    l.tiles = tiles;
+    l.tileW = tileW;
+    l.tileH = tileH;
+    constexpr int kAlign = 1 << kAtlasMaxLod;
+    l.cellW = (tileW + 2 * kAtlasPad + kAlign - 1) / kAlign * kAlign;
+    l.cellH = (tileH + 2 * kAtlasPad + kAlign - 1) / kAlign * kAlign;
+    const std::size_t perLayer = (tiles + maxLayers - 1) / static_cast<std::size_t>(std::max(maxLayers, 1));
+    l.cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(perLayer))));
+    l.rows = static_cast<int>((perLayer + l.cols - 1) / l.cols);
+    l.layerW = l.cols * l.cellW;
+    l.layerH = l.rows * l.cellH;
+    if (l.layerW > maxTextureSize || l.layerH > maxTextureSize)
+        throw ValueError("atlas: " + std::to_string(tiles) + " tiles of " + std::to_string(tileW) + "x" +
+                         std::to_string(tileH) + " do not fit " + std::to_string(maxLayers) + " layers of " +
+                         std::to_string(maxTextureSize) + " texels");
+    l.layers = static_cast<int>((tiles + l.tilesPerLayer() - 1) / l.tilesPerLayer());
+    return l;
+}
+
+AtlasLayer buildAtlasLayer(const AtlasLayout& layout, const std::vector<const Image*>& tiles, int layer,
+                           bool roundHalf) {
+    AtlasLayer out;
+    out.levels.resize(layout.levels());
+    auto& l0 = out.levels[0];
+    l0.assign(static_cast<std::size_t>(layout.layerW) * layout.layerH * 4, 0.0f);
+    for (int c = 0; c < layout.tilesPerLayer(); ++c) {
+        const std::size_t k = static_cast<std::size_t>(layer) * layout.tilesPerLayer() + c;
+        if (k >= tiles.size()) break;
+        const Image& img = *tiles[k];
+        ANICOAT_CHECK(img.width() == layout.tileW && img.height() == layout.tileH, "atlas: tile size differs");
+        const int ch = img.channels();
+        const int x0 = (c % layout.cols) * layout.cellW, y0 = (c / layout.cols) * layout.cellH;
+        for (int y = 0; y < layout.cellH; ++y) {
+            const int ty = ((y - kAtlasPad) % layout.tileH + layout.tileH) % layout.tileH;
+            for (int x = 0; x < layout.cellW; ++x) {
+                const int tx = ((x - kAtlasPad) % layout.tileW + layout.tileW) % layout.tileW;
+                float* dst = &l0[(static_cast<std::size_t>(y0 + y) * layout.layerW + (x0 + x)) * 4];
+                for (int i = 0; i < 3; ++i) {
+                    const float v = img.at(tx, ty, ch >= 3 ? i : 0);
+                    dst[i] = roundHalf ? toHalfPrecision(v) : v;
+                }
+                dst[3] = 1.0f;
+            }
+        }
+    }
+    for (int lv = 1; lv < layout.levels(); ++lv) {
+        const int pw = layout.layerW >> (lv - 1), w = layout.layerW >> lv, h = layout.layerH >> lv;
+        const auto& prev = out.levels[lv - 1];
+        auto& cur = out.levels[lv];
+        cur.resize(static_cast<std::size_t>(w) * h * 4);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int i = 0; i < 4; ++i) {
+                    auto at = [&](int xx, int yy) { return prev[(static_cast<std::size_t>(yy) * pw + xx) * 4 + i]; };
+                    const float v = 0.25f * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) +
+                                             at(2 * x + 1, 2 * y + 1));
+                    cur[(static_cast<std::size_t>(y) * w + x) * 4 + i] = roundHalf ? toHalfPrecision(v) : v;
+                }
+    }
+    return out;
+}
+
+std::vector<glm::vec3> tileMeans(const std::vector<const Image*>& tiles) {
+    std::vector<glm::vec3> means;
+    means.reserve(tiles.size());
+    for (const Image* img : tiles) {
+        const auto m = img->channelMeans();
+        means.emplace_back(m[0], m.size() >= 3 ? m[1] : m[0], m.size() >= 3 ? m[2] : m[0]);
+    }
+    return means;
+}
+
+std::vector<const Image*> tileImages(const Coating& coating, TileSource source) {
+    std::vector<const Image*> out;
+    if (source == TileSource::Full) {
+        if (!coating.full) throw ValueError("coating '" + coating.name + "' has no full reference set");
+        for (const auto& i : coating.full->images) out.push_back(&i);
+    } else {
+        if (!coating.characteristic) throw ValueError("coating '" + coating.name + "' has no characteristic slice");
+        for (const auto& i : coating.characteristic->images) out.push_back(&i);
+    }
+    return out;
+}
+
+}  // namespace anicoat

@@ -1,0 +1,21 @@
+// The benchmark floor: eight plain mipmapped fetches from the same texture array per fragment,
+// no shading, the least any 8-corner lookup must cost.
+#version 330 core
+
+in vec3 vPosition;
+in vec3 vNormal;
+in vec3 vTangent;
+in vec2 vUv;
+
+uniform sampler2DArray uAtlas;
+uniform float uTileScale;
+uniform int uLayers;
+
+out vec4 fragColor;
+
+void main() {
+    vec2 uv = vUv * uTileScale;
+    vec3 c = vec3(0.0);
+    for (int k = 0; k < 8; ++k) c += texture(uAtlas, vec3(uv, float((k * 7) % uLayers))).rgb;
+    fragColor = vec4(c * 0.125, 1.0);
+}

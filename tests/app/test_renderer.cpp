@@ -1,0 +1,170 @@
+// The GL renderer against the CPU reference and the properties of issue 6 (tests on llvmpipe).
+#include <catch2/catch.hpp>
+
+#include "anicoat/core/error.h"
+#include "anicoat/core/mesh.h"
+#include "render_fixture.h"
+#include "test_coating.h"
+
+using namespace anicoat;
+using namespace anicoat::test;
+
+namespace {
+
+constexpr int kSize = 128;
+
+Image renderGl(const Coating& coating, RenderMode mode, const ShadingSettings& s, const RenderTable* table = nullptr,
+               int size = kSize) {
+    CoatingRenderer& r = gl().renderer;
+    r.setCoating(coating);
+    if (table) r.setTable(mode, *table);
+    r.setMode(mode);
+    r.setMesh(makeUvSphere(1.0, 192, 96));
+    r.setSettings(s);
+    REQUIRE(r.render(size, size));
+    return r.readPixels();
+}
+
+}  // namespace
+
+TEST_CASE("GL and CPU renders of the sphere agree", "[gpu]") {
+    const Coating coating = analyticCoating();
+    // Two scales: close up (mip levels 0–2, sparkle resolved) and far (footprint beyond the
+    // stored levels, fading to the tile means).
+    for (double metresPerUnit : {0.004, 0.05}) {
+        const ShadingSettings s = testSettings(metresPerUnit);
+        for (RenderMode mode : {RenderMode::Reference, RenderMode::Isotropic}) {
+            const Image glImg = renderGl(coating, mode, s);
+            const CpuShadingData data(coating, mode == RenderMode::Reference ? referenceTable(coating.grid)
+                                                                           : isotropicTable(coating.grid));
+            std::vector<unsigned char> coverage;
+            const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
+            const auto mask = interior(coverage, kSize, kSize);
+            const double d = meanRelativeDifference(glImg, cpu, &mask);
+            INFO("mode " << renderModeName(mode) << ", metres/unit " << metresPerUnit << ": mean relative difference "
+                         << d);
+            WARN("GL vs CPU " << renderModeName(mode) << " at " << metresPerUnit << " m/unit: " << d);
+            CHECK(imageSum(cpu) > 1.0);
+            // 1%: the tolerance of issue 6. What remains is float vs double shading, llvmpipe's
+            // 2×2-quad derivatives against the ray differentials, and the tessellated sphere.
+            CHECK(d < 0.01);
+        }
+    }
+}
+
+TEST_CASE("A light behind the surface gives black", "[gpu]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings s = testSettings();
+    s.camera.eye = {0.0, 0.0, 5.0};
+    s.light.position = {0.0, 0.0, 4.0};
+    const Image front = renderGl(coating, RenderMode::Reference, s);
+    CHECK(imageSum(front) > 1.0);
+    // Every visible point has n·ẑ > 1/5; a light far along −z is below all of their horizons.
+    s.light.position = {0.0, 0.0, -1000.0};
+    s.light.intensity = 1e6;
+    const Image back = renderGl(coating, RenderMode::Reference, s);
+    CHECK(imageSum(back) == 0.0);
+}
+
+TEST_CASE("Rotating the alignment by 360 degrees gives the same image", "[gpu]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings s = testSettings();
+    s.alignmentDeg = 20.0;
+    const Image a = renderGl(coating, RenderMode::Reference, s);
+    s.alignmentDeg = 380.0;
+    const Image b = renderGl(coating, RenderMode::Reference, s);
+    s.alignmentDeg = 65.0;
+    const Image c = renderGl(coating, RenderMode::Reference, s);
+    const double same = meanRelativeDifference(b, a), other = meanRelativeDifference(c, a);
+    INFO("360° apart: " << same << ", 45° apart: " << other);
+    CHECK(same < 1e-4);  // float rounding of cos/sin of 380° only
+    CHECK(other > 0.01); // the alignment does change the anisotropic image
+}
+
+TEST_CASE("The table-driven shift mode matches rendering the materialized shifted images", "[gpu]") {
+    const Coating coating = analyticCoating();
+    const AngularGrid& g = coating.grid;
+    // A shift-shaped table: each target θh takes a source θh at or below it, scaled.
+    std::vector<std::uint16_t> src(g.nTheta_h() * g.nTheta_d() * g.nPhi_h());
+    std::vector<float> scale(src.size());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+                const std::size_t iT = g.fullIndex(ih, id, ip);
+                src[iT] = static_cast<std::uint16_t>(ih > ip % 3 ? ih - ip % 3 : 0);
+                scale[iT] = 0.5f + 0.1f * static_cast<float>((ih + 3 * ip) % 7);
+            }
+    const RenderTable table = shiftRenderTable(g, src, scale);
+    Coating materialized = coating;
+    for (std::size_t iT = 0; iT < src.size(); ++iT) {
+        Image img = coating.characteristic->images[table.source[iT]];
+        for (float& v : img.values()) v *= table.scale[iT];
+        materialized.full->images[iT] = std::move(img);
+    }
+    const ShadingSettings s = testSettings();
+    const Image viaTable = renderGl(coating, RenderMode::Shift, s, &table);
+    const Image viaImages = renderGl(materialized, RenderMode::Reference, s);
+    const double d = meanRelativeDifference(viaTable, viaImages);
+    INFO("table vs materialized: " << d);
+    CHECK(imageSum(viaImages) > 1.0);
+    // Half rounding happens before the scale in one and after it in the other: < 0.1 %.
+    CHECK(d < 1e-3);
+}
+
+TEST_CASE("A coating without phi_h dependence renders the same in every mode", "[gpu]") {
+    const Coating coating = analyticCoating(32, 0.0);
+    const AngularGrid& g = coating.grid;
+    const ShadingSettings s = testSettings();
+    const Image ref = renderGl(coating, RenderMode::Reference, s);
+    const Image iso = renderGl(coating, RenderMode::Isotropic, s);
+    // Weighting (s = B/B_C = 1 here) and a shift table that maps every cell to itself.
+    const RenderTable weight =
+        characteristicScaledTable(g, std::vector<float>(g.nTheta_h() * g.nTheta_d() * g.nPhi_h(), 1.0f));
+    std::vector<std::uint16_t> self(weight.scale.size());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) self[g.fullIndex(ih, id, ip)] = static_cast<std::uint16_t>(ih);
+    const RenderTable shift = shiftRenderTable(g, self, weight.scale);
+    const Image w = renderGl(coating, RenderMode::Weighting, s, &weight);
+    const Image sh = renderGl(coating, RenderMode::Shift, s, &shift);
+    CHECK(imageSum(ref) > 1.0);
+    CHECK(meanRelativeDifference(iso, ref) < 1e-5);
+    CHECK(meanRelativeDifference(w, ref) < 1e-5);
+    CHECK(meanRelativeDifference(sh, ref) < 1e-5);
+}
+
+TEST_CASE("The renderer reports problems instead of throwing from render", "[gpu]") {
+    CoatingRenderer& r = gl().renderer;
+    Coating coating = analyticCoating(16);
+    r.setCoating(coating);
+    CHECK_THROWS_AS(r.setMode(RenderMode::Parametric), ValueError);
+    RenderTable bad = isotropicTable(coating.grid);
+    bad.source[3] = 100000;
+    CHECK_THROWS_AS(r.setTable(RenderMode::Shift, bad), ValueError);
+    CHECK_FALSE(r.hasMode(RenderMode::Shift));
+    Mesh broken = makeUvSphere(1.0, 8, 4);
+    broken.indices.push_back(99999);
+    broken.indices.push_back(0);
+    broken.indices.push_back(1);
+    CHECK_THROWS_AS(r.setMesh(broken), FormatError);
+    r.setMode(RenderMode::Isotropic);
+    r.setMesh(makeUvSphere(1.0, 16, 8));
+    CHECK_FALSE(r.render(0, 64));
+    CHECK_FALSE(r.lastError().empty());
+    CHECK(r.render(32, 32));
+    CHECK(r.lastError().empty());
+    CHECK(r.readPixels().width() == 32);
+}
+
+TEST_CASE("Upload reports memory and the atlas fits the GL limits", "[gpu]") {
+    CoatingRenderer& r = gl().renderer;
+    const Coating coating = analyticCoating(32);
+    const UploadSummary u = r.setCoating(coating);
+    CHECK(r.limits().maxArrayLayers >= 256);
+    CHECK(u.fullLayout.tiles == coating.full->images.size());
+    CHECK(u.characteristicLayout.tiles == coating.characteristic->images.size());
+    CHECK(u.fullLayout.layers <= r.limits().maxArrayLayers);
+    // The table modes need the characteristic slice only: nφh times less texture memory.
+    CHECK(r.gpuBytes(RenderMode::Reference) > 6 * r.gpuBytes(RenderMode::Isotropic));
+    CHECK(u.gpuBytes >= r.gpuBytes(RenderMode::Reference));
+}
