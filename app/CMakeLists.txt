@@ -17,11 +17,13 @@ add_custom_command(
 add_library(anicoat_render
   src/render/coating_renderer.cpp
   src/render/gl_api.cpp
+  src/render/scene.cpp
   src/render/shader_library.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp
 )
 target_include_directories(anicoat_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE src)
-target_compile_definitions(anicoat_render PRIVATE ANICOAT_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shaders")
+target_compile_definitions(anicoat_render PRIVATE ANICOAT_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shaders"
+  ANICOAT_MODEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(anicoat_render PUBLIC anicoat_core PRIVATE anicoat_warnings)
 
 # Headless OpenGL through OSMesa: only for binaries without a window.
@@ -35,6 +37,11 @@ add_executable(anicoat
   src/cli/main.cpp
   src/cli/cmd_dataset.cpp
   src/cli/cmd_import.cpp
+  src/cli/cmd_render.cpp
 )
 target_include_directories(anicoat PRIVATE src)
-target_link_libraries(anicoat PRIVATE anicoat_core CLI11::CLI11 anicoat_warnings)
+target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_core CLI11::CLI11 anicoat_warnings)
+
+# Generates models/car.gltf (committed; rerun only when makeCarBody changes).
+add_executable(anicoat-make-car src/render/make_car.cpp)
+target_link_libraries(anicoat-make-car PRIVATE anicoat_core anicoat_warnings)

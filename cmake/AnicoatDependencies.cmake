@@ -5,6 +5,7 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Catch2 2 REQUIRED)
+find_package(TinyGLTF REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3f)
 
 # Debian's OpenImageIO config names /usr/include/opencv4, which libopenimageio-dev does not

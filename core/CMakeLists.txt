@@ -10,6 +10,7 @@ add_library(anicoat_core
   src/cpu_render.cpp
   src/dataset.cpp
   src/error.cpp
+  src/gltf_loader.cpp
   src/grid.cpp
   src/halfdiff.cpp
   src/image.cpp
@@ -23,4 +24,4 @@ add_library(anicoat_core
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
+  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)

@@ -1,5 +1,6 @@
 #include "anicoat/core/mesh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -78,6 +79,89 @@ Mesh makeUvSphere(double radius, int longitudeSegments, int latitudeSegments) {
             if (j != nv - 1) m.indices.insert(m.indices.end(), {b, c, d});
         }
     }
+    return m;
+}
+
+namespace {
+
+double smoothstep(double a, double b, double x) {
+    const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// A point of the car body at length parameter s ∈ [0, 1] and section angle t ∈ [0, 2π).
+glm::dvec3 carPoint(double s, double t) {
+    constexpr double kLength = 4.4, kHalfWidth = 0.9, kBottom = 0.3;
+    const double x = -0.5 * kLength * std::cos(kPi * s);  // denser rings at both ends
+    const double r = std::fabs(2.0 * x / kLength);
+    // Ends close like a superellipsoid: the section shrinks to a point at x = ±L/2.
+    const double close = std::pow(std::max(0.0, 1.0 - std::pow(r, 3.0)), 1.0 / 3.0);
+    // Beltline 1.0 m, a cabin rising to 1.45 m between the windscreen and the rear window,
+    // a slightly lower hood at the front.
+    const double cabin = smoothstep(0.75, 0.2, x) * smoothstep(-1.55, -0.85, x);
+    const double hood = 0.08 * smoothstep(0.6, 2.2, x);
+    const double top = 1.0 - hood + 0.45 * cabin;
+    const double yc = 0.5 * (top + kBottom), h = 0.5 * (top - kBottom) * close;
+    const double w = kHalfWidth * close * (1.0 - 0.12 * cabin * std::max(0.0, std::sin(t)));
+    // Superellipse exponent 2/4: boxy sides with rounded edges.
+    auto sp = [](double v) { return std::copysign(std::pow(std::fabs(v), 0.5), v); };
+    return {x, yc + h * sp(std::sin(t)), w * sp(std::cos(t))};
+}
+
+}  // namespace
+
+Mesh makeCarBody(int ns, int nt) {
+    if (ns < 8 || nt < 8) throw ValueError("car body needs at least 8 x 8 segments");
+    Mesh m;
+    m.name = "car";
+    // Arc length around each section for v, along the top line for u.
+    std::vector<double> uAlong(ns + 1, 0.0);
+    for (int i = 1; i <= ns; ++i)
+        uAlong[i] = uAlong[i - 1] + glm::length(carPoint(double(i) / ns, kPi / 2) - carPoint(double(i - 1) / ns, kPi / 2));
+    for (int i = 0; i <= ns; ++i) {
+        const double s = double(i) / ns;
+        double v = 0.0;
+        glm::dvec3 prev = carPoint(s, 0.0);
+        for (int j = 0; j <= nt; ++j) {
+            const double t = 2.0 * kPi * j / nt;
+            const glm::dvec3 p = carPoint(s, t);
+            v += glm::length(p - prev);
+            prev = p;
+            // Central differences of the parametric surface: smooth across the t seam.
+            const double hs = 1e-4, ht = 1e-4;
+            const glm::dvec3 ds = carPoint(std::min(1.0, s + hs), t) - carPoint(std::max(0.0, s - hs), t);
+            const glm::dvec3 dt = carPoint(s, t + ht) - carPoint(s, t - ht);
+            glm::dvec3 n = glm::cross(ds, dt);
+            if (glm::length(n) < 1e-12) n = glm::dvec3(i == 0 ? -1.0 : 1.0, 0.0, 0.0);  // the end points
+            n = glm::normalize(n);
+            // Outward: away from the section centre.
+            const glm::dvec3 c{p.x, carPoint(s, kPi / 2).y * 0.5 + carPoint(s, 3 * kPi / 2).y * 0.5, 0.0};
+            if (glm::dot(n, p - c) < 0.0 && glm::length(p - c) > 1e-9) n = -n;
+            glm::dvec3 tan = ds - n * glm::dot(n, ds);
+            if (glm::length(tan) < 1e-12) tan = glm::cross(n, glm::dvec3(0, 1, 0));
+            if (glm::length(tan) < 1e-12) tan = glm::dvec3(0, 0, 1);
+            tan = glm::normalize(tan);
+            m.positions.emplace_back(p);
+            m.normals.emplace_back(n);
+            m.uvs.emplace_back(uAlong[i], v);
+            const double hand = glm::dot(glm::cross(n, tan), dt) < 0.0 ? -1.0 : 1.0;
+            m.tangents.emplace_back(glm::vec3(tan), static_cast<float>(hand));
+        }
+    }
+    for (int i = 0; i < ns; ++i)
+        for (int j = 0; j < nt; ++j) {
+            const std::uint32_t a = i * (nt + 1) + j, b = a + 1, c = a + (nt + 1), d = c + 1;
+            // Orient each triangle so that its face normal agrees with the vertex normals.
+            auto tri = [&](std::uint32_t p0, std::uint32_t p1, std::uint32_t p2) {
+                const glm::vec3 f = glm::cross(m.positions[p1] - m.positions[p0], m.positions[p2] - m.positions[p0]);
+                if (glm::length(f) < 1e-14f) return;  // degenerate at the closed ends
+                const glm::vec3 nn = m.normals[p0] + m.normals[p1] + m.normals[p2];
+                if (glm::dot(f, nn) >= 0.0f) m.indices.insert(m.indices.end(), {p0, p1, p2});
+                else m.indices.insert(m.indices.end(), {p0, p2, p1});
+            };
+            tri(a, c, b);
+            tri(b, c, d);
+        }
     return m;
 }
 

@@ -7,6 +7,10 @@
 #include <glm/geometric.hpp>
 
 #include "anicoat/core/angles.h"
+#include "anicoat/core/aniso_model.h"
+#include "anicoat/core/averaging.h"
+#include "anicoat/core/composition.h"
+#include "anicoat/core/shift_table.h"
 #include "anicoat/core/error.h"
 
 namespace anicoat {
@@ -229,6 +233,54 @@ RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uin
             }
     t.scale = scale;
     return t;
+}
+
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params) {
+    const AngularGrid& g = coating.grid;
+    if (mode == RenderMode::Reference) {
+        if (!coating.full) throw ValueError("mode reference needs the coating's full set");
+        return referenceTable(g);
+    }
+    if (!coating.characteristic)
+        throw ValueError(std::string("mode ") + renderModeName(mode) + " needs the coating's characteristic slice");
+    if (mode == RenderMode::Isotropic) return isotropicTable(g);
+    const std::vector<double> bc = characteristicBrdf(coating);
+    std::vector<double> ba;
+    if (mode == RenderMode::Parametric) {
+        if (!params) throw ValueError("mode parametric needs model params (--params)");
+        ba = evaluateSlice(*params, g);
+    } else {
+        if (!coating.anisotropic)
+            throw ValueError(std::string("mode ") + renderModeName(mode) + " needs the coating's anisotropic slice");
+        ba = anisotropicBrdf(coating);
+    }
+    const std::vector<double> b = composeBrdf(g, bc, ba, characteristicPhiIndex(coating));
+    if (mode == RenderMode::Weighting) {
+        std::vector<float> scale(b.size());
+        for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+            for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+                for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+                    const std::size_t iT = g.fullIndex(ih, id, ip);
+                    const double c = bc[g.charIndex(ih, id)];
+                    scale[iT] = c > 0.0 ? static_cast<float>(b[iT] / c) : 0.0f;  // as weightingBaseline
+                }
+        return characteristicScaledTable(g, scale);
+    }
+    const ShiftTable shift = buildShiftTable(g, bc, b);
+    return shiftRenderTable(g, shift.source, shift.scale);
+}
+
+std::vector<RenderMode> availableModes(const Coating& coating) {
+    std::vector<RenderMode> modes;
+    if (coating.full) modes.push_back(RenderMode::Reference);
+    if (coating.characteristic) {
+        modes.push_back(RenderMode::Isotropic);
+        if (coating.anisotropic) {
+            modes.push_back(RenderMode::Weighting);
+            modes.push_back(RenderMode::Shift);
+        }
+    }
+    return modes;
 }
 
 std::size_t AtlasLayout::bytesRgba16f() const {

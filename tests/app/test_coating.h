@@ -44,10 +44,11 @@ inline Image analyticTile(int size, double brdf, std::uint32_t pattern) {
 
 // The characteristic slice is taken at φh index `phiStar`; sparkle patterns depend on (θh, θd)
 // only, as in a real coating where the same flakes light up along φh.
-inline Coating analyticCoating(int tileSize = 32, double anisotropy = 1.0, std::size_t phiStar = 2) {
+inline Coating analyticCoating(int tileSize = 32, double anisotropy = 1.0, std::size_t phiStar = 2,
+                               const AngularGrid& grid = smallGrid()) {
     Coating c;
     c.name = "analytic";
-    c.grid = smallGrid();
+    c.grid = grid;
     c.tileWidthPx = c.tileHeightPx = tileSize;
     c.pixelPitchUm = 42.0;
     const AngularGrid& g = c.grid;

@@ -8,5 +8,6 @@ namespace anicoat::cli {
 
 void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
 void addImportCommands(CLI::App& app, int& rc);   // import
+void addRenderCommands(CLI::App& app, int& rc);   // render, figure
 
 }  // namespace anicoat::cli

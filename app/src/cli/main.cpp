@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
     int rc = 0;
     anicoat::cli::addDatasetCommands(app, rc);
     anicoat::cli::addImportCommands(app, rc);
+    anicoat::cli::addRenderCommands(app, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

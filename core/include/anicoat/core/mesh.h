@@ -46,6 +46,12 @@ Bounds meshBounds(const Mesh& mesh);
 // uv = (φ·r, θ·r) (arc length), tangent = ∂P/∂φ normalized (the east direction).
 Mesh makeUvSphere(double radius = 1.0, int longitudeSegments = 128, int latitudeSegments = 64);
 
+// The project's car-like body (models/car.gltf is this mesh): a closed, smooth parametric
+// surface, length 4.4 along x (front at +x), width 1.8 along z, height 0.3–1.45 along y, in
+// metres. Rings of superellipse cross-sections whose height follows hood, cabin and trunk;
+// normals and tangents (along the length) are analytic, uv = arc lengths in metres.
+Mesh makeCarBody(int lengthSegments = 160, int sectionSegments = 96);
+
 // Per-vertex normals from area-weighted face normals (for files without normals).
 void generateNormals(Mesh& mesh);
 

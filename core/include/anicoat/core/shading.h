@@ -48,7 +48,7 @@ struct ShadingSettings {
     double alignmentDeg = 0.0;  // rotation of the anisotropy tangent about the normal
     AnisotropyAxis axis = AnisotropyAxis::UvTangent;
     glm::dvec3 axisDirection{0.0, 0.0, 1.0};  // for WorldDirection
-    double metresPerUnit = 0.03;              // physical size of one scene unit
+    double metresPerUnit = 0.01;              // physical size of one scene unit
     glm::dvec3 background{0.0, 0.0, 0.0};     // linear RGB where no surface is hit
     void validate() const;
 };
@@ -118,6 +118,17 @@ RenderTable characteristicScaledTable(const AngularGrid& grid, const std::vector
 // A shift table: θh source indices (iS, same θd) and scales, both in fullIndex layout.
 RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
                              const std::vector<float>& scale);
+
+// The table of a mode for a coating, through the framework (composition.h, shift_table.h):
+// weighting s = B/B_C(iT) with B composed from B_C and B_A (0 where B_C is 0); shift from
+// buildShiftTable(B_C, B); parametric the same with B_A evaluated from `params` (aniso_model.h).
+// Throws ValueError / FormatError when the coating lacks a slice the mode needs, or
+// parametric is asked without params.
+struct AnisoModelParams;
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr);
+// Modes a coating can render without params: reference needs the full set; iso, weight and
+// shift need the characteristic slice (weight and shift also the anisotropic slice).
+std::vector<RenderMode> availableModes(const Coating& coating);
 
 // ---------------------------------------------------------------------------------------------
 // Tile atlas: tiles packed several per array layer, each padded with its own wrapped content so

@@ -1,0 +1,46 @@
+// Scene helpers shared by `anicoat render`, `anicoat figure` and the viewer: named meshes
+// (sphere, car, any glTF), default camera and light that frame a mesh, and the display
+// transform (exposure and sRGB, applied to PNG output only; EXR stays linear).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "anicoat/core/image.h"
+#include "anicoat/core/mesh.h"
+#include "anicoat/core/shading.h"
+
+namespace anicoat {
+
+enum class MeshKind { Sphere, Car, File };
+
+struct SceneMesh {
+    Mesh mesh;
+    MeshKind kind = MeshKind::Sphere;
+};
+
+// "sphere" (radius 1 at the origin), "car" (models/car.gltf) or a .gltf/.glb path.
+// Throws IoError / FormatError naming the file.
+SceneMesh loadSceneMesh(const std::string& spec);
+
+// models/<name>: $ANICOAT_MODEL_DIR, models/ next to the executable, the source tree's models/.
+// Throws IoError listing the places searched.
+std::filesystem::path findModel(const std::string& name);
+
+// Settings that frame the mesh: camera on a fixed direction per kind at the distance that fits
+// its bounding sphere, light above right of the camera with intensity r² (irradiance ≈ 1 at the
+// centre), the anisotropy axis (sphere: uv tangent; car: across its length, Filip & Kolafová
+// 2018) and the physical scale (sphere 1 cm per unit, so that a 2 cm sphere shows its sparkle; car and files 1 m per unit).
+ShadingSettings defaultSettings(const SceneMesh& mesh);
+
+// The camera looking at the mesh's centre (of its bounds) from `direction` (any length), at
+// the distance where its bounding sphere (about that centre) fits the vertical field of view.
+Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg);
+
+// Exposure (EV, ×2^EV) that maps the 99.5th percentile of non-zero luminance to 0.8.
+double autoExposureEv(const Image& linear);
+
+// Linear HDR → display values in [0, 1]: ×2^EV, clamp, sRGB transfer (IEC 61966-2-1).
+Image toDisplay(const Image& linear, double exposureEv);
+
+}  // namespace anicoat

@@ -1,0 +1,22 @@
+// anicoat-make-car: writes the project's car-like body (makeCarBody) as models/car.gltf + .bin.
+// Run once and commit the files: `anicoat-make-car models/car.gltf`.
+#include <iostream>
+
+#include "anicoat/core/error.h"
+#include "anicoat/core/mesh.h"
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::cerr << "usage: anicoat-make-car OUT.gltf\n";
+        return 1;
+    }
+    try {
+        const anicoat::Mesh car = anicoat::makeCarBody();
+        anicoat::saveGltf(car, argv[1]);
+        std::cout << argv[1] << ": " << car.vertexCount() << " vertices, " << car.triangleCount() << " triangles\n";
+    } catch (const anicoat::Error& e) {
+        std::cerr << "anicoat-make-car: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,127 @@
+#include "anicoat/app/scene.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/error.h"
+
+namespace anicoat {
+
+std::filesystem::path findModel(const std::string& name) {
+    std::vector<std::filesystem::path> dirs;
+    if (const char* env = std::getenv("ANICOAT_MODEL_DIR"); env && *env) dirs.emplace_back(env);
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) dirs.push_back(exe.parent_path() / "models");
+#ifdef ANICOAT_MODEL_SOURCE_DIR
+    dirs.emplace_back(ANICOAT_MODEL_SOURCE_DIR);
+#endif
+    std::string searched;
+    for (const auto& d : dirs) {
+        if (std::filesystem::is_regular_file(d / name, ec)) return d / name;
+        searched += (searched.empty() ? "" : ", ") + d.string();
+    }
+    throw IoError("model " + name + " not found (searched " + searched + ")");
+}
+
+SceneMesh loadSceneMesh(const std::string& spec) {
+    SceneMesh s;
+    if (spec == "sphere") {
+        s.mesh = makeUvSphere(1.0, 192, 96);
+        s.kind = MeshKind::Sphere;
+    } else if (spec == "car") {
+        s.mesh = loadGltf(findModel("car.gltf"));
+        s.mesh.name = "car";
+        s.kind = MeshKind::Car;
+    } else {
+        s.mesh = loadGltf(spec);
+        s.kind = MeshKind::File;
+    }
+    return s;
+}
+
+namespace {
+
+double boundingRadius(const Mesh& mesh, const glm::dvec3& centre) {
+    double r2 = 0.0;
+    for (const auto& p : mesh.positions) {
+        const glm::dvec3 d = glm::dvec3(p) - centre;
+        r2 = std::max(r2, glm::dot(d, d));
+    }
+    return std::max(std::sqrt(r2), 1e-6);
+}
+
+}  // namespace
+
+Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg) {
+    Camera c;
+    c.fovYDeg = fovYDeg;
+    c.target = meshBounds(mesh).center();
+    const double radius = boundingRadius(mesh, c.target);
+    // 1.08: a small margin around the bounding sphere.
+    const double dist = 1.08 * radius / std::sin(0.5 * degToRad(fovYDeg));
+    c.eye = c.target + glm::normalize(direction) * dist;
+    c.up = {0.0, 1.0, 0.0};
+    return c;
+}
+
+ShadingSettings defaultSettings(const SceneMesh& m) {
+    ShadingSettings s;
+    const Bounds b = meshBounds(m.mesh);
+    const glm::dvec3 dir = m.kind == MeshKind::Sphere ? glm::dvec3(0.0, 0.15, 1.0) : glm::dvec3(0.9, 0.45, 1.25);
+    s.camera = fitCamera(m.mesh, dir, 30.0);
+    const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
+    const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up));
+    const glm::dvec3 up = glm::cross(right, fwd);
+    const double radius = boundingRadius(m.mesh, b.center());
+    s.light.position = s.camera.eye + right * (0.9 * radius) + up * (1.1 * radius);
+    const glm::dvec3 toCentre = s.light.position - b.center();
+    s.light.intensity = glm::dot(toCentre, toCentre);
+    if (m.kind == MeshKind::Sphere) {
+        s.axis = AnisotropyAxis::UvTangent;
+        s.metresPerUnit = 0.01;
+    } else {
+        // Across the car's length (x): the length direction projected on the surface, turned by
+        // 90° about the normal (Filip & Kolafová 2018: the alignment viewers preferred).
+        s.axis = AnisotropyAxis::WorldDirection;
+        s.axisDirection = {1.0, 0.0, 0.0};
+        s.alignmentDeg = m.kind == MeshKind::Car ? 90.0 : 0.0;
+        s.metresPerUnit = 1.0;
+    }
+    return s;
+}
+
+double autoExposureEv(const Image& img) {
+    std::vector<float> y;
+    y.reserve(img.pixelCount());
+    for (int yy = 0; yy < img.height(); ++yy)
+        for (int x = 0; x < img.width(); ++x) {
+            const double l = img.channels() >= 3 ? luminance709(img.at(x, yy, 0), img.at(x, yy, 1), img.at(x, yy, 2))
+                                                 : img.at(x, yy, 0);
+            if (l > 0.0 && std::isfinite(l)) y.push_back(static_cast<float>(l));
+        }
+    if (y.empty()) return 0.0;
+    const std::size_t k = std::min(y.size() - 1, static_cast<std::size_t>(0.995 * y.size()));
+    std::nth_element(y.begin(), y.begin() + k, y.end());
+    return std::log2(0.8 / y[k]);
+}
+
+Image toDisplay(const Image& linear, double ev) {
+    Image out = linear;
+    const float k = static_cast<float>(std::exp2(ev));
+    for (float& v : out.values()) {
+        float x = std::clamp(v * k, 0.0f, 1.0f);
+        if (!std::isfinite(x)) x = 0.0f;
+        v = x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
+    }
+    return out;
+}
+
+}  // namespace anicoat
