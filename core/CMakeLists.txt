@@ -8,8 +8,10 @@ add_library(anicoat_core
   src/coating.cpp
   src/compare.cpp
   src/composition.cpp
+  src/cpu_render.cpp
   src/dataset.cpp
   src/error.cpp
+  src/gltf_loader.cpp
   src/grid.cpp
   src/halfdiff.cpp
   src/image.cpp
@@ -19,6 +21,8 @@ add_library(anicoat_core
   src/parallel.cpp
   src/reconstruct.cpp
   src/plot.cpp
+  src/mesh.cpp
+  src/shading.cpp
   src/shift_table.cpp
   src/synth.cpp
   src/synth_optics.cpp
@@ -29,3 +33,4 @@ target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
 add_subdirectory(fit)
+  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     anicoat::cli::addImportCommands(app, rc);
     anicoat::cli::addFrameworkCommands(app, rc);
     anicoat::cli::addModelCommands(app, rc);
+    anicoat::cli::addRenderCommands(app, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
