@@ -40,6 +40,10 @@ add_executable(anicoat
   src/cli/cmd_framework.cpp
   src/cli/cmd_model.cpp
   src/cli/cmd_render.cpp
+  src/cli/cmd_demo.cpp
+  src/cli/demo_metrics.cpp
+  src/cli/demo_runner.cpp
+  src/cli/report_html.cpp
 )
 target_include_directories(anicoat PRIVATE src)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11

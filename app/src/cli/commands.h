@@ -11,5 +11,6 @@ void addImportCommands(CLI::App& app, int& rc);   // import
 void addFrameworkCommands(CLI::App& app, int& rc);  // reconstruct, compare
 void addModelCommands(CLI::App& app, int& rc);    // fit, edit, slice, transfer
 void addRenderCommands(CLI::App& app, int& rc);   // render, figure
+void addDemoCommands(CLI::App& app, int& rc);     // demo, plot-slices
 
 }  // namespace anicoat::cli

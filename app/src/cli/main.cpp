@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     anicoat::cli::addFrameworkCommands(app, rc);
     anicoat::cli::addModelCommands(app, rc);
     anicoat::cli::addRenderCommands(app, rc);
+    anicoat::cli::addDemoCommands(app, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
