@@ -7,5 +7,6 @@
 namespace anicoat::cli {
 
 void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
+void addSynthCommands(CLI::App& app, int& rc);    // synth
 
 }  // namespace anicoat::cli

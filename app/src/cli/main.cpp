@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     int rc = 0;
     anicoat::cli::addDatasetCommands(app, rc);
+    anicoat::cli::addSynthCommands(app, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
