@@ -36,6 +36,7 @@ target_link_libraries(anicoat_headless PUBLIC anicoat_core PRIVATE PkgConfig::OS
 add_executable(anicoat
   src/cli/main.cpp
   src/cli/cmd_dataset.cpp
+  src/cli/cmd_synth.cpp
   src/cli/cmd_import.cpp
   src/cli/cmd_framework.cpp
   src/cli/cmd_model.cpp
@@ -48,6 +49,9 @@ add_executable(anicoat
 target_include_directories(anicoat PRIVATE src)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11
   anicoat_warnings)
+target_link_libraries(anicoat PRIVATE anicoat_core CLI11::CLI11 anicoat_warnings)
+target_link_libraries(anicoat PRIVATE anicoat_fit)
+target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_core CLI11::CLI11 anicoat_warnings)
 
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).
 add_executable(anicoat-make-car src/render/make_car.cpp)
