@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -70,6 +72,14 @@ double median(std::vector<double> v) {
     if (v.size() % 2) return v[m];
     const double hi = v[m];
     return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
+}
+
+// Degrees rounded to 12 significant digits: grid values defined in degrees read back exactly
+// (15, not 14.999999999999998).
+double cleanDeg(double rad) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.12g", radToDeg(rad));
+    return std::strtod(buf, nullptr);
 }
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -208,15 +218,15 @@ nlohmann::json ComparisonReport::toJson() const {
     nlohmann::json rows = nlohmann::json::array();
     for (std::size_t ih = 0; ih < perTheta_h.size(); ++ih) {
         nlohmann::json a = aggregateJson(perTheta_h[ih]);
-        a["theta_h_deg"] = radToDeg(grid.theta_h[ih]);
+        a["theta_h_deg"] = cleanDeg(grid.theta_h[ih]);
         rows.push_back(a);
     }
     j["per_theta_h"] = rows;
     nlohmann::json ims = nlohmann::json::array();
     for (const ImageComparison& c : images)
-        ims.push_back({{"theta_h_deg", radToDeg(grid.theta_h[c.ih])},
-                       {"theta_d_deg", radToDeg(grid.theta_d[c.id])},
-                       {"phi_h_deg", radToDeg(grid.phi_h[c.ip])},
+        ims.push_back({{"theta_h_deg", cleanDeg(grid.theta_h[c.ih])},
+                       {"theta_d_deg", cleanDeg(grid.theta_d[c.id])},
+                       {"phi_h_deg", cleanDeg(grid.phi_h[c.ip])},
                        {"rmse", number(c.rmse)},
                        {"brdf_reconstruction", number(c.brdfReconstruction)},
                        {"brdf_reference", number(c.brdfReference)},

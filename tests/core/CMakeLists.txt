@@ -9,6 +9,7 @@ anicoat_test(anicoat_core_tests
   test_framework.cpp
   test_synth.cpp
   test_framework_validation.cpp
+  test_framework_presets.cpp
   LIBS anicoat_core
 )
 target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
