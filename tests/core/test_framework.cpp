@@ -308,3 +308,32 @@ TEST_CASE("the own-image tolerance keeps slightly brighter targets on their own 
     o.ownGainTolerance = 0.9;
     CHECK_THROWS_WITH(buildShiftTable(g, bc, b, o), Catch::Contains("ownGainTolerance"));
 }
+
+TEST_CASE("reference isotropic baseline picks the subspace closest to the mean", "[framework][baselines]") {
+    Coating c = tinyCoating();
+    const AngularGrid& g = c.grid;
+    // Full set: the φh subspaces carry gains 3, 1.5 and 0.5 (mean 1.67 → φh index 1 is closest).
+    const double gain[3] = {3.0, 1.5, 0.5};
+    FullSet full;
+    full.images.resize(g.nTheta_h() * g.nTheta_d() * g.nPhi_h());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+                Image im = c.characteristic->images[g.charIndex(ih, id)];
+                for (float& v : im.values()) v *= float(gain[ip]);
+                full.images[g.fullIndex(ih, id, ip)] = im;
+            }
+    c.full = full;
+    const auto b = fullBrdf(c);
+    const auto bc = characteristicBrdf(c);
+    CHECK(b[g.fullIndex(2, 1, 0)] == Approx(3.0 * bc[g.charIndex(2, 1)]).epsilon(1e-6));
+    CHECK(fullBrdfRgb(c)[g.fullIndex(1, 0, 2)][0] == Approx(0.5 * characteristicBrdfRgb(c)[g.charIndex(1, 0)][0]));
+    CHECK(referenceIsotropicIndex(c) == 1);
+    const FullSet iso = referenceIsotropicBaseline(c);
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
+            CHECK(iso.images[g.fullIndex(ih, 1, ip)] == full.images[g.fullIndex(ih, 1, 1)]);
+    Coating shortFull = c;
+    shortFull.full->images.pop_back();
+    CHECK_THROWS_WITH(fullBrdf(shortFull), Catch::Contains("full set holds 23 images"));
+}
