@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <utility>
 #include <string>
 
 #include "anicoat/core/averaging.h"
@@ -22,15 +23,16 @@ namespace {
 
 // 32 px tiles keep the whole preset set to seconds; the grid stays the paper's so the shift
 // searches over 18 θh values as in the real capture.
-const Coating& presetCoating(const std::string& name) {
-    static std::map<std::string, Coating> cache;
-    auto it = cache.find(name);
+// The full reference set only where a test compares against it.
+const Coating& presetCoating(const std::string& name, bool full) {
+    static std::map<std::pair<std::string, bool>, Coating> cache;
+    auto it = cache.find({name, full});
     if (it == cache.end()) {
         SynthOptions o;
         o.sizePx = 32;
         o.seed = 7;
-        o.full = true;
-        it = cache.emplace(name, synthesizeCoating(synthPreset(name), name, o)).first;
+        o.full = full;
+        it = cache.emplace(std::make_pair(name, full), synthesizeCoating(synthPreset(name), name, o)).first;
     }
     return it->second;
 }
@@ -54,7 +56,7 @@ MethodResult run(const Coating& c, ReconstructMethod m, ShiftSearch search = Shi
 
 TEST_CASE("presets: shifting reproduces the characteristic slice exactly at phi*", "[framework][presets][slow]") {
     for (const SynthPresetInfo& p : synthPresets()) {
-        const Coating& c = presetCoating(p.name);
+        const Coating& c = presetCoating(p.name, false);
         const std::size_t ip = characteristicPhiIndex(c);
         const auto bc = characteristicBrdf(c);
         const auto b = composeBrdf(c.grid, bc, anisotropicBrdf(c), ip);
@@ -72,7 +74,7 @@ TEST_CASE("presets: shifting reproduces the characteristic slice exactly at phi*
 TEST_CASE("presets: an isotropic coating passes through nearly unchanged", "[framework][presets][slow]") {
     for (const SynthPresetInfo& p : synthPresets()) {
         if (p.aligned) continue;
-        const Coating& c = presetCoating(p.name);
+        const Coating& c = presetCoating(p.name, false);
         const AngularGrid& g = c.grid;
         const std::size_t ip = characteristicPhiIndex(c);
         const auto bc = characteristicBrdf(c);
@@ -129,7 +131,7 @@ TEST_CASE("presets: an isotropic coating passes through nearly unchanged", "[fra
 TEST_CASE("presets: on aligned coatings shift against both baselines", "[framework][presets][slow]") {
     for (const SynthPresetInfo& p : synthPresets()) {
         if (!p.aligned) continue;
-        const Coating& c = presetCoating(p.name);
+        const Coating& c = presetCoating(p.name, true);
         const MethodResult shift = run(c, ReconstructMethod::Shift);
         const MethodResult below = run(c, ReconstructMethod::Shift, ShiftSearch::BelowOnly);
         const MethodResult weight = run(c, ReconstructMethod::Weight);
