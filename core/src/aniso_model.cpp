@@ -148,7 +148,7 @@ double defaultRhoRef(const std::vector<double>& slice) {
 
 double evalAnisoModel(const AnisoModelParams& p, double theta_h, double phi_h) {
     const AnisoParamBlock b = toBlock(p);
-    return evalAnisoModel<double>(b.data(), p.lobe, p.symmetric, p.nu, theta_h, phi_h);
+    return evalAnisoModel<double, double>(b.data(), p.lobe, p.symmetric, p.nu, theta_h, phi_h);
 }
 
 std::vector<double> evaluateSliceRemapped(const AnisoModelParams& p, const AngularGrid& grid) {
@@ -157,7 +157,7 @@ std::vector<double> evaluateSliceRemapped(const AnisoModelParams& p, const Angul
     for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih)
         for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip)
             out[grid.anisoIndex(ih, ip)] =
-                evalAnisoModel<double>(b.data(), p.lobe, p.symmetric, p.nu, grid.theta_h[ih], grid.phi_h[ip]);
+                evalAnisoModel<double, double>(b.data(), p.lobe, p.symmetric, p.nu, grid.theta_h[ih], grid.phi_h[ip]);
     return out;
 }
 

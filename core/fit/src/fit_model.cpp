@@ -12,6 +12,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/parallel.h"
 
 namespace anicoat::fit {
 
@@ -40,9 +41,8 @@ struct SliceResidual {
     template <class T>
     bool operator()(const T* p, T* r) const {
         const std::size_t n = data->size();
-        const T tnu(nu);
         for (std::size_t k = 0; k < n; ++k)
-            r[k] = evalAnisoModel<T>(p, lobe, symmetric, tnu, T((*theta)[k]), T((*phi)[k])) - T((*data)[k]);
+            r[k] = evalAnisoModel<T, double>(p, lobe, symmetric, nu, (*theta)[k], (*phi)[k]) - (*data)[k];
         return true;
     }
 };
@@ -300,7 +300,7 @@ AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>
     for (std::size_t i = 0; i < nT; ++i)
         for (std::size_t j = 0; j < nP; ++j)
             rest[grid.anisoIndex(i, j)] =
-                v(i, j) - evalAnisoModel<double>(b1.data(), g.lobe, g.symmetric, g.nu, grid.theta_h[i], grid.phi_h[j]);
+                v(i, j) - evalAnisoModel<double, double>(b1.data(), g.lobe, g.symmetric, g.nu, grid.theta_h[i], grid.phi_h[j]);
     const std::size_t iStart = nT > 2 ? 1 : 0;
     std::size_t i2 = iStart, j2 = 0;
     for (std::size_t i = iStart; i < nT; ++i)
@@ -360,25 +360,31 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     // a start heading for a poor local minimum is not worth 100 iterations. 20 LM iterations
     // bring a start near the global basin to its final cost within 1e-6 on the test draws.
     const int shortBudget = std::min(options.maxIterations, kScoutIterations);
-    StartOutcome best;
-    int bestIndex = -1;
-    for (int s = 0; s < options.multiStart; ++s) {
-        AnisoParamBlock start = guess;
+    std::vector<AnisoParamBlock> starts(std::size_t(options.multiStart), guess);
+    for (int s = 1; s < options.multiStart; ++s) {
+        AnisoParamBlock& start = starts[std::size_t(s)];
         if (s == 1) {
             start[kMuPhi2] += kPi;
-        } else if (s >= 2) {
-            start[kMuPhi1] += degToRad(60.0) * u(rng);
-            start[kMuPhi2] += degToRad(60.0) * u(rng);
-            for (std::size_t i : {kSigmaTheta1, kSigmaPhi1, kSigmaTheta2, kSigmaPhi2}) start[i] *= std::exp(0.7 * u(rng));
-            for (std::size_t i : {kA1, kA2, kC}) start[i] *= std::exp(0.5 * u(rng));
-            start[kMuTheta2] += degToRad(10.0) * u(rng);
-            start[kW] *= std::exp(0.5 * u(rng));
+            continue;
         }
-        const StartOutcome o = solveFrom(prep, options, start, shortBudget);
-        result.startCosts.push_back(o.cost);
-        if (o.cost < best.cost) {  // strict: ties go to the earlier start
-            best = o;
-            bestIndex = s;
+        start[kMuPhi1] += degToRad(60.0) * u(rng);
+        start[kMuPhi2] += degToRad(60.0) * u(rng);
+        for (std::size_t i : {kSigmaTheta1, kSigmaPhi1, kSigmaTheta2, kSigmaPhi2}) start[i] *= std::exp(0.7 * u(rng));
+        for (std::size_t i : {kA1, kA2, kC}) start[i] *= std::exp(0.5 * u(rng));
+        start[kMuTheta2] += degToRad(10.0) * u(rng);
+        start[kW] *= std::exp(0.5 * u(rng));
+    }
+    // The starts are independent problems: spread over the cores; the result does not depend on
+    // the order in which they finish.
+    std::vector<StartOutcome> outcomes(starts.size());
+    parallelFor(starts.size(), [&](std::size_t s) { outcomes[s] = solveFrom(prep, options, starts[s], shortBudget); });
+    StartOutcome best;
+    int bestIndex = -1;
+    for (std::size_t s = 0; s < outcomes.size(); ++s) {
+        result.startCosts.push_back(outcomes[s].cost);
+        if (outcomes[s].cost < best.cost) {  // strict: ties go to the earlier start
+            best = outcomes[s];
+            bestIndex = int(s);
         }
     }
     if (bestIndex < 0) throw FitError("fit: no start of the Levenberg-Marquardt fit reached a finite cost");

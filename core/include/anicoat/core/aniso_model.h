@@ -97,39 +97,49 @@ double defaultRhoRef(const std::vector<double>& slice);
 // Gaussian exp(−r²/2) (Filip et al. 2021, Eq. (1)); Cauchy 1/(1 + r²); Student-t
 // (1 + r²/ν)^(−(ν+1)/2), which tends to the Gaussian as ν → ∞.
 template <class T>
-T evalLobe(LobeType lobe, T r2, T nu) {
+T evalLobe(LobeType lobe, T r2, double nu) {
     using std::exp;
     using std::pow;
     switch (lobe) {
     case LobeType::Cauchy:
         return T(1.0) / (T(1.0) + r2);
     case LobeType::StudentT:
-        return pow(T(1.0) + r2 / nu, -(nu + T(1.0)) * T(0.5));
+        return pow(T(1.0) + r2 / nu, -(nu + 1.0) * 0.5);
     case LobeType::Gaussian:
     default:
         return exp(T(-0.5) * r2);
     }
 }
 
+// The value part of a scalar: itself for double, the `a` member for an automatic-differentiation
+// jet (ceres::Jet), found without including Ceres.
+inline double scalarPart(double x) { return x; }
+template <class J>
+auto scalarPart(const J& j) -> decltype(double(j.a)) {
+    return j.a;
+}
+
 // Wrapped azimuth difference φ − μ in (−P/2, P/2] with period P = 2π, or π for the symmetric
-// variant (a lobe at μ and its mirror at μ + π): branch-free, floor() keeps autodiff working.
+// variant (a lobe at μ and its mirror at μ + π). The number of periods to subtract is a
+// piecewise constant, so it is found on the value alone (GLSL: d − P·floor(d/P + 0.5)).
 template <class T>
-T wrappedAzimuthDelta(T phi, T mu, bool symmetric) {
-    using std::floor;
+T wrappedAzimuthDelta(double phi, const T& mu, bool symmetric) {
     const double period = symmetric ? kPi : 2.0 * kPi;
     const T d = phi - mu;
-    return d - T(period) * floor(d / T(period) + T(0.5));
+    return d - period * std::floor(scalarPart(d) / period + 0.5);
 }
 
 // Eq. (1) of Filip et al. 2021 in the remapped domain, on a parameter block `p` laid out as
 // AnisoParamIndex: a1·L(θh/σθ1, Δ(φh, μφ1)/σφ1) + a2·L((θh − μθ2)/σθ2, Δ(φh, μφ2)/σφ2) + c·exp(w·θh).
-template <class T>
-T evalAnisoModel(const T* p, LobeType lobe, bool symmetric, T nu, T theta_h, T phi_h) {
+// The angles have their own scalar type A (double in the fit): they are data, not unknowns, and
+// keeping them plain halves the cost of the automatic derivatives.
+template <class T, class A>
+T evalAnisoModel(const T* p, LobeType lobe, bool symmetric, double nu, A theta_h, A phi_h) {
     using std::exp;
     const T u1 = theta_h / p[kSigmaTheta1];
-    const T v1 = wrappedAzimuthDelta(phi_h, p[kMuPhi1], symmetric) / p[kSigmaPhi1];
+    const T v1 = wrappedAzimuthDelta(double(phi_h), p[kMuPhi1], symmetric) / p[kSigmaPhi1];
     const T u2 = (theta_h - p[kMuTheta2]) / p[kSigmaTheta2];
-    const T v2 = wrappedAzimuthDelta(phi_h, p[kMuPhi2], symmetric) / p[kSigmaPhi2];
+    const T v2 = wrappedAzimuthDelta(double(phi_h), p[kMuPhi2], symmetric) / p[kSigmaPhi2];
     return p[kA1] * evalLobe(lobe, u1 * u1 + v1 * v1, nu) + p[kA2] * evalLobe(lobe, u2 * u2 + v2 * v2, nu) +
            p[kC] * exp(p[kW] * theta_h);
 }
