@@ -32,7 +32,11 @@ inline constexpr double kDefaultShiftMaxGain = 4.0;
 struct ShiftOptions {
     ShiftSearch search = ShiftSearch::Nearest;
     double maxGain = kDefaultShiftMaxGain;  // upper bound of s where no source is bright enough
-    // Throws ValueError unless maxGain is finite and >= 1.
+    // A target that needs at most this gain over its own image B_C(iT, θd) keeps that image
+    // (s = B / B_C(iT) ≤ ownGainTolerance) instead of jumping to a brighter θh. 1 is the paper's
+    // rule; 1.25 lets an isotropic coating (φh variation below 1.25×) pass through unchanged.
+    double ownGainTolerance = 1.0;
+    // Throws ValueError unless maxGain and ownGainTolerance are finite and >= 1.
     void validate() const;
 };
 
@@ -56,5 +60,10 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
 // The shifted image set: image fullIndex(iT, id, ip) = s · S_C(iS, id). Throws FormatError when
 // the slice does not match the table's grid or its images differ in shape.
 FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& table);
+
+// The same into an existing set: images that already have the slice's shape are overwritten
+// in place (no allocation, no page faults: the steady state of live editing, where the table
+// changes and the set is rebuilt); others are (re)allocated.
+void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& table, FullSet& out);
 
 }  // namespace anicoat
