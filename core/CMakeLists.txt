@@ -31,6 +31,6 @@ add_library(anicoat_core
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
-add_subdirectory(fit)
   PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
+
+add_subdirectory(fit)
