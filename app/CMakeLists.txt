@@ -39,12 +39,11 @@ add_executable(anicoat
   src/cli/cmd_import.cpp
   src/cli/cmd_framework.cpp
   src/cli/cmd_model.cpp
+  src/cli/cmd_render.cpp
 )
 target_include_directories(anicoat PRIVATE src)
-target_link_libraries(anicoat PRIVATE anicoat_core CLI11::CLI11 anicoat_warnings)
-target_link_libraries(anicoat PRIVATE anicoat_fit)
-  src/cli/cmd_render.cpp
-target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_core CLI11::CLI11 anicoat_warnings)
+target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11
+  anicoat_warnings)
 
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).
 add_executable(anicoat-make-car src/render/make_car.cpp)
