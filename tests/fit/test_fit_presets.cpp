@@ -1,0 +1,71 @@
+// Every synthetic preset's anisotropic slice fits (issue 5); the RMSE per preset and lobe type is
+// printed here and recorded in docs/model.md.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+
+#include "anicoat/core/synth.h"
+#include "anicoat/fit/fit_model.h"
+
+using namespace anicoat;
+
+namespace {
+
+// Share of the remapped slice's variance the model explains.
+double explainedVariance(const AngularGrid& grid, const std::vector<double>& slice, const fit::FitResult& r) {
+    std::vector<double> v(slice.size());
+    double mean = 0;
+    for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip) {
+            const std::size_t k = grid.anisoIndex(ih, ip);
+            v[k] = remap(slice[k], grid.theta_h[ih], r.params.rhoRef);
+            mean += v[k] / double(v.size());
+        }
+    double total = 0;
+    for (double x : v) total += (x - mean) * (x - mean);
+    return 1.0 - 2.0 * r.summary.cost / total;
+}
+
+}  // namespace
+
+TEST_CASE("every synthetic preset's anisotropic slice fits with every lobe type", "[fit][presets]") {
+    // 32 × 32 px tiles: the slice is the tile mean, so a small tile only adds sparkle noise.
+    SynthOptions so;
+    so.sizePx = 32;
+    so.seed = 1;
+    std::printf("%-28s %-9s %10s %10s %8s %6s %8s\n", "preset", "lobe", "RMSE_remap", "RMSE_lin", "R2", "iter", "ms");
+    for (const SynthPresetInfo& info : synthPresets()) {
+        const Coating c = synthesizeCoating(synthPreset(info.name), info.name, so);
+        REQUIRE(c.anisotropic);
+        const fit::BestLobeReport rep = fit::fitBestLobe(c.grid, c.anisotropic->values, fit::FitOptions{});
+        for (const fit::LobeFit& f : rep.fits) {
+            const double r2 = explainedVariance(c.grid, c.anisotropic->values, f.result);
+            std::printf("%-28s %-9s %10.4f %10.4g %8.4f %6d %8.1f%s\n", info.name.c_str(), lobeTypeName(f.lobe),
+                        f.result.summary.rmseRemapped, f.result.summary.rmseLinear, r2, f.result.summary.iterations,
+                        f.result.summary.timeMs, &f == &rep.fits[rep.best] ? "  best" : "");
+            INFO(info.name << " " << lobeTypeName(f.lobe));
+            CHECK(std::isfinite(f.result.summary.cost));
+            CHECK_NOTHROW(f.result.params.validate());
+            // Eq. (1) has 11 parameters for 432 cells. Most of the remapped variance is the decline
+            // with θh, so the limits are high: on every preset the best lobe explains at least 98%
+            // of it and every lobe at least 95% (measured minima 0.987 and 0.962, 2026-12-13).
+            CHECK(r2 >= 0.95);
+            if (&f == &rep.fits[rep.best]) CHECK(r2 >= 0.98);
+        }
+        // For an aligned preset the fitted azimuthal highlight sits near its alignment azimuth
+        // (the peak column of the slice at mid θh); not checked for isotropic presets, where μφ2
+        // describes noise.
+        if (info.aligned) {
+            const AnisoModelParams& p = rep.fits[rep.best].result.params;
+            const AngularGrid& g = c.grid;
+            const long ih = AngularGrid::findIndex(g.theta_h, degToRad(30.0));
+            REQUIRE(ih >= 0);
+            std::size_t jp = 0;
+            for (std::size_t ip = 1; ip < g.nPhi_h(); ++ip)
+                if (c.anisotropic->values[g.anisoIndex(std::size_t(ih), ip)] >
+                    c.anisotropic->values[g.anisoIndex(std::size_t(ih), jp)])
+                    jp = ip;
+            CHECK(std::abs(radToDeg(azimuthDifference(p.muPhi2, g.phi_h[jp]))) <= 30.0);
+        }
+    }
+}
