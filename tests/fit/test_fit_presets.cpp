@@ -69,3 +69,42 @@ TEST_CASE("every synthetic preset's anisotropic slice fits with every lobe type"
         }
     }
 }
+
+TEST_CASE("anisotropy of an aligned preset transfers to an isotropic preset, from its slice and from its fit",
+          "[fit][presets]") {
+    SynthOptions so;
+    so.sizePx = 32;
+    const Coating source = synthesizeCoating(synthPreset("aligned-gold"), "aligned-gold", so);
+    const Coating target = synthesizeCoating(synthPreset("silver-fine"), "silver-fine", so);
+    const AngularGrid& g = target.grid;
+    auto peakAt = [&](const std::vector<double>& v, double thetaDeg) {
+        const long ih = AngularGrid::findIndex(g.theta_h, degToRad(thetaDeg));
+        std::size_t jp = 0;
+        for (std::size_t ip = 1; ip < g.nPhi_h(); ++ip)
+            if (v[g.anisoIndex(std::size_t(ih), ip)] > v[g.anisoIndex(std::size_t(ih), jp)]) jp = ip;
+        return radToDeg(g.phi_h[jp]);
+    };
+    const fit::FitResult fitted = fit::fitAnisotropicSlice(source.grid, source.anisotropic->values, fit::FitOptions{});
+    const Coating fromSlice = transferAnisotropy(source.grid, *source.anisotropic, target, 1.0);
+    const Coating fromParams = transferAnisotropy(fitted.params, target, 1.0);
+    for (const Coating* out : {&fromSlice, &fromParams}) {
+        for (double th : {20.0, 30.0, 40.0}) {
+            INFO("theta_h " << th);
+            const double want = peakAt(source.anisotropic->values, th);
+            CHECK(std::abs(azimuthDifference(degToRad(peakAt(out->anisotropic->values, th)), degToRad(want))) <=
+                  degToRad(15.0) + 1e-9);  // within one φh step of the source's peak
+        }
+        REQUIRE(out->characteristic->images.size() == target.characteristic->images.size());
+        for (std::size_t i = 0; i < target.characteristic->images.size(); ++i)
+            CHECK(out->characteristic->images[i] == target.characteristic->images[i]);
+        // The isotropic target's own slice is flat in φh (max/min < 1.25 by the synth's contract);
+        // the transferred one is not.
+        const long ih = AngularGrid::findIndex(g.theta_h, degToRad(30.0));
+        double lo = 1e300, hi = 0;
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+            lo = std::min(lo, out->anisotropic->values[g.anisoIndex(std::size_t(ih), ip)]);
+            hi = std::max(hi, out->anisotropic->values[g.anisoIndex(std::size_t(ih), ip)]);
+        }
+        CHECK(hi / lo > 2.0);
+    }
+}
