@@ -235,6 +235,7 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
     }
 
     const Reader reader(model, file);
+    const bool sceneUnitUvs = model.asset.generator.rfind("anicoat", 0) == 0;
     Mesh out;
     out.name = path.stem().string();
 
@@ -290,9 +291,12 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
             const int a0 = drop == 0 ? 1 : 0, a1 = drop == 2 ? 1 : 2;
             for (const auto& q : p.positions) p.uvs.emplace_back(q[a0], q[a1]);
         }
-        // Bring this primitive's uvs to scene units so that one scale serves the whole mesh.
-        const float k = static_cast<float>(estimateUvScale(p));
-        for (auto& uv : p.uvs) uv *= k;
+        // Bring this primitive's uvs to scene units so that one scale serves the whole mesh;
+        // files written by anicoat (saveGltf) already hold scene units.
+        if (!sceneUnitUvs && !uvs.empty()) {
+            const float k = static_cast<float>(estimateUvScale(p));
+            for (auto& uv : p.uvs) uv *= k;
+        }
         if (!tangents.empty()) {
             for (std::size_t i = 0; i < n; ++i) {
                 glm::dvec3 t = glm::dmat3(m) * glm::dvec3(tangents[4 * i], tangents[4 * i + 1], tangents[4 * i + 2]);

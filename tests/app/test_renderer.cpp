@@ -1,6 +1,7 @@
 // The GL renderer against the CPU reference and the properties of issue 6 (tests on llvmpipe).
 #include <catch2/catch.hpp>
 
+#include "anicoat/core/aniso_model.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/mesh.h"
 #include "render_fixture.h"
@@ -113,24 +114,25 @@ TEST_CASE("The table-driven shift mode matches rendering the materialized shifte
 
 TEST_CASE("A coating without phi_h dependence renders the same in every mode", "[gpu]") {
     const Coating coating = analyticCoating(32, 0.0);
-    const AngularGrid& g = coating.grid;
     const ShadingSettings s = testSettings();
     const Image ref = renderGl(coating, RenderMode::Reference, s);
-    const Image iso = renderGl(coating, RenderMode::Isotropic, s);
-    // Weighting (s = B/B_C = 1 here) and a shift table that maps every cell to itself.
-    const RenderTable weight =
-        characteristicScaledTable(g, std::vector<float>(g.nTheta_h() * g.nTheta_d() * g.nPhi_h(), 1.0f));
-    std::vector<std::uint16_t> self(weight.scale.size());
-    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
-        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
-            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) self[g.fullIndex(ih, id, ip)] = static_cast<std::uint16_t>(ih);
-    const RenderTable shift = shiftRenderTable(g, self, weight.scale);
-    const Image w = renderGl(coating, RenderMode::Weighting, s, &weight);
-    const Image sh = renderGl(coating, RenderMode::Shift, s, &shift);
     CHECK(imageSum(ref) > 1.0);
-    CHECK(meanRelativeDifference(iso, ref) < 1e-5);
-    CHECK(meanRelativeDifference(w, ref) < 1e-5);
-    CHECK(meanRelativeDifference(sh, ref) < 1e-5);
+    // Model params without any azimuthal term: only c·exp(w·θh) (aniso_model.h, Eq. (1)).
+    AnisoModelParams flat;
+    flat.a1 = 0.0;
+    flat.a2 = 0.0;
+    for (RenderMode mode : {RenderMode::Isotropic, RenderMode::Weighting, RenderMode::Shift, RenderMode::Parametric}) {
+        const RenderTable table = modeTable(coating, mode, &flat);
+        const Image img = renderGl(coating, mode, s, &table);
+        const double d = meanRelativeDifference(img, ref);
+        INFO("mode " << renderModeName(mode) << ": " << d);
+        CHECK(d < 1e-5);
+    }
+    // The check can fail: the anisotropic coating's shift mode differs from its isotropic one.
+    const Coating aniso = analyticCoating(32, 1.0);
+    const RenderTable shift = modeTable(aniso, RenderMode::Shift);
+    CHECK(meanRelativeDifference(renderGl(aniso, RenderMode::Shift, s, &shift),
+                                 renderGl(aniso, RenderMode::Isotropic, s)) > 0.01);
 }
 
 TEST_CASE("The renderer reports problems instead of throwing from render", "[gpu]") {

@@ -5,6 +5,9 @@ anicoat_test(anicoat_core_tests
   test_characteristic.cpp
   test_import.cpp
   test_framework.cpp
+  test_mesh.cpp
+  test_shading.cpp
+  test_gltf.cpp
   LIBS anicoat_core
 )
 target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests

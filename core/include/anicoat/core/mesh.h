@@ -70,7 +70,8 @@ struct GltfLoadOptions {
 };
 
 // Loads every triangle primitive of the default scene (or all root nodes), node transforms
-// applied, into one mesh. Missing normals or tangents are generated, missing uvs are replaced by
+// applied, into one mesh. Uvs are brought to scene units by estimateUvScale per primitive, except
+// in files written by saveGltf (asset.generator "anicoat"), whose uvs are scene units already. Missing normals or tangents are generated, missing uvs are replaced by
 // a planar projection. Throws IoError / FormatError naming the file and what is wrong; never
 // crashes on broken or hostile input (bounds are checked before every access).
 Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options = {});
