@@ -13,7 +13,9 @@ in vec3 vTangent;
 in vec2 vUv;
 
 uniform sampler2DArray uAtlas;
-uniform sampler2D uTable;   // RG32F: x = source image, y = scale; texel (iφh, iθh·nθd + iθd)
+uniform sampler2D uTable;   // RGBA32F per cell: atlas layer, cell origin u, v (tile start, normalized), scale;
+                            // texel (iφh, iθh·nθd + iθd)
+uniform sampler2D uTableImage;  // R32F per cell: the source image index (for its tile mean)
 uniform sampler2D uMeans;   // RGB32F tile means, texel (k % width, k / width)
 uniform int uMeansWidth;
 
@@ -21,10 +23,8 @@ uniform vec3 uAxisStart;    // θh0, θd0, φh0
 uniform vec3 uAxisStep;
 uniform ivec3 uAxisCount;
 
-uniform ivec4 uAtlasGrid;   // cols, tiles per layer, cell width, cell height
 uniform vec2 uLayerSize;
 uniform vec2 uTileSizePx;
-uniform float uPad;
 uniform float uMaxLod;
 uniform float uMeanSpan;
 
@@ -38,21 +38,14 @@ uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
-vec3 sampleTile(int image, vec2 tile, float lod) {
-    int layer = image / uAtlasGrid.y;
-    int cell = image - layer * uAtlasGrid.y;
-    int cy = cell / uAtlasGrid.x;
-    int cx = cell - cy * uAtlasGrid.x;
-    vec2 f = fract(tile);
-    vec2 uv = (vec2(cx * uAtlasGrid.z, cy * uAtlasGrid.w) + uPad + f * uTileSizePx) / uLayerSize;
-    vec3 c = textureLod(uAtlas, vec3(uv, float(layer)), min(lod, uMaxLod)).rgb;
-    if (lod > uMaxLod) {
-        // Beyond the stored levels, fade to the tile mean (shading.h, CpuShadingData::sampleTile).
-        float m = clamp((lod - uMaxLod) / uMeanSpan, 0.0, 1.0);
-        vec3 mean = texelFetch(uMeans, ivec2(image % uMeansWidth, image / uMeansWidth), 0).rgb;
-        c = mix(c, mean, m);
-    }
-    return c;
+// Tile coordinate inside the cell, normalized to the layer (the same for all eight corners).
+vec3 sampleTile(vec4 entry, vec2 inCell, float lod) {
+    return textureLod(uAtlas, vec3(entry.yz + inCell, entry.x), lod).rgb;
+}
+
+vec3 tileMean(ivec2 cell) {
+    int image = int(texelFetch(uTableImage, cell, 0).x + 0.5);
+    return texelFetch(uMeans, ivec2(image % uMeansWidth, image / uMeansWidth), 0).rgb;
 }
 
 void main() {
@@ -77,15 +70,29 @@ void main() {
     vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
     vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
     vec3 sp = wrappedSegment(a.y, uAxisStart.z, uAxisStep.z, uAxisCount.z);
-    vec3 brdf = vec3(0.0);
+    vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;
+    float level = min(lod, uMaxLod);
+    // Beyond the stored levels, fade to the tile mean (shading.h, CpuShadingData::sampleTile).
+    float toMean = clamp((lod - uMaxLod) / uMeanSpan, 0.0, 1.0);
+    vec3 brdf = vec3(0.0), mean = vec3(0.0);
     for (int k = 0; k < 8; ++k) {
         int bh = k >> 2, bd = (k >> 1) & 1, bp = k & 1;
         float w = (bh == 1 ? sh.z : 1.0 - sh.z) * (bd == 1 ? sd.z : 1.0 - sd.z) * (bp == 1 ? sp.z : 1.0 - sp.z);
         int ih = int(bh == 1 ? sh.y : sh.x);
         int id = int(bd == 1 ? sd.y : sd.x);
         int ip = int(bp == 1 ? sp.y : sp.x);
-        vec2 entry = texelFetch(uTable, ivec2(ip, ih * uAxisCount.y + id), 0).xy;
-        brdf += (w * entry.y) * sampleTile(int(entry.x + 0.5), tile, lod);
+        vec4 entry = texelFetch(uTable, ivec2(ip, ih * uAxisCount.y + id), 0);
+        brdf += (w * entry.w) * sampleTile(entry, inCell, level);
+    }
+    if (toMean > 0.0) {
+        for (int k = 0; k < 8; ++k) {
+            int bh = k >> 2, bd = (k >> 1) & 1, bp = k & 1;
+            float w = (bh == 1 ? sh.z : 1.0 - sh.z) * (bd == 1 ? sd.z : 1.0 - sd.z) * (bp == 1 ? sp.z : 1.0 - sp.z);
+            ivec2 cell = ivec2(int(bp == 1 ? sp.y : sp.x), int(bh == 1 ? sh.y : sh.x) * uAxisCount.y +
+                                                               int(bd == 1 ? sd.y : sd.x));
+            mean += (w * texelFetch(uTable, cell, 0).w) * tileMean(cell);
+        }
+        brdf = mix(brdf, mean, toMean);
     }
     fragColor = vec4(brdf * (wiL.z * uLightIntensity / r2), 1.0);
 }

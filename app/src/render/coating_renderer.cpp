@@ -28,7 +28,8 @@ struct AtlasTexture {
 };
 
 struct TableTexture {
-    GLuint texture = 0;
+    GLuint texture = 0;  // RGBA32F: layer, cell origin u, v, scale
+    GLuint images = 0;   // R32F: source image index
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
 };
@@ -198,29 +199,49 @@ struct CoatingRenderer::Impl {
     TableTexture uploadTable(const RenderTable& table) {
         TableTexture t;
         t.tiles = table.tiles;
+        const AtlasLayout& l = (table.tiles == TileSource::Full ? fullAtlas : charAtlas).layout;
         const int w = axes.nPhi_h, h = axes.nTheta_h * axes.nTheta_d;
-        std::vector<float> texels(static_cast<std::size_t>(w) * h * 2);
+        std::vector<float> texels(static_cast<std::size_t>(w) * h * 4), images(static_cast<std::size_t>(w) * h);
         for (int ih = 0; ih < axes.nTheta_h; ++ih)
             for (int id = 0; id < axes.nTheta_d; ++id)
                 for (int ip = 0; ip < axes.nPhi_h; ++ip) {
                     const std::size_t iT = grid.fullIndex(ih, id, ip);
                     const std::size_t texel = static_cast<std::size_t>(ih * axes.nTheta_d + id) * w + ip;
-                    texels[texel * 2] = static_cast<float>(table.source[iT]);
-                    texels[texel * 2 + 1] = table.scale[iT];
+                    // Resolve the image to its atlas layer and cell here, once per edit, instead of
+                    // with integer arithmetic in every fragment.
+                    const int image = static_cast<int>(table.source[iT]);
+                    const int layer = image / l.tilesPerLayer(), cell = image % l.tilesPerLayer();
+                    texels[texel * 4] = static_cast<float>(layer);
+                    texels[texel * 4 + 1] =
+                        static_cast<float>((cell % l.cols) * l.cellW + kAtlasPad) / static_cast<float>(l.layerW);
+                    texels[texel * 4 + 2] =
+                        static_cast<float>((cell / l.cols) * l.cellH + kAtlasPad) / static_cast<float>(l.layerH);
+                    texels[texel * 4 + 3] = table.scale[iT];
+                    images[texel] = static_cast<float>(image);
                 }
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
         gl.GenTextures(1, &t.texture);
         gl.BindTexture(GL_TEXTURE_2D, t.texture);
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
-        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, w, h, 0, GL_RG, GL_FLOAT, texels.data());
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, texels.data());
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        t.bytes = texels.size() * sizeof(float);
+        gl.GenTextures(1, &t.images);
+        gl.BindTexture(GL_TEXTURE_2D, t.images);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R32F, w, h, 0, GL_RED, GL_FLOAT, images.data());
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        t.bytes = (texels.size() + images.size()) * sizeof(float);
         return t;
     }
 
+    static void deleteTable(detail::GlApi& api, TableTexture& t) {
+        if (t.texture) api.DeleteTextures(1, &t.texture);
+        if (t.images) api.DeleteTextures(1, &t.images);
+        t = TableTexture{};
+    }
+
     void freeTables() {
-        for (auto& [m, t] : tables)
-            if (t.texture) gl.DeleteTextures(1, &t.texture);
+        for (auto& [m, t] : tables) deleteTable(gl, t);
         tables.clear();
     }
 
@@ -284,6 +305,8 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D, table.texture);
         gl.ActiveTexture(GL_TEXTURE2);
         gl.BindTexture(GL_TEXTURE_2D, atlas.means);
+        gl.ActiveTexture(GL_TEXTURE3);
+        gl.BindTexture(GL_TEXTURE_2D, table.images);
         gl.ActiveTexture(GL_TEXTURE0);
 
         const glm::mat4 vp = viewProjection(w, h);
@@ -297,16 +320,15 @@ struct CoatingRenderer::Impl {
         } else {
             gl.Uniform1i(uniform(p, "uTable"), 1);
             gl.Uniform1i(uniform(p, "uMeans"), 2);
+            gl.Uniform1i(uniform(p, "uTableImage"), 3);
             gl.Uniform1i(uniform(p, "uMeansWidth"), atlas.meansWidth);
             gl.Uniform3f(uniform(p, "uAxisStart"), static_cast<float>(axes.theta_h0), static_cast<float>(axes.theta_d0),
                          static_cast<float>(axes.phi_h0));
             gl.Uniform3f(uniform(p, "uAxisStep"), static_cast<float>(axes.dTheta_h), static_cast<float>(axes.dTheta_d),
                          static_cast<float>(axes.dPhi_h));
             gl.Uniform3i(uniform(p, "uAxisCount"), axes.nTheta_h, axes.nTheta_d, axes.nPhi_h);
-            gl.Uniform4i(uniform(p, "uAtlasGrid"), l.cols, l.tilesPerLayer(), l.cellW, l.cellH);
             gl.Uniform2f(uniform(p, "uLayerSize"), static_cast<float>(l.layerW), static_cast<float>(l.layerH));
             gl.Uniform2f(uniform(p, "uTileSizePx"), static_cast<float>(l.tileW), static_cast<float>(l.tileH));
-            gl.Uniform1f(uniform(p, "uPad"), static_cast<float>(kAtlasPad));
             gl.Uniform1f(uniform(p, "uMaxLod"), static_cast<float>(kAtlasMaxLod));
             const double span = std::max(1.0, std::log2(std::max(l.tileW, l.tileH)) - kAtlasMaxLod);
             gl.Uniform1f(uniform(p, "uMeanSpan"), static_cast<float>(span));
@@ -442,7 +464,7 @@ void CoatingRenderer::setTable(RenderMode mode, const RenderTable& table) {
     table.validate(d.grid, atlas.layout.tiles);
     TableTexture t = d.uploadTable(table);
     auto it = d.tables.find(mode);
-    if (it != d.tables.end() && it->second.texture) d.gl.DeleteTextures(1, &it->second.texture);
+    if (it != d.tables.end()) Impl::deleteTable(d.gl, it->second);
     d.tables[mode] = t;
 }
 

@@ -1,0 +1,71 @@
+// Renderer speed on llvmpipe: ms per 1024×1024 frame of the sphere in every mode, next to the
+// floor (eight plain mipmapped texture-array fetches per fragment on the same mesh and atlas,
+// measured in the same run), plus each mode's upload time and texture memory.
+#include <chrono>
+#include <cstdio>
+
+#include "anicoat/app/coating_renderer.h"
+#include "anicoat/app/headless_context.h"
+#include "anicoat/app/scene.h"
+#include "anicoat/core/aniso_model.h"
+#include "app/test_coating.h"
+#include "bench_util.h"
+
+using namespace anicoat;
+
+int main() {
+    constexpr int kSize = 1024;
+    const auto t0 = std::chrono::steady_clock::now();
+    // The paper's grid and tile size: 2160 full-set images of 150×150, 90 characteristic images.
+    const Coating coating = test::analyticCoating(150, 1.0, 2, AngularGrid::paperDefault());
+    std::printf("coating: %zu full + %zu characteristic tiles of %dx%d, made in %.0f ms\n", coating.full->images.size(),
+                coating.characteristic->images.size(), coating.tileWidthPx, coating.tileHeightPx,
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+
+    HeadlessContext context;
+    CoatingRenderer r(HeadlessContext::getProcAddress());
+    std::printf("GL: %s, %s; max layers %d, max size %d\n", r.limits().renderer.c_str(), r.limits().version.c_str(),
+                r.limits().maxArrayLayers, r.limits().maxTextureSize);
+    const UploadSummary up = r.setCoating(coating);
+    std::printf("upload (both atlases): %.0f ms, %.1f MiB; full atlas %d layers of %dx%d (%d tiles/layer), "
+                "characteristic %d layers of %dx%d\n",
+                up.uploadMs, up.gpuBytes / 1048576.0, up.fullLayout.layers, up.fullLayout.layerW,
+                up.fullLayout.layerH, up.fullLayout.tilesPerLayer(), up.characteristicLayout.layers,
+                up.characteristicLayout.layerW, up.characteristicLayout.layerH);
+
+    // Upload time of the characteristic slice alone (what every table mode needs).
+    {
+        Coating slices = coating;
+        slices.full.reset();
+        CoatingRenderer r2(HeadlessContext::getProcAddress());
+        const UploadSummary u2 = r2.setCoating(slices);
+        std::printf("upload (characteristic only): %.0f ms, %.1f MiB\n", u2.uploadMs, u2.gpuBytes / 1048576.0);
+    }
+
+    const SceneMesh sphere = loadSceneMesh("sphere");
+    r.setMesh(sphere.mesh);
+    r.setSettings(defaultSettings(sphere));
+    const AnisoModelParams params;
+    for (RenderMode mode : {RenderMode::Reference, RenderMode::Isotropic, RenderMode::Weighting, RenderMode::Shift,
+                            RenderMode::Parametric}) {
+        double tableMs = 0.0;
+        if (mode != RenderMode::Reference && mode != RenderMode::Isotropic) {
+            // Table build (framework) + upload: the cost of one live edit.
+            tableMs = bench::medianMs(5, [&] { r.setTable(mode, modeTable(coating, mode, &params)); });
+        }
+        r.setMode(mode);
+        const double ms = bench::medianMs(5, [&] {
+            r.render(kSize, kSize);
+            r.finish();
+        });
+        const double floorMs = bench::medianMs(5, [&] {
+            r.renderFloor(kSize, kSize);
+            r.finish();
+        });
+        char name[96];
+        std::snprintf(name, sizeof name, "render %s %dx%d", renderModeName(mode), kSize, kSize);
+        bench::report(name, ms, "8-fetch array shader", floorMs);
+        std::printf("    texture memory %.1f MiB, table build+upload %.2f ms\n", r.gpuBytes(mode) / 1048576.0, tableMs);
+    }
+    return 0;
+}
