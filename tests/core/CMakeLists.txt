@@ -10,6 +10,9 @@ anicoat_test(anicoat_core_tests
   test_synth.cpp
   test_framework_validation.cpp
   test_framework_presets.cpp
+  test_mesh.cpp
+  test_shading.cpp
+  test_gltf.cpp
   LIBS anicoat_core
 )
 target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
