@@ -45,3 +45,22 @@ target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_co
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).
 add_executable(anicoat-make-car src/render/make_car.cpp)
 target_link_libraries(anicoat-make-car PRIVATE anicoat_core anicoat_warnings)
+
+# The desktop viewer anicoat-view (docs/viewer.md). Its window-free part (session, edit pipeline,
+# camera, scripts) is a library that the tests drive in a headless context; the executable adds
+# GLFW, OpenGL (for its display texture) and Dear ImGui.
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+add_library(anicoat_view
+  src/view/edit_pipeline.cpp
+  src/view/orbit_camera.cpp
+  src/view/view_script.cpp
+  src/view/view_state.cpp
+  src/view/viewer_session.cpp
+)
+target_include_directories(anicoat_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/view)
+target_link_libraries(anicoat_view PUBLIC anicoat_render anicoat_core PRIVATE anicoat_warnings)
+add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp)
+target_link_libraries(anicoat-view PRIVATE anicoat_view PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::OpenGL
+  CLI11::CLI11 ${CMAKE_DL_LIBS} anicoat_warnings)

@@ -3,3 +3,14 @@ anicoat_test(anicoat_app_tests
   LIBS anicoat_render anicoat_headless anicoat_core
 )
 target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
+# The desktop viewer: the session on a headless context, the window-free units, and the real
+# window under Xvfb driven by scripts.
+anicoat_test(anicoat_viewer_tests
+  test_viewer_units.cpp
+  test_viewer_session.cpp
+  test_viewer_window.cpp
+  LIBS anicoat_view anicoat_headless anicoat_render anicoat_core
+)
+target_include_directories(anicoat_viewer_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(anicoat_viewer_tests anicoat-view)

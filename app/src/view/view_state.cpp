@@ -1,0 +1,85 @@
+#include "view_state.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+#include "anicoat/core/error.h"
+
+namespace anicoat {
+
+void EditHistory::push(const AnisoModelParams& before) {
+    m_before.push_back(before);
+    while (m_before.size() > kMaxUndo) m_before.pop_front();
+}
+
+std::optional<AnisoModelParams> EditHistory::undo() {
+    if (m_before.empty()) return std::nullopt;
+    AnisoModelParams p = m_before.back();
+    m_before.pop_back();
+    return p;
+}
+
+void RecentList::add(const std::filesystem::path& dir) {
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(dir, ec);
+    const std::string s = (ec ? dir : abs).lexically_normal().string();
+    m_items.erase(std::remove(m_items.begin(), m_items.end(), s), m_items.end());
+    m_items.insert(m_items.begin(), s);
+    if (m_items.size() > kMaxRecent) m_items.resize(kMaxRecent);
+}
+
+void RecentList::load(const std::filesystem::path& file) {
+    std::ifstream f(file);
+    if (!f) return;
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(f, line);)
+        if (!line.empty()) lines.push_back(line);
+    m_items.clear();
+    for (auto it = lines.rbegin(); it != lines.rend(); ++it) add(*it);
+}
+
+void RecentList::save(const std::filesystem::path& file) const {
+    std::error_code ec;
+    if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
+    const auto tmp = file.string() + ".tmp";
+    {
+        std::ofstream f(tmp, std::ios::trunc);
+        if (!f) throw IoError("cannot write recent list " + tmp);
+        for (const auto& s : m_items) f << s << '\n';
+        if (!f) throw IoError("error writing recent list " + tmp);
+    }
+    std::filesystem::rename(tmp, file, ec);
+    if (ec) throw IoError("cannot rename " + tmp + " to " + file.string() + ": " + ec.message());
+}
+
+std::filesystem::path defaultRecentFile() {
+    if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x)
+        return std::filesystem::path(x) / "anicoat" / "recent-coatings.txt";
+    if (const char* h = std::getenv("HOME"); h && *h)
+        return std::filesystem::path(h) / ".config" / "anicoat" / "recent-coatings.txt";
+    return {};
+}
+
+Image differenceX3(const Image& a, const Image& b) {
+    if (!a.sameShape(b)) throw ValueError("difference: images differ in shape");
+    Image out(a.width(), a.height(), a.channels());
+    for (std::size_t i = 0; i < a.values().size(); ++i)
+        out.values()[i] = 3.0f * std::fabs(a.values()[i] - b.values()[i]);
+    return out;
+}
+
+Image sideBySide(const Image& left, const Image& right) {
+    if (left.height() != right.height() || left.channels() != right.channels())
+        throw ValueError("split view: halves differ in height or channels");
+    Image out(left.width() + right.width(), left.height(), left.channels());
+    for (int y = 0; y < out.height(); ++y)
+        for (int c = 0; c < out.channels(); ++c) {
+            for (int x = 0; x < left.width(); ++x) out.at(x, y, c) = left.at(x, y, c);
+            for (int x = 0; x < right.width(); ++x) out.at(left.width() + x, y, c) = right.at(x, y, c);
+        }
+    return out;
+}
+
+}  // namespace anicoat

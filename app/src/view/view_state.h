@@ -1,0 +1,58 @@
+// Viewer state that needs no window: the undo history of model edits, the recent-coatings list,
+// and the image operations behind the split view and the ×3 difference. Tested headless.
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "anicoat/core/aniso_model.h"
+#include "anicoat/core/image.h"
+
+namespace anicoat {
+
+// Undo of model edits: the state before each edit, newest last, at most kMaxUndo of them.
+class EditHistory {
+public:
+    static constexpr std::size_t kMaxUndo = 256;
+
+    void push(const AnisoModelParams& before);
+    // The state before the last edit, removed from the history; nullopt when there is none.
+    std::optional<AnisoModelParams> undo();
+    void clear() { m_before.clear(); }
+    std::size_t size() const { return m_before.size(); }
+    bool empty() const { return m_before.empty(); }
+
+private:
+    std::deque<AnisoModelParams> m_before;
+};
+
+// Most recently opened coating folders first, without duplicates, at most kMaxRecent.
+class RecentList {
+public:
+    static constexpr std::size_t kMaxRecent = 12;
+
+    void add(const std::filesystem::path& dir);
+    const std::vector<std::string>& items() const { return m_items; }
+    // One path per line. load() ignores a missing file; save() is atomic and throws IoError.
+    void load(const std::filesystem::path& file);
+    void save(const std::filesystem::path& file) const;
+
+private:
+    std::vector<std::string> m_items;
+};
+
+// Where the recent list lives: $XDG_CONFIG_HOME/anicoat/recent-coatings.txt, else
+// $HOME/.config/anicoat/...; empty when neither variable is set.
+std::filesystem::path defaultRecentFile();
+
+// |a − b| · 3 per channel (the paper's difference insets, Fig. 14). Throws ValueError when the
+// shapes differ.
+Image differenceX3(const Image& a, const Image& b);
+// `left` and `right` next to each other (same height); ValueError when heights or channels differ.
+Image sideBySide(const Image& left, const Image& right);
+
+}  // namespace anicoat

@@ -1,0 +1,167 @@
+// The viewer session on the shared renderer in a headless (OSMesa) context: modes, live edits,
+// undo, comparison, screenshots, and bad input that leaves the previous state in place.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "anicoat/app/headless_context.h"
+#include "anicoat/core/dataset.h"
+#include "anicoat/core/error.h"
+#include "anicoat/core/image_io.h"
+#include "app/test_coating.h"
+#include "common/temp_dir.h"
+#include "viewer_session.h"
+
+using namespace anicoat;
+
+namespace {
+
+struct SessionFixture {
+    HeadlessContext context;
+    ViewerSession session{HeadlessContext::getProcAddress()};
+};
+
+SessionFixture& fixture() {
+    static SessionFixture f;
+    return f;
+}
+
+constexpr int kViewW = 96, kViewH = 72;
+
+double imageSum(const Image& a) {
+    double s = 0.0;
+    for (float v : a.values()) s += v;
+    return s;
+}
+
+Image render(ViewerSession& s) {
+    REQUIRE(s.renderFrame(kViewW, kViewH));
+    return s.frame();
+}
+
+double maxAbsDiff(const Image& a, const Image& b) {
+    REQUIRE(a.sameShape(b));
+    double m = 0.0;
+    for (std::size_t i = 0; i < a.values().size(); ++i) m = std::max(m, double(std::fabs(a.values()[i] - b.values()[i])));
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("Viewer session: every mode renders, edits show at once and undo restores the image", "[viewer][gpu]") {
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    for (RenderMode m : {RenderMode::Reference, RenderMode::Isotropic, RenderMode::Shift, RenderMode::Parametric,
+                         RenderMode::Weighting}) {
+        INFO(renderModeName(m));
+        REQUIRE(s.modeAvailable(m));
+        s.setMode(m);
+        const Image img = render(s);
+        CHECK(imageSum(img) > 0.0);
+    }
+    s.setMode(RenderMode::Parametric);
+    const Image before = render(s);
+    s.editParam("muPhi2Deg", "90");
+    CHECK(s.history().size() == 1);
+    const Image edited = render(s);
+    CHECK(maxAbsDiff(before, edited) > 1e-3);
+    s.editParam("lobe", "cauchy");
+    CHECK(s.params().lobe == LobeType::Cauchy);
+    REQUIRE(s.undo());
+    REQUIRE(s.undo());
+    CHECK_FALSE(s.undo());
+    CHECK(maxAbsDiff(before, render(s)) == 0.0);
+    // An invalid edit changes nothing.
+    CHECK_THROWS_AS(s.editParam("sigmaPhi2Deg", "-5"), ValueError);
+    CHECK_THROWS_AS(s.editParam("nope", "1"), ValueError);
+    CHECK_THROWS_AS(s.editParam("symmetric", "maybe"), ValueError);
+    CHECK(s.history().empty());
+    CHECK(maxAbsDiff(before, render(s)) == 0.0);
+    // Reset is undoable.
+    s.editParam("a2", "5");
+    s.resetParams();
+    CHECK(maxAbsDiff(before, render(s)) == 0.0);
+    CHECK(s.history().size() == 2);
+}
+
+TEST_CASE("Viewer session: comparison views and screenshots", "[viewer][gpu]") {
+    test::TempDir dir("viewer-session");
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    s.setMode(RenderMode::Shift);
+    const Image single = render(s);
+    s.setCompare(CompareMode::Difference, RenderMode::Shift);
+    const Image self = render(s);
+    CHECK(imageSum(self) == 0.0);
+    s.setCompare(CompareMode::Difference, RenderMode::Isotropic);
+    CHECK(imageSum(render(s)) > 0.0);
+    s.setCompare(CompareMode::SideBySide, RenderMode::Isotropic);
+    CHECK(render(s).width() == kViewW);
+    s.setCompare(CompareMode::Off, RenderMode::Isotropic);
+    CHECK(maxAbsDiff(single, render(s)) == 0.0);
+
+    s.screenshot(dir / "a.exr");
+    s.screenshot(dir / "a.png");
+    const Image exr = readImage(dir / "a.exr");
+    CHECK(maxAbsDiff(exr, single) == 0.0);  // float EXR: the linear frame exactly
+    CHECK(readImageHeader(dir / "a.png").width == kViewW);
+    CHECK_THROWS_AS(s.screenshot(dir / "a.jpg"), ValueError);
+}
+
+TEST_CASE("Viewer session: a coating, mesh or params file that fails to load keeps the previous one", "[viewer][gpu]") {
+    test::TempDir dir("viewer-bad");
+    ViewerSession& s = fixture().session;
+    const Coating good = test::analyticCoating(16);
+    saveCoating(good, dir / "good");
+    s.openCoating(dir / "good");
+    s.setMode(RenderMode::Shift);
+    const Image before = render(s);
+
+    std::filesystem::create_directories(dir / "broken");
+    std::ofstream(dir / "broken" / "coating.json") << "{ not json";
+    CHECK_THROWS_AS(s.openCoating(dir / "broken"), Error);
+    CHECK_THROWS_AS(s.openCoating(dir / "missing"), Error);
+    std::ofstream(dir / "bad.gltf") << "{\"asset\": 3}";
+    CHECK_THROWS_AS(s.setMesh((dir / "bad.gltf").string()), Error);
+    CHECK_THROWS_AS(s.setMesh((dir / "none.gltf").string()), Error);
+    std::ofstream(dir / "p.json") << "{\"version\": 99}";
+    CHECK_THROWS_AS(s.loadParams(dir / "p.json"), Error);
+    CHECK_THROWS_AS(s.setMode(static_cast<RenderMode>(99)), Error);
+    CHECK(s.meshName() == "sphere");
+    CHECK(s.coatingDir() == dir / "good");
+    CHECK(maxAbsDiff(before, render(s)) == 0.0);
+
+    // Save and load the params round trip.
+    s.editParam("sigmaPhi2Deg", "40");
+    s.saveParams(dir / "saved.json");
+    s.resetParams();
+    s.loadParams(dir / "saved.json");
+    CHECK(radToDeg(s.params().sigmaPhi2) == Approx(40.0));
+}
+
+TEST_CASE("Viewer session: the anisotropy of another coating drives the shift mode", "[viewer][gpu]") {
+    test::TempDir dir("viewer-transfer");
+    ViewerSession& s = fixture().session;
+    saveCoating(test::analyticCoating(16, 0.0), dir / "iso");
+    saveCoating(test::analyticCoating(16, 1.0), dir / "aniso");
+    s.openCoating(dir / "iso");
+    s.openCoating(dir / "aniso");
+    s.setMode(RenderMode::Shift);
+    s.setAnisotropySource({AnisotropySource::Kind::Own, 0});
+    const Image own = render(s);
+    std::size_t isoIndex = s.sources().size();
+    for (std::size_t i = 0; i < s.sources().size(); ++i)
+        if (s.sources()[i].dir == dir / "iso") isoIndex = i;
+    REQUIRE(isoIndex < s.sources().size());
+    s.setAnisotropySource({AnisotropySource::Kind::Coating, isoIndex});
+    const Image transferred = render(s);
+    CHECK(maxAbsDiff(own, transferred) > 1e-3);
+    // The isotropic source's anisotropy is flat: shift renders like the isotropic mode.
+    s.setMode(RenderMode::Isotropic);
+    const Image iso = render(s);
+    float peak = 0.0f;
+    for (float v : iso.values()) peak = std::max(peak, v);
+    // 1e-5 of the peak: the table's scales are B/B_C rounded to float, 1 ± a few ulp here.
+    CHECK(maxAbsDiff(transferred, iso) <= 1e-5 * peak);
+    CHECK_THROWS_AS(s.setAnisotropySource({AnisotropySource::Kind::Coating, 99}), ValueError);
+}

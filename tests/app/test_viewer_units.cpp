@@ -1,0 +1,199 @@
+// Window-free parts of the viewer: the script format, undo history, recent list, display
+// transfer, split/difference composition, orbit camera and the edit pipeline.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/app/scene.h"
+#include "anicoat/core/angles.h"
+#include "anicoat/core/error.h"
+#include "app/test_coating.h"
+#include "common/temp_dir.h"
+#include "edit_pipeline.h"
+#include "orbit_camera.h"
+#include "view_script.h"
+#include "view_state.h"
+
+using namespace anicoat;
+
+TEST_CASE("Viewer scripts parse every action and resolve paths against the script folder", "[viewer]") {
+    const std::string text =
+        "# a comment\n"
+        "open coat\n"
+        "mesh sphere\n"
+        "mesh /abs/car.gltf\n"
+        "mode shift\n"
+        "compare diff isotropic\n"
+        "compare off\n"
+        "light 1 2 3 40\n"
+        "exposure -1.5\n"
+        "edit muPhi2Deg=90\n"
+        "edit lobe=cauchy\n"
+        "alignment 45\n"
+        "source 2\n"
+        "camera orbit 10 -5\n"
+        "camera fit\n"
+        "undo\n"
+        "reset\n"
+        "save-params p.json\n"
+        "wait 3\n"
+        "\n"
+        "screenshot out/a.png\n"
+        "quit\n";
+    const auto actions = parseScript(text, "/base", "s.txt");
+    REQUIRE(actions.size() == 20);
+    CHECK(actions[0].verb == ScriptVerb::Open);
+    CHECK(actions[0].args[0] == "/base/coat");
+    CHECK(actions[1].args[0] == "sphere");
+    CHECK(actions[2].args[0] == "/abs/car.gltf");
+    CHECK(actions[4].args == std::vector<std::string>{"diff", "isotropic"});
+    CHECK(actions[6].numbers == std::vector<double>{1, 2, 3, 40});
+    CHECK(actions[8].args == std::vector<std::string>{"muPhi2Deg", "90"});
+    CHECK(actions[8].numbers == std::vector<double>{90});
+    CHECK(actions[9].args == std::vector<std::string>{"lobe", "cauchy"});
+    CHECK(actions[11].numbers == std::vector<double>{2});
+    CHECK(actions[12].args[0] == "orbit");
+    CHECK(actions[12].numbers == std::vector<double>{10, -5});
+    CHECK(actions[18].verb == ScriptVerb::Screenshot);
+    CHECK(actions[18].args[0] == "/base/out/a.png");
+    CHECK(actions[18].line == 21);
+    CHECK(actions[19].verb == ScriptVerb::Quit);
+}
+
+TEST_CASE("Viewer scripts reject bad lines naming the file and line", "[viewer]") {
+    const auto fails = [](const std::string& line, const std::string& what) {
+        try {
+            parseScript("wait 1\n" + line + "\n", "/b", "s.txt");
+            FAIL("accepted: " << line);
+        } catch (const FormatError& e) {
+            const std::string msg = e.what();
+            CHECK(msg.find("s.txt:2") != std::string::npos);
+            CHECK(msg.find(what) != std::string::npos);
+        }
+    };
+    fails("fly away", "unknown action 'fly'");
+    fails("light 1 2", "takes 3 to 4");
+    fails("light 1 2 x", "'x' is not a finite number");
+    fails("light 1 2 3 -1", "intensity");
+    fails("edit a1", "NAME=VALUE");
+    fails("edit a1=abc", "'abc' is not a finite number");
+    fails("wait 1.5", "frame count");
+    fails("screenshot a.jpg", ".png or .exr");
+    fails("compare side", "needs a mode");
+    fails("camera spin", "orbit, zoom, pan or fit");
+    fails("camera zoom 0", "zoom factor");
+    fails("source 0", "1-based");
+    fails("quit now", "takes 0");
+    CHECK_THROWS_AS(loadScript("/nonexistent/anicoat/script.txt"), IoError);
+}
+
+TEST_CASE("Edit history undoes edits newest first and is bounded", "[viewer]") {
+    EditHistory h;
+    CHECK_FALSE(h.undo().has_value());
+    AnisoModelParams p;
+    for (int i = 0; i < 300; ++i) {
+        p.a2 = i;
+        h.push(p);
+    }
+    CHECK(h.size() == EditHistory::kMaxUndo);
+    CHECK(h.undo()->a2 == 299);
+    CHECK(h.undo()->a2 == 298);
+    CHECK(h.size() == EditHistory::kMaxUndo - 2);
+}
+
+TEST_CASE("Recent list keeps the newest first without duplicates and round-trips", "[viewer]") {
+    test::TempDir dir("recent");
+    RecentList r;
+    r.add("/a");
+    r.add("/b");
+    r.add("/a");
+    REQUIRE(r.items().size() == 2);
+    CHECK(r.items()[0] == "/a");
+    for (int i = 0; i < 20; ++i) r.add("/c" + std::to_string(i));
+    CHECK(r.items().size() == RecentList::kMaxRecent);
+    CHECK(r.items()[0] == "/c19");
+    r.save(dir / "sub/recent.txt");
+    RecentList q;
+    q.load(dir / "sub/recent.txt");
+    CHECK(q.items() == r.items());
+    RecentList missing;
+    missing.load(dir / "none.txt");
+    CHECK(missing.items().empty());
+}
+
+TEST_CASE("Difference is |a-b| x 3, split view puts the halves side by side", "[viewer]") {
+    Image a(2, 1, 3, 0.0f), b(2, 1, 3, 0.0f);
+    a.at(0, 0, 0) = 0.25f;
+    a.at(1, 0, 1) = 4.0f;
+    b.at(0, 0, 0) = 0.05f;
+    const Image x3 = differenceX3(a, b);
+    CHECK(x3.at(0, 0, 0) == Approx(0.6f));
+    CHECK(x3.at(1, 0, 1) == Approx(12.0f));
+    const Image s = sideBySide(a, b);
+    CHECK(s.width() == 4);
+    CHECK(s.at(2, 0, 0) == b.at(0, 0, 0));
+    CHECK_THROWS_AS(differenceX3(a, Image(3, 1, 3)), ValueError);
+    CHECK_THROWS_AS(sideBySide(a, Image(2, 2, 3)), ValueError);
+}
+
+TEST_CASE("Orbit camera orbits, zooms, pans and fits", "[viewer]") {
+    OrbitCamera c;
+    c.setPose({0.0, 0.0, 5.0}, {0.0, 0.0, 0.0});
+    CHECK(c.distance() == Approx(5.0));
+    CHECK(c.yawDeg() == Approx(0.0).margin(1e-9));
+    c.orbit(90.0, 0.0);
+    CHECK(c.pose().eye.x == Approx(5.0));
+    CHECK(c.pose().eye.z == Approx(0.0).margin(1e-9));
+    c.orbit(0.0, 500.0);
+    CHECK(c.pitchDeg() == Approx(OrbitCamera::kMaxPitchDeg));
+    c.orbit(0.0, -c.pitchDeg());
+    c.zoom(0.5);
+    CHECK(c.distance() == Approx(2.5));
+    c.zoom(-1.0);  // ignored
+    CHECK(c.distance() == Approx(2.5));
+    const glm::dvec3 before = c.pose().eye;
+    c.pan(0.1, 0.0);
+    CHECK(glm::length(c.pose().eye - before) > 0.0);
+    CHECK(c.distance() == Approx(2.5));  // pan keeps the distance
+    c.fit({-1.0, -1.0, -1.0}, {1.0, 1.0, 1.0});
+    CHECK(c.target().x == Approx(0.0));
+    // The bounding sphere (radius √3) fits the vertical field of view with a margin.
+    CHECK(c.distance() * std::sin(degToRad(c.fovYDeg() / 2)) > std::sqrt(3.0));
+    const glm::dvec3 l = orbitPoint({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, 90.0, 0.0);
+    CHECK(l.x == Approx(3.0));
+    CHECK(glm::length(l) == Approx(3.0));
+}
+
+TEST_CASE("Edit pipeline: an edit changes the parametric table, the model at phi* keeps B_C", "[viewer]") {
+    const Coating c = test::analyticCoating(8);
+    EditPipeline p(c);
+    REQUIRE(p.ready());
+    AnisoModelParams params = initialParams(c);
+    const ShiftTable t0 = p.shiftTable(p.modelSlice(params));
+    CHECK(t0.size() == c.grid.nTheta_h() * c.grid.nTheta_d() * c.grid.nPhi_h());
+    // At φ* the composed BRDF is B_C itself, so every cell of that column maps to its own image.
+    const std::size_t js = p.phiStarIndex();
+    for (std::size_t ih = 0; ih < c.grid.nTheta_h(); ++ih) {
+        CHECK(t0.source[c.grid.fullIndex(ih, 0, js)] == ih);
+        CHECK(t0.scale[c.grid.fullIndex(ih, 0, js)] == Approx(1.0f));
+    }
+    setParam(params, "muPhi2Deg", 90.0);
+    const ShiftTable t1 = p.shiftTable(p.modelSlice(params));
+    CHECK((t1.source != t0.source || t1.scale != t0.scale));
+    AnisoModelParams bad = params;
+    bad.sigmaPhi2 = -1.0;
+    CHECK_THROWS_AS(p.modelSlice(bad), ValueError);
+    // The weighting scale is 1 at φ* (B = B_C there).
+    const auto w = p.weightingScale(p.ownSlice(c));
+    CHECK(w[c.grid.fullIndex(3, 1, js)] == Approx(1.0f));
+    // A transfer from an isotropic coating flattens the modulation: every φh gets the B_C scale.
+    const Coating iso = test::analyticCoating(8, 0.0);
+    const AnisotropySlice moved = EditPipeline::transferredSlice(iso, c);
+    const auto wt = p.weightingScale(moved);
+    for (std::size_t ip = 0; ip < c.grid.nPhi_h(); ++ip) CHECK(wt[c.grid.fullIndex(2, 0, ip)] == Approx(1.0f).epsilon(1e-6));
+    Coating noSlice = c;
+    noSlice.anisotropic.reset();
+    CHECK_THROWS_AS(EditPipeline::transferredSlice(noSlice, c), ValueError);
+}
