@@ -37,9 +37,13 @@ add_executable(anicoat
   src/cli/main.cpp
   src/cli/cmd_dataset.cpp
   src/cli/cmd_import.cpp
-  src/cli/cmd_render.cpp
+  src/cli/cmd_framework.cpp
+  src/cli/cmd_model.cpp
 )
 target_include_directories(anicoat PRIVATE src)
+target_link_libraries(anicoat PRIVATE anicoat_core CLI11::CLI11 anicoat_warnings)
+target_link_libraries(anicoat PRIVATE anicoat_fit)
+  src/cli/cmd_render.cpp
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_core CLI11::CLI11 anicoat_warnings)
 
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).

@@ -8,6 +8,8 @@ namespace anicoat::cli {
 
 void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
 void addImportCommands(CLI::App& app, int& rc);   // import
+void addFrameworkCommands(CLI::App& app, int& rc);  // reconstruct, compare
+void addModelCommands(CLI::App& app, int& rc);    // fit, edit, slice, transfer
 void addRenderCommands(CLI::App& app, int& rc);   // render, figure
 
 }  // namespace anicoat::cli

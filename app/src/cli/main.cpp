@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
     int rc = 0;
     anicoat::cli::addDatasetCommands(app, rc);
     anicoat::cli::addImportCommands(app, rc);
+    anicoat::cli::addFrameworkCommands(app, rc);
+    anicoat::cli::addModelCommands(app, rc);
     anicoat::cli::addRenderCommands(app, rc);
     try {
         app.parse(argc, argv);
