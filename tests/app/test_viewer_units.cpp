@@ -197,3 +197,26 @@ TEST_CASE("Edit pipeline: an edit changes the parametric table, the model at phi
     noSlice.anisotropic.reset();
     CHECK_THROWS_AS(EditPipeline::transferredSlice(noSlice, c), ValueError);
 }
+
+TEST_CASE("Interactive resolution adapts to the render time within its bounds", "[viewer]") {
+    InteractiveResolution r;
+    r.budgetMs = 10.0;
+    r.update(40.0);  // 4x over budget: halve the side (at most x0.5 per frame)
+    CHECK(r.scale == Approx(0.5));
+    r.update(10.0 * 0.9);  // at the aim: unchanged
+    CHECK(r.scale == Approx(0.5));
+    r.update(1e6);
+    r.update(1e6);
+    r.update(1e6);
+    CHECK(r.scale == Approx(InteractiveResolution::kMinScale));
+    r.update(0.001);
+    r.update(0.001);
+    r.update(0.001);
+    r.update(0.001);
+    CHECK(r.scale == Approx(1.0));
+    r.update(-1.0);  // ignored
+    CHECK(r.scale == Approx(1.0));
+    r.scale = 0.25;
+    CHECK(r.apply(1280) == 320);
+    CHECK(r.apply(40) == 16);
+}

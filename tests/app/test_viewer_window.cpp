@@ -168,7 +168,8 @@ TEST_CASE("anicoat-view script: light, edit and alignment change the object and 
         REQUIRE(std::filesystem::exists(dir / f));
 
     std::vector<Image> s;
-    for (int i = 0; i <= 6; ++i) s.push_back(readImage(dir / ("s" + std::to_string(i) + ".exr")));
+    for (const char* f : {"s0.exr", "s1.exr", "s2.exr", "s3.exr", "s4.exr", "s5.exr", "s6.exr"})
+        s.push_back(readImage(dir / f));
     CHECK(s[0].width() == 320);
     CHECK(s[0].height() == 240);
     // The sphere covers a good part of the view, not all of it.

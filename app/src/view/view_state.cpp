@@ -62,6 +62,19 @@ std::filesystem::path defaultRecentFile() {
     return {};
 }
 
+void InteractiveResolution::update(double lastRenderMs) {
+    if (!(lastRenderMs > 0.0) || !std::isfinite(lastRenderMs)) return;
+    // Render time ∝ pixels ∝ scale²; 0.9: aim a little under the budget so noise does not
+    // push every other frame over it.
+    const double next = scale * std::sqrt(0.9 * budgetMs / lastRenderMs);
+    // Move at most ×2 per frame so a single slow frame does not collapse the resolution.
+    scale = std::clamp(std::clamp(next, scale * 0.5, scale * 2.0), kMinScale, 1.0);
+}
+
+int InteractiveResolution::apply(int size) const {
+    return std::max(16, static_cast<int>(std::lround(size * scale)));
+}
+
 Image differenceX3(const Image& a, const Image& b) {
     if (!a.sameShape(b)) throw ValueError("difference: images differ in shape");
     Image out(a.width(), a.height(), a.channels());

@@ -52,6 +52,18 @@ std::filesystem::path defaultRecentFile();
 // |a − b| · 3 per channel (the paper's difference insets, Fig. 14). Throws ValueError when the
 // shapes differ.
 Image differenceX3(const Image& a, const Image& b);
+// Resolution while the user drags (camera, light or a slider): llvmpipe's frame cost grows with
+// the pixel count, so the view renders at a fraction of the window and is scaled up, then once
+// at full size when the drag ends. The fraction adapts so that the render meets `budgetMs`.
+struct InteractiveResolution {
+    static constexpr double kMinScale = 0.125;  // 1/8 of the window side: still shows the highlight's shape
+    double budgetMs = 12.0;  // 12 of the 16 ms frame: the rest is the edit, read-back, display and UI
+    double scale = 1.0;      // fraction of the window's width and height
+    // Updates the scale from the last reduced render's time (pixel count ∝ scale²).
+    void update(double lastRenderMs);
+    int apply(int size) const;  // size · scale, at least 16
+};
+
 // `left` and `right` next to each other (same height); ValueError when heights or channels differ.
 Image sideBySide(const Image& left, const Image& right);
 

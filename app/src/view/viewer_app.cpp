@@ -72,6 +72,7 @@ private:
     void stepScript();
     void applyAction(const ScriptAction& a);
     void updateView();
+    bool ensureFullFrame();  // re-renders at the window's size when the last frame was reduced
     void uploadDisplay();
     // Runs an operation that may throw; its message goes to the panel (and stderr in scripts).
     template <class F>
@@ -88,6 +89,8 @@ private:
     std::vector<std::uint8_t> m_rgba;
     DisplayLut m_lut;
 
+    InteractiveResolution m_interactive;
+    bool m_reduced = false;      // the last frame was rendered below the window's size
     bool m_dirty = true;         // re-render the scene
     bool m_displayDirty = true;  // re-tone-map the last frame (exposure)
     int m_viewW = 0, m_viewH = 0;
@@ -171,8 +174,9 @@ bool ViewerApp::init() {
     }
     glGenTextures(1, &m_texture);
     glBindTexture(GL_TEXTURE_2D, m_texture);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    // Linear: a reduced frame during a drag is scaled up to the window.
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
 
@@ -374,7 +378,10 @@ void ViewerApp::applyAction(const ScriptAction& a) {
     ViewerSession& s = *m_session;
     switch (a.verb) {
     case ScriptVerb::Open:
-        if (attempt(where, [&] { s.openCoating(a.args[0]); })) m_recent.add(a.args[0]);
+        if (attempt(where, [&] { s.openCoating(a.args[0]); })) {
+            m_recent.add(a.args[0]);
+            m_folderField = a.args[0];
+        }
         break;
     case ScriptVerb::Mesh:
         attempt(where, [&] { s.setMesh(a.args[0]); });
@@ -469,16 +476,34 @@ void ViewerApp::updateView() {
         m_viewH = fbH;
         m_dirty = true;
     }
+    // Scripts always render at full size: their screenshots are the test's evidence.
+    const bool interactive = !m_options.script && (m_dragging || ImGui::IsAnyItemActive());
+    if (!interactive && m_reduced) m_dirty = true;  // the drag ended: one frame at full size
     if (!m_dirty && !m_displayDirty) return;
     const auto t0 = Clock::now();
     if (m_dirty && m_session->hasCoating() && fbW > 0 && fbH > 0) {
-        if (!m_session->renderFrame(fbW, fbH)) m_error = "render: " + m_session->lastError();
+        const int w = interactive ? m_interactive.apply(fbW) : fbW;
+        const int h = interactive ? m_interactive.apply(fbH) : fbH;
+        if (m_session->renderFrame(w, h)) {
+            if (interactive) m_interactive.update(m_session->frameTimes().renderMs);
+            m_reduced = w != fbW || h != fbH;
+        } else {
+            m_error = "render: " + m_session->lastError();
+        }
         m_displayDirty = true;
     }
     m_dirty = false;
     if (m_displayDirty) uploadDisplay();
     m_displayDirty = false;
     m_viewMs = msSince(t0) + m_session->frameTimes().tablesMs;
+}
+
+bool ViewerApp::ensureFullFrame() {
+    if (!m_reduced) return true;
+    if (!m_session->renderFrame(m_viewW, m_viewH)) return false;
+    m_reduced = false;
+    m_displayDirty = true;
+    return true;
 }
 
 void ViewerApp::uploadDisplay() {
@@ -515,9 +540,10 @@ struct ParamSlider {
 void ViewerApp::drawPanel() {
     ViewerSession& s = *m_session;
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowBgAlpha(0.85f);
     ImGui::Begin("anicoat");
+    ImGui::PushItemWidth(-ImGui::GetFontSize() * 9.0f);  // room for the labels on the right
 
     if (!m_error.empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
@@ -528,6 +554,7 @@ void ViewerApp::drawPanel() {
     if (!m_status.empty()) ImGui::TextDisabled("%s", m_status.c_str());
     ImGui::Text("frame %.1f ms  view %.1f ms (tables %.2f, render %.1f)", m_frameMs, m_viewMs, s.frameTimes().tablesMs,
                 s.frameTimes().renderMs);
+    if (m_reduced) ImGui::TextDisabled("dragging: rendering at %d%% of the window", int(m_interactive.scale * 100 + 0.5));
 
     if (ImGui::CollapsingHeader("Coating", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::InputText("folder", &m_folderField);
@@ -690,9 +717,14 @@ void ViewerApp::drawPanel() {
     if (ImGui::CollapsingHeader("Screenshot", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::InputText("file (.png/.exr)", &m_shotField);
         if (ImGui::Button("Save screenshot") && !m_shotField.empty())
-            if (attempt("screenshot", [&] { s.screenshot(m_shotField); })) m_status = "wrote " + m_shotField;
+            if (attempt("screenshot", [&] {
+                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                    s.screenshot(m_shotField);
+                }))
+                m_status = "wrote " + m_shotField;
         ImGui::TextDisabled("the 3D view only; EXR linear, PNG with exposure and sRGB");
     }
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 

@@ -1,0 +1,84 @@
+// Viewer edit-to-frame on llvmpipe: one model edit (slice evaluation, composition, shift table,
+// its upload) followed by the frame that shows it (render and read-back, what the window does
+// before it draws), next to the floor: the same frame with no edit, measured in the same run.
+// Paper-sized coating: grid 18×5×24, 150×150 tiles (the characteristic slice: all that the
+// parametric mode uploads).
+#include <chrono>
+#include <cstdio>
+
+#include "anicoat/app/headless_context.h"
+#include "anicoat/core/angles.h"
+#include "app/test_coating.h"
+#include "bench_util.h"
+#include "viewer_session.h"
+
+using namespace anicoat;
+
+namespace {
+
+Coating paperSizedSlices() {
+    Coating c;
+    c.name = "bench";
+    c.grid = AngularGrid::paperDefault();
+    c.tileWidthPx = c.tileHeightPx = 150;
+    const AngularGrid& g = c.grid;
+    const std::size_t phiStar = 2;
+    CharacteristicSlice ch;
+    ch.phi_h = g.phi_h[phiStar];
+    ch.images.resize(g.nTheta_h() * g.nTheta_d());
+    AnisotropicSlice an;
+    an.values.resize(g.nTheta_h() * g.nPhi_h());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih) {
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+            ch.images[g.charIndex(ih, id)] = test::analyticTile(
+                150, test::analyticBrdf(g.theta_h[ih], g.theta_d[id], g.phi_h[phiStar], 1.0),
+                static_cast<std::uint32_t>(g.charIndex(ih, id)));
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
+            an.values[g.anisoIndex(ih, ip)] = test::analyticBrdf(g.theta_h[ih], 0.0, g.phi_h[ip], 1.0);
+    }
+    c.characteristic = std::move(ch);
+    c.anisotropic = std::move(an);
+    return c;
+}
+
+}  // namespace
+
+int main() {
+    HeadlessContext context;
+    ViewerSession s(HeadlessContext::getProcAddress());
+    std::printf("GL: %s, %s\n", s.renderer().limits().renderer.c_str(), s.renderer().limits().version.c_str());
+    s.setCoating(paperSizedSlices());
+    s.setMode(RenderMode::Parametric);
+
+    // Alternating values so that every edit really changes the tables.
+    int n = 0;
+    const auto edit = [&] { s.editParam("muPhi2Deg", (n++ % 2) ? "30" : "75"); };
+    const double editMs = bench::medianMs(21, edit);
+    std::printf("edit alone (slice + composition + shift table + upload): %.3f ms\n", editMs);
+
+    const auto measure = [&](int w, int h, const char* what) {
+        const double floorMs = bench::medianMs(9, [&] { s.renderFrame(w, h); });
+        const double ms = bench::medianMs(9, [&] {
+            edit();
+            s.renderFrame(w, h);
+        });
+        char name[96], floorName[64];
+        std::snprintf(name, sizeof name, "edit-to-frame %s %dx%d", what, w, h);
+        std::snprintf(floorName, sizeof floorName, "frame, no edit %dx%d", w, h);
+        bench::report(name, ms, floorName, floorMs);
+    };
+    // Full-size frames of the default window (1280x800) and smaller windows.
+    for (const auto& [w, h] : {std::pair{1280, 800}, std::pair{640, 400}, std::pair{320, 200}}) measure(w, h, "full");
+
+    // While a slider is dragged the window renders at the adaptive resolution: let the rule
+    // settle on the default window as it does over the first frames of a drag, then measure.
+    InteractiveResolution res;
+    for (int i = 0; i < 12; ++i) {
+        edit();
+        s.renderFrame(res.apply(1280), res.apply(800));
+        res.update(s.frameTimes().renderMs);
+    }
+    std::printf("adaptive drag resolution of a 1280x800 window: scale %.3f\n", res.scale);
+    measure(res.apply(1280), res.apply(800), "dragging");
+    return s.lastError().empty() ? 0 : 1;
+}
