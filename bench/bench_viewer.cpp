@@ -3,8 +3,12 @@
 // before it draws), next to the floor: the same frame with no edit, measured in the same run.
 // Paper-sized coating: grid 18×5×24, 150×150 tiles (the characteristic slice: all that the
 // parametric mode uploads).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
+#include <functional>
+#include <vector>
 
 #include "anicoat/app/headless_context.h"
 #include "anicoat/core/angles.h"
@@ -41,6 +45,26 @@ Coating paperSizedSlices() {
     return c;
 }
 
+// Median CPU time of the whole process (every llvmpipe thread included) per call, ms. The shared
+// machine is often loaded several times over; CPU time does not grow with the wait for a core
+// and, divided by the 2 cores llvmpipe uses, estimates the wall time on an idle machine.
+double medianCpuMs(int repeats, const std::function<void()>& fn) {
+    const auto cpuMs = [] {
+        timespec t{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+        return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+    };
+    fn();
+    std::vector<double> ms;
+    for (int i = 0; i < repeats; ++i) {
+        const double t0 = cpuMs();
+        fn();
+        ms.push_back(cpuMs() - t0);
+    }
+    std::sort(ms.begin(), ms.end());
+    return ms[ms.size() / 2];
+}
+
 }  // namespace
 
 int main() {
@@ -54,7 +78,8 @@ int main() {
     int n = 0;
     const auto edit = [&] { s.editParam("muPhi2Deg", (n++ % 2) ? "30" : "75"); };
     const double editMs = bench::medianMs(21, edit);
-    std::printf("edit alone (slice + composition + shift table + upload): %.3f ms\n", editMs);
+    std::printf("edit alone (slice + composition + shift table + upload): %.3f ms wall, %.3f ms CPU\n", editMs,
+                medianCpuMs(21, edit));
 
     const auto measure = [&](int w, int h, const char* what) {
         const double floorMs = bench::medianMs(9, [&] { s.renderFrame(w, h); });
@@ -66,6 +91,12 @@ int main() {
         std::snprintf(name, sizeof name, "edit-to-frame %s %dx%d", what, w, h);
         std::snprintf(floorName, sizeof floorName, "frame, no edit %dx%d", w, h);
         bench::report(name, ms, floorName, floorMs);
+        const double cpu = medianCpuMs(9, [&] {
+            edit();
+            s.renderFrame(w, h);
+        });
+        const double cpuFloor = medianCpuMs(9, [&] { s.renderFrame(w, h); });
+        std::printf("    CPU time: edit-to-frame %.1f ms, frame %.1f ms (all threads)\n", cpu, cpuFloor);
     };
     // Full-size frames of the default window (1280x800) and smaller windows.
     for (const auto& [w, h] : {std::pair{1280, 800}, std::pair{640, 400}, std::pair{320, 200}}) measure(w, h, "full");

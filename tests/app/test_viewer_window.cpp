@@ -80,7 +80,10 @@ const std::string& display() {
 Run runViewer(const test::TempDir& dir, const std::string& script, const std::string& extraArgs = "") {
     REQUIRE_FALSE(display().empty());  // Xvfb (package xvfb) must be installed
     std::ofstream(dir / "script.txt") << script;
-    const std::string cmd = "DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size 320x240 " +
+    // detect_leaks=0: under the sanitizer build, LeakSanitizer would turn allocations that Mesa
+    // and X keep until exit into a failing status; the viewer's own memory is covered by the
+    // in-process session tests.
+    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size 320x240 " +
                             extraArgs + " --script " + (dir / "script.txt").string() + " 2> " +
                             (dir / "stderr.txt").string();
     Run r;
