@@ -572,6 +572,13 @@ void ViewerApp::drawPanel() {
             ImGui::TextUnformatted(s.coatingSummary().c_str());
             ImGui::TreePop();
         }
+        if (ImGui::TreeNode("OpenGL")) {
+            const RendererLimits& l = s.renderer().limits();
+            ImGui::Text("%s, %s", l.renderer.c_str(), l.version.c_str());
+            ImGui::Text("max array layers %d, max texture size %d", l.maxArrayLayers, l.maxTextureSize);
+            for (const auto& line : s.renderer().shaderLog()) ImGui::TextUnformatted(line.c_str());
+            ImGui::TreePop();
+        }
     }
 
     if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -672,7 +679,7 @@ void ViewerApp::drawPanel() {
             const double scale = b.angle ? radToDeg(1.0) : 1.0;
             double v = block[i] * scale;
             double lo = azimuth ? 0.0 : b.lower * scale, hi = azimuth ? 360.0 : b.upper * scale;
-            const std::string label = std::string(b.name) + (b.angle ? " deg" : "");
+            const std::string label = std::string(b.name) + (b.angle ? " deg" : (i == kW ? " 1/rad" : ""));
             if (ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &v, &lo, &hi, "%.3f")) {
                 block[i] = v / scale;
                 changed = true;
@@ -697,7 +704,13 @@ void ViewerApp::drawPanel() {
             s.recordUndo(*m_dragStart);
             m_dragStart.reset();
         }
-        ImGui::Text("rhoRef %.4g 1/sr", s.params().rhoRef);
+        // ρ_ref of the NJR15 remap (aniso_model.h): applied on Enter, as one undo step.
+        double rhoRef = s.params().rhoRef;
+        if (ImGui::InputDouble("rhoRef 1/sr", &rhoRef, 0.0, 0.0, "%.5g", ImGuiInputTextFlags_EnterReturnsTrue)) {
+            AnisoModelParams q = s.params();
+            q.rhoRef = rhoRef;
+            if (attempt("edit rhoRef", [&] { s.setParams(q); })) m_dirty = true;
+        }
         if (ImGui::Button("Reset"))
             if (attempt("reset", [&] { s.resetParams(); })) m_dirty = true;
         ImGui::SameLine();
