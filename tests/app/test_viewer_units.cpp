@@ -22,6 +22,7 @@ TEST_CASE("Viewer scripts parse every action and resolve paths against the scrip
     const std::string text =
         "# a comment\n"
         "open coat\n"
+        "drop other\n"
         "mesh sphere\n"
         "mesh /abs/car.gltf\n"
         "mode shift\n"
@@ -43,23 +44,25 @@ TEST_CASE("Viewer scripts parse every action and resolve paths against the scrip
         "screenshot out/a.png\n"
         "quit\n";
     const auto actions = parseScript(text, "/base", "s.txt");
-    REQUIRE(actions.size() == 20);
+    REQUIRE(actions.size() == 21);
+    CHECK(actions[1].verb == ScriptVerb::Drop);
+    CHECK(actions[1].args[0] == "/base/other");
     CHECK(actions[0].verb == ScriptVerb::Open);
     CHECK(actions[0].args[0] == "/base/coat");
-    CHECK(actions[1].args[0] == "sphere");
-    CHECK(actions[2].args[0] == "/abs/car.gltf");
-    CHECK(actions[4].args == std::vector<std::string>{"diff", "isotropic"});
-    CHECK(actions[6].numbers == std::vector<double>{1, 2, 3, 40});
-    CHECK(actions[8].args == std::vector<std::string>{"muPhi2Deg", "90"});
-    CHECK(actions[8].numbers == std::vector<double>{90});
-    CHECK(actions[9].args == std::vector<std::string>{"lobe", "cauchy"});
-    CHECK(actions[11].numbers == std::vector<double>{2});
-    CHECK(actions[12].args[0] == "orbit");
-    CHECK(actions[12].numbers == std::vector<double>{10, -5});
-    CHECK(actions[18].verb == ScriptVerb::Screenshot);
-    CHECK(actions[18].args[0] == "/base/out/a.png");
-    CHECK(actions[18].line == 21);
-    CHECK(actions[19].verb == ScriptVerb::Quit);
+    CHECK(actions[2].args[0] == "sphere");
+    CHECK(actions[3].args[0] == "/abs/car.gltf");
+    CHECK(actions[5].args == std::vector<std::string>{"diff", "isotropic"});
+    CHECK(actions[7].numbers == std::vector<double>{1, 2, 3, 40});
+    CHECK(actions[9].args == std::vector<std::string>{"muPhi2Deg", "90"});
+    CHECK(actions[9].numbers == std::vector<double>{90});
+    CHECK(actions[10].args == std::vector<std::string>{"lobe", "cauchy"});
+    CHECK(actions[12].numbers == std::vector<double>{2});
+    CHECK(actions[13].args[0] == "orbit");
+    CHECK(actions[13].numbers == std::vector<double>{10, -5});
+    CHECK(actions[19].verb == ScriptVerb::Screenshot);
+    CHECK(actions[19].args[0] == "/base/out/a.png");
+    CHECK(actions[19].line == 22);
+    CHECK(actions[20].verb == ScriptVerb::Quit);
 }
 
 TEST_CASE("Viewer scripts reject bad lines naming the file and line", "[viewer]") {

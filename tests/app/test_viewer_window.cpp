@@ -201,13 +201,22 @@ TEST_CASE("anicoat-view script: light, edit and alignment change the object and 
     CHECK(readImageHeader(dir / "s7.png").width == 320);
 }
 
-TEST_CASE("anicoat-view reports a bad script and a bad coating on the command line", "[viewer][gpu]") {
+TEST_CASE("anicoat-view reports a bad script and a bad coating, and opens a dropped coating", "[viewer][gpu]") {
     test::TempDir dir("viewer-args");
     const Run bad = runViewer(dir, "open\n");
     CHECK(bad.status == 1);
     CHECK(bad.stderrText.find("script.txt:1") != std::string::npos);
-    // A coating that fails to load on the command line shows its error and the window stays up.
-    const Run missing = runViewer(dir, "wait 1\nquit\n", (dir / "no-such-coating").string());
+    // A coating that fails to load on the command line shows its error and the session goes on:
+    // a coating dropped on the window afterwards opens and renders; an unknown file is refused.
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    std::ofstream(dir / "notes.txt") << "not a coating";
+    const Run missing = runViewer(dir, "drop notes.txt\ndrop coat\nscreenshot d.exr\nquit\n",
+                                  (dir / "no-such-coating").string());
+    INFO(missing.stderrText);
     CHECK(missing.status == 1);
     CHECK(missing.stderrText.find("no-such-coating") != std::string::npos);
+    CHECK(missing.stderrText.find("notes.txt: not a coating folder") != std::string::npos);
+    REQUIRE(std::filesystem::exists(dir / "d.exr"));
+    const auto bg = backgroundMask(readImage(dir / "d.exr"));
+    CHECK(std::count(bg.begin(), bg.end(), 0) > 1000);  // the sphere is there
 }

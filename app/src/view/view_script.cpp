@@ -15,7 +15,8 @@ struct VerbInfo {
     ScriptVerb verb;
 };
 constexpr VerbInfo kVerbs[] = {
-    {"open", ScriptVerb::Open},         {"mesh", ScriptVerb::Mesh},
+    {"open", ScriptVerb::Open},         {"drop", ScriptVerb::Drop},
+    {"mesh", ScriptVerb::Mesh},
     {"mode", ScriptVerb::Mode},         {"compare", ScriptVerb::Compare},
     {"light", ScriptVerb::Light},       {"exposure", ScriptVerb::Exposure},
     {"edit", ScriptVerb::Edit},         {"alignment", ScriptVerb::Alignment},
@@ -87,6 +88,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
 
         switch (a.verb) {
         case ScriptVerb::Open:
+        case ScriptVerb::Drop:
         case ScriptVerb::Screenshot:
         case ScriptVerb::SaveParams:
         case ScriptVerb::LoadParams:

@@ -11,6 +11,7 @@ namespace anicoat {
 
 enum class ScriptVerb {
     Open,        // open DIR                       load a coating folder (relative to the script)
+    Drop,        // drop PATH                      as if PATH were dropped on the window
     Mesh,        // mesh sphere|car|FILE.gltf
     Mode,        // mode reference|isotropic|shift|parametric|weighting
     Compare,     // compare off|side MODE|diff MODE  split view against a second mode

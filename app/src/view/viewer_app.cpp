@@ -299,7 +299,8 @@ void ViewerApp::handleDrops() {
         } else if (ext == ".json") {
             if (attempt("load params " + p.string(), [&] { m_session->loadParams(p); })) m_dirty = true;
         } else {
-            m_error = "dropped " + p.string() + ": not a coating folder, a .gltf/.glb mesh or a params .json";
+            attempt("drop " + p.string(),
+                    [] { throw ValueError("not a coating folder, a .gltf/.glb mesh or a params .json"); });
         }
     }
 }
@@ -382,6 +383,10 @@ void ViewerApp::applyAction(const ScriptAction& a) {
             m_recent.add(a.args[0]);
             m_folderField = a.args[0];
         }
+        break;
+    case ScriptVerb::Drop:
+        m_drops.push_back(a.args[0]);
+        handleDrops();
         break;
     case ScriptVerb::Mesh:
         attempt(where, [&] { s.setMesh(a.args[0]); });
