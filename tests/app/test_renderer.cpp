@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "anicoat/core/aniso_model.h"
+#include "anicoat/app/scene.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/mesh.h"
 #include "render_fixture.h"
@@ -24,6 +25,18 @@ Image renderGl(const Coating& coating, RenderMode mode, const ShadingSettings& s
     r.setSettings(s);
     REQUIRE(r.render(size, size));
     return r.readPixels();
+}
+
+// Exposure that puts the image's brightest value at 0.9, and the display transform of one value.
+double autoEv(const Image& img) {
+    float m = 0.0f;
+    for (float v : img.values()) m = std::max(m, v);
+    return m > 0.0f ? std::log2(0.9 / m) : 0.0;
+}
+
+double toDisplayValue(float linear, double ev) {
+    Image one(1, 1, 3, linear);
+    return toDisplay(one, ev).at(0, 0, 1);
 }
 
 }  // namespace
@@ -169,4 +182,41 @@ TEST_CASE("Upload reports memory and the atlas fits the GL limits", "[gpu]") {
     // The table modes need the characteristic slice only: nφh times less texture memory.
     CHECK(r.gpuBytes(RenderMode::Reference) > 6 * r.gpuBytes(RenderMode::Isotropic));
     CHECK(u.gpuBytes >= r.gpuBytes(RenderMode::Reference));
+}
+
+TEST_CASE("present applies exposure and sRGB like toDisplay, and shows differences", "[gpu]") {
+    CoatingRenderer& r = gl().renderer;
+    const Coating coating = analyticCoating(16);
+    r.setCoating(coating);
+    r.setMesh(makeUvSphere(1.0, 64, 32));
+    ShadingSettings s = testSettings();
+    r.setSettings(s);
+    REQUIRE(r.render(33, 33, 0));
+    s.alignmentDeg = 45.0;
+    r.setSettings(s);
+    REQUIRE(r.render(33, 33, 1));
+    const Image a = r.readPixels(0), b = r.readPixels(1);
+    CHECK(r.colorTexture(0) != 0);
+    CHECK(r.colorTexture(0) != r.colorTexture(1));
+    // The OSMesa context's default framebuffer is 1×1 RGBA8: present one pixel into it, which
+    // samples the centre of the render, and read it back.
+    using ReadPixels = void (*)(int, int, int, int, unsigned, unsigned, void*);
+    const auto readPixels = reinterpret_cast<ReadPixels>(HeadlessContext::getProcAddress()("glReadPixels"));
+    REQUIRE(readPixels);
+    auto presented = [&](const CoatingRenderer::PresentOptions& o) {
+        REQUIRE(r.present(0, 0, 0, 1, 1, o));
+        unsigned char px[4] = {0, 0, 0, 0};
+        readPixels(0, 0, 1, 1, 0x1908 /* GL_RGBA */, 0x1401 /* GL_UNSIGNED_BYTE */, px);
+        return px[1] / 255.0;
+    };
+    CoatingRenderer::PresentOptions o;
+    o.exposureEv = autoEv(a);
+    const double expected = toDisplayValue(a.at(16, 16, 1), o.exposureEv);
+    CHECK(presented(o) == Approx(expected).margin(1.5 / 255.0));
+    o.differenceFrom = 1;
+    const double diff = toDisplayValue(3.0f * std::fabs(a.at(16, 16, 1) - b.at(16, 16, 1)), o.exposureEv);
+    CHECK(presented(o) == Approx(diff).margin(1.5 / 255.0));
+    o.slot = 5;
+    CHECK_FALSE(r.present(0, 0, 0, 1, 1, o));
+    CHECK_FALSE(r.lastError().empty());
 }

@@ -1,6 +1,7 @@
 #include "anicoat/app/coating_renderer.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -62,9 +63,14 @@ struct CoatingRenderer::Impl {
     RenderMode mode = RenderMode::Isotropic;
 
     ShadingSettings settings;
-    GLuint fbo = 0, colorTex = 0, depthRb = 0;
-    int fbW = 0, fbH = 0;
-    bool rendered = false;
+    struct Target {
+        GLuint fbo = 0, color = 0, depth = 0;
+        int w = 0, h = 0;
+        bool rendered = false;
+    };
+    std::array<Target, CoatingRenderer::kTargets> targets;
+    Program present;
+    GLuint presentVao = 0;
     std::string lastError;
 
     GLint uniform(Program& p, const char* name) {
@@ -122,17 +128,21 @@ struct CoatingRenderer::Impl {
     void buildPrograms() {
         shaderLog.clear();
         Program c = link("surface_coating.vert", "surface_coating.frag");
-        Program f;
+        Program f, pr;
         try {
             f = link("surface_coating.vert", "bench_floor.frag");
+            pr = link("present_display.vert", "present_display.frag");
         } catch (...) {
             gl.DeleteProgram(c.id);
+            if (f.id) gl.DeleteProgram(f.id);
             throw;
         }
         if (coating.id) gl.DeleteProgram(coating.id);
         if (floor.id) gl.DeleteProgram(floor.id);
+        if (present.id) gl.DeleteProgram(present.id);
         coating = std::move(c);
         floor = std::move(f);
+        present = std::move(pr);
     }
 
     void checkGl(const char* what) {
@@ -245,28 +255,31 @@ struct CoatingRenderer::Impl {
         tables.clear();
     }
 
-    bool ensureFramebuffer(int w, int h) {
-        if (fbo && fbW == w && fbH == h) return true;
-        if (!fbo) {
-            gl.GenFramebuffers(1, &fbo);
-            gl.GenTextures(1, &colorTex);
-            gl.GenRenderbuffers(1, &depthRb);
+    bool ensureFramebuffer(Target& t, int w, int h) {
+        if (t.fbo && t.w == w && t.h == h) return true;
+        if (!t.fbo) {
+            gl.GenFramebuffers(1, &t.fbo);
+            gl.GenTextures(1, &t.color);
+            gl.GenRenderbuffers(1, &t.depth);
         }
-        gl.BindTexture(GL_TEXTURE_2D, colorTex);
+        gl.BindTexture(GL_TEXTURE_2D, t.color);
         gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        gl.BindRenderbuffer(GL_RENDERBUFFER, depthRb);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        gl.BindRenderbuffer(GL_RENDERBUFFER, t.depth);
         gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
-        gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
-        gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTex, 0);
-        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
+        gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+        gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t.color, 0);
+        gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth);
         if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
             lastError = "the float framebuffer is incomplete";
             return false;
         }
-        fbW = w;
-        fbH = h;
+        t.w = w;
+        t.h = h;
+        t.rendered = false;
         return true;
     }
 
@@ -350,15 +363,17 @@ struct CoatingRenderer::Impl {
         checkGl("drawing");
     }
 
-    bool renderOwn(bool useFloor, int w, int h) {
+    bool renderOwn(bool useFloor, int w, int h, int slot) {
         try {
             if (w <= 0 || h <= 0 || w > limits.maxTextureSize || h > limits.maxTextureSize)
                 throw Error("render size " + std::to_string(w) + "x" + std::to_string(h) + " is out of range");
-            if (!ensureFramebuffer(w, h)) return false;
-            gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+            if (slot < 0 || slot >= CoatingRenderer::kTargets) throw Error("render target slot out of range");
+            Target& t = targets[static_cast<std::size_t>(slot)];
+            if (!ensureFramebuffer(t, w, h)) return false;
+            gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
             draw(useFloor, 0, 0, w, h);
             gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-            rendered = true;
+            t.rendered = true;
             lastError.clear();
             return true;
         } catch (const std::exception& e) {
@@ -386,6 +401,7 @@ CoatingRenderer::CoatingRenderer(GlGetProcAddress getProcAddress, RendererOption
     d.limits.renderer = str(GL_RENDERER);
     d.buildPrograms();
     d.gl.GenVertexArrays(1, &d.vao);
+    d.gl.GenVertexArrays(1, &d.presentVao);
     d.gl.GenBuffers(1, &d.vbo);
     d.gl.GenBuffers(1, &d.ibo);
     d.checkGl("renderer set-up");
@@ -401,9 +417,13 @@ CoatingRenderer::~CoatingRenderer() {
     if (d.vao) d.gl.DeleteVertexArrays(1, &d.vao);
     if (d.vbo) d.gl.DeleteBuffers(1, &d.vbo);
     if (d.ibo) d.gl.DeleteBuffers(1, &d.ibo);
-    if (d.fbo) d.gl.DeleteFramebuffers(1, &d.fbo);
-    if (d.colorTex) d.gl.DeleteTextures(1, &d.colorTex);
-    if (d.depthRb) d.gl.DeleteRenderbuffers(1, &d.depthRb);
+    for (auto& t : d.targets) {
+        if (t.fbo) d.gl.DeleteFramebuffers(1, &t.fbo);
+        if (t.color) d.gl.DeleteTextures(1, &t.color);
+        if (t.depth) d.gl.DeleteRenderbuffers(1, &t.depth);
+    }
+    if (d.present.id) d.gl.DeleteProgram(d.present.id);
+    if (d.presentVao) d.gl.DeleteVertexArrays(1, &d.presentVao);
 }
 
 const RendererLimits& CoatingRenderer::limits() const { return m_impl->limits; }
@@ -515,8 +535,51 @@ void CoatingRenderer::setSettings(const ShadingSettings& settings) {
     m_impl->settings = settings;
 }
 
-bool CoatingRenderer::render(int width, int height) { return m_impl->renderOwn(false, width, height); }
-bool CoatingRenderer::renderFloor(int width, int height) { return m_impl->renderOwn(true, width, height); }
+bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }
+bool CoatingRenderer::renderFloor(int width, int height) { return m_impl->renderOwn(true, width, height, 0); }
+
+bool CoatingRenderer::present(unsigned framebuffer, int x, int y, int width, int height, const PresentOptions& o) {
+    Impl& d = *m_impl;
+    try {
+        if (width <= 0 || height <= 0) throw Error("empty viewport");
+        if (o.slot < 0 || o.slot >= kTargets || !d.targets[static_cast<std::size_t>(o.slot)].rendered)
+            throw Error("present: slot " + std::to_string(o.slot) + " holds no render");
+        const bool diff = o.differenceFrom >= 0;
+        if (diff && (o.differenceFrom >= kTargets || !d.targets[static_cast<std::size_t>(o.differenceFrom)].rendered))
+            throw Error("present: slot " + std::to_string(o.differenceFrom) + " holds no render");
+        if (!std::isfinite(o.exposureEv) || !std::isfinite(o.differenceScale)) throw Error("present: bad exposure");
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+        d.gl.Viewport(x, y, width, height);
+        d.gl.Disable(GL_DEPTH_TEST);
+        d.gl.UseProgram(d.present.id);
+        d.gl.ActiveTexture(GL_TEXTURE0);
+        d.gl.BindTexture(GL_TEXTURE_2D, d.targets[static_cast<std::size_t>(o.slot)].color);
+        d.gl.ActiveTexture(GL_TEXTURE1);
+        d.gl.BindTexture(GL_TEXTURE_2D, d.targets[static_cast<std::size_t>(diff ? o.differenceFrom : o.slot)].color);
+        d.gl.ActiveTexture(GL_TEXTURE0);
+        d.gl.Uniform1i(d.uniform(d.present, "uImage"), 0);
+        d.gl.Uniform1i(d.uniform(d.present, "uOther"), 1);
+        d.gl.Uniform1i(d.uniform(d.present, "uDifference"), diff ? 1 : 0);
+        d.gl.Uniform1f(d.uniform(d.present, "uDifferenceScale"), static_cast<float>(o.differenceScale));
+        d.gl.Uniform1f(d.uniform(d.present, "uExposure"), static_cast<float>(std::exp2(o.exposureEv)));
+        d.gl.Uniform1i(d.uniform(d.present, "uSrgb"), o.srgb ? 1 : 0);
+        d.gl.BindVertexArray(d.presentVao);
+        d.gl.DrawArrays(GL_TRIANGLES, 0, 3);
+        d.gl.BindVertexArray(0);
+        d.gl.UseProgram(0);
+        d.checkGl("presenting");
+        d.lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        d.lastError = e.what();
+        return false;
+    }
+}
+
+unsigned CoatingRenderer::colorTexture(int slot) const {
+    if (slot < 0 || slot >= kTargets) return 0;
+    return m_impl->targets[static_cast<std::size_t>(slot)].color;
+}
 
 bool CoatingRenderer::renderTo(unsigned framebuffer, int x, int y, int width, int height) {
     Impl& d = *m_impl;
@@ -532,19 +595,21 @@ bool CoatingRenderer::renderTo(unsigned framebuffer, int x, int y, int width, in
     }
 }
 
-Image CoatingRenderer::readPixels() const {
+Image CoatingRenderer::readPixels(int slot) const {
     Impl& d = *m_impl;
-    if (!d.rendered) return {};
-    std::vector<float> rgba(static_cast<std::size_t>(d.fbW) * d.fbH * 4);
-    d.gl.BindFramebuffer(GL_FRAMEBUFFER, d.fbo);
+    if (slot < 0 || slot >= kTargets || !d.targets[static_cast<std::size_t>(slot)].rendered) return {};
+    const auto& t = d.targets[static_cast<std::size_t>(slot)];
+    const int fbW = t.w, fbH = t.h;
+    std::vector<float> rgba(static_cast<std::size_t>(fbW) * fbH * 4);
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
     d.gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
     d.gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
-    d.gl.ReadPixels(0, 0, d.fbW, d.fbH, GL_RGBA, GL_FLOAT, rgba.data());
+    d.gl.ReadPixels(0, 0, fbW, fbH, GL_RGBA, GL_FLOAT, rgba.data());
     d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
-    Image out(d.fbW, d.fbH, 3);
-    for (int y = 0; y < d.fbH; ++y) {
-        const float* src = &rgba[static_cast<std::size_t>(d.fbH - 1 - y) * d.fbW * 4];  // GL rows go up
-        for (int x = 0; x < d.fbW; ++x)
+    Image out(fbW, fbH, 3);
+    for (int y = 0; y < fbH; ++y) {
+        const float* src = &rgba[static_cast<std::size_t>(fbH - 1 - y) * fbW * 4];  // GL rows go up
+        for (int x = 0; x < fbW; ++x)
             for (int c = 0; c < 3; ++c) out.at(x, y, c) = src[x * 4 + c];
     }
     return out;

@@ -75,13 +75,30 @@ public:
     void setSettings(const ShadingSettings& settings);
     const ShadingSettings& settings() const;
 
-    // Renders into the renderer's own RGBA32F framebuffer of this size. Never throws: returns
-    // false and sets lastError() when something is missing or GL reports an error.
-    bool render(int width, int height);
-    // Renders into `framebuffer` (0: the default one) over the given viewport. Never throws.
+    // Own render targets (linear RGBA32F): two, so that a viewer can compare two modes.
+    static constexpr int kTargets = 2;
+
+    // Renders into own target `slot` at this size. Never throws: returns false and sets
+    // lastError() when something is missing or GL reports an error.
+    bool render(int width, int height, int slot = 0);
+    // Renders linear radiance straight into `framebuffer` (0: the default one) over the given
+    // viewport (the framebuffer should be floating point or sRGB-aware). Never throws.
     bool renderTo(unsigned framebuffer, int x, int y, int width, int height);
-    // The last render(): linear RGB, rows top to bottom. Empty when nothing was rendered.
-    Image readPixels() const;
+    // Draws a rendered slot into `framebuffer` over the viewport with exposure and the sRGB
+    // transfer (the viewer's display path), or |slot − differenceFrom| × differenceScale.
+    // Never throws.
+    struct PresentOptions {
+        int slot = 0;
+        int differenceFrom = -1;       // >= 0: show the difference from this slot
+        double differenceScale = 3.0;  // Filip et al. 2021, Fig. 14 insets
+        double exposureEv = 0.0;
+        bool srgb = true;
+    };
+    bool present(unsigned framebuffer, int x, int y, int width, int height, const PresentOptions& options);
+    // The GL texture of a slot (RGBA32F), for compositing by the caller; 0 before the first render.
+    unsigned colorTexture(int slot = 0) const;
+    // A slot's last render: linear RGB, rows top to bottom. Empty when nothing was rendered.
+    Image readPixels(int slot = 0) const;
     const std::string& lastError() const;
 
     // The benchmark floor: eight plain mipmapped texture-array fetches per fragment on the same
