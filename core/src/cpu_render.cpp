@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include <glm/geometric.hpp>
 
@@ -138,6 +140,106 @@ Image renderSphereCpu(const CpuShadingData& data, const ShadingSettings& s, int 
             out.at(px, py, 0) = static_cast<float>(c.x);
             out.at(px, py, 1) = static_cast<float>(c.y);
             out.at(px, py, 2) = static_cast<float>(c.z);
+        }
+    });
+    return out;
+}
+
+Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& s, const Mesh& mesh, int width, int height,
+                    std::vector<unsigned char>* coverage) {
+    s.validate();
+    mesh.validate();
+    if (width <= 0 || height <= 0) throw ValueError("render size must be positive");
+    const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
+    const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up));
+    const glm::dvec3 up = glm::cross(right, fwd);
+    const double ty = std::tan(degToRad(s.camera.fovYDeg) * 0.5), tx = ty * width / height;
+    // Camera space: x right, y up, z = distance along the view direction.
+    struct Projected {
+        double sx, sy, z;
+    };
+    std::vector<Projected> pv(mesh.vertexCount());
+    for (std::size_t i = 0; i < pv.size(); ++i) {
+        const glm::dvec3 d = glm::dvec3(mesh.positions[i]) - s.camera.eye;
+        const double z = glm::dot(d, fwd);
+        if (!(z > 1e-9)) throw ValueError("renderMeshCpu: the mesh reaches behind the camera");
+        const double nx = glm::dot(d, right) / (z * tx), ny = glm::dot(d, up) / (z * ty);
+        pv[i] = {(nx + 1.0) * 0.5 * width, (1.0 - ny) * 0.5 * height, z};
+    }
+    const std::size_t n = static_cast<std::size_t>(width) * height;
+    std::vector<double> depth(n, std::numeric_limits<double>::infinity());
+    std::vector<std::int64_t> tri(n, -1);
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const Projected& a = pv[mesh.indices[t]];
+        const Projected& b = pv[mesh.indices[t + 1]];
+        const Projected& c = pv[mesh.indices[t + 2]];
+        const double area = (b.sx - a.sx) * (c.sy - a.sy) - (b.sy - a.sy) * (c.sx - a.sx);
+        if (std::fabs(area) < 1e-14) continue;
+        const int x0 = std::max(0, static_cast<int>(std::floor(std::min({a.sx, b.sx, c.sx}))));
+        const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({a.sx, b.sx, c.sx}))));
+        const int y0 = std::max(0, static_cast<int>(std::floor(std::min({a.sy, b.sy, c.sy}))));
+        const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({a.sy, b.sy, c.sy}))));
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) {
+                const double px = x + 0.5, py = y + 0.5;
+                const double w0 = ((b.sx - px) * (c.sy - py) - (b.sy - py) * (c.sx - px)) / area;
+                const double w1 = ((c.sx - px) * (a.sy - py) - (c.sy - py) * (a.sx - px)) / area;
+                const double w2 = 1.0 - w0 - w1;
+                if (w0 < 0.0 || w1 < 0.0 || w2 < 0.0) continue;
+                const double z = 1.0 / (w0 / a.z + w1 / b.z + w2 / c.z);  // perspective-correct depth
+                const std::size_t k = static_cast<std::size_t>(y) * width + x;
+                if (z < depth[k]) {
+                    depth[k] = z;
+                    tri[k] = static_cast<std::int64_t>(t);
+                }
+            }
+    }
+    // Perspective-correct barycentrics of triangle t at a pixel centre (also outside it, as a
+    // GPU's helper invocations extrapolate a triangle's attributes for derivatives).
+    auto bary = [&](std::size_t t, double px, double py) {
+        const Projected& a = pv[mesh.indices[t]];
+        const Projected& b = pv[mesh.indices[t + 1]];
+        const Projected& c = pv[mesh.indices[t + 2]];
+        const double area = (b.sx - a.sx) * (c.sy - a.sy) - (b.sy - a.sy) * (c.sx - a.sx);
+        const double w0 = ((b.sx - px) * (c.sy - py) - (b.sy - py) * (c.sx - px)) / area;
+        const double w1 = ((c.sx - px) * (a.sy - py) - (c.sy - py) * (a.sx - px)) / area;
+        const double w2 = 1.0 - w0 - w1;
+        glm::dvec3 p{w0 / a.z, w1 / b.z, w2 / c.z};
+        return p / (p.x + p.y + p.z);
+    };
+    auto uvAt = [&](std::size_t t, const glm::dvec3& w) {
+        return glm::dvec2(mesh.uvs[mesh.indices[t]]) * w.x + glm::dvec2(mesh.uvs[mesh.indices[t + 1]]) * w.y +
+               glm::dvec2(mesh.uvs[mesh.indices[t + 2]]) * w.z;
+    };
+    Image out(width, height, 3);
+    if (coverage) coverage->assign(n, 0);
+    const double tileScale = s.metresPerUnit * mesh.uvScale / (data.tileSizeMm() * 1e-3);
+    const glm::dvec2 texel{data.layout().tileW, data.layout().tileH};
+    parallelFor(static_cast<std::size_t>(height), [&](std::size_t row) {
+        const int y = static_cast<int>(row);
+        for (int x = 0; x < width; ++x) {
+            const std::size_t k = static_cast<std::size_t>(y) * width + x;
+            glm::dvec3 c = s.background;
+            if (tri[k] >= 0) {
+                const auto t = static_cast<std::size_t>(tri[k]);
+                const glm::dvec3 w = bary(t, x + 0.5, y + 0.5);
+                const auto i0 = mesh.indices[t], i1 = mesh.indices[t + 1], i2 = mesh.indices[t + 2];
+                const glm::dvec3 p = glm::dvec3(mesh.positions[i0]) * w.x + glm::dvec3(mesh.positions[i1]) * w.y +
+                                     glm::dvec3(mesh.positions[i2]) * w.z;
+                const glm::dvec3 nn = glm::dvec3(mesh.normals[i0]) * w.x + glm::dvec3(mesh.normals[i1]) * w.y +
+                                      glm::dvec3(mesh.normals[i2]) * w.z;
+                const glm::dvec3 tt = glm::dvec3(glm::vec3(mesh.tangents[i0])) * w.x +
+                                      glm::dvec3(glm::vec3(mesh.tangents[i1])) * w.y +
+                                      glm::dvec3(glm::vec3(mesh.tangents[i2])) * w.z;
+                const glm::dvec2 uv = uvAt(t, w);
+                const glm::dvec2 dx = (uvAt(t, bary(t, x + 1.5, y + 0.5)) - uv) * tileScale * texel;
+                const glm::dvec2 dy = (uvAt(t, bary(t, x + 0.5, y + 1.5)) - uv) * tileScale * texel;
+                c = shadePoint(data, s, p, nn, tt, uv * mesh.uvScale, std::max(glm::length(dx), glm::length(dy)));
+                if (coverage) (*coverage)[k] = 1;
+            }
+            out.at(x, y, 0) = static_cast<float>(c.x);
+            out.at(x, y, 1) = static_cast<float>(c.y);
+            out.at(x, y, 2) = static_cast<float>(c.z);
         }
     });
     return out;

@@ -66,6 +66,30 @@ TEST_CASE("GL and CPU renders of the sphere agree", "[gpu]") {
     }
 }
 
+TEST_CASE("GL and CPU renders of the car mesh agree", "[gpu]") {
+    const Coating coating = analyticCoating();
+    const SceneMesh car = loadSceneMesh("car");
+    ShadingSettings s = defaultSettings(car);
+    s.metresPerUnit = 0.02;  // footprints of 1–30 texels: every mip level and the fade to means
+    CoatingRenderer& r = gl().renderer;
+    r.setCoating(coating);
+    r.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Shift));
+    r.setMode(RenderMode::Shift);
+    r.setMesh(car.mesh);
+    r.setSettings(s);
+    REQUIRE(r.render(kSize, kSize));
+    const Image glImg = r.readPixels();
+    const CpuShadingData data(coating, modeTable(coating, RenderMode::Shift));
+    std::vector<unsigned char> coverage;
+    const Image cpu = renderMeshCpu(data, s, car.mesh, kSize, kSize, &coverage);
+    const auto mask = interior(coverage, kSize, kSize);
+    const double d = meanRelativeDifference(glImg, cpu, &mask);
+    WARN("GL vs CPU shift on the car: " << d);
+    CHECK(imageSum(cpu) > 1.0);
+    // 1% as on the sphere; triangle edges inside the car are interpolated identically.
+    CHECK(d < 0.01);
+}
+
 TEST_CASE("A light behind the surface gives black", "[gpu]") {
     const Coating coating = analyticCoating();
     ShadingSettings s = testSettings();

@@ -9,6 +9,7 @@
 
 #include "anicoat/core/coating.h"
 #include "anicoat/core/image.h"
+#include "anicoat/core/mesh.h"
 #include "anicoat/core/shading.h"
 
 namespace anicoat {
@@ -50,5 +51,13 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& setting
 // neighbouring pixels. `coverage`, when given, receives 1 for pixels whose centre hits the sphere.
 Image renderSphereCpu(const CpuShadingData& data, const ShadingSettings& settings, int width, int height,
                       std::vector<unsigned char>* coverage = nullptr);
+
+// Rasterizes a triangle mesh like OpenGL does (pixel centres, perspective-correct
+// interpolation, nearest depth wins, no culling) and shades each covered pixel; the footprint
+// comes from the covering triangle's uv at the neighbouring pixel centres (forward differences,
+// as a fragment shader's dFdx/dFdy). Vertices behind the camera are not clipped: the whole mesh
+// must be in front of the eye (it is for every camera that frames it).
+Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings, const Mesh& mesh, int width,
+                    int height, std::vector<unsigned char>* coverage = nullptr);
 
 }  // namespace anicoat
