@@ -5,8 +5,9 @@ add_library(anicoat_core
   src/baselines.cpp
   src/aniso_model.cpp
   src/characteristic.cpp
-  src/composition.cpp
   src/coating.cpp
+  src/compare.cpp
+  src/composition.cpp
   src/cpu_render.cpp
   src/dataset.cpp
   src/error.cpp
@@ -16,12 +17,20 @@ add_library(anicoat_core
   src/image.cpp
   src/image_io.cpp
   src/import.cpp
-  src/mesh.cpp
+  src/lowfreq.cpp
   src/parallel.cpp
+  src/reconstruct.cpp
+  src/plot.cpp
+  src/mesh.cpp
   src/shading.cpp
   src/shift_table.cpp
+  src/synth.cpp
+  src/synth_optics.cpp
+  src/synth_params.cpp
 )
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
+
+add_subdirectory(fit)
