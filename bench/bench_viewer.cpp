@@ -1,6 +1,7 @@
 // Viewer edit-to-frame on llvmpipe: one model edit (slice evaluation, composition, shift table,
-// its upload) followed by the frame that shows it (render and read-back, what the window does
-// before it draws), next to the floor: the same frame with no edit, measured in the same run.
+// its upload) followed by the frame that shows it (the render into the renderer's float target,
+// to glFinish; the window then presents it with one full-screen quad), next to the floor: the
+// same frame with no edit, measured in the same run.
 // Paper-sized coating: grid 18×5×24, 150×150 tiles (the characteristic slice: all that the
 // parametric mode uploads).
 #include <algorithm>
@@ -82,10 +83,10 @@ int main() {
                 medianCpuMs(21, edit));
 
     const auto measure = [&](int w, int h, const char* what) {
-        const double floorMs = bench::medianMs(9, [&] { s.renderFrame(w, h); });
+        const double floorMs = bench::medianMs(9, [&] { s.renderViews(w, h); });
         const double ms = bench::medianMs(9, [&] {
             edit();
-            s.renderFrame(w, h);
+            s.renderViews(w, h);
         });
         char name[96], floorName[64];
         std::snprintf(name, sizeof name, "edit-to-frame %s %dx%d", what, w, h);
@@ -93,9 +94,9 @@ int main() {
         bench::report(name, ms, floorName, floorMs);
         const double cpu = medianCpuMs(9, [&] {
             edit();
-            s.renderFrame(w, h);
+            s.renderViews(w, h);
         });
-        const double cpuFloor = medianCpuMs(9, [&] { s.renderFrame(w, h); });
+        const double cpuFloor = medianCpuMs(9, [&] { s.renderViews(w, h); });
         std::printf("    CPU time: edit-to-frame %.1f ms, frame %.1f ms (all threads)\n", cpu, cpuFloor);
     };
     // Full-size frames of the default window (1280x800) and smaller windows.
@@ -106,7 +107,7 @@ int main() {
     InteractiveResolution res;
     for (int i = 0; i < 12; ++i) {
         edit();
-        s.renderFrame(res.apply(1280), res.apply(800));
+        s.renderViews(res.apply(1280), res.apply(800));
         res.update(s.frameTimes().renderMs);
     }
     std::printf("adaptive drag resolution of a 1280x800 window: scale %.3f\n", res.scale);

@@ -43,19 +43,6 @@ constexpr std::array<RenderMode, 5> kModes = {RenderMode::Reference, RenderMode:
 std::string g_glfwError;
 void onGlfwError(int code, const char* text) { g_glfwError = "GLFW error " + std::to_string(code) + ": " + text; }
 
-// Display look-up: linear [0, 1] in 4096 steps to 8-bit sRGB. 4096 steps: the sRGB slope is at
-// most 12.92, so one step moves the output by < 1/255 and the table adds no visible banding.
-struct DisplayLut {
-    std::array<std::uint8_t, 4096> v{};
-    DisplayLut() {
-        for (std::size_t i = 0; i < v.size(); ++i) {
-            const float x = static_cast<float>(i) / (v.size() - 1);
-            const float s = x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;  // IEC 61966-2-1
-            v[i] = static_cast<std::uint8_t>(std::lround(std::clamp(s, 0.0f, 1.0f) * 255.0f));
-        }
-    }
-};
-
 class ViewerApp {
 public:
     explicit ViewerApp(const ViewerOptions& options) : m_options(options) {}
@@ -73,7 +60,6 @@ private:
     void applyAction(const ScriptAction& a);
     void updateView();
     bool ensureFullFrame();  // re-renders at the window's size when the last frame was reduced
-    void uploadDisplay();
     // Runs an operation that may throw; its message goes to the panel (and stderr in scripts).
     template <class F>
     bool attempt(const std::string& what, F&& f);
@@ -84,15 +70,9 @@ private:
     GLFWwindow* m_window = nullptr;
     bool m_imgui = false;
     std::unique_ptr<ViewerSession> m_session;
-    GLuint m_texture = 0;
-    int m_texW = 0, m_texH = 0;
-    std::vector<std::uint8_t> m_rgba;
-    DisplayLut m_lut;
-
     InteractiveResolution m_interactive;
     bool m_reduced = false;      // the last frame was rendered below the window's size
-    bool m_dirty = true;         // re-render the scene
-    bool m_displayDirty = true;  // re-tone-map the last frame (exposure)
+    bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
     int m_viewW = 0, m_viewH = 0;
 
     std::string m_error;
@@ -118,7 +98,7 @@ private:
     std::optional<AnisoModelParams> m_dragStart;
 
     double m_frameMs = 0.0;      // last whole frame, UI included
-    double m_viewMs = 0.0;       // last scene update: tables + render + compose + display upload
+    double m_viewMs = 0.0;       // last scene update: tables + render
 };
 
 template <class F>
@@ -172,14 +152,6 @@ bool ViewerApp::init() {
         std::fprintf(stderr, "anicoat-view: cannot start the renderer: %s\n", e.what());
         return false;
     }
-    glGenTextures(1, &m_texture);
-    glBindTexture(GL_TEXTURE_2D, m_texture);
-    // Linear: a reduced frame during a drag is scaled up to the window.
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-
     if (m_options.persistRecent) {
         m_recentFile = defaultRecentFile();
         if (!m_recentFile.empty()) m_recent.load(m_recentFile);
@@ -202,8 +174,6 @@ bool ViewerApp::init() {
 void ViewerApp::shutdown() {
     if (m_window) glfwMakeContextCurrent(m_window);
     m_session.reset();  // the renderer frees its GL objects in this context
-    if (m_texture) glDeleteTextures(1, &m_texture);
-    m_texture = 0;
     if (m_imgui) {
         ImGui_ImplOpenGL3_Shutdown();
         ImGui_ImplGlfw_Shutdown();
@@ -252,7 +222,7 @@ int ViewerApp::run() {
 void ViewerApp::frame() {
     const auto t0 = Clock::now();
     // Idle interactive sessions sleep until an event instead of spinning the two cores.
-    if (!m_options.script && !m_dirty && !m_displayDirty && !m_dragging)
+    if (!m_options.script && !m_dirty && !m_dragging)
         glfwWaitEventsTimeout(0.25);
     else
         glfwPollEvents();
@@ -269,15 +239,13 @@ void ViewerApp::frame() {
 
     int fbW = 0, fbH = 0;
     glfwGetFramebufferSize(m_window, &fbW, &fbH);
-    int winW = 0, winH = 0;
-    glfwGetWindowSize(m_window, &winW, &winH);
-    if (m_texW > 0)
-        ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(m_texture)),
-                                                 ImVec2(0, 0), ImVec2(static_cast<float>(winW), static_cast<float>(winH)));
     ImGui::Render();
     glViewport(0, 0, fbW, fbH);
-    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClearColor(0.03f, 0.03f, 0.035f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
+    // The view goes straight from the renderer's float targets to the window (exposure, sRGB,
+    // split or difference on the GPU); a reduced frame during a drag is scaled up.
+    if (m_session->hasCoating() && fbW > 1 && fbH > 0) m_session->present(0, fbW, fbH);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     glfwSwapBuffers(m_window);
     m_frameMs = msSince(t0);
@@ -414,7 +382,6 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         break;
     case ScriptVerb::Exposure:
         s.exposureEv = a.numbers[0];
-        m_displayDirty = true;
         break;
     case ScriptVerb::Edit:
         attempt(where, [&] { s.editParam(a.args[0], a.args[1]); });
@@ -484,55 +451,27 @@ void ViewerApp::updateView() {
     // Scripts always render at full size: their screenshots are the test's evidence.
     const bool interactive = !m_options.script && (m_dragging || ImGui::IsAnyItemActive());
     if (!interactive && m_reduced) m_dirty = true;  // the drag ended: one frame at full size
-    if (!m_dirty && !m_displayDirty) return;
+    if (!m_dirty) return;
     const auto t0 = Clock::now();
-    if (m_dirty && m_session->hasCoating() && fbW > 0 && fbH > 0) {
+    if (m_session->hasCoating() && fbW > 1 && fbH > 0) {
         const int w = interactive ? m_interactive.apply(fbW) : fbW;
         const int h = interactive ? m_interactive.apply(fbH) : fbH;
-        if (m_session->renderFrame(w, h)) {
+        if (m_session->renderViews(w, h)) {
             if (interactive) m_interactive.update(m_session->frameTimes().renderMs);
             m_reduced = w != fbW || h != fbH;
         } else {
             m_error = "render: " + m_session->lastError();
         }
-        m_displayDirty = true;
     }
     m_dirty = false;
-    if (m_displayDirty) uploadDisplay();
-    m_displayDirty = false;
     m_viewMs = msSince(t0) + m_session->frameTimes().tablesMs;
 }
 
 bool ViewerApp::ensureFullFrame() {
     if (!m_reduced) return true;
-    if (!m_session->renderFrame(m_viewW, m_viewH)) return false;
+    if (!m_session->renderViews(m_viewW, m_viewH)) return false;
     m_reduced = false;
-    m_displayDirty = true;
     return true;
-}
-
-void ViewerApp::uploadDisplay() {
-    const Image& f = m_session->frame();
-    if (f.empty()) return;
-    const std::size_t n = f.pixelCount();
-    m_rgba.resize(n * 4);
-    const float gain = static_cast<float>(std::exp2(m_session->exposureEv));
-    const float top = static_cast<float>(m_lut.v.size() - 1);
-    const float* src = f.data();
-    const int ch = f.channels();
-    for (std::size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) {
-            float v = src[i * ch + std::min(c, ch - 1)] * gain;
-            v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-            m_rgba[i * 4 + c] = m_lut.v[static_cast<std::size_t>(v * top + 0.5f)];
-        }
-        m_rgba[i * 4 + 3] = 255;
-    }
-    glBindTexture(GL_TEXTURE_2D, m_texture);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, f.width(), f.height(), 0, GL_RGBA, GL_UNSIGNED_BYTE, m_rgba.data());
-    m_texW = f.width();
-    m_texH = f.height();
 }
 
 // One slider of the model panel in display units (degrees for angles); a drag is one undo step.
@@ -614,8 +553,7 @@ void ViewerApp::drawPanel() {
                                 ImGuiSliderFlags_Logarithmic))
             m_dirty = true;
         double elo = -10.0, ehi = 10.0;
-        if (ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &s.exposureEv, &elo, &ehi, "%.2f"))
-            m_displayDirty = true;
+        ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &s.exposureEv, &elo, &ehi, "%.2f");
         double alo = -180.0, ahi = 180.0;
         if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
             m_dirty = true;

@@ -202,25 +202,21 @@ void ViewerSession::saveParams(const std::filesystem::path& path) const { anicoa
 
 void ViewerSession::loadParams(const std::filesystem::path& path) { setParams(anicoat::loadParams(path)); }
 
-bool ViewerSession::renderOne(RenderMode mode, int width, int height, Image& out) {
+bool ViewerSession::renderSlot(RenderMode mode, int slot, int width, int height) {
     try {
         m_renderer->setMode(mode);
     } catch (const std::exception& e) {
         m_lastError = e.what();
         return false;
     }
-    const bool ok = m_renderer->render(width, height);
+    const bool ok = m_renderer->render(width, height, slot);
     m_renderer->setMode(m_mode);
-    if (!ok) {
-        m_lastError = m_renderer->lastError();
-        return false;
-    }
-    out = m_renderer->readPixels();
-    return true;
+    if (!ok) m_lastError = m_renderer->lastError();
+    return ok;
 }
 
-bool ViewerSession::renderFrame(int width, int height) {
-    if (width <= 0 || height <= 0) {
+bool ViewerSession::renderViews(int width, int height) {
+    if (width <= 1 || height <= 0) {
         m_lastError = "empty view";
         return false;
     }
@@ -237,44 +233,76 @@ bool ViewerSession::renderFrame(int width, int height) {
         return false;
     }
     const auto t0 = Clock::now();
-    Image a, b;
+    bool ok = false;
     if (m_compare == CompareMode::SideBySide) {
-        const int wl = width / 2, wr = width - width / 2;
-        if (wl <= 0 || !renderOne(m_mode, wl, height, a) || !renderOne(m_compareMode, wr, height, b)) return false;
+        ok = renderSlot(m_mode, 0, width / 2, height) && renderSlot(m_compareMode, 1, width - width / 2, height);
     } else if (m_compare == CompareMode::Difference) {
-        if (!renderOne(m_mode, width, height, a) || !renderOne(m_compareMode, width, height, b)) return false;
+        ok = renderSlot(m_mode, 0, width, height) && renderSlot(m_compareMode, 1, width, height);
     } else {
-        if (!renderOne(m_mode, width, height, a)) return false;
+        ok = renderSlot(m_mode, 0, width, height);
     }
+    if (!ok) return false;
+    m_renderer->finish();  // so that renderMs is the render's cost, not the time to queue it
     m_times.renderMs = msSince(t0);
-    const auto t1 = Clock::now();
-    try {
-        if (m_compare == CompareMode::SideBySide) {
-            m_frame = sideBySide(a, b);
-        } else if (m_compare == CompareMode::Difference) {
-            m_frame = differenceX3(a, b);
-        } else {
-            m_frame = std::move(a);
-        }
-    } catch (const std::exception& e) {
-        m_lastError = e.what();
-        return false;
-    }
-    m_times.composeMs = msSince(t1);
+    m_viewW = width;
+    m_viewH = height;
+    m_renderedCompare = m_compare;
     m_lastError.clear();
     return true;
 }
 
-void ViewerSession::screenshot(const std::filesystem::path& path) const {
-    if (m_frame.empty()) throw ValueError("screenshot " + path.string() + ": nothing rendered yet");
-    const auto ext = path.extension().string();
-    if (ext == ".exr") {
-        writeExr(path, m_frame, PixelStorage::Float);
-    } else if (ext == ".png") {
-        writePng8(path, toDisplay(m_frame, exposureEv));
+bool ViewerSession::present(unsigned framebuffer, int width, int height) {
+    if (m_viewW == 0) return false;
+    CoatingRenderer::PresentOptions o;
+    o.exposureEv = exposureEv;
+    bool ok = true;
+    if (m_renderedCompare == CompareMode::SideBySide) {
+        o.slot = 0;
+        ok = m_renderer->present(framebuffer, 0, 0, width / 2, height, o);
+        o.slot = 1;
+        ok = ok && m_renderer->present(framebuffer, width / 2, 0, width - width / 2, height, o);
     } else {
-        throw ValueError("screenshot " + path.string() + ": the name must end in .png or .exr");
+        o.slot = 0;
+        o.differenceFrom = m_renderedCompare == CompareMode::Difference ? 1 : -1;
+        ok = m_renderer->present(framebuffer, 0, 0, width, height, o);
     }
+    if (!ok) m_lastError = m_renderer->lastError();
+    return ok;
+}
+
+bool ViewerSession::readFrame() {
+    if (m_viewW == 0) {
+        m_lastError = "nothing rendered yet";
+        return false;
+    }
+    const auto t0 = Clock::now();
+    try {
+        Image a = m_renderer->readPixels(0);
+        if (m_renderedCompare == CompareMode::SideBySide)
+            m_frame = sideBySide(a, m_renderer->readPixels(1));
+        else if (m_renderedCompare == CompareMode::Difference)
+            m_frame = differenceX3(a, m_renderer->readPixels(1));
+        else
+            m_frame = std::move(a);
+    } catch (const std::exception& e) {
+        m_lastError = e.what();
+        return false;
+    }
+    m_times.composeMs = msSince(t0);
+    return true;
+}
+
+bool ViewerSession::renderFrame(int width, int height) { return renderViews(width, height) && readFrame(); }
+
+void ViewerSession::screenshot(const std::filesystem::path& path) {
+    const auto ext = path.extension().string();
+    if (ext != ".exr" && ext != ".png")
+        throw ValueError("screenshot " + path.string() + ": the name must end in .png or .exr");
+    if (!readFrame()) throw ValueError("screenshot " + path.string() + ": " + m_lastError);
+    if (ext == ".exr")
+        writeExr(path, m_frame, PixelStorage::Float);
+    else
+        writePng8(path, toDisplay(m_frame, exposureEv));
 }
 
 }  // namespace anicoat

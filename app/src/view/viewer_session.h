@@ -42,8 +42,8 @@ struct SourceCoating {
 // Times of the last frame, milliseconds.
 struct FrameTimes {
     double tablesMs = 0.0;   // slice evaluation, composition, shift tables and their upload
-    double renderMs = 0.0;   // GL render and read-back of every view
-    double composeMs = 0.0;  // split / difference composition
+    double renderMs = 0.0;   // GL render of every view (to glFinish)
+    double composeMs = 0.0;  // read-back and split / difference composition (screenshots)
 };
 
 class ViewerSession {
@@ -98,16 +98,27 @@ public:
     void fitCamera();
     double exposureEv = 0.0;
 
-    // Renders the current view (both halves or the difference when comparing) at this size and
-    // returns it in linear RGB, rows top to bottom. Never throws: on failure returns false and
-    // sets lastError(); the previous frame stays in frame().
+    // Renders the current view into the renderer's own targets, without reading it back: slot 0
+    // the mode, slot 1 the comparison mode (each half the width when side by side). Never
+    // throws: on failure returns false and sets lastError().
+    bool renderViews(int width, int height);
+    // Draws the rendered views into `framebuffer` over (0, 0, width, height) with exposure and
+    // sRGB, side by side or as the ×3 difference (CoatingRenderer::present). Never throws.
+    bool present(unsigned framebuffer, int width, int height);
+    // Reads the rendered views back and composes them into frame() (linear RGB, rows top to
+    // bottom, side by side or the ×3 difference). Never throws; false when nothing is rendered.
+    bool readFrame();
+    // renderViews + readFrame (tests, benchmarks).
     bool renderFrame(int width, int height);
     const Image& frame() const { return m_frame; }
     const std::string& lastError() const { return m_lastError; }
     const FrameTimes& frameTimes() const { return m_times; }
+    int viewWidth() const { return m_viewW; }    // size of the last renderViews
+    int viewHeight() const { return m_viewH; }
 
-    // Writes the last frame: .exr linear (float), .png with exposure and sRGB. IoError / ValueError.
-    void screenshot(const std::filesystem::path& path) const;
+    // Reads back the last rendered views (readFrame) and writes them: .exr linear (float), .png
+    // with exposure and sRGB. IoError / ValueError.
+    void screenshot(const std::filesystem::path& path);
 
     CoatingRenderer& renderer() { return *m_renderer; }
 
@@ -120,7 +131,7 @@ private:
     Tables computeTables(const Coating& coating, const EditPipeline& pipeline, const AnisotropySource& source,
                          const AnisoModelParams& params, bool sourceTables, bool paramTables) const;
     void uploadTables(const Tables& tables);
-    bool renderOne(RenderMode mode, int width, int height, Image& out);
+    bool renderSlot(RenderMode mode, int slot, int width, int height);
 
     std::unique_ptr<CoatingRenderer> m_renderer;
     std::optional<Coating> m_coating;  // the full set is dropped once uploaded
@@ -143,6 +154,8 @@ private:
     RenderMode m_compareMode = RenderMode::Isotropic;
 
     Image m_frame;
+    int m_viewW = 0, m_viewH = 0;
+    CompareMode m_renderedCompare = CompareMode::Off;  // what the targets hold
     std::string m_lastError;
     mutable FrameTimes m_times;  // timing only; written by the const table computation
 };
