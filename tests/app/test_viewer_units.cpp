@@ -84,6 +84,7 @@ TEST_CASE("Viewer scripts reject bad lines naming the file and line", "[viewer]"
     fails("edit a1=abc", "'abc' is not a finite number");
     fails("wait 1.5", "frame count");
     fails("screenshot a.jpg", ".png or .exr");
+    fails("window-shot a.exr", "must end in .png");
     fails("compare side", "needs a mode");
     fails("camera spin", "orbit, zoom, pan or fit");
     fails("camera zoom 0", "zoom factor");

@@ -220,3 +220,41 @@ TEST_CASE("anicoat-view reports a bad script and a bad coating, and opens a drop
     const auto bg = backgroundMask(readImage(dir / "d.exr"));
     CHECK(std::count(bg.begin(), bg.end(), 0) > 1000);  // the sphere is there
 }
+
+TEST_CASE("anicoat-view displays what its screenshots hold: exposure, sRGB, split and difference", "[viewer][gpu]") {
+    test::TempDir dir("viewer-display");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "mode shift\n"
+                            "exposure 1.5\n"
+                            "screenshot v.png\n"
+                            "window-shot w.png\n"
+                            "compare side isotropic\n"
+                            "screenshot vs.png\n"
+                            "window-shot ws.png\n"
+                            "compare diff isotropic\n"
+                            "screenshot vd.png\n"
+                            "window-shot wd.png\n"
+                            "quit\n",
+                            "--no-panel");
+    INFO(r.stderrText);
+    CHECK(r.status == 0);
+    for (const auto& [view, window] : {std::pair{"v.png", "w.png"}, std::pair{"vs.png", "ws.png"},
+                                       std::pair{"vd.png", "wd.png"}}) {
+        INFO(view << " vs " << window);
+        const Image v = readImage(dir / view), w = readImage(dir / window);
+        REQUIRE(v.sameShape(w));
+        // The window's pixels come from the GPU's exposure and sRGB (present_display.frag), the
+        // screenshot's from the CPU's (toDisplay): the same formula in float, so they agree to
+        // rounding, at most 2 of 255 levels.
+        double worst = 0.0, sum = 0.0;
+        for (std::size_t i = 0; i < v.values().size(); ++i) {
+            const double d = std::fabs(v.values()[i] - w.values()[i]);
+            worst = std::max(worst, d);
+            sum += v.values()[i];
+        }
+        CHECK(worst <= 2.0 / 255.0 + 1e-6);
+        CHECK(sum > 0.0);
+    }
+}

@@ -24,6 +24,7 @@ constexpr VerbInfo kVerbs[] = {
     {"undo", ScriptVerb::Undo},         {"reset", ScriptVerb::Reset},
     {"save-params", ScriptVerb::SaveParams}, {"load-params", ScriptVerb::LoadParams},
     {"wait", ScriptVerb::Wait},         {"screenshot", ScriptVerb::Screenshot},
+    {"window-shot", ScriptVerb::WindowShot},
     {"quit", ScriptVerb::Quit},
 };
 
@@ -90,6 +91,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
         case ScriptVerb::Open:
         case ScriptVerb::Drop:
         case ScriptVerb::Screenshot:
+        case ScriptVerb::WindowShot:
         case ScriptVerb::SaveParams:
         case ScriptVerb::LoadParams:
             wantArgs(1, 1);
@@ -98,6 +100,8 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
                 const auto ext = std::filesystem::path(args[0]).extension().string();
                 if (ext != ".png" && ext != ".exr") fail("screenshot file must end in .png or .exr");
             }
+            if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
+                fail("window-shot file must end in .png");
             break;
         case ScriptVerb::Mesh:
             wantArgs(1, 1);

@@ -27,6 +27,7 @@ enum class ScriptVerb {
     LoadParams,  // load-params FILE
     Wait,        // wait N                          render N frames
     Screenshot,  // screenshot FILE.png|FILE.exr    the 3D view, without the panel
+    WindowShot,  // window-shot FILE.png            the window as displayed (panel included unless --no-panel)
     Quit,        // quit
 };
 

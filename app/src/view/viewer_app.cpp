@@ -20,6 +20,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/image_io.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -60,6 +61,7 @@ private:
     void applyAction(const ScriptAction& a);
     void updateView();
     bool ensureFullFrame();  // re-renders at the window's size when the last frame was reduced
+    void writeWindowShot(const std::string& path, int width, int height);
     // Runs an operation that may throw; its message goes to the panel (and stderr in scripts).
     template <class F>
     bool attempt(const std::string& what, F&& f);
@@ -84,6 +86,7 @@ private:
     std::string m_paramsField = "params.json";
     std::string m_shotField = "anicoat-view.png";
     std::deque<std::string> m_drops;
+    std::string m_windowShot;  // write the window's pixels at the end of this frame
 
     std::vector<ScriptAction> m_script;
     std::size_t m_scriptPos = 0;
@@ -247,6 +250,10 @@ void ViewerApp::frame() {
     // split or difference on the GPU); a reduced frame during a drag is scaled up.
     if (m_session->hasCoating() && fbW > 1 && fbH > 0) m_session->present(0, fbW, fbH);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!m_windowShot.empty()) {
+        writeWindowShot(m_windowShot, fbW, fbH);
+        m_windowShot.clear();
+    }
     glfwSwapBuffers(m_window);
     m_frameMs = msSince(t0);
 }
@@ -338,7 +345,7 @@ void ViewerApp::stepScript() {
     while (m_scriptPos < m_script.size() && m_waitFrames == 0 && !m_quit) {
         const ScriptAction& a = m_script[m_scriptPos++];
         applyAction(a);
-        if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait) break;
+        if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait || a.verb == ScriptVerb::WindowShot) break;
     }
 }
 
@@ -433,6 +440,9 @@ void ViewerApp::applyAction(const ScriptAction& a) {
             s.screenshot(a.args[0]);
         });
         break;
+    case ScriptVerb::WindowShot:
+        m_windowShot = a.args[0];
+        break;
     case ScriptVerb::Quit:
         m_quit = true;
         break;
@@ -472,6 +482,21 @@ bool ViewerApp::ensureFullFrame() {
     if (!m_session->renderViews(m_viewW, m_viewH)) return false;
     m_reduced = false;
     return true;
+}
+
+void ViewerApp::writeWindowShot(const std::string& path, int width, int height) {
+    // The back buffer as it is about to be shown: what the display path (present) and the panel
+    // put there. 8-bit display values, rows flipped to top-to-bottom.
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width) * height * 3);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+    Image img(width, height, 3);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            for (int c = 0; c < 3; ++c)
+                img.at(x, y, c) = rgb[(static_cast<std::size_t>(height - 1 - y) * width + x) * 3 + c] / 255.0f;
+    attempt("window-shot " + path, [&] { writePng8(path, img); });
 }
 
 // One slider of the model panel in display units (degrees for angles); a drag is one undo step.
