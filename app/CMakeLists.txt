@@ -68,6 +68,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL)
 add_library(anicoat_view
   src/view/edit_pipeline.cpp
   src/view/orbit_camera.cpp
+  src/view/view_display.cpp
   src/view/view_script.cpp
   src/view/view_state.cpp
   src/view/viewer_session.cpp

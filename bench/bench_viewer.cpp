@@ -1,7 +1,7 @@
 // Viewer edit-to-frame on llvmpipe: one model edit (slice evaluation, composition, shift table,
-// its upload) followed by the frame that shows it (the render into the renderer's float target,
-// to glFinish; the window then presents it with one full-screen quad), next to the floor: the
-// same frame with no edit, measured in the same run.
+// its upload) followed by the frame that shows it: the render into the renderer's float target
+// and its presentation (exposure, sRGB) into an RGBA8 framebuffer of the window's size, as the
+// window does, to glFinish. Floor: the same frame with no edit, measured in the same run.
 // Paper-sized coating: grid 18×5×24, 150×150 tiles (the characteristic slice: all that the
 // parametric mode uploads).
 #include <algorithm>
@@ -10,6 +10,8 @@
 #include <ctime>
 #include <functional>
 #include <vector>
+
+#include <GL/glcorearb.h>
 
 #include "anicoat/app/headless_context.h"
 #include "anicoat/core/angles.h"
@@ -66,6 +68,27 @@ double medianCpuMs(int repeats, const std::function<void()>& fn) {
     return ms[ms.size() / 2];
 }
 
+// An RGBA8 framebuffer standing in for the window's (OSMesa's own buffer is 1×1 here).
+struct WindowTarget {
+    GLuint fbo = 0, color = 0;
+    WindowTarget(int w, int h) {
+        const auto get = HeadlessContext::getProcAddress();
+        auto genTextures = reinterpret_cast<PFNGLGENTEXTURESPROC>(get("glGenTextures"));
+        auto bindTexture = reinterpret_cast<PFNGLBINDTEXTUREPROC>(get("glBindTexture"));
+        auto texImage2D = reinterpret_cast<PFNGLTEXIMAGE2DPROC>(get("glTexImage2D"));
+        auto genFramebuffers = reinterpret_cast<PFNGLGENFRAMEBUFFERSPROC>(get("glGenFramebuffers"));
+        auto bindFramebuffer = reinterpret_cast<PFNGLBINDFRAMEBUFFERPROC>(get("glBindFramebuffer"));
+        auto framebufferTexture2D = reinterpret_cast<PFNGLFRAMEBUFFERTEXTURE2DPROC>(get("glFramebufferTexture2D"));
+        genTextures(1, &color);
+        bindTexture(GL_TEXTURE_2D, color);
+        texImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+        genFramebuffers(1, &fbo);
+        bindFramebuffer(GL_FRAMEBUFFER, fbo);
+        framebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, color, 0);
+        bindFramebuffer(GL_FRAMEBUFFER, 0);
+    }
+};
+
 }  // namespace
 
 int main() {
@@ -82,35 +105,44 @@ int main() {
     std::printf("edit alone (slice + composition + shift table + upload): %.3f ms wall, %.3f ms CPU\n", editMs,
                 medianCpuMs(21, edit));
 
-    const auto measure = [&](int w, int h, const char* what) {
-        const double floorMs = bench::medianMs(9, [&] { s.renderViews(w, h); });
-        const double ms = bench::medianMs(9, [&] {
+    // One frame of a window of winW × winH whose view renders at w × h.
+    const auto measure = [&](int w, int h, const char* what, bool dragging, int winW, int winH) {
+        WindowTarget window(winW, winH);
+        const auto frame = [&] {
+            s.renderViews(w, h, dragging);
+            s.present(window.fbo, winW, winH);
+            s.renderer().finish();
+        };
+        const auto editFrame = [&] {
             edit();
-            s.renderViews(w, h);
-        });
+            frame();
+        };
+        const double floorMs = bench::medianMs(9, frame);
+        const double ms = bench::medianMs(9, editFrame);
         char name[96], floorName[64];
         std::snprintf(name, sizeof name, "edit-to-frame %s %dx%d", what, w, h);
         std::snprintf(floorName, sizeof floorName, "frame, no edit %dx%d", w, h);
         bench::report(name, ms, floorName, floorMs);
-        const double cpu = medianCpuMs(9, [&] {
-            edit();
-            s.renderViews(w, h);
-        });
-        const double cpuFloor = medianCpuMs(9, [&] { s.renderViews(w, h); });
-        std::printf("    CPU time: edit-to-frame %.1f ms, frame %.1f ms (all threads)\n", cpu, cpuFloor);
+        std::printf("    CPU time: edit-to-frame %.1f ms, frame %.1f ms (all threads); window %dx%d\n",
+                    medianCpuMs(9, editFrame), medianCpuMs(9, frame), winW, winH);
     };
     // Full-size frames of the default window (1280x800) and smaller windows.
-    for (const auto& [w, h] : {std::pair{1280, 800}, std::pair{640, 400}, std::pair{320, 200}}) measure(w, h, "full");
+    for (const auto& [w, h] : {std::pair{1280, 800}, std::pair{640, 400}, std::pair{320, 200}})
+        measure(w, h, "full", false, w, h);
 
     // While a slider is dragged the window renders at the adaptive resolution: let the rule
     // settle on the default window as it does over the first frames of a drag, then measure.
     InteractiveResolution res;
     for (int i = 0; i < 12; ++i) {
         edit();
-        s.renderViews(res.apply(1280), res.apply(800));
+        s.renderViews(res.apply(1280), res.apply(800), true);
         res.update(s.frameTimes().renderMs);
     }
-    std::printf("adaptive drag resolution of a 1280x800 window: scale %.3f\n", res.scale);
-    measure(res.apply(1280), res.apply(800), "dragging");
+    std::printf("adaptive drag resolution of a 1280x800 window: scale %.3f, sphere %d segments\n", res.scale,
+                dragSphereSegments(res.apply(800)));
+    measure(res.apply(1280), res.apply(800), "dragging", true, 1280, 800);
+    // The same reduced size with the full 192-segment sphere, to show what the drag-time
+    // tessellation saves.
+    measure(res.apply(1280), res.apply(800), "reduced, full sphere", false, 1280, 800);
     return s.lastError().empty() ? 0 : 1;
 }

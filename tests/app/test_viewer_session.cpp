@@ -4,6 +4,8 @@
 
 #include <fstream>
 
+#include <GL/glcorearb.h>
+
 #include "anicoat/app/headless_context.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
@@ -164,4 +166,57 @@ TEST_CASE("Viewer session: the anisotropy of another coating drives the shift mo
     // 1e-5 of the peak: the table's scales are B/B_C rounded to float, 1 ± a few ulp here.
     CHECK(maxAbsDiff(transferred, iso) <= 1e-5 * peak);
     CHECK_THROWS_AS(s.setAnisotropySource({AnisotropySource::Kind::Coating, 99}), ValueError);
+}
+
+TEST_CASE("Viewer session: a reduced drag frame is presented scaled up to the window", "[viewer][gpu]") {
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    s.setMesh("sphere");
+    s.setMode(RenderMode::Shift);
+    const auto get = HeadlessContext::getProcAddress();
+    auto genTextures = reinterpret_cast<PFNGLGENTEXTURESPROC>(get("glGenTextures"));
+    auto bindTexture = reinterpret_cast<PFNGLBINDTEXTUREPROC>(get("glBindTexture"));
+    auto texImage2D = reinterpret_cast<PFNGLTEXIMAGE2DPROC>(get("glTexImage2D"));
+    auto genFramebuffers = reinterpret_cast<PFNGLGENFRAMEBUFFERSPROC>(get("glGenFramebuffers"));
+    auto bindFramebuffer = reinterpret_cast<PFNGLBINDFRAMEBUFFERPROC>(get("glBindFramebuffer"));
+    auto framebufferTexture2D = reinterpret_cast<PFNGLFRAMEBUFFERTEXTURE2DPROC>(get("glFramebufferTexture2D"));
+    auto readPixels = reinterpret_cast<PFNGLREADPIXELSPROC>(get("glReadPixels"));
+    auto pixelStorei = reinterpret_cast<PFNGLPIXELSTOREIPROC>(get("glPixelStorei"));
+    constexpr int kWinW = 160, kWinH = 120;
+    GLuint tex = 0, fbo = 0;
+    genTextures(1, &tex);
+    bindTexture(GL_TEXTURE_2D, tex);
+    texImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kWinW, kWinH, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    genFramebuffers(1, &fbo);
+    bindFramebuffer(GL_FRAMEBUFFER, fbo);
+    framebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+    const auto window = [&] {
+        std::vector<unsigned char> px(kWinW * kWinH * 4);
+        bindFramebuffer(GL_FRAMEBUFFER, fbo);
+        pixelStorei(GL_PACK_ALIGNMENT, 1);
+        readPixels(0, 0, kWinW, kWinH, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
+        return px;
+    };
+    REQUIRE(s.renderViews(kWinW, kWinH));
+    REQUIRE(s.present(fbo, kWinW, kWinH));
+    const auto full = window();
+    REQUIRE(s.renderViews(kWinW / 4, kWinH / 4, true));  // a drag: quarter size, coarse sphere
+    REQUIRE(s.present(fbo, kWinW, kWinH));
+    const auto scaled = window();
+    // The scaled-up frame fills the whole window like the full one: same background in the
+    // corners, the lit sphere in the centre, and close on average (it is a blurrier copy).
+    const auto at = [&](const std::vector<unsigned char>& p, int x, int y, int c) { return p[(y * kWinW + x) * 4 + c]; };
+    for (int c = 0; c < 3; ++c) {
+        CHECK(at(scaled, 1, 1, c) == at(full, 1, 1, c));
+        CHECK(at(scaled, kWinW - 2, kWinH - 2, c) == at(full, kWinW - 2, kWinH - 2, c));
+    }
+    CHECK(at(scaled, kWinW / 2, kWinH / 2, 1) > at(full, 1, 1, 1) + 20);
+    double diff = 0.0;
+    for (std::size_t i = 0; i < full.size(); ++i) diff += std::abs(int(full[i]) - int(scaled[i]));
+    CHECK(diff / full.size() < 12.0);  // mean over channels, of 255
+    // Back to a full frame: the loaded mesh is drawn again, bit for bit.
+    REQUIRE(s.renderViews(kWinW, kWinH));
+    REQUIRE(s.present(fbo, kWinW, kWinH));
+    CHECK(window() == full);
+    bindFramebuffer(GL_FRAMEBUFFER, 0);
 }

@@ -224,3 +224,12 @@ TEST_CASE("Interactive resolution adapts to the render time within its bounds", 
     CHECK(r.apply(1280) == 320);
     CHECK(r.apply(40) == 16);
 }
+
+TEST_CASE("Drag-time sphere tessellation follows the render height", "[viewer]") {
+    CHECK(dragSphereSegments(16) == 16);
+    CHECK(dragSphereSegments(100) == 32);
+    CHECK(dragSphereSegments(200) == 64);
+    CHECK(dragSphereSegments(400) == 128);
+    CHECK(dragSphereSegments(800) == 192);
+    CHECK(dragSphereSegments(100000) == 192);
+}

@@ -75,6 +75,12 @@ int InteractiveResolution::apply(int size) const {
     return std::max(16, static_cast<int>(std::lround(size * scale)));
 }
 
+int dragSphereSegments(int height) {
+    int n = 16;
+    while (n < height / 4 && n < 192) n *= 2;
+    return std::min(n, 192);
+}
+
 Image differenceX3(const Image& a, const Image& b) {
     if (!a.sameShape(b)) throw ValueError("difference: images differ in shape");
     Image out(a.width(), a.height(), a.channels());

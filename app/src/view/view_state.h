@@ -64,6 +64,12 @@ struct InteractiveResolution {
     int apply(int size) const;  // size · scale, at least 16
 };
 
+// Longitude segments of the sphere drawn during a drag at a render `height` pixels tall: one per
+// ~4 pixels of height, a power of two in [16, 192]. llvmpipe's cost per triangle is high when
+// triangles shrink to a pixel or two (its 2×2 quads and tile setup are then mostly waste), so a
+// reduced frame with the full 192-segment sphere costs far more than its pixel count says.
+int dragSphereSegments(int height);
+
 // `left` and `right` next to each other (same height); ValueError when heights or channels differ.
 Image sideBySide(const Image& left, const Image& right);
 

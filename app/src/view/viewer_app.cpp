@@ -466,7 +466,7 @@ void ViewerApp::updateView() {
     if (m_session->hasCoating() && fbW > 1 && fbH > 0) {
         const int w = interactive ? m_interactive.apply(fbW) : fbW;
         const int h = interactive ? m_interactive.apply(fbH) : fbH;
-        if (m_session->renderViews(w, h)) {
+        if (m_session->renderViews(w, h, interactive)) {
             if (interactive) m_interactive.update(m_session->frameTimes().renderMs);
             m_reduced = w != fbW || h != fbH;
         } else {

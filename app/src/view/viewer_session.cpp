@@ -14,7 +14,7 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 }  // namespace
 
 ViewerSession::ViewerSession(GlGetProcAddress getProcAddress, RendererOptions options)
-    : m_renderer(std::make_unique<CoatingRenderer>(getProcAddress, std::move(options))) {
+    : m_renderer(std::make_unique<CoatingRenderer>(getProcAddress, std::move(options))), m_scaled(getProcAddress) {
     // A dark grey, not black: surface points facing away from the light render black and stay
     // distinguishable from the background (the window tests rely on it).
     m_settings.background = {0.03, 0.03, 0.035};
@@ -83,6 +83,7 @@ void ViewerSession::setMesh(const std::string& which) {
     s.background = m_settings.background;
     s.validate();
     m_renderer->setMesh(scene.mesh);  // FormatError keeps the previous mesh
+    m_dragSegments = 0;
     m_mesh = std::move(scene.mesh);
     m_meshName = which;
     m_settings = s;
@@ -215,10 +216,20 @@ bool ViewerSession::renderSlot(RenderMode mode, int slot, int width, int height)
     return ok;
 }
 
-bool ViewerSession::renderViews(int width, int height) {
+bool ViewerSession::renderViews(int width, int height, bool dragging) {
     if (width <= 1 || height <= 0) {
         m_lastError = "empty view";
         return false;
+    }
+    const int segments = dragging && m_meshName == "sphere" ? dragSphereSegments(height) : 0;
+    if (segments != m_dragSegments) {
+        try {
+            m_renderer->setMesh(segments ? makeUvSphere(1.0, segments, segments / 2) : m_mesh);
+            m_dragSegments = segments;
+        } catch (const std::exception& e) {
+            m_lastError = e.what();
+            return false;
+        }
     }
     try {
         const CameraPose pose = m_camera.pose();
@@ -253,19 +264,23 @@ bool ViewerSession::renderViews(int width, int height) {
 
 bool ViewerSession::present(unsigned framebuffer, int width, int height) {
     if (m_viewW == 0) return false;
+    const bool scaled = m_viewW < width || m_viewH < height;
+    const unsigned target = scaled ? m_scaled.target(m_viewW, m_viewH) : framebuffer;
+    const int w = target != framebuffer ? m_viewW : width, h = target != framebuffer ? m_viewH : height;
     CoatingRenderer::PresentOptions o;
     o.exposureEv = exposureEv;
     bool ok = true;
     if (m_renderedCompare == CompareMode::SideBySide) {
         o.slot = 0;
-        ok = m_renderer->present(framebuffer, 0, 0, width / 2, height, o);
+        ok = m_renderer->present(target, 0, 0, w / 2, h, o);
         o.slot = 1;
-        ok = ok && m_renderer->present(framebuffer, width / 2, 0, width - width / 2, height, o);
+        ok = ok && m_renderer->present(target, w / 2, 0, w - w / 2, h, o);
     } else {
         o.slot = 0;
         o.differenceFrom = m_renderedCompare == CompareMode::Difference ? 1 : -1;
-        ok = m_renderer->present(framebuffer, 0, 0, width, height, o);
+        ok = m_renderer->present(target, 0, 0, w, h, o);
     }
+    if (ok && target != framebuffer) m_scaled.blitTo(framebuffer, width, height);
     if (!ok) m_lastError = m_renderer->lastError();
     return ok;
 }

@@ -20,6 +20,7 @@
 #include "anicoat/core/shading.h"
 #include "edit_pipeline.h"
 #include "orbit_camera.h"
+#include "view_display.h"
 #include "view_state.h"
 
 namespace anicoat {
@@ -99,11 +100,15 @@ public:
     double exposureEv = 0.0;
 
     // Renders the current view into the renderer's own targets, without reading it back: slot 0
-    // the mode, slot 1 the comparison mode (each half the width when side by side). Never
-    // throws: on failure returns false and sets lastError().
-    bool renderViews(int width, int height);
+    // the mode, slot 1 the comparison mode (each half the width when side by side). `dragging`:
+    // a reduced frame during a drag, which draws the sphere with dragSphereSegments(height)
+    // segments; full frames always draw the mesh as loaded. Never throws: on failure returns
+    // false and sets lastError().
+    bool renderViews(int width, int height, bool dragging = false);
     // Draws the rendered views into `framebuffer` over (0, 0, width, height) with exposure and
-    // sRGB, side by side or as the ×3 difference (CoatingRenderer::present). Never throws.
+    // sRGB, side by side or as the ×3 difference (CoatingRenderer::present). A view smaller than
+    // the framebuffer (a drag) is presented at its own size and scaled up (ScaledDisplay).
+    // Never throws.
     bool present(unsigned framebuffer, int width, int height);
     // Reads the rendered views back and composes them into frame() (linear RGB, rows top to
     // bottom, side by side or the ×3 difference). Never throws; false when nothing is rendered.
@@ -134,6 +139,7 @@ private:
     bool renderSlot(RenderMode mode, int slot, int width, int height);
 
     std::unique_ptr<CoatingRenderer> m_renderer;
+    ScaledDisplay m_scaled;
     std::optional<Coating> m_coating;  // the full set is dropped once uploaded
     std::filesystem::path m_coatingDir;
     std::string m_summary;
@@ -147,6 +153,7 @@ private:
 
     Mesh m_mesh;
     std::string m_meshName;
+    int m_dragSegments = 0;  // sphere segments uploaded for a drag; 0: m_mesh is uploaded
     ShadingSettings m_settings;
     OrbitCamera m_camera;
     RenderMode m_mode = RenderMode::Shift;

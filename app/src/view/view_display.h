@@ -1,0 +1,34 @@
+// The reduced-resolution display path of a drag: the renderer presents the small view (exposure,
+// sRGB) into an RGBA8 framebuffer of the view's own size, which one linear glBlitFramebuffer
+// scales up into the window. On llvmpipe this costs a fraction of presenting the float view
+// straight over the whole window, where the sRGB shader would run once per window pixel.
+#pragma once
+
+#include "anicoat/app/gl_context.h"
+
+namespace anicoat {
+
+class CoatingRenderer;
+struct PresentRequest;
+
+class ScaledDisplay {
+public:
+    explicit ScaledDisplay(GlGetProcAddress getProcAddress);
+    ~ScaledDisplay();  // the same context must be current
+    ScaledDisplay(const ScaledDisplay&) = delete;
+    ScaledDisplay& operator=(const ScaledDisplay&) = delete;
+
+    // The framebuffer to present a viewW × viewH view into (re-allocated when the size changes);
+    // 0 when the context lacks framebuffer objects.
+    unsigned target(int viewW, int viewH);
+    // Scales the target's content up into `framebuffer` over (0, 0, width, height). Never throws.
+    void blitTo(unsigned framebuffer, int width, int height);
+
+private:
+    struct Api;
+    Api* m_api = nullptr;
+    unsigned m_fbo = 0, m_color = 0;
+    int m_w = 0, m_h = 0;
+};
+
+}  // namespace anicoat
