@@ -49,9 +49,6 @@ add_executable(anicoat
 target_include_directories(anicoat PRIVATE src)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11
   anicoat_warnings)
-target_link_libraries(anicoat PRIVATE anicoat_core CLI11::CLI11 anicoat_warnings)
-target_link_libraries(anicoat PRIVATE anicoat_fit)
-target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_core CLI11::CLI11 anicoat_warnings)
 
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).
 add_executable(anicoat-make-car src/render/make_car.cpp)

@@ -43,7 +43,7 @@ Image slicesFigure(const Coating& c) {
     if (c.characteristic) {
         const std::vector<double> bc = characteristicBrdf(c);
         plot::LineChart chart;
-        chart.title = "characteristic slice B_C (phi_h = " + std::to_string(int(std::lround(radToDeg(c.characteristic->phi_h)))) + "°)";
+        chart.title = "B_C at φ* = " + std::to_string(int(std::lround(radToDeg(c.characteristic->phi_h)))) + "°";
         chart.xLabel = "θh [°]";
         chart.yLabel = "BRDF [1/sr]";
         chart.logY = true;
@@ -63,7 +63,7 @@ Image slicesFigure(const Coating& c) {
     if (c.anisotropic) {
         const std::vector<double>& ba = c.anisotropic->values;
         plot::HeatMap h;
-        h.title = "anisotropic slice log10 B_A (θd = 0)";
+        h.title = "log10 B_A at θd = 0";
         h.xLabel = "φh [°]";
         h.yLabel = "θh [°]";
         h.colorbarLabel = "log10 BRDF";
@@ -77,7 +77,7 @@ Image slicesFigure(const Coating& c) {
         panels.push_back(plot::renderHeatMap(h, 420, 330));
 
         plot::LineChart prof;
-        prof.title = "azimuthal profiles of B_A";
+        prof.title = "B_A over φh";
         prof.xLabel = "φh [°]";
         prof.yLabel = "BRDF [1/sr]";
         prof.logY = true;
