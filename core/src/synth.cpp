@@ -337,30 +337,55 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     const double hashCell = std::max(2.0 * rMax, 1e-3);
     const int hx = std::max(1, int(tileW / hashCell)), hy = std::max(1, int(tileH / hashCell));
     const double hcw = tileW / hx, hch = tileH / hy;
-    std::vector<std::vector<std::uint32_t>> hash(std::size_t(hx) * hy);
-    auto wrapDelta = [](double d, double period) { return d - period * std::round(d / period); };
+    // Each hash cell keeps its discs inline (x, y, r): the test touches few cache lines.
+    struct Disc {
+        float x, y, r;
+    };
+    std::vector<std::vector<Disc>> hash(std::size_t(hx) * hy);
+    // Neighbours are within a hash cell or two, so one period at most separates the images.
+    auto wrapDelta = [](double d, double period) {
+        if (d > 0.5 * period) return d - period;
+        if (d < -0.5 * period) return d + period;
+        return d;
+    };
     auto overlaps = [&](double x, double y, double r) {
         const int cx = std::min(hx - 1, int(x / hcw)), cy = std::min(hy - 1, int(y / hch));
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
                 const int nx = ((cx + dx) % hx + hx) % hx, ny = ((cy + dy) % hy + hy) % hy;
-                for (std::uint32_t o : hash[std::size_t(ny) * hx + nx]) {
-                    const Flake& q = flakes[o];
+                for (const Disc& q : hash[std::size_t(ny) * hx + nx]) {
                     const double ddx = wrapDelta(x - q.x, tileW), ddy = wrapDelta(y - q.y, tileH);
-                    const double rr = r + q.radius;
+                    const double rr = r + q.r;
                     if (ddx * ddx + ddy * ddy < rr * rr) return true;
                 }
             }
         return false;
     };
+    // The density field tabulated at 128 × 128 points over the tile (it varies over millimetres,
+    // a table cell is at most 1/128 of the tile).
+    const bool uniformDensity = p.cloudiness == 0.0 && p.flowLines == 0.0;
+    constexpr int kField = 128;
+    std::vector<double> densityTable;
+    if (!uniformDensity) {
+        densityTable.resize(kField * kField);
+        for (int j = 0; j < kField; ++j)
+            for (int i = 0; i < kField; ++i)
+                densityTable[std::size_t(j) * kField + i] = field.density((i + 0.5) / kField, (j + 0.5) / kField);
+    }
+    auto densityAt = [&](double x, double y) {
+        const int i = std::min(kField - 1, int(x / tileW * kField)), j = std::min(kField - 1, int(y / tileH * kField));
+        return densityTable[std::size_t(j) * kField + i];
+    };
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         Flake& f = flakes[i];
         for (int t = 0; t < kPlacementTries; ++t) {
-            double x, y;
-            do {
-                x = rng.uniform() * tileW;
-                y = rng.uniform() * tileH;
-            } while (rng.uniform() * densityMax > field.density(x / tileW, y / tileH));
+            double x = rng.uniform() * tileW, y = rng.uniform() * tileH;
+            if (!uniformDensity) {
+                while (rng.uniform() * densityMax > densityAt(x, y)) {
+                    x = rng.uniform() * tileW;
+                    y = rng.uniform() * tileH;
+                }
+            }
             f.x = x;
             f.y = y;
             if (!overlaps(x, y, f.radius)) break;
@@ -373,7 +398,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             f.normal = sphericalDirection(tilt, phi);
         }
         const int cx = std::min(hx - 1, int(f.x / hcw)), cy = std::min(hy - 1, int(f.y / hch));
-        hash[std::size_t(cy) * hx + cx].push_back(std::uint32_t(i));
+        hash[std::size_t(cy) * hx + cx].push_back({float(f.x), float(f.y), float(f.radius)});
     }
 
     // Rasterize the flakes (tilted discs project to ellipses) into an S × S sub-grid per pixel,

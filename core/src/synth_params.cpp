@@ -289,7 +289,7 @@ std::vector<PresetEntry> makePresets() {
         SynthParams p;
         p.flakes = {metallic({0.97, 0.97, 0.98}, 2.0)};
         p.flakeSizeUm = 12.0;
-        p.coverage = 0.5;
+        p.coverage = 0.45;  // the placement slows down sharply towards jamming with many small flakes
         p.tiltSigmaDeg = 10.0;
         v.push_back({{"silver-fine", "isotropic fine silver metallic, 12 um flakes, fine sparkle", false}, p});
     }
