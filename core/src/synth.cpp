@@ -407,6 +407,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     const int gw = widthPx * S, gh = heightPx * S;
     const double cell = pixelPitchUm / S;
     std::vector<std::uint32_t> owner(std::size_t(gw) * gh, 0u);  // 0 = base, else flake index + 1
+    std::vector<std::uint32_t> painted(flakes.size() + 1, 0u);    // cells of each flake, hidden ones included
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         const Flake& f = flakes[i];
         const double cz = f.normal.z;
@@ -423,19 +424,22 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                 if (along * along + across * across > r2) continue;
                 const int wx = ((gx % gw) + gw) % gw, wy = ((gy % gh) + gh) % gh;
                 owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
+                ++painted[i + 1];
                 any = true;
             }
         if (!any) {  // smaller than a sub-cell: it still covers the cell of its centre
             const int wx = std::clamp(int(f.x / cell), 0, gw - 1), wy = std::clamp(int(f.y / cell), 0, gh - 1);
             owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
+            ++painted[i + 1];
         }
     }
-    std::vector<std::uint32_t> cellsOf(flakes.size() + 1, 0u);
-    for (std::uint32_t o : owner) ++cellsOf[o];
+    std::vector<std::uint32_t> visibleCells(flakes.size() + 1, 0u);
+    for (std::uint32_t o : owner) ++visibleCells[o];
 
-    // Per pixel: the visible flakes. Each flake's share of a pixel is its fraction of sub-cells
-    // there times its exact projected area π r² cos τ, so that raster steps do not change how
-    // much a flake reflects in total (and the orbits above stay exactly symmetric).
+    // Per pixel: the visible flakes. Each flake's share of a pixel is its fraction of painted
+    // sub-cells there times its exact projected area π r² cos τ, so that raster steps do not
+    // change how much a flake reflects in total (and the orbits above stay exactly symmetric),
+    // while the parts hidden under a later flake do not reflect.
     const std::size_t nPixels = std::size_t(widthPx) * heightPx;
     const double pixelArea = pixelPitchUm * pixelPitchUm;
     m_pixelStart.assign(nPixels + 1, 0u);
@@ -465,7 +469,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             double covered = 0.0;
             for (std::size_t k = 0; k < ids.size(); ++k) {
                 const Flake& f = flakes[ids[k] - 1];
-                shares[k] = double(counts[k]) / cellsOf[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
+                shares[k] = double(counts[k]) / painted[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
                 covered += shares[k];
             }
             // Flakes cannot cover more than the whole pixel.
@@ -493,7 +497,8 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             }
             m_pixelStart[pix + 1] = std::uint32_t(m_weight.size());
         }
-    m_flakeCount = std::size_t(std::count_if(cellsOf.begin() + 1, cellsOf.end(), [](std::uint32_t c) { return c > 0; }));
+    m_flakeCount =
+        std::size_t(std::count_if(visibleCells.begin() + 1, visibleCells.end(), [](std::uint32_t c) { return c > 0; }));
 }
 
 namespace {
