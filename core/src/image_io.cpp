@@ -79,6 +79,9 @@ void writeExr(const fs::path& path, const Image& image, PixelStorage storage) {
     OIIO::ImageSpec spec(image.width(), image.height(), image.channels(),
                          storage == PixelStorage::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
     spec.attribute("compression", "zip");
+    // OpenImageIO stamps the write time into the EXR header (capDate) unless DateTime is set;
+    // an empty one keeps files byte-identical for identical images.
+    spec.attribute("DateTime", "");
     if (image.channels() == 1) spec.channelnames = {"Y"};
     writeWith(path, spec, image.data(), OIIO::TypeDesc::FLOAT);
 }

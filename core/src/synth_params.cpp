@@ -67,7 +67,8 @@ void SynthParams::validate() const {
     requireRange(glossRoughness, 0.005, 0.5, "glossRoughness");
     requireRgb(binderAbsorption, 0.0, 5.0, "binderAbsorption");
     requireRgb(baseColor, 0.0, 0.5, "baseColor");
-    if (flakes.empty()) throw ValueError("synth parameter 'flakes' must hold at least one flake class");
+    if (flakes.empty() || flakes.size() > 16)
+        throw ValueError("synth parameter 'flakes' must hold 1 to 16 flake classes, not " + std::to_string(flakes.size()));
     double total = 0.0;
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         const FlakeClass& f = flakes[i];
@@ -279,10 +280,10 @@ std::vector<PresetEntry> makePresets() {
     }
     {   // coating4 analogue: aligned interference pigment mixed with silver, colour shifting.
         SynthParams p = aligned(0.75, 5.0, 19.0, 6.0, 135.0, 16.0);
-        p.flakes = {film(FlakeKind::Interference, 330.0, 15.0, {0, 0, 0}, 2.0, 0.6), metallic({0.9, 0.9, 0.95}, 2.0, 0.4)};
+        p.flakes = {film(FlakeKind::Interference, 200.0, 6.0, {0, 0, 0}, 2.0, 0.6), metallic({0.9, 0.9, 0.95}, 2.0, 0.4)};
         p.coverage = 0.5;
         v.push_back({{"aligned-violet-interference",
-                      "aligned violet/blue interference flakes with silver, 16 um, tilt 19 deg towards 135 deg", true},
+                      "aligned violet-to-orange interference flakes with silver, 16 um, tilt 19 deg towards 135 deg", true},
                      p});
     }
     {
@@ -303,15 +304,15 @@ std::vector<PresetEntry> makePresets() {
     }
     {
         SynthParams p;
-        p.flakes = {film(FlakeKind::Interference, 260.0, 20.0, {0, 0, 0}, 1.5)};
+        p.flakes = {film(FlakeKind::Interference, 260.0, 6.0, {0, 0, 0}, 1.5)};
         p.flakeSizeUm = 16.0;
         p.coverage = 0.5;
         p.tiltSigmaDeg = 10.0;
-        v.push_back({{"interference-gonio", "isotropic goniochromatic interference pigment (TiO2 on mica)", false}, p});
+        v.push_back({{"interference-gonio", "isotropic green-to-cyan interference pigment (TiO2 on mica), goniochromatic", false}, p});
     }
     {
         SynthParams p;
-        p.flakes = {film(FlakeKind::Pearl, 140.0, 10.0, {0.4, 0.05, 0.04}, 1.8)};
+        p.flakes = {film(FlakeKind::Pearl, 60.0, 5.0, {0.6, 0.08, 0.05}, 1.8)};
         p.flakeSizeUm = 18.0;
         p.coverage = 0.5;
         p.tiltSigmaDeg = 10.0;

@@ -141,6 +141,21 @@ TEST_CASE("synth optics: interference colour changes with angle (goniochromatism
     CHECK(glm::length(cf - cl) > 0.05);
 }
 
+TEST_CASE("synth optics: the interference coating changes colour from face to flop", "[synth]") {
+    // Mean chromaticity at θh = 10°: at θd = 0 the 260 nm film is green, towards θd = 60° the
+    // optical path shortens and blue rises (thin-film interference, Born & Wolf Sec. 1.6.4).
+    const FlakeCoatingModel m(synthPreset("interference-gonio"), 24, 24, 42.0, 1);
+    auto chroma = [&](double td) {
+        const DirectionPair d = fromHalfDiff({degToRad(10.0), 0.0, degToRad(td), degToRad(90.0)});
+        const glm::dvec3 c = m.meanRgb(d.wi, d.wo);
+        return c / (c.r + c.g + c.b);
+    };
+    const glm::dvec3 face = chroma(0.0), flop = chroma(60.0);
+    INFO("face " << face.r << " " << face.g << " " << face.b << ", flop " << flop.r << " " << flop.g << " " << flop.b);
+    CHECK(face.g > 0.5);
+    CHECK(flop.b - face.b > 0.1);
+}
+
 // ---- parameters -----------------------------------------------------------------------------
 
 TEST_CASE("synth presets: at least four aligned and four isotropic, all valid", "[synth]") {
