@@ -93,6 +93,7 @@ SynthParams synthPreset(const std::string& name);
 
 // One tile of simulated coating; deterministic for (params, size, pitch, seed). The tile is
 // periodic: flakes that cross an edge continue on the opposite side, so tiles repeat seamlessly.
+// The flakes are built once in the constructor; the const methods are thread-safe.
 class FlakeCoatingModel {
 public:
     FlakeCoatingModel(const SynthParams& p, int widthPx, int heightPx, double pixelPitchUm, std::uint64_t seed);
