@@ -66,8 +66,26 @@ TEST_CASE("presets: shifting reproduces the characteristic slice exactly at phi*
         for (std::size_t ih = 0; ih < c.grid.nTheta_h(); ++ih)
             for (std::size_t id = 0; id < c.grid.nTheta_d(); ++id)
                 exact += f.images[c.grid.fullIndex(ih, id, ip)] == c.characteristic->images[c.grid.charIndex(ih, id)];
+        // Composition identities on real slices: B = B_C at φ*, B = B_A at θd = 0 (the slices
+        // agree where they overlap, B_C(θh, 0) = B_A(θh, φ*), up to the half-float storage of
+        // the images: 1e-3 relative).
+        const auto ba = anisotropicBrdf(c);
+        double worstPhiStar = 0.0, worstRetro = 0.0;
+        for (std::size_t ih = 0; ih < c.grid.nTheta_h(); ++ih) {
+            for (std::size_t id = 0; id < c.grid.nTheta_d(); ++id)
+                worstPhiStar = std::max(worstPhiStar, std::abs(b[c.grid.fullIndex(ih, id, ip)] - bc[c.grid.charIndex(ih, id)]));
+            for (std::size_t k = 0; k < c.grid.nPhi_h(); ++k) {
+                const double a = ba[c.grid.anisoIndex(ih, k)];
+                worstRetro = std::max(worstRetro, std::abs(b[c.grid.fullIndex(ih, 0, k)] - a) / a);
+            }
+        }
+        std::printf("phi* %-28s exact images %zu of %zu, max |B - B_C| at phi* %.3g, max rel. |B - B_A| at "
+                    "theta_d 0 %.3g\n",
+                    p.name.c_str(), exact, c.grid.nTheta_h() * c.grid.nTheta_d(), worstPhiStar, worstRetro);
         INFO(p.name);
         CHECK(exact == c.grid.nTheta_h() * c.grid.nTheta_d());
+        CHECK(worstPhiStar == 0.0);
+        CHECK(worstRetro < 1e-3);
     }
 }
 
