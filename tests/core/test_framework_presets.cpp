@@ -13,6 +13,7 @@
 #include "anicoat/core/baselines.h"
 #include "anicoat/core/compare.h"
 #include "anicoat/core/composition.h"
+#include "anicoat/core/lowfreq.h"
 #include "anicoat/core/reconstruct.h"
 #include "anicoat/core/shift_table.h"
 #include "anicoat/core/synth.h"
@@ -203,4 +204,39 @@ TEST_CASE("presets: on aligned coatings shift against both baselines", "[framewo
         // Sparkle where weighting brightens dark images without their sparkle: shift is closer.
         CHECK(weakShiftCloser * 2 > weak);
     }
+}
+
+TEST_CASE("presets: low-frequency removal takes the clouds out of a cloudy coating", "[framework][presets][lowfreq]") {
+    // silver-cloudy has clouds (2 mm) and flow lines (1 mm); a 64 px tile (2.7 mm) holds them at
+    // k ≤ 3 cycles per tile. Energies relative to each tile's level; silver-fine (no clouds) is
+    // printed for comparison only: at this size the sparkle of sparse flakes, not the clouds,
+    // dominates the low band of both.
+    SynthOptions o;
+    o.sizePx = 64;
+    o.seed = 7;
+    const Coating cloudy = synthesizeCoating(synthPreset("silver-cloudy"), "silver-cloudy", o);
+    const Coating plain = synthesizeCoating(synthPreset("silver-fine"), "silver-fine", o);
+    const int k = 3;
+    double lowBefore = 0, lowAfter = 0, highBefore = 0, highAfter = 0, plainLow = 0, worstMean = 0;
+    for (std::size_t i = 0; i < cloudy.characteristic->images.size(); ++i) {
+        Image im = cloudy.characteristic->images[i];
+        const double m = meanLuminance(im);
+        const double norm = 1.0 / (m * m);
+        lowBefore += norm * bandEnergy(im, 0.0, k);
+        highBefore += norm * bandEnergy(im, 4.0 * k, 1e9);
+        removeLowFrequencies(im, k);
+        worstMean = std::max(worstMean, std::abs(meanLuminance(im) - m) / m);
+        lowAfter += norm * bandEnergy(im, 0.0, k);
+        highAfter += norm * bandEnergy(im, 4.0 * k, 1e9);
+        const Image& q = plain.characteristic->images[i];
+        plainLow += bandEnergy(q, 0.0, k) / (meanLuminance(q) * meanLuminance(q));
+    }
+    std::printf("lowfreq silver-cloudy 64 px, K = %d: relative energy at k <= %d %.4g -> %.4g (silver-fine %.4g), "
+                "at k > %d %.4g -> %.4g, worst mean change %.2g\n",
+                k, k, lowBefore, lowAfter, plainLow, 4 * k, highBefore, highAfter, worstMean);
+    CHECK(worstMean < 1e-4);
+    CHECK(lowAfter < 0.2 * lowBefore);
+    // The sparkle band loses some energy where the removal drives dark pixels below zero and
+    // they are clamped (then the tile is rescaled to its mean); most of it must stay.
+    CHECK(highAfter > 0.75 * highBefore);
 }
