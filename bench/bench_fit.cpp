@@ -49,12 +49,12 @@ int main() {
     }) / kDraws;
 
     fit::FitOptions multi;  // defaults: 8 starts
-    int itMulti = 0;  // LM iterations of all starts: 20-iteration scouts plus the refinement
+    int itMulti = 0;  // LM iterations of all starts: the scouts plus the refinement
     for (int d = 0; d < kDraws; ++d) {
         fit::FitOptions o = multi;
         o.rhoRef = truths[std::size_t(d)].rhoRef;
         const fit::FitResult r = fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], o);
-        itMulti += r.summary.iterations + 20 * (r.summary.starts - 1);
+        itMulti += r.totalIterations;
     }
     const double multiMs = bench::medianMs(9, [&] {
         for (int d = 0; d < kDraws; ++d) {
@@ -73,7 +73,7 @@ int main() {
     const double sliceMs = bench::medianMs(201, [&] { sink = sink + evaluateSlice(truths[0], grid)[7]; });
 
     std::printf("paper grid %zu x %zu, %d model draws with 2%% noise, medians\n", grid.nTheta_h(), grid.nPhi_h(), kDraws);
-    std::printf("cost evaluation: %.4f ms; mean iterations: single fit %.1f, multi-start upper bound %.1f\n", evalMs,
+    std::printf("cost evaluation: %.4f ms; mean iterations: single fit %.1f, multi-start (all starts) %.1f\n", evalMs,
                 double(itSingle) / kDraws, double(itMulti) / kDraws);
     bench::report("single LM fit (1 start)", singleMs, "cost eval x iterations", evalMs * itSingle / kDraws);
     bench::report("complete multi-start fit (8 starts)", multiMs, "cost eval x iterations", evalMs * itMulti / kDraws);

@@ -131,7 +131,7 @@ void checkSlice(const AngularGrid& grid, const std::vector<double>& slice) {
 }
 
 // LM iterations of the scouting stage of each start.
-constexpr int kScoutIterations = 20;
+constexpr int kScoutIterations = 10;
 
 struct StartOutcome {
     AnisoParamBlock block{};
@@ -357,8 +357,9 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     std::mt19937_64 rng(options.seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     // Stage 1 runs every start for a short budget, stage 2 continues the best one to convergence:
-    // a start heading for a poor local minimum is not worth 100 iterations. 20 LM iterations
-    // bring a start near the global basin to its final cost within 1e-6 on the test draws.
+    // a start heading for a poor local minimum is not worth 100 iterations. 10 LM iterations
+    // separate the basins on the test draws (the recovery test passes 20/20 with 10 and with 20)
+    // and make the complete fit 1.6x faster than 20.
     const int shortBudget = std::min(options.maxIterations, kScoutIterations);
     std::vector<AnisoParamBlock> starts(std::size_t(options.multiStart), guess);
     for (int s = 1; s < options.multiStart; ++s) {
@@ -382,6 +383,7 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     int bestIndex = -1;
     for (std::size_t s = 0; s < outcomes.size(); ++s) {
         result.startCosts.push_back(outcomes[s].cost);
+        result.totalIterations += outcomes[s].iterations;
         if (outcomes[s].cost < best.cost) {  // strict: ties go to the earlier start
             best = outcomes[s];
             bestIndex = int(s);
@@ -391,6 +393,7 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     if (!best.converged && options.maxIterations > shortBudget) {
         const int used = best.iterations;
         StartOutcome refined = solveFrom(prep, options, best.block, options.maxIterations - used);
+        result.totalIterations += refined.iterations;
         if (refined.cost <= best.cost) {
             refined.iterations += used;
             best = refined;

@@ -34,6 +34,7 @@ struct FitResult {
     // from s²·(JᵀJ)⁺ at the solution with s² = 2·cost / (N − P).
     AnisoParamBlock standardErrors{};
     std::vector<double> startCosts;  // final cost of every start
+    int totalIterations = 0;         // LM iterations of all starts and the refinement together
 };
 
 // The data-driven first guess from the remapped slice: the decline c·exp(w·θh) from the row
