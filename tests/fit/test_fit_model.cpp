@@ -3,11 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <fstream>
 #include <random>
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/fit/fit_model.h"
+#include "common/temp_dir.h"
 #include "fit/model_draws.h"
 
 using namespace anicoat;
@@ -153,4 +155,26 @@ TEST_CASE("fit options and inputs are validated", "[fit]") {
     // A flat slice is a legitimate (isotropic, featureless) input: the fit must not fail on it.
     const FitResult flat = fitAnisotropicSlice(grid, slice, o);
     CHECK(flat.summary.rmseRemapped < 1e-3);
+}
+
+TEST_CASE("a fitted model survives its params file: same slice after save and load", "[fit]") {
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(5);
+    const AnisoModelParams truth = test::drawParams(rng, LobeType::StudentT, true);
+    FitOptions o;
+    o.lobe = LobeType::StudentT;
+    o.symmetric = true;
+    const FitResult r = fitAnisotropicSlice(grid, test::noisySlice(truth, grid, 0.02, rng), o);
+    test::TempDir dir("fitparams");
+    saveParams(dir / "p.json", r.params, &r.summary);
+    const AnisoModelParams back = loadParams(dir / "p.json");
+    CHECK(back.lobe == LobeType::StudentT);
+    CHECK(back.symmetric);
+    const std::vector<double> a = evaluateSlice(r.params, grid), b = evaluateSlice(back, grid);
+    for (std::size_t k = 0; k < a.size(); ++k) CHECK(b[k] == Approx(a[k]).epsilon(1e-12));
+    std::ifstream in(dir / "p.json");
+    FitSummary s;
+    REQUIRE(fitSummaryFromJson(nlohmann::json::parse(in), s));
+    CHECK(s.iterations == r.summary.iterations);
+    CHECK(s.rmseRemapped == Approx(r.summary.rmseRemapped));
 }
