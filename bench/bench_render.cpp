@@ -54,6 +54,10 @@ int main() {
             tableMs = bench::medianMs(5, [&] { r.setTable(mode, modeTable(coating, mode, &params)); });
         }
         r.setMode(mode);
+        if (!r.render(kSize, kSize) || !r.renderFloor(kSize, kSize, true)) {
+            std::fprintf(stderr, "render failed: %s\n", r.lastError().c_str());
+            return 1;
+        }
         const double ms = bench::medianMs(5, [&] {
             r.render(kSize, kSize);
             r.finish();
@@ -62,9 +66,14 @@ int main() {
             r.renderFloor(kSize, kSize);
             r.finish();
         });
+        const double varyingMs = bench::medianMs(5, [&] {
+            r.renderFloor(kSize, kSize, true);
+            r.finish();
+        });
         char name[96];
         std::snprintf(name, sizeof name, "render %s %dx%d", renderModeName(mode), kSize, kSize);
         bench::report(name, ms, "8-fetch array shader", floorMs);
+        bench::report("", ms, "8 fetches, per-pixel layers", varyingMs);
         std::printf("    texture memory %.1f MiB, table build+upload %.2f ms\n", r.gpuBytes(mode) / 1048576.0, tableMs);
     }
     return 0;

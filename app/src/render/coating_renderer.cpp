@@ -71,6 +71,7 @@ struct CoatingRenderer::Impl {
     std::array<Target, CoatingRenderer::kTargets> targets;
     Program present;
     GLuint presentVao = 0;
+    bool floorPerPixelLayers = false;
     std::string lastError;
 
     GLint uniform(Program& p, const char* name) {
@@ -330,6 +331,7 @@ struct CoatingRenderer::Impl {
         if (useFloor) {
             gl.Uniform1f(uniform(p, "uTileScale"), static_cast<float>(tileScale * l.tileW / l.layerW));
             gl.Uniform1i(uniform(p, "uLayers"), l.layers);
+            gl.Uniform1i(uniform(p, "uPerPixelLayers"), floorPerPixelLayers ? 1 : 0);
         } else {
             gl.Uniform1i(uniform(p, "uTable"), 1);
             gl.Uniform1i(uniform(p, "uMeans"), 2);
@@ -536,7 +538,10 @@ void CoatingRenderer::setSettings(const ShadingSettings& settings) {
 }
 
 bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }
-bool CoatingRenderer::renderFloor(int width, int height) { return m_impl->renderOwn(true, width, height, 0); }
+bool CoatingRenderer::renderFloor(int width, int height, bool perPixelLayers) {
+    m_impl->floorPerPixelLayers = perPixelLayers;
+    return m_impl->renderOwn(true, width, height, 0);
+}
 
 bool CoatingRenderer::present(unsigned framebuffer, int x, int y, int width, int height, const PresentOptions& o) {
     Impl& d = *m_impl;

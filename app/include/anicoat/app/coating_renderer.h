@@ -102,8 +102,9 @@ public:
     const std::string& lastError() const;
 
     // The benchmark floor: eight plain mipmapped texture-array fetches per fragment on the same
-    // mesh and atlas, into the own framebuffer. Never throws.
-    bool renderFloor(int width, int height);
+    // mesh and atlas, into the own framebuffer (slot 0); `perPixelLayers` makes the layers vary
+    // from pixel to pixel as the coating lookup's do. Never throws.
+    bool renderFloor(int width, int height, bool perPixelLayers = false);
     // Blocks until the GPU has finished (for timing).
     void finish() const;
 
