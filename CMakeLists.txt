@@ -19,6 +19,7 @@ include(AnicoatDependencies)
 include(AnicoatHelpers)
 
 add_subdirectory(core)
+add_subdirectory(device)
 add_subdirectory(app)
 
 if(ANICOAT_BUILD_BENCH)

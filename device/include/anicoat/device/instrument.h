@@ -1,0 +1,76 @@
+// The instrument description: a four-axis gonioreflectometer (light elevation and azimuth,
+// camera elevation, sample turntable; Filip et al. 2021, Sec. 4) read from a JSON file, with the
+// motion-time model the planner and the simulator share.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace anicoat::device {
+
+// Axis order everywhere (protocol, plans, journals).
+enum class Axis { LightElevation = 0, LightAzimuth = 1, CameraElevation = 2, Turntable = 3 };
+inline constexpr std::size_t kAxisCount = 4;
+inline constexpr std::array<const char*, kAxisCount> kAxisNames = {"light_elevation", "light_azimuth",
+                                                                   "camera_elevation", "turntable"};
+
+// Axis positions in radians, indexed by Axis. Elevations are zenith angles from the sample normal.
+using AxisPositions = std::array<double, kAxisCount>;
+
+struct AxisSpec {
+    std::string name;
+    double min = 0.0, max = 0.0;  // radians
+    double home = 0.0;            // radians
+    double speed = 1.0;           // rad/s
+    double accel = 1.0;           // rad/s²
+    double settleS = 0.0;         // seconds of ringing after the axis stops
+};
+
+struct CameraSpec {
+    int bits = 12;
+    double blackLevelDn = 64.0;
+    double saturationFraction = 0.95;  // values at or above this fraction of full scale are clipped
+    double dnPerRadianceMs = 400.0;    // DN per (BRDF · cosθi) per millisecond (calibration)
+    double pixelPitchUm = 42.0;
+    double readoutMs = 150.0;
+    std::vector<double> imageBracketMs;  // HDR images of the characteristic slice
+    std::vector<double> valueBracketMs;  // shorter brackets for BRDF values (anisotropic slice)
+    double fullScaleDn() const { return double((1 << bits) - 1); }
+};
+
+struct InstrumentSpec {
+    std::string name;
+    std::uint16_t usbVendorId = 0, usbProductId = 0;
+    int baud = 115200;
+    double minLightCamera = 0.0;       // radians: the arms can't come closer than this
+    double positionTolerance = 0.0;    // radians: a read-back position further away fails
+    std::array<AxisSpec, kAxisCount> axes;
+    CameraSpec camera;
+    nlohmann::json source;             // the JSON it was read from (recorded in provenance)
+
+    AxisPositions home() const;
+    // Throws ValueError naming the field when something is out of range.
+    void validate() const;
+};
+
+// Reads and validates an instrument file; throws IoError / FormatError naming the file and field.
+InstrumentSpec loadInstrument(const std::filesystem::path& path);
+InstrumentSpec parseInstrument(const nlohmann::json& j, const std::string& origin);
+// The instrument shipped in device/instruments/default.json (compiled in, so no file lookup).
+InstrumentSpec defaultInstrument();
+
+// Time for one axis to travel `distance` radians from rest to rest with a trapezoidal velocity
+// profile (triangular when it never reaches full speed), without settling.
+double axisTravelS(const AxisSpec& axis, double distance);
+// Time of a move in which all axes run at once: the slowest axis including its settle time;
+// 0 when nothing moves.
+double moveTimeS(const InstrumentSpec& spec, const AxisPositions& from, const AxisPositions& to);
+// Position of one axis `t` seconds into a rest-to-rest move from a to b (the same profile).
+double axisPositionAt(const AxisSpec& axis, double a, double b, double t);
+
+}  // namespace anicoat::device

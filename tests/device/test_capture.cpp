@@ -1,0 +1,346 @@
+// Captures through the real serial stack: the simulator on a pseudo-terminal, the client on its
+// slave side, at a reduced size (16×16 tiles, a 6 × 3 × 6 grid) and 500× faster than real time.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/dataset.h"
+#include "anicoat/core/image_io.h"
+#include "anicoat/device/capture.h"
+#include "anicoat/device/kinematics.h"
+#include "anicoat/device/simulator.h"
+#include "common/temp_dir.h"
+
+using namespace anicoat;
+using namespace anicoat::device;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kTimeScale = 0.002;
+
+AngularGrid testGrid() { return AngularGrid::uniformDeg(6, 15.0, 3, 30.0, 6, 60.0, 90.0); }
+
+SimOptions simOptions(std::uint64_t seed = 11) {
+    SimOptions o;
+    o.spec = defaultInstrument();
+    o.timeScale = kTimeScale;
+    o.width = o.height = 16;
+    o.seed = seed;
+    return o;
+}
+
+CaptureOptions captureOptions(const std::string& port, const fs::path& out) {
+    CaptureOptions c;
+    c.port = port;
+    c.outDir = out;
+    c.grid = testGrid();
+    c.client.timeScale = kTimeScale;
+    c.client.replyTimeout = std::chrono::milliseconds(60);
+    c.client.maxTries = 10;
+    return c;
+}
+
+// Predicted standard deviation of the HDR estimate of one sample (the simulator's noise model:
+// shot noise signal/4 DN², read noise 2 DN, quantisation 1/12 DN²; frames clipped at saturation
+// are left out as mergeBracket does).
+double predictedSigma(double brdf, double cosTheta_i, const InstrumentSpec& spec, const std::vector<double>& bracket) {
+    const auto& cam = spec.camera;
+    double var = 0.0, time = 0.0;
+    for (double t : bracket) {
+        const double s = brdf * cosTheta_i * cam.dnPerRadianceMs * t;
+        if (s + cam.blackLevelDn >= cam.saturationFraction * cam.fullScaleDn()) continue;
+        var += s / 4.0 + 4.0 + 1.0 / 12.0;
+        time += t;
+    }
+    if (time <= 0.0) return 1e30;
+    return std::sqrt(var) / (time * cam.dnPerRadianceMs * cosTheta_i);
+}
+
+}  // namespace
+
+TEST_CASE("a simulated two-slice capture matches the simulator's ground truth within the noise", "[device][capture]") {
+    Simulator sim(simOptions());
+    sim.start();
+    test::TempDir dir("cap");
+    const InstrumentSpec spec = defaultInstrument();
+    std::size_t progressCalls = 0;
+    CaptureOptions o = captureOptions(sim.portPath(), dir / "run");
+    o.onProgress = [&](const CaptureProgress& p) {
+        ++progressCalls;
+        CHECK(p.done <= p.total);
+    };
+    const CaptureSummary s = runCapture(spec, o);
+    const AngularGrid g = testGrid();
+    CHECK(s.total == 36 + 18 - 6);
+    CHECK(s.acquiredNow == s.total);
+    CHECK(progressCalls == s.total);
+
+    // The result is a valid coating in the dataset format.
+    CHECK(validateDataset(s.coatingDir).empty());
+    const Coating c = loadCoating(s.coatingDir);
+    REQUIRE(c.anisotropic);
+    REQUIRE(c.characteristic);
+    CHECK(c.grid == g);
+    CHECK(c.tileWidthPx == 16);
+    CHECK(c.characteristic->phi_h == Approx(g.phi_h[s.phiStarIndex]));
+
+    const JournalState j = readJournal(dir / "run" / kJournalName);
+    REQUIRE(j.entries.size() == s.total);
+    std::map<std::string, JournalEntry> byKey;
+    for (const auto& e : j.entries) byKey[e.key] = e;
+
+    // Values: mean luminance of the tile against the noiseless tile at the recorded geometry,
+    // in units of the predicted noise of that mean (value bracket, Rec. 709 weights).
+    double worstZ = 0.0, worstRel = 0.0;
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+            const HalfDiff& a = c.anisotropic->actual[g.anisoIndex(ih, ip)];
+            CHECK(a.theta_h == Approx(g.theta_h[ih]).margin(degToRad(0.03)));
+            CHECK(radToDeg(a.theta_d) == Approx(3.0).margin(0.03));  // θd = 0 realised at 3°
+            const DirectionPair d = fromHalfDiff(a);
+            const Image truthImg = sim.groundTruthAt(d);
+            const double truth = meanLuminance(truthImg);
+            double var = 0.0;
+            const double w[3] = {0.2126, 0.7152, 0.0722};
+            for (std::size_t q = 0; q < truthImg.values().size(); ++q) {
+                const double sg = predictedSigma(truthImg.values()[q], d.wi.z, spec, spec.camera.valueBracketMs);
+                var += w[q % 3] * w[q % 3] * sg * sg;
+            }
+            const double sigma = std::sqrt(var) / double(truthImg.pixelCount());
+            const double err = c.anisotropic->values[g.anisoIndex(ih, ip)] - truth;
+            worstZ = std::max(worstZ, std::abs(err) / sigma);
+            worstRel = std::max(worstRel, std::abs(err) / truth);
+        }
+    INFO("anisotropic values: worst |error| " << worstZ << " sigma, worst relative error " << worstRel);
+    CHECK(worstZ < 5.0);
+    CHECK(worstRel < 0.05);
+
+    // Images: per-sample errors against the predicted noise.
+    double z2 = 0.0;
+    std::size_t samples = 0, outliers = 0;
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
+            const std::size_t k = g.charIndex(ih, id);
+            const HalfDiff& a = c.characteristic->actual[k];
+            const DirectionPair d = fromHalfDiff(a);
+            const Image truth = sim.groundTruthAt(d);
+            const Image& got = c.characteristic->images[k];
+            REQUIRE(got.sameShape(truth));
+            // Cells reused from phase 1 carry the shorter value bracket.
+            const bool reused = id == 0;
+            const auto& bracket = reused ? spec.camera.valueBracketMs : spec.camera.imageBracketMs;
+            for (std::size_t q = 0; q < got.values().size(); ++q) {
+                const double t = truth.values()[q];
+                // Half-float storage: relative rounding 2^-11 on top of the sensor noise.
+                const double sigma = std::hypot(predictedSigma(t, d.wi.z, spec, bracket), t * 4.9e-4);
+                const double z = (got.values()[q] - t) / sigma;
+                z2 += z * z;
+                ++samples;
+                if (std::abs(z) > 5.0) ++outliers;
+            }
+        }
+    const double chi2 = z2 / double(samples);
+    INFO("characteristic images: mean z^2 " << chi2 << ", |z| > 5: " << outliers << " of " << samples);
+    CHECK(chi2 > 0.6);
+    CHECK(chi2 < 1.6);
+    CHECK(outliers <= samples / 1000);
+    sim.stop();
+}
+
+TEST_CASE("capture completes with 5% dropped replies, 2% corrupted lines, a stall and one reset", "[device][capture]") {
+    SimOptions so = simOptions(12);
+    so.faults.dropReply = 0.05;
+    so.faults.corruptReply = 0.02;
+    so.faults.corruptRequest = 0.02;
+    so.faults.resetAtRequest = 400;
+    so.faults.stallAtRequest = 150;
+    so.faults.stallMs = 300;
+    Simulator sim(so);
+    sim.start();
+    test::TempDir dir("faults");
+    const InstrumentSpec spec = defaultInstrument();
+    const CaptureSummary s = runCapture(spec, captureOptions(sim.portPath(), dir / "run"));
+    const SimCounters sc = sim.counters();
+    INFO("requests " << sc.requests << ", dropped " << sc.dropped << ", corrupted replies " << sc.corruptedReplies
+                     << ", corrupted requests " << sc.corruptedRequests << "; client retransmissions "
+                     << s.link.retransmissions << ", acquisition retries " << s.acquisitionRetries);
+    CHECK(s.total == 48);
+    CHECK(sc.resets == 1);
+    CHECK(sc.stalls == 1);
+    CHECK(sc.dropped > 10);
+    CHECK(sc.corruptedReplies > 3);
+    CHECK(s.link.resetsSeen == 1);
+    CHECK(s.link.retransmissions >= sc.dropped);
+    CHECK(validateDataset(s.coatingDir).empty());
+    // Every acquisition carries its verified geometry: read back within tolerance of the plan,
+    // and the recorded actual angles are those of the read-back axes.
+    const JournalState j = readJournal(dir / "run" / kJournalName);
+    REQUIRE(j.entries.size() == 48);
+    std::set<std::string> keys;
+    for (const auto& e : j.entries) {
+        CHECK(keys.insert(e.key).second);
+        for (std::size_t a = 0; a < kAxisCount; ++a) CHECK(std::abs(e.axes[a] - e.planned[a]) <= spec.positionTolerance);
+        const DirectionPair d = forwardKinematics(e.axes);
+        const DirectionPair r = fromHalfDiff(e.actual);
+        CHECK(angleBetween(d.wi, r.wi) < 1e-6);
+        CHECK(angleBetween(d.wo, r.wo) < 1e-6);
+    }
+    sim.stop();
+}
+
+TEST_CASE("a position that is never reached stops the capture with a clear error and a consistent journal",
+          "[device][capture]") {
+    SimOptions so = simOptions(13);
+    so.faults.unreachableMove = 5;
+    Simulator sim(so);
+    sim.start();
+    test::TempDir dir("unreach");
+    const InstrumentSpec spec = defaultInstrument();
+    CaptureOptions o = captureOptions(sim.portPath(), dir / "run");
+    CHECK_THROWS_AS(runCapture(spec, o), PositionError);
+    try {
+        runCapture(spec, [&] {
+            CaptureOptions r = o;
+            r.resume = true;
+            return r;
+        }());
+        FAIL("the resumed capture should stop at the same position");
+    } catch (const PositionError& e) {
+        const std::string m = e.what();
+        INFO(m);
+        CHECK(m.find("light_azimuth stopped at") != std::string::npos);
+        CHECK(m.find(sim.portPath()) != std::string::npos);
+        CHECK(m.find("p1-") != std::string::npos);
+    }
+    const JournalState j = readJournal(dir / "run" / kJournalName);
+    CHECK(j.entries.size() == 4);  // the four moves before the fifth
+    CHECK(j.ignoredTail == 0);
+    sim.stop();
+}
+
+TEST_CASE("capture folder errors: a second fresh run and a resume without a capture", "[device][capture]") {
+    Simulator sim(simOptions(14));
+    sim.start();
+    test::TempDir dir("errs");
+    const InstrumentSpec spec = defaultInstrument();
+    CaptureOptions o = captureOptions(sim.portPath(), dir / "none");
+    o.resume = true;
+    CHECK_THROWS_WITH(runCapture(spec, o), Catch::Contains("capture.json") && Catch::Contains("none"));
+    fs::create_directories(dir / "busy");
+    std::ofstream(dir / "busy" / kCaptureManifest) << "{}";
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("--resume"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions(dir / "no-such-port", dir / "x")), Catch::Contains("no-such-port"));
+    // Garbage mid-journal is an error; a truncated last line is not.
+    fs::create_directories(dir / "j");
+    std::ofstream(dir / "j" / "a.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":2}\n{\"event\":\"acq\",\"ke";
+    const JournalState js = readJournal(dir / "j" / "a.jsonl");
+    CHECK(js.phiStarIndex == 2);
+    CHECK(js.ignoredTail > 0);
+    std::ofstream(dir / "j" / "b.jsonl") << "{oops\n{\"event\":\"done\"}\n";
+    CHECK_THROWS_WITH(readJournal(dir / "j" / "b.jsonl"), Catch::Contains("line 1"));
+    sim.stop();
+}
+
+namespace {
+
+// Runs anicoat-capture as a child process; kills it after `killAfterMs` (< 0: never). Returns
+// the exit status, or -SIGKILL when killed.
+int runChild(const std::vector<std::string>& args, int killAfterMs) {
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        std::vector<char*> argv;
+        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        const int devnull = ::open("/dev/null", O_WRONLY);
+        ::dup2(devnull, 1);
+        ::dup2(devnull, 2);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    int status = 0;
+    for (;;) {
+        const pid_t r = ::waitpid(pid, &status, WNOHANG);
+        if (r == pid) break;
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if ((killAfterMs >= 0 && ms >= killAfterMs) || ms > 120000) {
+            ::kill(pid, SIGKILL);
+            ::waitpid(pid, &status, 0);
+            return -SIGKILL;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+}  // namespace
+
+TEST_CASE("killing the capture process at random points and resuming equals an uninterrupted run",
+          "[device][capture][slow]") {
+    Simulator sim(simOptions(21));
+    sim.start();
+    test::TempDir dir("kill");
+    const InstrumentSpec spec = defaultInstrument();
+    auto args = [&](const fs::path& out, bool resume) {
+        std::vector<std::string> a{ANICOAT_CAPTURE_EXE, "run",       "--port",        sim.portPath(), "--out", out.string(),
+                                   "--theta-h",         "6:15",      "--theta-d",     "3:30",         "--phi-h", "6:60",
+                                   "--time-scale",      "0.002",     "--reply-timeout-ms", "60",      "--no-progress"};
+        if (resume) a.push_back("--resume");
+        return a;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    REQUIRE(runChild(args(dir / "whole", false), -1) == 0);
+    const double wholeMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+    std::mt19937_64 rng(99);
+    int kills = 0, rc = -1;
+    for (int round = 0; round < 30 && rc != 0; ++round) {
+        const bool resume = fs::exists(dir / "cut" / kCaptureManifest);
+        // Kill somewhere in the first 60 % of a whole run for the first rounds, then let it finish.
+        const int after = round < 6 ? static_cast<int>(20 + rng() % static_cast<std::uint64_t>(0.6 * wholeMs)) : -1;
+        rc = runChild(args(dir / "cut", resume), after);
+        if (rc == -SIGKILL) ++kills;
+    }
+    INFO("uninterrupted run " << wholeMs << " ms, " << kills << " kills");
+    REQUIRE(rc == 0);
+    CHECK(kills >= 3);
+
+    const JournalState a = readJournal(dir / "whole" / kJournalName);
+    const JournalState b = readJournal(dir / "cut" / kJournalName);
+    CHECK(a.entries.size() == 48);
+    REQUIRE(b.entries.size() == 48);  // readJournal rejects duplicates; none missing
+    std::set<std::string> keys;
+    for (const auto& e : b.entries) keys.insert(e.key);
+    CHECK(keys.size() == 48);
+    const Coating ca = loadCoating(dir / "whole" / kCoatingSubdir);
+    const Coating cb = loadCoating(dir / "cut" / kCoatingSubdir);
+    CHECK(ca.anisotropic->values == cb.anisotropic->values);
+    REQUIRE(ca.characteristic->images.size() == cb.characteristic->images.size());
+    for (std::size_t k = 0; k < ca.characteristic->images.size(); ++k)
+        CHECK(ca.characteristic->images[k] == cb.characteristic->images[k]);
+    for (std::size_t k = 0; k < ca.anisotropic->actual.size(); ++k) {
+        CHECK(ca.anisotropic->actual[k].theta_h == cb.anisotropic->actual[k].theta_h);
+        CHECK(ca.anisotropic->actual[k].phi_h == cb.anisotropic->actual[k].phi_h);
+    }
+    // No stray temporary files: every frame on disk is journaled.
+    std::size_t frames = 0;
+    for (const auto& f : fs::directory_iterator(dir / "cut" / "frames")) {
+        ++frames;
+        CHECK(keys.count(f.path().stem().string()) == 1);
+    }
+    CHECK(frames == 48);
+    sim.stop();
+}

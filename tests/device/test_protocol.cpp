@@ -1,0 +1,87 @@
+#include <catch2/catch.hpp>
+
+#include "anicoat/core/error.h"
+#include "anicoat/device/protocol.h"
+
+using namespace anicoat::device;
+
+TEST_CASE("CRC-16/CCITT-FALSE matches its reference check value", "[device][protocol]") {
+    // The catalogue check value of CRC-16/CCITT-FALSE over "123456789" is 0x29B1
+    // (Williams, "A painless guide to CRC error detection algorithms", parameter sets).
+    CHECK(crc16("123456789") == 0x29B1);
+    CHECK(crc16("") == 0xFFFF);
+}
+
+TEST_CASE("protocol lines round-trip and damaged lines are rejected", "[device][protocol]") {
+    const Message m{42, "MOVE", {"45.0000", "-90.1250", "30.0000", "12.5000"}};
+    const std::string line = encodeLine(m);
+    REQUIRE(line.back() == '\n');
+    const ParseResult r = parseLine(std::string_view(line).substr(0, line.size() - 1));
+    REQUIRE(r.status == ParseStatus::Ok);
+    CHECK(r.message == m);
+    // A trailing CR (a terminal program) is tolerated.
+    CHECK(parseLine(line.substr(0, line.size() - 1) + "\r").status == ParseStatus::Ok);
+
+    // Every single-bit error anywhere in the line is caught.
+    const std::string body = line.substr(0, line.size() - 1);
+    std::size_t accepted = 0;
+    for (std::size_t i = 0; i < body.size(); ++i)
+        for (int b = 0; b < 8; ++b) {
+            std::string bad = body;
+            bad[i] = static_cast<char>(bad[i] ^ (1 << b));
+            if (parseLine(bad).status == ParseStatus::Ok) ++accepted;
+        }
+    CHECK(accepted == 0);
+
+    CHECK(parseLine("").status == ParseStatus::Empty);
+    CHECK(parseLine("1 ID").status == ParseStatus::NoChecksum);
+    CHECK(parseLine("1 ID*ZZZZ").status == ParseStatus::NoChecksum);
+    CHECK(parseLine(std::string(5000, 'A')).status == ParseStatus::TooLong);
+    CHECK(parseLine(std::string("1 ID\x01*0000")).status == ParseStatus::BadCharacter);
+    auto withCrc = [](const std::string& b) { return b + "*" + [&] {
+        char h[8];
+        std::snprintf(h, sizeof h, "%04X", crc16(b));
+        return std::string(h);
+    }(); };
+    CHECK(parseLine(withCrc("99999 ID")).status == ParseStatus::BadSequence);
+    CHECK(parseLine(withCrc("x ID")).status == ParseStatus::BadSequence);
+    CHECK(parseLine(withCrc("1 id")).status == ParseStatus::NoWord);
+    CHECK(parseLine(withCrc("1 MOVE  3")).status == ParseStatus::BadArgument);
+    CHECK(parseLine(withCrc("1 ID")).status == ParseStatus::Ok);
+    CHECK_THROWS_AS(encodeLine({1, "MOVE", {"a b"}}), anicoat::InvariantError);
+}
+
+TEST_CASE("line assembler splits streams and drops overlong lines", "[device][protocol]") {
+    LineAssembler a;
+    const std::string two = encodeLine({1, "ID", {}}) + encodeLine({2, "POS", {}});
+    a.feed(two.data(), 5);
+    CHECK_FALSE(a.next().has_value());
+    a.feed(two.data() + 5, two.size() - 5);
+    CHECK(parseLine(*a.next()).message.word == "ID");
+    CHECK(parseLine(*a.next()).message.word == "POS");
+    CHECK_FALSE(a.next().has_value());
+    const std::string big(kMaxLineLength + 100, 'Z');
+    a.feed(big.data(), big.size());
+    a.feed("\n", 1);
+    const std::string ok = encodeLine({3, "ID", {}});
+    a.feed(ok.data(), ok.size());
+    CHECK(parseLine(*a.next()).message.seq == 3);
+    CHECK(a.droppedOverlong() == 1);
+}
+
+TEST_CASE("base64 round-trips and rejects bad input", "[device][protocol]") {
+    std::vector<std::uint8_t> data;
+    for (int n = 0; n < 20; ++n) {
+        const std::string e = base64Encode(data.data(), data.size());
+        std::vector<std::uint8_t> back;
+        REQUIRE(base64Decode(e, back));
+        CHECK(back == data);
+        data.push_back(static_cast<std::uint8_t>(n * 37 + 11));
+    }
+    std::vector<std::uint8_t> out;
+    CHECK(base64Encode(reinterpret_cast<const std::uint8_t*>("Man"), 3) == "TWFu");  // RFC 4648 example
+    CHECK_FALSE(base64Decode("TWF", out));
+    CHECK_FALSE(base64Decode("TW=u", out));
+    CHECK_FALSE(base64Decode("T!Fu", out));
+    CHECK_FALSE(base64Decode("=AAA", out));
+}
