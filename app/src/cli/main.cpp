@@ -10,6 +10,12 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     int rc = 0;
     anicoat::cli::addDatasetCommands(app, rc);
+    anicoat::cli::addSynthCommands(app, rc);
+    anicoat::cli::addImportCommands(app, rc);
+    anicoat::cli::addFrameworkCommands(app, rc);
+    anicoat::cli::addModelCommands(app, rc);
+    anicoat::cli::addRenderCommands(app, rc);
+    anicoat::cli::addDemoCommands(app, rc);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

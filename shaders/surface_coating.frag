@@ -1,0 +1,98 @@
+// Table-driven coating shading (Filip et al. 2021, Sec. 6 and 8.1): every render mode is
+// "image source[iT] × scale[iT]" for the eight grid cells iT around the fragment's (θh, θd, φh),
+// interpolated trilinearly (φh wraps, θh and θd clamp to the captured range). The images sit in
+// a padded tile atlas (several tiles per array layer) with a mip chain; the level is chosen here
+// from the derivatives of the unwrapped tile coordinate so that wrapping never breaks them.
+#version 330 core
+
+#include "common_shading.glsl"
+
+in vec3 vPosition;
+in vec3 vNormal;
+in vec3 vTangent;
+in vec2 vUv;
+
+uniform sampler2DArray uAtlas;
+uniform sampler2D uTable;   // RGBA32F per cell: atlas layer, cell origin u, v (tile start, normalized), scale;
+                            // texel (iφh, iθh·nθd + iθd)
+uniform sampler2D uTableImage;  // R32F per cell: the source image index (for its tile mean)
+uniform sampler2D uMeans;   // RGB32F tile means, texel (k % width, k / width)
+uniform int uMeansWidth;
+
+uniform vec3 uAxisStart;    // θh0, θd0, φh0
+uniform vec3 uAxisStep;
+uniform ivec3 uAxisCount;
+
+uniform vec2 uLayerSize;
+uniform vec2 uTileSizePx;
+uniform float uMaxLod;
+uniform float uMeanSpan;
+
+uniform float uTileScale;   // tiles per scene unit of uv
+uniform vec3 uEye;
+uniform vec3 uLightPos;
+uniform float uLightIntensity;
+uniform vec2 uAlignment;    // cos, sin of the alignment angle
+uniform int uAxisMode;      // 0 uv tangent, 1 world direction
+uniform vec3 uAxisDirection;
+
+out vec4 fragColor;
+
+// Tile coordinate inside the cell, normalized to the layer (the same for all eight corners).
+vec3 sampleTile(vec4 entry, vec2 inCell, float lod) {
+    return textureLod(uAtlas, vec3(entry.yz + inCell, entry.x), lod).rgb;
+}
+
+vec3 tileMean(ivec2 cell) {
+    int image = int(texelFetch(uTableImage, cell, 0).x + 0.5);
+    return texelFetch(uMeans, ivec2(image % uMeansWidth, image / uMeansWidth), 0).rgb;
+}
+
+void main() {
+    // Derivatives first, in uniform control flow.
+    vec2 tile = vUv * uTileScale;
+    vec2 dx = dFdx(tile) * uTileSizePx, dy = dFdy(tile) * uTileSizePx;
+    float rho = max(length(dx), length(dy));
+    float lod = rho > 1.0 ? log2(rho) : 0.0;
+
+    mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
+    vec3 toLight = uLightPos - vPosition;
+    float r2 = dot(toLight, toLight);
+    vec3 wi = toLight * inversesqrt(r2);
+    vec3 wo = normalize(uEye - vPosition);
+    vec3 wiL = wi * frame;  // (t·ω, b·ω, n·ω)
+    vec3 woL = wo * frame;
+    if (wiL.z <= 0.0 || woL.z <= 0.0) {
+        fragColor = vec4(0.0, 0.0, 0.0, 1.0);
+        return;
+    }
+    vec3 a = lookupAngles(wiL, woL);
+    vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
+    vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
+    vec3 sp = wrappedSegment(a.y, uAxisStart.z, uAxisStep.z, uAxisCount.z);
+    vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;
+    float level = min(lod, uMaxLod);
+    // Beyond the stored levels, fade to the tile mean (shading.h, CpuShadingData::sampleTile).
+    float toMean = clamp((lod - uMaxLod) / uMeanSpan, 0.0, 1.0);
+    vec3 brdf = vec3(0.0), mean = vec3(0.0);
+    for (int k = 0; k < 8; ++k) {
+        int bh = k >> 2, bd = (k >> 1) & 1, bp = k & 1;
+        float w = (bh == 1 ? sh.z : 1.0 - sh.z) * (bd == 1 ? sd.z : 1.0 - sd.z) * (bp == 1 ? sp.z : 1.0 - sp.z);
+        int ih = int(bh == 1 ? sh.y : sh.x);
+        int id = int(bd == 1 ? sd.y : sd.x);
+        int ip = int(bp == 1 ? sp.y : sp.x);
+        vec4 entry = texelFetch(uTable, ivec2(ip, ih * uAxisCount.y + id), 0);
+        brdf += (w * entry.w) * sampleTile(entry, inCell, level);
+    }
+    if (toMean > 0.0) {
+        for (int k = 0; k < 8; ++k) {
+            int bh = k >> 2, bd = (k >> 1) & 1, bp = k & 1;
+            float w = (bh == 1 ? sh.z : 1.0 - sh.z) * (bd == 1 ? sd.z : 1.0 - sd.z) * (bp == 1 ? sp.z : 1.0 - sp.z);
+            ivec2 cell = ivec2(int(bp == 1 ? sp.y : sp.x), int(bh == 1 ? sh.y : sh.x) * uAxisCount.y +
+                                                               int(bd == 1 ? sd.y : sd.x));
+            mean += (w * texelFetch(uTable, cell, 0).w) * tileMean(cell);
+        }
+        brdf = mix(brdf, mean, toMean);
+    }
+    fragColor = vec4(brdf * (wiL.z * uLightIntensity / r2), 1.0);
+}
