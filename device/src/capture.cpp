@@ -338,7 +338,8 @@ private:
         e.axes = readBack;
         e.planned = a.geometry.axes;
         e.actual = actual;
-        e.value = meanLuminance(hdr.brdf);
+        // The unclipped mean: clipping each black pixel's noise at 0 would bias dark values upwards.
+        e.value = std::max(0.0, hdr.meanLuminance());
         json j{{"event", "acq"},
                {"key", e.key},
                {"phase", e.phase},

@@ -6,6 +6,11 @@
 
 namespace anicoat::device {
 
+double HdrResult::meanLuminance() const {
+    if (meanRgb.size() == 3) return luminance709(meanRgb[0], meanRgb[1], meanRgb[2]);
+    return meanRgb.empty() ? 0.0 : meanRgb[0];
+}
+
 HdrResult mergeBracket(const std::vector<Frame>& frames, const CameraSpec& camera, double cosTheta_i) {
     if (frames.empty()) throw FormatError("HDR merge: no frames");
     if (!(cosTheta_i > 0.0)) throw FormatError("HDR merge: light below the horizon (cos theta_i <= 0)");
@@ -23,6 +28,7 @@ HdrResult mergeBracket(const std::vector<Frame>& frames, const CameraSpec& camer
     HdrResult r;
     r.brdf = Image(f0.width, f0.height, f0.channels, 0.0f);
     auto& out = r.brdf.values();
+    r.meanRgb.assign(static_cast<std::size_t>(f0.channels), 0.0);
     for (std::size_t i = 0; i < out.size(); ++i) {
         double sum = 0.0, time = 0.0;
         for (const Frame& f : frames) {
@@ -36,8 +42,11 @@ HdrResult mergeBracket(const std::vector<Frame>& frames, const CameraSpec& camer
             sum = frames[shortest].samples[i] - camera.blackLevelDn;
             time = frames[shortest].exposureMs;
         }
-        out[i] = static_cast<float>(std::max(0.0, sum / time * scale));
+        const double v = sum / time * scale;
+        r.meanRgb[i % static_cast<std::size_t>(f0.channels)] += v;
+        out[i] = static_cast<float>(std::max(0.0, v));
     }
+    for (double& m : r.meanRgb) m /= double(r.brdf.pixelCount());
     return r;
 }
 

@@ -355,7 +355,8 @@ Simulator::Simulator(SimOptions options) : m_state(std::make_unique<State>()) {
     options.validate();
     State& s = *m_state;
     s.opt = std::move(options);
-    s.scene = s.opt.scene ? s.opt.scene : makeSimpleFlakeScene(s.opt.width, s.opt.height, s.opt.seed);
+    s.scene = s.opt.scene ? s.opt.scene
+                          : makeSynthScene(s.opt.preset, s.opt.width, s.opt.height, s.opt.spec.camera.pixelPitchUm, s.opt.seed);
     s.faultRng.seed(s.opt.faults.seed);
     s.from = s.to = s.opt.spec.home();
     s.master = ::posix_openpt(O_RDWR | O_NOCTTY);

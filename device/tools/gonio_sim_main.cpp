@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     app.add_option("--instrument", instrument, "instrument JSON (default: the built-in device/instruments/default.json)");
     app.add_option("--time-scale", o.timeScale, "real seconds per instrument second (0.01 = 100x faster)")->capture_default_str();
     app.add_option("--tile", tile, "camera tile size in pixels (square)")->capture_default_str();
+    app.add_option("--preset", o.preset, "synthetic coating preset the camera sees (anicoat synth presets)")->capture_default_str();
     app.add_option("--seed", o.seed, "seed of the coating, noise and repeatability")->capture_default_str();
     app.add_option("--repeatability-deg", o.repeatabilityDeg, "positioning scatter about the target, degrees")->capture_default_str();
     app.add_option("--drop", o.faults.dropReply, "probability that a reply is dropped")->capture_default_str();

@@ -121,11 +121,13 @@ TEST_CASE("a simulated two-slice capture matches the simulator's ground truth wi
             const double sigma = std::sqrt(var) / double(truthImg.pixelCount());
             const double err = c.anisotropic->values[g.anisoIndex(ih, ip)] - truth;
             worstZ = std::max(worstZ, std::abs(err) / sigma);
-            worstRel = std::max(worstRel, std::abs(err) / truth);
+            // Relative errors only where the value is well above the sensor's read noise; the
+            // darkest grazing cells (~1e-3 1/sr) are noise-dominated and judged by z alone.
+            if (truth > 0.01) worstRel = std::max(worstRel, std::abs(err) / truth);
         }
-    INFO("anisotropic values: worst |error| " << worstZ << " sigma, worst relative error " << worstRel);
+    INFO("anisotropic values: worst |error| " << worstZ << " sigma, worst relative error above 0.01 1/sr " << worstRel);
     CHECK(worstZ < 5.0);
-    CHECK(worstRel < 0.05);
+    CHECK(worstRel < 0.02);
 
     // Images: per-sample errors against the predicted noise.
     double z2 = 0.0;

@@ -38,7 +38,8 @@ struct SimOptions {
     double readNoiseDn = 2.0;        // read noise, DN rms
     double electronsPerDn = 4.0;     // shot noise: variance in DN = signal / electronsPerDn
     SimFaults faults;
-    SceneRenderer scene;             // empty: the built-in SimpleFlakeCoating with `seed`
+    std::string preset = "aligned-gold";  // synthetic coating (core/synth.h) when `scene` is empty
+    SceneRenderer scene;                  // overrides the preset
     void validate() const;
 };
 
