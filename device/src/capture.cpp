@@ -138,9 +138,10 @@ public:
     Runner(const InstrumentSpec& spec, const CaptureOptions& o) : m_spec(spec), m_o(o) {}
 
     CaptureSummary run() {
-        prepareFolder();
+        // Connect first, so that a wrong port leaves no half-started capture folder behind.
         m_client = std::make_unique<InstrumentClient>(openSerialTransport(m_o.port, m_spec.baud), m_spec, m_o.client);
         m_client->identify();
+        prepareFolder();
         const StatusReport st = m_client->status();
         if (!st.homed) m_client->home();
         m_start = Clock::now();

@@ -17,6 +17,7 @@
 #include "anicoat/core/angles.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/reconstruct.h"
 #include "anicoat/device/capture.h"
 #include "anicoat/device/kinematics.h"
 #include "anicoat/device/simulator.h"
@@ -158,6 +159,13 @@ TEST_CASE("a simulated two-slice capture matches the simulator's ground truth wi
     CHECK(chi2 > 0.6);
     CHECK(chi2 < 1.6);
     CHECK(outliers <= samples / 1000);
+
+    // The framework reconstructs the captured folder directly, with the φ* the capture chose.
+    ReconstructSummary rs;
+    const Coating full = reconstructCoating(c, {}, &rs);
+    REQUIRE(full.full);
+    CHECK(full.full->images.size() == g.nTheta_h() * g.nTheta_d() * g.nPhi_h());
+    CHECK(rs.phiStarIndex == s.phiStarIndex);
     sim.stop();
 }
 

@@ -85,3 +85,9 @@ TEST_CASE("base64 round-trips and rejects bad input", "[device][protocol]") {
     CHECK_FALSE(base64Decode("T!Fu", out));
     CHECK_FALSE(base64Decode("=AAA", out));
 }
+
+TEST_CASE("the example lines of docs/device-protocol.md are valid", "[device][protocol]") {
+    for (const char* l : {"17 MOVE 45.0000 90.0000 45.0000 -90.0000*57E4", "17 OK 5433*341A", "18 POS*741B",
+                          "18 OK 44.9969 90.0062 45.0041 -89.9952 IDLE 1*82A9"})
+        CHECK(parseLine(l).status == ParseStatus::Ok);
+}
