@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -227,6 +228,7 @@ private:
                 m_done[e.key] = e;
             }
             m_resumed = m_done.size();
+            removeDebris();
         } else {
             if (fs::exists(manifest, ec) || fs::exists(journalPath(), ec))
                 throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; pass --resume to continue it");
@@ -238,6 +240,19 @@ private:
             detail::writeFileAtomic(manifest, j.dump(2) + "\n");
         }
         fs::create_directories(m_o.outDir / "frames", ec);
+    }
+
+    // A killed run can leave a tile that was written but not journaled, a temporary file of an
+    // interrupted write, or a half-saved coating folder; none of them counts, so remove them.
+    void removeDebris() {
+        std::set<std::string> keep;
+        for (const auto& [key, e] : m_done) keep.insert(fs::path(e.file).filename().string());
+        std::error_code ec;
+        for (const auto& f : fs::directory_iterator(m_o.outDir / "frames", ec))
+            if (!keep.count(f.path().filename().string())) fs::remove(f.path(), ec);
+        for (const auto& f : fs::directory_iterator(m_o.outDir, ec))
+            if (f.path().filename().string().rfind("." + std::string(kCoatingSubdir) + ".saving-", 0) == 0)
+                fs::remove_all(f.path(), ec);
     }
 
     void requireComplete(const PhasePlan& p) const {

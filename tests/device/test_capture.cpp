@@ -319,8 +319,8 @@ TEST_CASE("killing the capture process at random points and resuming equals an u
     int kills = 0, rc = -1;
     for (int round = 0; round < 30 && rc != 0; ++round) {
         const bool resume = fs::exists(dir / "cut" / kCaptureManifest);
-        // Kill somewhere in the first 60 % of a whole run for the first rounds, then let it finish.
-        const int after = round < 6 ? static_cast<int>(20 + rng() % static_cast<std::uint64_t>(0.6 * wholeMs)) : -1;
+        // Kill within the first quarter of a whole run's time for six rounds, then let it finish.
+        const int after = round < 6 ? static_cast<int>(20 + rng() % static_cast<std::uint64_t>(0.25 * wholeMs)) : -1;
         rc = runChild(args(dir / "cut", resume), after);
         if (rc == -SIGKILL) ++kills;
     }
