@@ -3,6 +3,7 @@ anicoat_test(anicoat_device_tests
   test_plan.cpp
   test_protocol.cpp
   test_fuzz_protocol.cpp
+  test_hdr.cpp
   test_capture.cpp
   LIBS anicoat_device
 )
