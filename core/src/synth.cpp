@@ -337,30 +337,55 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     const double hashCell = std::max(2.0 * rMax, 1e-3);
     const int hx = std::max(1, int(tileW / hashCell)), hy = std::max(1, int(tileH / hashCell));
     const double hcw = tileW / hx, hch = tileH / hy;
-    std::vector<std::vector<std::uint32_t>> hash(std::size_t(hx) * hy);
-    auto wrapDelta = [](double d, double period) { return d - period * std::round(d / period); };
+    // Each hash cell keeps its discs inline (x, y, r): the test touches few cache lines.
+    struct Disc {
+        float x, y, r;
+    };
+    std::vector<std::vector<Disc>> hash(std::size_t(hx) * hy);
+    // Neighbours are within a hash cell or two, so one period at most separates the images.
+    auto wrapDelta = [](double d, double period) {
+        if (d > 0.5 * period) return d - period;
+        if (d < -0.5 * period) return d + period;
+        return d;
+    };
     auto overlaps = [&](double x, double y, double r) {
         const int cx = std::min(hx - 1, int(x / hcw)), cy = std::min(hy - 1, int(y / hch));
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
                 const int nx = ((cx + dx) % hx + hx) % hx, ny = ((cy + dy) % hy + hy) % hy;
-                for (std::uint32_t o : hash[std::size_t(ny) * hx + nx]) {
-                    const Flake& q = flakes[o];
+                for (const Disc& q : hash[std::size_t(ny) * hx + nx]) {
                     const double ddx = wrapDelta(x - q.x, tileW), ddy = wrapDelta(y - q.y, tileH);
-                    const double rr = r + q.radius;
+                    const double rr = r + q.r;
                     if (ddx * ddx + ddy * ddy < rr * rr) return true;
                 }
             }
         return false;
     };
+    // The density field tabulated at 128 × 128 points over the tile (it varies over millimetres,
+    // a table cell is at most 1/128 of the tile).
+    const bool uniformDensity = p.cloudiness == 0.0 && p.flowLines == 0.0;
+    constexpr int kField = 128;
+    std::vector<double> densityTable;
+    if (!uniformDensity) {
+        densityTable.resize(kField * kField);
+        for (int j = 0; j < kField; ++j)
+            for (int i = 0; i < kField; ++i)
+                densityTable[std::size_t(j) * kField + i] = field.density((i + 0.5) / kField, (j + 0.5) / kField);
+    }
+    auto densityAt = [&](double x, double y) {
+        const int i = std::min(kField - 1, int(x / tileW * kField)), j = std::min(kField - 1, int(y / tileH * kField));
+        return densityTable[std::size_t(j) * kField + i];
+    };
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         Flake& f = flakes[i];
         for (int t = 0; t < kPlacementTries; ++t) {
-            double x, y;
-            do {
-                x = rng.uniform() * tileW;
-                y = rng.uniform() * tileH;
-            } while (rng.uniform() * densityMax > field.density(x / tileW, y / tileH));
+            double x = rng.uniform() * tileW, y = rng.uniform() * tileH;
+            if (!uniformDensity) {
+                while (rng.uniform() * densityMax > densityAt(x, y)) {
+                    x = rng.uniform() * tileW;
+                    y = rng.uniform() * tileH;
+                }
+            }
             f.x = x;
             f.y = y;
             if (!overlaps(x, y, f.radius)) break;
@@ -373,7 +398,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             f.normal = sphericalDirection(tilt, phi);
         }
         const int cx = std::min(hx - 1, int(f.x / hcw)), cy = std::min(hy - 1, int(f.y / hch));
-        hash[std::size_t(cy) * hx + cx].push_back(std::uint32_t(i));
+        hash[std::size_t(cy) * hx + cx].push_back({float(f.x), float(f.y), float(f.radius)});
     }
 
     // Rasterize the flakes (tilted discs project to ellipses) into an S × S sub-grid per pixel,
@@ -382,6 +407,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     const int gw = widthPx * S, gh = heightPx * S;
     const double cell = pixelPitchUm / S;
     std::vector<std::uint32_t> owner(std::size_t(gw) * gh, 0u);  // 0 = base, else flake index + 1
+    std::vector<std::uint32_t> painted(flakes.size() + 1, 0u);    // cells of each flake, hidden ones included
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         const Flake& f = flakes[i];
         const double cz = f.normal.z;
@@ -398,19 +424,22 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                 if (along * along + across * across > r2) continue;
                 const int wx = ((gx % gw) + gw) % gw, wy = ((gy % gh) + gh) % gh;
                 owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
+                ++painted[i + 1];
                 any = true;
             }
         if (!any) {  // smaller than a sub-cell: it still covers the cell of its centre
             const int wx = std::clamp(int(f.x / cell), 0, gw - 1), wy = std::clamp(int(f.y / cell), 0, gh - 1);
             owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
+            ++painted[i + 1];
         }
     }
-    std::vector<std::uint32_t> cellsOf(flakes.size() + 1, 0u);
-    for (std::uint32_t o : owner) ++cellsOf[o];
+    std::vector<std::uint32_t> visibleCells(flakes.size() + 1, 0u);
+    for (std::uint32_t o : owner) ++visibleCells[o];
 
-    // Per pixel: the visible flakes. Each flake's share of a pixel is its fraction of sub-cells
-    // there times its exact projected area π r² cos τ, so that raster steps do not change how
-    // much a flake reflects in total (and the orbits above stay exactly symmetric).
+    // Per pixel: the visible flakes. Each flake's share of a pixel is its fraction of painted
+    // sub-cells there times its exact projected area π r² cos τ, so that raster steps do not
+    // change how much a flake reflects in total (and the orbits above stay exactly symmetric),
+    // while the parts hidden under a later flake do not reflect.
     const std::size_t nPixels = std::size_t(widthPx) * heightPx;
     const double pixelArea = pixelPitchUm * pixelPitchUm;
     m_pixelStart.assign(nPixels + 1, 0u);
@@ -440,7 +469,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             double covered = 0.0;
             for (std::size_t k = 0; k < ids.size(); ++k) {
                 const Flake& f = flakes[ids[k] - 1];
-                shares[k] = double(counts[k]) / cellsOf[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
+                shares[k] = double(counts[k]) / painted[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
                 covered += shares[k];
             }
             // Flakes cannot cover more than the whole pixel.
@@ -468,7 +497,8 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             }
             m_pixelStart[pix + 1] = std::uint32_t(m_weight.size());
         }
-    m_flakeCount = std::size_t(std::count_if(cellsOf.begin() + 1, cellsOf.end(), [](std::uint32_t c) { return c > 0; }));
+    m_flakeCount =
+        std::size_t(std::count_if(visibleCells.begin() + 1, visibleCells.end(), [](std::uint32_t c) { return c > 0; }));
 }
 
 namespace {
