@@ -2,6 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include "anicoat/core/aniso_model.h"
+#include "anicoat/core/averaging.h"
+#include "anicoat/core/composition.h"
+#include "anicoat/core/shift_table.h"
 #include "anicoat/app/scene.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/mesh.h"
@@ -147,6 +150,19 @@ TEST_CASE("The table-driven shift mode matches rendering the materialized shifte
     CHECK(imageSum(viaImages) > 1.0);
     // Half rounding happens before the scale in one and after it in the other: < 0.1 %.
     CHECK(d < 1e-3);
+
+    // The framework's own table and materialization (shift_table.h).
+    const std::vector<double> bc = characteristicBrdf(coating);
+    const std::vector<double> b =
+        composeBrdf(g, bc, anisotropicBrdf(coating), characteristicPhiIndex(coating));
+    const ShiftTable framework = buildShiftTable(g, bc, b);
+    Coating shifted = coating;
+    shifted.full = materializeShift(*coating.characteristic, framework);
+    const RenderTable fromFramework = shiftRenderTable(g, framework.source, framework.scale);
+    const double d2 = meanRelativeDifference(renderGl(coating, RenderMode::Shift, s, &fromFramework),
+                                             renderGl(shifted, RenderMode::Reference, s));
+    INFO("framework table vs materializeShift: " << d2);
+    CHECK(d2 < 1e-3);
 }
 
 TEST_CASE("A coating without phi_h dependence renders the same in every mode", "[gpu]") {

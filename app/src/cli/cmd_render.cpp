@@ -272,7 +272,7 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--camera", a.camera,
                     "eye,target,up,fov: 3+3+3 coordinates and the vertical fov in degrees (default frames the mesh)");
     cmd->add_option("--light", a.light, "x,y,z,intensity of the point light (radiance = BRDF cos I / r^2)");
-    cmd->add_option("--alignment", a.alignment, "Rotation of the anisotropy axis about the normal, degrees")
+    cmd->add_option("--alignment", a.alignment, "Rotation of the anisotropy axis about the normal, degrees (car default 90: across its length)")
         ->each([&a](const std::string&) { a.alignmentSet = true; });
     cmd->add_option("--axis", a.axis, "Anisotropy axis: uv (mesh tangent) or a world direction x,y,z projected on "
                                       "the surface (default: sphere uv, car across its length)");
