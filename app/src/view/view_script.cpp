@@ -15,7 +15,8 @@ struct VerbInfo {
     ScriptVerb verb;
 };
 constexpr VerbInfo kVerbs[] = {
-    {"open", ScriptVerb::Open},         {"mesh", ScriptVerb::Mesh},
+    {"open", ScriptVerb::Open},         {"drop", ScriptVerb::Drop},
+    {"mesh", ScriptVerb::Mesh},
     {"mode", ScriptVerb::Mode},         {"compare", ScriptVerb::Compare},
     {"light", ScriptVerb::Light},       {"exposure", ScriptVerb::Exposure},
     {"edit", ScriptVerb::Edit},         {"alignment", ScriptVerb::Alignment},
@@ -23,6 +24,7 @@ constexpr VerbInfo kVerbs[] = {
     {"undo", ScriptVerb::Undo},         {"reset", ScriptVerb::Reset},
     {"save-params", ScriptVerb::SaveParams}, {"load-params", ScriptVerb::LoadParams},
     {"wait", ScriptVerb::Wait},         {"screenshot", ScriptVerb::Screenshot},
+    {"window-shot", ScriptVerb::WindowShot},
     {"quit", ScriptVerb::Quit},
 };
 
@@ -87,7 +89,9 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
 
         switch (a.verb) {
         case ScriptVerb::Open:
+        case ScriptVerb::Drop:
         case ScriptVerb::Screenshot:
+        case ScriptVerb::WindowShot:
         case ScriptVerb::SaveParams:
         case ScriptVerb::LoadParams:
             wantArgs(1, 1);
@@ -96,6 +100,8 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
                 const auto ext = std::filesystem::path(args[0]).extension().string();
                 if (ext != ".png" && ext != ".exr") fail("screenshot file must end in .png or .exr");
             }
+            if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
+                fail("window-shot file must end in .png");
             break;
         case ScriptVerb::Mesh:
             wantArgs(1, 1);

@@ -11,6 +11,7 @@ namespace anicoat {
 
 enum class ScriptVerb {
     Open,        // open DIR                       load a coating folder (relative to the script)
+    Drop,        // drop PATH                      as if PATH were dropped on the window
     Mesh,        // mesh sphere|car|FILE.gltf
     Mode,        // mode reference|isotropic|shift|parametric|weighting
     Compare,     // compare off|side MODE|diff MODE  split view against a second mode
@@ -26,6 +27,7 @@ enum class ScriptVerb {
     LoadParams,  // load-params FILE
     Wait,        // wait N                          render N frames
     Screenshot,  // screenshot FILE.png|FILE.exr    the 3D view, without the panel
+    WindowShot,  // window-shot FILE.png            the window as displayed (panel included unless --no-panel)
     Quit,        // quit
 };
 

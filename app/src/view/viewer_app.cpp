@@ -20,6 +20,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/image_io.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -43,19 +44,6 @@ constexpr std::array<RenderMode, 5> kModes = {RenderMode::Reference, RenderMode:
 std::string g_glfwError;
 void onGlfwError(int code, const char* text) { g_glfwError = "GLFW error " + std::to_string(code) + ": " + text; }
 
-// Display look-up: linear [0, 1] in 4096 steps to 8-bit sRGB. 4096 steps: the sRGB slope is at
-// most 12.92, so one step moves the output by < 1/255 and the table adds no visible banding.
-struct DisplayLut {
-    std::array<std::uint8_t, 4096> v{};
-    DisplayLut() {
-        for (std::size_t i = 0; i < v.size(); ++i) {
-            const float x = static_cast<float>(i) / (v.size() - 1);
-            const float s = x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;  // IEC 61966-2-1
-            v[i] = static_cast<std::uint8_t>(std::lround(std::clamp(s, 0.0f, 1.0f) * 255.0f));
-        }
-    }
-};
-
 class ViewerApp {
 public:
     explicit ViewerApp(const ViewerOptions& options) : m_options(options) {}
@@ -72,7 +60,8 @@ private:
     void stepScript();
     void applyAction(const ScriptAction& a);
     void updateView();
-    void uploadDisplay();
+    bool ensureFullFrame();  // re-renders at the window's size when the last frame was reduced
+    void writeWindowShot(const std::string& path, int width, int height);
     // Runs an operation that may throw; its message goes to the panel (and stderr in scripts).
     template <class F>
     bool attempt(const std::string& what, F&& f);
@@ -83,13 +72,9 @@ private:
     GLFWwindow* m_window = nullptr;
     bool m_imgui = false;
     std::unique_ptr<ViewerSession> m_session;
-    GLuint m_texture = 0;
-    int m_texW = 0, m_texH = 0;
-    std::vector<std::uint8_t> m_rgba;
-    DisplayLut m_lut;
-
-    bool m_dirty = true;         // re-render the scene
-    bool m_displayDirty = true;  // re-tone-map the last frame (exposure)
+    InteractiveResolution m_interactive;
+    bool m_reduced = false;      // the last frame was rendered below the window's size
+    bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
     int m_viewW = 0, m_viewH = 0;
 
     std::string m_error;
@@ -101,6 +86,7 @@ private:
     std::string m_paramsField = "params.json";
     std::string m_shotField = "anicoat-view.png";
     std::deque<std::string> m_drops;
+    std::string m_windowShot;  // write the window's pixels at the end of this frame
 
     std::vector<ScriptAction> m_script;
     std::size_t m_scriptPos = 0;
@@ -115,7 +101,7 @@ private:
     std::optional<AnisoModelParams> m_dragStart;
 
     double m_frameMs = 0.0;      // last whole frame, UI included
-    double m_viewMs = 0.0;       // last scene update: tables + render + compose + display upload
+    double m_viewMs = 0.0;       // last scene update: tables + render
 };
 
 template <class F>
@@ -169,13 +155,6 @@ bool ViewerApp::init() {
         std::fprintf(stderr, "anicoat-view: cannot start the renderer: %s\n", e.what());
         return false;
     }
-    glGenTextures(1, &m_texture);
-    glBindTexture(GL_TEXTURE_2D, m_texture);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-
     if (m_options.persistRecent) {
         m_recentFile = defaultRecentFile();
         if (!m_recentFile.empty()) m_recent.load(m_recentFile);
@@ -198,8 +177,6 @@ bool ViewerApp::init() {
 void ViewerApp::shutdown() {
     if (m_window) glfwMakeContextCurrent(m_window);
     m_session.reset();  // the renderer frees its GL objects in this context
-    if (m_texture) glDeleteTextures(1, &m_texture);
-    m_texture = 0;
     if (m_imgui) {
         ImGui_ImplOpenGL3_Shutdown();
         ImGui_ImplGlfw_Shutdown();
@@ -248,7 +225,7 @@ int ViewerApp::run() {
 void ViewerApp::frame() {
     const auto t0 = Clock::now();
     // Idle interactive sessions sleep until an event instead of spinning the two cores.
-    if (!m_options.script && !m_dirty && !m_displayDirty && !m_dragging)
+    if (!m_options.script && !m_dirty && !m_dragging)
         glfwWaitEventsTimeout(0.25);
     else
         glfwPollEvents();
@@ -265,16 +242,18 @@ void ViewerApp::frame() {
 
     int fbW = 0, fbH = 0;
     glfwGetFramebufferSize(m_window, &fbW, &fbH);
-    int winW = 0, winH = 0;
-    glfwGetWindowSize(m_window, &winW, &winH);
-    if (m_texW > 0)
-        ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(m_texture)),
-                                                 ImVec2(0, 0), ImVec2(static_cast<float>(winW), static_cast<float>(winH)));
     ImGui::Render();
     glViewport(0, 0, fbW, fbH);
-    glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
+    glClearColor(0.03f, 0.03f, 0.035f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
+    // The view goes straight from the renderer's float targets to the window (exposure, sRGB,
+    // split or difference on the GPU); a reduced frame during a drag is scaled up.
+    if (m_session->hasCoating() && fbW > 1 && fbH > 0) m_session->present(0, fbW, fbH);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!m_windowShot.empty()) {
+        writeWindowShot(m_windowShot, fbW, fbH);
+        m_windowShot.clear();
+    }
     glfwSwapBuffers(m_window);
     m_frameMs = msSince(t0);
 }
@@ -295,7 +274,8 @@ void ViewerApp::handleDrops() {
         } else if (ext == ".json") {
             if (attempt("load params " + p.string(), [&] { m_session->loadParams(p); })) m_dirty = true;
         } else {
-            m_error = "dropped " + p.string() + ": not a coating folder, a .gltf/.glb mesh or a params .json";
+            attempt("drop " + p.string(),
+                    [] { throw ValueError("not a coating folder, a .gltf/.glb mesh or a params .json"); });
         }
     }
 }
@@ -365,7 +345,7 @@ void ViewerApp::stepScript() {
     while (m_scriptPos < m_script.size() && m_waitFrames == 0 && !m_quit) {
         const ScriptAction& a = m_script[m_scriptPos++];
         applyAction(a);
-        if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait) break;
+        if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait || a.verb == ScriptVerb::WindowShot) break;
     }
 }
 
@@ -374,7 +354,14 @@ void ViewerApp::applyAction(const ScriptAction& a) {
     ViewerSession& s = *m_session;
     switch (a.verb) {
     case ScriptVerb::Open:
-        if (attempt(where, [&] { s.openCoating(a.args[0]); })) m_recent.add(a.args[0]);
+        if (attempt(where, [&] { s.openCoating(a.args[0]); })) {
+            m_recent.add(a.args[0]);
+            m_folderField = a.args[0];
+        }
+        break;
+    case ScriptVerb::Drop:
+        m_drops.push_back(a.args[0]);
+        handleDrops();
         break;
     case ScriptVerb::Mesh:
         attempt(where, [&] { s.setMesh(a.args[0]); });
@@ -402,7 +389,6 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         break;
     case ScriptVerb::Exposure:
         s.exposureEv = a.numbers[0];
-        m_displayDirty = true;
         break;
     case ScriptVerb::Edit:
         attempt(where, [&] { s.editParam(a.args[0], a.args[1]); });
@@ -454,6 +440,9 @@ void ViewerApp::applyAction(const ScriptAction& a) {
             s.screenshot(a.args[0]);
         });
         break;
+    case ScriptVerb::WindowShot:
+        m_windowShot = a.args[0];
+        break;
     case ScriptVerb::Quit:
         m_quit = true;
         break;
@@ -469,40 +458,45 @@ void ViewerApp::updateView() {
         m_viewH = fbH;
         m_dirty = true;
     }
-    if (!m_dirty && !m_displayDirty) return;
+    // Scripts always render at full size: their screenshots are the test's evidence.
+    const bool interactive = !m_options.script && (m_dragging || ImGui::IsAnyItemActive());
+    if (!interactive && m_reduced) m_dirty = true;  // the drag ended: one frame at full size
+    if (!m_dirty) return;
     const auto t0 = Clock::now();
-    if (m_dirty && m_session->hasCoating() && fbW > 0 && fbH > 0) {
-        if (!m_session->renderFrame(fbW, fbH)) m_error = "render: " + m_session->lastError();
-        m_displayDirty = true;
+    if (m_session->hasCoating() && fbW > 1 && fbH > 0) {
+        const int w = interactive ? m_interactive.apply(fbW) : fbW;
+        const int h = interactive ? m_interactive.apply(fbH) : fbH;
+        if (m_session->renderViews(w, h)) {
+            if (interactive) m_interactive.update(m_session->frameTimes().renderMs);
+            m_reduced = w != fbW || h != fbH;
+        } else {
+            m_error = "render: " + m_session->lastError();
+        }
     }
     m_dirty = false;
-    if (m_displayDirty) uploadDisplay();
-    m_displayDirty = false;
     m_viewMs = msSince(t0) + m_session->frameTimes().tablesMs;
 }
 
-void ViewerApp::uploadDisplay() {
-    const Image& f = m_session->frame();
-    if (f.empty()) return;
-    const std::size_t n = f.pixelCount();
-    m_rgba.resize(n * 4);
-    const float gain = static_cast<float>(std::exp2(m_session->exposureEv));
-    const float top = static_cast<float>(m_lut.v.size() - 1);
-    const float* src = f.data();
-    const int ch = f.channels();
-    for (std::size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) {
-            float v = src[i * ch + std::min(c, ch - 1)] * gain;
-            v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-            m_rgba[i * 4 + c] = m_lut.v[static_cast<std::size_t>(v * top + 0.5f)];
-        }
-        m_rgba[i * 4 + 3] = 255;
-    }
-    glBindTexture(GL_TEXTURE_2D, m_texture);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, f.width(), f.height(), 0, GL_RGBA, GL_UNSIGNED_BYTE, m_rgba.data());
-    m_texW = f.width();
-    m_texH = f.height();
+bool ViewerApp::ensureFullFrame() {
+    if (!m_reduced) return true;
+    if (!m_session->renderViews(m_viewW, m_viewH)) return false;
+    m_reduced = false;
+    return true;
+}
+
+void ViewerApp::writeWindowShot(const std::string& path, int width, int height) {
+    // The back buffer as it is about to be shown: what the display path (present) and the panel
+    // put there. 8-bit display values, rows flipped to top-to-bottom.
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width) * height * 3);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+    Image img(width, height, 3);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            for (int c = 0; c < 3; ++c)
+                img.at(x, y, c) = rgb[(static_cast<std::size_t>(height - 1 - y) * width + x) * 3 + c] / 255.0f;
+    attempt("window-shot " + path, [&] { writePng8(path, img); });
 }
 
 // One slider of the model panel in display units (degrees for angles); a drag is one undo step.
@@ -515,9 +509,10 @@ struct ParamSlider {
 void ViewerApp::drawPanel() {
     ViewerSession& s = *m_session;
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(360, 0), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowBgAlpha(0.85f);
     ImGui::Begin("anicoat");
+    ImGui::PushItemWidth(-ImGui::GetFontSize() * 9.0f);  // room for the labels on the right
 
     if (!m_error.empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
@@ -528,6 +523,7 @@ void ViewerApp::drawPanel() {
     if (!m_status.empty()) ImGui::TextDisabled("%s", m_status.c_str());
     ImGui::Text("frame %.1f ms  view %.1f ms (tables %.2f, render %.1f)", m_frameMs, m_viewMs, s.frameTimes().tablesMs,
                 s.frameTimes().renderMs);
+    if (m_reduced) ImGui::TextDisabled("dragging: rendering at %d%% of the window", int(m_interactive.scale * 100 + 0.5));
 
     if (ImGui::CollapsingHeader("Coating", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::InputText("folder", &m_folderField);
@@ -543,6 +539,13 @@ void ViewerApp::drawPanel() {
         ImGui::TextDisabled("or drop a coating folder, a .gltf or a params .json on the window");
         if (s.hasCoating() && ImGui::TreeNode("summary")) {
             ImGui::TextUnformatted(s.coatingSummary().c_str());
+            ImGui::TreePop();
+        }
+        if (ImGui::TreeNode("OpenGL")) {
+            const RendererLimits& l = s.renderer().limits();
+            ImGui::Text("%s, %s", l.renderer.c_str(), l.version.c_str());
+            ImGui::Text("max array layers %d, max texture size %d", l.maxArrayLayers, l.maxTextureSize);
+            for (const auto& line : s.renderer().shaderLog()) ImGui::TextUnformatted(line.c_str());
             ImGui::TreePop();
         }
     }
@@ -575,8 +578,7 @@ void ViewerApp::drawPanel() {
                                 ImGuiSliderFlags_Logarithmic))
             m_dirty = true;
         double elo = -10.0, ehi = 10.0;
-        if (ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &s.exposureEv, &elo, &ehi, "%.2f"))
-            m_displayDirty = true;
+        ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &s.exposureEv, &elo, &ehi, "%.2f");
         double alo = -180.0, ahi = 180.0;
         if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
             m_dirty = true;
@@ -645,7 +647,7 @@ void ViewerApp::drawPanel() {
             const double scale = b.angle ? radToDeg(1.0) : 1.0;
             double v = block[i] * scale;
             double lo = azimuth ? 0.0 : b.lower * scale, hi = azimuth ? 360.0 : b.upper * scale;
-            const std::string label = std::string(b.name) + (b.angle ? " deg" : "");
+            const std::string label = std::string(b.name) + (b.angle ? " deg" : (i == kW ? " 1/rad" : ""));
             if (ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &v, &lo, &hi, "%.3f")) {
                 block[i] = v / scale;
                 changed = true;
@@ -670,7 +672,13 @@ void ViewerApp::drawPanel() {
             s.recordUndo(*m_dragStart);
             m_dragStart.reset();
         }
-        ImGui::Text("rhoRef %.4g 1/sr", s.params().rhoRef);
+        // ρ_ref of the NJR15 remap (aniso_model.h): applied on Enter, as one undo step.
+        double rhoRef = s.params().rhoRef;
+        if (ImGui::InputDouble("rhoRef 1/sr", &rhoRef, 0.0, 0.0, "%.5g", ImGuiInputTextFlags_EnterReturnsTrue)) {
+            AnisoModelParams q = s.params();
+            q.rhoRef = rhoRef;
+            if (attempt("edit rhoRef", [&] { s.setParams(q); })) m_dirty = true;
+        }
         if (ImGui::Button("Reset"))
             if (attempt("reset", [&] { s.resetParams(); })) m_dirty = true;
         ImGui::SameLine();
@@ -690,9 +698,14 @@ void ViewerApp::drawPanel() {
     if (ImGui::CollapsingHeader("Screenshot", ImGuiTreeNodeFlags_DefaultOpen)) {
         ImGui::InputText("file (.png/.exr)", &m_shotField);
         if (ImGui::Button("Save screenshot") && !m_shotField.empty())
-            if (attempt("screenshot", [&] { s.screenshot(m_shotField); })) m_status = "wrote " + m_shotField;
+            if (attempt("screenshot", [&] {
+                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                    s.screenshot(m_shotField);
+                }))
+                m_status = "wrote " + m_shotField;
         ImGui::TextDisabled("the 3D view only; EXR linear, PNG with exposure and sRGB");
     }
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 
