@@ -87,6 +87,7 @@ private:
     std::string m_shotField = "anicoat-view.png";
     std::deque<std::string> m_drops;
     std::string m_windowShot;  // write the window's pixels at the end of this frame
+    std::string m_title;       // coating name in the window title
 
     std::vector<ScriptAction> m_script;
     std::size_t m_scriptPos = 0;
@@ -223,12 +224,12 @@ int ViewerApp::run() {
 }
 
 void ViewerApp::frame() {
-    const auto t0 = Clock::now();
     // Idle interactive sessions sleep until an event instead of spinning the two cores.
     if (!m_options.script && !m_dirty && !m_dragging)
         glfwWaitEventsTimeout(0.25);
     else
         glfwPollEvents();
+    const auto t0 = Clock::now();  // the readout is the frame's work, not the wait for events
     handleDrops();
 
     ImGui_ImplOpenGL3_NewFrame();
@@ -256,6 +257,10 @@ void ViewerApp::frame() {
     }
     glfwSwapBuffers(m_window);
     m_frameMs = msSince(t0);
+    if (m_session->coating() && m_session->coating()->name != m_title) {
+        m_title = m_session->coating()->name;
+        glfwSetWindowTitle(m_window, ("anicoat-view: " + m_title).c_str());
+    }
 }
 
 void ViewerApp::handleDrops() {
