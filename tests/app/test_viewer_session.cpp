@@ -16,6 +16,11 @@
 
 using namespace anicoat;
 
+// Under the sanitizer build, LeakSanitizer reports a few hundred bytes that libOSMesa allocates
+// in OSMesaMakeCurrent and never frees; they are the driver's, not the viewer's, and would fail
+// every case of this executable at exit. LeakSanitizer reads this hook of the program.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+
 namespace {
 
 struct SessionFixture {
