@@ -58,14 +58,49 @@ double hwhmFactor(LobeType lobe, double nu) {
 }
 
 
+// The bounds a fit enforces on a grid: kAnisoBounds, with the floors of the azimuthal widths and
+// of σθ2 raised to half the grid step. A lobe narrower than that can fall between samples: the
+// data cannot determine it, and the fit would otherwise park a tall spike of a heavy-tailed lobe
+// between two columns, invisible on the grid but not on any finer one. σθ1 keeps its floor: the
+// specular lobe is centred on the θh = 0 row, so a narrow one is a real, sampled peak.
+struct FitBounds {
+    AnisoParamBlock lower{}, upper{};
+};
+
+FitBounds fitBounds(const AngularGrid& grid) {
+    FitBounds b;
+    for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
+        b.lower[i] = kAnisoBounds[i].lower;
+        b.upper[i] = kAnisoBounds[i].upper;
+    }
+    const double stepT = grid.nTheta_h() > 1
+                             ? (grid.theta_h.back() - grid.theta_h.front()) / double(grid.nTheta_h() - 1)
+                             : degToRad(5.0);
+    const double stepP = 2.0 * kPi / double(std::max<std::size_t>(1, grid.nPhi_h()));
+    b.lower[kSigmaTheta2] = std::max(b.lower[kSigmaTheta2], 0.5 * stepT);
+    for (std::size_t i : {kSigmaPhi1, kSigmaPhi2}) b.lower[i] = std::max(b.lower[i], 0.5 * stepP);
+    for (std::size_t i = 0; i < kAnisoParamCount; ++i) b.upper[i] = std::max(b.upper[i], b.lower[i]);
+    return b;
+}
+
+// r² with L(r²) = q for q in (0, 1): the inverse of evalLobe.
+double inverseLobe(LobeType lobe, double q, double nu) {
+    switch (lobe) {
+    case LobeType::Cauchy: return 1.0 / q - 1.0;
+    case LobeType::StudentT: return nu * (std::pow(q, -2.0 / (nu + 1.0)) - 1.0);
+    case LobeType::Gaussian:
+    default: return -2.0 * std::log(q);
+    }
+}
+
 // Keeps a start inside the bounds Ceres enforces (a start outside them is rejected).
-void clampToBounds(AnisoParamBlock& b) {
+void clampToBounds(AnisoParamBlock& b, const FitBounds& fb) {
     for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
         if (i == kMuPhi1 || i == kMuPhi2) {
             b[i] = wrapAzimuth(b[i]);
             continue;
         }
-        const double lo = kAnisoBounds[i].lower, hi = kAnisoBounds[i].upper;
+        const double lo = fb.lower[i], hi = fb.upper[i];
         // Stay a hair inside: LM with bounds projects, and a start exactly on a bound of an
         // amplitude (a = 0) makes the lobe's other parameters invisible to the first step.
         const double margin = 1e-6 * (hi - lo);
@@ -98,10 +133,12 @@ double meanStep(const std::vector<double>& axis, double fallback) {
 
 struct Prepared {
     std::vector<double> theta, phi, remapped;
+    FitBounds bounds;
 };
 
 Prepared prepare(const AngularGrid& grid, const std::vector<double>& slice, double rhoRef) {
     Prepared p;
+    p.bounds = fitBounds(grid);
     const std::size_t n = grid.nTheta_h() * grid.nPhi_h();
     p.theta.resize(n);
     p.phi.resize(n);
@@ -141,7 +178,7 @@ struct StartOutcome {
 };
 
 StartOutcome solveFrom(const Prepared& prep, const FitOptions& options, AnisoParamBlock start, int maxIterations) {
-    clampToBounds(start);
+    clampToBounds(start, prep.bounds);
     StartOutcome out;
     out.block = start;
     ceres::Problem problem;
@@ -151,8 +188,8 @@ StartOutcome solveFrom(const Prepared& prep, const FitOptions& options, AnisoPar
     problem.AddResidualBlock(cost, nullptr, out.block.data());
     for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
         if (i == kMuPhi1 || i == kMuPhi2) continue;  // periodic, wrapped afterwards
-        problem.SetParameterLowerBound(out.block.data(), int(i), kAnisoBounds[i].lower);
-        problem.SetParameterUpperBound(out.block.data(), int(i), kAnisoBounds[i].upper);
+        problem.SetParameterLowerBound(out.block.data(), int(i), prep.bounds.lower[i]);
+        problem.SetParameterUpperBound(out.block.data(), int(i), prep.bounds.upper[i]);
     }
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
@@ -208,8 +245,11 @@ AnisoParamBlock standardErrors(const Prepared& prep, const FitOptions& options, 
 
 }  // namespace
 
-AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>& remapped, const FitOptions& options,
-                              double rhoRef) {
+namespace {
+
+// The data-driven guess; `modulationWidth` selects how σθ1 is estimated (see below).
+AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& remapped, const FitOptions& options,
+                           double rhoRef, bool modulationWidth) {
     const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h();
     ANICOAT_CHECK(remapped.size() == nT * nP, "initialGuess: slice size does not match the grid");
     const double stepT = meanStep(grid.theta_h, degToRad(5.0));
@@ -281,9 +321,30 @@ AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>
     {
         std::vector<double> col(nT);
         for (std::size_t i = 0; i < nT; ++i) col[i] = v(i, j1) - decline(grid.theta_h[i]);
-        // One-sided: the lobe is centred at θh = 0, so the run from row 0 is a half width.
-        const double halfWidth = halfMaxWidth(col, 0, 0.5 * col[0], stepT, false) - 0.5 * stepT;
-        g.sigmaTheta1 = std::max(0.5 * stepT, halfWidth) / hw;
+        // Two estimates of σθ1, each a start of the fit. (a) The half-maximum run down the column
+        // from the θh = 0 row: robust, but quantised to the θh step. (b) The lobe's azimuthal
+        // modulation (max − min over φh) falls from that row to the next by q = L(θ1²/σθ1²) for a
+        // separable lobe, free of the φ-independent decline; inverting the profile gives σθ1
+        // unquantised, but only where the first row has azimuthal structure.
+        double m0 = 0.0, m1 = 0.0;
+        if (nT > 1) {
+            double lo0 = v(0, 0), hi0 = lo0, lo1 = v(1, 0), hi1 = lo1;
+            for (std::size_t j = 1; j < nP; ++j) {
+                lo0 = std::min(lo0, v(0, j));
+                hi0 = std::max(hi0, v(0, j));
+                lo1 = std::min(lo1, v(1, j));
+                hi1 = std::max(hi1, v(1, j));
+            }
+            m0 = hi0 - lo0;
+            m1 = hi1 - lo1;
+        }
+        if (modulationWidth && nT > 1 && m0 > 0.1 * std::abs(rowMax + decline(grid.theta_h[0])) && m1 < m0) {
+            const double q = std::clamp(m1 / m0, 1e-3, 0.99);
+            g.sigmaTheta1 = (grid.theta_h[1] - grid.theta_h[0]) / std::sqrt(inverseLobe(options.lobe, q, options.nu));
+        } else {
+            const double halfWidth = halfMaxWidth(col, 0, 0.5 * col[0], stepT, false) - 0.5 * stepT;
+            g.sigmaTheta1 = std::max(0.5 * stepT, halfWidth) / hw;
+        }
     }
 
     // Azimuthal lobe: the peak of what is left after the decline and the specular lobe guess,
@@ -292,7 +353,7 @@ AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>
         AnisoModelParams q = g;
         q.a2 = 0.0;
         AnisoParamBlock b = toBlock(q);
-        clampToBounds(b);
+        clampToBounds(b, fitBounds(grid));
         b[kA2] = 0.0;
         return b;
     }();
@@ -301,7 +362,10 @@ AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>
         for (std::size_t j = 0; j < nP; ++j)
             rest[grid.anisoIndex(i, j)] =
                 v(i, j) - evalAnisoModel<double, double>(b1.data(), g.lobe, g.symmetric, g.nu, grid.theta_h[i], grid.phi_h[j]);
-    const std::size_t iStart = nT > 2 ? 1 : 0;
+    // Past the specular lobe's reach (2σθ1), so that its spill into the next rows is not taken
+    // for the azimuthal highlight.
+    std::size_t iStart = nT > 2 ? 1 : 0;
+    while (modulationWidth && iStart + 1 < nT && grid.theta_h[iStart] - grid.theta_h[0] < 2.0 * g.sigmaTheta1) ++iStart;
     std::size_t i2 = iStart, j2 = 0;
     for (std::size_t i = iStart; i < nT; ++i)
         for (std::size_t j = 0; j < nP; ++j)
@@ -322,9 +386,16 @@ AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>
         g.sigmaTheta2 = peak > 0.0 ? 0.5 * halfMaxWidth(col, i2, half, stepT, false) / hw : degToRad(10.0);
     }
     AnisoParamBlock b = toBlock(g);
-    clampToBounds(b);
+    clampToBounds(b, fitBounds(grid));
     fromBlock(b, g);
     return g;
+}
+
+}  // namespace
+
+AnisoModelParams initialGuess(const AngularGrid& grid, const std::vector<double>& remapped, const FitOptions& options,
+                              double rhoRef) {
+    return dataGuess(grid, remapped, options, rhoRef, false);
 }
 
 double sliceCost(const AnisoModelParams& params, const AngularGrid& grid, const std::vector<double>& slice) {
@@ -352,8 +423,9 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     const AnisoParamBlock guess = toBlock(result.firstGuess);
 
     // Starts: 0 the data-driven guess; 1 its azimuthal lobe mirrored at μφ2 + 180° (the data's
-    // secondary peak on two-sided coatings); then random perturbations of the guess: azimuths by
-    // up to ±60°, widths and amplitudes by factors e^±0.7 and e^±0.5, μθ2 by ±10°.
+    // secondary peak on two-sided coatings); 2 the guess with σθ1 from the azimuthal modulation;
+    // then random perturbations of the first guess: azimuths by up to ±60°, widths and
+    // amplitudes by factors e^±0.7 and e^±0.5, μθ2 by ±10°.
     std::mt19937_64 rng(options.seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     // Stage 1 runs every start for a short budget, stage 2 continues the best one to convergence:
@@ -362,10 +434,15 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     // and make the complete fit 1.6x faster than 20.
     const int shortBudget = std::min(options.maxIterations, kScoutIterations);
     std::vector<AnisoParamBlock> starts(std::size_t(options.multiStart), guess);
+    const AnisoParamBlock altGuess = toBlock(dataGuess(grid, prep.remapped, options, rhoRef, true));
     for (int s = 1; s < options.multiStart; ++s) {
         AnisoParamBlock& start = starts[std::size_t(s)];
         if (s == 1) {
             start[kMuPhi2] += kPi;
+            continue;
+        }
+        if (s == 2) {
+            start = altGuess;
             continue;
         }
         start[kMuPhi1] += degToRad(60.0) * u(rng);
