@@ -48,7 +48,7 @@ TEST_CASE("every synthetic preset's anisotropic slice fits with every lobe type"
             CHECK_NOTHROW(f.result.params.validate());
             // Eq. (1) has 11 parameters for 432 cells. Most of the remapped variance is the decline
             // with θh, so the limits are high: on every preset the best lobe explains at least 98%
-            // of it and every lobe at least 95% (measured minima 0.987 and 0.962, 2026-12-13).
+            // of it and every lobe at least 95% (measured minima 0.984 and 0.961, 2026-12-13).
             CHECK(r2 >= 0.95);
             if (&f == &rep.fits[rep.best]) CHECK(r2 >= 0.98);
         }
