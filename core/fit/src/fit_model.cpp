@@ -434,7 +434,8 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
     // and make the complete fit 1.6x faster than 20.
     const int shortBudget = std::min(options.maxIterations, kScoutIterations);
     std::vector<AnisoParamBlock> starts(std::size_t(options.multiStart), guess);
-    const AnisoParamBlock altGuess = toBlock(dataGuess(grid, prep.remapped, options, rhoRef, true));
+    const AnisoParamBlock altGuess =
+        options.multiStart > 2 ? toBlock(dataGuess(grid, prep.remapped, options, rhoRef, true)) : guess;
     for (int s = 1; s < options.multiStart; ++s) {
         AnisoParamBlock& start = starts[std::size_t(s)];
         if (s == 1) {
