@@ -5,6 +5,8 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/surface_coating.frag
   ${PROJECT_SOURCE_DIR}/shaders/common_shading.glsl
   ${PROJECT_SOURCE_DIR}/shaders/bench_floor.frag
+  ${PROJECT_SOURCE_DIR}/shaders/present_display.vert
+  ${PROJECT_SOURCE_DIR}/shaders/present_display.frag
 )
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp
@@ -49,9 +51,6 @@ add_executable(anicoat
 target_include_directories(anicoat PRIVATE src)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11
   anicoat_warnings)
-target_link_libraries(anicoat PRIVATE anicoat_core CLI11::CLI11 anicoat_warnings)
-target_link_libraries(anicoat PRIVATE anicoat_fit)
-target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_core CLI11::CLI11 anicoat_warnings)
 
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).
 add_executable(anicoat-make-car src/render/make_car.cpp)

@@ -80,7 +80,10 @@ const std::string& display() {
 Run runViewer(const test::TempDir& dir, const std::string& script, const std::string& extraArgs = "") {
     REQUIRE_FALSE(display().empty());  // Xvfb (package xvfb) must be installed
     std::ofstream(dir / "script.txt") << script;
-    const std::string cmd = "DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size 320x240 " +
+    // detect_leaks=0: under the sanitizer build, LeakSanitizer would turn allocations that Mesa
+    // and X keep until exit into a failing status; the viewer's own memory is covered by the
+    // in-process session tests.
+    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size 320x240 " +
                             extraArgs + " --script " + (dir / "script.txt").string() + " 2> " +
                             (dir / "stderr.txt").string();
     Run r;
@@ -168,7 +171,8 @@ TEST_CASE("anicoat-view script: light, edit and alignment change the object and 
         REQUIRE(std::filesystem::exists(dir / f));
 
     std::vector<Image> s;
-    for (int i = 0; i <= 6; ++i) s.push_back(readImage(dir / ("s" + std::to_string(i) + ".exr")));
+    for (const char* f : {"s0.exr", "s1.exr", "s2.exr", "s3.exr", "s4.exr", "s5.exr", "s6.exr"})
+        s.push_back(readImage(dir / f));
     CHECK(s[0].width() == 320);
     CHECK(s[0].height() == 240);
     // The sphere covers a good part of the view, not all of it.
@@ -197,13 +201,60 @@ TEST_CASE("anicoat-view script: light, edit and alignment change the object and 
     CHECK(readImageHeader(dir / "s7.png").width == 320);
 }
 
-TEST_CASE("anicoat-view reports a bad script and a bad coating on the command line", "[viewer][gpu]") {
+TEST_CASE("anicoat-view reports a bad script and a bad coating, and opens a dropped coating", "[viewer][gpu]") {
     test::TempDir dir("viewer-args");
     const Run bad = runViewer(dir, "open\n");
     CHECK(bad.status == 1);
     CHECK(bad.stderrText.find("script.txt:1") != std::string::npos);
-    // A coating that fails to load on the command line shows its error and the window stays up.
-    const Run missing = runViewer(dir, "wait 1\nquit\n", (dir / "no-such-coating").string());
+    // A coating that fails to load on the command line shows its error and the session goes on:
+    // a coating dropped on the window afterwards opens and renders; an unknown file is refused.
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    std::ofstream(dir / "notes.txt") << "not a coating";
+    const Run missing = runViewer(dir, "drop notes.txt\ndrop coat\nscreenshot d.exr\nquit\n",
+                                  (dir / "no-such-coating").string());
+    INFO(missing.stderrText);
     CHECK(missing.status == 1);
     CHECK(missing.stderrText.find("no-such-coating") != std::string::npos);
+    CHECK(missing.stderrText.find("notes.txt: not a coating folder") != std::string::npos);
+    REQUIRE(std::filesystem::exists(dir / "d.exr"));
+    const auto bg = backgroundMask(readImage(dir / "d.exr"));
+    CHECK(std::count(bg.begin(), bg.end(), 0) > 1000);  // the sphere is there
+}
+
+TEST_CASE("anicoat-view displays what its screenshots hold: exposure, sRGB, split and difference", "[viewer][gpu]") {
+    test::TempDir dir("viewer-display");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "mode shift\n"
+                            "exposure 1.5\n"
+                            "screenshot v.png\n"
+                            "window-shot w.png\n"
+                            "compare side isotropic\n"
+                            "screenshot vs.png\n"
+                            "window-shot ws.png\n"
+                            "compare diff isotropic\n"
+                            "screenshot vd.png\n"
+                            "window-shot wd.png\n"
+                            "quit\n",
+                            "--no-panel");
+    INFO(r.stderrText);
+    CHECK(r.status == 0);
+    for (const auto& [view, window] : {std::pair{"v.png", "w.png"}, std::pair{"vs.png", "ws.png"},
+                                       std::pair{"vd.png", "wd.png"}}) {
+        INFO(view << " vs " << window);
+        const Image v = readImage(dir / view), w = readImage(dir / window);
+        REQUIRE(v.sameShape(w));
+        // The window's pixels come from the GPU's exposure and sRGB (present_display.frag), the
+        // screenshot's from the CPU's (toDisplay): the same formula in float, so they agree to
+        // rounding, at most 2 of 255 levels.
+        double worst = 0.0, sum = 0.0;
+        for (std::size_t i = 0; i < v.values().size(); ++i) {
+            const double d = std::fabs(v.values()[i] - w.values()[i]);
+            worst = std::max(worst, d);
+            sum += v.values()[i];
+        }
+        CHECK(worst <= 2.0 / 255.0 + 1e-6);
+        CHECK(sum > 0.0);
+    }
 }

@@ -13,6 +13,7 @@
 #include "anicoat/core/baselines.h"
 #include "anicoat/core/compare.h"
 #include "anicoat/core/composition.h"
+#include "anicoat/core/lowfreq.h"
 #include "anicoat/core/reconstruct.h"
 #include "anicoat/core/shift_table.h"
 #include "anicoat/core/synth.h"
@@ -66,8 +67,26 @@ TEST_CASE("presets: shifting reproduces the characteristic slice exactly at phi*
         for (std::size_t ih = 0; ih < c.grid.nTheta_h(); ++ih)
             for (std::size_t id = 0; id < c.grid.nTheta_d(); ++id)
                 exact += f.images[c.grid.fullIndex(ih, id, ip)] == c.characteristic->images[c.grid.charIndex(ih, id)];
+        // Composition identities on real slices: B = B_C at φ*, B = B_A at θd = 0 (the slices
+        // agree where they overlap, B_C(θh, 0) = B_A(θh, φ*), up to the half-float storage of
+        // the images: 1e-3 relative).
+        const auto ba = anisotropicBrdf(c);
+        double worstPhiStar = 0.0, worstRetro = 0.0;
+        for (std::size_t ih = 0; ih < c.grid.nTheta_h(); ++ih) {
+            for (std::size_t id = 0; id < c.grid.nTheta_d(); ++id)
+                worstPhiStar = std::max(worstPhiStar, std::abs(b[c.grid.fullIndex(ih, id, ip)] - bc[c.grid.charIndex(ih, id)]));
+            for (std::size_t k = 0; k < c.grid.nPhi_h(); ++k) {
+                const double a = ba[c.grid.anisoIndex(ih, k)];
+                worstRetro = std::max(worstRetro, std::abs(b[c.grid.fullIndex(ih, 0, k)] - a) / a);
+            }
+        }
+        std::printf("phi* %-28s exact images %zu of %zu, max |B - B_C| at phi* %.3g, max rel. |B - B_A| at "
+                    "theta_d 0 %.3g\n",
+                    p.name.c_str(), exact, c.grid.nTheta_h() * c.grid.nTheta_d(), worstPhiStar, worstRetro);
         INFO(p.name);
         CHECK(exact == c.grid.nTheta_h() * c.grid.nTheta_d());
+        CHECK(worstPhiStar == 0.0);
+        CHECK(worstRetro < 1e-3);
     }
 }
 
@@ -185,4 +204,39 @@ TEST_CASE("presets: on aligned coatings shift against both baselines", "[framewo
         // Sparkle where weighting brightens dark images without their sparkle: shift is closer.
         CHECK(weakShiftCloser * 2 > weak);
     }
+}
+
+TEST_CASE("presets: low-frequency removal takes the clouds out of a cloudy coating", "[framework][presets][lowfreq]") {
+    // silver-cloudy has clouds (2 mm) and flow lines (1 mm); a 64 px tile (2.7 mm) holds them at
+    // k ≤ 3 cycles per tile. Energies relative to each tile's level; silver-fine (no clouds) is
+    // printed for comparison only: at this size the sparkle of sparse flakes, not the clouds,
+    // dominates the low band of both.
+    SynthOptions o;
+    o.sizePx = 64;
+    o.seed = 7;
+    const Coating cloudy = synthesizeCoating(synthPreset("silver-cloudy"), "silver-cloudy", o);
+    const Coating plain = synthesizeCoating(synthPreset("silver-fine"), "silver-fine", o);
+    const int k = 3;
+    double lowBefore = 0, lowAfter = 0, highBefore = 0, highAfter = 0, plainLow = 0, worstMean = 0;
+    for (std::size_t i = 0; i < cloudy.characteristic->images.size(); ++i) {
+        Image im = cloudy.characteristic->images[i];
+        const double m = meanLuminance(im);
+        const double norm = 1.0 / (m * m);
+        lowBefore += norm * bandEnergy(im, 0.0, k);
+        highBefore += norm * bandEnergy(im, 4.0 * k, 1e9);
+        removeLowFrequencies(im, k);
+        worstMean = std::max(worstMean, std::abs(meanLuminance(im) - m) / m);
+        lowAfter += norm * bandEnergy(im, 0.0, k);
+        highAfter += norm * bandEnergy(im, 4.0 * k, 1e9);
+        const Image& q = plain.characteristic->images[i];
+        plainLow += bandEnergy(q, 0.0, k) / (meanLuminance(q) * meanLuminance(q));
+    }
+    std::printf("lowfreq silver-cloudy 64 px, K = %d: relative energy at k <= %d %.4g -> %.4g (silver-fine %.4g), "
+                "at k > %d %.4g -> %.4g, worst mean change %.2g\n",
+                k, k, lowBefore, lowAfter, plainLow, 4 * k, highBefore, highAfter, worstMean);
+    CHECK(worstMean < 1e-4);
+    CHECK(lowAfter < 0.2 * lowBefore);
+    // The sparkle band loses some energy where the removal drives dark pixels below zero and
+    // they are clamped (then the tile is rescaled to its mean); most of it must stay.
+    CHECK(highAfter > 0.75 * highBefore);
 }
