@@ -1,5 +1,7 @@
 #include "anicoat/device/instrument_client.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <thread>
@@ -26,6 +28,10 @@ std::string formatDeg(double rad) {
 InstrumentClient::InstrumentClient(std::unique_ptr<LineTransport> transport, InstrumentSpec spec, ClientOptions options)
     : m_transport(std::move(transport)), m_spec(std::move(spec)), m_options(options) {
     m_options.validate();
+    // Start at a different sequence number in every process, so that a request of a new client
+    // never matches the instrument's cached last request of a killed one.
+    const auto seed = static_cast<std::uint64_t>(Clock::now().time_since_epoch().count()) ^ (std::uint64_t(::getpid()) << 32);
+    m_seq = static_cast<std::uint32_t>(seed % 60000) + 1;
     m_transport->discardInput();
 }
 
@@ -150,23 +156,32 @@ void InstrumentClient::waitIdle(double expectedS) {
     }
 }
 
-void InstrumentClient::home() {
-    request("HOME");
+namespace {
+// The longest move the instrument can make: every axis across its whole range.
+double longestMoveS(const InstrumentSpec& spec) {
     double expected = 0.0;
-    for (const auto& a : m_spec.axes) expected = std::max(expected, axisTravelS(a, a.max - a.min) + a.settleS);
-    waitIdle(expected);
-    m_lastTarget = m_spec.home();
-    m_haveLast = true;
+    for (const auto& a : spec.axes) expected = std::max(expected, axisTravelS(a, a.max - a.min) + a.settleS);
+    return expected;
+}
+}  // namespace
+
+void InstrumentClient::home() {
+    // A move left running by an earlier, interrupted client must end first (else ERR BUSY).
+    if (position().moving) waitIdle(longestMoveS(m_spec));
+    request("HOME");
+    waitIdle(longestMoveS(m_spec));
 }
 
 AxisPositions InstrumentClient::moveAndWait(const AxisPositions& target) {
     std::vector<std::string> args;
     for (double v : target) args.push_back(formatDeg(v));
-    const PositionReport before = position();
+    PositionReport before = position();
+    if (before.moving) {
+        waitIdle(longestMoveS(m_spec));
+        before = position();
+    }
     request("MOVE", args);
     waitIdle(moveTimeS(m_spec, before.axes, target));
-    m_lastTarget = target;
-    m_haveLast = true;
     return position().axes;
 }
 

@@ -91,3 +91,19 @@ TEST_CASE("the example lines of docs/device-protocol.md are valid", "[device][pr
                           "18 OK 44.9969 90.0062 45.0041 -89.9952 IDLE 1*82A9"})
         CHECK(parseLine(l).status == ParseStatus::Ok);
 }
+
+#include "anicoat/device/serial_transport.h"
+#include "anicoat/device/usb_discovery.h"
+
+TEST_CASE("port discovery enumerates or says why not", "[device][ports]") {
+    std::vector<SerialPortInfo> ports;
+    REQUIRE_NOTHROW(ports = listSerialPorts());
+    for (const auto& p : ports) {
+        CHECK_FALSE(p.name.empty());
+        CHECK((p.transport == "native" || p.transport == "usb" || p.transport == "bluetooth"));
+    }
+    const UsbScan usb = findUsbDevices(0x0403, 0x6001);
+    CHECK((usb.available || !usb.note.empty()));
+    if (usb.available) CHECK(usb.matches.size() <= usb.deviceCount);
+    CHECK_THROWS_WITH(openSerialTransport("/dev/anicoat-no-such-port", 115200), Catch::Contains("/dev/anicoat-no-such-port"));
+}

@@ -92,8 +92,6 @@ private:
     ClientOptions m_options;
     ClientStats m_stats;
     std::uint32_t m_seq = 0;
-    AxisPositions m_lastTarget{};
-    bool m_haveLast = false;
 };
 
 // Degrees with 4 decimals, as MOVE and POS carry them.
