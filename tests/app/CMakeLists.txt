@@ -2,9 +2,10 @@ anicoat_test(anicoat_app_tests
   test_renderer.cpp
   test_cli.cpp
   test_demo.cpp
+  ${PROJECT_SOURCE_DIR}/app/src/cli/demo_metrics.cpp
   LIBS anicoat_render anicoat_headless anicoat_core
 )
-target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/app/src)
 add_dependencies(anicoat_app_tests anicoat)
 
 # The desktop viewer: the session on a headless context, the window-free units, and the real

@@ -50,3 +50,32 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
     CHECK(html.find("Parametric model fits") != std::string::npos);
     CHECK(html.find("anicoat synth") != std::string::npos);
 }
+
+#include <random>
+
+#include "cli/demo_metrics.h"
+
+TEST_CASE("demo image distance: zero for equal renders, pooling forgives displaced sparkle", "[demo]") {
+    using anicoat::Image;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    Image a(64, 64, 3, 0.0f), b(64, 64, 3, 0.0f), c(64, 64, 3, 0.0f);
+    // a and b: the same mean level with sparkle at different pixels; c: a darker copy of a.
+    for (int y = 8; y < 56; ++y)
+        for (int x = 8; x < 56; ++x)
+            for (int ch = 0; ch < 3; ++ch) {
+                a.at(x, y, ch) = (x + y) % 4 == 0 ? 2.0f : 0.2f;
+                b.at(x, y, ch) = (x + y) % 4 == 2 ? 2.0f : 0.2f;
+                c.at(x, y, ch) = 0.4f * a.at(x, y, ch) * (0.9f + 0.1f * u(rng));
+            }
+    CHECK(anicoat::cli::meanDeltaE76(a, a) == Approx(0.0).margin(1e-9));
+    CHECK(anicoat::cli::pooledDeltaE76(a, a) == Approx(0.0).margin(1e-9));
+    const double perPixel = anicoat::cli::meanDeltaE76(b, a);
+    const double pooled = anicoat::cli::pooledDeltaE76(b, a);
+    CHECK(perPixel > 10.0);
+    CHECK(pooled < 0.2 * perPixel);
+    // A real change of level stays visible after pooling.
+    CHECK(anicoat::cli::pooledDeltaE76(c, a) > 5.0 * pooled);
+    CHECK(anicoat::cli::relativeScore(2.0, 4.0) == Approx(5.0));
+    CHECK_THROWS(anicoat::cli::meanDeltaE76(Image(4, 4, 3), Image(5, 4, 3)));
+}

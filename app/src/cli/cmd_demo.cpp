@@ -225,13 +225,16 @@ void Demo::run() {
                            "reconstruction over that of the reference (1 = same sparkle); near specular θh ≤ 10°."};
     ReportTable psycho{"Computational analogue of the psychophysical study (paper Sec. 8.3)",
                        {"coating", "ΔE(iso, ref)", "ΔE(shift, ref)", "ΔE(parametric, ref)", "shift score 0–10",
-                        "parametric score 0–10"},
+                        "parametric score 0–10", "shift score, per pixel", "parametric score, per pixel"},
                        {},
                        "Metric: mean CIE 1976 ΔE*ab between renders of the sphere (point light, two anisotropy "
                        "alignments 90° apart, averaged), both tone-mapped identically (reference 99th-percentile "
-                       "luminance → 1, clipped, sRGB, CIELAB D65), over the object's pixels. Score = 10 · "
+                       "luminance → 1, clipped, sRGB, CIELAB D65), over the object's pixels, after pooling both "
+                       "linear renders spatially (two passes of a 5 × 5 box filter, about a Gaussian of σ = 2 px; the "
+                       "spatial step of S-CIELAB, Zhang &amp; Wandell 1997), so that it compares the appearance, not the "
+                       "positions of individual flakes, which no reconstruction from slices preserves. Score = 10 · "
                        "ΔE(model, ref) / ΔE(iso, ref), the scale on which the paper's subjects rated the parametric "
-                       "model 3.8–4.9."};
+                       "model 3.8–4.9. The last two columns give the same score without pooling."};
     ReportTable fits{"Parametric model fits (anicoat fit, Eq. 1)",
                      {"coating", "lobe", "RMSE remapped", "RMSE linear [1/sr]", "iterations", "starts", "fit time [ms]"},
                      {},
@@ -314,7 +317,7 @@ void Demo::run() {
                        {fitCommand}});
 
         // Psychophysical analogue: sphere renders at two alignments.
-        std::map<std::string, double> dist;
+        std::map<std::string, double> dist, pooledDist;
         for (const char* alignment : {"0", "90"}) {
             std::map<std::string, Image> img;
             for (const char* mode : {"reference", "iso", "shift", "parametric"}) {
@@ -328,9 +331,15 @@ void Demo::run() {
                 record(step(name + ": render " + mode + " (alignment " + alignment + "°)", args));
                 img[mode] = readImage(exr);
             }
-            for (const char* mode : {"iso", "shift", "parametric"}) dist[mode] += 0.5 * meanDeltaE76(img[mode], img["reference"]);
+            for (const char* mode : {"iso", "shift", "parametric"}) {
+                dist[mode] += 0.5 * meanDeltaE76(img[mode], img["reference"]);
+                pooledDist[mode] += 0.5 * pooledDeltaE76(img[mode], img["reference"]);
+            }
         }
-        psycho.rows.push_back({name, fmt(dist["iso"], 2), fmt(dist["shift"], 2), fmt(dist["parametric"], 2),
+        psycho.rows.push_back({name, fmt(pooledDist["iso"], 2), fmt(pooledDist["shift"], 2),
+                               fmt(pooledDist["parametric"], 2),
+                               fmt(relativeScore(pooledDist["shift"], pooledDist["iso"]), 2),
+                               fmt(relativeScore(pooledDist["parametric"], pooledDist["iso"]), 2),
                                fmt(relativeScore(dist["shift"], dist["iso"]), 2),
                                fmt(relativeScore(dist["parametric"], dist["iso"]), 2)});
     }

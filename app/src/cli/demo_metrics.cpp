@@ -34,7 +34,51 @@ Lab toLab(double r, double g, double b) {
     return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
 }
 
+// Two passes of a separable box filter of radius r (about a Gaussian of σ = r): the spatial
+// pooling of S-CIELAB (Zhang & Wandell 1997) in its simplest form, so that the score compares
+// the appearance a viewer pools over a few pixels, not the positions of individual flakes,
+// which no reconstruction from slices preserves (paper Sec. 8.3).
+Image pooled(const Image& in, int r) {
+    Image a = in;
+    Image b = in;
+    const int w = in.width(), h = in.height(), nc = in.channels();
+    for (int pass = 0; pass < 2; ++pass) {
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < nc; ++c) {
+                    double sum = 0.0;
+                    int n = 0;
+                    for (int k = -r; k <= r; ++k) {
+                        const int xx = x + k;
+                        if (xx < 0 || xx >= w) continue;
+                        sum += a.at(xx, y, c);
+                        ++n;
+                    }
+                    b.at(x, y, c) = static_cast<float>(sum / n);
+                }
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < nc; ++c) {
+                    double sum = 0.0;
+                    int n = 0;
+                    for (int k = -r; k <= r; ++k) {
+                        const int yy = y + k;
+                        if (yy < 0 || yy >= h) continue;
+                        sum += b.at(x, yy, c);
+                        ++n;
+                    }
+                    a.at(x, y, c) = static_cast<float>(sum / n);
+                }
+    }
+    return a;
+}
+
 }  // namespace
+
+double pooledDeltaE76(const Image& render, const Image& reference, int radiusPx) {
+    if (!render.sameShape(reference)) throw FormatError("image distance: the renders differ in size");
+    return meanDeltaE76(pooled(render, radiusPx), pooled(reference, radiusPx));
+}
 
 double meanDeltaE76(const Image& render, const Image& reference) {
     if (!render.sameShape(reference) || reference.channels() < 3)

@@ -12,6 +12,11 @@ namespace anicoat::cli {
 // then converted to CIELAB (D65 white). FormatError when the shapes differ.
 double meanDeltaE76(const Image& render, const Image& reference);
 
+// meanDeltaE76 after pooling both renders spatially (two passes of a box filter of the given
+// radius, about a Gaussian of σ = radius): compares appearance, not individual flake positions.
+inline constexpr int kPoolingRadiusPx = 2;
+double pooledDeltaE76(const Image& render, const Image& reference, int radiusPx = kPoolingRadiusPx);
+
 // The paper's 0–10 scale: 10 · d(model, reference) / d(isotropic, reference), where the
 // subjects were told that isotropic vs reference is 10.
 double relativeScore(double modelDistance, double isotropicDistance);
