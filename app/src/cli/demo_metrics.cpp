@@ -34,6 +34,24 @@ Lab toLab(double r, double g, double b) {
     return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
 }
 
+// One pass of a box filter of radius r along x (horizontal) or y, clipped at the borders.
+void boxPass(const Image& in, Image& out, int r, bool horizontal) {
+    const int w = in.width(), h = in.height(), nc = in.channels();
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < nc; ++c) {
+                double sum = 0.0;
+                int n = 0;
+                for (int k = -r; k <= r; ++k) {
+                    const int xx = horizontal ? x + k : x, yy = horizontal ? y : y + k;
+                    if (xx < 0 || xx >= w || yy < 0 || yy >= h) continue;
+                    sum += in.at(xx, yy, c);
+                    ++n;
+                }
+                out.at(x, y, c) = static_cast<float>(sum / n);
+            }
+}
+
 // Two passes of a separable box filter of radius r (about a Gaussian of σ = r): the spatial
 // pooling of S-CIELAB (Zhang & Wandell 1997) in its simplest form, so that the score compares
 // the appearance a viewer pools over a few pixels, not the positions of individual flakes,
@@ -41,34 +59,9 @@ Lab toLab(double r, double g, double b) {
 Image pooled(const Image& in, int r) {
     Image a = in;
     Image b = in;
-    const int w = in.width(), h = in.height(), nc = in.channels();
     for (int pass = 0; pass < 2; ++pass) {
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                for (int c = 0; c < nc; ++c) {
-                    double sum = 0.0;
-                    int n = 0;
-                    for (int k = -r; k <= r; ++k) {
-                        const int xx = x + k;
-                        if (xx < 0 || xx >= w) continue;
-                        sum += a.at(xx, y, c);
-                        ++n;
-                    }
-                    b.at(x, y, c) = static_cast<float>(sum / n);
-                }
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                for (int c = 0; c < nc; ++c) {
-                    double sum = 0.0;
-                    int n = 0;
-                    for (int k = -r; k <= r; ++k) {
-                        const int yy = y + k;
-                        if (yy < 0 || yy >= h) continue;
-                        sum += b.at(x, yy, c);
-                        ++n;
-                    }
-                    a.at(x, y, c) = static_cast<float>(sum / n);
-                }
+        boxPass(a, b, r, true);
+        boxPass(b, a, r, false);
     }
     return a;
 }
