@@ -142,18 +142,37 @@ double jnum(const json& j, const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
 
-// Places PNG images side by side with a title (before/after, two alignments).
-void composePngs(const std::vector<fs::path>& files, const std::string& title, const fs::path& out) {
+// Places linear HDR renders side by side with a title, all with ONE exposure (the first
+// render's 99.5th-percentile luminance maps to 0.9), so that a change in brightness between
+// them (before/after a transfer, two alignments) stays visible instead of being normalized away.
+void composeRenders(const std::vector<fs::path>& files, const std::string& title, const fs::path& out) {
+    std::vector<Image> hdr;
+    for (const fs::path& f : files) hdr.push_back(readImage(f));
+    std::vector<double> lum;
+    const Image& first = hdr.front();
+    for (std::size_t i = 0; i < first.pixelCount(); ++i) {
+        const float* q = first.data() + i * first.channels();
+        const double y = first.channels() >= 3 ? luminance709(q[0], q[1], q[2]) : q[0];
+        if (y > 0.0) lum.push_back(y);
+    }
+    double scale = 1.0;
+    if (!lum.empty()) {
+        const std::size_t k = std::min(lum.size() - 1, static_cast<std::size_t>(0.995 * double(lum.size())));
+        std::nth_element(lum.begin(), lum.begin() + static_cast<long>(k), lum.end());
+        if (lum[k] > 0.0) scale = 0.9 / lum[k];
+    }
     std::vector<Image> panels;
-    for (const fs::path& f : files) panels.push_back(readImage(f));
-    for (Image& p : panels)
-        if (p.channels() == 4) {
-            Image rgb(p.width(), p.height(), 3);
-            for (int y = 0; y < p.height(); ++y)
-                for (int x = 0; x < p.width(); ++x)
-                    for (int c = 0; c < 3; ++c) rgb.at(x, y, c) = p.at(x, y, c);
-            p = std::move(rgb);
-        }
+    for (const Image& h : hdr) {
+        Image d(h.width(), h.height(), 3);
+        for (int y = 0; y < h.height(); ++y)
+            for (int x = 0; x < h.width(); ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const double v = std::clamp(h.at(x, y, h.channels() >= 3 ? c : 0) * scale, 0.0, 1.0);
+                    // IEC 61966-2-1 sRGB encoding.
+                    d.at(x, y, c) = static_cast<float>(v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055);
+                }
+        panels.push_back(std::move(d));
+    }
     plot::savePng(out, plot::composeGrid(panels, static_cast<int>(panels.size()), 12, title));
 }
 
@@ -364,19 +383,20 @@ void Demo::run() {
         rec(step(name + ": simulate slices", {"synth", name, "--out", coat, "--size", size, "--seed", seed}));
         rec(step(name + ": transfer the anisotropy of " + first,
                  {"transfer", "--anisotropy", p("coatings/" + first), "--to", coat, "--out", out}));
-        const std::string before = p("renders/" + name + "-before.png"), after = p("renders/" + name + "-after.png");
+        const std::string before = p("renders/" + name + "-before.exr"), after = p("renders/" + name + "-after.exr");
         rec(step(name + ": render before", {"render", "--coating", coat, "--mode", "iso", "--mesh", "car", "--size", rsize,
                                             "--out", before}));
         rec(step(name + ": render after", {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--size", rsize,
                                            "--out", after}));
         const std::string pair = "figures/" + name + "-transfer.png";
-        composePngs({before, after}, name + ": (a) original isotropic, (b) with the anisotropy of " + first, m_dir / pair);
-        report.figure({pair, "Transfer to " + name, "(a) the isotropic coating, (b) with the transferred anisotropy.",
+        composeRenders({before, after}, name + ": (a) original isotropic, (b) with the anisotropy of " + first,
+                       m_dir / pair);
+        report.figure({pair, "Transfer to " + name, "(a) the isotropic coating, (b) with the transferred anisotropy; both with the same exposure.",
                        cmds});
         std::vector<std::string> cmds2;
         std::vector<fs::path> al;
         for (const char* alignment : {"0", "90"}) {
-            const std::string png = p("renders/" + name + "-with-" + first + "-a" + alignment + ".png");
+            const std::string png = p("renders/" + name + "-with-" + first + "-a" + alignment + ".exr");
             const StepRecord& r = step(name + ": render alignment " + alignment + "°",
                                        {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--alignment",
                                         alignment, "--size", rsize, "--out", png});
@@ -385,7 +405,7 @@ void Demo::run() {
             al.push_back(png);
         }
         const std::string alPng = "figures/" + name + "-alignments.png";
-        composePngs(al, name + " with " + first + "'s anisotropy: alignment 0° and 90°", m_dir / alPng);
+        composeRenders(al, name + " with " + first + "'s anisotropy: alignment 0° and 90°", m_dir / alPng);
         report.figure({alPng, "Two alignments of the transferred anisotropy on " + name,
                        "The same coating, light and camera; only the azimuthal alignment of the flakes is rotated by "
                        "90° (cf. paper Fig. 18).",
