@@ -1,5 +1,7 @@
 #include "anicoat/core/image.h"
 
+#include <cmath>
+
 #include "anicoat/core/error.h"
 
 namespace anicoat {
@@ -20,6 +22,12 @@ std::vector<double> Image::channelMeans() const {
     for (double& s : sums) s /= n > 0 ? double(n) : 1.0;
     return sums;
 }
+
+double srgbEncode(double v) {
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
+
+double srgbDecode(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
 
 double meanLuminance(const Image& image) {
     const std::vector<double> m = image.channelMeans();

@@ -29,11 +29,6 @@ struct Entry {
 // Angles are matched on a 1e-3 degree lattice: measured CSVs often print 5.0000001.
 long long key(double deg) { return std::llround(deg * 1000.0); }
 
-double srgbToLinear(double v) {
-    // IEC 61966-2-1 sRGB decoding.
-    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-}
-
 bool isLdr(const fs::path& p) {
     std::string e = p.extension().string();
     std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -212,7 +207,7 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
                     if (!std::isfinite(v) || v < 0.0)
                         throw FormatError(e.file.string() + ": pixel (" + std::to_string(x0 + x) + ", " +
                                           std::to_string(y0 + y) + ") is negative, NaN or infinite");
-                    if (ldr) v = srgbToLinear(v);
+                    if (ldr) v = srgbDecode(v);
                     img.at(x, y, ch) = static_cast<float>(v * o.scale);
                 }
         images[i] = std::move(img);

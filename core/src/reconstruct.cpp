@@ -51,6 +51,20 @@ bool sameAxis(const std::vector<double>& a, const std::vector<double>& b) {
     return true;
 }
 
+// The coating's description and its two slices, without any full set.
+Coating slicesOf(const Coating& c) {
+    Coating out;
+    out.name = c.name;
+    out.grid = c.grid;
+    out.tileWidthPx = c.tileWidthPx;
+    out.tileHeightPx = c.tileHeightPx;
+    out.pixelPitchUm = c.pixelPitchUm;
+    out.provenance = c.provenance;
+    out.characteristic = c.characteristic;
+    out.anisotropic = c.anisotropic;
+    return out;
+}
+
 }  // namespace
 
 Coating withAnisotropy(const Coating& target, const AnisotropicSlice& slice, const AngularGrid& sliceGrid) {
@@ -63,29 +77,14 @@ Coating withAnisotropy(const Coating& target, const AnisotropicSlice& slice, con
                           " values) differs from that of coating '" + target.name + "' (" +
                           std::to_string(target.grid.nPhi_h()) + " values)");
     checkBrdfValues(slice.values, target.grid.nTheta_h() * target.grid.nPhi_h(), "anisotropy source slice");
-    Coating out;
-    out.name = target.name;
-    out.grid = target.grid;
-    out.tileWidthPx = target.tileWidthPx;
-    out.tileHeightPx = target.tileHeightPx;
-    out.pixelPitchUm = target.pixelPitchUm;
-    out.provenance = target.provenance;
-    out.characteristic = target.characteristic;
+    Coating out = slicesOf(target);
     out.anisotropic = slice;
     return out;
 }
 
 Coating reconstructCoating(const Coating& input, const ReconstructOptions& options, ReconstructSummary* summary) {
     options.validate();
-    Coating out;
-    out.name = input.name;
-    out.grid = input.grid;
-    out.tileWidthPx = input.tileWidthPx;
-    out.tileHeightPx = input.tileHeightPx;
-    out.pixelPitchUm = input.pixelPitchUm;
-    out.provenance = input.provenance;
-    out.characteristic = input.characteristic;
-    out.anisotropic = input.anisotropic;
+    Coating out = slicesOf(input);
 
     const std::vector<double> bcCheck = characteristicBrdf(out);  // presence and shape
     const std::vector<double> ba = anisotropicBrdf(out);

@@ -12,6 +12,7 @@
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "common/run_anicoat.h"
 #include "common/temp_dir.h"
 #include "render_fixture.h"
 #include "test_coating.h"
@@ -20,20 +21,9 @@ using namespace anicoat;
 
 namespace {
 
-struct Run {
-    int status;
-    std::string output;
-};
+using Run = test::CommandRun;
 
-Run anicoatCmd(const std::string& args, const test::TempDir& dir) {
-    const auto log = dir / "log.txt";
-    const std::string cmd = std::string(ANICOAT_BINARY_DIR) + "/app/anicoat " + args + " > " + log.string() + " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
-}
+Run anicoatCmd(const std::string& args, const test::TempDir& dir) { return test::runAnicoat(args, dir); }
 
 }  // namespace
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "anicoat/core/dataset.h"
+#include "common/run_anicoat.h"
 #include "common/temp_dir.h"
 
 using namespace anicoat;
@@ -15,20 +16,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-    int status;
-    std::string output;
-};
-
-Run run(const std::string& args, const test::TempDir& dir) {
-    const auto log = dir / "cmd.txt";
-    const std::string cmd = std::string(ANICOAT_BINARY_DIR) + "/app/anicoat " + args + " > " + log.string() + " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, ss.str()};
-}
+test::CommandRun run(const std::string& args, const test::TempDir& dir) { return test::runAnicoat(args, dir); }
 
 std::size_t lines(const std::string& s) {
     std::size_t n = 0;
@@ -42,7 +30,7 @@ TEST_CASE("data subcommands chain on the built executable and fail in one line o
     test::TempDir dir("pipe");
     const std::string coat = (dir / "coat").string(), rec = (dir / "rec").string();
 
-    Run r = run("synth --list", dir);
+    test::CommandRun r = run("synth --list", dir);
     REQUIRE(r.status == 0);
     CHECK(lines(r.output) >= 8);
 

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anicoat/app/scene.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/averaging.h"
 #include "anicoat/core/dataset.h"
@@ -142,37 +143,15 @@ double jnum(const json& j, const char* key) {
     return j.contains(key) && j[key].is_number() ? j[key].get<double>() : std::nan("");
 }
 
-// Places linear HDR renders side by side with a title, all with ONE exposure (the first
-// render's 99.5th-percentile luminance maps to 0.9), so that a change in brightness between
-// them (before/after a transfer, two alignments) stays visible instead of being normalized away.
+// Places linear HDR renders side by side with a title, all with ONE exposure (the renderer's
+// automatic exposure of the first), so that a change in brightness between them (before/after a
+// transfer, two alignments) stays visible instead of being normalized away.
 void composeRenders(const std::vector<fs::path>& files, const std::string& title, const fs::path& out) {
     std::vector<Image> hdr;
     for (const fs::path& f : files) hdr.push_back(readImage(f));
-    std::vector<double> lum;
-    const Image& first = hdr.front();
-    for (std::size_t i = 0; i < first.pixelCount(); ++i) {
-        const float* q = first.data() + i * first.channels();
-        const double y = first.channels() >= 3 ? luminance709(q[0], q[1], q[2]) : q[0];
-        if (y > 0.0) lum.push_back(y);
-    }
-    double scale = 1.0;
-    if (!lum.empty()) {
-        const std::size_t k = std::min(lum.size() - 1, static_cast<std::size_t>(0.995 * double(lum.size())));
-        std::nth_element(lum.begin(), lum.begin() + static_cast<long>(k), lum.end());
-        if (lum[k] > 0.0) scale = 0.9 / lum[k];
-    }
+    const double ev = autoExposureEv(hdr.front());
     std::vector<Image> panels;
-    for (const Image& h : hdr) {
-        Image d(h.width(), h.height(), 3);
-        for (int y = 0; y < h.height(); ++y)
-            for (int x = 0; x < h.width(); ++x)
-                for (int c = 0; c < 3; ++c) {
-                    const double v = std::clamp(h.at(x, y, h.channels() >= 3 ? c : 0) * scale, 0.0, 1.0);
-                    // IEC 61966-2-1 sRGB encoding.
-                    d.at(x, y, c) = static_cast<float>(v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055);
-                }
-        panels.push_back(std::move(d));
-    }
+    for (const Image& h : hdr) panels.push_back(toDisplay(h, ev));
     plot::savePng(out, plot::composeGrid(panels, static_cast<int>(panels.size()), 12, title));
 }
 

@@ -11,21 +11,14 @@ namespace anicoat::cli {
 
 namespace {
 
-double srgbEncode(double v) {
-    // IEC 61966-2-1.
-    v = std::clamp(v, 0.0, 1.0);
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-}
-
-double srgbDecode(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-
 struct Lab {
     double L, a, b;
 };
 
 // Display sRGB (after clipping) to CIELAB, D65 white point (CIE 15:2004).
 Lab toLab(double r, double g, double b) {
-    const double R = srgbDecode(srgbEncode(r)), G = srgbDecode(srgbEncode(g)), B = srgbDecode(srgbEncode(b));
+    // Clip to the display range first: what a viewer sees of an over-exposed pixel.
+    const double R = std::clamp(r, 0.0, 1.0), G = std::clamp(g, 0.0, 1.0), B = std::clamp(b, 0.0, 1.0);
     const double X = 0.4124 * R + 0.3576 * G + 0.1805 * B;
     const double Y = 0.2126 * R + 0.7152 * G + 0.0722 * B;
     const double Z = 0.0193 * R + 0.1192 * G + 0.9505 * B;

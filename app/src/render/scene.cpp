@@ -119,7 +119,7 @@ Image toDisplay(const Image& linear, double ev) {
     for (float& v : out.values()) {
         float x = std::clamp(v * k, 0.0f, 1.0f);
         if (!std::isfinite(x)) x = 0.0f;
-        v = x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
+        v = static_cast<float>(srgbEncode(x));
     }
     return out;
 }

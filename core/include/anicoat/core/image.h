@@ -43,6 +43,10 @@ private:
 // Rec.709 / sRGB-primaries luminance Y of a linear RGB triple (ITU-R BT.709).
 inline double luminance709(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 
+// IEC 61966-2-1 sRGB transfer: linear [0, 1] -> encoded, and its inverse.
+double srgbEncode(double linear);
+double srgbDecode(double encoded);
+
 // Mean luminance of an RGB image (or the mean of a one-channel image).
 double meanLuminance(const Image& image);
 
