@@ -4,7 +4,7 @@ ASAN_BUILD ?= build-asan
 DEMO_OUT ?= out/demo
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build test test-fast sanitize demo bench clean
+.PHONY: all deps build test test-fast sanitize tsan demo bench clean
 
 all: build
 
@@ -30,6 +30,13 @@ sanitize: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j 2
+
+# ThreadSanitizer over the suite's fast cases (not part of `make test`).
+tsan: deps
+	@cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_TSAN=ON \
+	  -DANICOAT_BUILD_BENCH=OFF $(CMAKE_FLAGS) >/dev/null
+	@cmake --build build-tsan
+	TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan --output-on-failure -j 2 -LE slow
 
 demo: build
 	$(BUILD)/app/anicoat demo --out $(DEMO_OUT)

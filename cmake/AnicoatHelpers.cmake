@@ -2,14 +2,28 @@
 add_library(anicoat_warnings INTERFACE)
 target_compile_options(anicoat_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-missing-field-initializers)
+if(ANICOAT_WERROR)
+  target_compile_options(anicoat_warnings INTERFACE -Werror)
+endif()
+if(ANICOAT_SANITIZE AND ANICOAT_TSAN)
+  message(FATAL_ERROR "ANICOAT_SANITIZE (ASan/UBSan) and ANICOAT_TSAN cannot be combined: use two build trees")
+endif()
 if(ANICOAT_SANITIZE)
   target_compile_options(anicoat_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(anicoat_warnings INTERFACE -fsanitize=address,undefined)
 endif()
+if(ANICOAT_TSAN)
+  # The threaded parts (core/parallel, the capture scheduler, the viewer's edit pipeline).
+  target_compile_options(anicoat_warnings INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(anicoat_warnings INTERFACE -fsanitize=thread)
+endif()
 
 # anicoat_test(NAME SOURCES... LIBS lib...) builds one Catch2 executable and registers each of its
 # test cases with ctest (catch_discover_tests), so that `ctest -j` spreads them over the cores.
+# Every case is labelled with its layer (anicoat_core_tests -> core); cases tagged [slow] (large
+# synthetic sets) are labelled `<layer>-slow` instead and left out of the sanitizer builds.
+# Labels are regular expressions to ctest: `ctest -L core` runs every core case, `-LE slow` the fast ones.
 include(Catch)
 function(anicoat_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
@@ -17,11 +31,11 @@ function(anicoat_test name)
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain anicoat_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
     ANICOAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANICOAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  # Under the sanitizers, cases tagged [slow] (large synthetic sets) are left to the release
-  # build, which runs every case.
-  if(ANICOAT_SANITIZE)
-    catch_discover_tests(${name} TEST_SPEC "~[slow]" EXTRA_ARGS --warn NoAssertions)
-  else()
-    catch_discover_tests(${name} EXTRA_ARGS --warn NoAssertions)
+  string(REGEX REPLACE "^anicoat_(.*)_tests$" "\\1" layer "${name}")
+  catch_discover_tests(${name} TEST_SPEC "~[slow]" EXTRA_ARGS --warn NoAssertions
+    TEST_LIST ${name}_FAST PROPERTIES LABELS "${layer}")
+  if(NOT ANICOAT_SANITIZE AND NOT ANICOAT_TSAN)
+    catch_discover_tests(${name} TEST_SPEC "[slow]" EXTRA_ARGS --warn NoAssertions
+      TEST_LIST ${name}_SLOW PROPERTIES LABELS "${layer}-slow")
   endif()
 endfunction()
