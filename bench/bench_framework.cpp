@@ -2,6 +2,7 @@
 // Targets (issue 4): materializing within 2× of a plain scaled copy of the same number of bytes,
 // measured in this run; the shift table in under 1 ms (the paper's MATLAB took seconds).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -96,6 +97,29 @@ int main() {
     FullSet reused = materializeShift(s, t);
     const double intoMs = bench::medianMs(5, [&] { materializeShiftInto(s, t, reused); });
 
+    // Table + materialization into the existing set: the paper's composition and plain scale
+    // against the internal composition with colour-true gains, alternating in the same run.
+    const std::vector<std::array<double, 3>> bcRgb = characteristicBrdfRgb(c);
+    CompositionOptions internal;
+    internal.rule = CompositionRule::Internal;
+    const double paperPathMs = bench::medianMs(5, [&] {
+        const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar));
+        materializeShiftInto(s, tp, reused);
+    });
+    const double newPathMs = bench::medianMs(5, [&] {
+        ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+        colourTrueGains(tn, bcRgb);
+        materializeShiftInto(s, tn, reused);
+    });
+    const double paperPathMs2 = bench::medianMs(5, [&] {
+        const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar));
+        materializeShiftInto(s, tp, reused);
+    });
+    const double internalComposeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar, internal); });
+    ShiftTable tc = buildShiftTable(g, bc, b);
+    const double gainsMs = bench::medianMs(200, [&] { colourTrueGains(tc, bcRgb); });
+    const double colourNewMs = timedFresh(5, [&] { return materializeShift(s, tc); });
+
     std::vector<Image> tiles(s.images.begin(), s.images.end());
     const double lowMs = bench::medianMs(3, [&] { removeLowFrequencies(tiles, 4); });
     const double mb = double(t.size() * perImage * sizeof(float)) / (1024.0 * 1024.0);
@@ -110,6 +134,14 @@ int main() {
     std::printf("  shift table under 1 ms: %s; materialize within 2x of the copy: existing set %s, new set %s\n",
                 tableMs < 1.0 ? "yes" : "NO", intoMs < 2.0 * copyMs ? "yes" : "NO",
                 matMs < 2.0 * freshMs ? "yes (vs new buffers)" : "NO");
+    bench::report("composeBrdf internal (2160 cells)", internalComposeMs, "one pass over 2160 cells", passMs);
+    bench::report("colourTrueGains (2160 cells)", gainsMs, "one pass over 2160 cells", passMs);
+    bench::report("materializeShift colour-true (new set)", colourNewMs, "scaled copy into new buffers", freshMs);
+    bench::report("materializeShift colour-true (new set)", colourNewMs, "scaled copy, same bytes, 1 thread", copyMs);
+    const double paperBest = std::min(paperPathMs, paperPathMs2);
+    std::printf("  table + materialization into the set: paper %.1f / %.1f ms, internal + colour-true %.1f ms: "
+                "%.2fx of the paper's (target 1.2x: %s)\n",
+                paperPathMs, paperPathMs2, newPathMs, newPathMs / paperBest, newPathMs <= 1.2 * paperBest ? "yes" : "NO");
     std::printf("  removeLowFrequencies, 90 tiles, cut-off 4: %.1f ms (%.2f ms per tile)\n", lowMs, lowMs / 90.0);
     return 0;
 }

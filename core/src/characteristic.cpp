@@ -1,7 +1,10 @@
 #include "anicoat/core/characteristic.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
+
+#include "anicoat/core/angles.h"
 
 #include "anicoat/core/error.h"
 
@@ -33,6 +36,38 @@ std::vector<double> columnDistancesToMean(const std::vector<double>& values, std
     return dist;
 }
 
+std::vector<double> columnRelativeDistancesToMean(const std::vector<double>& values, std::size_t nRows,
+                                                  std::size_t nColumns) {
+    // Validates the table as the log rule does (sizes, NaN, negative values).
+    columnDistancesToMean(values, nRows, nColumns);
+    std::vector<double> dist(nColumns, 0.0);
+    for (std::size_t r = 0; r < nRows; ++r) {
+        double m = 0.0;
+        for (std::size_t c = 0; c < nColumns; ++c) m += values[r * nColumns + c];
+        m /= double(nColumns);
+        if (m <= 0.0) continue;
+        for (std::size_t c = 0; c < nColumns; ++c) {
+            const double d = (values[r * nColumns + c] - m) / m;
+            dist[c] += d * d;
+        }
+    }
+    return dist;
+}
+
+std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std::vector<double>& anisotropic,
+                                              AzimuthRule rule) {
+    return rule == AzimuthRule::LogMean ? columnDistancesToMean(anisotropic, grid.nTheta_h(), grid.nPhi_h())
+                                        : columnRelativeDistancesToMean(anisotropic, grid.nTheta_h(), grid.nPhi_h());
+}
+
+AzimuthRule parseAzimuthRule(const std::string& word) {
+    if (word == "log-mean") return AzimuthRule::LogMean;
+    if (word == "relative-mean") return AzimuthRule::RelativeMean;
+    throw ValueError("azimuth rule '" + word + "' is not one of log-mean, relative-mean");
+}
+
+const char* azimuthRuleName(AzimuthRule rule) { return rule == AzimuthRule::LogMean ? "log-mean" : "relative-mean"; }
+
 namespace {
 
 std::size_t argmin(const std::vector<double>& v) {
@@ -48,10 +83,33 @@ std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vecto
     return argmin(columnDistancesToMean(anisotropic, grid.nTheta_h(), grid.nPhi_h(), epsilon));
 }
 
+std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
+                                       AzimuthRule rule) {
+    return argmin(azimuthCandidateDistances(grid, anisotropic, rule));
+}
+
 std::size_t characteristicSubspaceIndex(const AngularGrid& grid, const std::vector<double>& meanLuminance,
                                         double epsilon) {
     // Rows are the θh × θd cells, columns the azimuths: fullIndex already lays them out so.
     return argmin(columnDistancesToMean(meanLuminance, grid.nTheta_h() * grid.nTheta_d(), grid.nPhi_h(), epsilon));
+}
+
+std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector<double>& anisotropic) {
+    const std::vector<double> dl = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::LogMean);
+    const std::vector<double> dr = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::RelativeMean);
+    const std::size_t il = argmin(dl), ir = argmin(dr);
+    std::string s = "phi* candidates (distance of each anisotropic-slice column to the mean column):\n"
+                    "  phi_h deg   log-mean   relative-mean\n";
+    char buf[128];
+    for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip) {
+        std::snprintf(buf, sizeof buf, "  %9.6g %10.4g%s %12.4g%s\n", radToDeg(grid.phi_h[ip]), dl[ip], ip == il ? "*" : " ",
+                      dr[ip], ip == ir ? "*" : " ");
+        s += buf;
+    }
+    std::snprintf(buf, sizeof buf, "  * = chosen: log-mean (the paper's rule) %.6g deg, relative-mean %.6g deg\n",
+                  radToDeg(grid.phi_h[il]), radToDeg(grid.phi_h[ir]));
+    s += buf;
+    return s;
 }
 
 }  // namespace anicoat

@@ -14,6 +14,19 @@
 
 namespace anicoat {
 
+bool gridsAgree(const AngularGrid& a, const AngularGrid& b, double toleranceDeg) {
+    const double tol = toleranceDeg * 3.14159265358979323846 / 180.0;
+    auto axis = [tol](const std::vector<double>& x, const std::vector<double>& y) {
+        if (x.size() != y.size()) return false;
+        for (std::size_t i = 0; i < x.size(); ++i)
+            if (!(std::abs(x[i] - y[i]) <= tol)) return false;
+        return true;
+    };
+    return axis(a.theta_h, b.theta_h) && axis(a.theta_d, b.theta_d) && axis(a.phi_h, b.phi_h) &&
+           std::abs(a.phi_d - b.phi_d) <= tol;
+}
+
+
 void CompareOptions::validate() const {
     if (!std::isfinite(nearSpecularDeg) || nearSpecularDeg < 0.0)
         throw ValueError("compare option nearSpecularDeg = " + std::to_string(nearSpecularDeg) + " must be >= 0");

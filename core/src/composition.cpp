@@ -1,12 +1,28 @@
 #include "anicoat/core/composition.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "anicoat/core/averaging.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/halfdiff.h"
 
 namespace anicoat {
+
+void CompositionOptions::validate() const {
+    if (!std::isfinite(binderIndex) || binderIndex < 1.0 || binderIndex > 3.0)
+        throw ValueError("composition option binderIndex = " + std::to_string(binderIndex) +
+                         " must be finite and in [1, 3]");
+}
+
+CompositionRule parseCompositionRule(const std::string& word) {
+    if (word == "paper") return CompositionRule::Paper;
+    if (word == "internal") return CompositionRule::Internal;
+    throw ValueError("composition '" + word + "' is not one of paper, internal");
+}
+
+const char* compositionName(CompositionRule rule) { return rule == CompositionRule::Paper ? "paper" : "internal"; }
 
 namespace {
 
@@ -24,12 +40,73 @@ void checkInputs(const AngularGrid& grid, const std::vector<double>& ba, std::si
         throw ValueError("anisotropic slice B_A is zero everywhere: nothing to compose with");
 }
 
+// Elevation of the internal half vector of (θh, θd) at φd: both directions refracted into a
+// binder of index n (Snell: the tangential component shrinks by 1/n).
+double internalElevation(double thetaH, double thetaD, double phiD, double n) {
+    const DirectionPair d = fromHalfDiff({thetaH, 0.0, thetaD, phiD});
+    auto refract = [n](const glm::dvec3& w) {
+        const double x = w.x / n, y = w.y / n;
+        return glm::dvec3(x, y, std::sqrt(std::max(0.0, 1.0 - x * x - y * y)));
+    };
+    const glm::dvec3 h = refract(d.wi) + refract(d.wo);
+    return std::atan2(std::hypot(h.x, h.y), h.z);
+}
+
+std::vector<double> composeInternal(const AngularGrid& grid, const std::vector<double>& bc,
+                                    const std::vector<double>& ba, std::size_t phiStarIndex,
+                                    const CompositionOptions& o) {
+    const std::size_t nh = grid.nTheta_h(), nd = grid.nTheta_d(), np = grid.nPhi_h();
+    const double guard = compositionFloor(ba);
+    // Azimuth-independent floor F₀ (separateFloor): the smallest value of either slice at θd = 0.
+    // One constant for every θd, as a Lambert floor is; the lobe is what the ratio scales.
+    double f0 = 0.0;
+    if (o.separateFloor) {
+        f0 = *std::min_element(ba.begin(), ba.end());
+        for (std::size_t ih = 0; ih < nh; ++ih) f0 = std::min(f0, bc[grid.charIndex(ih, 0)]);
+    }
+    std::vector<double> b(nh * nd * np), a(np);
+    for (std::size_t ih = 0; ih < nh; ++ih)
+        for (std::size_t id = 0; id < nd; ++id) {
+            // Row of B_A (fractional) whose internal half vector matches this target's.
+            std::size_t j = ih;
+            double w = 0.0;
+            if (id > 0 || o.binderIndex != 1.0) {
+                const double n = o.binderIndex;
+                const double ti = internalElevation(grid.theta_h[ih], grid.theta_d[id], grid.phi_d, n);
+                const double te = std::asin(std::min(1.0, n * std::sin(ti)));
+                if (std::abs(te - grid.theta_h[ih]) > 1e-9) {
+                    j = 0;
+                    while (j + 1 < nh && grid.theta_h[j + 1] <= te) ++j;
+                    if (j + 1 < nh) w = std::clamp((te - grid.theta_h[j]) / (grid.theta_h[j + 1] - grid.theta_h[j]), 0.0, 1.0);
+                }
+            }
+            for (std::size_t ip = 0; ip < np; ++ip) {
+                double v = ba[grid.anisoIndex(j, ip)];
+                if (w > 0.0) v = (1.0 - w) * v + w * ba[grid.anisoIndex(j + 1, ip)];
+                a[ip] = v - f0;
+            }
+            const double den = std::max(a[phiStarIndex], guard);
+            const double c = bc[grid.charIndex(ih, id)], f = f0;
+            for (std::size_t ip = 0; ip < np; ++ip)
+                b[grid.fullIndex(ih, id, ip)] =
+                    ip == phiStarIndex ? c : std::max(0.0, f + (c - f) * (std::max(a[ip], 0.0) / den));
+        }
+    return b;
+}
+
 }  // namespace
 
 std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<double>& bc, const std::vector<double>& ba,
                                 std::size_t phiStarIndex) {
+    return composeBrdf(grid, bc, ba, phiStarIndex, CompositionOptions{});
+}
+
+std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<double>& bc, const std::vector<double>& ba,
+                                std::size_t phiStarIndex, const CompositionOptions& options) {
+    options.validate();
     checkBrdfValues(bc, grid.nTheta_h() * grid.nTheta_d(), "characteristic BRDF B_C");
     checkInputs(grid, ba, phiStarIndex);
+    if (options.rule == CompositionRule::Internal) return composeInternal(grid, bc, ba, phiStarIndex, options);
     const double floor = compositionFloor(ba);
     const std::size_t nh = grid.nTheta_h(), nd = grid.nTheta_d(), np = grid.nPhi_h();
     std::vector<double> b(nh * nd * np);
@@ -47,13 +124,18 @@ std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<doubl
     return b;
 }
 
-std::size_t guardedCompositionRows(const AngularGrid& grid, const std::vector<double>& ba, std::size_t phiStarIndex) {
+std::vector<bool> guardedCompositionRowMask(const AngularGrid& grid, const std::vector<double>& ba,
+                                            std::size_t phiStarIndex) {
     checkInputs(grid, ba, phiStarIndex);
     const double floor = compositionFloor(ba);
-    std::size_t n = 0;
-    for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih)
-        if (ba[grid.anisoIndex(ih, phiStarIndex)] < floor) ++n;
-    return n;
+    std::vector<bool> mask(grid.nTheta_h());
+    for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih) mask[ih] = ba[grid.anisoIndex(ih, phiStarIndex)] < floor;
+    return mask;
+}
+
+std::size_t guardedCompositionRows(const AngularGrid& grid, const std::vector<double>& ba, std::size_t phiStarIndex) {
+    const std::vector<bool> mask = guardedCompositionRowMask(grid, ba, phiStarIndex);
+    return std::size_t(std::count(mask.begin(), mask.end(), true));
 }
 
 }  // namespace anicoat

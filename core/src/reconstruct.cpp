@@ -14,6 +14,9 @@ namespace anicoat {
 
 void ReconstructOptions::validate() const {
     shift.validate();
+    composition.validate();
+    if (phiStarDeg && !std::isfinite(*phiStarDeg))
+        throw ValueError("reconstruct option phiStarDeg is not a finite number");
     if (lowFreqCutoff < 0)
         throw ValueError("reconstruct option lowFreqCutoff = " + std::to_string(lowFreqCutoff) + " must be >= 0");
 }
@@ -88,10 +91,17 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
 
     const std::vector<double> bcCheck = characteristicBrdf(out);  // presence and shape
     const std::vector<double> ba = anisotropicBrdf(out);
-    const std::size_t phiStar = characteristicPhiIndex(out);
+    std::size_t phiStar = characteristicPhiIndex(out);
+    if (options.phiStarDeg) {
+        const long ip = AngularGrid::findIndex(out.grid.phi_h, degToRad(*options.phiStarDeg), degToRad(1e-6));
+        if (ip < 0)
+            throw ValueError("phi* = " + std::to_string(*options.phiStarDeg) + " deg is not a phi_h value of the grid of '" +
+                             out.name + "'");
+        phiStar = std::size_t(ip);
+    }
     if (options.lowFreqCutoff > 0) removeLowFrequencies(out.characteristic->images, options.lowFreqCutoff);
     const std::vector<double> bc = options.lowFreqCutoff > 0 ? characteristicBrdf(out) : bcCheck;
-    const std::vector<double> b = composeBrdf(out.grid, bc, ba, phiStar);
+    const std::vector<double> b = composeBrdf(out.grid, bc, ba, phiStar, options.composition);
 
     ReconstructSummary s;
     s.phiStarIndex = phiStar;
@@ -99,10 +109,12 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
     s.guardedRows = guardedCompositionRows(out.grid, ba, phiStar);
     switch (options.method) {
         case ReconstructMethod::Shift: {
-            const ShiftTable t = buildShiftTable(out.grid, bc, b, options.shift);
-            s.cappedCells = t.cappedCells;
-            s.gainLimitedCells = t.gainLimitedCells;
-            out.full = materializeShift(*out.characteristic, t);
+            s.table = buildShiftTable(out.grid, bc, b, options.shift);
+            markGuardedRows(s.table, guardedCompositionRowMask(out.grid, ba, phiStar));
+            if (options.colourTrue) colourTrueGains(s.table, characteristicBrdfRgb(out));
+            s.cappedCells = s.table.cappedCells;
+            s.gainLimitedCells = s.table.gainLimitedCells;
+            out.full = materializeShift(*out.characteristic, s.table);
             break;
         }
         case ReconstructMethod::Weight: out.full = weightingBaseline(out, b); break;
@@ -111,13 +123,20 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
     nlohmann::json rec = {{"method", methodName(options.method)},
                           {"phi_star_deg", radToDeg(out.grid.phi_h[phiStar])},
                           {"lowfreq_cutoff", options.lowFreqCutoff},
+                          {"composition", compositionName(options.composition.rule)},
                           {"guarded_rows", s.guardedRows}};
+    if (options.phiStarDeg) rec["phi_star_override"] = true;
+    if (options.composition.rule == CompositionRule::Internal) {
+        rec["binder_index"] = options.composition.binderIndex;
+        rec["separate_floor"] = options.composition.separateFloor;
+    }
     if (options.method == ReconstructMethod::Shift) {
         rec["search"] = searchName(options.shift.search);
         rec["max_gain"] = options.shift.maxGain;
         rec["own_gain_tolerance"] = options.shift.ownGainTolerance;
         rec["capped_cells"] = s.cappedCells;
         rec["gain_limited_cells"] = s.gainLimitedCells;
+        if (options.colourTrue) rec["colour_true"] = true;
     }
     if (!out.provenance.is_object()) out.provenance = nlohmann::json::object();
     out.provenance["reconstruction"] = rec;

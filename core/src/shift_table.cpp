@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/averaging.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/image.h"
 #include "anicoat/core/parallel.h"
 
 namespace anicoat {
@@ -53,6 +57,7 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
     t.grid = grid;
     t.source.assign(b.size(), 0);
     t.scale.assign(b.size(), 0.0f);
+    t.flags.assign(b.size(), 0);
 
     std::vector<double> column(nh);
     for (std::size_t id = 0; id < nd; ++id) {
@@ -96,9 +101,11 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
                 }
                 if (!found) {
                     ++t.cappedCells;
+                    t.flags[cell] |= kShiftCapped;
                     if (s > options.maxGain) {
                         s = options.maxGain;
                         ++t.gainLimitedCells;
+                        t.flags[cell] |= kShiftGainLimited;
                     }
                 }
                 t.source[cell] = static_cast<std::uint16_t>(iS);
@@ -121,6 +128,12 @@ void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& ta
         if (!im.sameShape(slice.images.front()) || im.empty())
             throw FormatError("shift: characteristic images differ in size or are empty");
 
+    const bool colour = !table.channelGain.empty();
+    if (colour && table.channelGain.size() != table.size())
+        throw FormatError("shift: table holds " + std::to_string(table.channelGain.size()) + " colour gains for " +
+                          std::to_string(table.size()) + " cells");
+    if (colour && slice.images.front().channels() != 3)
+        throw FormatError("shift: colour-true gains need RGB characteristic images");
     out.images.resize(table.size());
     const std::size_t np = g.nPhi_h();
     parallelFor(table.size(), [&](std::size_t cell) {
@@ -131,6 +144,21 @@ void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& ta
         const Image& src = slice.images[g.charIndex(iS, id)];
         const float s = table.scale[cell];
         Image& dst = out.images[cell];
+        if (colour) {
+            // Colour-true: one factor per channel, s · g_c (luminance s · Y(iS) kept).
+            const std::array<float, 3>& gc = table.channelGain[cell];
+            const float k0 = s * gc[0], k1 = s * gc[1], k2 = s * gc[2];
+            if (!dst.sameShape(src)) dst = Image(src.width(), src.height(), 3);
+            const float* in = src.data();
+            float* o = dst.data();
+            const std::size_t n = src.values().size();
+            for (std::size_t k = 0; k + 2 < n; k += 3) {
+                o[k] = k0 * in[k];
+                o[k + 1] = k1 * in[k + 1];
+                o[k + 2] = k2 * in[k + 2];
+            }
+            return;
+        }
         if (dst.sameShape(src)) {
             const float* in = src.data();
             float* o = dst.data();
@@ -147,6 +175,126 @@ void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& ta
             for (std::size_t k = 0; k < n; ++k) o[k] *= s;  // Fig. 13, line 9
         }
     }, 8);
+}
+
+void markGuardedRows(ShiftTable& table, const std::vector<bool>& guardedRows) {
+    const AngularGrid& g = table.grid;
+    if (guardedRows.size() != g.nTheta_h())
+        throw ValueError("shift table: " + std::to_string(guardedRows.size()) + " guarded-row entries for " +
+                         std::to_string(g.nTheta_h()) + " theta_h values");
+    if (table.flags.size() != table.size()) table.flags.assign(table.size(), 0);
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        if (guardedRows[ih])
+            for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+                for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) table.flags[g.fullIndex(ih, id, ip)] |= kShiftGuarded;
+}
+
+void colourTrueGains(ShiftTable& table, const std::vector<std::array<double, 3>>& bcRgb) {
+    const AngularGrid& g = table.grid;
+    if (bcRgb.size() != g.nTheta_h() * g.nTheta_d())
+        throw ValueError("colour-true gains: " + std::to_string(bcRgb.size()) + " mean colours for " +
+                         std::to_string(g.nTheta_h() * g.nTheta_d()) + " characteristic images");
+    table.channelGain.assign(table.size(), {1.0f, 1.0f, 1.0f});
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+                const std::size_t cell = g.fullIndex(ih, id, ip);
+                const std::size_t iS = table.source[cell];
+                if (iS == ih) continue;  // own image: its colour is the composed colour already
+                const auto& own = bcRgb[g.charIndex(ih, id)];
+                const auto& src = bcRgb[g.charIndex(iS, id)];
+                const double yo = luminance709(own[0], own[1], own[2]), ys = luminance709(src[0], src[1], src[2]);
+                if (!(yo > 0.0) || !(ys > 0.0)) continue;
+                std::array<float, 3> gc{1.0f, 1.0f, 1.0f};
+                bool ok = true;
+                for (int c = 0; c < 3; ++c) {
+                    if (!(src[c] > 0.0)) {
+                        ok = false;
+                        break;
+                    }
+                    gc[c] = static_cast<float>((own[c] / yo) / (src[c] / ys));
+                }
+                if (ok) table.channelGain[cell] = gc;
+            }
+}
+
+void saveShiftTableCsv(const ShiftTable& table, const std::filesystem::path& path) {
+    namespace fs = std::filesystem;
+    const AngularGrid& g = table.grid;
+    const bool colour = !table.channelGain.empty();
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw IoError(tmp.string() + ": cannot be opened for writing");
+        out << "cell,theta_h_index,theta_d_index,phi_h_index,source_theta_h_index,gain,capped,guarded";
+        if (colour) out << ",gain_r,gain_g,gain_b";
+        out << "\n";
+        char buf[160];
+        for (std::size_t cell = 0; cell < table.size(); ++cell) {
+            const std::size_t ip = cell % g.nPhi_h(), id = (cell / g.nPhi_h()) % g.nTheta_d(),
+                              ih = cell / (g.nPhi_h() * g.nTheta_d());
+            const std::uint8_t f = cell < table.flags.size() ? table.flags[cell] : 0;
+            std::snprintf(buf, sizeof buf, "%zu,%zu,%zu,%zu,%u,%.9g,%d,%d", cell, ih, id, ip, unsigned(table.source[cell]),
+                          double(table.scale[cell]), (f & kShiftCapped) ? 1 : 0, (f & kShiftGuarded) ? 1 : 0);
+            out << buf;
+            if (colour) {
+                const auto& gc = table.channelGain[cell];
+                std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g", double(gc[0]), double(gc[1]), double(gc[2]));
+                out << buf;
+            }
+            out << "\n";
+        }
+        out.flush();
+        if (!out) throw IoError(tmp.string() + ": write failed");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw IoError(path.string() + ": cannot be written (" + ec.message() + ")");
+    }
+}
+
+ShiftTable loadShiftTableCsv(const std::filesystem::path& path, const AngularGrid& grid) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path.string() + ": cannot be opened");
+    std::string line;
+    if (!std::getline(in, line) || line.rfind("cell,theta_h_index,", 0) != 0)
+        throw FormatError(path.string() + ": line 1 is not a shift table header");
+    const bool colour = line.find(",gain_r,gain_g,gain_b") != std::string::npos;
+    const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
+    ShiftTable t;
+    t.grid = grid;
+    t.source.assign(n, 0);
+    t.scale.assign(n, 0.0f);
+    t.flags.assign(n, 0);
+    if (colour) t.channelGain.assign(n, {1.0f, 1.0f, 1.0f});
+    std::size_t row = 0;
+    while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        const std::string where = path.string() + ": line " + std::to_string(row + 2);
+        std::istringstream ls(line);
+        std::vector<std::string> f;
+        for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+        if (f.size() != (colour ? 11u : 8u)) throw FormatError(where + " has " + std::to_string(f.size()) + " fields");
+        try {
+            const std::size_t cell = std::stoul(f[0]);
+            if (cell != row || cell >= n) throw FormatError(where + ": field cell = " + f[0] + " out of order or range");
+            const unsigned long src = std::stoul(f[4]);
+            if (src >= grid.nTheta_h()) throw FormatError(where + ": field source_theta_h_index = " + f[4] + " out of range");
+            t.source[cell] = static_cast<std::uint16_t>(src);
+            t.scale[cell] = std::stof(f[5]);
+            t.flags[cell] = (f[6] == "1" ? kShiftCapped : 0) | (f[7] == "1" ? kShiftGuarded : 0);
+            if (colour)
+                for (int c = 0; c < 3; ++c) t.channelGain[cell][std::size_t(c)] = std::stof(f[8 + std::size_t(c)]);
+        } catch (const std::logic_error&) {
+            throw FormatError(where + ": a field is not a number");
+        }
+        if (t.flags[row] & kShiftCapped) ++t.cappedCells;
+        ++row;
+    }
+    if (row != n) throw FormatError(path.string() + ": " + std::to_string(row) + " cells, the grid needs " + std::to_string(n));
+    return t;
 }
 
 FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& table) {

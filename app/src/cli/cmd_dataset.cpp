@@ -3,6 +3,7 @@
 #include <memory>
 #include <string>
 
+#include "anicoat/core/characteristic.h"
 #include "anicoat/core/dataset.h"
 #include "cli/commands.h"
 
@@ -14,7 +15,9 @@ void addDatasetCommands(CLI::App& app, int& rc) {
     info->add_option("DIR", *dir, "Coating folder")->required();
     info->callback([dir, &rc] {
         LoadOptions o;
-        std::cout << describeCoating(loadCoating(*dir, o));
+        const Coating c = loadCoating(*dir, o);
+        std::cout << describeCoating(c);
+        if (c.anisotropic) std::cout << describeAzimuthCandidates(c.grid, c.anisotropic->values);
         rc = 0;
     });
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "anicoat/core/aniso_model.h"
@@ -20,10 +21,13 @@ namespace fs = std::filesystem;
 namespace {
 
 struct ReconstructArgs {
-    std::string in, out, method = "shift", search = "nearest", anisotropy;
+    std::string in, out, method = "shift", search = "nearest", anisotropy, tableOut, composition = "paper";
     double maxGain = kDefaultShiftMaxGain;
     double ownTolerance = 1.0;
     int lowFreq = 0;
+    std::optional<double> phiStar;
+    double binderIndex = kDefaultBinderIndex;
+    bool noFloor = false, colourTrue = false;
 };
 
 struct CompareArgs {
@@ -83,6 +87,19 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
     rec->add_option("--lowfreq-cutoff", r->lowFreq, "Remove spatial frequencies up to K cycles per tile from the "
                                                     "characteristic tiles first (0 = off)")
         ->capture_default_str();
+    rec->add_option("--table-out", r->tableOut, "Write the shift table as CSV (cell, indices, source theta_h index, "
+                                                "gain, capped, guarded; gain_r/g/b with --colour-true)");
+    rec->add_option("--phi-star", r->phiStar, "Use this phi_h (deg, a grid value) as phi* instead of the azimuth "
+                                              "recorded with the characteristic slice");
+    rec->add_option("--composition", r->composition, "BRDF composition: paper (Fig. 11) or internal (azimuthal "
+                                                     "ratio at the internal half vector under the binder)")
+        ->capture_default_str();
+    rec->add_option("--binder-index", r->binderIndex, "internal composition: refractive index of the binder (1 = none)")
+        ->capture_default_str();
+    rec->add_flag("--no-floor", r->noFloor, "internal composition: keep the azimuth-independent floor inside the "
+                                            "azimuthal ratio");
+    rec->add_flag("--colour-true", r->colourTrue, "shift: per-channel gains so each image's mean colour is the "
+                                                  "composed colour");
     rec->callback([r, &rc] {
         ReconstructOptions o;
         o.method = parseReconstructMethod(r->method);
@@ -90,7 +107,14 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         o.shift.maxGain = r->maxGain;
         o.shift.ownGainTolerance = r->ownTolerance;
         o.lowFreqCutoff = r->lowFreq;
+        o.composition.rule = parseCompositionRule(r->composition);
+        o.composition.binderIndex = r->binderIndex;
+        o.composition.separateFloor = !r->noFloor;
+        o.phiStarDeg = r->phiStar;
+        o.colourTrue = r->colourTrue;
         o.validate();
+        if (!r->tableOut.empty() && o.method != ReconstructMethod::Shift)
+            throw ValueError("--table-out needs --method shift (the other methods have no shift table)");
         LoadOptions lo;
         lo.loadFull = false;
         Coating input = loadCoating(r->in, lo);
@@ -102,7 +126,16 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         if (o.method == ReconstructMethod::Shift)
             std::printf(" (%s search; %zu cells without a bright enough source, %zu limited to gain %.3g)",
                         searchName(o.shift.search), s.cappedCells, s.gainLimitedCells, o.shift.maxGain);
-        std::printf(", phi* = %.6g deg\n", out.provenance["reconstruction"]["phi_star_deg"].get<double>());
+        std::printf(", phi* = %.6g deg, %s composition\n", out.provenance["reconstruction"]["phi_star_deg"].get<double>(),
+                    compositionName(o.composition.rule));
+        if (s.guardedRows > 0)
+            std::fprintf(stderr, "warning: %zu theta_h rows have B_A(theta_h, phi*) below the composition guard (%.3g x the "
+                        "slice maximum); their ratios were limited\n",
+                        s.guardedRows, kCompositionRelativeFloor);
+        if (!r->tableOut.empty()) {
+            saveShiftTableCsv(s.table, r->tableOut);
+            std::printf("wrote %s\n", r->tableOut.c_str());
+        }
         rc = 0;
     });
 
@@ -126,7 +159,7 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         const Coating b = loadCoating(c->reference);
         if (!a.full) throw FormatError(c->recon + ": the coating has no full set to compare");
         if (!b.full) throw FormatError(c->reference + ": the coating has no full reference set");
-        if (!(a.grid == b.grid)) throw FormatError(c->recon + " and " + c->reference + ": the angular grids disagree");
+        if (!gridsAgree(a.grid, b.grid)) throw FormatError(c->recon + " and " + c->reference + ": the angular grids disagree (beyond 1e-6 deg)");
         if (a.tileWidthPx != b.tileWidthPx || a.tileHeightPx != b.tileHeightPx)
             throw FormatError(c->recon + " and " + c->reference + ": the tile sizes disagree");
         const ComparisonReport rep = compareSets(a.grid, *a.full, *b.full, o);

@@ -4,15 +4,17 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "anicoat/core/grid.h"
 
 namespace anicoat {
 
-// ε of the log distance: 1e-3 1/sr is far below the diffuse floor of any coating we handle and
-// far above half-float noise, so log(ε + B) compresses the specular peak (often 10^3 × the
-// floor) without amplifying noise in dark cells.
+// ε of the log distance: 1e-3 1/sr is far above half-float noise, so log(ε + B) compresses the
+// specular peak (often 10^3 × the floor) without amplifying noise in dark cells. It is not below
+// every diffuse floor: the aligned synthetic coatings' anisotropic slices fall below 1e-3 for
+// θh ≥ 75°, where ε flattens the distance.
 inline constexpr double kCharacteristicLogEpsilon = 1e-3;
 
 // Distance of each column from the mean column: Σ_θh (log(ε + B(θh, φ)) − log(ε + mean_φ B(θh)))².
@@ -20,6 +22,35 @@ inline constexpr double kCharacteristicLogEpsilon = 1e-3;
 // magnitude brighter than the rest, does not decide the choice alone.
 std::vector<double> columnDistancesToMean(const std::vector<double>& values, std::size_t nRows, std::size_t nColumns,
                                           double epsilon = kCharacteristicLogEpsilon);
+
+// Distance of each column from the mean column in relative linear terms:
+// Σ_θh ((B(θh, φ) − m(θh)) / m(θh))², m the row mean (rows with m = 0 add nothing).
+std::vector<double> columnRelativeDistancesToMean(const std::vector<double>& values, std::size_t nRows,
+                                                  std::size_t nColumns);
+
+// Which distance picks φ* from the anisotropic slice (the only thing phase 1 of a capture knows).
+enum class AzimuthRule {
+    // The paper's mean-column rule on log(ε + B) (columnDistancesToMean): on the aligned synthetic
+    // coatings it picks an azimuth on the flank of the highlight, ranked 17th–19th of 24 by the
+    // full-set error of the composition (docs/framework.md, φ* sensitivity).
+    LogMean,
+    // The same mean-column rule on relative linear differences (columnRelativeDistancesToMean):
+    // the highlight's flanks are far from the row mean in linear terms, so the choice moves to the
+    // broad off-highlight plateau where the composition error is near its minimum.
+    RelativeMean,
+};
+
+std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std::vector<double>& anisotropic,
+                                              AzimuthRule rule);
+std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
+                                       AzimuthRule rule);
+// "log-mean" | "relative-mean"; ValueError naming the accepted words otherwise.
+AzimuthRule parseAzimuthRule(const std::string& word);
+const char* azimuthRuleName(AzimuthRule rule);
+
+// A text table of the φ* candidates: one line per φh with both rules' distances, the choice of
+// each marked (for `anicoat info`).
+std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector<double>& anisotropic);
 
 // Index along φh of the characteristic azimuth of an anisotropic slice laid out as
 // AngularGrid::anisoIndex (θh rows, φh columns). Ties go to the lowest index.

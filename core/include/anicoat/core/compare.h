@@ -16,6 +16,10 @@
 
 namespace anicoat {
 
+// Whether two grids are the same within `toleranceDeg` per angle (the dataset format's 1e-6°:
+// a grid a Python writer stored as 14.999999999999998 equals the paper's 15).
+bool gridsAgree(const AngularGrid& a, const AngularGrid& b, double toleranceDeg = 1e-6);
+
 struct CompareOptions {
     // θh at or below which an image counts as near specular; 10° as the sparkle check of the
     // synthetic coatings (issue 3) uses.

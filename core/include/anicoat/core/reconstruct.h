@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "anicoat/core/coating.h"
+#include "anicoat/core/composition.h"
 #include "anicoat/core/shift_table.h"
 
 namespace anicoat {
@@ -23,6 +25,15 @@ struct ReconstructOptions {
     // Low-frequency removal of the characteristic tiles before anything else (0 = off); see
     // lowfreq.h. The mean of every tile is kept, so B_C does not change.
     int lowFreqCutoff = 0;
+    // Composition rule (composition.h); the paper's by default.
+    CompositionOptions composition;
+    // φ* override in degrees (a φh value of the grid): the composition divides by B_A(θh, φ*) at
+    // this azimuth and reproduces B_C there, instead of at the azimuth recorded with the
+    // characteristic slice. For a slice whose recorded azimuth is wrong, and for the φ*
+    // sensitivity study. Empty = the slice's azimuth.
+    std::optional<double> phiStarDeg;
+    // Shift only: colour-true gains per cell (shift_table.h, colourTrueGains).
+    bool colourTrue = false;
     void validate() const;
 };
 
@@ -32,6 +43,7 @@ struct ReconstructSummary {
     std::size_t cappedCells = 0;         // shift: no source bright enough (see ShiftTable)
     std::size_t gainLimitedCells = 0;
     std::size_t guardedRows = 0;         // composition rows whose B_A(θh, φ*) was guarded
+    ShiftTable table;                    // shift: the table the images were made from
 };
 
 // Returns a coating with the input's slices (low-frequency filtered when asked) and the
