@@ -1,5 +1,6 @@
 #include "anicoat/core/characteristic.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -36,20 +37,17 @@ std::vector<double> columnDistancesToMean(const std::vector<double>& values, std
     return dist;
 }
 
-std::vector<double> columnRelativeDistancesToMean(const std::vector<double>& values, std::size_t nRows,
-                                                  std::size_t nColumns) {
-    // Validates the table as the log rule does (sizes, NaN, negative values).
-    columnDistancesToMean(values, nRows, nColumns);
-    std::vector<double> dist(nColumns, 0.0);
+std::vector<double> columnDistancesToMedian(const std::vector<double>& values, std::size_t nRows, std::size_t nColumns,
+                                            double epsilon) {
+    // Validates the table as the mean rule does (sizes, NaN, negative values).
+    columnDistancesToMean(values, nRows, nColumns, epsilon);
+    std::vector<double> dist(nColumns, 0.0), row(nColumns), sorted(nColumns);
     for (std::size_t r = 0; r < nRows; ++r) {
-        double m = 0.0;
-        for (std::size_t c = 0; c < nColumns; ++c) m += values[r * nColumns + c];
-        m /= double(nColumns);
-        if (m <= 0.0) continue;
-        for (std::size_t c = 0; c < nColumns; ++c) {
-            const double d = (values[r * nColumns + c] - m) / m;
-            dist[c] += d * d;
-        }
+        for (std::size_t c = 0; c < nColumns; ++c) row[c] = std::log(epsilon + values[r * nColumns + c]);
+        sorted = row;
+        std::sort(sorted.begin(), sorted.end());
+        const double med = nColumns % 2 ? sorted[nColumns / 2] : 0.5 * (sorted[nColumns / 2 - 1] + sorted[nColumns / 2]);
+        for (std::size_t c = 0; c < nColumns; ++c) dist[c] += (row[c] - med) * (row[c] - med);
     }
     return dist;
 }
@@ -57,16 +55,16 @@ std::vector<double> columnRelativeDistancesToMean(const std::vector<double>& val
 std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std::vector<double>& anisotropic,
                                               AzimuthRule rule) {
     return rule == AzimuthRule::LogMean ? columnDistancesToMean(anisotropic, grid.nTheta_h(), grid.nPhi_h())
-                                        : columnRelativeDistancesToMean(anisotropic, grid.nTheta_h(), grid.nPhi_h());
+                                        : columnDistancesToMedian(anisotropic, grid.nTheta_h(), grid.nPhi_h());
 }
 
 AzimuthRule parseAzimuthRule(const std::string& word) {
     if (word == "log-mean") return AzimuthRule::LogMean;
-    if (word == "relative-mean") return AzimuthRule::RelativeMean;
-    throw ValueError("azimuth rule '" + word + "' is not one of log-mean, relative-mean");
+    if (word == "log-median") return AzimuthRule::LogMedian;
+    throw ValueError("azimuth rule '" + word + "' is not one of log-mean, log-median");
 }
 
-const char* azimuthRuleName(AzimuthRule rule) { return rule == AzimuthRule::LogMean ? "log-mean" : "relative-mean"; }
+const char* azimuthRuleName(AzimuthRule rule) { return rule == AzimuthRule::LogMean ? "log-mean" : "log-median"; }
 
 namespace {
 
@@ -96,17 +94,17 @@ std::size_t characteristicSubspaceIndex(const AngularGrid& grid, const std::vect
 
 std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector<double>& anisotropic) {
     const std::vector<double> dl = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::LogMean);
-    const std::vector<double> dr = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::RelativeMean);
+    const std::vector<double> dr = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::LogMedian);
     const std::size_t il = argmin(dl), ir = argmin(dr);
     std::string s = "phi* candidates (distance of each anisotropic-slice column to the mean column):\n"
-                    "  phi_h deg   log-mean   relative-mean\n";
+                    "  phi_h deg   log-mean   log-median\n";
     char buf[128];
     for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip) {
-        std::snprintf(buf, sizeof buf, "  %9.6g %10.4g%s %12.4g%s\n", radToDeg(grid.phi_h[ip]), dl[ip], ip == il ? "*" : " ",
+        std::snprintf(buf, sizeof buf, "  %9.6g %10.4g%s %10.4g%s\n", radToDeg(grid.phi_h[ip]), dl[ip], ip == il ? "*" : " ",
                       dr[ip], ip == ir ? "*" : " ");
         s += buf;
     }
-    std::snprintf(buf, sizeof buf, "  * = chosen: log-mean (the paper's rule) %.6g deg, relative-mean %.6g deg\n",
+    std::snprintf(buf, sizeof buf, "  * = chosen: log-mean (the paper's rule) %.6g deg, log-median %.6g deg\n",
                   radToDeg(grid.phi_h[il]), radToDeg(grid.phi_h[ir]));
     s += buf;
     return s;

@@ -82,7 +82,11 @@ std::vector<double> composeInternal(const AngularGrid& grid, const std::vector<d
             }
             for (std::size_t ip = 0; ip < np; ++ip) {
                 double v = ba[grid.anisoIndex(j, ip)];
-                if (w > 0.0) v = (1.0 - w) * v + w * ba[grid.anisoIndex(j + 1, ip)];
+                if (w > 0.0) {
+                    // Geometric between rows: a lobe falls off exponentially in θh.
+                    const double v1 = ba[grid.anisoIndex(j + 1, ip)];
+                    v = v > 0.0 && v1 > 0.0 ? std::exp((1.0 - w) * std::log(v) + w * std::log(v1)) : (1.0 - w) * v + w * v1;
+                }
                 a[ip] = v - f0;
             }
             const double den = std::max(a[phiStarIndex], guard);

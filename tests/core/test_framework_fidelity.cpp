@@ -275,7 +275,7 @@ TEST_CASE("internal composition halves the large-theta_d error of an analytic GG
     }
 }
 
-TEST_CASE("presets: the internal composition holds across theta_d, sparkle no worse", "[framework][presets][slow]") {
+TEST_CASE("presets: the internal composition holds across theta_d; sparkle no worse", "[framework][presets][slow]") {
     std::printf("aligned presets, 32 px, seed 7: mean rel. BRDF error of shift at theta_d 0/15/30/45/60, typical "
                 "fidelity factor, fidelity in band\n");
     for (const char* name : kAligned) {
@@ -312,13 +312,13 @@ TEST_CASE("presets: the internal composition holds across theta_d, sparkle no wo
 }
 
 TEST_CASE("presets: colour-true shifting keeps the highlight's colour", "[framework][presets][slow]") {
-    // The anisotropic highlight: θh 15–35° at φh = 90°, all θd; chromaticity (r, g) of each
-    // image's mean RGB against the reference's, mean Euclidean distance.
+    // The anisotropic highlight: θh 15–35° at φh 60–120°, all θd; chromaticity (r, g) of each
+    // image's mean RGB against the reference's, mean Euclidean distance. (At 32 px, seed 7,
+    // violet-interference's φ* is 90° itself, where every method reproduces the slice exactly,
+    // hence the azimuth band around it.)
     for (const char* name : {"aligned-gold", "aligned-violet-interference"}) {
         const Coating& c = synthCoating(name, 32, 7, true);
         const AngularGrid& g = c.grid;
-        const long ip = AngularGrid::findIndex(g.phi_h, degToRad(90.0));
-        REQUIRE(ip >= 0);
         const auto refRgb = fullBrdfRgb(c);
         auto chromaError = [&](const Coating& rec, double* redRec, double* redRef) {
             const auto rgb = fullBrdfRgb(rec);
@@ -327,8 +327,11 @@ TEST_CASE("presets: colour-true shifting keeps the highlight's colour", "[framew
             for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih) {
                 const double th = radToDeg(g.theta_h[ih]);
                 if (th < 15.0 - 1e-9 || th > 35.0 + 1e-9) continue;
-                for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
-                    const std::size_t i = g.fullIndex(ih, id, std::size_t(ip));
+                for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+                    for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+                    const double ph = radToDeg(g.phi_h[ip]);
+                    if (ph < 60.0 - 1e-9 || ph > 120.0 + 1e-9) continue;
+                    const std::size_t i = g.fullIndex(ih, id, ip);
                     const auto& a = rgb[i];
                     const auto& b = refRgb[i];
                     const double sa = a[0] + a[1] + a[2], sb = b[0] + b[1] + b[2];
@@ -365,14 +368,14 @@ TEST_CASE("presets: colour-true shifting keeps the highlight's colour", "[framew
     }
 }
 
-TEST_CASE("presets: the relative-mean phi* rule picks a better phi* than the paper's", "[framework][presets][slow]") {
+TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper's", "[framework][presets][slow]") {
     // Every aligned preset × 3 seeds × 2 tile sizes: the full-set error of the composition with
     // the characteristic slice taken at each of the 24 azimuths (the shift's images have the
     // composed mean exactly when no cell is capped, so this is the shift's BRDF error).
     double rankLog = 0.0, rankRel = 0.0, errLog = 0.0, errRel = 0.0, errBest = 0.0;
     int n = 0;
     std::printf("phi* sensitivity (paper composition): preset size seed | best | log-mean rule deg, rank, error | "
-                "relative-mean rule deg, rank, error\n");
+                "log-median rule deg, rank, error\n");
     for (const char* name : kAligned)
         for (int size : {24, 32})
             for (std::uint64_t seed : {7u, 11u, 13u}) {
@@ -387,7 +390,7 @@ TEST_CASE("presets: the relative-mean phi* rule picks a better phi* than the pap
                     return 1 + std::count_if(err.begin(), err.end(), [&](double e) { return e < err[k]; });
                 };
                 const std::size_t kl = characteristicAzimuthIndex(g, ba, AzimuthRule::LogMean);
-                const std::size_t kr = characteristicAzimuthIndex(g, ba, AzimuthRule::RelativeMean);
+                const std::size_t kr = characteristicAzimuthIndex(g, ba, AzimuthRule::LogMedian);
                 const double best = *std::min_element(err.begin(), err.end());
                 std::printf("  %-28s %2d %2d | %.3f | %5.0f %2ld %.3f | %5.0f %2ld %.3f\n", name, size, int(seed), best,
                             radToDeg(g.phi_h[kl]), long(rank(kl)), err[kl], radToDeg(g.phi_h[kr]), long(rank(kr)), err[kr]);
@@ -398,7 +401,7 @@ TEST_CASE("presets: the relative-mean phi* rule picks a better phi* than the pap
                 errBest += best;
                 ++n;
             }
-    std::printf("  mean over %d: best %.3f; log-mean rank %.1f error %.3f; relative-mean rank %.1f error %.3f\n", n,
+    std::printf("  mean over %d: best %.3f; log-mean rank %.1f error %.3f; log-median rank %.1f error %.3f\n", n,
                 errBest / n, rankLog / n, errLog / n, rankRel / n, errRel / n);
     CHECK(errRel < 0.5 * errLog);
     CHECK(rankRel < rankLog);

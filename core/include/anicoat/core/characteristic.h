@@ -23,10 +23,11 @@ inline constexpr double kCharacteristicLogEpsilon = 1e-3;
 std::vector<double> columnDistancesToMean(const std::vector<double>& values, std::size_t nRows, std::size_t nColumns,
                                           double epsilon = kCharacteristicLogEpsilon);
 
-// Distance of each column from the mean column in relative linear terms:
-// Σ_θh ((B(θh, φ) − m(θh)) / m(θh))², m the row mean (rows with m = 0 add nothing).
-std::vector<double> columnRelativeDistancesToMean(const std::vector<double>& values, std::size_t nRows,
-                                                  std::size_t nColumns);
+// Distance of each column from the median column on the same log scale:
+// Σ_θh (log(ε + B(θh, φ)) − median_φ log(ε + B(θh, φ)))² (median of an even count: the mean of
+// the two middle values).
+std::vector<double> columnDistancesToMedian(const std::vector<double>& values, std::size_t nRows, std::size_t nColumns,
+                                            double epsilon = kCharacteristicLogEpsilon);
 
 // Which distance picks φ* from the anisotropic slice (the only thing phase 1 of a capture knows).
 enum class AzimuthRule {
@@ -34,17 +35,18 @@ enum class AzimuthRule {
     // coatings it picks an azimuth on the flank of the highlight, ranked 17th–19th of 24 by the
     // full-set error of the composition (docs/framework.md, φ* sensitivity).
     LogMean,
-    // The same mean-column rule on relative linear differences (columnRelativeDistancesToMean):
-    // the highlight's flanks are far from the row mean in linear terms, so the choice moves to the
-    // broad off-highlight plateau where the composition error is near its minimum.
-    RelativeMean,
+    // The column closest to the median column (columnDistancesToMedian). An aligned coating's
+    // highlight covers a minority of the azimuths, so the mean column lies between highlight and
+    // plateau (and the mean rule picks the highlight's flank), while the median column is the
+    // plateau, where the composition error is near its minimum.
+    LogMedian,
 };
 
 std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std::vector<double>& anisotropic,
                                               AzimuthRule rule);
 std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
                                        AzimuthRule rule);
-// "log-mean" | "relative-mean"; ValueError naming the accepted words otherwise.
+// "log-mean" | "log-median"; ValueError naming the accepted words otherwise.
 AzimuthRule parseAzimuthRule(const std::string& word);
 const char* azimuthRuleName(AzimuthRule rule);
 
