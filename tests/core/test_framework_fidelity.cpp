@@ -373,6 +373,7 @@ TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper'
     // the characteristic slice taken at each of the 24 azimuths (the shift's images have the
     // composed mean exactly when no cell is capped, so this is the shift's BRDF error).
     double rankLog = 0.0, rankRel = 0.0, errLog = 0.0, errRel = 0.0, errBest = 0.0;
+    double intLog = 0.0, intMed = 0.0, intBest = 0.0, intWorst = 0.0, paperWorst = 0.0;
     int n = 0;
     std::printf("phi* sensitivity (paper composition): preset size seed | best | log-mean rule deg, rank, error | "
                 "log-median rule deg, rank, error\n");
@@ -383,9 +384,13 @@ TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper'
                 const AngularGrid& g = c.grid;
                 const auto ba = anisotropicBrdf(c);
                 const auto ref = fullBrdf(c);
-                std::vector<double> err(g.nPhi_h());
-                for (std::size_t k = 0; k < g.nPhi_h(); ++k)
+                std::vector<double> err(g.nPhi_h()), errInt(g.nPhi_h());
+                CompositionOptions internal;
+                internal.rule = CompositionRule::Internal;
+                for (std::size_t k = 0; k < g.nPhi_h(); ++k) {
                     err[k] = mean(errorByThetaD(g, composeBrdf(g, subspace(g, ref, k), ba, k), ref));
+                    errInt[k] = mean(errorByThetaD(g, composeBrdf(g, subspace(g, ref, k), ba, k, internal), ref));
+                }
                 auto rank = [&](std::size_t k) {
                     return 1 + std::count_if(err.begin(), err.end(), [&](double e) { return e < err[k]; });
                 };
@@ -399,10 +404,38 @@ TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper'
                 errLog += err[kl];
                 errRel += err[kr];
                 errBest += best;
+                intLog += errInt[kl];
+                intMed += errInt[kr];
+                intBest += *std::min_element(errInt.begin(), errInt.end());
+                intWorst += *std::max_element(errInt.begin(), errInt.end());
+                paperWorst += *std::max_element(err.begin(), err.end());
                 ++n;
             }
     std::printf("  mean over %d: best %.3f; log-mean rank %.1f error %.3f; log-median rank %.1f error %.3f\n", n,
                 errBest / n, rankLog / n, errLog / n, rankRel / n, errRel / n);
+    std::printf("  worst candidate %.3f; internal composition: best %.3f, worst %.3f, log-mean rule %.3f, log-median "
+                "rule %.3f\n",
+                paperWorst / n, intBest / n, intWorst / n, intLog / n, intMed / n);
     CHECK(errRel < 0.5 * errLog);
     CHECK(rankRel < rankLog);
+}
+
+TEST_CASE("grids agree within the format's 1e-6 deg, and the composition guard is near-absolute",
+          "[framework][compare][composition]") {
+    AngularGrid a = AngularGrid::paperDefault(), b = a;
+    b.theta_d[1] = degToRad(14.999999999999998);
+    CHECK(gridsAgree(a, b));
+    b.theta_d[1] = degToRad(15.00001);
+    CHECK_FALSE(gridsAgree(a, b));
+    b = a;
+    b.phi_h.pop_back();
+    CHECK_FALSE(gridsAgree(a, b));
+    // A φ* cell 10⁻⁶ of the slice maximum is data, not a hole: it is not guarded (the former
+    // relative floor of 10⁻⁴ raised it); an exactly black one is.
+    const AngularGrid g = AngularGrid::uniformDeg(3, 10.0, 2, 15.0, 4, 90.0, 90.0);
+    std::vector<double> ba(g.nTheta_h() * g.nPhi_h(), 1.0);
+    ba[g.anisoIndex(2, 1)] = 1e-6;
+    CHECK(guardedCompositionRows(g, ba, 1) == 0);
+    ba[g.anisoIndex(2, 1)] = 0.0;
+    CHECK(guardedCompositionRows(g, ba, 1) == 1);
 }
