@@ -19,6 +19,7 @@
 #include "anicoat/app/scene.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/averaging.h"
+#include "anicoat/core/characteristic.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
@@ -37,6 +38,33 @@ using nlohmann::json;
 namespace {
 
 // --- Fig. 10: the captured slices ----------------------------------------------------------------
+
+// φ* candidates: each column's distance to the mean (the paper's rule) and to the median column
+// of the anisotropic slice (characteristic.h), each scaled to its largest value.
+plot::LineChart azimuthCandidatesChart(const AngularGrid& g, const std::vector<double>& ba) {
+    plot::LineChart chart;
+    chart.title = "φ* candidates";
+    chart.xLabel = "φh [°]";
+    chart.yLabel = "distance / max";
+    std::size_t colour = 0;
+    for (AzimuthRule rule : {AzimuthRule::LogMean, AzimuthRule::LogMedian}) {
+        const std::vector<double> d = azimuthCandidateDistances(g, ba, rule);
+        const double top = std::max(*std::max_element(d.begin(), d.end()), 1e-300);
+        const std::size_t pick = characteristicAzimuthIndex(g, ba, rule);
+        plot::Series s;
+        s.label = std::string(azimuthRuleName(rule)) + " (min " + std::to_string(int(std::lround(radToDeg(g.phi_h[pick])))) + "°)";
+        s.color = plot::seriesColor(colour++);
+        s.style = plot::SeriesStyle::LineAndPoints;
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+            s.x.push_back(radToDeg(g.phi_h[ip]));
+            s.y.push_back(d[ip] / top);
+        }
+        chart.series.push_back(s);
+    }
+    chart.yMin = 0.0;
+    chart.yMax = 1.3;  // room for the legend above the curves
+    return chart;
+}
 
 Image slicesFigure(const Coating& c) {
     const AngularGrid& g = c.grid;
@@ -88,6 +116,7 @@ Image slicesFigure(const Coating& c) {
             prof.series.push_back(s);
         }
         if (!prof.series.empty()) panels.push_back(plot::renderLineChart(prof, 420, 330));
+        panels.push_back(plot::renderLineChart(azimuthCandidatesChart(g, ba), 420, 330));
     }
     if (panels.empty()) throw FormatError("coating '" + c.name + "' has neither slice to plot");
     return plot::composeGrid(panels, 3, 12, "Captured slices of " + c.name + " (cf. Filip et al. 2021, Fig. 10)");
