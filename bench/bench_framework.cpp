@@ -102,18 +102,17 @@ int main() {
     const std::vector<std::array<double, 3>> bcRgb = characteristicBrdfRgb(c);
     CompositionOptions internal;
     internal.rule = CompositionRule::Internal;
-    const double paperPathMs = bench::medianMs(5, [&] {
-        const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar));
-        materializeShiftInto(s, tp, reused);
-    });
-    const double newPathMs = bench::medianMs(5, [&] {
-        ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
-        colourTrueGains(tn, bcRgb);
-        materializeShiftInto(s, tn, reused);
-    });
-    const double paperPathMs2 = bench::medianMs(5, [&] {
-        const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar));
-        materializeShiftInto(s, tp, reused);
+    // Round by round (one call of each per round), so that load changes hit both alike.
+    const std::vector<bench::RoundResult> paths = bench::roundsMs(9, {
+        [&] {
+            const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar));
+            materializeShiftInto(s, tp, reused);
+        },
+        [&] {
+            ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+            colourTrueGains(tn, bcRgb);
+            materializeShiftInto(s, tn, reused);
+        },
     });
     const double internalComposeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar, internal); });
     ShiftTable tc = buildShiftTable(g, bc, b);
@@ -138,10 +137,13 @@ int main() {
     bench::report("colourTrueGains (2160 cells)", gainsMs, "one pass over 2160 cells", passMs);
     bench::report("materializeShift colour-true (new set)", colourNewMs, "scaled copy into new buffers", freshMs);
     bench::report("materializeShift colour-true (new set)", colourNewMs, "scaled copy, same bytes, 1 thread", copyMs);
-    const double paperBest = std::min(paperPathMs, paperPathMs2);
-    std::printf("  table + materialization into the set: paper %.1f / %.1f ms, internal + colour-true %.1f ms: "
-                "%.2fx of the paper's (target 1.2x: %s)\n",
-                paperPathMs, paperPathMs2, newPathMs, newPathMs / paperBest, newPathMs <= 1.2 * paperBest ? "yes" : "NO");
+    bench::report("table + materializeShiftInto, paper", paths[0].medianMs, "scaled copy, same bytes, 1 thread", copyMs);
+    bench::report("table + materializeShiftInto, internal+colour", paths[1].medianMs, "paper path, same rounds",
+                  paths[0].medianMs, paths[1].medianRatioToFirst);
+    bench::report("table + materializeShiftInto, internal+colour", paths[1].medianMs, "scaled copy, same bytes, 1 thread",
+                  copyMs);
+    std::printf("  internal composition + colour-true within 1.2x of the paper's path (median round ratio %.2f): %s\n",
+                paths[1].medianRatioToFirst, paths[1].medianRatioToFirst <= 1.2 ? "yes" : "NO");
     std::printf("  removeLowFrequencies, 90 tiles, cut-off 4: %.1f ms (%.2f ms per tile)\n", lowMs, lowMs / 90.0);
     return 0;
 }
