@@ -50,3 +50,23 @@ TEST_CASE("characteristic azimuth rejects bad tables", "[characteristic]") {
     CHECK_THROWS_AS(characteristicAzimuthIndex(g, {1.0, 2.0, 3.0}), ValueError);
     CHECK_THROWS_WITH(characteristicAzimuthIndex(g, {1.0, -2.0, 3.0, 4.0}), Catch::Contains("negative"));
 }
+
+TEST_CASE("the log-median rule picks the plateau column, the log-mean rule the highlight's flank",
+          "[characteristic]") {
+    // 2 rows x 8 columns: a highlight of 100 on column 1 with flanks of 10 on columns 0 and 2, a
+    // plateau of 1 elsewhere. The mean column sits between flank and plateau; the median is the
+    // plateau.
+    const AngularGrid g = AngularGrid::uniformDeg(2, 5, 1, 15, 8, 45, 90);
+    std::vector<double> v = {
+        10.0, 100.0, 10.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+        10.0, 100.0, 10.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+    };
+    CHECK(characteristicAzimuthIndex(g, v, AzimuthRule::LogMean) == 0);
+    CHECK(characteristicAzimuthIndex(g, v, AzimuthRule::LogMedian) == 3);
+    const auto d = columnDistancesToMedian(v, 2, 8);
+    CHECK(d[3] == 0.0);
+    CHECK(d[1] > d[0]);
+    CHECK(parseAzimuthRule("log-median") == AzimuthRule::LogMedian);
+    CHECK_THROWS_AS(parseAzimuthRule("median"), ValueError);
+    CHECK_THAT(describeAzimuthCandidates(g, v), Catch::Contains("log-median 135 deg"));
+}

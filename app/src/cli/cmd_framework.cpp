@@ -129,7 +129,7 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         std::printf(", phi* = %.6g deg, %s composition\n", out.provenance["reconstruction"]["phi_star_deg"].get<double>(),
                     compositionName(o.composition.rule));
         if (s.guardedRows > 0)
-            std::fprintf(stderr, "warning: %zu theta_h rows have B_A(theta_h, phi*) below the composition guard (%.3g x the "
+            std::fprintf(stderr, "warning: %zu theta_h row(s) have B_A(theta_h, phi*) below the composition guard (%.3g x the "
                         "slice maximum); their ratios were limited\n",
                         s.guardedRows, kCompositionRelativeFloor);
         if (!r->tableOut.empty()) {
