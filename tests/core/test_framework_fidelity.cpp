@@ -26,6 +26,7 @@
 #include "anicoat/core/reconstruct.h"
 #include "anicoat/core/shift_table.h"
 #include "anicoat/core/synth.h"
+#include "common/temp_dir.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;
@@ -119,8 +120,8 @@ void printRow(const char* what, const std::vector<double>& e) {
 
 TEST_CASE("the shift table file equals the in-memory table", "[framework][table]") {
     const Coating& c = synthCoating("aligned-gold", 24, 7, false);
-    const fs::path dir = fs::temp_directory_path() / "anicoat_test_shift_table";
-    fs::create_directories(dir);
+    test::TempDir tmp("shift-table");
+    const fs::path dir = tmp.path();
     for (bool colour : {false, true}) {
         Coating in = c;
         // One black φ* cell so that a row is guarded and the flag travels too.
@@ -155,7 +156,6 @@ TEST_CASE("the shift table file equals the in-memory table", "[framework][table]
         bad << "cell,theta_h_index,theta_d_index,phi_h_index,source_theta_h_index,gain,capped,guarded\n0,0,0,0,x,1,0,0\n";
     }
     CHECK_THROWS_WITH(loadShiftTableCsv(dir / "bad.csv", c.grid), Catch::Contains("line 2"));
-    fs::remove_all(dir);
 }
 
 TEST_CASE("--phi-star moves the exactly reproduced column to the chosen azimuth", "[framework][phistar]") {
