@@ -115,6 +115,8 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         o.validate();
         if (!r->tableOut.empty() && o.method != ReconstructMethod::Shift)
             throw ValueError("--table-out needs --method shift (the other methods have no shift table)");
+        if (o.colourTrue && o.method != ReconstructMethod::Shift)
+            throw ValueError("--colour-true needs --method shift (weight keeps the composed colour already)");
         LoadOptions lo;
         lo.loadFull = false;
         Coating input = loadCoating(r->in, lo);
