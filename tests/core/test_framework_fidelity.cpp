@@ -158,7 +158,7 @@ TEST_CASE("the shift table file equals the in-memory table", "[framework][table]
     CHECK_THROWS_WITH(loadShiftTableCsv(dir / "bad.csv", c.grid), Catch::Contains("line 2"));
 }
 
-TEST_CASE("--phi-star moves the exactly reproduced column to the chosen azimuth", "[framework][phistar]") {
+TEST_CASE("the phi* override (--phi-star) moves the exactly reproduced column to the chosen azimuth", "[framework][phistar]") {
     const Coating& c = synthCoating("aligned-gold", 24, 7, false);
     const AngularGrid& g = c.grid;
     const std::size_t recorded = characteristicPhiIndex(c);
