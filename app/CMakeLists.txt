@@ -20,6 +20,7 @@ add_library(anicoat_render
   src/render/coating_renderer.cpp
   src/render/gl_api.cpp
   src/render/scene.cpp
+  src/render/scene_file.cpp
   src/render/shader_library.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp
 )
@@ -65,13 +66,14 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL)
 add_library(anicoat_view
   src/view/edit_pipeline.cpp
   src/view/orbit_camera.cpp
+  src/view/slice_plots.cpp
   src/view/view_display.cpp
   src/view/view_script.cpp
   src/view/view_state.cpp
   src/view/viewer_session.cpp
 )
 target_include_directories(anicoat_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/view)
-target_link_libraries(anicoat_view PUBLIC anicoat_render anicoat_core PRIVATE anicoat_warnings)
+target_link_libraries(anicoat_view PUBLIC anicoat_render anicoat_core PRIVATE anicoat_fit anicoat_warnings)
 add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp)
 target_link_libraries(anicoat-view PRIVATE anicoat_view PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::OpenGL
   CLI11::CLI11 ${CMAKE_DL_LIBS} anicoat_warnings)

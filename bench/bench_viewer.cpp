@@ -16,6 +16,7 @@
 #include "app/test_coating.h"
 #include "app/window_target.h"
 #include "bench_util.h"
+#include "slice_plots.h"
 #include "viewer_session.h"
 
 using namespace anicoat;
@@ -82,6 +83,14 @@ int main() {
     const double editMs = bench::medianMs(21, edit);
     std::printf("edit alone (slice + composition + shift table + upload): %.3f ms wall, %.3f ms CPU\n", editMs,
                 medianCpuMs(21, edit));
+    // The live plots follow every edit: the model's remapped slice, the residual and the ranges
+    // (SlicePlotCache; drawing them is ImGui's vertex work, not measured here).
+    SlicePlotCache plots;
+    const auto editPlots = [&] {
+        edit();
+        plots.update(s.coating()->grid, &s.coating()->anisotropic->values, s.params());
+    };
+    bench::report("edit + slice plots update", bench::medianMs(21, editPlots), "edit alone", bench::medianMs(21, edit));
 
     // One frame of a window of winW × winH whose view renders at w × h.
     const auto measure = [&](int w, int h, const char* what, bool dragging, int winW, int winH) {

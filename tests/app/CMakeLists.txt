@@ -15,7 +15,11 @@ anicoat_test(anicoat_viewer_tests
   test_viewer_units.cpp
   test_viewer_session.cpp
   test_viewer_window.cpp
+  x11_keys.cpp
   LIBS anicoat_view anicoat_headless anicoat_render anicoat_core
 )
 target_include_directories(anicoat_viewer_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-add_dependencies(anicoat_viewer_tests anicoat-view)
+# Xlib: the window tests send key events to the viewer's window (a fast Ctrl+Z).
+find_package(X11 REQUIRED)
+target_link_libraries(anicoat_viewer_tests PRIVATE X11::X11)
+add_dependencies(anicoat_viewer_tests anicoat-view anicoat)

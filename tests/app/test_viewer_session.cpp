@@ -2,11 +2,16 @@
 // undo, comparison, screenshots, and bad input that leaves the previous state in place.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <fstream>
 
 #include <GL/glcorearb.h>
+#include <glm/geometric.hpp>
 
 #include "anicoat/app/headless_context.h"
+#include "anicoat/app/scene.h"
+#include "anicoat/app/scene_file.h"
+#include "anicoat/core/angles.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
@@ -204,4 +209,151 @@ TEST_CASE("Viewer session: a reduced drag frame is presented scaled up to the wi
     REQUIRE(s.renderViews(kWinW, kWinH));
     REQUIRE(s.present(fbo, kWinW, kWinH));
     CHECK(window() == full);
+}
+
+TEST_CASE("Viewer session: params come from the coating's file, the demo's params folder, or a fit", "[viewer][gpu]") {
+    test::TempDir dir("viewer-params");
+    ViewerSession& s = fixture().session;
+    const Coating c = test::analyticCoating(16);
+    // The demo's layout: coatings/NAME and params/NAME.json beside it.
+    saveCoating(c, dir / "demo" / "coatings" / "c1");
+    AnisoModelParams file = initialParams(c);
+    file.muPhi2 = degToRad(33.0);
+    std::filesystem::create_directories(dir / "demo" / "params");
+    saveParams(dir / "demo" / "params" / "c1.json", file);
+    CHECK(findParamsFor(dir / "demo" / "coatings" / "c1") == dir / "demo" / "params" / "c1.json");
+    s.openCoating(dir / "demo" / "coatings" / "c1");
+    CHECK(s.paramsOrigin() == ParamsOrigin::Loaded);
+    CHECK(s.paramsFile() == dir / "demo" / "params" / "c1.json");
+    CHECK(radToDeg(s.params().muPhi2) == Approx(33.0));
+    // DIR/params.json wins over the demo's file.
+    saveParams(dir / "demo" / "coatings" / "c1" / "params.json", initialParams(c));
+    CHECK(findParamsFor(dir / "demo" / "coatings" / "c1") == dir / "demo" / "coatings" / "c1" / "params.json");
+
+    // No params anywhere: the coating's own fit, not the model's defaults.
+    saveCoating(c, dir / "plain");
+    CHECK(findParamsFor(dir / "plain").empty());
+    s.openCoating(dir / "plain");
+    CHECK(s.paramsOrigin() == ParamsOrigin::Fitted);
+    CHECK(s.history().empty());
+    CHECK_FALSE(s.params() == initialParams(c));
+    const AnisoModelParams fitted = s.params();
+
+    // The modes that read the model.
+    s.setMode(RenderMode::Shift);
+    CHECK_FALSE(s.modelInUse());
+    s.setAnisotropySource({AnisotropySource::Kind::Model, 0});
+    CHECK(s.modelInUse());
+    s.setAnisotropySource({AnisotropySource::Kind::Own, 0});
+    s.setMode(RenderMode::Parametric);
+    CHECK(s.modelInUse());
+
+    // Edit, undo back to the fit, redo the edit; Fit again is one more undo step.
+    const Image atFit = render(s);
+    s.editParam("muPhi2Deg", "200");
+    CHECK(s.paramsOrigin() == ParamsOrigin::Edited);
+    const Image edited = render(s);
+    CHECK(maxAbsDiff(atFit, edited) > 1e-3);
+    REQUIRE(s.undo());
+    CHECK(s.paramsOrigin() == ParamsOrigin::Fitted);
+    CHECK(s.params() == fitted);
+    REQUIRE(s.redo());
+    CHECK_FALSE(s.redo());
+    CHECK(maxAbsDiff(edited, render(s)) == 0.0);
+    s.fitParams();
+    CHECK(s.paramsOrigin() == ParamsOrigin::Fitted);
+    CHECK(s.history().size() == 2);
+    CHECK(maxAbsDiff(edited, render(s)) > 1e-3);
+    // A coating without an anisotropic slice cannot be fitted; nothing changes.
+    Coating iso = c;
+    iso.anisotropic.reset();
+    s.setCoating(iso);
+    CHECK(s.paramsOrigin() == ParamsOrigin::Defaults);
+    CHECK_THROWS_AS(s.fitParams(), ValueError);
+}
+
+TEST_CASE("Viewer session: the mesh's defaults (car alignment 90) are the command line's", "[viewer][gpu]") {
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    s.settings().alignmentDeg = 17.0;
+    s.setMesh("car");
+    const ShadingSettings d = defaultSettings(loadSceneMesh("car"));
+    CHECK(s.settings().alignmentDeg == d.alignmentDeg);
+    CHECK(s.settings().alignmentDeg == 90.0);
+    CHECK(s.settings().metresPerUnit == d.metresPerUnit);
+    const CameraPose p = s.viewPose(1.5);
+    CHECK(glm::length(p.eye - d.camera.eye) < 1e-9);
+    // Auto exposure on the first full frame, as `anicoat render` without --exposure.
+    CHECK(s.autoExposurePending());
+    REQUIRE(s.renderFrame(kViewW, kViewH));
+    CHECK_FALSE(s.autoExposurePending());
+    CHECK(s.exposureEv == Approx(autoExposureEv(s.renderer().readPixels(0))));
+    s.setMesh("sphere");
+}
+
+TEST_CASE("Viewer session: a narrow view moves the camera back so the framed sphere fits across", "[viewer][gpu]") {
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    s.setMesh("sphere");
+    const CameraPose wide = s.viewPose(1.6);
+    CHECK(glm::length(wide.eye - s.camera().pose().eye) == 0.0);
+    const double a = degToRad(wide.fovYDeg) / 2, d = glm::length(wide.eye - wide.target);
+    const double radius = d * std::sin(a);  // the sphere that just fills the vertical field of view
+    for (double aspect : {0.9, 0.5, 0.25}) {
+        const CameraPose p = s.viewPose(aspect);
+        const double b = std::atan(aspect * std::tan(a));
+        INFO("aspect " << aspect);
+        CHECK(radius / glm::length(p.eye - p.target) == Approx(std::sin(b)).epsilon(1e-9));
+        CHECK(glm::length(glm::normalize(p.eye - p.target) - glm::normalize(wide.eye - wide.target)) < 1e-12);
+    }
+}
+
+TEST_CASE("Viewer session: the scene file holds what was rendered and reads back", "[viewer][gpu]") {
+    test::TempDir dir("viewer-scenefile");
+    ViewerSession& s = fixture().session;
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    s.openCoating(dir / "coat");
+    s.setMode(RenderMode::Parametric);
+    s.settings().alignmentDeg = 25.0;
+    s.setExposure(0.5);
+    s.camera().orbit(30.0, 5.0);
+    REQUIRE(s.renderFrame(kViewW, kViewH));
+    s.saveScene(dir / "scene.json");
+    const SceneFile f = loadSceneFile(dir / "scene.json");
+    CHECK(f.coating == std::filesystem::absolute(dir / "coat").lexically_normal());
+    CHECK(f.mode == RenderMode::Parametric);
+    REQUIRE(f.model);
+    CHECK(*f.model == s.params());
+    CHECK(f.settings.alignmentDeg == 25.0);
+    CHECK(f.exposureEv == 0.5);
+    CHECK(f.width == kViewW);
+    CHECK(f.height == kViewH);
+    CHECK(glm::length(f.settings.camera.eye - s.renderedPose().eye) == 0.0);
+    CHECK(f.settings.light.position == s.settings().light.position);
+    // Rendered headless, it is the session's frame.
+    const Image again = renderSceneFile(f, kViewW, kViewH, HeadlessContext::getProcAddress());
+    CHECK(maxAbsDiff(again, s.frame()) < 1e-5);
+
+    // Bad files name the file and the field.
+    nlohmann::json j = sceneToJson(f);
+    j["camera"].erase("eye");
+    try {
+        sceneFromJson(j, dir.path(), "s.json");
+        FAIL("no error");
+    } catch (const FormatError& e) {
+        CHECK(std::string(e.what()).find("s.json: camera.eye") != std::string::npos);
+    }
+    j = sceneToJson(f);
+    j["mode"]["name"] = "sparkly";
+    CHECK_THROWS_AS(sceneFromJson(j, dir.path(), "s.json"), FormatError);
+    j = sceneToJson(f);
+    j["version"] = 7;
+    CHECK_THROWS_WITH(sceneFromJson(j, dir.path(), "s.json"), Catch::Contains("version"));
+    j = sceneToJson(f);
+    j["mode"].erase("model");
+    CHECK_THROWS_WITH(sceneFromJson(j, dir.path(), "s.json"), Catch::Contains("parametric needs"));
+    // Relative paths are read against the scene file's folder.
+    j = sceneToJson(f);
+    j["coating"]["dir"] = "coat";
+    CHECK(sceneFromJson(j, dir.path(), "s.json").coating == dir / "coat");
 }

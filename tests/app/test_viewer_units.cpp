@@ -13,6 +13,7 @@
 #include "common/temp_dir.h"
 #include "edit_pipeline.h"
 #include "orbit_camera.h"
+#include "slice_plots.h"
 #include "view_script.h"
 #include "view_state.h"
 
@@ -241,4 +242,77 @@ TEST_CASE("Drag-time sphere tessellation follows the render height", "[viewer]")
     CHECK(dragSphereSegments(400) == 128);
     CHECK(dragSphereSegments(800) == 192);
     CHECK(dragSphereSegments(100000) == 192);
+}
+
+TEST_CASE("Edit history redoes what was undone until a new edit", "[viewer]") {
+    EditHistory h;
+    AnisoModelParams a, b, c;
+    b.a2 = 2.0;
+    c.a2 = 3.0;
+    h.push(a);  // a -> b
+    h.push(b);  // b -> c
+    auto u = h.undo(c);
+    REQUIRE(u);
+    CHECK(*u == b);
+    CHECK(h.redoSize() == 1);
+    auto r = h.redo(b);
+    REQUIRE(r);
+    CHECK(*r == c);
+    CHECK(h.size() == 2);
+    CHECK_FALSE(h.redo(c));
+    REQUIRE(h.undo(c));
+    h.push(b);  // a new edit drops the redo side
+    CHECK(h.redoSize() == 0);
+}
+
+TEST_CASE("Viewer scripts parse the workbench actions and reject their bad forms", "[viewer]") {
+    const auto a = parseScript("redo\nfit\nsave-scene s.json\nsleep 1.5\nlayout l.json\n", "/base");
+    REQUIRE(a.size() == 5);
+    CHECK(a[0].verb == ScriptVerb::Redo);
+    CHECK(a[1].verb == ScriptVerb::Fit);
+    CHECK(a[2].verb == ScriptVerb::SaveScene);
+    CHECK(a[2].args[0] == "/base/s.json");
+    CHECK(a[3].numbers[0] == 1.5);
+    CHECK(a[4].verb == ScriptVerb::Layout);
+    CHECK_THROWS_WITH(parseScript("save-scene s.png\n", "/b", "t.txt"), Catch::Contains("t.txt:1"));
+    CHECK_THROWS_WITH(parseScript("sleep -1\n", "/b", "t.txt"), Catch::Contains("0..600"));
+    CHECK_THROWS_AS(parseScript("fit now\n", "/b"), FormatError);
+    CHECK_THROWS_AS(parseScript("layout\n", "/b"), FormatError);
+}
+
+TEST_CASE("Slice plots: the residual is model minus measured, updated only when the params change", "[viewer]") {
+    const Coating c = test::analyticCoating(8);
+    REQUIRE(c.anisotropic);
+    const AngularGrid& g = c.grid;
+    AnisoModelParams p = initialParams(c);
+    SlicePlotCache cache;
+    CHECK(cache.update(g, &c.anisotropic->values, p));
+    CHECK_FALSE(cache.update(g, &c.anisotropic->values, p));
+    const SlicePlots& s = cache.plots();
+    REQUIRE(s.measured.size() == g.nTheta_h() * g.nPhi_h());
+    const auto model = evaluateSliceRemapped(p, g);
+    double sum = 0.0;
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+            const std::size_t i = g.anisoIndex(ih, ip);
+            CHECK(s.measured[i] == Approx(remap(c.anisotropic->values[i], g.theta_h[ih], p.rhoRef)));
+            CHECK(s.residual[i] == Approx(model[i] - s.measured[i]));
+            CHECK(std::fabs(s.residual[i]) <= s.residualMax);
+            CHECK(s.measured[i] >= s.lo);
+            CHECK(s.model[i] <= s.hi);
+            sum += s.residual[i] * s.residual[i];
+        }
+    CHECK(s.rmse == Approx(std::sqrt(sum / s.model.size())));
+    p.muPhi2 += 0.5;
+    CHECK(cache.update(g, &c.anisotropic->values, p));
+    CHECK_FALSE(cache.plots().model == model);
+    // Without a measured slice: the model alone.
+    CHECK(cache.update(g, nullptr, p));
+    CHECK(cache.plots().measured.empty());
+    CHECK(cache.plots().residual.empty());
+    const auto rows = profileRowsOf(19, 4);
+    CHECK(rows.front() == 0);
+    CHECK(rows.size() == 4);
+    CHECK(std::is_sorted(rows.begin(), rows.end()));
+    CHECK(rows.back() <= 9);
 }

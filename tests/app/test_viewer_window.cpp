@@ -9,13 +9,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
+#include <chrono>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/image_io.h"
 #include "app/test_coating.h"
+#include "app/x11_keys.h"
 #include "common/temp_dir.h"
 
 using namespace anicoat;
@@ -40,7 +47,7 @@ public:
         if (m_pid == 0) {
             close(fds[0]);
             const std::string fd = std::to_string(fds[1]);
-            execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "640x480x24", "-nolisten", "tcp",
+            execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "1700x1100x24", "-nolisten", "tcp",
                    static_cast<char*>(nullptr));
             _exit(127);
         }
@@ -77,23 +84,37 @@ const std::string& display() {
     return server.display();
 }
 
-Run runViewer(const test::TempDir& dir, const std::string& script, const std::string& extraArgs = "") {
+std::string readText(const std::filesystem::path& p) {
+    std::ifstream e(p);
+    std::stringstream ss;
+    ss << e.rdbuf();
+    return ss.str();
+}
+
+std::string viewerCommand(const test::TempDir& dir, const std::string& script, const std::string& extraArgs,
+                          const std::string& size);
+
+Run runViewer(const test::TempDir& dir, const std::string& script, const std::string& extraArgs = "",
+              const std::string& size = "320x240") {
+    const std::string cmd = viewerCommand(dir, script, extraArgs, size);
+    Run r;
+    const int raw = std::system(cmd.c_str());
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.stderrText = readText(dir / "stderr.txt");
+    return r;
+}
+
+std::string viewerCommand(const test::TempDir& dir, const std::string& script, const std::string& extraArgs,
+                          const std::string& size) {
     REQUIRE_FALSE(display().empty());  // Xvfb (package xvfb) must be installed
     std::ofstream(dir / "script.txt") << script;
     // detect_leaks=0: under the sanitizer build, LeakSanitizer would turn allocations that Mesa
     // and X keep until exit into a failing status; the viewer's own memory is covered by the
     // in-process session tests.
-    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size 320x240 " +
+    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size " + size + " " +
                             extraArgs + " --script " + (dir / "script.txt").string() + " 2> " +
                             (dir / "stderr.txt").string();
-    Run r;
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    std::ifstream e(dir / "stderr.txt");
-    std::stringstream ss;
-    ss << e.rdbuf();
-    r.stderrText = ss.str();
-    return r;
+    return cmd;
 }
 
 // Background pixels: exactly the viewer's clear colour (any shaded point differs from it).
@@ -161,11 +182,12 @@ TEST_CASE("anicoat-view script: light, edit and alignment change the object and 
                             "screenshot s6.exr\n"
                             "compare diff isotropic\n"
                             "screenshot s7.png\n"
-                            "quit\n");
+                            "quit\n",
+                            "--no-panel");
     INFO(r.stderrText);
     // Two actions failed (the broken coating and the bad mesh): reported, and the session went on.
     CHECK(r.status == 1);
-    CHECK(r.stderrText.find("script.txt:12") != std::string::npos);
+    CHECK(r.stderrText.find("script.txt:12") != std::string::npos);  // the broken coating
     CHECK(r.stderrText.find("script.txt:15") != std::string::npos);
     for (const char* f : {"s0.exr", "s1.exr", "s2.exr", "s3.exr", "s4.exr", "s5.exr", "s6.exr", "s7.png"})
         REQUIRE(std::filesystem::exists(dir / f));
@@ -257,4 +279,316 @@ TEST_CASE("anicoat-view displays what its screenshots hold: exposure, sRGB, spli
         CHECK(worst <= 2.0 / 255.0 + 1e-6);
         CHECK(sum > 0.0);
     }
+}
+
+namespace {
+
+struct ViewRect {
+    int x = 0, y = 0, w = 0, h = 0;
+};
+
+ViewRect rectOf(const nlohmann::json& j, const char* name) {
+    const auto& a = j.at(name);
+    return {a[0].get<int>(), a[1].get<int>(), a[2].get<int>(), a[3].get<int>()};
+}
+
+bool overlap(const ViewRect& a, const ViewRect& b) {
+    return a.w > 0 && a.h > 0 && b.w > 0 && b.h > 0 && a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h &&
+           b.y < a.y + a.h;
+}
+
+// "l0.json" and the like (appending, not operator+ on a literal: GCC 12 warns there, PR 105329).
+std::string numbered(char prefix, int k, const char* ext) {
+    std::string s(1, prefix);
+    s += std::to_string(k);
+    s += ext;
+    return s;
+}
+
+nlohmann::json readJson(const std::filesystem::path& p) { return nlohmann::json::parse(readText(p)); }
+
+// The window is found by its title, which it gets in its first frames: a few tries.
+bool sendKeyTapRetry(const std::string& display, const std::string& title, const std::string& key, bool ctrl,
+                     bool shift) {
+    for (int i = 0; i < 20; ++i) {
+        if (test::sendKeyTap(display, title, key, ctrl, shift)) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+}
+
+// Largest difference, in 8-bit levels, between an image and a region of another.
+double worstLevels(const Image& part, const Image& whole, int x0, int y0) {
+    double worst = 0.0;
+    for (int y = 0; y < part.height(); ++y)
+        for (int x = 0; x < part.width(); ++x)
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(worst, 255.0 * std::fabs(part.at(x, y, c) - whole.at(x0 + x, y0 + y, c)));
+    return worst;
+}
+
+// Pixels of the column range [x0, x1) whose colour differs from the corner's (the background),
+// on the border of that range, and inside it.
+struct Framing {
+    std::size_t borderObject = 0, inside = 0;
+};
+Framing framing(const Image& img, int x0, int x1) {
+    const float bg[3] = {img.at(x0, 0, 0), img.at(x0, 0, 1), img.at(x0, 0, 2)};
+    Framing f;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = x0; x < x1; ++x) {
+            const bool object = img.at(x, y, 0) != bg[0] || img.at(x, y, 1) != bg[1] || img.at(x, y, 2) != bg[2];
+            const bool border = x == x0 || x == x1 - 1 || y == 0 || y == img.height() - 1;
+            (border ? f.borderObject : f.inside) += object;
+        }
+    return f;
+}
+
+}  // namespace
+
+TEST_CASE("anicoat-view layout: the panel never covers the view, the object is framed in every comparison",
+          "[viewer][gpu][slow]") {
+    test::TempDir dir("viewer-layout");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    for (const std::string size : {"1280x800", "1600x1000"}) {
+        INFO("window " << size);
+        const Run r = runViewer(dir,
+                                "open coat\n"
+                                "mode parametric\n"
+                                "screenshot v0.png\n"
+                                "window-shot w0.png\n"
+                                "layout l0.json\n"
+                                "compare side shift\n"
+                                "screenshot v1.png\n"
+                                "window-shot w1.png\n"
+                                "layout l1.json\n"
+                                "compare diff shift\n"
+                                "screenshot v2.png\n"
+                                "window-shot w2.png\n"
+                                "layout l2.json\n"
+                                "mesh car\n"
+                                "compare side shift\n"
+                                "screenshot v3.png\n"
+                                "window-shot w3.png\n"
+                                "layout l3.json\n"
+                                "quit\n",
+                                "", size);
+        INFO(r.stderrText);
+        REQUIRE(r.status == 0);
+        for (int k = 0; k < 4; ++k) {
+            INFO("step " << k);
+            const auto l = readJson(dir / numbered('l', k, ".json"));
+            const ViewRect view = rectOf(l, "view"), panel = rectOf(l, "panel"), status = rectOf(l, "status"),
+                           header = rectOf(l, "header");
+            const int winW = l["window"][0], winH = l["window"][1];
+            CHECK(winW == std::stoi(size.substr(0, size.find('x'))));
+            // The parts tile the window without overlapping; the panel keeps at least 260 px.
+            CHECK_FALSE(overlap(view, panel));
+            CHECK_FALSE(overlap(view, status));
+            CHECK_FALSE(overlap(view, header));
+            CHECK_FALSE(overlap(panel, status));
+            CHECK(panel.w >= 260);
+            CHECK(view.x + view.w <= panel.x);
+            CHECK(status.y + status.h == winH);
+            CHECK(panel.x + panel.w == winW);
+            // The view's pixels in the window are the screenshot's: nothing of the panel, status bar
+            // or labels is drawn over them (GPU vs CPU sRGB: at most 2 levels, as the display test).
+            const Image v = readImage(dir / numbered('v', k, ".png"));
+            const Image w = readImage(dir / numbered('w', k, ".png"));
+            REQUIRE(v.width() == view.w);
+            REQUIRE(v.height() == view.h);
+            CHECK(worstLevels(v, w, view.x, view.y) <= 2.0);
+            // The object is fully inside the view, in each half when split: no object pixel on the
+            // border of a half, plenty inside.
+            const bool split = k == 1 || k == 3;
+            for (int half = 0; half < (split ? 2 : 1); ++half) {
+                const int x0 = split ? half * (v.width() / 2) : 0;
+                const int x1 = split ? (half == 0 ? v.width() / 2 : v.width()) : v.width();
+                const Framing f = framing(v, x0, x1);
+                INFO("half " << half << ": " << f.borderObject << " object pixels on the border, " << f.inside
+                             << " inside");
+                CHECK(f.borderObject == 0);
+                if (k != 2) CHECK(f.inside > std::size_t(v.height()) * (x1 - x0) / 20);
+            }
+        }
+    }
+}
+
+TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z redoes", "[viewer][gpu][slow]") {
+    test::TempDir dir("viewer-keys");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const std::string cmd = viewerCommand(dir,
+                                          "open coat\n"
+                                          "mode parametric\n"
+                                          "screenshot a.exr\n"
+                                          "edit muPhi2Deg=90\n"
+                                          "screenshot b.exr\n"
+                                          "sleep 5\n"
+                                          "screenshot c.exr\n"
+                                          "sleep 5\n"
+                                          "screenshot d.exr\n"
+                                          "quit\n",
+                                          "--no-panel", "320x240");
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    REQUIRE(pid > 0);
+    auto waitFor = [&](const char* file) {
+        for (int i = 0; i < 600 && !std::filesystem::exists(dir / file); ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        return std::filesystem::exists(dir / file);
+    };
+    // Each tap goes out while the script sleeps (rendering frames), right after the screenshot
+    // before it was written.
+    const bool sawB = waitFor("b.exr");
+    const bool undoSent = sawB && sendKeyTapRetry(display(), "anicoat-view", "z", true, false);
+    const bool sawC = waitFor("c.exr");
+    const bool redoSent = sawC && sendKeyTapRetry(display(), "anicoat-view", "z", true, true);
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    INFO(readText(dir / "stderr.txt"));
+    CHECK(WIFEXITED(raw));
+    CHECK(WEXITSTATUS(raw) == 0);
+    REQUIRE(undoSent);
+    REQUIRE(redoSent);
+    REQUIRE(waitFor("d.exr"));
+    const Image a = readImage(dir / "a.exr"), b = readImage(dir / "b.exr"), c = readImage(dir / "c.exr"),
+                d = readImage(dir / "d.exr");
+    CHECK(compare(a, b).objectChanged > compare(a, b).objectPixels / 10);  // the edit shows
+    CHECK(compare(a, c).objectChanged == 0);                               // undone exactly
+    CHECK(compare(b, d).objectChanged == 0);                               // redone exactly
+}
+
+TEST_CASE("anicoat-view: Fit changes the parametric render and the plots, towards the measured slice",
+          "[viewer][gpu][slow]") {
+    test::TempDir dir("viewer-fit");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "mode shift\n"
+                            "screenshot measured.exr\n"
+                            "mode parametric\n"
+                            "edit muPhi2Deg=200\n"
+                            "edit a2=0.5\n"
+                            "screenshot p0.exr\n"
+                            "window-shot w0.png\n"
+                            "layout l.json\n"
+                            "fit\n"
+                            "screenshot p1.exr\n"
+                            "window-shot w1.png\n"
+                            "quit\n",
+                            "", "1280x800");
+    INFO(r.stderrText);
+    REQUIRE(r.status == 0);
+    const Image m = readImage(dir / "measured.exr"), p0 = readImage(dir / "p0.exr"), p1 = readImage(dir / "p1.exr");
+    const Change c = compare(p0, p1);
+    CHECK(c.backgroundChanged == 0);
+    CHECK(c.objectChanged > c.objectPixels / 10);
+    // How far each is from the shift mode with the measured slice, linear and in log (the fit's
+    // remapped domain is logarithmic).
+    double d0 = 0.0, d1 = 0.0, l0 = 0.0, l1 = 0.0;
+    for (std::size_t i = 0; i < m.values().size(); ++i) {
+        d0 += std::fabs(p0.values()[i] - m.values()[i]);
+        d1 += std::fabs(p1.values()[i] - m.values()[i]);
+        l0 += std::fabs(std::log(p0.values()[i] + 1e-3) - std::log(m.values()[i] + 1e-3));
+        l1 += std::fabs(std::log(p1.values()[i] + 1e-3) - std::log(m.values()[i] + 1e-3));
+    }
+    INFO("sum |parametric - shift|: edited " << d0 << ", fitted " << d1 << "; of the logs: edited " << l0
+                                             << ", fitted " << l1);
+    // In the log domain the fit works in, the fitted model renders closer to the measured slice.
+    // (In linear RGB it need not: the edit here dimmed the highlight, and a dimmer highlight can
+    // be nearer in absolute terms.)
+    CHECK(l1 < 0.85 * l0);
+    // The plots (model and residual heat maps, profiles) changed; they are inside the window.
+    const auto l = readJson(dir / "l.json");
+    const ViewRect plots = rectOf(l, "plots"), panel = rectOf(l, "panel");
+    REQUIRE(plots.w > 100);
+    CHECK(plots.x >= panel.x);
+    CHECK(plots.y + 150 <= panel.y + panel.h);  // at least the heat maps are on screen
+    const Image w0 = readImage(dir / "w0.png"), w1 = readImage(dir / "w1.png");
+    std::size_t changed = 0, total = 0;
+    for (int y = plots.y; y < std::min(plots.y + plots.h, panel.y + panel.h); ++y)
+        for (int x = plots.x; x < plots.x + plots.w; ++x) {
+            ++total;
+            double d = 0.0;
+            for (int k = 0; k < 3; ++k) d = std::max(d, double(std::fabs(w0.at(x, y, k) - w1.at(x, y, k))));
+            changed += d > 0.0;
+        }
+    INFO(changed << " of " << total << " plot pixels changed");
+    CHECK(changed > total / 20);
+}
+
+TEST_CASE("anicoat render --scene renders the viewer's saved scene as the viewer showed it", "[viewer][gpu][slow]") {
+    test::TempDir dir("viewer-scene");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "mode parametric\n"
+                            "edit muPhi2Deg=120\n"
+                            "light -2 2.5 4 40\n"
+                            "alignment 30\n"
+                            "exposure 0.7\n"
+                            "camera orbit 25 10\n"
+                            "screenshot v.png\n"
+                            "save-scene scene.json\n"
+                            "quit\n",
+                            "--no-panel", "400x300");
+    INFO(r.stderrText);
+    REQUIRE(r.status == 0);
+    const std::filesystem::path anicoat = std::filesystem::path(ANICOAT_BINARY_DIR) / "app" / "anicoat";
+    const std::string render = anicoat.string() + " render --scene " + (dir / "scene.json").string() + " --out " +
+                               (dir / "r.png").string() + " > /dev/null 2> " + (dir / "render-err.txt").string();
+    REQUIRE(std::system(render.c_str()) == 0);
+    const Image v = readImage(dir / "v.png"), out = readImage(dir / "r.png");
+    REQUIRE(out.sameShape(v));
+    const double worst = worstLevels(v, out, 0, 0);
+    INFO("worst difference " << worst << " levels");
+    CHECK(worst <= 1.0 + 1e-6);
+    // Any size: a larger picture of the same scene.
+    const std::string big = anicoat.string() + " render --scene " + (dir / "scene.json").string() +
+                            " --size 800x600 --out " + (dir / "big.png").string() + " > /dev/null";
+    REQUIRE(std::system(big.c_str()) == 0);
+    CHECK(readImageHeader(dir / "big.png").width == 800);
+    // A broken scene file: one line naming the file and the field, non-zero exit.
+    std::ofstream(dir / "bad.json") << R"({"version": 1, "coating": {"dir": "coat"}, "mesh": {"name": "sphere"}})";
+    const std::string bad = anicoat.string() + " render --scene " + (dir / "bad.json").string() + " --out " +
+                            (dir / "x.png").string() + " > /dev/null 2> " + (dir / "bad-err.txt").string();
+    CHECK(std::system(bad.c_str()) != 0);
+    const std::string err = readText(dir / "bad-err.txt");
+    CHECK(err.find("bad.json") != std::string::npos);
+    CHECK(err.find("camera") != std::string::npos);
+}
+
+TEST_CASE("anicoat-view: a script error shows in the panel and in the exit status", "[viewer][gpu]") {
+    test::TempDir dir("viewer-error");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "window-shot e0.png\n"
+                            "layout l.json\n"
+                            "edit nosuch=1\n"
+                            "window-shot e1.png\n"
+                            "quit\n",
+                            "", "1280x800");
+    CHECK(r.status == 1);
+    CHECK(r.stderrText.find("script.txt:4") != std::string::npos);
+    CHECK(r.stderrText.find("nosuch") != std::string::npos);
+    const ViewRect panel = rectOf(readJson(dir / "l.json"), "panel");
+    // The panel's error text colour (1, 0.45, 0.4) at its top (above the plots, whose residual
+    // map has reds of its own): present after the failure, absent before.
+    const ViewRect plots = rectOf(readJson(dir / "l.json"), "plots");
+    auto errorPixels = [&](const Image& img) {
+        std::size_t n = 0;
+        for (int y = panel.y; y < std::min(panel.y + 80, plots.y); ++y)
+            for (int x = panel.x; x < panel.x + panel.w; ++x)
+                n += img.at(x, y, 0) > 0.9f && std::fabs(img.at(x, y, 1) - 0.45f) < 0.06f &&
+                     std::fabs(img.at(x, y, 2) - 0.4f) < 0.06f;
+        return n;
+    };
+    const std::size_t before = errorPixels(readImage(dir / "e0.png")), after = errorPixels(readImage(dir / "e1.png"));
+    INFO("error-coloured panel pixels: before " << before << ", after " << after);
+    CHECK(before == 0);
+    CHECK(after > 50);
 }

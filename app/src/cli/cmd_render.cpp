@@ -12,6 +12,7 @@
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
 #include "anicoat/app/scene.h"
+#include "anicoat/app/scene_file.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
@@ -24,6 +25,8 @@ namespace {
 
 struct RenderArgs {
     std::string coating, mode, params, mesh = "sphere", camera, light, size = "512x512", out = "render.png", sweep;
+    std::string scene;
+    bool sizeSet = false;
     std::string axis;
     double alignment = 0.0;
     bool alignmentSet = false;
@@ -155,7 +158,25 @@ std::filesystem::path frameName(const std::filesystem::path& out, int index) {
     return out.parent_path() / (out.stem().string() + buf + out.extension().string());
 }
 
+// --scene FILE: everything from the scene file (anicoat-view's "Save scene"), at --size when given
+// and the scene's own size otherwise.
+void runSceneRender(const RenderArgs& a) {
+    const SceneFile scene = loadSceneFile(a.scene);
+    int w = scene.width, h = scene.height;
+    if (a.sizeSet) parseSize(a.size, w, h);
+    const std::filesystem::path out = a.out;
+    isExr(out);
+    HeadlessContext context;
+    const Image img = renderSceneFile(scene, w, h, HeadlessContext::getProcAddress());
+    const double ev = std::isnan(a.exposure) ? scene.exposureEv : a.exposure;
+    writeImage(out, img, ev);
+    std::cout << out.string() << ": scene " << a.scene << ", " << renderModeName(scene.mode) << ", " << w << "x" << h
+              << ", exposure " << ev << " EV\n";
+}
+
 void runRender(const RenderArgs& a) {
+    if (!a.scene.empty()) return runSceneRender(a);
+    if (a.coating.empty()) throw ValueError("render needs --coating DIR or --scene FILE");
     int w = 0, h = 0;
     parseSize(a.size, w, h);
     const std::filesystem::path out = a.out;
@@ -217,6 +238,7 @@ void runRender(const RenderArgs& a) {
 // Paper Fig. 14: reference, isotropic, shift, parametric side by side, each non-reference panel
 // with |mode − reference| × 3 as an inset in its lower right corner.
 void runFigure(const RenderArgs& a) {
+    if (a.coating.empty()) throw ValueError("figure needs --coating DIR");
     int w = 0, h = 0;
     parseSize(a.size, w, h);
     Session s;
@@ -266,7 +288,7 @@ void runFigure(const RenderArgs& a) {
 }
 
 void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
-    cmd->add_option("--coating", a.coating, "Coating folder")->required();
+    cmd->add_option("--coating", a.coating, "Coating folder (required unless --scene)");
     cmd->add_option("--params", a.params, "Anisotropy model params JSON (for the parametric mode)");
     cmd->add_option("--mesh", a.mesh, "sphere, car or a .gltf/.glb file")->capture_default_str();
     cmd->add_option("--camera", a.camera,
@@ -277,7 +299,9 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--axis", a.axis, "Anisotropy axis: uv (mesh tangent) or a world direction x,y,z projected on "
                                       "the surface (default: sphere uv, car across its length)");
     cmd->add_option("--scale", a.scale, "Metres per scene unit (sets the sparkle size; default sphere 0.01, car 1)");
-    cmd->add_option("--size", a.size, "Image size WxH")->capture_default_str();
+    cmd->add_option("--size", a.size, "Image size WxH")->capture_default_str()->each([&a](const std::string&) {
+        a.sizeSet = true;
+    });
     cmd->add_option("--exposure", a.exposure, "Exposure in EV for PNG output (default: automatic)");
     cmd->add_flag("--verbose", a.verbose, "Report the shader files used, upload time and memory");
 }
@@ -291,6 +315,9 @@ void addRenderCommands(CLI::App& app, int& rc) {
     render->add_option("--mode", a->mode,
                        "reference, shift, iso, weight or parametric (default: reference when the full set exists, "
                        "else shift)");
+    render->add_option("--scene", a->scene, "Scene JSON saved by anicoat-view: coating, mesh, camera, light, mode, "
+                                            "alignment, exposure (other scene options are ignored; --size, --out and "
+                                            "--exposure apply)");
     render->add_option("--out", a->out, "Output .exr (linear HDR) or .png (exposure + sRGB)")->capture_default_str();
     render->add_option("--sweep", a->sweep,
                        "alignment|light FROM:TO:STEP in degrees: writes OUT_0000… frames (light: azimuth about the "

@@ -61,12 +61,12 @@ unsigned ScaledDisplay::target(int viewW, int viewH) {
     return m_fbo;
 }
 
-void ScaledDisplay::blitTo(unsigned framebuffer, int width, int height) {
+void ScaledDisplay::blitTo(unsigned framebuffer, int x, int y, int width, int height) {
     Api& a = *m_api;
     if (!a.ok() || !m_fbo) return;
     a.BindFramebuffer(GL_READ_FRAMEBUFFER, m_fbo);
     a.BindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
-    a.BlitFramebuffer(0, 0, m_w, m_h, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    a.BlitFramebuffer(0, 0, m_w, m_h, x, y, x + width, y + height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
     a.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
 }
 

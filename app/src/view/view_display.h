@@ -21,8 +21,10 @@ public:
     // The framebuffer to present a viewW × viewH view into (re-allocated when the size changes);
     // 0 when the context lacks framebuffer objects.
     unsigned target(int viewW, int viewH);
-    // Scales the target's content up into `framebuffer` over (0, 0, width, height). Never throws.
-    void blitTo(unsigned framebuffer, int width, int height);
+    // Scales the target's content up into `framebuffer` over (x, y, width, height), GL window
+    // coordinates. Never throws.
+    void blitTo(unsigned framebuffer, int width, int height) { blitTo(framebuffer, 0, 0, width, height); }
+    void blitTo(unsigned framebuffer, int x, int y, int width, int height);
 
 private:
     struct Api;

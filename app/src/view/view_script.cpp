@@ -25,7 +25,9 @@ constexpr VerbInfo kVerbs[] = {
     {"save-params", ScriptVerb::SaveParams}, {"load-params", ScriptVerb::LoadParams},
     {"wait", ScriptVerb::Wait},         {"screenshot", ScriptVerb::Screenshot},
     {"window-shot", ScriptVerb::WindowShot},
-    {"quit", ScriptVerb::Quit},
+    {"quit", ScriptVerb::Quit},         {"redo", ScriptVerb::Redo},
+    {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
+    {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
 };
 
 bool parseNumber(const std::string& s, double& out) {
@@ -94,6 +96,8 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
         case ScriptVerb::WindowShot:
         case ScriptVerb::SaveParams:
         case ScriptVerb::LoadParams:
+        case ScriptVerb::SaveScene:
+        case ScriptVerb::Layout:
             wantArgs(1, 1);
             a.args = {resolve(args[0], baseDir)};
             if (a.verb == ScriptVerb::Screenshot) {
@@ -102,6 +106,9 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             }
             if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
                 fail("window-shot file must end in .png");
+            if ((a.verb == ScriptVerb::SaveScene || a.verb == ScriptVerb::Layout) &&
+                std::filesystem::path(args[0]).extension() != ".json")
+                fail(std::string(scriptVerbName(a.verb)) + " file must end in .json");
             break;
         case ScriptVerb::Mesh:
             wantArgs(1, 1);
@@ -174,7 +181,14 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             numbers(1);
             if (args[0] == "zoom" && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
             break;
+        case ScriptVerb::Sleep:
+            wantArgs(1, 1);
+            numbers(0);
+            if (a.numbers[0] < 0 || a.numbers[0] > 600) fail("sleep takes 0..600 seconds");
+            break;
         case ScriptVerb::Undo:
+        case ScriptVerb::Redo:
+        case ScriptVerb::Fit:
         case ScriptVerb::Reset:
         case ScriptVerb::Quit:
             wantArgs(0, 0);

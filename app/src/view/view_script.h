@@ -29,6 +29,11 @@ enum class ScriptVerb {
     Screenshot,  // screenshot FILE.png|FILE.exr    the 3D view, without the panel
     WindowShot,  // window-shot FILE.png            the window as displayed (panel included unless --no-panel)
     Quit,        // quit
+    Redo,        // redo                            redo the last undone edit
+    Fit,         // fit                             fit the model to the coating's anisotropic slice
+    SaveScene,   // save-scene FILE.json            camera, light, mesh, mode, alignment, exposure (scene_file.h)
+    Sleep,       // sleep SECONDS                   keep rendering frames for that long (input from outside)
+    Layout,      // layout FILE.json                the window's rectangles (view, panel, status bar, plots)
 };
 
 struct ScriptAction {

@@ -12,6 +12,21 @@ namespace anicoat {
 void EditHistory::push(const AnisoModelParams& before) {
     m_before.push_back(before);
     while (m_before.size() > kMaxUndo) m_before.pop_front();
+    m_after.clear();
+}
+
+std::optional<AnisoModelParams> EditHistory::undo(const AnisoModelParams& current) {
+    auto p = undo();
+    if (p) m_after.push_back(current);
+    return p;
+}
+
+std::optional<AnisoModelParams> EditHistory::redo(const AnisoModelParams& current) {
+    if (m_after.empty()) return std::nullopt;
+    AnisoModelParams p = m_after.back();
+    m_after.pop_back();
+    m_before.push_back(current);
+    return p;
 }
 
 std::optional<AnisoModelParams> EditHistory::undo() {

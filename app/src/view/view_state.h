@@ -14,7 +14,8 @@
 
 namespace anicoat {
 
-// Undo of model edits: the state before each edit, newest last, at most kMaxUndo of them.
+// Undo and redo of model edits: the state before each edit, newest last, at most kMaxUndo of
+// them; a new edit drops what could be redone (the usual linear history).
 class EditHistory {
 public:
     static constexpr std::size_t kMaxUndo = 256;
@@ -22,12 +23,21 @@ public:
     void push(const AnisoModelParams& before);
     // The state before the last edit, removed from the history; nullopt when there is none.
     std::optional<AnisoModelParams> undo();
-    void clear() { m_before.clear(); }
+    // As undo(), and `current` becomes what redo() gives back.
+    std::optional<AnisoModelParams> undo(const AnisoModelParams& current);
+    // The state the last undo(current) left; `current` goes back on the undo side.
+    std::optional<AnisoModelParams> redo(const AnisoModelParams& current);
+    void clear() {
+        m_before.clear();
+        m_after.clear();
+    }
     std::size_t size() const { return m_before.size(); }
+    std::size_t redoSize() const { return m_after.size(); }
     bool empty() const { return m_before.empty(); }
 
 private:
     std::deque<AnisoModelParams> m_before;
+    std::deque<AnisoModelParams> m_after;
 };
 
 // Most recently opened coating folders first, without duplicates, at most kMaxRecent.

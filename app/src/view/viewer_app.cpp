@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <deque>
 #include <exception>
+#include <fstream>
 #include <memory>
 
 #define GLFW_INCLUDE_NONE
@@ -21,6 +22,8 @@
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/plot.h"
+#include "slice_plots.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -44,6 +47,23 @@ constexpr std::array<RenderMode, 5> kModes = {RenderMode::Reference, RenderMode:
 std::string g_glfwError;
 void onGlfwError(int code, const char* text) { g_glfwError = "GLFW error " + std::to_string(code) + ": " + text; }
 
+// A rectangle of the window in window pixels, origin top left (ImGui's coordinates).
+struct Rect {
+    float x = 0, y = 0, w = 0, h = 0;
+    bool contains(double px, double py) const { return px >= x && px < x + w && py >= y && py < y + h; }
+};
+
+// The window's parts: the 3D view on the left, the panel docked on the right, a status bar along
+// the bottom and, while comparing, a label strip above the view. They never overlap, so the
+// object is never covered and the camera frames it in the view's own rectangle.
+struct Layout {
+    Rect view, panel, status, header;
+};
+
+struct KeyPress {
+    int key = 0, mods = 0;
+};
+
 class ViewerApp {
 public:
     explicit ViewerApp(const ViewerOptions& options) : m_options(options) {}
@@ -55,8 +75,16 @@ private:
     void shutdown();
     void frame();
     void handleInput();
+    void handleShortcut(const KeyPress& k);
     void handleDrops();
+    void computeLayout();
     void drawPanel();
+    void drawModelSection();
+    void drawPlots();
+    void drawStatusBar();
+    void drawHeader();
+    void drawHelp();
+    void writeLayout(const std::string& path);
     void stepScript();
     void applyAction(const ScriptAction& a);
     void updateView();
@@ -75,7 +103,18 @@ private:
     InteractiveResolution m_interactive;
     bool m_reduced = false;      // the last frame was rendered below the window's size
     bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
-    int m_viewW = 0, m_viewH = 0;
+    int m_viewW = 0, m_viewH = 0;  // the view's rectangle in framebuffer pixels
+    Layout m_layout;
+    float m_panelW = 420.0f;       // preferred panel width (the splitter moves it)
+    Rect m_plotsRect;              // where the plots were drawn (layout files, tests)
+    std::deque<KeyPress> m_keys;   // key presses since the last frame (a fast tap is never lost)
+    bool m_turntable = false;
+    bool m_help = false;
+    Clock::time_point m_lastFrame = Clock::now();
+    SlicePlotCache m_plots;
+    std::string m_layoutShot;      // write the layout file at the end of this frame
+    std::string m_sceneField = "scene.json";
+    Clock::time_point m_sleepUntil{};
 
     std::string m_error;
     std::string m_status;
@@ -142,6 +181,13 @@ bool ViewerApp::init() {
     glfwSetDropCallback(m_window, [](GLFWwindow* w, int count, const char** paths) {
         auto* self = static_cast<ViewerApp*>(glfwGetWindowUserPointer(w));
         for (int i = 0; i < count; ++i) self->m_drops.emplace_back(paths[i]);
+    });
+    // Shortcuts come from the key callback, not from the key state at the next frame: a press and
+    // its release can arrive in one poll (a quick tap, a remote desktop, a test), and the state
+    // would then read "up". Installed before ImGui's backend, which chains to it.
+    glfwSetKeyCallback(m_window, [](GLFWwindow* w, int key, int, int action, int mods) {
+        auto* self = static_cast<ViewerApp*>(glfwGetWindowUserPointer(w));
+        if (action == GLFW_PRESS || action == GLFW_REPEAT) self->m_keys.push_back({key, mods});
     });
 
     IMGUI_CHECKVERSION();
@@ -227,20 +273,32 @@ int ViewerApp::run() {
 
 void ViewerApp::frame() {
     // Idle interactive sessions sleep until an event instead of spinning the two cores.
-    if (!m_options.script && !m_dirty && !m_dragging)
+    if (!m_options.script && !m_dirty && !m_dragging && !m_turntable)
         glfwWaitEventsTimeout(0.25);
     else
         glfwPollEvents();
     const auto t0 = Clock::now();  // the readout is the frame's work, not the wait for events
+    const double dt = std::chrono::duration<double>(t0 - m_lastFrame).count();
+    m_lastFrame = t0;
     handleDrops();
 
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
 
+    computeLayout();
     handleInput();
+    if (m_turntable && !m_options.script) {
+        m_session->camera().orbit(20.0 * std::min(dt, 0.1), 0.0);  // 20°/s: one turn in 18 s
+        m_dirty = true;
+    }
     if (m_options.script) stepScript();
-    if (!m_options.hidePanel) drawPanel();
+    if (!m_options.hidePanel) {
+        drawPanel();
+        drawStatusBar();
+        drawHeader();
+    }
+    if (m_help) drawHelp();
     updateView();
 
     int fbW = 0, fbH = 0;
@@ -249,13 +307,24 @@ void ViewerApp::frame() {
     glViewport(0, 0, fbW, fbH);
     glClearColor(0.03f, 0.03f, 0.035f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
-    // The view goes straight from the renderer's float targets to the window (exposure, sRGB,
-    // split or difference on the GPU); a reduced frame during a drag is scaled up.
-    if (m_session->hasCoating() && fbW > 1 && fbH > 0) m_session->present(0, fbW, fbH);
+    // The view goes straight from the renderer's float targets into its rectangle of the window
+    // (exposure, sRGB, split or difference on the GPU); a reduced frame during a drag is scaled up.
+    if (m_session->hasCoating() && m_viewW > 1 && m_viewH > 0) {
+        int winW = 1, winH = 1;
+        glfwGetWindowSize(m_window, &winW, &winH);
+        const double sy = double(fbH) / std::max(winH, 1), sx = double(fbW) / std::max(winW, 1);
+        const int x = static_cast<int>(std::lround(m_layout.view.x * sx));
+        const int yTop = static_cast<int>(std::lround(m_layout.view.y * sy));
+        m_session->present(0, x, fbH - yTop - m_viewH, m_viewW, m_viewH);
+    }
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (!m_windowShot.empty()) {
         writeWindowShot(m_windowShot, fbW, fbH);
         m_windowShot.clear();
+    }
+    if (!m_layoutShot.empty()) {
+        writeLayout(m_layoutShot);
+        m_layoutShot.clear();
     }
     glfwSwapBuffers(m_window);
     m_frameMs = msSince(t0);
@@ -265,6 +334,42 @@ void ViewerApp::frame() {
         m_title = m_session->coating()->name;
         glfwSetWindowTitle(m_window, ("anicoat-view: " + m_title).c_str());
     }
+}
+
+void ViewerApp::computeLayout() {
+    int winW = 1, winH = 1;
+    glfwGetWindowSize(m_window, &winW, &winH);
+    Layout l;
+    if (m_options.hidePanel) {
+        l.view = {0, 0, float(winW), float(winH)};
+    } else {
+        // One line of text with the frame padding: the status bar stays one line, so the view
+        // never jumps when a note appears.
+        const float statusH = std::floor(ImGui::GetFrameHeight() + 6.0f);
+        // The panel keeps at least 260 px (the sliders' labels) and leaves the view at least half.
+        const float panelW = std::floor(std::clamp(m_panelW, std::min(260.0f, 0.5f * winW), 0.5f * winW));
+        const float headerH = m_session->compare() != CompareMode::Off ? statusH : 0.0f;
+        const float viewW = std::max(16.0f, winW - panelW), viewH = std::max(16.0f, winH - statusH - headerH);
+        l.header = {0, 0, viewW, headerH};
+        l.view = {0, headerH, viewW, viewH};
+        l.panel = {viewW, 0, float(winW) - viewW, float(winH) - statusH};
+        l.status = {0, float(winH) - statusH, float(winW), statusH};
+    }
+    m_layout = l;
+}
+
+void ViewerApp::writeLayout(const std::string& path) {
+    auto rect = [](const Rect& r) { return "[" + std::to_string(int(r.x)) + ", " + std::to_string(int(r.y)) + ", " +
+                                           std::to_string(int(r.w)) + ", " + std::to_string(int(r.h)) + "]"; };
+    int winW = 0, winH = 0;
+    glfwGetWindowSize(m_window, &winW, &winH);
+    attempt("layout " + path, [&] {
+        std::ofstream out(path);
+        out << "{\n  \"window\": [" << winW << ", " << winH << "],\n  \"view\": " << rect(m_layout.view)
+            << ",\n  \"panel\": " << rect(m_layout.panel) << ",\n  \"status\": " << rect(m_layout.status)
+            << ",\n  \"header\": " << rect(m_layout.header) << ",\n  \"plots\": " << rect(m_plotsRect) << "\n}\n";
+        if (!out) throw IoError(path + ": cannot write the layout file");
+    });
 }
 
 void ViewerApp::handleDrops() {
@@ -293,12 +398,13 @@ void ViewerApp::handleInput() {
     ImGuiIO& io = ImGui::GetIO();
     double x = 0.0, y = 0.0;
     glfwGetCursorPos(m_window, &x, &y);
+    const bool inView = m_layout.view.contains(x, y) && !io.WantCaptureMouse;
     const bool left = glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
     const bool right = glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                        glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
     if (!left && !right) {
         m_dragging = false;
-    } else if (!m_dragging && !io.WantCaptureMouse) {
+    } else if (!m_dragging && inView) {
         m_dragging = true;
         m_lastX = x;
         m_lastY = y;
@@ -308,8 +414,7 @@ void ViewerApp::handleInput() {
         m_lastX = x;
         m_lastY = y;
         if (dx != 0.0 || dy != 0.0) {
-            int winH = 1;
-            glfwGetWindowSize(m_window, nullptr, &winH);
+            const double viewH = std::max(1.0f, m_layout.view.h);
             // 0.3°/pixel: a drag across a 1200-pixel window turns the view once around.
             const bool shift = glfwGetKey(m_window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
                                glfwGetKey(m_window, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
@@ -319,27 +424,60 @@ void ViewerApp::handleInput() {
             } else if (left) {
                 m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
             } else {
-                m_session->camera().pan(dx / std::max(winH, 1), dy / std::max(winH, 1));
+                m_session->camera().pan(dx / viewH, dy / viewH);
             }
             m_dirty = true;
         }
     }
-    if (!io.WantCaptureMouse && io.MouseWheel != 0.0f) {
+    if (inView && io.MouseWheel != 0.0f) {
         m_session->camera().zoom(std::pow(0.9, io.MouseWheel));
         m_dirty = true;
     }
-    if (!io.WantCaptureKeyboard) {
-        if (ImGui::IsKeyPressed(GLFW_KEY_F, false)) {
-            m_session->fitCamera();
+    while (!m_keys.empty()) {
+        const KeyPress k = m_keys.front();
+        m_keys.pop_front();
+        // A text field being typed in keeps its keys (its own Ctrl+Z included).
+        if (!io.WantTextInput) handleShortcut(k);
+    }
+}
+
+void ViewerApp::handleShortcut(const KeyPress& k) {
+    const bool ctrl = (k.mods & GLFW_MOD_CONTROL) != 0, shift = (k.mods & GLFW_MOD_SHIFT) != 0;
+    if (ctrl && (k.key == GLFW_KEY_Z || k.key == GLFW_KEY_Y)) {
+        const bool redo = k.key == GLFW_KEY_Y || shift;
+        if (attempt(redo ? "redo" : "undo", [&] {
+                if (!(redo ? m_session->redo() : m_session->undo()))
+                    m_status = redo ? "nothing to redo" : "nothing to undo";
+            }))
             m_dirty = true;
-        }
-        if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
-            if (attempt("undo", [&] { m_session->undo(); })) m_dirty = true;
-        }
+        return;
+    }
+    if (ctrl || k.mods & GLFW_MOD_ALT) return;
+    switch (k.key) {
+    case GLFW_KEY_F:
+        m_session->fitCamera();
+        m_dirty = true;
+        break;
+    case GLFW_KEY_SPACE:
+        m_turntable = !m_turntable;
+        m_status = m_turntable ? "turntable on (Space stops it)" : "turntable off";
+        break;
+    case GLFW_KEY_F1:
+        m_help = !m_help;
+        break;
+    case GLFW_KEY_ESCAPE:
+        m_help = false;
+        break;
+    default:
+        break;
     }
 }
 
 void ViewerApp::stepScript() {
+    if (Clock::now() < m_sleepUntil) {
+        m_dirty = true;  // real frames, so that input sent from outside is seen
+        return;
+    }
     if (m_waitFrames > 0) {
         --m_waitFrames;
         m_dirty = true;  // "wait N" renders N real frames
@@ -354,7 +492,9 @@ void ViewerApp::stepScript() {
     while (m_scriptPos < m_script.size() && m_waitFrames == 0 && !m_quit) {
         const ScriptAction& a = m_script[m_scriptPos++];
         applyAction(a);
-        if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait || a.verb == ScriptVerb::WindowShot) break;
+        if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait || a.verb == ScriptVerb::WindowShot ||
+            a.verb == ScriptVerb::Sleep || a.verb == ScriptVerb::Layout)
+            break;
     }
 }
 
@@ -397,7 +537,7 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         });
         break;
     case ScriptVerb::Exposure:
-        s.exposureEv = a.numbers[0];
+        s.setExposure(a.numbers[0]);
         break;
     case ScriptVerb::Edit:
         attempt(where, [&] { s.editParam(a.args[0], a.args[1]); });
@@ -455,31 +595,57 @@ void ViewerApp::applyAction(const ScriptAction& a) {
     case ScriptVerb::Quit:
         m_quit = true;
         break;
+    case ScriptVerb::Redo:
+        attempt(where, [&] {
+            if (!s.redo()) throw ValueError("nothing to redo");
+        });
+        break;
+    case ScriptVerb::Fit:
+        attempt(where, [&] { s.fitParams(); });
+        break;
+    case ScriptVerb::SaveScene:
+        updateView();
+        attempt(where, [&] {
+            if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+            s.saveScene(a.args[0]);
+        });
+        break;
+    case ScriptVerb::Sleep:
+        m_sleepUntil = Clock::now() + std::chrono::milliseconds(static_cast<long>(a.numbers[0] * 1000.0));
+        break;
+    case ScriptVerb::Layout:
+        m_layoutShot = a.args[0];
+        break;
     }
     m_dirty = true;
 }
 
 void ViewerApp::updateView() {
-    int fbW = 0, fbH = 0;
+    computeLayout();  // a script line of this frame may have changed it (a comparison adds labels)
+    int fbW = 0, fbH = 0, winW = 1, winH = 1;
     glfwGetFramebufferSize(m_window, &fbW, &fbH);
-    if (fbW != m_viewW || fbH != m_viewH) {
-        m_viewW = fbW;
-        m_viewH = fbH;
+    glfwGetWindowSize(m_window, &winW, &winH);
+    // The view's rectangle in framebuffer pixels (the two differ on scaled displays).
+    const int vw = static_cast<int>(std::lround(m_layout.view.w * fbW / std::max(winW, 1)));
+    const int vh = static_cast<int>(std::lround(m_layout.view.h * fbH / std::max(winH, 1)));
+    if (vw != m_viewW || vh != m_viewH) {
+        m_viewW = vw;
+        m_viewH = vh;
         m_dirty = true;
     }
     // Scripts always render at full size: their screenshots are the test's evidence.
-    const bool interactive = !m_options.script && (m_dragging || ImGui::IsAnyItemActive());
+    const bool interactive = !m_options.script && (m_dragging || m_turntable || ImGui::IsAnyItemActive());
     if (!interactive && m_reduced) m_dirty = true;  // the drag ended: one frame at full size
     if (!m_dirty) return;
     const auto t0 = Clock::now();
-    if (m_session->hasCoating() && fbW > 1 && fbH > 0) {
-        const int w = interactive ? m_interactive.apply(fbW) : fbW;
-        const int h = interactive ? m_interactive.apply(fbH) : fbH;
+    if (m_session->hasCoating() && vw > 1 && vh > 0) {
+        const int w = interactive ? m_interactive.apply(vw) : vw;
+        const int h = interactive ? m_interactive.apply(vh) : vh;
         if (m_session->renderViews(w, h, interactive)) {
             // The rest of a reduced frame (edit, display, UI), from the last one that rendered.
             if (interactive) m_interactive.update(m_session->frameTimes().renderMs, m_otherMs);
             m_renderedThisFrame = true;
-            m_reduced = w != fbW || h != fbH;
+            m_reduced = w != vw || h != vh;
         } else {
             m_error = "render: " + m_session->lastError();
         }
@@ -510,20 +676,20 @@ void ViewerApp::writeWindowShot(const std::string& path, int width, int height) 
     attempt("window-shot " + path, [&] { writePng8(path, img); });
 }
 
-// One slider of the model panel in display units (degrees for angles); a drag is one undo step.
-struct ParamSlider {
-    std::size_t index;
-    const char* label;
-    double lo, hi;  // display units
-};
+ImU32 toU32(plot::Rgb c) { return ImGui::GetColorU32(ImVec4(c.r, c.g, c.b, 1.0f)); }
 
 void ViewerApp::drawPanel() {
     ViewerSession& s = *m_session;
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(420, 0), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.85f);
-    ImGui::Begin("anicoat");
-    ImGui::PushItemWidth(-ImGui::GetFontSize() * 9.0f);  // room for the labels on the right
+    const Rect& r = m_layout.panel;
+    ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(r.w, r.h), ImGuiCond_Always);
+    // Docked: no title bar to drag, no resize grip; it scrolls when its sections are taller than
+    // the window, and the splitter at its left edge sets its width.
+    ImGui::Begin("anicoat", nullptr,
+                 ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                     ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoBringToFrontOnFocus);
+    ImGui::PushItemWidth(-ImGui::GetFontSize() * 8.5f);  // room for the labels on the right
 
     if (!m_error.empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
@@ -531,75 +697,36 @@ void ViewerApp::drawPanel() {
         ImGui::PopStyleColor();
         if (ImGui::SmallButton("dismiss")) m_error.clear();
     }
-    if (!m_status.empty()) ImGui::TextDisabled("%s", m_status.c_str());
-    ImGui::Text("frame %.1f ms  view %.1f ms (tables %.2f, render %.1f)", m_frameMs, m_viewMs, s.frameTimes().tablesMs,
-                s.frameTimes().renderMs);
-    if (m_reduced) ImGui::TextDisabled("dragging: rendering at %d%% of the window", int(m_interactive.scale * 100 + 0.5));
 
-    if (ImGui::CollapsingHeader("Coating", ImGuiTreeNodeFlags_DefaultOpen)) {
+    // Closed when the viewer starts with a coating: the model and its plots need the room.
+    ImGui::SetNextItemOpen(!s.hasCoating(), ImGuiCond_Once);
+    const std::string coatingLabel = "Coating" + (s.hasCoating() ? ": " + s.coating()->name : std::string()) + "###coating";
+    if (ImGui::CollapsingHeader(coatingLabel.c_str())) {
         ImGui::InputText("folder", &m_folderField);
         ImGui::SameLine();
         if (ImGui::Button("Open") && !m_folderField.empty()) openCoating(m_folderField);
         if (!m_recent.items().empty() && ImGui::BeginCombo("recent", "open a recent coating")) {
             std::string chosen;
-            for (const auto& r : m_recent.items())
-                if (ImGui::Selectable(r.c_str())) chosen = r;
+            for (const auto& item : m_recent.items())
+                if (ImGui::Selectable(item.c_str())) chosen = item;
             ImGui::EndCombo();
             if (!chosen.empty()) openCoating(chosen);
         }
-        ImGui::TextDisabled("or drop a coating folder, a .gltf or a params .json on the window");
+        ImGui::TextDisabled("or drop a folder, a .gltf or a params .json");
         if (s.hasCoating() && ImGui::TreeNode("summary")) {
-            ImGui::TextUnformatted(s.coatingSummary().c_str());
+            ImGui::TextWrapped("%s", s.coatingSummary().c_str());
             ImGui::TreePop();
         }
         if (ImGui::TreeNode("OpenGL")) {
             const RendererLimits& l = s.renderer().limits();
-            ImGui::Text("%s, %s", l.renderer.c_str(), l.version.c_str());
+            ImGui::TextWrapped("%s, %s", l.renderer.c_str(), l.version.c_str());
             ImGui::Text("max array layers %d, max texture size %d", l.maxArrayLayers, l.maxTextureSize);
-            for (const auto& line : s.renderer().shaderLog()) ImGui::TextUnformatted(line.c_str());
+            for (const auto& line : s.renderer().shaderLog()) ImGui::TextWrapped("%s", line.c_str());
             ImGui::TreePop();
         }
     }
 
-    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
-        const std::string& mesh = s.meshName();
-        if (ImGui::RadioButton("sphere", mesh == "sphere") && mesh != "sphere")
-            if (attempt("mesh sphere", [&] { s.setMesh("sphere"); })) m_dirty = true;
-        ImGui::SameLine();
-        if (ImGui::RadioButton("car", mesh == "car") && mesh != "car")
-            if (attempt("mesh car", [&] { s.setMesh("car"); })) m_dirty = true;
-        ImGui::InputText("glTF", &m_gltfField);
-        ImGui::SameLine();
-        if (ImGui::Button("Load") && !m_gltfField.empty())
-            if (attempt("mesh " + m_gltfField, [&] { s.setMesh(m_gltfField); })) m_dirty = true;
-        if (ImGui::Button("Fit view (F)")) {
-            s.fitCamera();
-            m_dirty = true;
-        }
-        ImGui::TextDisabled("drag: orbit, right/middle drag: pan, wheel: zoom, shift+drag: light");
-
-        auto& light = s.settings().light;
-        double pos[3] = {light.position.x, light.position.y, light.position.z};
-        if (ImGui::InputScalarN("light", ImGuiDataType_Double, pos, 3, nullptr, nullptr, "%.2f")) {
-            light.position = {pos[0], pos[1], pos[2]};
-            m_dirty = true;
-        }
-        double lo = 0.0, hi = 1000.0;
-        if (ImGui::SliderScalar("intensity", ImGuiDataType_Double, &light.intensity, &lo, &hi, "%.1f",
-                                ImGuiSliderFlags_Logarithmic))
-            m_dirty = true;
-        double elo = -10.0, ehi = 10.0;
-        ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &s.exposureEv, &elo, &ehi, "%.2f");
-        double alo = -180.0, ahi = 180.0;
-        if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
-            m_dirty = true;
-        double mlo = 1e-3, mhi = 10.0;
-        if (ImGui::SliderScalar("metres / unit", ImGuiDataType_Double, &s.settings().metresPerUnit, &mlo, &mhi, "%.3f",
-                                ImGuiSliderFlags_Logarithmic))
-            m_dirty = true;
-    }
-
-    if (ImGui::CollapsingHeader("Mode", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::CollapsingHeader("Mode and comparison", ImGuiTreeNodeFlags_DefaultOpen)) {
         auto modeCombo = [&](const char* label, RenderMode current, auto&& onPick) {
             if (ImGui::BeginCombo(label, renderModeName(current))) {
                 for (RenderMode m : kModes) {
@@ -640,83 +767,327 @@ void ViewerApp::drawPanel() {
         }
     }
 
-    if (ImGui::CollapsingHeader("Anisotropy model", ImGuiTreeNodeFlags_DefaultOpen) && s.hasCoating()) {
-        AnisoModelParams p = s.params();
-        bool changed = false, committed = false;
-        const char* lobes[] = {"gaussian", "cauchy", "student-t"};
-        int lobe = static_cast<int>(p.lobe);
-        if (ImGui::Combo("lobe", &lobe, lobes, 3)) {
-            p.lobe = static_cast<LobeType>(lobe);
-            committed = true;
-        }
-        if (ImGui::Checkbox("symmetric", &p.symmetric)) committed = true;
-        AnisoParamBlock block = toBlock(p);
-        bool anyActivated = false, anyReleased = false;
-        for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
-            const ParamBound& b = kAnisoBounds[i];
-            const bool azimuth = i == kMuPhi1 || i == kMuPhi2;
-            const double scale = b.angle ? radToDeg(1.0) : 1.0;
-            double v = block[i] * scale;
-            double lo = azimuth ? 0.0 : b.lower * scale, hi = azimuth ? 360.0 : b.upper * scale;
-            const std::string label = std::string(b.name) + (b.angle ? " deg" : (i == kW ? " 1/rad" : ""));
-            if (ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &v, &lo, &hi, "%.3f")) {
-                block[i] = v / scale;
-                changed = true;
-            }
-            anyActivated |= ImGui::IsItemActivated();
-            anyReleased |= ImGui::IsItemDeactivatedAfterEdit();
-        }
-        if (p.lobe == LobeType::StudentT) {
-            double lo = kNuLower, hi = kNuUpper;
-            if (ImGui::SliderScalar("nu", ImGuiDataType_Double, &p.nu, &lo, &hi, "%.2f", ImGuiSliderFlags_Logarithmic))
-                changed = true;
-            anyActivated |= ImGui::IsItemActivated();
-            anyReleased |= ImGui::IsItemDeactivatedAfterEdit();
-        }
-        if (anyActivated) m_dragStart = s.params();
-        if (changed || committed) {
-            fromBlock(block, p);
-            // A drag records one undo step when released; combo and checkbox changes at once.
-            if (attempt("edit", [&] { s.setParams(p, committed); })) m_dirty = true;
-        }
-        if (anyReleased && m_dragStart) {
-            s.recordUndo(*m_dragStart);
-            m_dragStart.reset();
-        }
-        // ρ_ref of the NJR15 remap (aniso_model.h): applied on Enter, as one undo step.
-        double rhoRef = s.params().rhoRef;
-        if (ImGui::InputDouble("rhoRef 1/sr", &rhoRef, 0.0, 0.0, "%.5g", ImGuiInputTextFlags_EnterReturnsTrue)) {
-            AnisoModelParams q = s.params();
-            q.rhoRef = rhoRef;
-            if (attempt("edit rhoRef", [&] { s.setParams(q); })) m_dirty = true;
-        }
-        if (ImGui::Button("Reset"))
-            if (attempt("reset", [&] { s.resetParams(); })) m_dirty = true;
+    if (ImGui::CollapsingHeader("Anisotropy model", ImGuiTreeNodeFlags_DefaultOpen) && s.hasCoating())
+        drawModelSection();
+    if (ImGui::CollapsingHeader("Slice plots (remapped)", ImGuiTreeNodeFlags_DefaultOpen) && s.hasCoating())
+        drawPlots();
+
+    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
+        const std::string& mesh = s.meshName();
+        if (ImGui::RadioButton("sphere", mesh == "sphere") && mesh != "sphere")
+            if (attempt("mesh sphere", [&] { s.setMesh("sphere"); })) m_dirty = true;
         ImGui::SameLine();
-        ImGui::BeginDisabled(s.history().empty());
-        const std::string undoLabel = "Undo (" + std::to_string(s.history().size()) + ")";
-        if (ImGui::Button(undoLabel.c_str()))
-            if (attempt("undo", [&] { s.undo(); })) m_dirty = true;
-        ImGui::EndDisabled();
-        ImGui::InputText("params file", &m_paramsField);
+        if (ImGui::RadioButton("car", mesh == "car") && mesh != "car")
+            if (attempt("mesh car", [&] { s.setMesh("car"); })) m_dirty = true;
+        ImGui::SameLine();
+        if (ImGui::Button("Frame (F)")) {
+            s.fitCamera();
+            m_dirty = true;
+        }
+        ImGui::InputText("glTF", &m_gltfField);
+        ImGui::SameLine();
+        if (ImGui::Button("Load") && !m_gltfField.empty())
+            if (attempt("mesh " + m_gltfField, [&] { s.setMesh(m_gltfField); })) m_dirty = true;
+
+        auto& light = s.settings().light;
+        double pos[3] = {light.position.x, light.position.y, light.position.z};
+        if (ImGui::InputScalarN("light xyz", ImGuiDataType_Double, pos, 3, nullptr, nullptr, "%.2f")) {
+            light.position = {pos[0], pos[1], pos[2]};
+            m_dirty = true;
+        }
+        double lo = 0.0, hi = 1000.0;
+        if (ImGui::SliderScalar("intensity", ImGuiDataType_Double, &light.intensity, &lo, &hi, "%.1f",
+                                ImGuiSliderFlags_Logarithmic))
+            m_dirty = true;
+        double ev = s.exposureEv, elo = -10.0, ehi = 10.0;
+        if (ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &ev, &elo, &ehi, "%.2f")) s.setExposure(ev);
+        double alo = -180.0, ahi = 180.0;
+        if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
+            m_dirty = true;
+        double mlo = 1e-3, mhi = 10.0;
+        if (ImGui::SliderScalar("metres / unit", ImGuiDataType_Double, &s.settings().metresPerUnit, &mlo, &mhi, "%.3f",
+                                ImGuiSliderFlags_Logarithmic))
+            m_dirty = true;
+    }
+    // Environment lighting (environment_panel.cpp) and the alignment field (alignment_panel.cpp)
+    // each add one collapsing section here, with one call each, between the scene and the files.
+
+    if (ImGui::CollapsingHeader("Files")) {
+        ImGui::InputText("image", &m_shotField);
+        ImGui::SameLine();
+        if (ImGui::Button("Save##shot") && !m_shotField.empty())
+            if (attempt("screenshot", [&] {
+                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                    s.screenshot(m_shotField);
+                }))
+                m_status = "wrote " + m_shotField;
+        ImGui::TextDisabled("the 3D view: .exr linear, .png with exposure and sRGB");
+        ImGui::InputText("scene", &m_sceneField);
+        ImGui::SameLine();
+        if (ImGui::Button("Save##scene") && !m_sceneField.empty())
+            if (attempt("save scene", [&] {
+                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                    s.saveScene(m_sceneField);
+                }))
+                m_status = "wrote " + m_sceneField + " (anicoat render --scene " + m_sceneField + ")";
+        ImGui::InputText("params", &m_paramsField);
         if (ImGui::Button("Save params") && !m_paramsField.empty())
             if (attempt("save params", [&] { s.saveParams(m_paramsField); })) m_status = "saved " + m_paramsField;
         ImGui::SameLine();
         if (ImGui::Button("Load params") && !m_paramsField.empty())
             if (attempt("load params", [&] { s.loadParams(m_paramsField); })) m_dirty = true;
     }
-
-    if (ImGui::CollapsingHeader("Screenshot", ImGuiTreeNodeFlags_DefaultOpen)) {
-        ImGui::InputText("file (.png/.exr)", &m_shotField);
-        if (ImGui::Button("Save screenshot") && !m_shotField.empty())
-            if (attempt("screenshot", [&] {
-                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
-                    s.screenshot(m_shotField);
-                }))
-                m_status = "wrote " + m_shotField;
-        ImGui::TextDisabled("the 3D view only; EXR linear, PNG with exposure and sRGB");
-    }
     ImGui::PopItemWidth();
+
+    ImGui::End();
+
+    // The splitter: a strip along the panel's left edge; dragging it moves the edge.
+    ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(6.0f, r.h), ImGuiCond_Always);
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowMinSize, ImVec2(1, 1));
+    ImGui::Begin("##splitter", nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoBackground);
+    ImGui::InvisibleButton("##split", ImVec2(6.0f, r.h));
+    if (ImGui::IsItemHovered() || ImGui::IsItemActive()) ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeEW);
+    if (ImGui::IsItemActive() && ImGui::GetIO().MouseDelta.x != 0.0f) {
+        m_panelW = std::clamp(r.w - ImGui::GetIO().MouseDelta.x, 260.0f, 1e4f);
+        m_dirty = true;
+    }
+    ImGui::End();
+    ImGui::PopStyleVar(2);
+}
+
+void ViewerApp::drawModelSection() {
+    ViewerSession& s = *m_session;
+    AnisoModelParams p = s.params();
+    // Which params these are: a fit, a file, an edit of either, or the model's defaults.
+    std::string origin = paramsOriginName(s.paramsOrigin());
+    if (s.paramsOrigin() == ParamsOrigin::Loaded) origin += " from " + s.paramsFile().filename().string();
+    if (s.paramsOrigin() == ParamsOrigin::Fitted && s.lastFitMs() > 0.0) {
+        char ms[32];
+        std::snprintf(ms, sizeof ms, " (%.0f ms)", s.lastFitMs());
+        origin += ms;
+    }
+    ImGui::Text("params: %s", origin.c_str());
+    if (!s.paramsNote().empty()) ImGui::TextWrapped("%s", s.paramsNote().c_str());
+    ImGui::BeginDisabled(!s.coating()->anisotropic);
+    if (ImGui::Button("Fit"))
+        if (attempt("fit", [&] { s.fitParams(); })) {
+            m_dirty = true;
+            m_status = "fitted the model to the anisotropic slice";
+        }
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("Reset"))
+        if (attempt("reset", [&] { s.resetParams(); })) m_dirty = true;
+    ImGui::SameLine();
+    ImGui::BeginDisabled(s.history().empty());
+    const std::string undoLabel = "Undo (" + std::to_string(s.history().size()) + ")";
+    if (ImGui::Button(undoLabel.c_str()))
+        if (attempt("undo", [&] { s.undo(); })) m_dirty = true;
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::BeginDisabled(s.history().redoSize() == 0);
+    const std::string redoLabel = "Redo (" + std::to_string(s.history().redoSize()) + ")";
+    if (ImGui::Button(redoLabel.c_str()))
+        if (attempt("redo", [&] { s.redo(); })) m_dirty = true;
+    ImGui::EndDisabled();
+
+    const bool used = s.modelInUse();
+    if (!used)
+        ImGui::TextDisabled("%s mode does not use the model: choose parametric", renderModeName(s.mode()));
+    ImGui::BeginDisabled(!used);
+    bool changed = false, committed = false;
+    const char* lobes[] = {"gaussian", "cauchy", "student-t"};
+    int lobe = static_cast<int>(p.lobe);
+    if (ImGui::Combo("lobe", &lobe, lobes, 3)) {
+        p.lobe = static_cast<LobeType>(lobe);
+        committed = true;
+    }
+    if (ImGui::Checkbox("symmetric", &p.symmetric)) committed = true;
+    AnisoParamBlock block = toBlock(p);
+    bool anyActivated = false, anyReleased = false;
+    for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
+        const ParamBound& b = kAnisoBounds[i];
+        const bool azimuth = i == kMuPhi1 || i == kMuPhi2;
+        // The file's units (aniso_model.h): angles in degrees, w per degree of θh.
+        const double scale = b.angle ? radToDeg(1.0) : (i == kW ? degToRad(1.0) : 1.0);
+        double v = block[i] * scale;
+        double lo = azimuth ? 0.0 : b.lower * scale, hi = azimuth ? 360.0 : b.upper * scale;
+        const std::string label = std::string(b.name) + (b.angle ? " deg" : (i == kW ? " 1/deg" : ""));
+        if (ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &v, &lo, &hi, i == kW ? "%.4f" : "%.3f")) {
+            block[i] = v / scale;
+            changed = true;
+        }
+        anyActivated |= ImGui::IsItemActivated();
+        anyReleased |= ImGui::IsItemDeactivatedAfterEdit();
+    }
+    if (p.lobe == LobeType::StudentT) {
+        double lo = kNuLower, hi = kNuUpper;
+        if (ImGui::SliderScalar("nu", ImGuiDataType_Double, &p.nu, &lo, &hi, "%.2f", ImGuiSliderFlags_Logarithmic))
+            changed = true;
+        anyActivated |= ImGui::IsItemActivated();
+        anyReleased |= ImGui::IsItemDeactivatedAfterEdit();
+    }
+    if (anyActivated) m_dragStart = s.params();
+    if (changed || committed) {
+        fromBlock(block, p);
+        // A drag records one undo step when released; combo and checkbox changes at once.
+        if (attempt("edit", [&] { s.setParams(p, committed); })) m_dirty = true;
+    }
+    if (anyReleased && m_dragStart) {
+        s.recordUndo(*m_dragStart);
+        m_dragStart.reset();
+    }
+    // ρ_ref of the NJR15 remap (aniso_model.h): applied on Enter, as one undo step.
+    double rhoRef = s.params().rhoRef;
+    if (ImGui::InputDouble("rhoRef 1/sr", &rhoRef, 0.0, 0.0, "%.5g", ImGuiInputTextFlags_EnterReturnsTrue)) {
+        AnisoModelParams q = s.params();
+        q.rhoRef = rhoRef;
+        if (attempt("edit rhoRef", [&] { s.setParams(q); })) m_dirty = true;
+    }
+    ImGui::EndDisabled();
+}
+
+// The anisotropic slice as three heat maps over θh (down) × φh (across), measured, model and
+// residual, and azimuthal profiles at a few θh with the measured cells as dots (after Filip et
+// al. 2021, Fig. 15). In the remapped domain the fit works in (NJR15), so low values show.
+void ViewerApp::drawPlots() {
+    ViewerSession& s = *m_session;
+    const Coating& c = *s.coating();
+    m_plots.update(c.grid, c.anisotropic ? &c.anisotropic->values : nullptr, s.params());
+    const SlicePlots& p = m_plots.plots();
+    if (p.rows == 0 || p.cols == 0) return;
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const float gap = 6.0f, full = ImGui::GetContentRegionAvail().x;
+    const float w = std::floor((full - 2 * gap) / 3.0f), h = std::floor(std::min(w * 0.7f, 100.0f));
+    const ImVec2 o = ImGui::GetCursorScreenPos();
+    const float lineH = ImGui::GetTextLineHeight();
+    const char* titles[3] = {"measured", "model", "residual"};
+    const std::vector<double>* maps[3] = {&p.measured, &p.model, &p.residual};
+    const float cw = w / p.cols, ch = h / p.rows;
+    for (int m = 0; m < 3; ++m) {
+        const float x0 = o.x + m * (w + gap), y0 = o.y + lineH + 2;
+        dl->AddText(ImVec2(x0, o.y), ImGui::GetColorU32(ImGuiCol_Text), titles[m]);
+        if (maps[m]->empty()) {
+            dl->AddRect(ImVec2(x0, y0), ImVec2(x0 + w, y0 + h), ImGui::GetColorU32(ImGuiCol_Border));
+            dl->AddText(ImVec2(x0 + 4, y0 + 4), ImGui::GetColorU32(ImGuiCol_TextDisabled), "no slice");
+            continue;
+        }
+        for (std::size_t ih = 0; ih < p.rows; ++ih)
+            for (std::size_t ip = 0; ip < p.cols; ++ip) {
+                const double v = (*maps[m])[c.grid.anisoIndex(ih, ip)];
+                const plot::Rgb col =
+                    m < 2 ? plot::mapColor(plot::ColorMap::Viridis, (v - p.lo) / (p.hi - p.lo))
+                          : plot::mapColor(plot::ColorMap::Diverging, p.residualMax > 0 ? 0.5 + 0.5 * v / p.residualMax : 0.5);
+                dl->AddRectFilled(ImVec2(x0 + ip * cw, y0 + ih * ch), ImVec2(x0 + (ip + 1) * cw, y0 + (ih + 1) * ch),
+                                  toU32(col));
+            }
+    }
+    ImGui::Dummy(ImVec2(full, lineH + 2 + h));
+    ImGui::TextDisabled("rows theta_h from 0 down, columns phi_h 0..360 deg");
+    ImGui::TextWrapped("colour %.2f..%.2f (viridis); residual -%.3f..+%.3f (blue: model below), RMSE %.4f", p.lo, p.hi,
+                       p.residualMax, p.residualMax, p.rmse);
+
+    // Azimuthal profiles: model as lines, measured cells as dots, one colour per θh.
+    const ImVec2 q = ImGui::GetCursorScreenPos();
+    const float pw = full, ph = 100.0f;
+    dl->AddRect(q, ImVec2(q.x + pw, q.y + ph), ImGui::GetColorU32(ImGuiCol_Border));
+    auto px = [&](std::size_t ip) { return q.x + 4 + (pw - 8) * float(ip) / std::max<std::size_t>(p.cols - 1, 1); };
+    auto py = [&](double v) { return q.y + ph - 4 - (ph - 8) * float((v - p.lo) / (p.hi - p.lo)); };
+    std::string legend = "profiles at theta_h";
+    for (std::size_t k = 0; k < p.profileRows.size(); ++k) {
+        const std::size_t ih = p.profileRows[k];
+        const ImU32 col = toU32(plot::seriesColor(k));
+        std::vector<ImVec2> line(p.cols);
+        for (std::size_t ip = 0; ip < p.cols; ++ip) line[ip] = ImVec2(px(ip), py(p.model[c.grid.anisoIndex(ih, ip)]));
+        dl->AddPolyline(line.data(), static_cast<int>(line.size()), col, 0, 1.5f);
+        if (!p.measured.empty())
+            for (std::size_t ip = 0; ip < p.cols; ++ip)
+                dl->AddCircleFilled(ImVec2(px(ip), py(p.measured[c.grid.anisoIndex(ih, ip)])), 2.0f, col, 8);
+        char deg[16];
+        std::snprintf(deg, sizeof deg, " %.0f", radToDeg(c.grid.theta_h[ih]));
+        legend += deg;
+    }
+    ImGui::Dummy(ImVec2(pw, ph));
+    ImGui::TextDisabled("%s deg; lines model, dots measured", legend.c_str());
+    m_plotsRect = {o.x, o.y, full, ImGui::GetCursorScreenPos().y - o.y};
+}
+
+void ViewerApp::drawStatusBar() {
+    ViewerSession& s = *m_session;
+    const Rect& r = m_layout.status;
+    ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(r.w, r.h), ImGuiCond_Always);
+    ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 3));
+    ImGui::Begin("##status", nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoBringToFrontOnFocus);
+    ImGui::Text("frame %5.1f ms  view %5.1f ms (tables %.2f, render %.1f)", m_frameMs, m_viewMs,
+                s.frameTimes().tablesMs, s.frameTimes().renderMs);
+    ImGui::SameLine();
+    if (m_reduced)
+        ImGui::TextDisabled("| drag: %d%% resolution", int(m_interactive.scale * 100 + 0.5));
+    else
+        ImGui::TextDisabled("| full resolution");
+    ImGui::SameLine();
+    ImGui::TextDisabled("| F1 help%s", m_turntable ? " | turntable" : "");
+    if (!m_status.empty()) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("| %s", m_status.c_str());
+    }
+    ImGui::End();
+    ImGui::PopStyleVar();
+}
+
+void ViewerApp::drawHeader() {
+    ViewerSession& s = *m_session;
+    if (m_layout.header.h <= 0 || !s.hasCoating()) return;
+    // Labels above the view, never on it: which mode each half shows, and of which coating.
+    ImDrawList* dl = ImGui::GetBackgroundDrawList();
+    const Rect& r = m_layout.header;
+    const std::string name = s.coating()->name;
+    auto label = [&](float x0, float w, const std::string& text) {
+        const ImVec2 size = ImGui::CalcTextSize(text.c_str());
+        dl->AddText(ImVec2(x0 + std::max(0.0f, 0.5f * (w - size.x)), r.y + 0.5f * (r.h - size.y)),
+                    ImGui::GetColorU32(ImGuiCol_Text), text.c_str());
+    };
+    if (s.compare() == CompareMode::SideBySide) {
+        const float half = std::floor(r.w / 2);
+        label(r.x, half, std::string(renderModeName(s.mode())) + " - " + name);
+        label(r.x + half, r.w - half, std::string(renderModeName(s.compareMode())) + " - " + name);
+        // A filled rectangle, not a line: an antialiased line end would reach into the view.
+        dl->AddRectFilled(ImVec2(r.x + half - 1, r.y), ImVec2(r.x + half, r.y + r.h), ImGui::GetColorU32(ImGuiCol_Border));
+    } else {
+        label(r.x, r.w, std::string("|") + renderModeName(s.mode()) + " - " + renderModeName(s.compareMode()) +
+                            "| x 3, linear RGB, shown with the view's exposure - " + name);
+    }
+}
+
+void ViewerApp::drawHelp() {
+    const Rect& v = m_layout.view;
+    ImGui::SetNextWindowPos(ImVec2(v.x + v.w * 0.5f, v.y + v.h * 0.5f), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+    ImGui::Begin("Keys and mouse (F1)", &m_help,
+                 ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
+    static const char* kRows[][2] = {
+        {"left drag", "orbit the camera"},         {"shift + left drag", "move the light on its sphere"},
+        {"right / middle drag", "pan"},            {"wheel", "zoom"},
+        {"F", "frame the object"},                 {"Space", "turntable on / off"},
+        {"Ctrl+Z", "undo a model edit"},           {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
+        {"F1, Esc", "this help"},                  {"drop", "a coating folder, a .gltf, a params .json"},
+    };
+    if (ImGui::BeginTable("keys", 2)) {
+        for (const auto& row : kRows) {
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(row[0]);
+            ImGui::TableNextColumn();
+            ImGui::TextDisabled("%s", row[1]);
+        }
+        ImGui::EndTable();
+    }
     ImGui::End();
 }
 

@@ -4,6 +4,13 @@
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/fit/fit_model.h"
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/core/angles.h"
 
 namespace anicoat {
 namespace {
@@ -12,6 +19,31 @@ using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 }  // namespace
+
+const char* paramsOriginName(ParamsOrigin origin) {
+    switch (origin) {
+    case ParamsOrigin::Defaults: return "defaults";
+    case ParamsOrigin::Loaded: return "loaded";
+    case ParamsOrigin::Fitted: return "fitted";
+    case ParamsOrigin::Edited: return "edited";
+    }
+    return "?";
+}
+
+std::filesystem::path findParamsFor(const std::filesystem::path& coatingDir) {
+    std::error_code ec;
+    const std::filesystem::path own = coatingDir / "params.json";
+    if (std::filesystem::is_regular_file(own, ec)) return own;
+    // `anicoat demo` writes coatings/NAME and the fit of each to params/NAME.json beside them.
+    const std::filesystem::path dir = coatingDir.lexically_normal();
+    const std::string name = (dir.has_filename() ? dir : dir.parent_path()).filename().string();
+    const std::filesystem::path parent = (dir.has_filename() ? dir : dir.parent_path()).parent_path();
+    if (!name.empty() && parent.filename() == "coatings") {
+        const std::filesystem::path demo = parent.parent_path() / "params" / (name + ".json");
+        if (std::filesystem::is_regular_file(demo, ec)) return demo;
+    }
+    return {};
+}
 
 ViewerSession::ViewerSession(GlGetProcAddress getProcAddress, RendererOptions options)
     : m_renderer(std::make_unique<CoatingRenderer>(getProcAddress, std::move(options))), m_scaled(getProcAddress) {
@@ -24,17 +56,64 @@ ViewerSession::ViewerSession(GlGetProcAddress getProcAddress, RendererOptions op
 void ViewerSession::openCoating(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& params) {
     Coating c = loadCoating(dir);
     std::optional<AnisoModelParams> p;
-    if (params) {
-        p = anicoat::loadParams(*params);
-    } else if (std::error_code ec; std::filesystem::is_regular_file(dir / "params.json", ec)) {
-        p = anicoat::loadParams(dir / "params.json");
-    }
+    const std::filesystem::path file = params ? *params : findParamsFor(dir);
+    if (!file.empty()) p = anicoat::loadParams(file);
     if (c.name.empty()) c.name = dir.filename().string();
     setCoating(std::move(c), dir);
     if (p) {
         setParams(*p, false);
         m_openedParams = *p;
+        m_origin = m_openedOrigin = ParamsOrigin::Loaded;
+        m_paramsFile = file;
+    } else if (m_coating->anisotropic) {
+        // No params beside the coating: its own fit (about 20 ms) rather than the model's
+        // defaults, which look like nothing measured.
+        try {
+            fitParams();
+            m_history.clear();
+            m_openedParams = m_params;
+            m_openedOrigin = ParamsOrigin::Fitted;
+        } catch (const std::exception& e) {
+            m_paramsNote = std::string("fit failed: ") + e.what();
+        }
     }
+}
+
+void ViewerSession::fitParams() {
+    if (!m_coating) throw ValueError("no coating is open");
+    if (!m_coating->anisotropic)
+        throw ValueError("coating '" + m_coating->name + "' has no anisotropic slice to fit the model to");
+    const auto t0 = Clock::now();
+    fit::FitOptions o;
+    o.lobe = m_params.lobe;
+    o.symmetric = m_params.symmetric;
+    if (m_params.lobe == LobeType::StudentT) o.nu = m_params.nu;
+    const fit::FitResult r = fit::fitAnisotropicSlice(m_coating->grid, m_coating->anisotropic->values, o);
+    setParams(r.params);
+    m_lastFitMs = msSince(t0);
+    m_origin = ParamsOrigin::Fitted;
+    m_paramsFile.clear();
+    m_paramsNote.clear();
+}
+
+bool ViewerSession::modeUsesModel(RenderMode mode) const {
+    if (mode == RenderMode::Parametric) return true;
+    return (mode == RenderMode::Shift || mode == RenderMode::Weighting) && m_source.kind == AnisotropySource::Kind::Model;
+}
+
+bool ViewerSession::modelInUse() const {
+    return modeUsesModel(m_mode) || (m_compare != CompareMode::Off && modeUsesModel(m_compareMode));
+}
+
+CameraPose ViewerSession::viewPose(double aspect) const {
+    CameraPose p = m_camera.pose();
+    if (aspect > 0.0 && aspect < 1.0) {
+        // The bounding sphere that fits the vertical half-angle a fits the horizontal half-angle
+        // b = atan(aspect · tan a) at the distance ratio sin a / sin b.
+        const double a = 0.5 * degToRad(p.fovYDeg), b = std::atan(aspect * std::tan(a));
+        p.eye = p.target + (p.eye - p.target) * (std::sin(a) / std::sin(b));
+    }
+    return p;
 }
 
 void ViewerSession::setCoating(Coating coating, const std::filesystem::path& dir) {
@@ -57,6 +136,10 @@ void ViewerSession::setCoating(Coating coating, const std::filesystem::path& dir
     m_summary = summary;
     m_pipeline = std::move(pipeline);
     m_params = m_openedParams = params;
+    m_origin = m_openedOrigin = ParamsOrigin::Defaults;
+    m_paramsFile.clear();
+    m_paramsNote.clear();
+    m_autoExposure = true;
     m_history.clear();
     m_source = source;
     uploadTables(tables);
@@ -78,8 +161,9 @@ void ViewerSession::setCoating(Coating coating, const std::filesystem::path& dir
 
 void ViewerSession::setMesh(const std::string& which) {
     SceneMesh scene = loadSceneMesh(which);
+    // Camera, light, axis, alignment (the car's 90°) and scale all come from defaultSettings, as
+    // in `anicoat render`; only the viewer's background is its own.
     ShadingSettings s = defaultSettings(scene);
-    s.alignmentDeg = m_settings.alignmentDeg;
     s.background = m_settings.background;
     s.validate();
     m_renderer->setMesh(scene.mesh);  // FormatError keeps the previous mesh
@@ -89,6 +173,7 @@ void ViewerSession::setMesh(const std::string& which) {
     m_settings = s;
     m_camera.setFovYDeg(s.camera.fovYDeg);
     m_camera.setPose(s.camera.eye, s.camera.target);
+    m_autoExposure = true;
 }
 
 void ViewerSession::fitCamera() {
@@ -169,7 +254,10 @@ void ViewerSession::setParams(const AnisoModelParams& params, bool recordUndo) {
     params.validate();
     if (!m_coating) throw ValueError("no coating is open");
     uploadTables(computeTables(*m_coating, m_pipeline, m_source, params, false, true));
-    if (recordUndo && !(m_params == params)) m_history.push(m_params);
+    if (recordUndo && !(m_params == params)) {
+        m_history.push(m_params);
+        m_origin = ParamsOrigin::Edited;
+    }
     m_params = params;
 }
 
@@ -191,9 +279,18 @@ void ViewerSession::editParam(const std::string& name, const std::string& value)
 }
 
 bool ViewerSession::undo() {
-    const auto before = m_history.undo();
+    const auto before = m_history.undo(m_params);
     if (!before) return false;
     setParams(*before, false);
+    m_origin = m_history.empty() ? m_openedOrigin : ParamsOrigin::Edited;
+    return true;
+}
+
+bool ViewerSession::redo() {
+    const auto after = m_history.redo(m_params);
+    if (!after) return false;
+    setParams(*after, false);
+    m_origin = ParamsOrigin::Edited;
     return true;
 }
 
@@ -201,7 +298,11 @@ void ViewerSession::resetParams() { setParams(m_openedParams); }
 
 void ViewerSession::saveParams(const std::filesystem::path& path) const { anicoat::saveParams(path, m_params); }
 
-void ViewerSession::loadParams(const std::filesystem::path& path) { setParams(anicoat::loadParams(path)); }
+void ViewerSession::loadParams(const std::filesystem::path& path) {
+    setParams(anicoat::loadParams(path));
+    m_origin = ParamsOrigin::Loaded;
+    m_paramsFile = path;
+}
 
 bool ViewerSession::renderSlot(RenderMode mode, int slot, int width, int height) {
     try {
@@ -232,7 +333,9 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
         }
     }
     try {
-        const CameraPose pose = m_camera.pose();
+        const int slotW = m_compare == CompareMode::SideBySide ? width / 2 : width;
+        const CameraPose pose = viewPose(double(slotW) / height);
+        m_renderedPose = pose;
         ShadingSettings s = m_settings;
         s.camera.eye = pose.eye;
         s.camera.target = pose.target;
@@ -259,28 +362,38 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
     m_viewH = height;
     m_renderedCompare = m_compare;
     m_lastError.clear();
+    if (m_autoExposure && !dragging) {
+        // autoExposureEv of the first full frame of the mode, as `anicoat render` computes it.
+        try {
+            exposureEv = autoExposureEv(m_renderer->readPixels(0));
+        } catch (const std::exception&) {
+            // keeps the previous exposure; the frame itself rendered
+        }
+        m_autoExposure = false;
+    }
     return true;
 }
 
-bool ViewerSession::present(unsigned framebuffer, int width, int height) {
+bool ViewerSession::present(unsigned framebuffer, int x0, int y0, int width, int height) {
     if (m_viewW == 0) return false;
     const bool scaled = m_viewW < width || m_viewH < height;
     const unsigned target = scaled ? m_scaled.target(m_viewW, m_viewH) : framebuffer;
     const int w = target != framebuffer ? m_viewW : width, h = target != framebuffer ? m_viewH : height;
+    const int ox = target != framebuffer ? 0 : x0, oy = target != framebuffer ? 0 : y0;
     CoatingRenderer::PresentOptions o;
     o.exposureEv = exposureEv;
     bool ok = true;
     if (m_renderedCompare == CompareMode::SideBySide) {
         o.slot = 0;
-        ok = m_renderer->present(target, 0, 0, w / 2, h, o);
+        ok = m_renderer->present(target, ox, oy, w / 2, h, o);
         o.slot = 1;
-        ok = ok && m_renderer->present(target, w / 2, 0, w - w / 2, h, o);
+        ok = ok && m_renderer->present(target, ox + w / 2, oy, w - w / 2, h, o);
     } else {
         o.slot = 0;
         o.differenceFrom = m_renderedCompare == CompareMode::Difference ? 1 : -1;
-        ok = m_renderer->present(target, 0, 0, w, h, o);
+        ok = m_renderer->present(target, ox, oy, w, h, o);
     }
-    if (ok && target != framebuffer) m_scaled.blitTo(framebuffer, width, height);
+    if (ok && target != framebuffer) m_scaled.blitTo(framebuffer, x0, y0, width, height);
     if (!ok) m_lastError = m_renderer->lastError();
     return ok;
 }
@@ -305,6 +418,31 @@ bool ViewerSession::readFrame() {
     }
     m_times.composeMs = msSince(t0);
     return true;
+}
+
+SceneFile ViewerSession::sceneFile() const {
+    if (!m_coating || m_viewW == 0) throw ValueError("save scene: nothing is rendered yet");
+    if (m_coatingDir.empty()) throw ValueError("save scene: the coating has no folder");
+    if (m_source.kind == AnisotropySource::Kind::Coating && (m_mode == RenderMode::Shift || m_mode == RenderMode::Weighting))
+        throw ValueError("save scene: an anisotropy transferred from another coating is not stored in scene files");
+    SceneFile f;
+    std::error_code ec;
+    const auto abs = std::filesystem::absolute(m_coatingDir, ec);
+    f.coating = ec ? m_coatingDir : abs.lexically_normal();
+    f.mesh = m_meshName;
+    if (f.mesh != "sphere" && f.mesh != "car") {
+        const auto m = std::filesystem::absolute(f.mesh, ec);
+        if (!ec) f.mesh = m.lexically_normal().string();
+    }
+    f.mode = m_mode;
+    f.anisotropyFromModel = m_source.kind == AnisotropySource::Kind::Model;
+    f.model = m_params;
+    f.settings = m_settings;
+    f.settings.camera = {m_renderedPose.eye, m_renderedPose.target, m_renderedPose.up, m_renderedPose.fovYDeg};
+    f.exposureEv = exposureEv;
+    f.width = m_renderedCompare == CompareMode::SideBySide ? m_viewW / 2 : m_viewW;
+    f.height = m_viewH;
+    return f;
 }
 
 bool ViewerSession::renderFrame(int width, int height) { return renderViews(width, height) && readFrame(); }

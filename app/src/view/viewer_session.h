@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "anicoat/app/coating_renderer.h"
+#include "anicoat/app/scene_file.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/coating.h"
 #include "anicoat/core/image.h"
@@ -40,6 +41,14 @@ struct SourceCoating {
     Coating coating;  // grid, characteristic metadata and anisotropic slice; images dropped
 };
 
+// Which model params are shown: the panel says so, since defaults, a file and a fit look alike.
+enum class ParamsOrigin { Defaults, Loaded, Fitted, Edited };
+const char* paramsOriginName(ParamsOrigin origin);  // "defaults", "loaded", "fitted", "edited"
+
+// The params file that belongs to a coating folder: DIR/params.json, else the demo's layout
+// (DIR/../../params/NAME.json for out/demo/coatings/NAME); empty when there is none.
+std::filesystem::path findParamsFor(const std::filesystem::path& coatingDir);
+
 // Times of the last frame, milliseconds.
 struct FrameTimes {
     double tablesMs = 0.0;   // slice evaluation, composition, shift tables and their upload
@@ -53,8 +62,8 @@ public:
     ViewerSession(GlGetProcAddress getProcAddress, RendererOptions options = {});
 
     // Loads a coating folder (FormatError / IoError; the previous coating stays) and adds it to
-    // the anisotropy sources. Params come from `params` when given, else DIR/params.json when
-    // present, else initialParams().
+    // the anisotropy sources. Params come from `params` when given, else findParamsFor(DIR),
+    // else a fit of the coating's anisotropic slice (fitParams), else initialParams().
     void openCoating(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& params = {});
     // Shows an in-memory coating (tests, benchmarks).
     void setCoating(Coating coating, const std::filesystem::path& dir = {});
@@ -87,8 +96,26 @@ public:
     // A script/panel edit: a field of setParam, or lobe=NAME, symmetric=0|1.
     void editParam(const std::string& name, const std::string& value);
     // Records `before` as one undo step without rebuilding (a slider drag records on release).
-    void recordUndo(const AnisoModelParams& before) { m_history.push(before); }
+    void recordUndo(const AnisoModelParams& before) {
+        m_history.push(before);
+        m_origin = ParamsOrigin::Edited;
+    }
     bool undo();    // false when nothing to undo
+    bool redo();    // false when nothing to redo
+    // Fits the model to the coating's own anisotropic slice (anicoat_fit, Filip et al. 2021,
+    // Sec. 7) with the current lobe type and symmetry; one undo step. ValueError when the coating
+    // has no anisotropic slice, FitError when the fit fails (params unchanged).
+    void fitParams();
+    double lastFitMs() const { return m_lastFitMs; }
+    ParamsOrigin paramsOrigin() const { return m_origin; }
+    // The file the shown params were loaded from (empty unless loaded), and why the coating
+    // opened with what it did ("fit failed: ...").
+    const std::filesystem::path& paramsFile() const { return m_paramsFile; }
+    const std::string& paramsNote() const { return m_paramsNote; }
+    // Whether the current mode (or the comparison mode) reads the model params: the parametric
+    // mode, and shift / weighting when the anisotropy source is the model.
+    bool modelInUse() const;
+    bool modeUsesModel(RenderMode mode) const;
     void resetParams();  // back to the params the coating opened with (undoable)
     void saveParams(const std::filesystem::path& path) const;
     void loadParams(const std::filesystem::path& path);  // undoable
@@ -97,7 +124,21 @@ public:
     ShadingSettings& settings() { return m_settings; }
     OrbitCamera& camera() { return m_camera; }
     void fitCamera();
+    // The pose a view of aspect width/height renders with: the camera's, moved back when the view
+    // is narrower than tall so that what fills the vertical field of view also fits the
+    // horizontal one (the camera distance is defined for aspect >= 1, as `anicoat render`'s).
+    CameraPose viewPose(double aspect) const;
+    // The pose of the last rendered view (slot 0).
+    const CameraPose& renderedPose() const { return m_renderedPose; }
+
+    // Display exposure (EV). A coating or mesh opens with autoExposureEv of its first full frame,
+    // as `anicoat render` does without --exposure; setExposure ends that.
     double exposureEv = 0.0;
+    void setExposure(double ev) {
+        exposureEv = ev;
+        m_autoExposure = false;
+    }
+    bool autoExposurePending() const { return m_autoExposure; }
 
     // Renders the current view into the renderer's own targets, without reading it back: slot 0
     // the mode, slot 1 the comparison mode (each half the width when side by side). `dragging`:
@@ -109,7 +150,9 @@ public:
     // sRGB, side by side or as the ×3 difference (CoatingRenderer::present). A view smaller than
     // the framebuffer (a drag) is presented at its own size and scaled up (ScaledDisplay).
     // Never throws.
-    bool present(unsigned framebuffer, int width, int height);
+    bool present(unsigned framebuffer, int width, int height) { return present(framebuffer, 0, 0, width, height); }
+    // The same into the rectangle (x, y, width, height) of `framebuffer` (GL window coordinates).
+    bool present(unsigned framebuffer, int x, int y, int width, int height);
     // Reads the rendered views back and composes them into frame() (linear RGB, rows top to
     // bottom, side by side or the ×3 difference). Never throws; false when nothing is rendered.
     bool readFrame();
@@ -124,6 +167,12 @@ public:
     // Reads back the last rendered views (readFrame) and writes them: .exr linear (float), .png
     // with exposure and sRGB. IoError / ValueError.
     void screenshot(const std::filesystem::path& path);
+
+    // The scene as `anicoat render --scene` renders it: the last rendered camera pose, the light,
+    // mesh, mode, model, alignment and exposure, at the last rendered size. ValueError when
+    // nothing is rendered or the anisotropy comes from another coating (not in scene files yet).
+    SceneFile sceneFile() const;
+    void saveScene(const std::filesystem::path& path) const { saveSceneFile(path, sceneFile()); }
 
     CoatingRenderer& renderer() { return *m_renderer; }
 
@@ -160,7 +209,15 @@ private:
     CompareMode m_compare = CompareMode::Off;
     RenderMode m_compareMode = RenderMode::Isotropic;
 
+    ParamsOrigin m_origin = ParamsOrigin::Defaults;
+    ParamsOrigin m_openedOrigin = ParamsOrigin::Defaults;
+    std::filesystem::path m_paramsFile;
+    std::string m_paramsNote;
+    double m_lastFitMs = 0.0;
+    bool m_autoExposure = true;
+
     Image m_frame;
+    CameraPose m_renderedPose;
     int m_viewW = 0, m_viewH = 0;
     CompareMode m_renderedCompare = CompareMode::Off;  // what the targets hold
     std::string m_lastError;

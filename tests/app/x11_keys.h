@@ -1,0 +1,16 @@
+// Sends key events to a window of an X display straight through Xlib (XSendEvent), press and
+// release back to back: the fastest tap a user or a remote desktop can produce. Kept in its own
+// file so that Xlib's macros (None, Status, Bool) stay out of the tests.
+#pragma once
+
+#include <string>
+
+namespace anicoat::test {
+
+// Presses and releases `key` (an X keysym name: "z", "F1", "space") with Control and/or Shift
+// held (in the event's state) on the first top-level window whose name starts with
+// `titlePrefix`. False when the display or the window is not found.
+bool sendKeyTap(const std::string& display, const std::string& titlePrefix, const std::string& key, bool ctrl,
+                bool shift);
+
+}  // namespace anicoat::test
