@@ -65,6 +65,7 @@ pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL)
 add_library(anicoat_view
   src/view/edit_pipeline.cpp
+  src/view/hover_probe.cpp
   src/view/orbit_camera.cpp
   src/view/slice_plots.cpp
   src/view/view_display.cpp

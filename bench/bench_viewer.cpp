@@ -92,6 +92,14 @@ int main() {
     };
     bench::report("edit + slice plots update", bench::medianMs(21, editPlots), "edit alone", bench::medianMs(21, edit));
 
+    // The hover readout: one ray against the 192-segment sphere (37k triangles), the angles and
+    // the cell's B, at a pixel on the object of a 1280x800 view; floor: the B lookup alone (the
+    // first probe after an edit rebuilds B, which the edit bench already pays for).
+    s.renderFrame(1280, 800);
+    const double probeMs = bench::medianMs(21, [&] { s.probe(640.5, 400.5); });
+    const double outsideMs = bench::medianMs(21, [&] { s.probe(5.5, 5.5); });
+    bench::report("hover readout (object pixel)", probeMs, "hover readout (background pixel)", outsideMs);
+
     // One frame of a window of winW × winH whose view renders at w × h.
     const auto measure = [&](int w, int h, const char* what, bool dragging, int winW, int winH) {
         test::WindowTarget window(winW, winH);

@@ -19,8 +19,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <glm/geometric.hpp>
+
+#include "anicoat/core/angles.h"
+#include "anicoat/core/aniso_model.h"
+#include "anicoat/core/averaging.h"
+#include "anicoat/core/composition.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/shading.h"
 #include "app/test_coating.h"
 #include "app/x11_keys.h"
 #include "common/temp_dir.h"
@@ -591,4 +598,71 @@ TEST_CASE("anicoat-view: a script error shows in the panel and in the exit statu
     INFO("error-coloured panel pixels: before " << before << ", after " << after);
     CHECK(before == 0);
     CHECK(after > 50);
+}
+
+TEST_CASE("anicoat-view hover readout: the angles and BRDF of the CPU geometry at that pixel", "[viewer][gpu]") {
+    test::TempDir dir("viewer-probe");
+    const Coating coat = test::analyticCoating(16);
+    saveCoating(coat, dir / "coat");
+    // Pixels on the object away from the highlight (where φh is ill-conditioned), and one outside.
+    const std::vector<std::pair<int, int>> pixels = {{150, 120}, {260, 180}, {200, 90}, {120, 200}};
+    std::string script = "open coat\nmode parametric\nalignment 20\nscreenshot v.exr\nsave-scene scene.json\n";
+    for (std::size_t i = 0; i < pixels.size(); ++i)
+        script += "probe " + std::to_string(pixels[i].first) + " " + std::to_string(pixels[i].second) + " " +
+                  numbered('p', static_cast<int>(i), ".json") + "\n";
+    script += "probe 3 3 bg.json\nquit\n";
+    const Run r = runViewer(dir, script, "--no-panel", "400x300");
+    INFO(r.stderrText);
+    REQUIRE(r.status == 0);
+    const auto scene = readJson(dir / "scene.json");
+    auto vec3 = [&](const nlohmann::json& a) { return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
+    ShadingSettings s;
+    s.camera = {vec3(scene["camera"]["eye"]), vec3(scene["camera"]["target"]), vec3(scene["camera"]["up"]),
+                scene["camera"]["fovYDeg"].get<double>()};
+    s.light.position = vec3(scene["lights"][0]["position"]);
+    s.alignmentDeg = scene["alignment"]["deg"].get<double>();
+    s.axis = AnisotropyAxis::UvTangent;
+    CHECK(s.alignmentDeg == 20.0);
+    const AnisoModelParams params = paramsFromJson(scene["mode"]["model"]);
+    const AngularGrid& g = coat.grid;
+    const std::vector<double> b = composeBrdf(g, characteristicBrdf(coat), evaluateSlice(params, g),
+                                              characteristicPhiIndex(coat));
+    const int W = 400, H = 300;
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+        const auto p = readJson(dir / numbered('p', static_cast<int>(i), ".json"));
+        INFO("pixel " << pixels[i].first << ", " << pixels[i].second << ": " << p.dump());
+        REQUIRE(p["hit"].get<bool>());
+        // The CPU geometry of that pixel centre, as renderSphereCpu casts it: the analytic unit
+        // sphere, its normal and uv tangent (makeUvSphere), the shading frame, the angles.
+        const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
+        const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up)), up = glm::cross(right, fwd);
+        const double ty = std::tan(degToRad(s.camera.fovYDeg) / 2), tx = ty * W / H;
+        const double x = (2.0 * (pixels[i].first + 0.5) / W - 1.0) * tx, y = (1.0 - 2.0 * (pixels[i].second + 0.5) / H) * ty;
+        const glm::dvec3 d = glm::normalize(fwd + x * right + y * up), o = s.camera.eye;
+        const double bq = glm::dot(o, d), disc = bq * bq - (glm::dot(o, o) - 1.0);
+        REQUIRE(disc > 0.0);
+        const glm::dvec3 pos = o + (-bq - std::sqrt(disc)) * d, n = glm::normalize(pos);
+        double phi = std::atan2(-n.z, n.x);
+        if (phi < 0.0) phi += 2.0 * kPi;
+        const ShadingFrame f = shadingFrame(n, {-std::sin(phi), 0.0, -std::cos(phi)}, s);
+        const glm::dvec3 wi = glm::normalize(s.light.position - pos), wo = glm::normalize(o - pos);
+        const LookupAngles a = lookupAngles({glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)},
+                                            {glm::dot(wo, f.t), glm::dot(wo, f.b), glm::dot(wo, f.n)});
+        // The viewer intersects the 192-segment triangle mesh the GPU draws: within 0.3 degrees.
+        CHECK(p["thetaHDeg"].get<double>() == Approx(radToDeg(a.theta_h)).margin(0.3));
+        CHECK(p["thetaDDeg"].get<double>() == Approx(radToDeg(a.theta_d)).margin(0.3));
+        const double dphi = std::remainder(p["phiHDeg"].get<double>() - radToDeg(a.phi_h), 360.0);
+        CHECK(std::fabs(dphi) < 0.5);
+        // B of the reported cell, and the cell nearest the angles.
+        const auto cell = p["cell"];
+        const std::size_t ih = cell[0], id = cell[1], ip = cell[2];
+        CHECK(std::fabs(g.theta_h[ih] - a.theta_h) <= 0.5 * (g.theta_h[1] - g.theta_h[0]) + degToRad(0.3));
+        CHECK(std::fabs(g.theta_d[id] - a.theta_d) <= 0.5 * (g.theta_d[1] - g.theta_d[0]) + degToRad(0.3));
+        REQUIRE(p["lit"].get<bool>());
+        // 1e-4: the params reach the test through the scene file's degrees and back.
+        CHECK(p["brdf"].get<double>() == Approx(b[g.fullIndex(ih, id, ip)]).epsilon(1e-4));
+    }
+    const auto bg = readJson(dir / "bg.json");
+    CHECK(bg["inView"].get<bool>());
+    CHECK_FALSE(bg["hit"].get<bool>());
 }

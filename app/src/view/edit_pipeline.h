@@ -46,6 +46,8 @@ public:
     // The weighting baseline's per-cell scale B/B_C (fullIndex layout; 0 where B_C = 0), with B
     // composed from the same slice (Fig. 12 right).
     std::vector<float> weightingScale(const AnisotropySlice& slice) const;
+    // B = composeBrdf(B_C, slice) (fullIndex layout): the mean BRDF the tables reproduce.
+    std::vector<double> composed(const AnisotropySlice& slice) const { return compose(slice); }
 
 private:
     std::vector<double> compose(const AnisotropySlice& slice) const;

@@ -28,6 +28,7 @@ constexpr VerbInfo kVerbs[] = {
     {"quit", ScriptVerb::Quit},         {"redo", ScriptVerb::Redo},
     {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
     {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
+    {"probe", ScriptVerb::Probe},
 };
 
 bool parseNumber(const std::string& s, double& out) {
@@ -180,6 +181,16 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             }
             numbers(1);
             if (args[0] == "zoom" && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
+            break;
+        case ScriptVerb::Probe:
+            wantArgs(3, 3);
+            for (std::size_t i = 0; i < 2; ++i) {
+                double v = 0.0;
+                if (!parseNumber(args[i], v)) fail("'" + args[i] + "' is not a finite number");
+                a.numbers.push_back(v);
+            }
+            if (std::filesystem::path(args[2]).extension() != ".json") fail("probe file must end in .json");
+            a.args = {resolve(args[2], baseDir)};
             break;
         case ScriptVerb::Sleep:
             wantArgs(1, 1);

@@ -34,6 +34,7 @@ enum class ScriptVerb {
     SaveScene,   // save-scene FILE.json            camera, light, mesh, mode, alignment, exposure (scene_file.h)
     Sleep,       // sleep SECONDS                   keep rendering frames for that long (input from outside)
     Layout,      // layout FILE.json                the window's rectangles (view, panel, status bar, plots)
+    Probe,       // probe X Y FILE.json             the hover readout at window pixel (X, Y), as JSON
 };
 
 struct ScriptAction {

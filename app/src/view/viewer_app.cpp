@@ -85,6 +85,9 @@ private:
     void drawHeader();
     void drawHelp();
     void writeLayout(const std::string& path);
+    // The readout at window pixel (x, y): false when it is outside the view.
+    bool probeWindow(double x, double y, ProbeResult& out);
+    void writeProbe(const std::string& path, double x, double y);
     void stepScript();
     void applyAction(const ScriptAction& a);
     void updateView();
@@ -115,6 +118,8 @@ private:
     std::string m_layoutShot;      // write the layout file at the end of this frame
     std::string m_sceneField = "scene.json";
     Clock::time_point m_sleepUntil{};
+    std::optional<ProbeResult> m_hover;  // under the pointer, when it is over the object
+    double m_probeMs = 0.0;
 
     std::string m_error;
     std::string m_status;
@@ -358,6 +363,33 @@ void ViewerApp::computeLayout() {
     m_layout = l;
 }
 
+bool ViewerApp::probeWindow(double x, double y, ProbeResult& out) {
+    const Rect& v = m_layout.view;
+    if (!v.contains(x, y) || m_session->viewWidth() == 0) return false;
+    // Window pixels to the rendered view's pixels (it may be smaller during a drag).
+    const double px = (x - v.x) * m_session->viewWidth() / v.w, py = (y - v.y) * m_session->viewHeight() / v.h;
+    out = m_session->probe(px, py);
+    return true;
+}
+
+void ViewerApp::writeProbe(const std::string& path, double x, double y) {
+    attempt("probe " + path, [&] {
+        ProbeResult r;
+        const bool inView = probeWindow(x, y, r);
+        std::ofstream out(path);
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "{\n  \"inView\": %s,\n  \"hit\": %s,\n  \"lit\": %s,\n  \"thetaHDeg\": %.17g,\n"
+                      "  \"phiHDeg\": %.17g,\n  \"thetaDDeg\": %.17g,\n  \"cell\": [%zu, %zu, %zu],\n"
+                      "  \"brdf\": %.17g\n}\n",
+                      inView ? "true" : "false", r.hit ? "true" : "false", r.lit ? "true" : "false",
+                      radToDeg(r.angles.theta_h), radToDeg(r.angles.phi_h), radToDeg(r.angles.theta_d), r.ih, r.id, r.ip,
+                      r.brdf);
+        out << buf;
+        if (!out) throw IoError(path + ": cannot write the probe file");
+    });
+}
+
 void ViewerApp::writeLayout(const std::string& path) {
     auto rect = [](const Rect& r) { return "[" + std::to_string(int(r.x)) + ", " + std::to_string(int(r.y)) + ", " +
                                            std::to_string(int(r.w)) + ", " + std::to_string(int(r.h)) + "]"; };
@@ -433,6 +465,14 @@ void ViewerApp::handleInput() {
         m_session->camera().zoom(std::pow(0.9, io.MouseWheel));
         m_dirty = true;
     }
+    // The readout under a still pointer (not while dragging: the view is reduced then).
+    m_hover.reset();
+    if (inView && !m_dragging && m_session->hasCoating()) {
+        const auto t0 = Clock::now();
+        ProbeResult r;
+        if (probeWindow(x, y, r) && r.hit) m_hover = r;
+        m_probeMs = msSince(t0);
+    }
     while (!m_keys.empty()) {
         const KeyPress k = m_keys.front();
         m_keys.pop_front();
@@ -493,7 +533,7 @@ void ViewerApp::stepScript() {
         const ScriptAction& a = m_script[m_scriptPos++];
         applyAction(a);
         if (a.verb == ScriptVerb::Screenshot || a.verb == ScriptVerb::Wait || a.verb == ScriptVerb::WindowShot ||
-            a.verb == ScriptVerb::Sleep || a.verb == ScriptVerb::Layout)
+            a.verb == ScriptVerb::Sleep || a.verb == ScriptVerb::Layout || a.verb == ScriptVerb::Probe)
             break;
     }
 }
@@ -615,6 +655,11 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         break;
     case ScriptVerb::Layout:
         m_layoutShot = a.args[0];
+        break;
+    case ScriptVerb::Probe:
+        updateView();
+        // The centre of window pixel (X, Y), as the pointer over it.
+        if (ensureFullFrame()) writeProbe(a.args[0], a.numbers[0] + 0.5, a.numbers[1] + 0.5);
         break;
     }
     m_dirty = true;
@@ -986,7 +1031,29 @@ void ViewerApp::drawPlots() {
                                   toU32(col));
             }
     }
+    if (m_hover) {
+        // The pointer's (θh, φh) on each map: where on the slice that pixel's light comes from.
+        double phi = std::fmod(m_hover->angles.phi_h, 2.0 * kPi);
+        if (phi < 0.0) phi += 2.0 * kPi;
+        // Cell ip covers [ip, ip + 1) · cw and is centred on φh[ip] = ip · Δφ (likewise θh).
+        const double dPhi = 2.0 * kPi / p.cols;
+        const double dTheta = p.rows > 1 ? c.grid.theta_h.back() / (p.rows - 1) : 1.0;
+        const float fx = std::min(w, float((phi / dPhi + 0.5) * cw));
+        const float fy = std::min(h, float((m_hover->angles.theta_h / dTheta + 0.5) * ch));
+        for (int m = 0; m < 3; ++m) {
+            const float x0 = o.x + m * (w + gap), y0 = o.y + lineH + 2;
+            const ImVec2 at(x0 + fx, y0 + fy);
+            dl->AddCircle(at, 4.0f, IM_COL32(0, 0, 0, 255), 12, 3.0f);
+            dl->AddCircle(at, 4.0f, IM_COL32(255, 255, 255, 255), 12, 1.5f);
+        }
+    }
     ImGui::Dummy(ImVec2(full, lineH + 2 + h));
+    if (m_hover)
+        ImGui::Text("pointer: theta_h %.1f, phi_h %.1f, theta_d %.1f deg; B %.4g 1/sr%s (%.2f ms)",
+                    radToDeg(m_hover->angles.theta_h), radToDeg(m_hover->angles.phi_h),
+                    radToDeg(m_hover->angles.theta_d), m_hover->brdf, m_hover->lit ? "" : " (unlit)", m_probeMs);
+    else
+        ImGui::TextDisabled("pointer: hover the object for its angles and BRDF");
     ImGui::TextDisabled("rows theta_h from 0 down, columns phi_h 0..360 deg");
     ImGui::TextWrapped("colour %.2f..%.2f (viridis); residual -%.3f..+%.3f (blue: model below), RMSE %.4f", p.lo, p.hi,
                        p.residualMax, p.residualMax, p.rmse);

@@ -244,6 +244,7 @@ ViewerSession::Tables ViewerSession::computeTables(const Coating& coating, const
 
 void ViewerSession::uploadTables(const Tables& tables) {
     const auto t0 = Clock::now();
+    ++m_tablesVersion;
     if (tables.shift) m_renderer->setTable(RenderMode::Shift, *tables.shift);
     if (tables.weighting) m_renderer->setTable(RenderMode::Weighting, *tables.weighting);
     if (tables.parametric) m_renderer->setTable(RenderMode::Parametric, *tables.parametric);
@@ -418,6 +419,41 @@ bool ViewerSession::readFrame() {
     }
     m_times.composeMs = msSince(t0);
     return true;
+}
+
+ProbeResult ViewerSession::probe(double px, double py, int* half) {
+    if (half) *half = 0;
+    if (!m_coating || m_viewW == 0) return {};
+    int w = m_viewW;
+    RenderMode mode = m_mode;
+    if (m_renderedCompare == CompareMode::SideBySide) {
+        const int left = m_viewW / 2;
+        if (px >= left) {
+            px -= left;
+            w = m_viewW - left;
+            mode = m_compareMode;
+            if (half) *half = 1;
+        } else {
+            w = left;
+        }
+    }
+    // After an edit (or a new source): B of the model or of the source, Sec. 6 step 3.
+    const bool model = modeUsesModel(mode) || !m_coating->anisotropic;
+    const std::size_t key = 2 * m_tablesVersion + (model ? 1 : 0);
+    if (m_meanBrdfVersion != key) {
+        AnisotropySlice slice;
+        if (model || m_source.kind == AnisotropySource::Kind::Model)
+            slice = m_pipeline.modelSlice(m_params);
+        else if (m_source.kind == AnisotropySource::Kind::Coating)
+            slice = EditPipeline::transferredSlice(m_sources.at(m_source.coating).coating, *m_coating);
+        else
+            slice = m_pipeline.ownSlice(*m_coating);
+        m_meanBrdf = m_pipeline.composed(slice);
+        m_meanBrdfVersion = key;
+    }
+    ShadingSettings s = m_settings;
+    s.camera = {m_renderedPose.eye, m_renderedPose.target, m_renderedPose.up, m_renderedPose.fovYDeg};
+    return probeView(m_mesh, s, w, m_viewH, px, py, m_coating->grid, m_meanBrdf);
 }
 
 SceneFile ViewerSession::sceneFile() const {

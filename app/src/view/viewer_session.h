@@ -20,6 +20,7 @@
 #include "anicoat/core/mesh.h"
 #include "anicoat/core/shading.h"
 #include "edit_pipeline.h"
+#include "hover_probe.h"
 #include "orbit_camera.h"
 #include "view_display.h"
 #include "view_state.h"
@@ -168,6 +169,12 @@ public:
     // with exposure and sRGB. IoError / ValueError.
     void screenshot(const std::filesystem::path& path);
 
+    // What is under pixel (px, py) of the last rendered view (pixel units of viewWidth() ×
+    // viewHeight(), rows from the top; each half of a split view is its own view): the hit on the
+    // mesh as loaded, its lookup angles and the mean BRDF B of the grid cell, of the model when
+    // the mode shows the model, else of the anisotropy source. `half` receives 0 or 1.
+    ProbeResult probe(double px, double py, int* half = nullptr);
+
     // The scene as `anicoat render --scene` renders it: the last rendered camera pose, the light,
     // mesh, mode, model, alignment and exposure, at the last rendered size. ValueError when
     // nothing is rendered or the anisotropy comes from another coating (not in scene files yet).
@@ -209,6 +216,8 @@ private:
     CompareMode m_compare = CompareMode::Off;
     RenderMode m_compareMode = RenderMode::Isotropic;
 
+    std::vector<double> m_meanBrdf;      // B for probe(), rebuilt when m_tablesVersion moves on
+    std::size_t m_tablesVersion = 0, m_meanBrdfVersion = ~std::size_t(0);
     ParamsOrigin m_origin = ParamsOrigin::Defaults;
     ParamsOrigin m_openedOrigin = ParamsOrigin::Defaults;
     std::filesystem::path m_paramsFile;

@@ -1,0 +1,44 @@
+// What is under the pointer: the ray through a pixel of the view, its nearest hit on the mesh
+// and the lookup angles there (θh, φh, θd of Rusinkiewicz 1998 in the shading frame the renderer
+// uses), the grid cell they fall in and the mean BRDF of that cell. Window-free, so it is tested
+// against the CPU geometry of the same pixel.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "anicoat/core/grid.h"
+#include "anicoat/core/mesh.h"
+#include "anicoat/core/shading.h"
+
+namespace anicoat {
+
+struct ProbeResult {
+    bool hit = false;
+    bool lit = false;             // light and viewer above the surface (else the pixel is black)
+    glm::dvec3 position{0.0}, normal{0.0};
+    LookupAngles angles;
+    std::size_t ih = 0, id = 0, ip = 0;  // the nearest grid cell (θh, θd, φh)
+    double brdf = 0.0;            // the mean BRDF B at that cell (1/sr, luminance); 0 when !lit
+};
+
+// The ray through (px, py) of a width × height view, pixel units with rows from the top, as the
+// renderer's projection (vertical field of view, aspect width/height) and the CPU renderer
+// place pixel centres at +0.5.
+struct Ray {
+    glm::dvec3 origin, direction;
+};
+Ray viewRay(const Camera& camera, int width, int height, double px, double py);
+
+// Nearest hit of the ray on the mesh (Möller–Trumbore over every triangle; about 0.3 ms for the
+// 37k triangles of the built-in sphere), with the vertex normal and tangent interpolated, then
+// the angles in shadingFrame. `meanBrdf` (fullIndex layout of `grid`, may be empty) gives brdf.
+ProbeResult probeView(const Mesh& mesh, const ShadingSettings& settings, int width, int height, double px, double py,
+                      const AngularGrid& grid, const std::vector<double>& meanBrdf);
+
+// Index of the grid value nearest to v (values increasing).
+std::size_t nearestIndex(const std::vector<double>& values, double v);
+
+}  // namespace anicoat
