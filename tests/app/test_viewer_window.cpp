@@ -666,3 +666,41 @@ TEST_CASE("anicoat-view hover readout: the angles and BRDF of the CPU geometry a
     CHECK(bg["inView"].get<bool>());
     CHECK_FALSE(bg["hit"].get<bool>());
 }
+
+TEST_CASE("anicoat-view wipe: each mode left and right of the line, as displayed", "[viewer][gpu]") {
+    test::TempDir dir("viewer-wipe");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "exposure 0\n"
+                            "mode shift\n"
+                            "screenshot a.exr\n"
+                            "mode isotropic\n"
+                            "screenshot b.exr\n"
+                            "mode shift\n"
+                            "compare wipe isotropic\n"
+                            "wipe 0.4\n"
+                            "screenshot w.exr\n"
+                            "screenshot w.png\n"
+                            "window-shot ws.png\n"
+                            "quit\n",
+                            "--no-panel");
+    INFO(r.stderrText);
+    REQUIRE(r.status == 0);
+    const Image a = readImage(dir / "a.exr"), b = readImage(dir / "b.exr"), w = readImage(dir / "w.exr");
+    REQUIRE(w.sameShape(a));
+    const int split = 128;  // 0.4 of 320
+    double leftA = 0.0, rightB = 0.0, ab = 0.0;
+    for (int y = 0; y < w.height(); ++y)
+        for (int x = 0; x < w.width(); ++x)
+            for (int c = 0; c < 3; ++c) {
+                const double d = std::fabs(w.at(x, y, c) - (x < split ? a : b).at(x, y, c));
+                (x < split ? leftA : rightB) = std::max(x < split ? leftA : rightB, d);
+                ab = std::max(ab, double(std::fabs(a.at(x, y, c) - b.at(x, y, c))));
+            }
+    CHECK(ab > 1e-3);  // the two modes differ, so the check below can fail
+    CHECK(leftA == 0.0);
+    CHECK(rightB == 0.0);
+    // What the window shows is the screenshot (GPU vs CPU sRGB, at most 2 levels).
+    CHECK(worstLevels(readImage(dir / "w.png"), readImage(dir / "ws.png"), 0, 0) <= 2.0);
+}

@@ -14,6 +14,9 @@ struct ScaledDisplay::Api {
     PFNGLBINDFRAMEBUFFERPROC BindFramebuffer = nullptr;
     PFNGLFRAMEBUFFERTEXTURE2DPROC FramebufferTexture2D = nullptr;
     PFNGLBLITFRAMEBUFFERPROC BlitFramebuffer = nullptr;
+    PFNGLSCISSORPROC Scissor = nullptr;
+    PFNGLENABLEPROC Enable = nullptr;
+    PFNGLDISABLEPROC Disable = nullptr;
     bool ok() const {
         return GenTextures && DeleteTextures && BindTexture && TexImage2D && GenFramebuffers && DeleteFramebuffers &&
                BindFramebuffer && FramebufferTexture2D && BlitFramebuffer;
@@ -31,6 +34,20 @@ ScaledDisplay::ScaledDisplay(GlGetProcAddress get) : m_api(new Api) {
     a.BindFramebuffer = reinterpret_cast<PFNGLBINDFRAMEBUFFERPROC>(get("glBindFramebuffer"));
     a.FramebufferTexture2D = reinterpret_cast<PFNGLFRAMEBUFFERTEXTURE2DPROC>(get("glFramebufferTexture2D"));
     a.BlitFramebuffer = reinterpret_cast<PFNGLBLITFRAMEBUFFERPROC>(get("glBlitFramebuffer"));
+    a.Scissor = reinterpret_cast<PFNGLSCISSORPROC>(get("glScissor"));
+    a.Enable = reinterpret_cast<PFNGLENABLEPROC>(get("glEnable"));
+    a.Disable = reinterpret_cast<PFNGLDISABLEPROC>(get("glDisable"));
+}
+
+void ScaledDisplay::scissor(bool enable, int x, int y, int width, int height) {
+    Api& a = *m_api;
+    if (!a.Scissor || !a.Enable || !a.Disable) return;
+    if (enable) {
+        a.Enable(GL_SCISSOR_TEST);
+        a.Scissor(x, y, width, height);
+    } else {
+        a.Disable(GL_SCISSOR_TEST);
+    }
 }
 
 ScaledDisplay::~ScaledDisplay() {

@@ -25,6 +25,9 @@ public:
     // coordinates. Never throws.
     void blitTo(unsigned framebuffer, int width, int height) { blitTo(framebuffer, 0, 0, width, height); }
     void blitTo(unsigned framebuffer, int x, int y, int width, int height);
+    // Restricts drawing to a rectangle (GL window coordinates), or lifts it: the wipe view
+    // presents each mode into its part of the view.
+    void scissor(bool enable, int x = 0, int y = 0, int width = 0, int height = 0);
 
 private:
     struct Api;

@@ -28,7 +28,7 @@ constexpr VerbInfo kVerbs[] = {
     {"quit", ScriptVerb::Quit},         {"redo", ScriptVerb::Redo},
     {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
     {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
-    {"probe", ScriptVerb::Probe},
+    {"probe", ScriptVerb::Probe},       {"wipe", ScriptVerb::Wipe},
 };
 
 bool parseNumber(const std::string& s, double& out) {
@@ -124,10 +124,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.args = args;
             if (args[0] == "off") {
                 if (args.size() != 1) fail("'compare off' takes no mode");
-            } else if (args[0] == "side" || args[0] == "diff") {
+            } else if (args[0] == "side" || args[0] == "diff" || args[0] == "wipe") {
                 if (args.size() != 2) fail("'compare " + args[0] + "' needs a mode");
             } else {
-                fail("compare takes off, side MODE or diff MODE");
+                fail("compare takes off, side MODE, diff MODE or wipe MODE");
             }
             break;
         case ScriptVerb::Light:
@@ -191,6 +191,11 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             }
             if (std::filesystem::path(args[2]).extension() != ".json") fail("probe file must end in .json");
             a.args = {resolve(args[2], baseDir)};
+            break;
+        case ScriptVerb::Wipe:
+            wantArgs(1, 1);
+            numbers(0);
+            if (a.numbers[0] < 0.0 || a.numbers[0] > 1.0) fail("wipe takes a fraction 0..1 of the view's width");
             break;
         case ScriptVerb::Sleep:
             wantArgs(1, 1);

@@ -14,7 +14,7 @@ enum class ScriptVerb {
     Drop,        // drop PATH                      as if PATH were dropped on the window
     Mesh,        // mesh sphere|car|FILE.gltf
     Mode,        // mode reference|isotropic|shift|parametric|weighting
-    Compare,     // compare off|side MODE|diff MODE  split view against a second mode
+    Compare,     // compare off|side MODE|diff MODE|wipe MODE  split view against a second mode
     Light,       // light X Y Z [INTENSITY]         point light position (scene units)
     Exposure,    // exposure EV                     PNG / display exposure in stops
     Edit,        // edit NAME=VALUE                 a model parameter (degrees, w per degree), lobe, symmetric
@@ -35,6 +35,7 @@ enum class ScriptVerb {
     Sleep,       // sleep SECONDS                   keep rendering frames for that long (input from outside)
     Layout,      // layout FILE.json                the window's rectangles (view, panel, status bar, plots)
     Probe,       // probe X Y FILE.json             the hover readout at window pixel (X, Y), as JSON
+    Wipe,        // wipe FRACTION                   the wipe line's position, 0..1 of the view's width
 };
 
 struct ScriptAction {

@@ -107,6 +107,15 @@ Image differenceX3(const Image& a, const Image& b) {
     return out;
 }
 
+Image wipeCompose(const Image& a, const Image& b, int splitX) {
+    if (!a.sameShape(b)) throw ValueError("wipe view: the two modes differ in size");
+    Image out = a;
+    for (int y = 0; y < out.height(); ++y)
+        for (int x = std::max(splitX, 0); x < out.width(); ++x)
+            for (int c = 0; c < out.channels(); ++c) out.at(x, y, c) = b.at(x, y, c);
+    return out;
+}
+
 Image sideBySide(const Image& left, const Image& right) {
     if (left.height() != right.height() || left.channels() != right.channels())
         throw ValueError("split view: halves differ in height or channels");

@@ -82,6 +82,8 @@ struct InteractiveResolution {
 // reduced frame with the full 192-segment sphere costs far more than its pixel count says.
 int dragSphereSegments(int height);
 
+// The wipe view: columns [0, splitX) from `a`, the rest from `b` (same shape, else ValueError).
+Image wipeCompose(const Image& a, const Image& b, int splitX);
 // `left` and `right` next to each other (same height); ValueError when heights or channels differ.
 Image sideBySide(const Image& left, const Image& right);
 

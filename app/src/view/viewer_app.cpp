@@ -14,6 +14,7 @@
 #define GLFW_INCLUDE_NONE
 #include <GL/gl.h>
 #include <GLFW/glfw3.h>
+#include <glm/geometric.hpp>
 #include <imgui.h>
 #include <imgui_stdlib.h>
 #include <backends/imgui_impl_glfw.h>
@@ -84,6 +85,7 @@ private:
     void drawStatusBar();
     void drawHeader();
     void drawHelp();
+    void drawLightMarker();
     void writeLayout(const std::string& path);
     // The readout at window pixel (x, y): false when it is outside the view.
     bool probeWindow(double x, double y, ProbeResult& out);
@@ -141,6 +143,7 @@ private:
 
     // Mouse drags.
     bool m_dragging = false;
+    bool m_wipeDrag = false;
     double m_lastX = 0.0, m_lastY = 0.0;
     // Params when a slider drag began: the whole drag is one undo step.
     std::optional<AnisoModelParams> m_dragStart;
@@ -305,6 +308,7 @@ void ViewerApp::frame() {
     }
     if (m_help) drawHelp();
     updateView();
+    drawLightMarker();
 
     int fbW = 0, fbH = 0;
     glfwGetFramebufferSize(m_window, &fbW, &fbH);
@@ -391,8 +395,11 @@ void ViewerApp::writeProbe(const std::string& path, double x, double y) {
 }
 
 void ViewerApp::writeLayout(const std::string& path) {
-    auto rect = [](const Rect& r) { return "[" + std::to_string(int(r.x)) + ", " + std::to_string(int(r.y)) + ", " +
-                                           std::to_string(int(r.w)) + ", " + std::to_string(int(r.h)) + "]"; };
+    auto rect = [](const Rect& r) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "[%d, %d, %d, %d]", int(r.x), int(r.y), int(r.w), int(r.h));
+        return std::string(buf);
+    };
     int winW = 0, winH = 0;
     glfwGetWindowSize(m_window, &winW, &winH);
     attempt("layout " + path, [&] {
@@ -436,11 +443,19 @@ void ViewerApp::handleInput() {
                        glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
     if (!left && !right) {
         m_dragging = false;
-    } else if (!m_dragging && inView) {
-        m_dragging = true;
-        m_lastX = x;
-        m_lastY = y;
+        m_wipeDrag = false;
+    } else if (!m_dragging && !m_wipeDrag && inView) {
+        // A press within 6 px of the wipe line moves the line instead of the camera.
+        const double lineX = m_layout.view.x + m_session->wipe() * m_layout.view.w;
+        if (left && m_session->compare() == CompareMode::Wipe && std::fabs(x - lineX) <= 6.0) {
+            m_wipeDrag = true;
+        } else {
+            m_dragging = true;
+            m_lastX = x;
+            m_lastY = y;
+        }
     }
+    if (m_wipeDrag) m_session->setWipe((x - m_layout.view.x) / std::max(1.0f, m_layout.view.w));
     if (m_dragging) {
         const double dx = x - m_lastX, dy = y - m_lastY;
         m_lastX = x;
@@ -563,7 +578,9 @@ void ViewerApp::applyAction(const ScriptAction& a) {
             if (a.args[0] == "off")
                 s.setCompare(CompareMode::Off, s.compareMode());
             else
-                s.setCompare(a.args[0] == "side" ? CompareMode::SideBySide : CompareMode::Difference,
+                s.setCompare(a.args[0] == "side"   ? CompareMode::SideBySide
+                             : a.args[0] == "wipe" ? CompareMode::Wipe
+                                                   : CompareMode::Difference,
                              parseRenderMode(a.args[1]));
         });
         break;
@@ -655,6 +672,9 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         break;
     case ScriptVerb::Layout:
         m_layoutShot = a.args[0];
+        break;
+    case ScriptVerb::Wipe:
+        s.setWipe(a.numbers[0]);
         break;
     case ScriptVerb::Probe:
         updateView();
@@ -785,14 +805,19 @@ void ViewerApp::drawPanel() {
         modeCombo("mode", s.mode(), [&](RenderMode m) {
             if (attempt("mode", [&] { s.setMode(m); })) m_dirty = true;
         });
-        const char* compareNames[] = {"off", "side by side", "difference x3"};
+        const char* compareNames[] = {"off", "side by side", "difference x3", "wipe"};
         int cmp = static_cast<int>(s.compare());
-        if (ImGui::Combo("compare", &cmp, compareNames, 3))
+        if (ImGui::Combo("compare", &cmp, compareNames, 4))
             if (attempt("compare", [&] { s.setCompare(static_cast<CompareMode>(cmp), s.compareMode()); })) m_dirty = true;
         if (s.compare() != CompareMode::Off)
             modeCombo("against", s.compareMode(), [&](RenderMode m) {
                 if (attempt("compare", [&] { s.setCompare(s.compare(), m); })) m_dirty = true;
             });
+        if (s.compare() == CompareMode::Wipe) {
+            float wipe = static_cast<float>(s.wipe());
+            if (ImGui::SliderFloat("wipe", &wipe, 0.0f, 1.0f, "%.2f")) s.setWipe(wipe);
+            ImGui::TextDisabled("or drag the line in the view");
+        }
 
         // Anisotropy source of the shift and weighting modes (transfer, Filip et al. 2021, Sec. 8.4).
         const AnisotropySource& src = s.anisotropySource();
@@ -1049,7 +1074,7 @@ void ViewerApp::drawPlots() {
     }
     ImGui::Dummy(ImVec2(full, lineH + 2 + h));
     if (m_hover)
-        ImGui::Text("pointer: theta_h %.1f, phi_h %.1f, theta_d %.1f deg; B %.4g 1/sr%s (%.2f ms)",
+        ImGui::TextWrapped("pointer: theta_h %.1f, phi_h %.1f, theta_d %.1f deg; B %.4g 1/sr%s (%.2f ms)",
                     radToDeg(m_hover->angles.theta_h), radToDeg(m_hover->angles.phi_h),
                     radToDeg(m_hover->angles.theta_d), m_hover->brdf, m_hover->lit ? "" : " (unlit)", m_probeMs);
     else
@@ -1079,7 +1104,9 @@ void ViewerApp::drawPlots() {
         legend += deg;
     }
     ImGui::Dummy(ImVec2(pw, ph));
-    ImGui::TextDisabled("%s deg; lines model, dots measured", legend.c_str());
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("%s deg; lines model, dots measured", legend.c_str());
+    ImGui::PopStyleColor();
     m_plotsRect = {o.x, o.y, full, ImGui::GetCursorScreenPos().y - o.y};
 }
 
@@ -1127,10 +1154,43 @@ void ViewerApp::drawHeader() {
         label(r.x + half, r.w - half, std::string(renderModeName(s.compareMode())) + " - " + name);
         // A filled rectangle, not a line: an antialiased line end would reach into the view.
         dl->AddRectFilled(ImVec2(r.x + half - 1, r.y), ImVec2(r.x + half, r.y + r.h), ImGui::GetColorU32(ImGuiCol_Border));
+    } else if (s.compare() == CompareMode::Wipe) {
+        const float split = std::floor(float(s.wipe()) * r.w);
+        label(r.x, split, std::string(renderModeName(s.mode())) + " - " + name + " <");
+        label(r.x + split, r.w - split, "> " + std::string(renderModeName(s.compareMode())) + " - " + name);
+        dl->AddRectFilled(ImVec2(r.x + split - 1, r.y), ImVec2(r.x + split + 1, r.y + r.h), IM_COL32(255, 255, 255, 200));
     } else {
         label(r.x, r.w, std::string("|") + renderModeName(s.mode()) + " - " + renderModeName(s.compareMode()) +
                             "| x 3, linear RGB, shown with the view's exposure - " + name);
     }
+}
+
+// While shift is held (the light drag), a marker where the light is, projected as the renderer
+// projects (vertical field of view, the view's aspect); hollow when it is behind the object's
+// centre as seen from the camera. Not drawn otherwise, so the view shows the render alone.
+void ViewerApp::drawLightMarker() {
+    ViewerSession& s = *m_session;
+    const bool shift = glfwGetKey(m_window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
+                       glfwGetKey(m_window, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+    if (!shift || !s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return;
+    const CameraPose& p = s.renderedPose();
+    const glm::dvec3 fwd = glm::normalize(p.target - p.eye), right = glm::normalize(glm::cross(fwd, p.up));
+    const glm::dvec3 up = glm::cross(right, fwd), d = s.settings().light.position - p.eye;
+    const double z = glm::dot(d, fwd);
+    if (z <= 1e-9) return;
+    const Rect& v = m_layout.view;
+    const double ty = std::tan(degToRad(p.fovYDeg) * 0.5), tx = ty * v.w / std::max(1.0f, v.h);
+    const float px = v.x + float((glm::dot(d, right) / (z * tx) + 1.0) * 0.5 * v.w);
+    const float py = v.y + float((1.0 - glm::dot(d, up) / (z * ty)) * 0.5 * v.h);
+    const ImVec2 at(std::clamp(px, v.x + 8, v.x + v.w - 8), std::clamp(py, v.y + 8, v.y + v.h - 8));
+    ImDrawList* dl = ImGui::GetForegroundDrawList();
+    const bool behind = glm::length(d) > glm::length(p.target - p.eye);
+    dl->AddCircle(at, 7.0f, IM_COL32(0, 0, 0, 255), 16, 3.0f);
+    if (behind)
+        dl->AddCircle(at, 7.0f, IM_COL32(255, 220, 80, 255), 16, 1.5f);
+    else
+        dl->AddCircleFilled(at, 6.0f, IM_COL32(255, 220, 80, 255), 16);
+    dl->AddText(ImVec2(at.x + 10, at.y - 7), IM_COL32(255, 220, 80, 255), "light");
 }
 
 void ViewerApp::drawHelp() {

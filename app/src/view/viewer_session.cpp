@@ -351,7 +351,7 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
     bool ok = false;
     if (m_compare == CompareMode::SideBySide) {
         ok = renderSlot(m_mode, 0, width / 2, height) && renderSlot(m_compareMode, 1, width - width / 2, height);
-    } else if (m_compare == CompareMode::Difference) {
+    } else if (m_compare == CompareMode::Difference || m_compare == CompareMode::Wipe) {
         ok = renderSlot(m_mode, 0, width, height) && renderSlot(m_compareMode, 1, width, height);
     } else {
         ok = renderSlot(m_mode, 0, width, height);
@@ -389,6 +389,16 @@ bool ViewerSession::present(unsigned framebuffer, int x0, int y0, int width, int
         ok = m_renderer->present(target, ox, oy, w / 2, h, o);
         o.slot = 1;
         ok = ok && m_renderer->present(target, ox + w / 2, oy, w - w / 2, h, o);
+    } else if (m_renderedCompare == CompareMode::Wipe) {
+        // Each mode over the whole view, drawn only on its side of the line.
+        const int split = wipeColumn(w);
+        o.slot = 0;
+        m_scaled.scissor(true, ox, oy, split, h);
+        ok = m_renderer->present(target, ox, oy, w, h, o);
+        o.slot = 1;
+        m_scaled.scissor(true, ox + split, oy, w - split, h);
+        ok = ok && m_renderer->present(target, ox, oy, w, h, o);
+        m_scaled.scissor(false);
     } else {
         o.slot = 0;
         o.differenceFrom = m_renderedCompare == CompareMode::Difference ? 1 : -1;
@@ -411,6 +421,8 @@ bool ViewerSession::readFrame() {
             m_frame = sideBySide(a, m_renderer->readPixels(1));
         else if (m_renderedCompare == CompareMode::Difference)
             m_frame = differenceX3(a, m_renderer->readPixels(1));
+        else if (m_renderedCompare == CompareMode::Wipe)
+            m_frame = wipeCompose(a, m_renderer->readPixels(1), wipeColumn(a.width()));
         else
             m_frame = std::move(a);
     } catch (const std::exception& e) {

@@ -5,7 +5,9 @@
 // and carry on.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -27,7 +29,8 @@
 
 namespace anicoat {
 
-enum class CompareMode { Off, SideBySide, Difference };
+// Wipe: both modes over the whole view, the first left of a movable line, the second right of it.
+enum class CompareMode { Off, SideBySide, Difference, Wipe };
 
 // Where the shift and weighting modes take their anisotropic slice from.
 struct AnisotropySource {
@@ -84,6 +87,10 @@ public:
     bool modeAvailable(RenderMode mode) const;
     void setCompare(CompareMode compare, RenderMode other);  // ValueError as setMode
     CompareMode compare() const { return m_compare; }
+    // Where the wipe line is, as a fraction of the view's width (clamped to [0, 1]).
+    void setWipe(double fraction) { m_wipe = std::clamp(fraction, 0.0, 1.0); }
+    double wipe() const { return m_wipe; }
+    int wipeColumn(int width) const { return static_cast<int>(std::lround(m_wipe * width)); }
     RenderMode compareMode() const { return m_compareMode; }
 
     void setAnisotropySource(AnisotropySource source);  // ValueError when it does not exist
@@ -215,6 +222,7 @@ private:
     RenderMode m_mode = RenderMode::Shift;
     CompareMode m_compare = CompareMode::Off;
     RenderMode m_compareMode = RenderMode::Isotropic;
+    double m_wipe = 0.5;
 
     std::vector<double> m_meanBrdf;      // B for probe(), rebuilt when m_tablesVersion moves on
     std::size_t m_tablesVersion = 0, m_meanBrdfVersion = ~std::size_t(0);
