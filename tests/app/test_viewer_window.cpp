@@ -27,9 +27,11 @@
 #include "anicoat/core/composition.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/plot.h"
 #include "anicoat/core/shading.h"
 #include "app/test_coating.h"
 #include "app/x11_keys.h"
+#include "view_state.h"
 #include "common/temp_dir.h"
 
 using namespace anicoat;
@@ -703,4 +705,43 @@ TEST_CASE("anicoat-view wipe: each mode left and right of the line, as displayed
     CHECK(rightB == 0.0);
     // What the window shows is the screenshot (GPU vs CPU sRGB, at most 2 levels).
     CHECK(worstLevels(readImage(dir / "w.png"), readImage(dir / "ws.png"), 0, 0) <= 2.0);
+}
+
+TEST_CASE("anicoat-view false-colour difference: the relative difference on its stated scale, as displayed",
+          "[viewer][gpu]") {
+    test::TempDir dir("viewer-relative");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const Run r = runViewer(dir,
+                            "open coat\n"
+                            "mode shift\n"
+                            "screenshot a.exr\n"
+                            "mode isotropic\n"
+                            "screenshot b.exr\n"
+                            "mode shift\n"
+                            "compare relative isotropic\n"
+                            "screenshot d.png\n"
+                            "window-shot dw.png\n"
+                            "compare relative shift\n"
+                            "screenshot self.png\n"
+                            "quit\n",
+                            "--no-panel");
+    INFO(r.stderrText);
+    REQUIRE(r.status == 0);
+    // The screenshot is relativeDifference of the two modes' linear frames (8-bit rounding).
+    const Image expected = relativeDifference(readImage(dir / "a.exr"), readImage(dir / "b.exr"));
+    const Image d = readImage(dir / "d.png");
+    CHECK(worstLevels(d, expected, 0, 0) <= 0.5 + 1e-6);
+    // The window shows exactly those 8-bit values.
+    CHECK(worstLevels(d, readImage(dir / "dw.png"), 0, 0) == 0.0);
+    // A mode against itself is the bottom of the scale everywhere; against another, not.
+    const plot::Rgb zero = plot::mapColor(plot::ColorMap::Viridis, 0.0);
+    const Image self = readImage(dir / "self.png");
+    std::size_t nonZero = 0, differing = 0;
+    for (int y = 0; y < self.height(); ++y)
+        for (int x = 0; x < self.width(); ++x) {
+            nonZero += std::fabs(self.at(x, y, 0) - zero.r) > 0.5f / 255 || std::fabs(self.at(x, y, 1) - zero.g) > 0.5f / 255;
+            differing += std::fabs(d.at(x, y, 0) - zero.r) > 0.5f / 255 || std::fabs(d.at(x, y, 1) - zero.g) > 0.5f / 255;
+        }
+    CHECK(nonZero == 0);
+    CHECK(differing > 1000);
 }

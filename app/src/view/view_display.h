@@ -4,6 +4,8 @@
 // straight over the whole window, where the sRGB shader would run once per window pixel.
 #pragma once
 
+#include <vector>
+
 #include "anicoat/app/gl_context.h"
 
 namespace anicoat {
@@ -28,6 +30,9 @@ public:
     // Restricts drawing to a rectangle (GL window coordinates), or lifts it: the wipe view
     // presents each mode into its part of the view.
     void scissor(bool enable, int x = 0, int y = 0, int width = 0, int height = 0);
+    // Makes the target hold these 8-bit RGBA pixels (rows top first), for blitTo: the false-colour
+    // difference, composed on the CPU.
+    void upload(const std::vector<unsigned char>& rgba, int width, int height);
 
 private:
     struct Api;

@@ -124,10 +124,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.args = args;
             if (args[0] == "off") {
                 if (args.size() != 1) fail("'compare off' takes no mode");
-            } else if (args[0] == "side" || args[0] == "diff" || args[0] == "wipe") {
+            } else if (args[0] == "side" || args[0] == "diff" || args[0] == "relative" || args[0] == "wipe") {
                 if (args.size() != 2) fail("'compare " + args[0] + "' needs a mode");
             } else {
-                fail("compare takes off, side MODE, diff MODE or wipe MODE");
+                fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
             }
             break;
         case ScriptVerb::Light:

@@ -14,7 +14,7 @@ enum class ScriptVerb {
     Drop,        // drop PATH                      as if PATH were dropped on the window
     Mesh,        // mesh sphere|car|FILE.gltf
     Mode,        // mode reference|isotropic|shift|parametric|weighting
-    Compare,     // compare off|side MODE|diff MODE|wipe MODE  split view against a second mode
+    Compare,     // compare off|side MODE|diff MODE|relative MODE|wipe MODE  against a second mode
     Light,       // light X Y Z [INTENSITY]         point light position (scene units)
     Exposure,    // exposure EV                     PNG / display exposure in stops
     Edit,        // edit NAME=VALUE                 a model parameter (degrees, w per degree), lobe, symmetric

@@ -1,5 +1,7 @@
 #include "view_state.h"
 
+#include "anicoat/core/plot.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -104,6 +106,23 @@ Image differenceX3(const Image& a, const Image& b) {
     Image out(a.width(), a.height(), a.channels());
     for (std::size_t i = 0; i < a.values().size(); ++i)
         out.values()[i] = 3.0f * std::fabs(a.values()[i] - b.values()[i]);
+    return out;
+}
+
+Image relativeDifference(const Image& a, const Image& b, double scale) {
+    if (!a.sameShape(b) || a.channels() < 3) throw ValueError("difference view: the two modes differ in size");
+    Image out(a.width(), a.height(), 3);
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) {
+            const double ya = luminance709(a.at(x, y, 0), a.at(x, y, 1), a.at(x, y, 2));
+            const double yb = luminance709(b.at(x, y, 0), b.at(x, y, 1), b.at(x, y, 2));
+            const double m = std::max(ya, yb);
+            const double d = m > 0.0 ? std::fabs(ya - yb) / m : 0.0;
+            const plot::Rgb c = plot::mapColor(plot::ColorMap::Viridis, d / scale);
+            out.at(x, y, 0) = c.r;
+            out.at(x, y, 1) = c.g;
+            out.at(x, y, 2) = c.b;
+        }
     return out;
 }
 

@@ -82,6 +82,11 @@ struct InteractiveResolution {
 // reduced frame with the full 192-segment sphere costs far more than its pixel count says.
 int dragSphereSegments(int height);
 
+// The false-colour difference: per pixel the relative luminance difference
+// |Y(a) − Y(b)| / max(Y(a), Y(b)) (0 where both are black), mapped to viridis over [0, scale]
+// (clamped above). Display values in [0, 1], not linear: the viewer shows and saves them as is.
+inline constexpr double kRelativeDifferenceScale = 0.5;  // 50 %: the legend's top
+Image relativeDifference(const Image& a, const Image& b, double scale = kRelativeDifferenceScale);
 // The wipe view: columns [0, splitX) from `a`, the rest from `b` (same shape, else ValueError).
 Image wipeCompose(const Image& a, const Image& b, int splitX);
 // `left` and `right` next to each other (same height); ValueError when heights or channels differ.

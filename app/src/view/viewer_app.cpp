@@ -577,11 +577,14 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         attempt(where, [&] {
             if (a.args[0] == "off")
                 s.setCompare(CompareMode::Off, s.compareMode());
-            else
+            else {
+                s.setDifferenceStyle(a.args[0] == "relative" ? ViewerSession::DifferenceStyle::Relative
+                                                              : ViewerSession::DifferenceStyle::Grey3);
                 s.setCompare(a.args[0] == "side"   ? CompareMode::SideBySide
                              : a.args[0] == "wipe" ? CompareMode::Wipe
                                                    : CompareMode::Difference,
                              parseRenderMode(a.args[1]));
+            }
         });
         break;
     case ScriptVerb::Light:
@@ -805,10 +808,23 @@ void ViewerApp::drawPanel() {
         modeCombo("mode", s.mode(), [&](RenderMode m) {
             if (attempt("mode", [&] { s.setMode(m); })) m_dirty = true;
         });
-        const char* compareNames[] = {"off", "side by side", "difference x3", "wipe"};
-        int cmp = static_cast<int>(s.compare());
-        if (ImGui::Combo("compare", &cmp, compareNames, 4))
-            if (attempt("compare", [&] { s.setCompare(static_cast<CompareMode>(cmp), s.compareMode()); })) m_dirty = true;
+        // Off, side by side, difference ×3 grey, relative difference in false colour, wipe.
+        const char* compareNames[] = {"off", "side by side", "difference x3 (grey)", "difference (relative, colour)",
+                                      "wipe"};
+        const bool relative = s.differenceStyle() == ViewerSession::DifferenceStyle::Relative;
+        int cmp = s.compare() == CompareMode::Off          ? 0
+                  : s.compare() == CompareMode::SideBySide ? 1
+                  : s.compare() == CompareMode::Difference ? (relative ? 3 : 2)
+                                                           : 4;
+        if (ImGui::Combo("compare", &cmp, compareNames, 5))
+            if (attempt("compare", [&] {
+                    static constexpr CompareMode kPick[] = {CompareMode::Off, CompareMode::SideBySide, CompareMode::Difference,
+                                                            CompareMode::Difference, CompareMode::Wipe};
+                    s.setDifferenceStyle(cmp == 3 ? ViewerSession::DifferenceStyle::Relative
+                                                  : ViewerSession::DifferenceStyle::Grey3);
+                    s.setCompare(kPick[cmp], s.compareMode());
+                }))
+                m_dirty = true;
         if (s.compare() != CompareMode::Off)
             modeCombo("against", s.compareMode(), [&](RenderMode m) {
                 if (attempt("compare", [&] { s.setCompare(s.compare(), m); })) m_dirty = true;
@@ -1159,6 +1175,22 @@ void ViewerApp::drawHeader() {
         label(r.x, split, std::string(renderModeName(s.mode())) + " - " + name + " <");
         label(r.x + split, r.w - split, "> " + std::string(renderModeName(s.compareMode())) + " - " + name);
         dl->AddRectFilled(ImVec2(r.x + split - 1, r.y), ImVec2(r.x + split + 1, r.y + r.h), IM_COL32(255, 255, 255, 200));
+    } else if (s.differenceStyle() == ViewerSession::DifferenceStyle::Relative) {
+        // The legend: the colour bar of the stated scale, with its ends labelled.
+        const std::string text = std::string("|Y(") + renderModeName(s.mode()) + ") - Y(" + renderModeName(s.compareMode()) +
+                                 ")| / max, luminance - " + name + "   0%";
+        const ImVec2 size = ImGui::CalcTextSize(text.c_str());
+        const float barW = std::min(160.0f, std::max(40.0f, r.w - size.x - 80.0f));
+        float x0 = r.x + std::max(4.0f, 0.5f * (r.w - size.x - barW - 60.0f));
+        const float ty = r.y + 0.5f * (r.h - size.y);
+        dl->AddText(ImVec2(x0, ty), ImGui::GetColorU32(ImGuiCol_Text), text.c_str());
+        x0 += size.x + 6.0f;
+        for (int i = 0; i < int(barW); ++i)
+            dl->AddRectFilled(ImVec2(x0 + i, r.y + 5), ImVec2(x0 + i + 1, r.y + r.h - 5),
+                              toU32(plot::mapColor(plot::ColorMap::Viridis, i / std::max(1.0f, barW - 1))));
+        char top[32];
+        std::snprintf(top, sizeof top, ">=%.0f%%", 100.0 * kRelativeDifferenceScale);
+        dl->AddText(ImVec2(x0 + barW + 6.0f, ty), ImGui::GetColorU32(ImGuiCol_Text), top);
     } else {
         label(r.x, r.w, std::string("|") + renderModeName(s.mode()) + " - " + renderModeName(s.compareMode()) +
                             "| x 3, linear RGB, shown with the view's exposure - " + name);

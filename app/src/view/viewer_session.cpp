@@ -46,7 +46,9 @@ std::filesystem::path findParamsFor(const std::filesystem::path& coatingDir) {
 }
 
 ViewerSession::ViewerSession(GlGetProcAddress getProcAddress, RendererOptions options)
-    : m_renderer(std::make_unique<CoatingRenderer>(getProcAddress, std::move(options))), m_scaled(getProcAddress) {
+    : m_renderer(std::make_unique<CoatingRenderer>(getProcAddress, std::move(options))),
+      m_scaled(getProcAddress),
+      m_falseDisplay(getProcAddress) {
     // A dark grey, not black: surface points facing away from the light render black and stay
     // distinguishable from the background (the window tests rely on it).
     m_settings.background = {0.03, 0.03, 0.035};
@@ -362,6 +364,7 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
     m_viewW = width;
     m_viewH = height;
     m_renderedCompare = m_compare;
+    m_renderedDiffStyle = m_diffStyle;
     m_lastError.clear();
     if (m_autoExposure && !dragging) {
         // autoExposureEv of the first full frame of the mode, as `anicoat render` computes it.
@@ -372,11 +375,26 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
         }
         m_autoExposure = false;
     }
+    if (falseColour()) {
+        // Composed on the CPU (readFrame) and shown as an 8-bit image: once per render, not per frame.
+        if (!readFrame()) return false;
+        std::vector<unsigned char> rgba(static_cast<std::size_t>(m_frame.width()) * m_frame.height() * 4, 255);
+        for (int y = 0; y < m_frame.height(); ++y)
+            for (int x = 0; x < m_frame.width(); ++x)
+                for (int c = 0; c < 3; ++c)
+                    rgba[(static_cast<std::size_t>(y) * m_frame.width() + x) * 4 + c] = static_cast<unsigned char>(
+                        std::lround(std::clamp(m_frame.at(x, y, c), 0.0f, 1.0f) * 255.0f));
+        m_falseDisplay.upload(rgba, m_frame.width(), m_frame.height());
+    }
     return true;
 }
 
 bool ViewerSession::present(unsigned framebuffer, int x0, int y0, int width, int height) {
     if (m_viewW == 0) return false;
+    if (falseColour()) {
+        m_falseDisplay.blitTo(framebuffer, x0, y0, width, height);
+        return true;
+    }
     const bool scaled = m_viewW < width || m_viewH < height;
     const unsigned target = scaled ? m_scaled.target(m_viewW, m_viewH) : framebuffer;
     const int w = target != framebuffer ? m_viewW : width, h = target != framebuffer ? m_viewH : height;
@@ -419,6 +437,8 @@ bool ViewerSession::readFrame() {
         Image a = m_renderer->readPixels(0);
         if (m_renderedCompare == CompareMode::SideBySide)
             m_frame = sideBySide(a, m_renderer->readPixels(1));
+        else if (falseColour())
+            m_frame = relativeDifference(a, m_renderer->readPixels(1));
         else if (m_renderedCompare == CompareMode::Difference)
             m_frame = differenceX3(a, m_renderer->readPixels(1));
         else if (m_renderedCompare == CompareMode::Wipe)
@@ -503,7 +523,7 @@ void ViewerSession::screenshot(const std::filesystem::path& path) {
     if (ext == ".exr")
         writeExr(path, m_frame, PixelStorage::Float);
     else
-        writePng8(path, toDisplay(m_frame, exposureEv));
+        writePng8(path, falseColour() ? m_frame : toDisplay(m_frame, exposureEv));
 }
 
 }  // namespace anicoat

@@ -87,6 +87,12 @@ public:
     bool modeAvailable(RenderMode mode) const;
     void setCompare(CompareMode compare, RenderMode other);  // ValueError as setMode
     CompareMode compare() const { return m_compare; }
+    // The difference view: |A − B| × 3 in grey (linear, shown with the exposure), or the relative
+    // luminance difference in false colour (relativeDifference, 0..50 %).
+    enum class DifferenceStyle { Grey3, Relative };
+    void setDifferenceStyle(DifferenceStyle style) { m_diffStyle = style; }
+    DifferenceStyle differenceStyle() const { return m_diffStyle; }
+    bool falseColour() const { return m_renderedCompare == CompareMode::Difference && m_renderedDiffStyle == DifferenceStyle::Relative; }
     // Where the wipe line is, as a fraction of the view's width (clamped to [0, 1]).
     void setWipe(double fraction) { m_wipe = std::clamp(fraction, 0.0, 1.0); }
     double wipe() const { return m_wipe; }
@@ -173,7 +179,8 @@ public:
     int viewHeight() const { return m_viewH; }
 
     // Reads back the last rendered views (readFrame) and writes them: .exr linear (float), .png
-    // with exposure and sRGB. IoError / ValueError.
+    // with exposure and sRGB; the false-colour difference is display values in both.
+    // IoError / ValueError.
     void screenshot(const std::filesystem::path& path);
 
     // What is under pixel (px, py) of the last rendered view (pixel units of viewWidth() ×
@@ -223,6 +230,9 @@ private:
     CompareMode m_compare = CompareMode::Off;
     RenderMode m_compareMode = RenderMode::Isotropic;
     double m_wipe = 0.5;
+    DifferenceStyle m_diffStyle = DifferenceStyle::Grey3;
+    DifferenceStyle m_renderedDiffStyle = DifferenceStyle::Grey3;
+    ScaledDisplay m_falseDisplay;  // the false-colour difference, uploaded after each render
 
     std::vector<double> m_meanBrdf;      // B for probe(), rebuilt when m_tablesVersion moves on
     std::size_t m_tablesVersion = 0, m_meanBrdfVersion = ~std::size_t(0);
