@@ -423,7 +423,8 @@ TEST_CASE("anicoat-view layout: the panel never covers the view, the object is f
     }
 }
 
-TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z redoes", "[viewer][gpu][slow]") {
+TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z redoes; F1 and Space",
+          "[viewer][gpu][slow]") {
     test::TempDir dir("viewer-keys");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string cmd = viewerCommand(dir,
@@ -436,6 +437,11 @@ TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z 
                                           "screenshot c.exr\n"
                                           "sleep 5\n"
                                           "screenshot d.exr\n"
+                                          "sleep 5\n"
+                                          "screenshot e.png\n"
+                                          "window-shot eh.png\n"
+                                          "sleep 5\n"
+                                          "screenshot f.exr\n"
                                           "quit\n",
                                           "--no-panel", "320x240");
     const pid_t pid = fork();
@@ -455,6 +461,8 @@ TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z 
     const bool undoSent = sawB && sendKeyTapRetry(display(), "anicoat-view", "z", true, false);
     const bool sawC = waitFor("c.exr");
     const bool redoSent = sawC && sendKeyTapRetry(display(), "anicoat-view", "z", true, true);
+    const bool helpSent = waitFor("d.exr") && sendKeyTapRetry(display(), "anicoat-view", "F1", false, false);
+    const bool spaceSent = waitFor("eh.png") && sendKeyTapRetry(display(), "anicoat-view", "space", false, false);
     int raw = 0;
     waitpid(pid, &raw, 0);
     INFO(readText(dir / "stderr.txt"));
@@ -468,6 +476,25 @@ TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z 
     CHECK(compare(a, b).objectChanged > compare(a, b).objectPixels / 10);  // the edit shows
     CHECK(compare(a, c).objectChanged == 0);                               // undone exactly
     CHECK(compare(b, d).objectChanged == 0);                               // redone exactly
+    // F1: the help overlay is drawn over the view (the screenshot is the render alone).
+    REQUIRE(helpSent);
+    REQUIRE(waitFor("eh.png"));
+    const Image e = readImage(dir / "e.png"), eh = readImage(dir / "eh.png");
+    REQUIRE(e.sameShape(eh));
+    std::size_t covered = 0;
+    for (int y = 0; y < e.height(); ++y)
+        for (int x = 0; x < e.width(); ++x)
+            covered += std::fabs(e.at(x, y, 0) - eh.at(x, y, 0)) > 4.0f / 255;
+    INFO(covered << " pixels differ under the help overlay");
+    CHECK(covered > 2000);
+    // Space: the turntable turns the object; the background stays but for a few silhouette
+    // pixels (the 192-segment polygon outline turns with the mesh).
+    REQUIRE(spaceSent);
+    REQUIRE(waitFor("f.exr"));
+    const Change t = compare(d, readImage(dir / "f.exr"));
+    INFO(t.backgroundChanged << " background pixels changed");
+    CHECK(t.backgroundChanged < 50);
+    CHECK(t.objectChanged > t.objectPixels / 10);
 }
 
 TEST_CASE("anicoat-view: Fit changes the parametric render and the plots, towards the measured slice",

@@ -296,7 +296,7 @@ void ViewerApp::frame() {
 
     computeLayout();
     handleInput();
-    if (m_turntable && !m_options.script) {
+    if (m_turntable) {  // only a key starts it, so scripts stay deterministic unless sent keys
         m_session->camera().orbit(20.0 * std::min(dt, 0.1), 0.0);  // 20°/s: one turn in 18 s
         m_dirty = true;
     }
