@@ -11,6 +11,7 @@
 #include "anicoat/app/headless_context.h"
 #include "anicoat/app/scene.h"
 #include "anicoat/app/scene_file.h"
+#include "hover_probe.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
@@ -356,4 +357,34 @@ TEST_CASE("Viewer session: the scene file holds what was rendered and reads back
     j = sceneToJson(f);
     j["coating"]["dir"] = "coat";
     CHECK(sceneFromJson(j, dir.path(), "s.json").coating == dir / "coat");
+}
+
+TEST_CASE("Viewer session: the angle map behind the plots' highlight agrees with the hover probe", "[viewer][gpu]") {
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    s.setMesh("sphere");
+    s.setMode(RenderMode::Parametric);
+    s.settings().alignmentDeg = 35.0;
+    REQUIRE(s.renderFrame(kViewW, kViewH));
+    const AngleMap& m = s.angleMap(1000);  // the view's own size
+    REQUIRE(m.width == kViewW);
+    REQUIRE(m.height == kViewH);
+    std::size_t compared = 0, covered = 0;
+    for (int y = 2; y < kViewH; y += 5)
+        for (int x = 2; x < kViewW; x += 5) {
+            const ProbeResult p = s.probe(x + 0.5, y + 0.5);
+            const float th = m.theta_h[static_cast<std::size_t>(y) * kViewW + x];
+            covered += std::isfinite(th);
+            if (!p.hit || !p.lit || !std::isfinite(th) || p.angles.theta_h < degToRad(5.0)) continue;
+            ++compared;
+            INFO("pixel " << x << ", " << y);
+            CHECK(th == Approx(p.angles.theta_h).margin(degToRad(1.0)));
+            const double dphi = std::remainder(m.phi_h[static_cast<std::size_t>(y) * kViewW + x] - p.angles.phi_h, 2.0 * kPi);
+            CHECK(std::fabs(dphi) < degToRad(2.0));
+        }
+    CHECK(compared > 40);
+    CHECK(covered > compared / 2);
+    // Cached until the next render.
+    CHECK(&s.angleMap(1000) == &m);
+    CHECK(s.angleMap(1000).width == kViewW);
 }

@@ -772,3 +772,57 @@ TEST_CASE("anicoat-view false-colour difference: the relative difference on its 
     CHECK(nonZero == 0);
     CHECK(differing > 1000);
 }
+
+TEST_CASE("anicoat-view: hovering a cell of the slice maps shows on the object where it is seen", "[viewer][gpu][slow]") {
+    test::TempDir dir("viewer-cell");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const std::string cmd = viewerCommand(dir,
+                                          "open coat\n"
+                                          "mode parametric\n"
+                                          "screenshot v.png\n"
+                                          "layout l.json\n"
+                                          "sleep 6\n"
+                                          "window-shot w.png\n"
+                                          "quit\n",
+                                          "", "1280x800");
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    REQUIRE(pid > 0);
+    for (int i = 0; i < 600 && !std::filesystem::exists(dir / "l.json"); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the layout file is complete
+    bool moved = false;
+    ViewRect plots;
+    if (std::filesystem::exists(dir / "l.json")) {
+        plots = rectOf(readJson(dir / "l.json"), "plots");
+        // The measured map's cell at about a third of its width, a quarter of its height: a
+        // (θh, φh) that the lit sphere shows.
+        moved = test::movePointer(display(), "anicoat-view", plots.x + plots.w / 9, plots.y + 40);
+    }
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    INFO(readText(dir / "stderr.txt"));
+    CHECK(WIFEXITED(raw));
+    CHECK(WEXITSTATUS(raw) == 0);
+    REQUIRE(moved);
+    const auto l = readJson(dir / "l.json");
+    const ViewRect view = rectOf(l, "view");
+    const Image v = readImage(dir / "v.png"), w = readImage(dir / "w.png");
+    // Magenta over the view where the cell is seen; the render itself is all greys.
+    std::size_t magenta = 0, inRender = 0;
+    for (int y = 0; y < view.h; ++y)
+        for (int x = 0; x < view.w; ++x) {
+            auto isMagenta = [](const Image& img, int px, int py) {
+                return img.at(px, py, 0) > img.at(px, py, 1) + 0.3f && img.at(px, py, 2) > img.at(px, py, 1) + 0.3f;
+            };
+            magenta += isMagenta(w, view.x + x, view.y + y);
+            inRender += isMagenta(v, x, y);
+        }
+    INFO(magenta << " magenta pixels over the view");
+    CHECK(inRender == 0);
+    CHECK(magenta > 50);
+    CHECK(magenta < std::size_t(view.w) * view.h / 4);  // a part of the object, not all of it
+}

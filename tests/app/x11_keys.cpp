@@ -57,4 +57,19 @@ bool sendKeyTap(const std::string& display, const std::string& titlePrefix, cons
     return true;
 }
 
+bool movePointer(const std::string& display, const std::string& titlePrefix, int x, int y) {
+    Display* d = XOpenDisplay(display.c_str());
+    if (!d) return false;
+    const Window w = findWindow(d, DefaultRootWindow(d), titlePrefix);
+    if (!w) {
+        XCloseDisplay(d);
+        return false;
+    }
+    XSetInputFocus(d, w, RevertToPointerRoot, CurrentTime);
+    XWarpPointer(d, 0, w, 0, 0, 0, 0, x, y);
+    XFlush(d);
+    XCloseDisplay(d);
+    return true;
+}
+
 }  // namespace anicoat::test

@@ -13,4 +13,8 @@ namespace anicoat::test {
 bool sendKeyTap(const std::string& display, const std::string& titlePrefix, const std::string& key, bool ctrl,
                 bool shift);
 
+// Gives that window the keyboard focus (there is no window manager under Xvfb) and moves the
+// pointer to (x, y) of it, as a user's hover. False when the display or window is not found.
+bool movePointer(const std::string& display, const std::string& titlePrefix, int x, int y);
+
 }  // namespace anicoat::test

@@ -38,6 +38,16 @@ Ray viewRay(const Camera& camera, int width, int height, double px, double py);
 ProbeResult probeView(const Mesh& mesh, const ShadingSettings& settings, int width, int height, double px, double py,
                       const AngularGrid& grid, const std::vector<double>& meanBrdf);
 
+// The lookup angles (θh, φh in [0, 2π)) of every pixel centre of a width × height view, rows from
+// the top: the mesh rasterized on the CPU (nearest depth wins, attributes interpolated linearly
+// in screen space, good enough to show where a cell of the slice is seen), NaN where no surface
+// is or the light or the viewer is below it. For the plots' "where is this (θh, φh) on the object".
+struct AngleMap {
+    int width = 0, height = 0;
+    std::vector<float> theta_h, phi_h;
+};
+AngleMap angleMap(const Mesh& mesh, const ShadingSettings& settings, int width, int height);
+
 // Index of the grid value nearest to v (values increasing).
 std::size_t nearestIndex(const std::vector<double>& values, double v);
 

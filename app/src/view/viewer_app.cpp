@@ -86,6 +86,7 @@ private:
     void drawHeader();
     void drawHelp();
     void drawLightMarker();
+    void drawCellHighlight();
     void writeLayout(const std::string& path);
     // The readout at window pixel (x, y): false when it is outside the view.
     bool probeWindow(double x, double y, ProbeResult& out);
@@ -121,6 +122,9 @@ private:
     std::string m_sceneField = "scene.json";
     Clock::time_point m_sleepUntil{};
     std::optional<ProbeResult> m_hover;  // under the pointer, when it is over the object
+    std::optional<std::pair<std::size_t, std::size_t>> m_plotCell;  // (θh, φh) cell under the pointer on a map
+    unsigned m_overlayTex = 0;           // where that cell is seen on the object (RGBA8)
+    std::string m_overlayKey;            // what the overlay texture holds now
     double m_probeMs = 0.0;
 
     std::string m_error;
@@ -233,6 +237,11 @@ bool ViewerApp::init() {
 
 void ViewerApp::shutdown() {
     if (m_window) glfwMakeContextCurrent(m_window);
+    if (m_window && m_overlayTex) {
+        GLuint t = m_overlayTex;
+        glDeleteTextures(1, &t);
+        m_overlayTex = 0;
+    }
     m_session.reset();  // the renderer frees its GL objects in this context
     if (m_imgui) {
         ImGui_ImplOpenGL3_Shutdown();
@@ -309,6 +318,7 @@ void ViewerApp::frame() {
     if (m_help) drawHelp();
     updateView();
     drawLightMarker();
+    drawCellHighlight();
 
     int fbW = 0, fbH = 0;
     glfwGetFramebufferSize(m_window, &fbW, &fbH);
@@ -1072,6 +1082,21 @@ void ViewerApp::drawPlots() {
                                   toU32(col));
             }
     }
+    // A map cell under the pointer: outlined on all three maps, and shown on the object.
+    m_plotCell.reset();
+    for (int m = 0; m < 3; ++m) {
+        const float x0 = o.x + m * (w + gap), y0 = o.y + lineH + 2;
+        if (ImGui::IsMouseHoveringRect(ImVec2(x0, y0), ImVec2(x0 + w, y0 + h))) {
+            const ImVec2 mp = ImGui::GetMousePos();
+            m_plotCell = std::pair{std::min(p.rows - 1, std::size_t((mp.y - y0) / ch)),
+                                   std::min(p.cols - 1, std::size_t((mp.x - x0) / cw))};
+        }
+    }
+    if (m_plotCell)
+        for (int m = 0; m < 3; ++m) {
+            const float x0 = o.x + m * (w + gap) + m_plotCell->second * cw, y0 = o.y + lineH + 2 + m_plotCell->first * ch;
+            dl->AddRect(ImVec2(x0 - 1, y0 - 1), ImVec2(x0 + cw + 1, y0 + ch + 1), IM_COL32(255, 0, 255, 255), 0, 0, 2.0f);
+        }
     if (m_hover) {
         // The pointer's (θh, φh) on each map: where on the slice that pixel's light comes from.
         double phi = std::fmod(m_hover->angles.phi_h, 2.0 * kPi);
@@ -1093,8 +1118,11 @@ void ViewerApp::drawPlots() {
         ImGui::TextWrapped("pointer: theta_h %.1f, phi_h %.1f, theta_d %.1f deg; B %.4g 1/sr%s (%.2f ms)",
                     radToDeg(m_hover->angles.theta_h), radToDeg(m_hover->angles.phi_h),
                     radToDeg(m_hover->angles.theta_d), m_hover->brdf, m_hover->lit ? "" : " (unlit)", m_probeMs);
+    else if (m_plotCell)
+        ImGui::TextWrapped("cell theta_h %.0f, phi_h %.0f deg: magenta on the object where it is seen",
+                           radToDeg(c.grid.theta_h[m_plotCell->first]), radToDeg(c.grid.phi_h[m_plotCell->second]));
     else
-        ImGui::TextDisabled("pointer: hover the object for its angles and BRDF");
+        ImGui::TextDisabled("pointer: hover the object for its angles and BRDF, a map cell for where it is seen");
     ImGui::TextDisabled("rows theta_h from 0 down, columns phi_h 0..360 deg");
     ImGui::TextWrapped("colour %.2f..%.2f (viridis); residual -%.3f..+%.3f (blue: model below), RMSE %.4f", p.lo, p.hi,
                        p.residualMax, p.residualMax, p.rmse);
@@ -1195,6 +1223,50 @@ void ViewerApp::drawHeader() {
         label(r.x, r.w, std::string("|") + renderModeName(s.mode()) + " - " + renderModeName(s.compareMode()) +
                             "| x 3, linear RGB, shown with the view's exposure - " + name);
     }
+}
+
+// While the pointer is on a cell of the slice maps: the pixels of the view whose (θh, φh) fall in
+// that cell, in translucent magenta over the view (from the CPU angle map at up to 360 px; the
+// view itself is not re-rendered).
+void ViewerApp::drawCellHighlight() {
+    ViewerSession& s = *m_session;
+    if (!m_plotCell || !s.hasCoating()) return;
+    const AngularGrid& g = s.coating()->grid;
+    const AngleMap& map = s.angleMap(360);
+    if (map.width == 0) return;
+    const std::size_t ih = m_plotCell->first, ip = m_plotCell->second;
+    const std::string key = std::to_string(ih) + "," + std::to_string(ip) + "," + std::to_string(map.width) + "x" +
+                            std::to_string(map.height) + "#" + std::to_string(s.renderCount());
+    if (key != m_overlayKey) {
+        const double dTheta = g.nTheta_h() > 1 ? g.theta_h[1] - g.theta_h[0] : kPi;
+        const double dPhi = 2.0 * kPi / std::max<std::size_t>(g.nPhi_h(), 1);
+        std::vector<unsigned char> rgba(static_cast<std::size_t>(map.width) * map.height * 4, 0);
+        for (std::size_t i = 0; i < map.theta_h.size(); ++i) {
+            const double th = map.theta_h[i], ph = map.phi_h[i];
+            if (!std::isfinite(th)) continue;
+            const double dp = std::fabs(std::remainder(ph - g.phi_h[ip], 2.0 * kPi));
+            if (std::fabs(th - g.theta_h[ih]) <= 0.5 * dTheta && dp <= 0.5 * dPhi) {
+                rgba[4 * i] = 255;
+                rgba[4 * i + 2] = 255;
+                rgba[4 * i + 3] = 170;
+            }
+        }
+        if (!m_overlayTex) {
+            GLuint t = 0;
+            glGenTextures(1, &t);
+            m_overlayTex = t;
+        }
+        glBindTexture(GL_TEXTURE_2D, m_overlayTex);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, map.width, map.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+        glBindTexture(GL_TEXTURE_2D, 0);
+        m_overlayKey = key;
+    }
+    const Rect& v = m_layout.view;
+    ImGui::GetBackgroundDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(m_overlayTex)),
+                                             ImVec2(v.x, v.y), ImVec2(v.x + v.w, v.y + v.h));
 }
 
 // While shift is held (the light drag), a marker where the light is, projected as the renderer

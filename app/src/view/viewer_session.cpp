@@ -365,6 +365,7 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
     m_viewH = height;
     m_renderedCompare = m_compare;
     m_renderedDiffStyle = m_diffStyle;
+    ++m_renderCount;
     m_lastError.clear();
     if (m_autoExposure && !dragging) {
         // autoExposureEv of the first full frame of the mode, as `anicoat render` computes it.
@@ -486,6 +487,19 @@ ProbeResult ViewerSession::probe(double px, double py, int* half) {
     ShadingSettings s = m_settings;
     s.camera = {m_renderedPose.eye, m_renderedPose.target, m_renderedPose.up, m_renderedPose.fovYDeg};
     return probeView(m_mesh, s, w, m_viewH, px, py, m_coating->grid, m_meanBrdf);
+}
+
+const AngleMap& ViewerSession::angleMap(int maxSide) {
+    if (m_angleMapRender == m_renderCount) return m_angleMap;
+    m_angleMapRender = m_renderCount;
+    m_angleMap = {};
+    if (!m_coating || m_viewW == 0 || m_renderedCompare == CompareMode::SideBySide || maxSide <= 0) return m_angleMap;
+    const double k = std::min(1.0, double(maxSide) / std::max(m_viewW, m_viewH));
+    ShadingSettings s = m_settings;
+    s.camera = {m_renderedPose.eye, m_renderedPose.target, m_renderedPose.up, m_renderedPose.fovYDeg};
+    m_angleMap = anicoat::angleMap(m_mesh, s, std::max(1, int(std::lround(m_viewW * k))),
+                                   std::max(1, int(std::lround(m_viewH * k))));
+    return m_angleMap;
 }
 
 SceneFile ViewerSession::sceneFile() const {

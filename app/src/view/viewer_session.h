@@ -189,6 +189,11 @@ public:
     // the mode shows the model, else of the anisotropy source. `half` receives 0 or 1.
     ProbeResult probe(double px, double py, int* half = nullptr);
 
+    // The angles of every pixel of the last rendered view, at most `maxSide` pixels on its
+    // longer side (cached until the next render); empty for a side-by-side view.
+    const AngleMap& angleMap(int maxSide);
+    std::size_t renderCount() const { return m_renderCount; }  // renders so far (cache keys)
+
     // The scene as `anicoat render --scene` renders it: the last rendered camera pose, the light,
     // mesh, mode, model, alignment and exposure, at the last rendered size. ValueError when
     // nothing is rendered or the anisotropy comes from another coating (not in scene files yet).
@@ -234,6 +239,8 @@ private:
     DifferenceStyle m_renderedDiffStyle = DifferenceStyle::Grey3;
     ScaledDisplay m_falseDisplay;  // the false-colour difference, uploaded after each render
 
+    AngleMap m_angleMap;
+    std::size_t m_renderCount = 0, m_angleMapRender = ~std::size_t(0);
     std::vector<double> m_meanBrdf;      // B for probe(), rebuilt when m_tablesVersion moves on
     std::size_t m_tablesVersion = 0, m_meanBrdfVersion = ~std::size_t(0);
     ParamsOrigin m_origin = ParamsOrigin::Defaults;
