@@ -99,6 +99,15 @@ int main() {
     const double probeMs = bench::medianMs(21, [&] { s.probe(640.5, 400.5); });
     const double outsideMs = bench::medianMs(21, [&] { s.probe(5.5, 5.5); });
     bench::report("hover readout (object pixel)", probeMs, "hover readout (background pixel)", outsideMs);
+    // The plot-cell highlight's angle map: the mesh rasterized at 360 x 225 on the CPU, once per
+    // render while the pointer is on a map (a fresh map each call here, no cache).
+    {
+        ShadingSettings st = s.settings();
+        const CameraPose& pose = s.renderedPose();
+        st.camera = {pose.eye, pose.target, pose.up, pose.fovYDeg};
+        const double mapMs = bench::medianMs(9, [&] { angleMap(s.mesh(), st, 360, 225); });
+        bench::report("angle map 360x225 (cell highlight, per render)", mapMs, "hover readout (object pixel)", probeMs);
+    }
 
     // One frame of a window of winW × winH whose view renders at w × h.
     const auto measure = [&](int w, int h, const char* what, bool dragging, int winW, int winH) {
