@@ -11,7 +11,7 @@ packages=(
   libserialport-dev libusb-1.0-0-dev
   libglfw3-dev libimgui-dev libstb-dev
   libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
-  xvfb xauth
+  xvfb xauth libx11-dev
 )
 
 missing=()
