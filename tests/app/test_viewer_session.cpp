@@ -288,6 +288,14 @@ TEST_CASE("Viewer session: the mesh's defaults (car alignment 90) are the comman
     CHECK(s.autoExposurePending());
     REQUIRE(s.renderFrame(kViewW, kViewH));
     CHECK_FALSE(s.autoExposurePending());
+    // As `anicoat render` (black background) computes it for the same view: the viewer's grey
+    // background pixels do not count.
+    ShadingSettings black = s.settings();
+    black.background = {0.0, 0.0, 0.0};
+    const CameraPose pose = s.renderedPose();
+    black.camera = {pose.eye, pose.target, pose.up, pose.fovYDeg};
+    s.renderer().setSettings(black);
+    REQUIRE(s.renderer().render(kViewW, kViewH));
     CHECK(s.exposureEv == Approx(autoExposureEv(s.renderer().readPixels(0))));
     s.setMesh("sphere");
 }

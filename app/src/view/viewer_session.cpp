@@ -370,7 +370,15 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
     if (m_autoExposure && !dragging) {
         // autoExposureEv of the first full frame of the mode, as `anicoat render` computes it.
         try {
-            exposureEv = autoExposureEv(m_renderer->readPixels(0));
+            // The background pixels do not count, as on `anicoat render`'s black background
+            // (autoExposureEv skips zero luminance): the same exposure for the same view.
+            Image img = m_renderer->readPixels(0);
+            const glm::dvec3 bg = m_settings.background;
+            for (int y = 0; y < img.height(); ++y)
+                for (int x = 0; x < img.width(); ++x)
+                    if (img.at(x, y, 0) == float(bg.x) && img.at(x, y, 1) == float(bg.y) && img.at(x, y, 2) == float(bg.z))
+                        for (int c = 0; c < 3; ++c) img.at(x, y, c) = 0.0f;
+            exposureEv = autoExposureEv(img);
         } catch (const std::exception&) {
             // keeps the previous exposure; the frame itself rendered
         }
