@@ -16,6 +16,7 @@
 #include "app/test_coating.h"
 #include "app/window_target.h"
 #include "bench_util.h"
+#include "slice_plots.h"
 #include "viewer_session.h"
 
 using namespace anicoat;
@@ -82,6 +83,31 @@ int main() {
     const double editMs = bench::medianMs(21, edit);
     std::printf("edit alone (slice + composition + shift table + upload): %.3f ms wall, %.3f ms CPU\n", editMs,
                 medianCpuMs(21, edit));
+    // The live plots follow every edit: the model's remapped slice, the residual and the ranges
+    // (SlicePlotCache; drawing them is ImGui's vertex work, not measured here).
+    SlicePlotCache plots;
+    const auto editPlots = [&] {
+        edit();
+        plots.update(s.coating()->grid, &s.coating()->anisotropic->values, s.params());
+    };
+    bench::report("edit + slice plots update", bench::medianMs(21, editPlots), "edit alone", bench::medianMs(21, edit));
+
+    // The hover readout: one ray against the 192-segment sphere (37k triangles), the angles and
+    // the cell's B, at a pixel on the object of a 1280x800 view; floor: the B lookup alone (the
+    // first probe after an edit rebuilds B, which the edit bench already pays for).
+    s.renderFrame(1280, 800);
+    const double probeMs = bench::medianMs(21, [&] { s.probe(640.5, 400.5); });
+    const double outsideMs = bench::medianMs(21, [&] { s.probe(5.5, 5.5); });
+    bench::report("hover readout (object pixel)", probeMs, "hover readout (background pixel)", outsideMs);
+    // The plot-cell highlight's angle map: the mesh rasterized at 360 x 225 on the CPU, once per
+    // render while the pointer is on a map (a fresh map each call here, no cache).
+    {
+        ShadingSettings st = s.settings();
+        const CameraPose& pose = s.renderedPose();
+        st.camera = {pose.eye, pose.target, pose.up, pose.fovYDeg};
+        const double mapMs = bench::medianMs(9, [&] { angleMap(s.mesh(), st, 360, 225); });
+        bench::report("angle map 360x225 (cell highlight, per render)", mapMs, "hover readout (object pixel)", probeMs);
+    }
 
     // One frame of a window of winW × winH whose view renders at w × h.
     const auto measure = [&](int w, int h, const char* what, bool dragging, int winW, int winH) {

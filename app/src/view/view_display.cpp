@@ -1,5 +1,7 @@
 #include "view_display.h"
 
+#include <algorithm>
+
 #include <GL/glcorearb.h>
 
 namespace anicoat {
@@ -14,6 +16,9 @@ struct ScaledDisplay::Api {
     PFNGLBINDFRAMEBUFFERPROC BindFramebuffer = nullptr;
     PFNGLFRAMEBUFFERTEXTURE2DPROC FramebufferTexture2D = nullptr;
     PFNGLBLITFRAMEBUFFERPROC BlitFramebuffer = nullptr;
+    PFNGLSCISSORPROC Scissor = nullptr;
+    PFNGLENABLEPROC Enable = nullptr;
+    PFNGLDISABLEPROC Disable = nullptr;
     bool ok() const {
         return GenTextures && DeleteTextures && BindTexture && TexImage2D && GenFramebuffers && DeleteFramebuffers &&
                BindFramebuffer && FramebufferTexture2D && BlitFramebuffer;
@@ -31,6 +36,33 @@ ScaledDisplay::ScaledDisplay(GlGetProcAddress get) : m_api(new Api) {
     a.BindFramebuffer = reinterpret_cast<PFNGLBINDFRAMEBUFFERPROC>(get("glBindFramebuffer"));
     a.FramebufferTexture2D = reinterpret_cast<PFNGLFRAMEBUFFERTEXTURE2DPROC>(get("glFramebufferTexture2D"));
     a.BlitFramebuffer = reinterpret_cast<PFNGLBLITFRAMEBUFFERPROC>(get("glBlitFramebuffer"));
+    a.Scissor = reinterpret_cast<PFNGLSCISSORPROC>(get("glScissor"));
+    a.Enable = reinterpret_cast<PFNGLENABLEPROC>(get("glEnable"));
+    a.Disable = reinterpret_cast<PFNGLDISABLEPROC>(get("glDisable"));
+}
+
+void ScaledDisplay::scissor(bool enable, int x, int y, int width, int height) {
+    Api& a = *m_api;
+    if (!a.Scissor || !a.Enable || !a.Disable) return;
+    if (enable) {
+        a.Enable(GL_SCISSOR_TEST);
+        a.Scissor(x, y, width, height);
+    } else {
+        a.Disable(GL_SCISSOR_TEST);
+    }
+}
+
+void ScaledDisplay::upload(const std::vector<unsigned char>& rgba, int width, int height) {
+    Api& a = *m_api;
+    if (target(width, height) == 0 || rgba.size() != static_cast<std::size_t>(width) * height * 4) return;
+    // The texture's rows bottom first, as GL reads them; the caller's rows are top first.
+    std::vector<unsigned char> flipped(rgba.size());
+    const std::size_t row = static_cast<std::size_t>(width) * 4;
+    for (int y = 0; y < height; ++y)
+        std::copy_n(rgba.data() + (height - 1 - y) * row, row, flipped.data() + y * row);
+    a.BindTexture(GL_TEXTURE_2D, m_color);
+    a.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
+    a.BindTexture(GL_TEXTURE_2D, 0);
 }
 
 ScaledDisplay::~ScaledDisplay() {
@@ -61,12 +93,12 @@ unsigned ScaledDisplay::target(int viewW, int viewH) {
     return m_fbo;
 }
 
-void ScaledDisplay::blitTo(unsigned framebuffer, int width, int height) {
+void ScaledDisplay::blitTo(unsigned framebuffer, int x, int y, int width, int height) {
     Api& a = *m_api;
     if (!a.ok() || !m_fbo) return;
     a.BindFramebuffer(GL_READ_FRAMEBUFFER, m_fbo);
     a.BindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffer);
-    a.BlitFramebuffer(0, 0, m_w, m_h, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    a.BlitFramebuffer(0, 0, m_w, m_h, x, y, x + width, y + height, GL_COLOR_BUFFER_BIT, GL_LINEAR);
     a.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
 }
 

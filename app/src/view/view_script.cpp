@@ -25,7 +25,10 @@ constexpr VerbInfo kVerbs[] = {
     {"save-params", ScriptVerb::SaveParams}, {"load-params", ScriptVerb::LoadParams},
     {"wait", ScriptVerb::Wait},         {"screenshot", ScriptVerb::Screenshot},
     {"window-shot", ScriptVerb::WindowShot},
-    {"quit", ScriptVerb::Quit},
+    {"quit", ScriptVerb::Quit},         {"redo", ScriptVerb::Redo},
+    {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
+    {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
+    {"probe", ScriptVerb::Probe},       {"wipe", ScriptVerb::Wipe},
 };
 
 bool parseNumber(const std::string& s, double& out) {
@@ -94,6 +97,8 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
         case ScriptVerb::WindowShot:
         case ScriptVerb::SaveParams:
         case ScriptVerb::LoadParams:
+        case ScriptVerb::SaveScene:
+        case ScriptVerb::Layout:
             wantArgs(1, 1);
             a.args = {resolve(args[0], baseDir)};
             if (a.verb == ScriptVerb::Screenshot) {
@@ -102,6 +107,9 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             }
             if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
                 fail("window-shot file must end in .png");
+            if ((a.verb == ScriptVerb::SaveScene || a.verb == ScriptVerb::Layout) &&
+                std::filesystem::path(args[0]).extension() != ".json")
+                fail(std::string(scriptVerbName(a.verb)) + " file must end in .json");
             break;
         case ScriptVerb::Mesh:
             wantArgs(1, 1);
@@ -116,10 +124,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.args = args;
             if (args[0] == "off") {
                 if (args.size() != 1) fail("'compare off' takes no mode");
-            } else if (args[0] == "side" || args[0] == "diff") {
+            } else if (args[0] == "side" || args[0] == "diff" || args[0] == "relative" || args[0] == "wipe") {
                 if (args.size() != 2) fail("'compare " + args[0] + "' needs a mode");
             } else {
-                fail("compare takes off, side MODE or diff MODE");
+                fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
             }
             break;
         case ScriptVerb::Light:
@@ -174,7 +182,29 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             numbers(1);
             if (args[0] == "zoom" && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
             break;
+        case ScriptVerb::Probe:
+            wantArgs(3, 3);
+            for (std::size_t i = 0; i < 2; ++i) {
+                double v = 0.0;
+                if (!parseNumber(args[i], v)) fail("'" + args[i] + "' is not a finite number");
+                a.numbers.push_back(v);
+            }
+            if (std::filesystem::path(args[2]).extension() != ".json") fail("probe file must end in .json");
+            a.args = {resolve(args[2], baseDir)};
+            break;
+        case ScriptVerb::Wipe:
+            wantArgs(1, 1);
+            numbers(0);
+            if (a.numbers[0] < 0.0 || a.numbers[0] > 1.0) fail("wipe takes a fraction 0..1 of the view's width");
+            break;
+        case ScriptVerb::Sleep:
+            wantArgs(1, 1);
+            numbers(0);
+            if (a.numbers[0] < 0 || a.numbers[0] > 600) fail("sleep takes 0..600 seconds");
+            break;
         case ScriptVerb::Undo:
+        case ScriptVerb::Redo:
+        case ScriptVerb::Fit:
         case ScriptVerb::Reset:
         case ScriptVerb::Quit:
             wantArgs(0, 0);

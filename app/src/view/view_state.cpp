@@ -1,5 +1,7 @@
 #include "view_state.h"
 
+#include "anicoat/core/plot.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -12,6 +14,21 @@ namespace anicoat {
 void EditHistory::push(const AnisoModelParams& before) {
     m_before.push_back(before);
     while (m_before.size() > kMaxUndo) m_before.pop_front();
+    m_after.clear();
+}
+
+std::optional<AnisoModelParams> EditHistory::undo(const AnisoModelParams& current) {
+    auto p = undo();
+    if (p) m_after.push_back(current);
+    return p;
+}
+
+std::optional<AnisoModelParams> EditHistory::redo(const AnisoModelParams& current) {
+    if (m_after.empty()) return std::nullopt;
+    AnisoModelParams p = m_after.back();
+    m_after.pop_back();
+    m_before.push_back(current);
+    return p;
 }
 
 std::optional<AnisoModelParams> EditHistory::undo() {
@@ -89,6 +106,32 @@ Image differenceX3(const Image& a, const Image& b) {
     Image out(a.width(), a.height(), a.channels());
     for (std::size_t i = 0; i < a.values().size(); ++i)
         out.values()[i] = 3.0f * std::fabs(a.values()[i] - b.values()[i]);
+    return out;
+}
+
+Image relativeDifference(const Image& a, const Image& b, double scale) {
+    if (!a.sameShape(b) || a.channels() < 3) throw ValueError("difference view: the two modes differ in size");
+    Image out(a.width(), a.height(), 3);
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) {
+            const double ya = luminance709(a.at(x, y, 0), a.at(x, y, 1), a.at(x, y, 2));
+            const double yb = luminance709(b.at(x, y, 0), b.at(x, y, 1), b.at(x, y, 2));
+            const double m = std::max(ya, yb);
+            const double d = m > 0.0 ? std::fabs(ya - yb) / m : 0.0;
+            const plot::Rgb c = plot::mapColor(plot::ColorMap::Viridis, d / scale);
+            out.at(x, y, 0) = c.r;
+            out.at(x, y, 1) = c.g;
+            out.at(x, y, 2) = c.b;
+        }
+    return out;
+}
+
+Image wipeCompose(const Image& a, const Image& b, int splitX) {
+    if (!a.sameShape(b)) throw ValueError("wipe view: the two modes differ in size");
+    Image out = a;
+    for (int y = 0; y < out.height(); ++y)
+        for (int x = std::max(splitX, 0); x < out.width(); ++x)
+            for (int c = 0; c < out.channels(); ++c) out.at(x, y, c) = b.at(x, y, c);
     return out;
 }
 

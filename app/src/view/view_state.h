@@ -14,7 +14,8 @@
 
 namespace anicoat {
 
-// Undo of model edits: the state before each edit, newest last, at most kMaxUndo of them.
+// Undo and redo of model edits: the state before each edit, newest last, at most kMaxUndo of
+// them; a new edit drops what could be redone (the usual linear history).
 class EditHistory {
 public:
     static constexpr std::size_t kMaxUndo = 256;
@@ -22,12 +23,21 @@ public:
     void push(const AnisoModelParams& before);
     // The state before the last edit, removed from the history; nullopt when there is none.
     std::optional<AnisoModelParams> undo();
-    void clear() { m_before.clear(); }
+    // As undo(), and `current` becomes what redo() gives back.
+    std::optional<AnisoModelParams> undo(const AnisoModelParams& current);
+    // The state the last undo(current) left; `current` goes back on the undo side.
+    std::optional<AnisoModelParams> redo(const AnisoModelParams& current);
+    void clear() {
+        m_before.clear();
+        m_after.clear();
+    }
     std::size_t size() const { return m_before.size(); }
+    std::size_t redoSize() const { return m_after.size(); }
     bool empty() const { return m_before.empty(); }
 
 private:
     std::deque<AnisoModelParams> m_before;
+    std::deque<AnisoModelParams> m_after;
 };
 
 // Most recently opened coating folders first, without duplicates, at most kMaxRecent.
@@ -72,6 +82,13 @@ struct InteractiveResolution {
 // reduced frame with the full 192-segment sphere costs far more than its pixel count says.
 int dragSphereSegments(int height);
 
+// The false-colour difference: per pixel the relative luminance difference
+// |Y(a) − Y(b)| / max(Y(a), Y(b)) (0 where both are black), mapped to viridis over [0, scale]
+// (clamped above). Display values in [0, 1], not linear: the viewer shows and saves them as is.
+inline constexpr double kRelativeDifferenceScale = 0.5;  // 50 %: the legend's top
+Image relativeDifference(const Image& a, const Image& b, double scale = kRelativeDifferenceScale);
+// The wipe view: columns [0, splitX) from `a`, the rest from `b` (same shape, else ValueError).
+Image wipeCompose(const Image& a, const Image& b, int splitX);
 // `left` and `right` next to each other (same height); ValueError when heights or channels differ.
 Image sideBySide(const Image& left, const Image& right);
 
