@@ -7,6 +7,8 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/bench_floor.frag
   ${PROJECT_SOURCE_DIR}/shaders/present_display.vert
   ${PROJECT_SOURCE_DIR}/shaders/present_display.frag
+  ${PROJECT_SOURCE_DIR}/shaders/environment_lighting.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/scene_background.frag
 )
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp

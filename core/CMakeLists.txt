@@ -10,6 +10,7 @@ add_library(anicoat_core
   src/composition.cpp
   src/cpu_render.cpp
   src/dataset.cpp
+  src/environment.cpp
   src/error.cpp
   src/gltf_loader.cpp
   src/grid.cpp

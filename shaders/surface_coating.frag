@@ -7,6 +7,7 @@
 #version 330 core
 
 #include "common_shading.glsl"
+#include "environment_lighting.glsl"
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -32,8 +33,11 @@ uniform float uMeanSpan;
 
 uniform float uTileScale;   // tiles per scene unit of uv
 uniform vec3 uEye;
-uniform vec3 uLightPos;
+uniform vec3 uLightPos;        // the point light, also light 0 of uLights when its intensity is > 0
 uniform float uLightIntensity;
+uniform int uCoat;             // 1: clear coat on (ShadingSettings::coat)
+uniform float uCoatIor;
+uniform float uCoatLevel;      // the prefiltered environment level (coatEnvironmentLevel)
 uniform vec2 uAlignment;    // cos, sin of the alignment angle
 uniform int uAxisMode;      // 0 uv tangent, 1 world direction
 uniform vec3 uAxisDirection;
@@ -59,31 +63,13 @@ vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
 }
 #endif
 
-void main() {
-    // Derivatives first, in uniform control flow.
-    vec2 tile = vUv * uTileScale;
-    vec2 dx = dFdx(tile) * uTileSizePx, dy = dFdy(tile) * uTileSizePx;
-    float rho = max(length(dx), length(dy));
-    float lod = rho > 1.0 ? log2(rho) : 0.0;
-
-    mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
-    vec3 toLight = uLightPos - vPosition;
-    float r2 = dot(toLight, toLight);
-    vec3 wi = toLight * inversesqrt(r2);
-    vec3 wo = normalize(uEye - vPosition);
-    vec3 wiL = wi * frame;  // (t·ω, b·ω, n·ω)
-    vec3 woL = wo * frame;
-    // No early return: the samples below take implicit derivatives, which need every fragment
-    // of the 2×2 quad in uniform control flow.
-    bool lit = wiL.z > 0.0 && woL.z > 0.0;
+// The table lookup for one light direction (shadeLight in core/src/cpu_render.cpp): the BRDF
+// interpolated over the eight grid cells around its (θh, θd, φh), 1/sr.
+vec3 shadeLight(vec3 wiL, vec3 woL, vec2 tile, vec2 inCell, float level) {
     vec3 a = lookupAngles(wiL, woL);
     vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
     vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
     vec3 sp = wrappedSegment(a.y, uAxisStart.z, uAxisStep.z, uAxisCount.z);
-    vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;
-    // shading.h atlasLevel: beyond the image levels, trilinear filtering towards the mean level
-    // fades to the tile mean as the footprint grows to a whole tile.
-    float level = lod <= uMaxLod ? lod : uMaxLod + min((lod - uMaxLod) / uMeanSpan, 1.0);
     vec3 brdf = vec3(0.0);
     for (int k = 0; k < 4; ++k) {
         int bh = k >> 1, bd = k & 1;
@@ -104,5 +90,35 @@ void main() {
         brdf += w1 * sampleTile(pair.z, tile, inCell, level);
 #endif
     }
-    fragColor = lit ? vec4(brdf * (wiL.z * uLightIntensity / r2), 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
+    return brdf;
+}
+
+void main() {
+    // Derivatives first, in uniform control flow.
+    vec2 tile = vUv * uTileScale;
+    vec2 dx = dFdx(tile) * uTileSizePx, dy = dFdy(tile) * uTileSizePx;
+    float rho = max(length(dx), length(dy));
+    float lod = rho > 1.0 ? log2(rho) : 0.0;
+
+    mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
+    vec3 wo = normalize(uEye - vPosition);
+    vec3 woL = wo * frame;  // (t·ω, b·ω, n·ω)
+    vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;
+    // shading.h atlasLevel: beyond the image levels, trilinear filtering towards the mean level
+    // fades to the tile mean as the footprint grows to a whole tile.
+    float level = lod <= uMaxLod ? lod : uMaxLod + min((lod - uMaxLod) / uMeanSpan, 1.0);
+    float fo = uCoat == 1 ? fresnelDielectric(woL.z, uCoatIor) : 0.0;
+    vec3 color = vec3(0.0);
+    // A uniform loop bound: the samples in shadeLight take implicit derivatives, which need
+    // every fragment of the 2×2 quad in uniform control flow, so no light returns early either.
+    for (int k = 0; k < uLightCount; ++k) {
+        vec3 irradiance;
+        vec3 wiL = lightDirection(k, vPosition, irradiance) * frame;
+        bool lit = wiL.z > 0.0 && woL.z > 0.0;
+        vec3 brdf = shadeLight(wiL, woL, tile, inCell, level);
+        float t = uCoat == 1 ? (1.0 - fresnelDielectric(wiL.z, uCoatIor)) * (1.0 - fo) : 1.0;
+        color += lit ? brdf * irradiance * (wiL.z * t) : vec3(0.0);
+    }
+    if (uCoat == 1 && woL.z > 0.0) color += fo * environmentRadiance(2.0 * woL.z * frame[2] - wo, uCoatLevel);
+    fragColor = vec4(color, 1.0);
 }

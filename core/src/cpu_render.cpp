@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 
 #include "anicoat/core/angles.h"
+#include "anicoat/core/environment.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/parallel.h"
 
@@ -81,22 +82,89 @@ glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, d
     return sum;
 }
 
+namespace {
+
+// One light through the table lookup: BRDF · cosθi, or 0 below the surface.
+glm::dvec3 shadeLight(const CpuShadingData& data, const ShadingFrame& f, const glm::dvec3& wi, const glm::dvec3& wo,
+                      const glm::dvec2& tile, double texelsPerPixel, double& cosI) {
+    const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};
+    const glm::dvec3 woL{glm::dot(wo, f.t), glm::dot(wo, f.b), glm::dot(wo, f.n)};
+    cosI = wiL.z;
+    // Light or viewer below the surface: no reflection.
+    if (wiL.z <= 0.0 || woL.z <= 0.0) return glm::dvec3(0.0);
+    const LookupAngles a = lookupAngles(wiL, woL);
+    return data.brdf(a, tile, texelsPerPixel) * a.cosTheta_i;
+}
+
+double smoothstep(double e0, double e1, double x) {
+    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+}  // namespace
+
 glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, const glm::dvec3& position,
                       const glm::dvec3& normal, const glm::dvec3& uvTangent, const glm::dvec2& uvScene,
                       double texelsPerPixel) {
     const ShadingFrame f = shadingFrame(normal, uvTangent, s);
-    const glm::dvec3 toLight = s.light.position - position;
-    const double r2 = glm::dot(toLight, toLight);
-    const glm::dvec3 wi = toLight / std::sqrt(r2);
     const glm::dvec3 wo = glm::normalize(s.camera.eye - position);
-    const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};
-    const glm::dvec3 woL{glm::dot(wo, f.t), glm::dot(wo, f.b), glm::dot(wo, f.n)};
-    // Light or viewer below the surface: no reflection.
-    if (wiL.z <= 0.0 || woL.z <= 0.0) return glm::dvec3(0.0);
-    const LookupAngles a = lookupAngles(wiL, woL);
     const double tileScale = s.metresPerUnit / (data.tileSizeMm() * 1e-3);
-    const glm::dvec3 b = data.brdf(a, uvScene * tileScale, texelsPerPixel);
-    return b * (a.cosTheta_i * s.light.intensity / r2);
+    const glm::dvec2 tile = uvScene * tileScale;
+    const double cosO = glm::dot(wo, f.n);
+    const bool coat = s.coat.enabled && s.environment;
+    const double fo = coat ? fresnelDielectric(cosO, s.coat.ior) : 0.0;
+    auto transmit = [&](double cosI) { return coat ? (1.0 - fresnelDielectric(cosI, s.coat.ior)) * (1.0 - fo) : 1.0; };
+    glm::dvec3 sum(0.0);
+    double cosI = 0.0;
+    if (s.light.intensity > 0.0) {
+        const glm::dvec3 toLight = s.light.position - position;
+        const double r2 = glm::dot(toLight, toLight);
+        const glm::dvec3 b = shadeLight(data, f, toLight / std::sqrt(r2), wo, tile, texelsPerPixel, cosI);
+        sum += b * (s.light.intensity / r2) * transmit(cosI);
+    }
+    for (const DirectionalLight& l : s.lights) {
+        const glm::dvec3 b = shadeLight(data, f, glm::normalize(l.direction), wo, tile, texelsPerPixel, cosI);
+        sum += b * l.irradiance * transmit(cosI);
+    }
+    if (coat && cosO > 0.0) {
+        // The mirror direction of the top interface, read from the prefiltered environment.
+        const glm::dvec3 r = 2.0 * cosO * f.n - wo;
+        const double level = coatEnvironmentLevel(*s.environment, s.coat.roughness);
+        sum += fo * s.environmentIntensity *
+               s.environment->radiance(envToLocal(r, degToRad(s.environmentRotationDeg)), level);
+    }
+    return sum;
+}
+
+glm::dvec3 backgroundRadiance(const ShadingSettings& s, const glm::dvec3& origin, const glm::dvec3& dir) {
+    glm::dvec3 bg = s.background;
+    if (s.backgroundMode != BackgroundMode::Colour && s.environment) {
+        const double level = s.backgroundMode == BackgroundMode::Blurred ? kBlurredBackgroundLevel : 0.0;
+        bg = s.environmentIntensity *
+             s.environment->radiance(envToLocal(dir, degToRad(s.environmentRotationDeg)), level);
+    }
+    const GroundPlane& g = s.ground;
+    if (!g.enabled || !(dir.y < 0.0) || !(origin.y > g.height)) return bg;
+    const glm::dvec3 p = origin + dir * ((g.height - origin.y) / dir.y);
+    const double radius = glm::length(g.halfExtent);
+    const double dist = glm::length(glm::dvec2(p.x - g.centre.x, p.z - g.centre.z));
+    const double fade = 1.0 - smoothstep(0.5 * g.fadeRadius * radius, g.fadeRadius * radius, dist);
+    if (fade <= 0.0) return bg;
+    // Ambient occlusion of the bounding ellipsoid: the unit sphere's analytic occlusion
+    // cosθ / l² (Quilez) in the frame where the ellipsoid is that sphere.
+    const glm::dvec3 q = (p - g.centre) / g.halfExtent;
+    const glm::dvec3 nq = glm::normalize(glm::dvec3(0.0, 1.0, 0.0) * g.halfExtent);
+    const double l = glm::length(q);
+    const double occ = std::clamp(glm::dot(nq, -q / l) / (l * l), 0.0, 1.0);
+    glm::dvec3 e(0.0);
+    if (s.light.intensity > 0.0) {
+        const glm::dvec3 toLight = s.light.position - p;
+        const double r2 = glm::dot(toLight, toLight);
+        e += glm::dvec3(s.light.intensity * std::max(toLight.y, 0.0) / (r2 * std::sqrt(r2)));
+    }
+    for (const DirectionalLight& li : s.lights) e += li.irradiance * std::max(glm::normalize(li.direction).y, 0.0);
+    const glm::dvec3 ground = e * (g.albedo / kPi) * (1.0 - occ);
+    return bg * (1.0 - fade) + ground * fade;
 }
 
 Image renderSphereCpu(const CpuShadingData& data, const ShadingSettings& s, int width, int height,
@@ -120,7 +188,7 @@ Image renderSphereCpu(const CpuShadingData& data, const ShadingSettings& s, int 
         for (int px = 0; px < width; ++px) {
             const glm::dvec3 d = ray(px + 0.5, py + 0.5);
             const double bq = glm::dot(o, d), cq = glm::dot(o, o) - 1.0, disc = bq * bq - cq;
-            glm::dvec3 c = s.background;
+            glm::dvec3 c = backgroundRadiance(s, o, d);
             if (disc >= 0.0) {
                 const double t = -bq - std::sqrt(disc);
                 if (t > 0.0) {
@@ -224,13 +292,18 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& s, const 
     };
     Image out(width, height, 3);
     if (coverage) coverage->assign(n, 0);
+    auto pixelRay = [&](double px, double py) {
+        const double x = (2.0 * px / width - 1.0) * tx, y = (1.0 - 2.0 * py / height) * ty;
+        return glm::normalize(fwd + x * right + y * up);
+    };
     const double tileScale = s.metresPerUnit * mesh.uvScale / (data.tileSizeMm() * 1e-3);
     const glm::dvec2 texel{data.layout().tileW, data.layout().tileH};
     parallelFor(static_cast<std::size_t>(height), [&](std::size_t row) {
         const int y = static_cast<int>(row);
         for (int x = 0; x < width; ++x) {
             const std::size_t k = static_cast<std::size_t>(y) * width + x;
-            glm::dvec3 c = s.background;
+            glm::dvec3 c(0.0);
+            if (tri[k] < 0) c = backgroundRadiance(s, s.camera.eye, pixelRay(x + 0.5, y + 0.5));
             if (tri[k] >= 0) {
                 const auto t = static_cast<std::size_t>(tri[k]);
                 const glm::dvec3 w = bary(t, x + 0.5, y + 0.5);

@@ -5,6 +5,8 @@
 #include <limits>
 
 #include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/common.hpp>
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/aniso_model.h"
@@ -55,6 +57,73 @@ void ShadingSettings::validate() const {
         throw ValueError("anisotropy axis direction must be a finite non-zero vector");
     if (!(metresPerUnit > 0.0) || !std::isfinite(metresPerUnit)) throw ValueError("metres per scene unit must be > 0");
     if (!finite(background)) throw ValueError("background must be finite");
+    for (const DirectionalLight& l : lights)
+        if (!finite(l.direction) || !(glm::length(l.direction) > 1e-9) || !finite(l.irradiance) ||
+            l.irradiance.x < 0.0 || l.irradiance.y < 0.0 || l.irradiance.z < 0.0)
+            throw ValueError("directional light: direction must be finite non-zero, irradiance finite and >= 0");
+    if (!std::isfinite(environmentRotationDeg)) throw ValueError("environment rotation must be finite");
+    if (!(environmentIntensity >= 0.0) || !std::isfinite(environmentIntensity))
+        throw ValueError("environment intensity must be >= 0");
+    coat.validate();
+    ground.validate();
+    if (backgroundMode != BackgroundMode::Colour && !environment)
+        throw ValueError("background env/blur needs an environment");
+    if (coat.enabled && !environment) throw ValueError("the clear coat reflects an environment; none is set");
+}
+
+const char* toneCurveName(ToneCurve c) {
+    switch (c) {
+        case ToneCurve::Clip: return "clip";
+        case ToneCurve::Aces: return "aces";
+        case ToneCurve::Agx: return "agx";
+    }
+    return "clip";
+}
+
+ToneCurve parseToneCurve(const std::string& name) {
+    if (name == "clip") return ToneCurve::Clip;
+    if (name == "aces") return ToneCurve::Aces;
+    if (name == "agx") return ToneCurve::Agx;
+    throw ValueError("tone curve '" + name + "' is not one of clip, aces, agx");
+}
+
+glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& x) {
+    auto clamp01 = [](glm::dvec3 v) { return glm::clamp(v, glm::dvec3(0.0), glm::dvec3(1.0)); };
+    if (curve == ToneCurve::Clip) return clamp01(x);
+    if (curve == ToneCurve::Aces) {
+        const glm::dvec3 v = glm::max(x, glm::dvec3(0.0));
+        return clamp01((v * (2.51 * v + 0.03)) / (v * (2.43 * v + 0.59) + 0.14));
+    }
+    // AgX: inset matrix, log2 encoding over [−12.47, 4.03] EV, the sigmoid polynomial, outset
+    // matrix, then the 2.2 display decode (so that the sRGB transfer can follow).
+    const glm::dmat3 inset(0.842479062253094, 0.0423282422610123, 0.0423756549057051, 0.0784335999999992,
+                           0.878468636469772, 0.0784336, 0.0792237451477643, 0.0791661274605434, 0.879142973793104);
+    const glm::dmat3 outset(1.19687900512017, -0.0528968517574562, -0.0529716355144438, -0.0980208811401368,
+                            1.15190312990417, -0.0980434501171241, -0.0990297440797205, -0.0989611768448433,
+                            1.15107367264116);
+    const double minEv = -12.47393, maxEv = 4.026069;
+    glm::dvec3 v = inset * glm::max(x, glm::dvec3(1e-10));
+    for (int c = 0; c < 3; ++c) {
+        double e = (std::clamp(std::log2(std::max(v[c], 1e-10)), minEv, maxEv) - minEv) / (maxEv - minEv);
+        const double e2 = e * e, e4 = e2 * e2;
+        v[c] = 15.5 * e4 * e2 - 40.14 * e4 * e + 31.96 * e4 - 6.868 * e2 * e + 0.4298 * e2 + 0.1191 * e - 0.00232;
+    }
+    v = outset * v;
+    for (int c = 0; c < 3; ++c) v[c] = std::pow(std::clamp(v[c], 0.0, 1.0), 2.2);
+    return v;
+}
+
+void ClearCoat::validate() const {
+    if (!(ior >= 1.0 && ior <= 3.0)) throw ValueError("clear coat: ior must be in [1, 3]");
+    if (!(roughness >= 0.0 && roughness <= 1.0)) throw ValueError("clear coat: roughness must be in [0, 1]");
+}
+
+void GroundPlane::validate() const {
+    if (!(albedo >= 0.0 && albedo <= 1.0)) throw ValueError("ground: albedo must be in [0, 1]");
+    if (!std::isfinite(height) || !finite(centre) || !finite(halfExtent) ||
+        !(halfExtent.x > 0.0 && halfExtent.y > 0.0 && halfExtent.z > 0.0))
+        throw ValueError("ground: height, centre and positive half extents must be finite");
+    if (!(fadeRadius > 0.0) || !std::isfinite(fadeRadius)) throw ValueError("ground: fade radius must be > 0");
 }
 
 ShadingFrame shadingFrame(const glm::dvec3& normal, const glm::dvec3& uvTangent, const ShadingSettings& s) {

@@ -53,6 +53,12 @@ struct CoatingRenderer::Impl {
     static constexpr int kVariants = 3;
     std::array<Program, kVariants> coating;
     Program floor;
+    Program background;  // present_display.vert + scene_background.frag
+    GLuint lightsTexture = 0, environmentTexture = 0;
+    const EnvironmentMap* uploadedEnvironment = nullptr;
+    std::shared_ptr<const EnvironmentMap> environmentKeep;
+    bool lightsDirty = true;
+    int lightCount = 0;
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei indexCount = 0;
     Bounds bounds;
@@ -151,21 +157,24 @@ struct CoatingRenderer::Impl {
             {"ANICOAT_ONE_TILE_PER_LAYER"},
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS"}};
         std::array<Program, kVariants> c;
-        Program f, pr;
+        Program f, pr, bg;
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
             f = link("surface_coating.vert", "bench_floor.frag");
             pr = link("present_display.vert", "present_display.frag");
+            bg = link("present_display.vert", "scene_background.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
             drop(f);
+            drop(pr);
             throw;
         }
         deletePrograms();
         coating = std::move(c);
         floor = std::move(f);
         present = std::move(pr);
+        background = std::move(bg);
     }
 
     void drop(Program& p) {
@@ -177,6 +186,110 @@ struct CoatingRenderer::Impl {
         for (Program& p : coating) drop(p);
         drop(floor);
         drop(present);
+        drop(background);
+    }
+
+    // The light list as a 2-row RGBA32F texture (environment_lighting.glsl): the point light
+    // first when its intensity is > 0, then the directional lights in their order.
+    void uploadLights() {
+        std::vector<float> rows[2];
+        auto add = [&](const glm::dvec3& p, float w, const glm::dvec3& e) {
+            rows[0].insert(rows[0].end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z), w});
+            rows[1].insert(rows[1].end(), {static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f});
+        };
+        if (settings.light.intensity > 0.0) add(settings.light.position, 1.0f, glm::dvec3(settings.light.intensity));
+        for (const DirectionalLight& l : settings.lights) add(glm::normalize(l.direction), 0.0f, l.irradiance);
+        lightCount = static_cast<int>(rows[0].size() / 4);
+        if (lightCount > limits.maxTextureSize) throw Error("more lights than the texture size allows");
+        const int w = std::max(lightCount, 1);
+        std::vector<float> texels(static_cast<std::size_t>(w) * 8, 0.0f);
+        std::copy(rows[0].begin(), rows[0].end(), texels.begin());
+        std::copy(rows[1].begin(), rows[1].end(), texels.begin() + static_cast<std::ptrdiff_t>(w) * 4);
+        if (!lightsTexture) gl.GenTextures(1, &lightsTexture);
+        gl.BindTexture(GL_TEXTURE_2D, lightsTexture);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, 2, 0, GL_RGBA, GL_FLOAT, texels.data());
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        lightsDirty = false;
+    }
+
+    // The environment and its prefiltered chain (the CPU's levels, so both filter alike):
+    // GL_REPEAT along u, clamped along v, trilinear between levels.
+    void uploadEnvironment() {
+        const EnvironmentMap* env = settings.environment.get();
+        if (env == uploadedEnvironment) return;
+        if (!environmentTexture) gl.GenTextures(1, &environmentTexture);
+        gl.BindTexture(GL_TEXTURE_2D, environmentTexture);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        if (env) {
+            for (int lv = 0; lv < env->levelCount(); ++lv) {
+                const Image& im = env->levels[static_cast<std::size_t>(lv)];
+                std::vector<float> rgba(im.pixelCount() * 4, 1.0f);
+                for (std::size_t i = 0; i < im.pixelCount(); ++i)
+                    for (int c = 0; c < 3; ++c) rgba[i * 4 + c] = im.values()[i * 3 + c];
+                gl.TexImage2D(GL_TEXTURE_2D, lv, GL_RGBA32F, im.width(), im.height(), 0, GL_RGBA, GL_FLOAT, rgba.data());
+            }
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, env->levelCount() - 1);
+        } else {
+            const float black[4] = {0, 0, 0, 1};
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, 1, 1, 0, GL_RGBA, GL_FLOAT, black);
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+        }
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        uploadedEnvironment = env;
+        environmentKeep = settings.environment;
+        checkGl("uploading the environment");
+    }
+
+    void setLightingUniforms(Program& p) {
+        gl.Uniform1i(uniform(p, "uLights"), 4);
+        gl.Uniform1i(uniform(p, "uLightCount"), lightCount);
+        gl.Uniform1i(uniform(p, "uEnvironment"), 3);
+        gl.Uniform1i(uniform(p, "uHasEnvironment"), settings.environment ? 1 : 0);
+        const double r = degToRad(settings.environmentRotationDeg);
+        gl.Uniform2f(uniform(p, "uEnvRotation"), static_cast<float>(std::cos(r)), static_cast<float>(std::sin(r)));
+        gl.Uniform1f(uniform(p, "uEnvIntensity"), static_cast<float>(settings.environmentIntensity));
+    }
+
+    // The background and ground under the object (scene_background.frag), no depth written.
+    void drawBackground(int w, int h) {
+        Program& p = background;
+        gl.Disable(GL_DEPTH_TEST);
+        gl.DepthMask(GL_FALSE);
+        gl.UseProgram(p.id);
+        setLightingUniforms(p);
+        const Camera& c = settings.camera;
+        const glm::dvec3 fwd = glm::normalize(c.target - c.eye);
+        const glm::dvec3 right = glm::normalize(glm::cross(fwd, c.up));
+        const glm::dvec3 up = glm::cross(right, fwd);
+        const double ty = std::tan(degToRad(c.fovYDeg) * 0.5), tx = ty * w / h;
+        auto set3 = [&](const char* n, const glm::dvec3& v) {
+            gl.Uniform3f(uniform(p, n), static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z));
+        };
+        set3("uEye", c.eye);
+        set3("uForward", fwd);
+        set3("uRightTan", right * tx);
+        set3("uUpTan", up * ty);
+        gl.Uniform1i(uniform(p, "uBackgroundMode"), static_cast<int>(settings.backgroundMode));
+        gl.Uniform1f(uniform(p, "uBlurLevel"), static_cast<float>(kBlurredBackgroundLevel));
+        set3("uBackground", settings.background);
+        const GroundPlane& g = settings.ground;
+        gl.Uniform1i(uniform(p, "uGround"), g.enabled ? 1 : 0);
+        gl.Uniform1f(uniform(p, "uGroundAlbedo"), static_cast<float>(g.albedo));
+        gl.Uniform1f(uniform(p, "uGroundHeight"), static_cast<float>(g.height));
+        set3("uGroundCentre", g.centre);
+        set3("uGroundHalfExtent", g.halfExtent);
+        gl.Uniform1f(uniform(p, "uGroundFade"), static_cast<float>(g.fadeRadius));
+        gl.BindVertexArray(presentVao);
+        gl.DrawArrays(GL_TRIANGLES, 0, 3);
+        gl.BindVertexArray(0);
+        gl.DepthMask(GL_TRUE);
+        gl.Enable(GL_DEPTH_TEST);
     }
 
     void checkGl(const char* what) {
@@ -326,6 +439,16 @@ struct CoatingRenderer::Impl {
         gl.ClearColor(static_cast<float>(settings.background.x), static_cast<float>(settings.background.y),
                       static_cast<float>(settings.background.z), 1.0f);
         gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        if (!useFloor) {
+            if (lightsDirty) uploadLights();
+            uploadEnvironment();
+            gl.ActiveTexture(GL_TEXTURE3);
+            gl.BindTexture(GL_TEXTURE_2D, environmentTexture);
+            gl.ActiveTexture(GL_TEXTURE4);
+            gl.BindTexture(GL_TEXTURE_2D, lightsTexture);
+            gl.ActiveTexture(GL_TEXTURE0);
+            if (settings.backgroundMode != BackgroundMode::Colour || settings.ground.enabled) drawBackground(w, h);
+        }
         gl.UseProgram(p.id);
         gl.ActiveTexture(GL_TEXTURE0);
         gl.BindTexture(GL_TEXTURE_2D_ARRAY, atlas.atlas[0]);
@@ -372,6 +495,13 @@ struct CoatingRenderer::Impl {
             gl.Uniform1i(uniform(p, "uAxisMode"), settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0);
             const glm::vec3 ad(glm::normalize(settings.axisDirection));
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
+            setLightingUniforms(p);
+            const bool coat = settings.coat.enabled && settings.environment;
+            gl.Uniform1i(uniform(p, "uCoat"), coat ? 1 : 0);
+            gl.Uniform1f(uniform(p, "uCoatIor"), static_cast<float>(settings.coat.ior));
+            gl.Uniform1f(uniform(p, "uCoatLevel"),
+                         coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
+                              : 0.0f);
         }
         gl.BindVertexArray(vao);
         gl.DrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
@@ -443,6 +573,8 @@ CoatingRenderer::~CoatingRenderer() {
     d.freeAtlas(d.fullAtlas);
     d.freeTables();
     d.deletePrograms();
+    if (d.lightsTexture) d.gl.DeleteTextures(1, &d.lightsTexture);
+    if (d.environmentTexture) d.gl.DeleteTextures(1, &d.environmentTexture);
     if (d.vao) d.gl.DeleteVertexArrays(1, &d.vao);
     if (d.vbo) d.gl.DeleteBuffers(1, &d.vbo);
     if (d.ibo) d.gl.DeleteBuffers(1, &d.ibo);
@@ -565,6 +697,7 @@ void CoatingRenderer::setMesh(const Mesh& mesh) {
 void CoatingRenderer::setSettings(const ShadingSettings& settings) {
     settings.validate();
     m_impl->settings = settings;
+    m_impl->lightsDirty = true;
 }
 
 bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }
@@ -598,6 +731,7 @@ bool CoatingRenderer::present(unsigned framebuffer, int x, int y, int width, int
         d.gl.Uniform1f(d.uniform(d.present, "uDifferenceScale"), static_cast<float>(o.differenceScale));
         d.gl.Uniform1f(d.uniform(d.present, "uExposure"), static_cast<float>(std::exp2(o.exposureEv)));
         d.gl.Uniform1i(d.uniform(d.present, "uSrgb"), o.srgb ? 1 : 0);
+        d.gl.Uniform1i(d.uniform(d.present, "uToneCurve"), static_cast<int>(o.toneCurve));
         d.gl.BindVertexArray(d.presentVao);
         d.gl.DrawArrays(GL_TRIANGLES, 0, 3);
         d.gl.BindVertexArray(0);

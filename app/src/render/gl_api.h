@@ -19,6 +19,7 @@ namespace anicoat::detail {
     X(PFNGLENABLEPROC, Enable)                                                       \
     X(PFNGLDISABLEPROC, Disable)                                                     \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                 \
+    X(PFNGLDEPTHMASKPROC, DepthMask)                                                 \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                               \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                               \
     X(PFNGLPIXELSTOREIPROC, PixelStorei)                                             \

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "anicoat/core/angles.h"
@@ -113,14 +114,51 @@ double autoExposureEv(const Image& img) {
     return std::log2(0.8 / y[k]);
 }
 
-Image toDisplay(const Image& linear, double ev) {
+Image toDisplay(const Image& linear, double ev, ToneCurve curve) {
     Image out = linear;
     const float k = static_cast<float>(std::exp2(ev));
-    for (float& v : out.values()) {
-        float x = std::clamp(v * k, 0.0f, 1.0f);
-        if (!std::isfinite(x)) x = 0.0f;
-        v = static_cast<float>(srgbEncode(x));
+    if (curve == ToneCurve::Clip || linear.channels() < 3) {
+        for (float& v : out.values()) {
+            float x = std::clamp(v * k, 0.0f, 1.0f);
+            if (!std::isfinite(x)) x = 0.0f;
+            v = static_cast<float>(srgbEncode(x));
+        }
+        return out;
     }
+    for (int y = 0; y < out.height(); ++y)
+        for (int x = 0; x < out.width(); ++x) {
+            glm::dvec3 c(out.at(x, y, 0), out.at(x, y, 1), out.at(x, y, 2));
+            for (int i = 0; i < 3; ++i)
+                if (!std::isfinite(c[i])) c[i] = 0.0;
+            const glm::dvec3 d = applyToneCurve(curve, c * static_cast<double>(k));
+            for (int i = 0; i < 3; ++i) out.at(x, y, i) = static_cast<float>(srgbEncode(d[i]));
+        }
+    return out;
+}
+
+GroundPlane groundUnder(const Mesh& mesh) {
+    const Bounds b = meshBounds(mesh);
+    GroundPlane g;
+    g.enabled = true;
+    g.height = b.min.y;
+    g.centre = b.center();
+    g.halfExtent = glm::max(0.5 * b.extent(), glm::dvec3(1e-6));
+    return g;
+}
+
+Image downsampleBox(const Image& im, int k) {
+    if (k <= 1) return im;
+    if (im.width() % k || im.height() % k) throw ValueError("downsampleBox: the size is not a multiple of the factor");
+    Image out(im.width() / k, im.height() / k, im.channels());
+    const float inv = 1.0f / static_cast<float>(k * k);
+    for (int y = 0; y < out.height(); ++y)
+        for (int x = 0; x < out.width(); ++x)
+            for (int c = 0; c < im.channels(); ++c) {
+                float s = 0.0f;
+                for (int yy = 0; yy < k; ++yy)
+                    for (int xx = 0; xx < k; ++xx) s += im.at(x * k + xx, y * k + yy, c);
+                out.at(x, y, c) = s * inv;
+            }
     return out;
 }
 

@@ -94,6 +94,7 @@ public:
         double differenceScale = 3.0;  // Filip et al. 2021, Fig. 14 insets
         double exposureEv = 0.0;
         bool srgb = true;
+        ToneCurve toneCurve = ToneCurve::Clip;  // the difference view is always clipped
     };
     bool present(unsigned framebuffer, int x, int y, int width, int height, const PresentOptions& options);
     // The GL texture of a slot (RGBA32F), for compositing by the caller; 0 before the first render.

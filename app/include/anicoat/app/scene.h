@@ -40,7 +40,14 @@ Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg);
 // Exposure (EV, ×2^EV) that maps the 99.5th percentile of non-zero luminance to 0.8.
 double autoExposureEv(const Image& linear);
 
-// Linear HDR → display values in [0, 1]: ×2^EV, clamp, sRGB transfer (IEC 61966-2-1).
-Image toDisplay(const Image& linear, double exposureEv);
+// Linear HDR → display values in [0, 1]: ×2^EV, the tone curve (clip: clamp), sRGB transfer
+// (IEC 61966-2-1).
+Image toDisplay(const Image& linear, double exposureEv, ToneCurve curve = ToneCurve::Clip);
+
+// The ground plane under a mesh (its lowest point, its bounding box as the occluder), enabled.
+GroundPlane groundUnder(const Mesh& mesh);
+
+// K × K supersampling: the box average of each K × K block (width and height divisible by K).
+Image downsampleBox(const Image& image, int factor);
 
 }  // namespace anicoat

@@ -40,10 +40,17 @@ private:
 };
 
 // Shades one surface point: world position, unit normal, uv tangent, surface uv in scene units
-// and the footprint. Returns linear radiance (RGB).
+// and the footprint. Returns linear radiance (RGB): the point light (when its intensity is > 0)
+// and every directional light through the table lookup, each scaled by the clear coat's
+// transmission when it is on, plus the coat's Fresnel reflection of the environment.
 glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& settings, const glm::dvec3& position,
                       const glm::dvec3& normal, const glm::dvec3& uvTangent, const glm::dvec2& uvScene,
                       double texelsPerPixel);
+
+// What a ray from `origin` along `dir` (unit) sees where no object is: the background (colour,
+// environment or its blurred level) and, where enabled, the ground plane with its contact
+// shadow (ShadingSettings::ground), exactly as the GL renderer's background pass.
+glm::dvec3 backgroundRadiance(const ShadingSettings& settings, const glm::dvec3& origin, const glm::dvec3& dir);
 
 // Ray-casts the unit sphere at the origin (the parameterization of makeUvSphere) and shades each
 // pixel centre; rows top to bottom, RGB. The footprint comes from the ray differentials of the

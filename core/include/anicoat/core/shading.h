@@ -12,9 +12,12 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+
 #include <glm/vec3.hpp>
 
 #include "anicoat/core/coating.h"
+#include "anicoat/core/environment.h"
 #include "anicoat/core/grid.h"
 #include "anicoat/core/image.h"
 
@@ -43,6 +46,48 @@ enum class AnisotropyAxis {
     WorldDirection,  // a world direction projected onto the tangent plane
 };
 
+// A dielectric top interface over the coating (clear coat): it reflects the prefiltered
+// environment with exact Fresnel (fresnelDielectric) and the coating beneath receives what it
+// transmits, (1 − F(cosθi)) (1 − F(cosθo)) per light. Off for data whose images already contain
+// the top-surface reflection (measured coatings: Coating::includesTopReflection).
+struct ClearCoat {
+    bool enabled = false;
+    double ior = 1.5;
+    double roughness = 0.03;  // GGX α of the reflection lobe: picks the prefiltered level
+    void validate() const;
+};
+
+// What fills the pixels no surface covers.
+enum class BackgroundMode {
+    Colour,       // ShadingSettings::background
+    Environment,  // the environment map seen through the pixel
+    Blurred,      // the environment at a coarse prefiltered level (kBlurredBackgroundLevel)
+};
+inline constexpr double kBlurredBackgroundLevel = 5.0;
+
+// The display tone curve after exposure (PNG output and the viewer; EXR stays linear): clip
+// (clamp to [0, 1]), ACES (Narkowicz 2015's fit of the ACES RRT + ODT), AgX (Sobotka's AgX base
+// in Wrensch's polynomial fit, 2023). Each maps linear scene values to linear display values
+// in [0, 1]; the sRGB transfer follows.
+enum class ToneCurve { Clip, Aces, Agx };
+const char* toneCurveName(ToneCurve curve);
+ToneCurve parseToneCurve(const std::string& name);  // throws ValueError listing the names
+// One channel triple through the curve.
+glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& linear);
+
+// A ground plane under the object (y = its lowest point) with a soft contact shadow: the
+// ambient occlusion of the object's bounding ellipsoid (the analytic occlusion of a sphere,
+// Quilez 2014, in the ellipsoid's normalized frame); radiance = albedo/π · Σ lights' cosine
+// irradiance · visibility, fading into the background beyond `radius` × the object size.
+struct GroundPlane {
+    bool enabled = false;
+    double albedo = 0.25;
+    double height = 0.0;                    // y of the plane
+    glm::dvec3 centre{0.0}, halfExtent{1.0};  // the object's bounding box (the occluder)
+    double fadeRadius = 4.0;                // in bounding radii
+    void validate() const;
+};
+
 struct ShadingSettings {
     Camera camera;
     PointLight light;
@@ -51,6 +96,15 @@ struct ShadingSettings {
     glm::dvec3 axisDirection{0.0, 0.0, 1.0};  // for WorldDirection
     double metresPerUnit = 0.01;              // physical size of one scene unit
     glm::dvec3 background{0.0, 0.0, 0.0};     // linear RGB where no surface is hit
+    // Environment lighting (environment.h): the directional lights it was cut into, shaded
+    // like the point light and added to it; the map itself for the coat and the background.
+    std::vector<DirectionalLight> lights;
+    std::shared_ptr<const EnvironmentMap> environment;
+    double environmentRotationDeg = 0.0;  // about +y, as the lights were made
+    double environmentIntensity = 1.0;
+    ClearCoat coat;
+    BackgroundMode backgroundMode = BackgroundMode::Colour;
+    GroundPlane ground;
     void validate() const;
 };
 

@@ -1,0 +1,57 @@
+// Environment lighting shared by the coating and the background pass, function for function as
+// core/src/environment.cpp and core/src/cpu_render.cpp (same names).
+
+// The light list (coating_renderer.cpp uploadLights): texel (k, 0) = position (w = 1: a point
+// light) or direction towards the light (w = 0); texel (k, 1) = intensity (point) or
+// irradiance (directional), RGB.
+uniform sampler2D uLights;
+uniform int uLightCount;
+
+uniform sampler2D uEnvironment;  // equirectangular radiance, prefiltered mips (RGBA32F)
+uniform int uHasEnvironment;
+uniform vec2 uEnvRotation;       // cos, sin of the rotation about +y
+uniform float uEnvIntensity;
+
+const float kInvTwoPi = 0.159154943091895;
+const float kInvPi = 0.318309886183791;
+
+// envDirectionToUv (Mitsuba 3 envmap): u = atan2(x, −z) / 2π in [0, 1), v = acos(y) / π.
+vec2 envDirectionToUv(vec3 d) {
+    float u = atan(d.x, -d.z) * kInvTwoPi;
+    if (u < 0.0) u += 1.0;
+    return vec2(u, acos(clamp(d.y, -1.0, 1.0)) * kInvPi);
+}
+
+// envToLocal: R_y(−rotation) applied to a world direction.
+vec3 envToLocal(vec3 w) {
+    float c = uEnvRotation.x, s = -uEnvRotation.y;
+    return vec3(c * w.x + s * w.z, w.y, -s * w.x + c * w.z);
+}
+
+vec3 environmentRadiance(vec3 worldDir, float level) {
+    return uEnvIntensity * textureLod(uEnvironment, envDirectionToUv(envToLocal(worldDir)), level).rgb;
+}
+
+// fresnelDielectric: unpolarized, outside index 1, inside eta.
+float fresnelDielectric(float cosI, float eta) {
+    cosI = clamp(cosI, 0.0, 1.0);
+    float sinT2 = (1.0 - cosI * cosI) / (eta * eta);
+    if (sinT2 >= 1.0) return 1.0;
+    float cosT = sqrt(1.0 - sinT2);
+    float rs = (cosI - eta * cosT) / (cosI + eta * cosT);
+    float rp = (eta * cosI - cosT) / (eta * cosI + cosT);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+// Light k at point p: direction towards it (unit) and its intensity / r² or irradiance.
+vec3 lightDirection(int k, vec3 p, out vec3 irradiance) {
+    vec4 l = texelFetch(uLights, ivec2(k, 0), 0);
+    irradiance = texelFetch(uLights, ivec2(k, 1), 0).rgb;
+    if (l.w > 0.5) {
+        vec3 toLight = l.xyz - p;
+        float r2 = dot(toLight, toLight);
+        irradiance /= r2;
+        return toLight * inversesqrt(r2);
+    }
+    return l.xyz;
+}

@@ -1,0 +1,50 @@
+// The background pass under the object: per pixel the eye ray's background (a colour, the
+// environment, or its blurred level) and the ground plane with its contact shadow, as
+// backgroundRadiance in core/src/cpu_render.cpp.
+#version 330 core
+
+#include "environment_lighting.glsl"
+
+in vec2 vUv;
+
+uniform vec3 uEye;
+uniform vec3 uForward;      // unit
+uniform vec3 uRightTan;     // right × tan(fov_x / 2)
+uniform vec3 uUpTan;        // up × tan(fov_y / 2)
+uniform int uBackgroundMode;  // 0 colour, 1 environment, 2 blurred
+uniform float uBlurLevel;
+uniform vec3 uBackground;
+uniform int uGround;
+uniform float uGroundAlbedo;
+uniform float uGroundHeight;
+uniform vec3 uGroundCentre;
+uniform vec3 uGroundHalfExtent;
+uniform float uGroundFade;
+
+out vec4 fragColor;
+
+void main() {
+    vec2 ndc = 2.0 * vUv - 1.0;
+    vec3 dir = normalize(uForward + ndc.x * uRightTan + ndc.y * uUpTan);
+    vec3 bg = uBackground;
+    if (uBackgroundMode != 0) bg = environmentRadiance(dir, uBackgroundMode == 2 ? uBlurLevel : 0.0);
+    vec3 c = bg;
+    if (uGround == 1 && dir.y < 0.0 && uEye.y > uGroundHeight) {
+        vec3 p = uEye + dir * ((uGroundHeight - uEye.y) / dir.y);
+        float radius = length(uGroundHalfExtent);
+        float dist = length(p.xz - uGroundCentre.xz);
+        float fade = 1.0 - smoothstep(0.5 * uGroundFade * radius, uGroundFade * radius, dist);
+        vec3 q = (p - uGroundCentre) / uGroundHalfExtent;
+        float l = length(q);
+        // Bounding-ellipsoid ambient occlusion: the unit sphere's cosθ / l² in its frame.
+        float occ = clamp(-q.y / (l * l * l), 0.0, 1.0);
+        vec3 e = vec3(0.0);
+        for (int k = 0; k < uLightCount; ++k) {
+            vec3 irr;
+            vec3 wi = lightDirection(k, p, irr);
+            e += irr * max(wi.y, 0.0);
+        }
+        c = mix(bg, e * (uGroundAlbedo * kInvPi) * (1.0 - occ), fade);
+    }
+    fragColor = vec4(c, 1.0);
+}
