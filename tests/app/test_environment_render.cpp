@@ -1,0 +1,227 @@
+// The GL renderer under an environment against the CPU reference: the same median-cut lights,
+// the clear coat's prefiltered reflection, the background and the ground (tests on llvmpipe).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/app/scene.h"
+#include "anicoat/core/angles.h"
+#include "anicoat/core/environment.h"
+#include "anicoat/core/mesh.h"
+#include "render_fixture.h"
+#include "test_coating.h"
+
+using namespace anicoat;
+using namespace anicoat::test;
+
+namespace {
+
+constexpr int kSize = 128;
+
+Image renderSphereGl(const Coating& coating, RenderMode mode, const ShadingSettings& s, int size = kSize) {
+    CoatingRenderer& r = gl().renderer;
+    r.setCoating(coating);
+    r.setMode(mode);
+    r.setMesh(makeUvSphere(1.0, 192, 96));
+    r.setSettings(s);
+    REQUIRE(r.render(size, size));
+    return r.readPixels();
+}
+
+Coating constantCoating(float brdf) {
+    Coating c = analyticCoating(8, 0.0);
+    for (Image& im : c.full->images)
+        for (float& v : im.values()) v = brdf;
+    for (Image& im : c.characteristic->images)
+        for (float& v : im.values()) v = brdf;
+    return c;
+}
+
+ShadingSettings envSettings(int lights, double rotationDeg = 0.0) {
+    ShadingSettings s = testSettings(0.004);
+    s.light.intensity = 0.0;
+    s.environment = studioEnvironment();
+    s.environmentRotationDeg = rotationDeg;
+    s.lights = environmentLights(*s.environment, lights, degToRad(rotationDeg), 1.0);
+    s.coat.enabled = true;
+    return s;
+}
+
+// The complement of the covered pixels, shrunk by one pixel (away from the silhouette).
+std::vector<unsigned char> exterior(const std::vector<unsigned char>& coverage, int w, int h) {
+    std::vector<unsigned char> m(coverage.size(), 0);
+    for (int y = 1; y + 1 < h; ++y)
+        for (int x = 1; x + 1 < w; ++x) {
+            bool none = true;
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) none = none && !coverage[(y + dy) * w + x + dx];
+            m[y * w + x] = none;
+        }
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("GL and CPU agree under the environment on the sphere", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings s = envSettings(16);
+    s.backgroundMode = BackgroundMode::Blurred;
+    for (bool coat : {false, true}) {
+        s.coat.enabled = coat;
+        const Image glImg = renderSphereGl(coating, RenderMode::Reference, s);
+        const CpuShadingData data(coating, referenceTable(coating.grid));
+        std::vector<unsigned char> coverage;
+        const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
+        const auto in = interior(coverage, kSize, kSize), out = exterior(coverage, kSize, kSize);
+        const double d = meanRelativeDifference(glImg, cpu, &in), bg = meanRelativeDifference(glImg, cpu, &out);
+        WARN("GL vs CPU, sphere, studio, 16 lights, coat " << coat << ": object " << d << ", background " << bg);
+        CHECK(imageSum(cpu) > 1.0);
+        CHECK(d < 0.01);
+        CHECK(bg < 0.001);
+    }
+}
+
+TEST_CASE("GL and CPU agree under the environment on the car with the ground", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    const SceneMesh car = loadSceneMesh("car");
+    ShadingSettings s = defaultSettings(car);
+    s.metresPerUnit = 0.02;
+    s.light.intensity = 0.0;
+    s.environment = studioEnvironment();
+    s.environmentRotationDeg = 30.0;
+    s.lights = environmentLights(*s.environment, 16, degToRad(30.0), 1.0);
+    s.coat.enabled = true;
+    s.backgroundMode = BackgroundMode::Environment;
+    s.ground = groundUnder(car.mesh);
+    CoatingRenderer& r = gl().renderer;
+    r.setCoating(coating);
+    r.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Shift));
+    r.setMode(RenderMode::Shift);
+    r.setMesh(car.mesh);
+    r.setSettings(s);
+    REQUIRE(r.render(kSize, kSize));
+    const Image glImg = r.readPixels();
+    const CpuShadingData data(coating, modeTable(coating, RenderMode::Shift));
+    std::vector<unsigned char> coverage;
+    const Image cpu = renderMeshCpu(data, s, car.mesh, kSize, kSize, &coverage);
+    const auto in = interior(coverage, kSize, kSize), out = exterior(coverage, kSize, kSize);
+    const double d = meanRelativeDifference(glImg, cpu, &in), bg = meanRelativeDifference(glImg, cpu, &out);
+    WARN("GL vs CPU, car, studio, 16 lights, coat, ground: object " << d << ", background + ground " << bg);
+    CHECK(imageSum(cpu) > 1.0);
+    CHECK(d < 0.01);
+    CHECK(bg < 0.001);
+}
+
+TEST_CASE("White furnace on the GL renderer", "[gpu][environment]") {
+    const Coating coating = constantCoating(static_cast<float>(1.0 / kPi));
+    ShadingSettings s = testSettings(0.004);
+    s.light.intensity = 0.0;
+    s.environment = makeEnvironment(Image(256, 128, 3, 1.0f), "furnace");
+    s.lights = environmentLights(*s.environment, 256, 0.0, 1.0);
+    std::vector<unsigned char> coverage;
+    const CpuShadingData data(coating, referenceTable(coating.grid));
+    renderSphereCpu(data, s, kSize, kSize, &coverage);
+    const auto in = interior(coverage, kSize, kSize);
+    for (bool coat : {false, true}) {
+        s.coat.enabled = coat;
+        const Image img = renderSphereGl(coating, RenderMode::Reference, s);
+        double sum = 0.0, worst = 0.0, most = 0.0;
+        int n = 0;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize; ++x)
+                if (in[y * kSize + x]) {
+                    const double v = img.at(x, y, 1);
+                    sum += v;
+                    worst = std::max(worst, std::fabs(v - 1.0));
+                    most = std::max(most, v);
+                    ++n;
+                }
+        WARN("GL furnace, 256 lights, coat " << coat << ": mean " << sum / n << ", worst |L - 1| " << worst
+                                             << ", brightest " << most);
+        if (!coat) {
+            CHECK(sum / n == Approx(1.0).margin(0.003));
+            CHECK(worst < 0.012);  // 256 lights: 0.6 % on the CPU, plus half-float texels
+        } else {
+            CHECK(most <= 1.0 + 0.012);
+        }
+    }
+}
+
+TEST_CASE("Rotating the environment by 360 degrees gives the same image, by 180 another", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings a = envSettings(16, 20.0), b = envSettings(16, 380.0), c = envSettings(16, 200.0);
+    for (ShadingSettings* s : {&a, &b, &c}) s->backgroundMode = BackgroundMode::Environment;
+    const Image ia = renderSphereGl(coating, RenderMode::Reference, a);
+    const Image ib = renderSphereGl(coating, RenderMode::Reference, b);
+    const Image ic = renderSphereGl(coating, RenderMode::Reference, c);
+    const double same = meanRelativeDifference(ib, ia), other = meanRelativeDifference(ic, ia);
+    WARN("environment rotated 360°: " << same << ", 180°: " << other);
+    CHECK(same < 1e-4);
+    CHECK(other > 0.05);
+}
+
+TEST_CASE("The coat reflects a bright patch where the mapping says (GL)", "[gpu][environment]") {
+    const Coating coating = constantCoating(0.0f);
+    ShadingSettings s = testSettings(0.004);
+    s.camera.eye = {0.0, 0.0, 4.2};
+    s.light.intensity = 0.0;
+    Image map(256, 128, 3, 0.0f);
+    for (int y = 50; y < 53; ++y)
+        for (int x = 76; x < 79; ++x)
+            for (int c = 0; c < 3; ++c) map.at(x, y, c) = 1000.0f;
+    s.environment = makeEnvironment(map, "patch");
+    s.environmentRotationDeg = -60.0;
+    s.coat.enabled = true;
+    s.coat.roughness = 0.0;
+    const glm::dvec3 d = envToWorld(envUvToDirection({77.5 / 256, 51.5 / 128}), degToRad(-60.0));
+    glm::dvec3 n = glm::normalize(s.camera.eye);
+    for (int i = 0; i < 100; ++i) n = glm::normalize(glm::normalize(s.camera.eye - n) + d);
+    const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
+    const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up)), up = glm::cross(right, fwd);
+    const double ty = std::tan(degToRad(s.camera.fovYDeg) * 0.5);
+    const glm::dvec3 rel = n - s.camera.eye;
+    const double ex = (glm::dot(rel, right) / (glm::dot(rel, fwd) * ty) + 1.0) * 0.5 * kSize;
+    const double ey = (1.0 - glm::dot(rel, up) / (glm::dot(rel, fwd) * ty)) * 0.5 * kSize;
+    const Image img = renderSphereGl(coating, RenderMode::Reference, s);
+    int bx = 0, by = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x)
+            if (img.at(x, y, 1) > img.at(bx, by, 1)) bx = x, by = y;
+    WARN("GL: patch reflection expected at (" << ex << ", " << ey << "), brightest pixel (" << bx + 0.5 << ", "
+                                              << by + 0.5 << ")");
+    CHECK(img.at(bx, by, 1) > 1.0);
+    CHECK(std::hypot(bx + 0.5 - ex, by + 0.5 - ey) < 2.5);
+}
+
+TEST_CASE("present applies the ACES and AgX tone curves like toDisplay", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings s = envSettings(16);
+    s.backgroundMode = BackgroundMode::Environment;
+    const Image linear = renderSphereGl(coating, RenderMode::Reference, s, 33);
+    CoatingRenderer& r = gl().renderer;
+    // The OSMesa default framebuffer is 1×1: present the centre pixel and read it back.
+    using ReadPixels = void (*)(int, int, int, int, unsigned, unsigned, void*);
+    const auto readPixels = reinterpret_cast<ReadPixels>(HeadlessContext::getProcAddress()("glReadPixels"));
+    REQUIRE(readPixels);
+    for (ToneCurve curve : {ToneCurve::Clip, ToneCurve::Aces, ToneCurve::Agx})
+        for (double ev : {-1.0, 1.5, 4.0}) {
+            CoatingRenderer::PresentOptions o;
+            o.exposureEv = ev;
+            o.toneCurve = curve;
+            REQUIRE(r.present(0, 0, 0, 1, 1, o));
+            unsigned char px[4] = {0, 0, 0, 0};
+            readPixels(0, 0, 1, 1, 0x1908 /* GL_RGBA */, 0x1401 /* GL_UNSIGNED_BYTE */, px);
+            Image one(1, 1, 3);
+            for (int c = 0; c < 3; ++c) one.at(0, 0, c) = linear.at(16, 16, c);
+            const Image expected = toDisplay(one, ev, curve);
+            INFO(toneCurveName(curve) << " at " << ev << " EV");
+            for (int c = 0; c < 3; ++c) CHECK(px[c] / 255.0 == Approx(expected.at(0, 0, c)).margin(1.5 / 255.0));
+        }
+    // The curves differ from the clip where it saturates.
+    Image bright(1, 1, 3, 4.0f);
+    CHECK(toDisplay(bright, 0.0, ToneCurve::Clip).at(0, 0, 0) == Approx(1.0));
+    CHECK(toDisplay(bright, 0.0, ToneCurve::Aces).at(0, 0, 0) < 0.995);
+    CHECK(toDisplay(bright, 0.0, ToneCurve::Agx).at(0, 0, 0) < 0.995);
+}
