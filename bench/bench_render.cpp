@@ -3,11 +3,13 @@
 // measured in the same run), plus each mode's upload time and texture memory.
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
 #include "anicoat/app/scene.h"
 #include "anicoat/core/aniso_model.h"
+#include "anicoat/core/environment.h"
 #include "app/test_coating.h"
 #include "bench_util.h"
 
@@ -36,7 +38,9 @@ void reportAgainstFloors(const char* name, CoatingRenderer& r, int size) {
 
 }  // namespace
 
-int main() {
+// `anicoat_bench_render environment` runs only the environment section.
+int main(int argc, char** argv) {
+    const bool environmentOnly = argc > 1 && std::string(argv[1]) == "environment";
     constexpr int kSize = 1024;
     const auto t0 = std::chrono::steady_clock::now();
     // The paper's grid and tile size: 2160 full-set images of 150×150, 90 characteristic images.
@@ -72,6 +76,7 @@ int main() {
     const AnisoModelParams params;
     for (RenderMode mode : {RenderMode::Reference, RenderMode::Isotropic, RenderMode::Weighting, RenderMode::Shift,
                             RenderMode::Parametric}) {
+        if (environmentOnly) break;
         double tableMs = 0.0;
         if (mode != RenderMode::Reference && mode != RenderMode::Isotropic) {
             // Table build (framework) + upload: the cost of one live edit.
@@ -88,9 +93,70 @@ int main() {
         std::printf("    texture memory %.1f MiB, table build+upload %.2f ms\n", r.gpuBytes(mode) / 1048576.0, tableMs);
     }
 
+    // Environment lighting (shift mode, the viewer's default for aligned coatings): 16
+    // median-cut lights against 16 × the point-light frame, and the clear coat's added cost
+    // against one of the floor's fetches (the 8-fetch floor / 8), all in the same rounds.
+    {
+        r.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Shift));
+        r.setMode(RenderMode::Shift);
+        const ShadingSettings point = defaultSettings(sphere);
+        ShadingSettings env = point;
+        env.light.intensity = 0.0;
+        env.environment = studioEnvironment();
+        env.lights = environmentLights(*env.environment, 16, 0.0, 1.0);
+        ShadingSettings coated = point;
+        coated.environment = env.environment;
+        coated.coat.enabled = true;
+        const auto frame = [&r](const ShadingSettings& st) {
+            return [&r, st] {
+                r.setSettings(st);
+                r.render(kSize, kSize);
+                r.finish();
+            };
+        };
+        const auto floorFrame = [&r] {
+            r.renderFloor(kSize, kSize, true);
+            r.finish();
+        };
+        r.setSettings(env);
+        if (!r.render(kSize, kSize)) {
+            std::fprintf(stderr, "render failed: %s\n", r.lastError().c_str());
+            return 1;
+        }
+        const auto res = bench::roundsMs(5, {frame(env), frame(point), frame(coated), floorFrame});
+        const double pointMs = res[1].medianMs, envMs = res[0].medianMs;
+        std::printf("render shift, environment 16 lights %dx%d: %.1f ms; point light %.1f ms; env / (16 x point) = "
+                    "%.3f (median of rounds)\n",
+                    kSize, kSize, envMs, pointMs, 1.0 / (16.0 * res[1].medianRatioToFirst));
+        const double coatMs = res[2].medianMs - pointMs, fetchMs = res[3].medianMs / 8.0;
+        std::printf("clear coat (point light + coat - point light): %.1f ms; one fetch of the 8-fetch floor "
+                    "(%.1f ms / 8): %.1f ms; coat / one fetch = %.2f\n",
+                    coatMs, res[3].medianMs, fetchMs, coatMs / fetchMs);
+        // The viewer's first frame after a camera move: a drag renders a reduced view (about a
+        // quarter of the 1280 × 800 window's side, docs/viewer.md) with EnvironmentPanel's 8
+        // moving lights, the coat and the blurred background, against today's point-light drag
+        // frame at the same size.
+        ShadingSettings moving = coated;
+        moving.light.intensity = 0.0;
+        moving.lights = environmentLights(*env.environment, 8, 0.0, 1.0);
+        moving.backgroundMode = BackgroundMode::Blurred;
+        moving.ground = groundUnder(sphere.mesh);
+        const auto small = [&r](const ShadingSettings& st) {
+            return [&r, st] {
+                r.setSettings(st);
+                r.render(320, 200);
+                r.finish();
+            };
+        };
+        const auto drag = bench::roundsMs(9, {small(moving), small(point)});
+        std::printf("drag frame 320x200: environment (8 lights, coat, blurred background, ground) %.2f ms; point light "
+                    "%.2f ms; ratio %.2f\n",
+                    drag[0].medianMs, drag[1].medianMs, 1.0 / drag[1].medianRatioToFirst);
+    }
+
     // The padded-cell layout, which the reference mode takes only where the layer limit is below
     // half the full set: here forced with a limit of 1024 layers (2 × 2 cells per layer).
-    {
+    if (!environmentOnly) {
         RendererOptions options;
         options.maxArrayLayers = 1024;
         CoatingRenderer rp(HeadlessContext::getProcAddress(), options);

@@ -44,7 +44,8 @@ void main() {
             vec3 wi = lightDirection(k, p, irr);
             e += irr * max(wi.y, 0.0);
         }
-        c = mix(bg, e * (uGroundAlbedo * kInvPi) * (1.0 - occ), fade);
+        // Squared: a darker, tighter contact shadow than plain cosine-weighted occlusion.
+        c = mix(bg, e * (uGroundAlbedo * kInvPi) * ((1.0 - occ) * (1.0 - occ)), fade);
     }
     fragColor = vec4(c, 1.0);
 }

@@ -163,7 +163,8 @@ glm::dvec3 backgroundRadiance(const ShadingSettings& s, const glm::dvec3& origin
         e += glm::dvec3(s.light.intensity * std::max(toLight.y, 0.0) / (r2 * std::sqrt(r2)));
     }
     for (const DirectionalLight& li : s.lights) e += li.irradiance * std::max(glm::normalize(li.direction).y, 0.0);
-    const glm::dvec3 ground = e * (g.albedo / kPi) * (1.0 - occ);
+    // Squared: a darker, tighter contact shadow than plain cosine-weighted occlusion.
+    const glm::dvec3 ground = e * (g.albedo / kPi) * ((1.0 - occ) * (1.0 - occ));
     return bg * (1.0 - fade) + ground * fade;
 }
 

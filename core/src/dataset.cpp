@@ -168,6 +168,7 @@ bool Reader::parseManifest(Coating& c, json& m) {
             add(DatasetProblem::BadManifest, m_manifestPath,
                 "color_space '" + m["color_space"].get<std::string>() + "' is not supported (linear-rec709)");
         if (m.contains("provenance")) c.provenance = m["provenance"];
+        if (m.contains("top_surface_reflection")) c.topSurfaceReflection = m["top_surface_reflection"].get<bool>();
     } catch (const json::exception& e) {
         add(DatasetProblem::BadManifest, m_manifestPath, std::string("missing or mistyped field: ") + e.what());
         return false;

@@ -132,16 +132,31 @@ std::shared_ptr<const EnvironmentMap> makeEnvironment(const Image& radiance, con
     if (radiance.channels() < 1) throw FormatError(source + ": environment map has no channels");
     auto env = std::make_shared<EnvironmentMap>();
     env->name = source;
+    const int ch = radiance.channels();
+    double mean = 0.0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const float v = radiance.at(x, y, ch >= 3 ? c : 0);
+                if (std::isnan(v) || std::isinf(v))
+                    throw FormatError(source + ": environment texel (" + std::to_string(x) + ", " + std::to_string(y) +
+                                      ") is " + (std::isnan(v) ? "NaN" : "infinite") + "; radiance must be finite");
+                mean += v;
+            }
+    mean /= 3.0 * w * h;
+    // Lossy EXR compression (DWA, as in Debian's blender-data HDRIs) leaves small negative
+    // values around dark texels (down to −0.004 on maps of mean 0.1–1): up to 5 % of the map's
+    // mean they are noise and read as 0; anything more negative is an error.
+    const double tolerated = -0.05 * std::max(mean, 0.0);
     Image base(w, h, 3);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c) {
-                const float v = radiance.at(x, y, radiance.channels() >= 3 ? c : 0);
-                if (std::isnan(v) || std::isinf(v) || v < 0.0f)
+                const float v = radiance.at(x, y, ch >= 3 ? c : 0);
+                if (v < tolerated)
                     throw FormatError(source + ": environment texel (" + std::to_string(x) + ", " + std::to_string(y) +
-                                      ") is " + (std::isnan(v) ? "NaN" : std::isinf(v) ? "infinite" : "negative") +
-                                      "; radiance must be finite and >= 0");
-                base.at(x, y, c) = v;
+                                      ") is negative (" + std::to_string(v) + "); radiance must be >= 0");
+                base.at(x, y, c) = std::max(v, 0.0f);
             }
     env->levels.push_back(std::move(base));
     while (env->levels.back().height() > 1) env->levels.push_back(downsample(env->levels.back()));

@@ -14,6 +14,8 @@
 #include "anicoat/app/scene.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/dataset.h"
+#include "anicoat/core/angles.h"
+#include "anicoat/core/environment.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
 #include "cli/commands.h"
@@ -30,6 +32,10 @@ struct RenderArgs {
     double exposure = NAN;
     double scale = NAN;
     bool verbose = false;
+    // The virtual environment (docs/renderer.md, "Environment").
+    std::string env, background, ground, tonemap, coat = "auto";
+    double envRotate = 0.0, envIntensity = 1.0;
+    int samples = 64, supersample = 1;
 };
 
 std::vector<double> parseNumbers(const std::string& text, std::size_t count, const std::string& option) {
@@ -82,6 +88,62 @@ struct Session {
     std::optional<AnisoModelParams> params;
 };
 
+// --background env|blur|R,G,B (linear).
+void parseBackground(const std::string& text, ShadingSettings& st) {
+    if (text == "env") {
+        st.backgroundMode = BackgroundMode::Environment;
+    } else if (text == "blur") {
+        st.backgroundMode = BackgroundMode::Blurred;
+    } else {
+        const auto v = parseNumbers(text, 3, "--background env|blur|r,g,b");
+        if (v[0] < 0.0 || v[1] < 0.0 || v[2] < 0.0) throw ValueError("--background: colour values must be >= 0");
+        st.backgroundMode = BackgroundMode::Colour;
+        st.background = {v[0], v[1], v[2]};
+    }
+}
+
+bool parseOnOff(const std::string& text, const std::string& option) {
+    if (text == "on") return true;
+    if (text == "off") return false;
+    throw ValueError(option + " must be on or off (got '" + text + "')");
+}
+
+// With --env: the median-cut lights replace the default point light (an explicit --light
+// stays), the background is the blurred environment and the ground is on, unless told
+// otherwise; the coat follows the coating's manifest (auto: on only for data without the
+// top-surface reflection).
+void applyEnvironmentArgs(const RenderArgs& a, Session& s) {
+    ShadingSettings& st = s.settings;
+    if (a.samples < 1 || a.samples > 4096) throw ValueError("--samples must be in 1..4096");
+    if (a.supersample < 1 || a.supersample > 4) throw ValueError("--supersample must be 1..4");
+    if (!std::isfinite(a.envRotate)) throw ValueError("--env-rotate must be finite");
+    if (!(a.envIntensity >= 0.0) || !std::isfinite(a.envIntensity)) throw ValueError("--env-intensity must be >= 0");
+    const bool hasEnv = !a.env.empty();
+    if (hasEnv) {
+        st.environment = loadEnvironment(a.env);
+        st.environmentRotationDeg = a.envRotate;
+        st.environmentIntensity = a.envIntensity;
+        st.lights = environmentLights(*st.environment, a.samples, degToRad(a.envRotate), a.envIntensity);
+        if (a.light.empty()) st.light.intensity = 0.0;
+        st.backgroundMode = BackgroundMode::Blurred;
+        st.ground = groundUnder(s.mesh.mesh);
+    } else if (a.background == "env" || a.background == "blur" || a.coat == "on") {
+        throw ValueError("--background env/blur and --coat on need --env");
+    }
+    if (!a.background.empty()) parseBackground(a.background, st);
+    if (!a.ground.empty()) {
+        st.ground = groundUnder(s.mesh.mesh);
+        st.ground.enabled = parseOnOff(a.ground, "--ground");
+    }
+    if (a.coat == "auto") st.coat.enabled = hasEnv && !s.coating.topSurfaceReflection.value_or(true);
+    else st.coat.enabled = parseOnOff(a.coat, "--coat auto|on|off");
+}
+
+ToneCurve toneCurveOf(const RenderArgs& a) {
+    if (!a.tonemap.empty()) return parseToneCurve(a.tonemap);
+    return a.env.empty() ? ToneCurve::Clip : ToneCurve::Aces;
+}
+
 void applySceneArgs(const RenderArgs& a, Session& s) {
     s.settings = defaultSettings(s.mesh);
     if (!a.camera.empty()) {
@@ -103,6 +165,7 @@ void applySceneArgs(const RenderArgs& a, Session& s) {
             s.settings.axisDirection = {v[0], v[1], v[2]};
         }
     }
+    applyEnvironmentArgs(a, s);
     s.settings.validate();
 }
 
@@ -132,15 +195,16 @@ void useMode(Session& s, RenderMode mode) {
     s.renderer->setMode(mode);
 }
 
-Image renderOnce(Session& s, int w, int h) {
+Image renderOnce(Session& s, int w, int h, int supersample = 1) {
     s.renderer->setSettings(s.settings);
-    if (!s.renderer->render(w, h)) throw Error("render failed: " + s.renderer->lastError());
-    return s.renderer->readPixels();
+    if (!s.renderer->render(w * supersample, h * supersample))
+        throw Error("render failed: " + s.renderer->lastError());
+    return downsampleBox(s.renderer->readPixels(), supersample);
 }
 
-void writeImage(const std::filesystem::path& out, const Image& linear, double ev) {
+void writeImage(const std::filesystem::path& out, const Image& linear, double ev, ToneCurve curve) {
     if (isExr(out)) writeExr(out, linear, PixelStorage::Float);
-    else writePng8(out, toDisplay(linear, ev));
+    else writePng8(out, toDisplay(linear, ev, curve));
 }
 
 RenderMode defaultMode(const Coating& c) {
@@ -173,12 +237,17 @@ void runRender(const RenderArgs& a) {
     if (mode == RenderMode::Parametric && !s.params) throw ValueError("--mode parametric needs --params P.json");
     useMode(s, mode);
 
+    const ToneCurve curve = toneCurveOf(a);
     if (a.sweep.empty()) {
-        const Image img = renderOnce(s, w, h);
+        const Image img = renderOnce(s, w, h, a.supersample);
         const double ev = std::isnan(a.exposure) ? autoExposureEv(img) : a.exposure;
-        writeImage(out, img, ev);
+        writeImage(out, img, ev, curve);
         std::cout << out.string() << ": " << renderModeName(mode) << ", " << w << "x" << h << ", exposure "
-                  << ev << " EV\n";
+                  << ev << " EV";
+        if (s.settings.environment)
+            std::cout << ", environment " << s.settings.environment->name << " (" << s.settings.lights.size()
+                      << " lights), coat " << (s.settings.coat.enabled ? "on" : "off") << ", " << toneCurveName(curve);
+        std::cout << "\n";
         return;
     }
     // --sweep alignment|light FROM:TO:STEP (degrees; light: azimuth about the target's y axis).
@@ -206,9 +275,9 @@ void runRender(const RenderArgs& a) {
             s.settings.light.position = c + glm::dvec3(std::cos(an) * p.x + std::sin(an) * p.z, p.y,
                                                        -std::sin(an) * p.x + std::cos(an) * p.z);
         }
-        const Image img = renderOnce(s, w, h);
+        const Image img = renderOnce(s, w, h, a.supersample);
         if (std::isnan(ev)) ev = autoExposureEv(img);  // the first frame's exposure for all frames
-        writeImage(frameName(out, i), img, ev);
+        writeImage(frameName(out, i), img, ev, curve);
     }
     std::cout << frames << " frames " << frameName(out, 0).string() << " … " << frameName(out, frames - 1).string()
               << ", exposure " << ev << " EV\n";
@@ -228,14 +297,14 @@ void runFigure(const RenderArgs& a) {
     std::vector<Image> panels;
     for (RenderMode m : modes) {
         useMode(s, m);
-        panels.push_back(renderOnce(s, w, h));
+        panels.push_back(renderOnce(s, w, h, a.supersample));
     }
     const double ev = std::isnan(a.exposure) ? autoExposureEv(panels[0]) : a.exposure;
     const int gap = 4;
     Image fig(static_cast<int>(modes.size()) * (w + gap) - gap, h, 3, 1.0f);
     const int iw = w / 3, ih = h / 3;
     for (std::size_t k = 0; k < panels.size(); ++k) {
-        const Image disp = toDisplay(panels[k], ev);
+        const Image disp = toDisplay(panels[k], ev, toneCurveOf(a));
         const int x0 = static_cast<int>(k) * (w + gap);
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
@@ -280,6 +349,22 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--size", a.size, "Image size WxH")->capture_default_str();
     cmd->add_option("--exposure", a.exposure, "Exposure in EV for PNG output (default: automatic)");
     cmd->add_flag("--verbose", a.verbose, "Report the shader files used, upload time and memory");
+    cmd->add_option("--env", a.env,
+                    "Environment light: studio (procedural), a blender-data HDRI (city, courtyard, forest, interior, "
+                    "night, sunrise, sunset, blender-studio) or an equirectangular .exr/.hdr file");
+    cmd->add_option("--env-rotate", a.envRotate, "Environment rotation about the vertical, degrees");
+    cmd->add_option("--env-intensity", a.envIntensity, "Environment radiance scale");
+    cmd->add_option("--samples", a.samples, "Directional lights the environment is cut into (median cut)")
+        ->capture_default_str();
+    cmd->add_option("--background", a.background, "env, blur or a linear colour r,g,b (default with --env: blur)");
+    cmd->add_option("--ground", a.ground, "on|off: ground plane with contact shadow (default: on with --env)");
+    cmd->add_option("--coat", a.coat,
+                    "auto|on|off: clear coat reflecting the environment (auto: on when the coating's manifest says "
+                    "its images lack the top-surface reflection)")
+        ->capture_default_str();
+    cmd->add_option("--tonemap", a.tonemap, "aces, agx or clip for PNG output (default: aces with --env, else clip)");
+    cmd->add_option("--supersample", a.supersample, "K x K supersampling (anti-aliasing), K = 1..4")
+        ->capture_default_str();
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "environment_panel.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -74,6 +75,7 @@ private:
     std::unique_ptr<ViewerSession> m_session;
     InteractiveResolution m_interactive;
     bool m_reduced = false;      // the last frame was rendered below the window's size
+    EnvironmentPanel m_environment;
     bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
     int m_viewW = 0, m_viewH = 0;
 
@@ -317,7 +319,8 @@ void ViewerApp::handleInput() {
                 auto& light = m_session->settings().light;
                 light.position = orbitPoint(light.position, m_session->camera().target(), -0.3 * dx, 0.3 * dy);
             } else if (left) {
-                m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
+                // alt+drag turns the environment instead (environment_panel.cpp).
+                if (!ImGui::GetIO().KeyAlt) m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
             } else {
                 m_session->camera().pan(dx / std::max(winH, 1), dy / std::max(winH, 1));
             }
@@ -598,6 +601,9 @@ void ViewerApp::drawPanel() {
                                 ImGuiSliderFlags_Logarithmic))
             m_dirty = true;
     }
+
+    if (m_environment.draw(s.settings(), s.mesh(), s.toneCurve, m_dragging || ImGui::IsAnyItemActive(), m_error))
+        m_dirty = true;
 
     if (ImGui::CollapsingHeader("Mode", ImGuiTreeNodeFlags_DefaultOpen)) {
         auto modeCombo = [&](const char* label, RenderMode current, auto&& onPick) {

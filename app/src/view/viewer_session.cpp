@@ -269,6 +269,7 @@ bool ViewerSession::present(unsigned framebuffer, int width, int height) {
     const int w = target != framebuffer ? m_viewW : width, h = target != framebuffer ? m_viewH : height;
     CoatingRenderer::PresentOptions o;
     o.exposureEv = exposureEv;
+    o.toneCurve = toneCurve;
     bool ok = true;
     if (m_renderedCompare == CompareMode::SideBySide) {
         o.slot = 0;

@@ -98,6 +98,7 @@ public:
     OrbitCamera& camera() { return m_camera; }
     void fitCamera();
     double exposureEv = 0.0;
+    ToneCurve toneCurve = ToneCurve::Clip;  // applied when presenting
 
     // Renders the current view into the renderer's own targets, without reading it back: slot 0
     // the mode, slot 1 the comparison mode (each half the width when side by side). `dragging`:

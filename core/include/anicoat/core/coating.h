@@ -41,6 +41,11 @@ struct Coating {
     int tileHeightPx = 150;
     double pixelPitchUm = 42.0;
     nlohmann::json provenance = nlohmann::json::object();
+    // Whether the images already hold the reflection of the coating's top (clear-coat) surface
+    // (manifest field "top_surface_reflection"; absent: true, as for measured data and the
+    // simulator, whose top interface is part of every image). The renderer's clear coat is for
+    // data without it.
+    std::optional<bool> topSurfaceReflection;
 
     std::optional<CharacteristicSlice> characteristic;
     std::optional<AnisotropicSlice> anisotropic;

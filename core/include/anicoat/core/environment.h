@@ -44,7 +44,8 @@ struct EnvironmentMap {
 };
 
 // Builds the map and its chain from a radiance image. Throws FormatError naming `source` when
-// the image is not 2:1, has fewer than 8 × 4 texels, or holds a NaN, infinite or negative texel.
+// the image is not 2:1, has fewer than 8 × 4 texels, or holds a NaN, infinite or negative texel
+// (negatives down to 5 % of the map's mean, lossy-compression noise, read as 0).
 std::shared_ptr<const EnvironmentMap> makeEnvironment(const Image& radiance, const std::string& source);
 
 // The procedural photographic studio (no file needed): a soft grey gradient above the horizon,
