@@ -133,12 +133,12 @@ int main(int argc, char** argv) {
                     "(%.1f ms / 8): %.1f ms; coat / one fetch = %.2f\n",
                     coatMs, res[3].medianMs, fetchMs, coatMs / fetchMs);
         // The viewer's first frame after a camera move: a drag renders a reduced view (about a
-        // quarter of the 1280 × 800 window's side, docs/viewer.md) with EnvironmentPanel's 8
+        // quarter of the 1280 × 800 window's side, docs/viewer.md) with EnvironmentPanel's 4
         // moving lights, the coat and the blurred background, against today's point-light drag
         // frame at the same size.
         ShadingSettings moving = coated;
         moving.light.intensity = 0.0;
-        moving.lights = environmentLights(*env.environment, 8, 0.0, 1.0);
+        moving.lights = environmentLights(*env.environment, 4, 0.0, 1.0);
         moving.backgroundMode = BackgroundMode::Blurred;
         moving.ground = groundUnder(sphere.mesh);
         const auto small = [&r](const ShadingSettings& st) {
@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
             };
         };
         const auto drag = bench::roundsMs(9, {small(moving), small(point)});
-        std::printf("drag frame 320x200: environment (8 lights, coat, blurred background, ground) %.2f ms; point light "
+        std::printf("drag frame 320x200: environment (4 lights, coat, blurred background, ground) %.2f ms; point light "
                     "%.2f ms; ratio %.2f\n",
                     drag[0].medianMs, drag[1].medianMs, 1.0 / drag[1].medianRatioToFirst);
     }

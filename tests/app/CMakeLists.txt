@@ -1,6 +1,7 @@
 anicoat_test(anicoat_app_tests
   test_renderer.cpp
   test_environment_render.cpp
+  test_cli_environment.cpp
   test_cli.cpp
   test_demo.cpp
   test_cli_pipeline.cpp

@@ -13,6 +13,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/cpu_render.h"
+#include "anicoat/core/dataset.h"
 #include "anicoat/core/environment.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
@@ -246,4 +247,27 @@ TEST_CASE("The coat reflects a bright patch where the mapping says (CPU)", "[env
         CHECK(img.at(bx, by, 1) > 1.0);
         CHECK(std::hypot(bx + 0.5 - ex, by + 0.5 - ey) < 2.5);
     }
+}
+
+TEST_CASE("The manifest says whether the images contain the top-surface reflection", "[environment][dataset]") {
+    const fs::path dir = scratch("coat");
+    saveCoating(test::analyticCoating(8, 0.0), dir);
+    CHECK_FALSE(loadCoating(dir).topSurfaceReflection.has_value());  // absent: the default (true)
+    const fs::path manifest = dir / "coating.json";
+    REQUIRE(fs::is_regular_file(manifest));
+    auto edit = [&](const std::string& value) {
+        std::ifstream in(manifest);
+        nlohmann::json m = nlohmann::json::parse(in);
+        m["top_surface_reflection"] = nlohmann::json::parse(value);
+        std::ofstream(manifest) << m.dump(2);
+    };
+    edit("false");
+    REQUIRE(loadCoating(dir).topSurfaceReflection.has_value());
+    CHECK_FALSE(*loadCoating(dir).topSurfaceReflection);
+    edit("true");
+    CHECK(*loadCoating(dir).topSurfaceReflection);
+    edit("\"yes\"");
+    const std::string m = messageOf([&] { loadCoating(dir); });
+    CHECK(m.find("coating.json") != std::string::npos);
+    fs::remove_all(dir.parent_path());
 }

@@ -189,7 +189,8 @@ void Demo::run() {
     // Steps per aligned coating (synth, plot, 3 × reconstruct + compare, fit, parametric
     // reconstruct + compare, 2 figures, 2 × 4 renders) and per isotropic target (synth, transfer,
     // 2 renders, 2 alignments), for the progress line and its ETA.
-    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log", aligned.size() * 21 + iso.size() * 6);
+    // Plus the two renders of the virtual-environment section.
+    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log", aligned.size() * 21 + iso.size() * 6 + 2);
     std::cout << "anicoat demo: " << aligned.size() << " aligned and " << iso.size()
               << " isotropic synthetic coatings, tiles " << size << "x" << size << " px, renders " << rsize
               << "; output in " << m_dir.string() << std::endl;
@@ -381,6 +382,27 @@ void Demo::run() {
                        "The same coating, light and camera; only the azimuthal alignment of the flakes is rotated by "
                        "90° (cf. paper Fig. 18).",
                        cmds2});
+    }
+
+    // The first aligned coating in a virtual environment: the procedural studio and a Debian
+    // blender-data HDRI when it is installed (docs/renderer.md, "Environment").
+    report.section("In a virtual environment: " + first, "");
+    {
+        const std::string coat = p("coatings/" + first);
+        std::error_code ec;
+        const bool sunset = fs::is_regular_file("/usr/share/blender/datafiles/studiolights/world/sunset.exr", ec);
+        const std::pair<const char*, const char*> scenes[] = {{"car", "studio"}, {"sphere", sunset ? "sunset" : "studio"}};
+        for (const auto& [mesh, env] : scenes) {
+            const std::string png = "figures/" + first + "-env-" + mesh + "-" + env + ".png";
+            record(step(first + ": " + mesh + " in the " + env + " environment",
+                        {"render", "--coating", coat, "--mode", "shift", "--mesh", mesh, "--env", env, "--env-rotate",
+                         "30", "--size", rsize, "--supersample", "2", "--out", p(png)}));
+            report.figure({png, first + " on the " + std::string(mesh) + ", " + env + " environment",
+                           "64 median-cut lights of the environment through the shift tables, blurred environment "
+                           "background, ground with contact shadow, ACES tone curve; no added clear coat (the "
+                           "simulated images contain their top-surface reflection).",
+                           {DemoRunner::commandLine(m_runner->steps().back().args)}});
+        }
     }
 
     report.section("Validation figures", "");

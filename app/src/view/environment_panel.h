@@ -22,7 +22,7 @@ public:
     bool draw(ShadingSettings& settings, const Mesh& mesh, ToneCurve& toneCurve, bool interactive, std::string& error);
 
     // Lights while the view moves and once it is still.
-    static constexpr int kMovingLights = 8;
+    static constexpr int kMovingLights = 4;
 
 private:
     int m_choice = 0;  // 0: off, else environmentNames()[m_choice − 1]

@@ -81,7 +81,7 @@ glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& linear);
 // irradiance · visibility, fading into the background beyond `radius` × the object size.
 struct GroundPlane {
     bool enabled = false;
-    double albedo = 0.25;
+    double albedo = 0.15;
     double height = 0.0;                    // y of the plane
     glm::dvec3 centre{0.0}, halfExtent{1.0};  // the object's bounding box (the occluder)
     double fadeRadius = 4.0;                // in bounding radii
