@@ -123,15 +123,18 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "render failed: %s\n", r.lastError().c_str());
             return 1;
         }
-        const auto res = bench::roundsMs(5, {frame(env), frame(point), frame(coated), floorFrame});
+        const auto res = bench::roundsMs(5, {frame(env), frame(point)});
         const double pointMs = res[1].medianMs, envMs = res[0].medianMs;
         std::printf("render shift, environment 16 lights %dx%d: %.1f ms; point light %.1f ms; env / (16 x point) = "
                     "%.3f (median of rounds)\n",
                     kSize, kSize, envMs, pointMs, 1.0 / (16.0 * res[1].medianRatioToFirst));
-        const double coatMs = res[2].medianMs - pointMs, fetchMs = res[3].medianMs / 8.0;
-        std::printf("clear coat (point light + coat - point light): %.1f ms; one fetch of the 8-fetch floor "
-                    "(%.1f ms / 8): %.1f ms; coat / one fetch = %.2f\n",
-                    coatMs, res[3].medianMs, fetchMs, coatMs / fetchMs);
+        // The coat's extra time as a fraction of the point-light frame, against one of the
+        // floor's eight fetches as the same fraction: per-round ratios, robust to load changes.
+        const auto coat = bench::roundsMs(9, {frame(point), frame(coated), floorFrame});
+        const double coatExtra = coat[1].medianRatioToFirst - 1.0, oneFetch = coat[2].medianRatioToFirst / 8.0;
+        std::printf("clear coat: point light %.1f ms, + coat %.1f ms: +%.3f of the frame; one fetch of the 8-fetch "
+                    "floor (%.1f ms / 8): %.3f of the frame; coat / one fetch = %.2f (medians of rounds)\n",
+                    coat[0].medianMs, coat[1].medianMs, coatExtra, coat[2].medianMs, oneFetch, coatExtra / oneFetch);
         // The viewer's first frame after a camera move: a drag renders a reduced view (about a
         // quarter of the 1280 × 800 window's side, docs/viewer.md) with EnvironmentPanel's 4
         // moving lights, the coat and the blurred background, against today's point-light drag

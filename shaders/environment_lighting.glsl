@@ -8,7 +8,6 @@ uniform sampler2D uLights;
 uniform int uLightCount;
 
 uniform sampler2D uEnvironment;  // equirectangular radiance, prefiltered mips (RGBA32F)
-uniform int uHasEnvironment;
 uniform vec2 uEnvRotation;       // cos, sin of the rotation about +y
 uniform float uEnvIntensity;
 

@@ -250,7 +250,6 @@ struct CoatingRenderer::Impl {
         gl.Uniform1i(uniform(p, "uLights"), 4);
         gl.Uniform1i(uniform(p, "uLightCount"), lightCount);
         gl.Uniform1i(uniform(p, "uEnvironment"), 3);
-        gl.Uniform1i(uniform(p, "uHasEnvironment"), settings.environment ? 1 : 0);
         const double r = degToRad(settings.environmentRotationDeg);
         gl.Uniform2f(uniform(p, "uEnvRotation"), static_cast<float>(std::cos(r)), static_cast<float>(std::sin(r)));
         gl.Uniform1f(uniform(p, "uEnvIntensity"), static_cast<float>(settings.environmentIntensity));
