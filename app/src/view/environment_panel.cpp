@@ -56,7 +56,15 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
         changed = true;
     }
     const bool moving = interactive || (m_env && io.KeyAlt && ImGui::IsMouseDown(ImGuiMouseButton_Left));
-    const int want = m_env ? (moving ? std::min(kMovingLights, m_lights) : m_lights) : 0;
+    // Progressive refinement: 4 lights while moving; once still, each frame renders again with
+    // 4× the lights of the last one until the chosen count, so the first still frame comes as
+    // fast as a moving one and the view sharpens over the next frames.
+    int want = 0;
+    if (m_env) {
+        const int first = std::min(kMovingLights, m_lights);
+        if (moving || changed) want = first;
+        else want = std::min(m_lights, std::max(first, m_lightsNow * 4));
+    }
     // The session resets the settings when the mesh changes: apply again whenever they lost us.
     if (!changed && want == m_lightsNow && s.environment == m_env && m_applied) return false;
     if (!m_env) {

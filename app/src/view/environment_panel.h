@@ -1,7 +1,7 @@
 // The viewer's environment panel: environment choice, rotation, intensity, background, ground,
 // clear coat and tone curve, and alt+drag to turn the environment. While the view moves (a drag
-// or an active widget) the environment is cut into few lights; once it is still the full count
-// is rendered (docs/viewer.md).
+// or an active widget) the environment is cut into few lights; once it is still, each frame
+// renders again with 4× as many until the chosen count (docs/viewer.md).
 #pragma once
 
 #include <memory>
