@@ -47,5 +47,5 @@ void main() {
         // Squared: a darker, tighter contact shadow than plain cosine-weighted occlusion.
         c = mix(bg, e * (uGroundAlbedo * kInvPi) * ((1.0 - occ) * (1.0 - occ)), fade);
     }
-    fragColor = vec4(c, 1.0);
+    fragColor = vec4(c, 0.0);  // alpha 0: not the object (CoatingRenderer::readPixels coverage)
 }

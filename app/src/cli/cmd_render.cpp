@@ -195,11 +195,35 @@ void useMode(Session& s, RenderMode mode) {
     s.renderer->setMode(mode);
 }
 
-Image renderOnce(Session& s, int w, int h, int supersample = 1) {
+// `coverage`, when given, receives 1 for the output pixels the object covers (at least half of
+// their samples).
+Image renderOnce(Session& s, int w, int h, int supersample = 1, std::vector<unsigned char>* coverage = nullptr) {
     s.renderer->setSettings(s.settings);
     if (!s.renderer->render(w * supersample, h * supersample))
         throw Error("render failed: " + s.renderer->lastError());
-    return downsampleBox(s.renderer->readPixels(), supersample);
+    std::vector<unsigned char> full;
+    const Image img = s.renderer->readPixels(0, coverage ? &full : nullptr);
+    if (coverage) {
+        coverage->assign(static_cast<std::size_t>(w) * h, 0);
+        const int k = supersample, fw = w * k;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                int n = 0;
+                for (int yy = 0; yy < k; ++yy)
+                    for (int xx = 0; xx < k; ++xx) n += full[static_cast<std::size_t>(y * k + yy) * fw + x * k + xx];
+                (*coverage)[static_cast<std::size_t>(y) * w + x] = 2 * n >= k * k;
+            }
+    }
+    return downsampleBox(img, supersample);
+}
+
+// Automatic exposure: over the whole image as before; with an environment over the object
+// only, so that a bright sky or floor does not darken it.
+double exposureFor(const Session& s, const Image& img, const std::vector<unsigned char>& coverage) {
+    if (!s.settings.environment) return autoExposureEv(img);
+    bool any = false;
+    for (unsigned char c : coverage) any = any || c;
+    return any ? autoExposureEv(img, coverage) : autoExposureEv(img);
 }
 
 void writeImage(const std::filesystem::path& out, const Image& linear, double ev, ToneCurve curve) {
@@ -239,8 +263,9 @@ void runRender(const RenderArgs& a) {
 
     const ToneCurve curve = toneCurveOf(a);
     if (a.sweep.empty()) {
-        const Image img = renderOnce(s, w, h, a.supersample);
-        const double ev = std::isnan(a.exposure) ? autoExposureEv(img) : a.exposure;
+        std::vector<unsigned char> coverage;
+        const Image img = renderOnce(s, w, h, a.supersample, &coverage);
+        const double ev = std::isnan(a.exposure) ? exposureFor(s, img, coverage) : a.exposure;
         writeImage(out, img, ev, curve);
         std::cout << out.string() << ": " << renderModeName(mode) << ", " << w << "x" << h << ", exposure "
                   << ev << " EV";
@@ -275,8 +300,9 @@ void runRender(const RenderArgs& a) {
             s.settings.light.position = c + glm::dvec3(std::cos(an) * p.x + std::sin(an) * p.z, p.y,
                                                        -std::sin(an) * p.x + std::cos(an) * p.z);
         }
-        const Image img = renderOnce(s, w, h, a.supersample);
-        if (std::isnan(ev)) ev = autoExposureEv(img);  // the first frame's exposure for all frames
+        std::vector<unsigned char> coverage;
+        const Image img = renderOnce(s, w, h, a.supersample, &coverage);
+        if (std::isnan(ev)) ev = exposureFor(s, img, coverage);  // the first frame's exposure for all frames
         writeImage(frameName(out, i), img, ev, curve);
     }
     std::cout << frames << " frames " << frameName(out, 0).string() << " … " << frameName(out, frames - 1).string()
@@ -295,11 +321,12 @@ void runFigure(const RenderArgs& a) {
     if (s.params) modes.push_back(RenderMode::Parametric);
     else std::cerr << "anicoat: no --params: the parametric panel is left out\n";
     std::vector<Image> panels;
+    std::vector<unsigned char> coverage;
     for (RenderMode m : modes) {
         useMode(s, m);
-        panels.push_back(renderOnce(s, w, h, a.supersample));
+        panels.push_back(renderOnce(s, w, h, a.supersample, panels.empty() ? &coverage : nullptr));
     }
-    const double ev = std::isnan(a.exposure) ? autoExposureEv(panels[0]) : a.exposure;
+    const double ev = std::isnan(a.exposure) ? exposureFor(s, panels[0], coverage) : a.exposure;
     const int gap = 4;
     Image fig(static_cast<int>(modes.size()) * (w + gap) - gap, h, 3, 1.0f);
     const int iw = w / 3, ih = h / 3;

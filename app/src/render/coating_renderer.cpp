@@ -436,7 +436,7 @@ struct CoatingRenderer::Impl {
         gl.Enable(GL_DEPTH_TEST);
         gl.DepthFunc(GL_LESS);
         gl.ClearColor(static_cast<float>(settings.background.x), static_cast<float>(settings.background.y),
-                      static_cast<float>(settings.background.z), 1.0f);
+                      static_cast<float>(settings.background.z), 0.0f);
         gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         if (!useFloor) {
             if (lightsDirty) uploadLights();
@@ -753,7 +753,9 @@ bool CoatingRenderer::renderTo(unsigned framebuffer, int x, int y, int width, in
     });
 }
 
-Image CoatingRenderer::readPixels(int slot) const {
+Image CoatingRenderer::readPixels(int slot) const { return readPixels(slot, nullptr); }
+
+Image CoatingRenderer::readPixels(int slot, std::vector<unsigned char>* coverage) const {
     Impl& d = *m_impl;
     if (slot < 0 || slot >= kTargets || !d.targets[static_cast<std::size_t>(slot)].rendered) return {};
     const auto& t = d.targets[static_cast<std::size_t>(slot)];
@@ -765,10 +767,14 @@ Image CoatingRenderer::readPixels(int slot) const {
     d.gl.ReadPixels(0, 0, fbW, fbH, GL_RGBA, GL_FLOAT, rgba.data());
     d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     Image out(fbW, fbH, 3);
+    if (coverage) coverage->assign(static_cast<std::size_t>(fbW) * fbH, 0);
     for (int y = 0; y < fbH; ++y) {
         const float* src = &rgba[static_cast<std::size_t>(fbH - 1 - y) * fbW * 4];  // GL rows go up
-        for (int x = 0; x < fbW; ++x)
+        for (int x = 0; x < fbW; ++x) {
             for (int c = 0; c < 3; ++c) out.at(x, y, c) = src[x * 4 + c];
+            // Alpha: 1 where the object was drawn, 0 from the clear and the background pass.
+            if (coverage) (*coverage)[static_cast<std::size_t>(y) * fbW + x] = src[x * 4 + 3] > 0.5f;
+        }
     }
     return out;
 }

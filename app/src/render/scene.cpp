@@ -99,11 +99,14 @@ ShadingSettings defaultSettings(const SceneMesh& m) {
     return s;
 }
 
-double autoExposureEv(const Image& img) {
+double autoExposureEv(const Image& img) { return autoExposureEv(img, {}); }
+
+double autoExposureEv(const Image& img, const std::vector<unsigned char>& mask) {
     std::vector<float> y;
     y.reserve(img.pixelCount());
     for (int yy = 0; yy < img.height(); ++yy)
         for (int x = 0; x < img.width(); ++x) {
+            if (!mask.empty() && !mask[static_cast<std::size_t>(yy) * img.width() + x]) continue;
             const double l = img.channels() >= 3 ? luminance709(img.at(x, yy, 0), img.at(x, yy, 1), img.at(x, yy, 2))
                                                  : img.at(x, yy, 0);
             if (l > 0.0 && std::isfinite(l)) y.push_back(static_cast<float>(l));

@@ -101,6 +101,8 @@ public:
     unsigned colorTexture(int slot = 0) const;
     // A slot's last render: linear RGB, rows top to bottom. Empty when nothing was rendered.
     Image readPixels(int slot = 0) const;
+    // With `coverage`: also 1 per pixel the object covers, 0 for the background and ground.
+    Image readPixels(int slot, std::vector<unsigned char>* coverage) const;
     const std::string& lastError() const;
 
     // The benchmark floor: eight plain mipmapped texture-array fetches per fragment on the same

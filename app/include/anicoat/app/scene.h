@@ -39,6 +39,8 @@ Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg);
 
 // Exposure (EV, ×2^EV) that maps the 99.5th percentile of non-zero luminance to 0.8.
 double autoExposureEv(const Image& linear);
+// The same over the pixels where `mask` is non-zero (all pixels when none is).
+double autoExposureEv(const Image& linear, const std::vector<unsigned char>& mask);
 
 // Linear HDR → display values in [0, 1]: ×2^EV, the tone curve (clip: clamp), sRGB transfer
 // (IEC 61966-2-1).
