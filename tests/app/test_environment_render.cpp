@@ -225,3 +225,27 @@ TEST_CASE("present applies the ACES and AgX tone curves like toDisplay", "[gpu][
     CHECK(toDisplay(bright, 0.0, ToneCurve::Aces).at(0, 0, 0) < 0.995);
     CHECK(toDisplay(bright, 0.0, ToneCurve::Agx).at(0, 0, 0) < 0.995);
 }
+
+TEST_CASE("readPixels reports the object's coverage under a background and ground", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings s = envSettings(4);
+    s.backgroundMode = BackgroundMode::Environment;
+    s.ground = groundUnder(makeUvSphere(1.0, 192, 96));
+    renderSphereGl(coating, RenderMode::Reference, s);
+    std::vector<unsigned char> glCoverage, cpuCoverage;
+    const Image img = gl().renderer.readPixels(0, &glCoverage);
+    REQUIRE(glCoverage.size() == static_cast<std::size_t>(kSize) * kSize);
+    const CpuShadingData data(coating, referenceTable(coating.grid));
+    renderSphereCpu(data, s, kSize, kSize, &cpuCoverage);
+    const auto in = interior(cpuCoverage, kSize, kSize), out = exterior(cpuCoverage, kSize, kSize);
+    int inside = 0, outside = 0, wrong = 0;
+    for (std::size_t i = 0; i < glCoverage.size(); ++i) {
+        if (in[i]) ++inside, wrong += !glCoverage[i];
+        if (out[i]) ++outside, wrong += glCoverage[i];
+    }
+    INFO(inside << " interior, " << outside << " exterior pixels");
+    CHECK(inside > 1000);
+    CHECK(outside > 1000);
+    CHECK(wrong == 0);
+    CHECK(imageSum(img) > 1.0);
+}
