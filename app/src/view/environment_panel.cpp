@@ -65,7 +65,7 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
         if (moving || changed) want = first;
         else want = std::min(m_lights, std::max(first, m_lightsNow * 4));
     }
-    // The session resets the settings when the mesh changes: apply again whenever they lost us.
+    // ViewerSession::setMesh resets the settings: apply again whenever they lost the environment.
     if (!changed && want == m_lightsNow && s.environment == m_env && m_applied) return false;
     if (!m_env) {
         if (s.environment || !s.lights.empty()) {
