@@ -7,6 +7,8 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/bench_floor.frag
   ${PROJECT_SOURCE_DIR}/shaders/present_display.vert
   ${PROJECT_SOURCE_DIR}/shaders/present_display.frag
+  ${PROJECT_SOURCE_DIR}/shaders/environment_lighting.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/scene_background.frag
 )
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp
@@ -75,6 +77,6 @@ add_library(anicoat_view
 )
 target_include_directories(anicoat_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/view)
 target_link_libraries(anicoat_view PUBLIC anicoat_render anicoat_core PRIVATE anicoat_fit anicoat_warnings)
-add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp)
+add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp src/view/environment_panel.cpp)
 target_link_libraries(anicoat-view PRIVATE anicoat_view PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::OpenGL
   CLI11::CLI11 ${CMAKE_DL_LIBS} anicoat_warnings)

@@ -25,6 +25,7 @@
 #include "anicoat/core/image_io.h"
 #include "anicoat/core/plot.h"
 #include "slice_plots.h"
+#include "environment_panel.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -108,6 +109,7 @@ private:
     std::unique_ptr<ViewerSession> m_session;
     InteractiveResolution m_interactive;
     bool m_reduced = false;      // the last frame was rendered below the window's size
+    EnvironmentPanel m_environment;
     bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
     int m_viewW = 0, m_viewH = 0;  // the view's rectangle in framebuffer pixels
     Layout m_layout;
@@ -479,7 +481,8 @@ void ViewerApp::handleInput() {
                 auto& light = m_session->settings().light;
                 light.position = orbitPoint(light.position, m_session->camera().target(), -0.3 * dx, 0.3 * dy);
             } else if (left) {
-                m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
+                // alt+drag turns the environment instead (environment_panel.cpp).
+                if (!ImGui::GetIO().KeyAlt) m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
             } else {
                 m_session->camera().pan(dx / viewH, dy / viewH);
             }
@@ -907,6 +910,8 @@ void ViewerApp::drawPanel() {
     }
     // Environment lighting (environment_panel.cpp) and the alignment field (alignment_panel.cpp)
     // each add one collapsing section here, with one call each, between the scene and the files.
+    if (m_environment.draw(s.settings(), s.mesh(), s.toneCurve, m_dragging || ImGui::IsAnyItemActive(), m_error))
+        m_dirty = true;
 
     if (ImGui::CollapsingHeader("Files")) {
         ImGui::InputText("image", &m_shotField);

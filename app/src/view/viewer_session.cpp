@@ -410,6 +410,7 @@ bool ViewerSession::present(unsigned framebuffer, int x0, int y0, int width, int
     const int ox = target != framebuffer ? 0 : x0, oy = target != framebuffer ? 0 : y0;
     CoatingRenderer::PresentOptions o;
     o.exposureEv = exposureEv;
+    o.toneCurve = toneCurve;
     bool ok = true;
     if (m_renderedCompare == CompareMode::SideBySide) {
         o.slot = 0;

@@ -153,6 +153,7 @@ public:
         m_autoExposure = false;
     }
     bool autoExposurePending() const { return m_autoExposure; }
+    ToneCurve toneCurve = ToneCurve::Clip;  // applied when presenting
 
     // Renders the current view into the renderer's own targets, without reading it back: slot 0
     // the mode, slot 1 the comparison mode (each half the width when side by side). `dragging`:

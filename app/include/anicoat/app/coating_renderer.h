@@ -94,12 +94,15 @@ public:
         double differenceScale = 3.0;  // Filip et al. 2021, Fig. 14 insets
         double exposureEv = 0.0;
         bool srgb = true;
+        ToneCurve toneCurve = ToneCurve::Clip;  // the difference view is always clipped
     };
     bool present(unsigned framebuffer, int x, int y, int width, int height, const PresentOptions& options);
     // The GL texture of a slot (RGBA32F), for compositing by the caller; 0 before the first render.
     unsigned colorTexture(int slot = 0) const;
     // A slot's last render: linear RGB, rows top to bottom. Empty when nothing was rendered.
     Image readPixels(int slot = 0) const;
+    // With `coverage`: also 1 per pixel the object covers, 0 for the background and ground.
+    Image readPixels(int slot, std::vector<unsigned char>* coverage) const;
     const std::string& lastError() const;
 
     // The benchmark floor: eight plain mipmapped texture-array fetches per fragment on the same
