@@ -19,20 +19,23 @@ using nlohmann::json;
 // Bounds of the fitted parameters. Amplitudes are in remapped (natural-log) units: 30 covers a
 // ratio of e^30 ≈ 10^13 to ρ_ref, far beyond any measured specular peak. Widths have a floor
 // well below the 5° grid step (0.5° for the specular lobe, 1° otherwise) so that a fit can
-// still describe a lobe narrower than one cell, and a ceiling (90° in θh, 360° in φh) beyond
-// which a lobe is flat over the slice. μθ2 stays on the hemisphere. w in 1/rad: −30 halves
-// the decline term within 1.3°, +10 allows a mild rise towards grazing angles. The azimuths
-// are periodic: the fit leaves them free and wraps them; validate() accepts [−360°, 720°].
+// still describe a lobe narrower than one cell. The θh widths end at 90°. The φh widths end at
+// 10^5°: with Δ wrapped to (−180°, 180°] a lobe at σφ = 360° still varies by 11.8% of its
+// amplitude (Gaussian; 22% Cauchy), while at 10^5° the variation is below 4·10^-6 of it, i.e.
+// the lobe is flat in φh (isotropic); the fit reaches that ceiling through κφ = 1/σφ²
+// (evalAnisoModelPrecision). μθ2 stays on the hemisphere. w in 1/rad: −30 halves the decline
+// term within 1.3°, +10 allows a mild rise towards grazing angles. The azimuths are periodic:
+// the fit leaves them free and wraps them; validate() accepts [−360°, 720°].
 const std::array<ParamBound, kAnisoParamCount> kAnisoBounds = {{
     {"a1", 0.0, 30.0, false},
     {"sigmaTheta1", degToRad(0.5), degToRad(90.0), true},
     {"muPhi1", degToRad(-360.0), degToRad(720.0), true},
-    {"sigmaPhi1", degToRad(1.0), degToRad(360.0), true},
+    {"sigmaPhi1", degToRad(1.0), degToRad(1e5), true},
     {"a2", 0.0, 30.0, false},
     {"muTheta2", 0.0, degToRad(90.0), true},
     {"sigmaTheta2", degToRad(1.0), degToRad(90.0), true},
     {"muPhi2", degToRad(-360.0), degToRad(720.0), true},
-    {"sigmaPhi2", degToRad(1.0), degToRad(360.0), true},
+    {"sigmaPhi2", degToRad(1.0), degToRad(1e5), true},
     {"c", 0.0, 30.0, false},
     {"w", -30.0, 10.0, false},
 }};

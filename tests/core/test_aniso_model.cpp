@@ -274,7 +274,8 @@ TEST_CASE("each edit changes what it says", "[aniso_model]") {
     }
     SECTION("a width edit out of bounds is refused and leaves the params unchanged") {
         AnisoModelParams q = p;
-        CHECK_THROWS_WITH(scaleWidth(q, 100.0), Contains("sigmaPhi2"));
+        // 20° × 10^4 = 2·10^5°, past the 10^5° ceiling of a flat lobe.
+        CHECK_THROWS_WITH(scaleWidth(q, 1e4), Contains("sigmaPhi2"));
         CHECK(q == p);
         CHECK_THROWS_WITH(setParam(q, "sigmaTheta2", -3.0), Contains("sigmaTheta2"));
         CHECK_THROWS_WITH(setParam(q, "bogus", 1.0), Contains("bogus"));

@@ -111,9 +111,18 @@ TEST_CASE("the fit summary is complete and the fitted slice matches the data", "
     std::mt19937_64 rng(77);
     const AnisoModelParams truth = test::drawParams(rng);
     const std::vector<double> slice = test::noisySlice(truth, grid, 0.02, rng);
-    FitOptions o;  // ρ_ref from the data (its minimum), as the CLI does
+    FitOptions o;  // ρ_ref fitted, as the CLI does by default
     const FitResult r = fitAnisotropicSlice(grid, slice, o);
-    CHECK(r.params.rhoRef == Approx(defaultRhoRef(slice)));
+    // The fitted reference is near the truth (the noisy slice minimum 0.0204 is not), and a
+    // fixed one is kept as given.
+    CHECK(std::abs(r.params.rhoRef - truth.rhoRef) <= 3.0 * r.rhoRefStandardError);
+    CHECK(r.rhoRefStandardError > 0.0);
+    FitOptions fixed;
+    fixed.rhoRef = defaultRhoRef(slice);
+    const FitResult rf = fitAnisotropicSlice(grid, slice, fixed);
+    CHECK(rf.params.rhoRef == defaultRhoRef(slice));
+    CHECK(rf.rhoRefStandardError == 0.0);
+    CHECK(r.summary.cost <= rf.summary.cost);
     CHECK(r.summary.starts == 8);
     CHECK(r.startCosts.size() == 8);
     CHECK(r.summary.iterations > 0);
@@ -124,8 +133,9 @@ TEST_CASE("the fit summary is complete and the fitted slice matches the data", "
     // Linear RMSE relative to the slice's mean brightness: a few percent.
     double mean = 0;
     for (double v : slice) mean += v / double(slice.size());
-    std::printf("data-driven rho_ref %.5g (truth 0.02): RMSE remapped %.4f, linear %.4g 1/sr (mean %.4g)\n",
-                r.params.rhoRef, r.summary.rmseRemapped, r.summary.rmseLinear, mean);
+    std::printf("fitted rho_ref %.5g +- %.2g (truth 0.02, slice minimum %.5g): RMSE remapped %.4f, linear %.4g 1/sr (mean %.4g)\n",
+                r.params.rhoRef, r.rhoRefStandardError, defaultRhoRef(slice), r.summary.rmseRemapped,
+                r.summary.rmseLinear, mean);
     CHECK(r.summary.rmseLinear < 0.1 * mean);
     CHECK_NOTHROW(r.params.validate());
     // The fit figure renders (heat maps and profiles) at its fixed layout.
@@ -177,4 +187,81 @@ TEST_CASE("a fitted model survives its params file: same slice after save and lo
     REQUIRE(fitSummaryFromJson(nlohmann::json::parse(in), s));
     CHECK(s.iterations == r.summary.iterations);
     CHECK(s.rmseRemapped == Approx(r.summary.rmseRemapped));
+}
+
+TEST_CASE("fit reaches the noise floor on 20 of 20 model draws without the true rho_ref, and repeats exactly",
+          "[fit]") {
+    // The path of `anicoat slice` (evaluateSlice of the true params) + 2% noise + `anicoat fit`
+    // with its defaults: ρ_ref is fitted, the fit is not told the true 0.02.
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(2026);
+    constexpr int kDraws = 20;
+    int atFloor = 0, allWithin = 0;
+    std::array<int, kAnisoParamCount + 1> within{};  // per parameter, ρ_ref last
+    double worst = 0.0, worstRef = 0.0;
+    for (int d = 0; d < kDraws; ++d) {
+        const AnisoModelParams truth = test::drawParams(rng);
+        const std::vector<double> slice = test::noisySlice(truth, grid, 0.02, rng);
+        const FitResult r = fitAnisotropicSlice(grid, slice, FitOptions{});
+        const double floorCost = sliceCost(truth, grid, slice);
+        const double ratio = r.summary.cost / floorCost;
+        worst = std::max(worst, ratio);
+        atFloor += ratio <= 1.05;
+        bool all = true;
+        for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
+            const bool ok = errorInSigmas(truth, r, i) <= 2.0;
+            within[i] += ok;
+            all = all && ok;
+        }
+        const double refSigmas = std::abs(r.params.rhoRef - truth.rhoRef) / r.rhoRefStandardError;
+        worstRef = std::max(worstRef, refSigmas);
+        within[kAnisoParamCount] += refSigmas <= 2.0;
+        allWithin += all && refSigmas <= 2.0;
+        if (ratio > 1.05)
+            std::printf("draw %d: cost %.5g, %.3fx the noise floor %.5g\n", d, r.summary.cost, ratio, floorCost);
+        if (d < 3) {  // run to run: bit-identical parameters and cost
+            const FitResult again = fitAnisotropicSlice(grid, slice, FitOptions{});
+            CHECK(toBlock(again.params) == toBlock(r.params));
+            CHECK(again.params.rhoRef == r.params.rhoRef);
+            CHECK(again.summary.cost == r.summary.cost);
+        }
+    }
+    std::printf("without the true rho_ref: %d/%d at <= 1.05x the noise floor (worst %.4f); %d/%d draws with all 12 "
+                "parameters within 2 SE; per parameter:",
+                atFloor, kDraws, worst, allWithin, kDraws);
+    for (std::size_t i = 0; i <= kAnisoParamCount; ++i)
+        std::printf(" %s %d", i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef", within[i]);
+    std::printf("; worst rho_ref error %.2f SE\n", worstRef);
+    CHECK(atFloor == kDraws);
+    // Coverage of the 2-SE intervals. With exact standard errors each parameter is within 2 SE
+    // with probability 0.95, so "≥ 18 of 20" fails for a given parameter with probability 0.075
+    // and for at least one of the 12 with probability 0.61: not a usable pass criterion. Checked
+    // instead: the pooled coverage over all 240 estimates at least 90% (expected 95%; 216 or fewer
+    // has probability 0.0007 with exact errors), and no parameter below 16 of 20 (probability
+    // 0.016 per parameter). Measured 2026-12-15: pooled 220/240; 10 of 12 parameters at ≥ 18/20,
+    // μθ2 and w at 17/20.
+    int pooled = 0;
+    for (std::size_t i = 0; i <= kAnisoParamCount; ++i) {
+        INFO((i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef"));
+        CHECK(within[i] >= 16);
+        pooled += within[i];
+    }
+    std::printf("pooled coverage of the 2-SE intervals: %d/%d\n", pooled, kDraws * int(kAnisoParamCount + 1));
+    CHECK(pooled >= 216);
+}
+
+TEST_CASE("the analytic Jacobian of the fit matches automatic differentiation", "[fit]") {
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(12);
+    for (LobeType lobe : {LobeType::Gaussian, LobeType::Cauchy, LobeType::StudentT})
+        for (bool symmetric : {false, true}) {
+            AnisoModelParams p = test::drawParams(rng, lobe, symmetric);
+            const std::vector<double> slice = test::noisySlice(p, grid, 0.02, rng);
+            FitOptions o;
+            o.lobe = lobe;
+            o.symmetric = symmetric;
+            p.sigmaPhi1 = degToRad(1e5);  // a flat lobe (κ near 0) included
+            INFO(lobeTypeName(lobe) << " symmetric " << symmetric);
+            CHECK(jacobianMismatch(grid, slice, o, p) < 1e-12);
+        }
 }

@@ -33,16 +33,23 @@ TEST_CASE("every synthetic preset's anisotropic slice fits with every lobe type"
     SynthOptions so;
     so.sizePx = 32;
     so.seed = 1;
-    std::printf("%-28s %-9s %10s %10s %8s %6s %8s\n", "preset", "lobe", "RMSE_remap", "RMSE_lin", "R2", "iter", "ms");
+    std::printf("%-28s %-9s %10s %10s %8s %6s %8s %9s %8s\n", "preset", "lobe", "RMSE_remap", "RMSE_lin", "R2", "iter",
+                "ms", "cost", "phi@0");
     for (const SynthPresetInfo& info : synthPresets()) {
         const Coating c = synthesizeCoating(synthPreset(info.name), info.name, so);
         REQUIRE(c.anisotropic);
         const fit::BestLobeReport rep = fit::fitBestLobe(c.grid, c.anisotropic->values, fit::FitOptions{});
         for (const fit::LobeFit& f : rep.fits) {
             const double r2 = explainedVariance(c.grid, c.anisotropic->values, f.result);
-            std::printf("%-28s %-9s %10.4f %10.4g %8.4f %6d %8.1f%s\n", info.name.c_str(), lobeTypeName(f.lobe),
-                        f.result.summary.rmseRemapped, f.result.summary.rmseLinear, r2, f.result.summary.iterations,
-                        f.result.summary.timeMs, &f == &rep.fits[rep.best] ? "  best" : "");
+            // How much the fitted specular lobe still varies with φh at θh = 0, where every φh is
+            // the same geometry (remapped units): max − min of its term over the θh = 0 row.
+            const AnisoModelParams& fp = f.result.params;
+            const double phiVariation =
+                fp.a1 * (1.0 - evalLobe(fp.lobe, kPi * kPi / (fp.sigmaPhi1 * fp.sigmaPhi1), fp.nu));
+            std::printf("%-28s %-9s %10.4f %10.4g %8.4f %6d %8.1f %9.4g %8.3g%s\n", info.name.c_str(),
+                        lobeTypeName(f.lobe), f.result.summary.rmseRemapped, f.result.summary.rmseLinear, r2,
+                        f.result.summary.iterations, f.result.summary.timeMs, f.result.summary.cost, phiVariation,
+                        &f == &rep.fits[rep.best] ? "  best" : "");
             INFO(info.name << " " << lobeTypeName(f.lobe));
             CHECK(std::isfinite(f.result.summary.cost));
             CHECK_NOTHROW(f.result.params.validate());

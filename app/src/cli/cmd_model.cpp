@@ -1,4 +1,5 @@
 // anicoat fit / edit / slice / transfer: the parametric anisotropy model (Filip et al. 2021, Sec. 7).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,9 +23,9 @@ namespace fs = std::filesystem;
 namespace {
 
 struct FitArgs {
-    std::string coating, out, plotFile, lobe = "gaussian";
+    std::string coating, out, plotFile, lobe = "gaussian", rhoRef = "fit";
     bool symmetric = false, noPlot = false;
-    int starts = 8, maxIterations = 100;
+    int starts = 8, maxIterations = 200;
     std::uint64_t seed = 1;
     double nu = 4.0;
 };
@@ -101,12 +102,16 @@ void addFit(CLI::App& app, int& rc) {
     cmd->add_option("--out", a->out, "Params file to write (JSON)")->required();
     cmd->add_option("--lobe", a->lobe, "Lobe shape: gaussian, cauchy, student-t, or best (fit all three, keep the best)")
         ->capture_default_str();
-    cmd->add_flag("--symmetric", a->symmetric, "Mirror the lobes at mu + 180 deg (reciprocal materials)");
+    cmd->add_flag("--symmetric", a->symmetric, "Mirror every lobe at mu + 180 deg (a two-fold symmetric material)");
     cmd->add_option("--plot", a->plotFile, "Fit figure PNG (default: the params path with .png)");
     cmd->add_flag("--no-plot", a->noPlot, "Do not write the fit figure");
-    cmd->add_option("--starts", a->starts, "Multi-start count (first guess, its mirror, perturbations)")
+    cmd->add_option("--starts", a->starts,
+                    "Starts run to convergence (the data guesses, then the best-screened structured starts)")
         ->capture_default_str();
     cmd->add_option("--max-iterations", a->maxIterations, "Levenberg-Marquardt iterations per start")
+        ->capture_default_str();
+    cmd->add_option("--rho-ref", a->rhoRef,
+                    "Remap reference: fit (fitted with the model), min (the slice minimum), or a value in 1/sr")
         ->capture_default_str();
     cmd->add_option("--seed", a->seed, "Seed of the perturbed starts")->capture_default_str();
     cmd->add_option("--nu", a->nu, "Student-t degrees of freedom (fixed)")->capture_default_str();
@@ -118,6 +123,20 @@ void addFit(CLI::App& app, int& rc) {
         o.maxIterations = a->maxIterations;
         o.seed = a->seed;
         o.nu = a->nu;
+        if (a->rhoRef == "min") {
+            o.rhoRef = defaultRhoRef(c.anisotropic->values);
+        } else if (a->rhoRef != "fit") {
+            double v = 0.0;
+            std::size_t used = 0;
+            try {
+                v = std::stod(a->rhoRef, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != a->rhoRef.size() || !std::isfinite(v) || v < 0.0)
+                throw ValueError("--rho-ref '" + a->rhoRef + "': expected fit, min or a BRDF value >= 0 in 1/sr");
+            o.rhoRef = v;
+        }
         fit::FitResult best;
         if (a->lobe == "best") {
             const fit::BestLobeReport rep = fit::fitBestLobe(c.grid, c.anisotropic->values, o);

@@ -33,7 +33,7 @@ inline constexpr int kAnisoParamsVersion = 1;
 
 struct AnisoModelParams {
     LobeType lobe = LobeType::Gaussian;
-    bool symmetric = false;  // mirror the azimuthal lobes at μ + 180° (reciprocal materials)
+    bool symmetric = false;  // every lobe mirrored at μ + 180°: a two-fold (C2) material symmetry about the normal
     // Specular lobe, centred at θh = 0 (remapped amplitude, widths and azimuth in radians).
     double a1 = 3.0, sigmaTheta1 = degToRad(8.0), muPhi1 = 0.0, sigmaPhi1 = degToRad(60.0);
     // Azimuthal (anisotropic) highlight.
@@ -88,9 +88,13 @@ double remap(double rho, double theta_h, double rhoRef);
 // Exact inverse of remap: ρ = ((ρ_ref·c + ε)·exp(ρ̃) − ε) / c (may be negative for ρ̃ < ln(ε/(ρ_ref·c+ε))).
 double unremap(double v, double theta_h, double rhoRef);
 
-// The remap reference a fit uses when none is given: the slice's smallest value. With it every
-// remapped value is ≥ 0, which Eq. (1) with non-negative a1, a2, c can represent; the median
-// suggested by NJR15 would put half of the slice below zero, out of the model's reach.
+// The slice's smallest value: the starting value of the fitted remap reference, and the older
+// fixed choice (`anicoat fit --rho-ref min`). Every term of Eq. (1) is ≥ 0, so the model's linear
+// BRDF never drops below ρ_ref, and ρ_ref = min keeps every remapped value ≥ 0. As a fixed
+// reference it inherits the noise of that one cell (its remapped offset ln(ρ_ref·c + ε) varies
+// with θh through c = cos²θh, which Eq. (1) cannot absorb), hence the fit fits ρ_ref by default.
+// (NJR15's median is a per-direction reference BRDF, a different construction; a median over
+// the slice's cells would put half of them below zero, out of the model's reach.)
 double defaultRhoRef(const std::vector<double>& slice);
 
 // Lobe profile L(r²) with L(0) = 1; r² = u² + v² in units of the lobe's σ.
@@ -129,19 +133,31 @@ T wrappedAzimuthDelta(double phi, const T& mu, bool symmetric) {
     return d - period * std::floor(scalarPart(d) / period + 0.5);
 }
 
-// Eq. (1) of Filip et al. 2021 in the remapped domain, on a parameter block `p` laid out as
-// AnisoParamIndex: a1·L(θh/σθ1, Δ(φh, μφ1)/σφ1) + a2·L((θh − μθ2)/σθ2, Δ(φh, μφ2)/σφ2) + c·exp(w·θh).
-// The angles have their own scalar type A (double in the fit): they are data, not unknowns, and
-// keeping them plain halves the cost of the automatic derivatives.
+// Eq. (1) of Filip et al. 2021 in the remapped domain, on a block `q` laid out as AnisoParamIndex
+// but with the azimuthal widths given as precisions κφ = 1/σφ² in the kSigmaPhi1/kSigmaPhi2 slots:
+// a1·L(θh²/σθ1² + Δ(φh, μφ1)²·κφ1) + a2·L((θh − μθ2)²/σθ2² + Δ(φh, μφ2)²·κφ2) + c·exp(w·θh).
+// This is the form the fit optimises: κφ → 0 is a lobe flat in φh, approached with a non-zero
+// derivative. The angles have their own scalar type A (double in the fit): they are data, not
+// unknowns, and keeping them plain halves the cost of the automatic derivatives.
+template <class T, class A>
+T evalAnisoModelPrecision(const T* q, LobeType lobe, bool symmetric, double nu, A theta_h, A phi_h) {
+    using std::exp;
+    const T u1 = theta_h / q[kSigmaTheta1];
+    const T d1 = wrappedAzimuthDelta(double(phi_h), q[kMuPhi1], symmetric);
+    const T u2 = (theta_h - q[kMuTheta2]) / q[kSigmaTheta2];
+    const T d2 = wrappedAzimuthDelta(double(phi_h), q[kMuPhi2], symmetric);
+    return q[kA1] * evalLobe(lobe, u1 * u1 + d1 * d1 * q[kSigmaPhi1], nu) +
+           q[kA2] * evalLobe(lobe, u2 * u2 + d2 * d2 * q[kSigmaPhi2], nu) + q[kC] * exp(q[kW] * theta_h);
+}
+
+// Eq. (1) on a parameter block `p` laid out as AnisoParamIndex (widths σ):
+// a1·L(θh/σθ1, Δ(φh, μφ1)/σφ1) + a2·L((θh − μθ2)/σθ2, Δ(φh, μφ2)/σφ2) + c·exp(w·θh).
 template <class T, class A>
 T evalAnisoModel(const T* p, LobeType lobe, bool symmetric, double nu, A theta_h, A phi_h) {
-    using std::exp;
-    const T u1 = theta_h / p[kSigmaTheta1];
-    const T v1 = wrappedAzimuthDelta(double(phi_h), p[kMuPhi1], symmetric) / p[kSigmaPhi1];
-    const T u2 = (theta_h - p[kMuTheta2]) / p[kSigmaTheta2];
-    const T v2 = wrappedAzimuthDelta(double(phi_h), p[kMuPhi2], symmetric) / p[kSigmaPhi2];
-    return p[kA1] * evalLobe(lobe, u1 * u1 + v1 * v1, nu) + p[kA2] * evalLobe(lobe, u2 * u2 + v2 * v2, nu) +
-           p[kC] * exp(p[kW] * theta_h);
+    const T q[kAnisoParamCount] = {p[kA1], p[kSigmaTheta1], p[kMuPhi1], T(1.0) / (p[kSigmaPhi1] * p[kSigmaPhi1]),
+                                   p[kA2], p[kMuTheta2],    p[kSigmaTheta2], p[kMuPhi2],
+                                   T(1.0) / (p[kSigmaPhi2] * p[kSigmaPhi2]), p[kC], p[kW]};
+    return evalAnisoModelPrecision<T, A>(q, lobe, symmetric, nu, theta_h, phi_h);
 }
 
 // The same on the params struct (remapped domain).
