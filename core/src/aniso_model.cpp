@@ -21,7 +21,7 @@ using nlohmann::json;
 // well below the 5° grid step (0.5° for the specular lobe, 1° otherwise) so that a fit can
 // still describe a lobe narrower than one cell. The θh widths end at 90°. The φh widths end at
 // 10^5°: with Δ wrapped to (−180°, 180°] a lobe at σφ = 360° still varies by 11.8% of its
-// amplitude (Gaussian; 22% Cauchy), while at 10^5° the variation is below 4·10^-6 of it, i.e.
+// amplitude (Gaussian; 20% Cauchy), while at 10^5° the variation is below 4·10^-6 of it, i.e.
 // the lobe is flat in φh (isotropic); the fit reaches that ceiling through κφ = 1/σφ²
 // (evalAnisoModelPrecision). μθ2 stays on the hemisphere. w in 1/rad: −30 halves the decline
 // term within 1.3°, +10 allows a mild rise towards grazing angles. The azimuths are periodic:

@@ -77,7 +77,10 @@ TEST_CASE("on every preset, size and seed the fit reaches the best cost of a den
                 REQUIRE(c.anisotropic);
                 const std::vector<double>& slice = c.anisotropic->values;
                 const FitResult r = fitAnisotropicSlice(c.grid, slice, FitOptions{});
-                const double dense = denseSearch(c.grid, slice, FitOptions{}, 200, 1000 + seed);
+                // The same objective, each random start given 4x the fit's iteration budget.
+                FitOptions denseOptions;
+                denseOptions.maxIterations = 4 * FitOptions{}.maxIterations;
+                const double dense = denseSearch(c.grid, slice, denseOptions, 200, 1000 + seed);
                 const double ratio = r.summary.cost / dense;
                 std::printf("%-28s %4d %4d %12.6g %12.6g %9.5f %5d %7.1f\n", info.name.c_str(), size, int(seed),
                             r.summary.cost, dense, ratio, r.summary.winningStart, r.summary.timeMs);

@@ -2,6 +2,7 @@
 // printed here and recorded in docs/model.md.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "anicoat/core/synth.h"
@@ -41,11 +42,16 @@ TEST_CASE("every synthetic preset's anisotropic slice fits with every lobe type"
         const fit::BestLobeReport rep = fit::fitBestLobe(c.grid, c.anisotropic->values, fit::FitOptions{});
         for (const fit::LobeFit& f : rep.fits) {
             const double r2 = explainedVariance(c.grid, c.anisotropic->values, f.result);
-            // How much the fitted specular lobe still varies with φh at θh = 0, where every φh is
-            // the same geometry (remapped units): max − min of its term over the θh = 0 row.
+            // How much the fitted model varies with φh at θh = 0, where every φh is the same
+            // geometry (remapped units, max − min over 1° steps): Eq. (1)'s separable lobes can.
             const AnisoModelParams& fp = f.result.params;
-            const double phiVariation =
-                fp.a1 * (1.0 - evalLobe(fp.lobe, kPi * kPi / (fp.sigmaPhi1 * fp.sigmaPhi1), fp.nu));
+            double lo0 = 1e300, hi0 = -1e300;
+            for (int deg = 0; deg < 360; ++deg) {
+                const double v = evalAnisoModel(fp, c.grid.theta_h[0], degToRad(deg));
+                lo0 = std::min(lo0, v);
+                hi0 = std::max(hi0, v);
+            }
+            const double phiVariation = hi0 - lo0;
             std::printf("%-28s %-9s %10.4f %10.4g %8.4f %6d %8.1f %9.4g %8.3g%s\n", info.name.c_str(),
                         lobeTypeName(f.lobe), f.result.summary.rmseRemapped, f.result.summary.rmseLinear, r2,
                         f.result.summary.iterations, f.result.summary.timeMs, f.result.summary.cost, phiVariation,
@@ -55,7 +61,7 @@ TEST_CASE("every synthetic preset's anisotropic slice fits with every lobe type"
             CHECK_NOTHROW(f.result.params.validate());
             // Eq. (1) has 11 parameters for 432 cells. Most of the remapped variance is the decline
             // with θh, so the limits are high: on every preset the best lobe explains at least 98%
-            // of it and every lobe at least 95% (measured minima 0.984 and 0.961, 2026-12-13).
+            // of it and every lobe at least 95% (measured minima 0.9875 and 0.9651, 2026-12-15).
             CHECK(r2 >= 0.95);
             if (&f == &rep.fits[rep.best]) CHECK(r2 >= 0.98);
         }

@@ -25,7 +25,7 @@ namespace {
 struct FitArgs {
     std::string coating, out, plotFile, lobe = "gaussian", rhoRef = "fit";
     bool symmetric = false, noPlot = false;
-    int starts = 8, maxIterations = 200;
+    int starts = 8, maxIterations = 100;
     std::uint64_t seed = 1;
     double nu = 4.0;
 };

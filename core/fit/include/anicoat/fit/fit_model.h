@@ -22,7 +22,7 @@ struct FitOptions {
     // score best after their amplitudes are solved linearly, then seeded perturbations if more
     // are asked for than there are structured starts.
     int multiStart = 8;
-    int maxIterations = 200;     // LM iterations per start (MATLAB's default was 400)
+    int maxIterations = 100;     // LM iterations per start (MATLAB's default was 400)
     std::uint64_t seed = 1;      // of the perturbed starts (only used past the structured ones)
     double nu = 4.0;             // Student-t degrees of freedom (not fitted)
     // The remap reference. Empty: fitted as a twelfth parameter (started at the slice minimum).
