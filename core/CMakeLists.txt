@@ -3,6 +3,7 @@
 add_library(anicoat_core
   src/averaging.cpp
   src/baselines.cpp
+  src/alignment_field.cpp
   src/aniso_model.cpp
   src/characteristic.cpp
   src/coating.cpp

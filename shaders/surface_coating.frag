@@ -7,6 +7,7 @@
 #version 330 core
 
 #include "common_shading.glsl"
+#include "common_alignment.glsl"
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -66,7 +67,7 @@ void main() {
     float rho = max(length(dx), length(dy));
     float lod = rho > 1.0 ? log2(rho) : 0.0;
 
-    mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
+    mat3 frame = alignmentFrame(vPosition, vNormal, vTangent, vUv, uAxisMode, uAxisDirection, uAlignment);
     vec3 toLight = uLightPos - vPosition;
     float r2 = dot(toLight, toLight);
     vec3 wi = toLight * inversesqrt(r2);

@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/parallel.h"
@@ -84,7 +85,7 @@ glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, d
 glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, const glm::dvec3& position,
                       const glm::dvec3& normal, const glm::dvec3& uvTangent, const glm::dvec2& uvScene,
                       double texelsPerPixel) {
-    const ShadingFrame f = shadingFrame(normal, uvTangent, s);
+    const ShadingFrame f = alignmentFrame(position, normal, uvTangent, uvScene, s);
     const glm::dvec3 toLight = s.light.position - position;
     const double r2 = glm::dot(toLight, toLight);
     const glm::dvec3 wi = toLight / std::sqrt(r2);
@@ -156,10 +157,17 @@ Image renderSphereCpu(const CpuShadingData& data, const ShadingSettings& s, int 
     return out;
 }
 
-Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& s, const Mesh& mesh, int width, int height,
-                    std::vector<unsigned char>* coverage) {
-    s.validate();
+Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings, const Mesh& mesh, int width,
+                    int height, std::vector<unsigned char>* coverage) {
+    settings.validate();
     mesh.validate();
+    // A body field follows this mesh's length, as in the GL renderer (CoatingRenderer::setMesh).
+    ShadingSettings s = settings;
+    if (s.field && s.field->kind == FieldKind::Body) {
+        auto f = std::make_shared<AlignmentField>(*s.field);
+        f->bodyAxis = bodyLengthAxis(meshBounds(mesh).extent());
+        s.field = std::move(f);
+    }
     if (width <= 0 || height <= 0) throw ValueError("render size must be positive");
     const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
     const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up));

@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/averaging.h"
@@ -55,6 +56,7 @@ void ShadingSettings::validate() const {
         throw ValueError("anisotropy axis direction must be a finite non-zero vector");
     if (!(metresPerUnit > 0.0) || !std::isfinite(metresPerUnit)) throw ValueError("metres per scene unit must be > 0");
     if (!finite(background)) throw ValueError("background must be finite");
+    if (field) field->validate();
 }
 
 ShadingFrame shadingFrame(const glm::dvec3& normal, const glm::dvec3& uvTangent, const ShadingSettings& s) {

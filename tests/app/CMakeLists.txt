@@ -1,5 +1,6 @@
 anicoat_test(anicoat_app_tests
   test_renderer.cpp
+  test_alignment_render.cpp
   test_cli.cpp
   test_demo.cpp
   test_cli_pipeline.cpp

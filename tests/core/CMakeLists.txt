@@ -12,6 +12,7 @@ anicoat_test(anicoat_core_tests
   test_framework_presets.cpp
   test_mesh.cpp
   test_shading.cpp
+  test_alignment_field.cpp
   test_gltf.cpp
   LIBS anicoat_core
 )

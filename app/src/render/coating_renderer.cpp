@@ -11,6 +11,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "render/gl_api.h"
@@ -67,6 +68,11 @@ struct CoatingRenderer::Impl {
     RenderMode mode = RenderMode::Isotropic;
 
     ShadingSettings settings;
+    // The alignment field's (cos, sin) image, uploaded when the field's image changes (a sweep
+    // that only turns the field or moves the camera uploads nothing).
+    GLuint fieldMap = 0;
+    std::shared_ptr<const Image> fieldMapSource;
+    glm::dvec3 bodyAxis{1.0, 0.0, 0.0};  // bodyLengthAxis of the mesh
     struct Target {
         GLuint fbo = 0, color = 0, depth = 0;
         int w = 0, h = 0;
@@ -372,12 +378,74 @@ struct CoatingRenderer::Impl {
             gl.Uniform1i(uniform(p, "uAxisMode"), settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0);
             const glm::vec3 ad(glm::normalize(settings.axisDirection));
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
+            setFieldUniforms(p);
         }
         gl.BindVertexArray(vao);
         gl.DrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
         gl.BindVertexArray(0);
         gl.UseProgram(0);
         checkGl("drawing");
+    }
+
+    // shaders/common_alignment.glsl: the same quantities evaluateField uses (alignment_field.h).
+    void setFieldUniforms(Program& p) {
+        const AlignmentField* f = settings.field.get();
+        gl.Uniform1i(uniform(p, "uFieldKind"), f ? static_cast<int>(f->kind) : -1);
+        // Always its own unit: a sampler2D left on unit 0 would clash with the atlas array there.
+        gl.Uniform1i(uniform(p, "uFieldMap"), 3);
+        if (!f) return;
+        double rot = settings.alignmentDeg + f->rotationDeg;
+        if (f->kind == FieldKind::Uniform) rot += f->angleDeg;
+        const double ra = degToRad(rot);
+        gl.Uniform2f(uniform(p, "uFieldRotation"), static_cast<float>(std::cos(ra)), static_cast<float>(std::sin(ra)));
+        const glm::vec3 c(f->centre);
+        gl.Uniform3f(uniform(p, "uFieldCentre"), c.x, c.y, c.z);
+        const glm::vec3 dir(glm::normalize(f->kind == FieldKind::Body ? bodyAxis : f->direction));
+        gl.Uniform3f(uniform(p, "uFieldDirection"), dir.x, dir.y, dir.z);
+        const glm::vec3 ac(glm::normalize(f->across));
+        gl.Uniform3f(uniform(p, "uFieldAcross"), ac.x, ac.y, ac.z);
+        const double mmPerUnit = settings.metresPerUnit * 1e3;
+        gl.Uniform4f(uniform(p, "uFieldParams"), static_cast<float>(degToRad(f->angleDeg)),
+                     static_cast<float>(degToRad(f->angle2Deg)), static_cast<float>(mmPerUnit),
+                     static_cast<float>(1.0 / f->periodMm));
+        gl.Uniform2f(uniform(p, "uFieldParams2"), static_cast<float>(std::min(0.5 * f->transitionMm / f->periodMm, 0.5)),
+                     static_cast<float>(degToRad(f->twistDegPerMm)));
+        std::array<float, 3 * kMaxSwipePoints> path{};
+        const int count = static_cast<int>(std::min<std::size_t>(f->path.size(), kMaxSwipePoints));
+        for (int i = 0; i < count; ++i)
+            for (int k = 0; k < 3; ++k) path[static_cast<std::size_t>(3 * i + k)] = static_cast<float>(f->path[i][k]);
+        gl.Uniform1i(uniform(p, "uFieldPathCount"), count);
+        gl.Uniform3fv(uniform(p, "uFieldPath"), kMaxSwipePoints, path.data());
+        const double sigma = f->widthMm / mmPerUnit;
+        gl.Uniform1f(uniform(p, "uFieldSigma2"), static_cast<float>(1.0 / (sigma * sigma)));
+        gl.Uniform4f(uniform(p, "uFieldMapTransform"), static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
+                     static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y));
+        gl.Uniform1f(uniform(p, "uFieldUvScale"), static_cast<float>(uvScale));
+        gl.ActiveTexture(GL_TEXTURE3);
+        gl.BindTexture(GL_TEXTURE_2D, fieldMap);
+        gl.ActiveTexture(GL_TEXTURE0);
+    }
+
+    // Uploads the field's (cos, sin) image as RG32F with bilinear filtering and repeat wrap.
+    void uploadFieldMap() {
+        const AlignmentField* f = settings.field.get();
+        const std::shared_ptr<const Image> img = f ? f->directions : nullptr;
+        if (!img || img == fieldMapSource) return;
+        if (img->width() > limits.maxTextureSize || img->height() > limits.maxTextureSize)
+            throw ValueError("alignment field image: " + std::to_string(img->width()) + "x" +
+                             std::to_string(img->height()) + " exceeds the GL texture size limit");
+        if (!fieldMap) gl.GenTextures(1, &fieldMap);
+        gl.BindTexture(GL_TEXTURE_2D, fieldMap);
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, img->width(), img->height(), 0, GL_RG, GL_FLOAT,
+                      img->values().data());
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+        gl.BindTexture(GL_TEXTURE_2D, 0);
+        checkGl("uploading the alignment field image");
+        fieldMapSource = img;
     }
 
     // Runs f; an exception becomes lastError and false (the renderer never throws from drawing).
@@ -452,6 +520,7 @@ CoatingRenderer::~CoatingRenderer() {
         if (t.depth) d.gl.DeleteRenderbuffers(1, &t.depth);
     }
     if (d.presentVao) d.gl.DeleteVertexArrays(1, &d.presentVao);
+    if (d.fieldMap) d.gl.DeleteTextures(1, &d.fieldMap);
 }
 
 const RendererLimits& CoatingRenderer::limits() const { return m_impl->limits; }
@@ -560,11 +629,19 @@ void CoatingRenderer::setMesh(const Mesh& mesh) {
     d.indexCount = static_cast<GLsizei>(mesh.indices.size());
     d.bounds = anicoat::meshBounds(mesh);
     d.uvScale = mesh.uvScale;
+    d.bodyAxis = bodyLengthAxis(d.bounds.extent());
 }
 
 void CoatingRenderer::setSettings(const ShadingSettings& settings) {
     settings.validate();
+    const ShadingSettings previous = m_impl->settings;
     m_impl->settings = settings;
+    try {
+        m_impl->uploadFieldMap();
+    } catch (...) {
+        m_impl->settings = previous;
+        throw;
+    }
 }
 
 bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }

@@ -60,6 +60,7 @@ namespace anicoat::detail {
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                                 \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                                 \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                                 \
+    X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                               \
     X(PFNGLUNIFORM4FPROC, Uniform4f)                                                 \
     X(PFNGLUNIFORM3IPROC, Uniform3i)                                                 \
     X(PFNGLUNIFORM4IPROC, Uniform4i)                                                 \

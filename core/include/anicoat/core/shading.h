@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,8 @@ struct PointLight {
     void validate() const;
 };
 
+struct AlignmentField;  // alignment_field.h
+
 enum class AnisotropyAxis {
     UvTangent,       // the mesh's tangent (∂P/∂u)
     WorldDirection,  // a world direction projected onto the tangent plane
@@ -51,6 +54,9 @@ struct ShadingSettings {
     glm::dvec3 axisDirection{0.0, 0.0, 1.0};  // for WorldDirection
     double metresPerUnit = 0.01;              // physical size of one scene unit
     glm::dvec3 background{0.0, 0.0, 0.0};     // linear RGB where no surface is hit
+    // An alignment field (alignment_field.h) replaces axis / axisDirection when set; alignmentDeg
+    // is added to its rotation. Shared and immutable, so copies of the settings stay cheap.
+    std::shared_ptr<const AlignmentField> field;
     void validate() const;
 };
 

@@ -1,0 +1,92 @@
+// Flake-alignment fields: the GLSL twin of core/include/anicoat/core/alignment_field.h
+// (evaluateField, sampleDirections, alignmentFrame; same names, same cases). Schema and the
+// behaviour at undefined points: docs/alignment-fields.md.
+
+// Included after common_shading.glsl (it calls shadingFrame).
+
+// Set by CoatingRenderer from ShadingSettings::field. uFieldKind < 0: no field (the legacy
+// uv tangent / world axis with uAlignment, bit for bit as before).
+uniform int uFieldKind;         // alignment_field.h FieldKind order: 0 uniform … 9 direction map
+uniform vec2 uFieldRotation;    // cos, sin of alignmentDeg + rotationDeg (+ angleDeg for uniform)
+uniform vec3 uFieldCentre;      // scene units
+uniform vec3 uFieldDirection;   // unit: the world axis, the body axis or the stripes' direction
+uniform vec3 uFieldAcross;      // unit: the stripes alternate along it
+uniform vec4 uFieldParams;      // angle (rad), angle2 (rad), mm per scene unit, 1 / period (1/mm)
+uniform vec2 uFieldParams2;     // stripes: transition half-width (periods); swirl: twist (rad/mm)
+uniform int uFieldPathCount;
+uniform vec3 uFieldPath[16];    // alignment_field.h kMaxSwipePoints
+uniform float uFieldSigma2;     // swipe: 1 / (width in scene units)²
+uniform sampler2D uFieldMap;    // RG32F (cos, sin), GL_LINEAR, GL_REPEAT
+uniform vec4 uFieldMapTransform;  // origin (mm), 1 / size (mm)
+uniform float uFieldUvScale;    // mesh uv to scene units
+
+float fieldStripeBlend(float f, float h) {
+    return smoothstep(1.0 - h, 1.0 + h, f) - smoothstep(2.0 - h, 2.0 + h, f) + 1.0 - smoothstep(-h, h, f);
+}
+
+// The raw tangent of the field at a point and its extra rotation (cos, sin) about n.
+vec3 evaluateField(vec3 position, vec3 n, vec3 uvTangent, vec2 uvScene, out vec2 rot) {
+    rot = vec2(1.0, 0.0);
+    int k = uFieldKind;
+    if (k == 0) return uvTangent;  // the angle is folded into uFieldRotation
+    if (k == 1 || k == 2 || k == 5) {
+        vec3 p = uFieldDirection - n * dot(n, uFieldDirection);
+        if (k == 5) {
+            float s = dot(position - uFieldCentre, uFieldAcross) * uFieldParams.z * uFieldParams.w;
+            float ph = s - 2.0 * floor(0.5 * s);
+            float h = uFieldParams2.x;
+            float w = h > 0.0 ? fieldStripeBlend(ph, h) : (ph >= 1.0 ? 1.0 : 0.0);
+            float a = mix(uFieldParams.x, uFieldParams.y, w);
+            rot = vec2(cos(a), sin(a));
+        }
+        return dot(p, p) > 1e-8 ? p : uvTangent;
+    }
+    if (k == 3 || k == 4 || k == 6) {
+        vec3 d = position - uFieldCentre;
+        vec3 r = d - n * dot(n, d);
+        if (k == 4) rot = vec2(0.0, 1.0);
+        if (k == 6) {
+            float a = uFieldParams.x + uFieldParams2.y * length(d) * uFieldParams.z;
+            rot = vec2(cos(a), sin(a));
+        }
+        return dot(r, r) > 1e-12 ? r : uvTangent;
+    }
+    if (k == 7) {
+        float d2[16];
+        float dmin = 1e30;
+        for (int i = 0; i + 1 < uFieldPathCount; ++i) {
+            vec3 a = uFieldPath[i], d = uFieldPath[i + 1] - a;
+            float len2 = dot(d, d);
+            float t = len2 > 0.0 ? clamp(dot(position - a, d) / len2, 0.0, 1.0) : 0.0;
+            vec3 q = a + t * d - position;
+            d2[i] = dot(q, q);
+            dmin = min(dmin, d2[i]);
+        }
+        vec3 sum = vec3(0.0);
+        for (int i = 0; i + 1 < uFieldPathCount; ++i) {
+            vec3 d = uFieldPath[i + 1] - uFieldPath[i];
+            float len2 = dot(d, d);
+            if (len2 > 0.0) sum += exp(-(d2[i] - dmin) * uFieldSigma2) * d * inversesqrt(len2);
+        }
+        vec3 p = sum - n * dot(n, sum);
+        return dot(p, p) > 1e-8 ? p : uvTangent;
+    }
+    // 8, 9: the (cos, sin) image in uv (mm).
+    vec2 c = texture(uFieldMap, (uvScene * uFieldParams.z - uFieldMapTransform.xy) * uFieldMapTransform.zw).rg;
+    float c2 = dot(c, c);
+    if (c2 > 1e-12) rot = c * inversesqrt(c2);
+    return uvTangent;
+}
+
+// The shading frame under the field (alignment_field.h alignmentFrame); uv is the mesh's.
+mat3 alignmentFrame(vec3 position, vec3 normal, vec3 uvTangent, vec2 uv, int axisMode, vec3 axisDirection,
+                    vec2 alignment) {
+    if (uFieldKind < 0) return shadingFrame(normal, uvTangent, axisMode, axisDirection, alignment);
+    vec3 n = normalize(normal);
+    vec2 rot;
+    vec3 raw = evaluateField(position, n, uvTangent, uv * uFieldUvScale, rot);
+    // (cos, sin) products: the field's rotation after the global one.
+    vec2 total = vec2(uFieldRotation.x * rot.x - uFieldRotation.y * rot.y,
+                      uFieldRotation.x * rot.y + uFieldRotation.y * rot.x);
+    return shadingFrame(normal, raw, 0, axisDirection, total);
+}
