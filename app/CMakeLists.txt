@@ -48,6 +48,7 @@ add_executable(anicoat
   src/cli/demo_metrics.cpp
   src/cli/demo_runner.cpp
   src/cli/report_html.cpp
+  src/cli/video_writer.cpp
 )
 target_include_directories(anicoat PRIVATE src)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11

@@ -12,6 +12,7 @@ packages=(
   libglfw3-dev libimgui-dev libstb-dev
   libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
   xvfb xauth
+  ffmpeg chromium libfreetype-dev fonts-dejavu-core
 )
 
 missing=()

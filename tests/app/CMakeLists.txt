@@ -2,6 +2,7 @@ anicoat_test(anicoat_app_tests
   test_renderer.cpp
   test_alignment_render.cpp
   test_cli.cpp
+  test_cli_sweep.cpp
   test_demo.cpp
   test_cli_pipeline.cpp
   ${PROJECT_SOURCE_DIR}/app/src/cli/demo_metrics.cpp

@@ -12,11 +12,13 @@
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
 #include "anicoat/app/scene.h"
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
 #include "cli/commands.h"
+#include "cli/video_writer.h"
 
 namespace anicoat::cli {
 
@@ -24,7 +26,9 @@ namespace {
 
 struct RenderArgs {
     std::string coating, mode, params, mesh = "sphere", camera, light, size = "512x512", out = "render.png", sweep;
-    std::string axis;
+    std::string axis, alignmentField;
+    double fps = 24.0;
+    bool lossless = false;
     double alignment = 0.0;
     bool alignmentSet = false;
     double exposure = NAN;
@@ -103,6 +107,8 @@ void applySceneArgs(const RenderArgs& a, Session& s) {
             s.settings.axisDirection = {v[0], v[1], v[2]};
         }
     }
+    if (!a.alignmentField.empty())
+        s.settings.field = std::make_shared<AlignmentField>(loadAlignmentField(a.alignmentField));
     s.settings.validate();
 }
 
@@ -149,17 +155,60 @@ RenderMode defaultMode(const Coating& c) {
     return RenderMode::Isotropic;
 }
 
-std::filesystem::path frameName(const std::filesystem::path& out, int index) {
-    char buf[16];
-    std::snprintf(buf, sizeof buf, "_%04d", index);
-    return out.parent_path() / (out.stem().string() + buf + out.extension().string());
+// --sweep orbit|alignment|light|env-rotate FROM:TO:STEP (or WHAT:FROM:TO:STEP).
+struct Sweep {
+    std::string what;
+    double from = 0, to = 0, step = 0;
+    int frames = 0;
+};
+
+Sweep parseSweep(const std::string& text) {
+    std::string t = text;
+    for (auto& c : t)
+        if (c == ' ') c = ':';
+    const auto colon = t.find(':');
+    if (colon == std::string::npos) throw ValueError("--sweep must be orbit|alignment|light|env-rotate FROM:TO:STEP");
+    Sweep sw;
+    sw.what = t.substr(0, colon);
+    std::string range = t.substr(colon + 1);
+    for (auto& c : range)
+        if (c == ':') c = ',';
+    if (sw.what != "alignment" && sw.what != "light" && sw.what != "orbit" && sw.what != "env-rotate")
+        throw ValueError("--sweep must be orbit, alignment, light or env-rotate, got '" + sw.what + "'");
+    if (sw.what == "env-rotate")
+        throw ValueError("--sweep env-rotate: this build has no environment lighting (--env); only the point light "
+                         "can be swept (light)");
+    const auto r = parseNumbers(range, 3, "--sweep " + sw.what + " FROM:TO:STEP");
+    sw.from = r[0], sw.to = r[1], sw.step = r[2];
+    if (sw.step == 0.0 || (sw.to - sw.from) / sw.step < 0.0) throw ValueError("--sweep: STEP must move FROM towards TO");
+    const double n = std::floor((sw.to - sw.from) / sw.step + 1e-9) + 1;
+    if (n > 10000) throw ValueError("--sweep: more than 10000 frames");
+    sw.frames = static_cast<int>(n);
+    return sw;
+}
+
+// The settings of sweep frame i: the alignment angle (turning a field with it), the light or the
+// camera (orbit) turned about the vertical through the camera target.
+ShadingSettings sweepFrame(const ShadingSettings& base, const Sweep& sw, int i) {
+    ShadingSettings s = base;
+    const double v = sw.from + i * sw.step;
+    auto turn = [&](const glm::dvec3& pos) {
+        const glm::dvec3 c = base.camera.target, p = pos - c;
+        const double an = degToRad(v);
+        return c + glm::dvec3(std::cos(an) * p.x + std::sin(an) * p.z, p.y, -std::sin(an) * p.x + std::cos(an) * p.z);
+    };
+    if (sw.what == "alignment") s.alignmentDeg = v;
+    else if (sw.what == "light") s.light.position = turn(base.light.position);
+    else if (sw.what == "orbit") s.camera.eye = turn(base.camera.eye);
+    return s;
 }
 
 void runRender(const RenderArgs& a) {
     int w = 0, h = 0;
     parseSize(a.size, w, h);
     const std::filesystem::path out = a.out;
-    isExr(out);
+    if (a.sweep.empty()) isExr(out);
+    else sequenceFormat(out), parseSweep(a.sweep);  // fail before anything is loaded
     // The mode decides whether the full set is read at all (it is 24× the other slices).
     RenderMode mode = RenderMode::Reference;
     bool needFull = true;
@@ -181,37 +230,47 @@ void runRender(const RenderArgs& a) {
                   << ev << " EV\n";
         return;
     }
-    // --sweep alignment|light FROM:TO:STEP (degrees; light: azimuth about the target's y axis).
-    const auto colon = a.sweep.find(':');
-    if (colon == std::string::npos) throw ValueError("--sweep must be alignment|light FROM:TO:STEP");
-    const std::string what = a.sweep.substr(0, colon);
-    std::string range = a.sweep.substr(colon + 1);
-    for (auto& c : range)
-        if (c == ':') c = ',';
-    const auto r = parseNumbers(range, 3, "--sweep " + what + " FROM:TO:STEP");
-    if (what != "alignment" && what != "light") throw ValueError("--sweep must be alignment or light, got " + what);
-    if (r[2] == 0.0 || (r[1] - r[0]) / r[2] < 0.0) throw ValueError("--sweep: STEP must move FROM towards TO");
-    const int frames = static_cast<int>(std::floor((r[1] - r[0]) / r[2] + 1e-9)) + 1;
-    if (frames > 10000) throw ValueError("--sweep: more than 10000 frames");
+    const Sweep sw = parseSweep(a.sweep);
+    const SequenceFormat format = sequenceFormat(out);
     const ShadingSettings base = s.settings;
+    // One exposure for the whole sequence: --exposure, else the darkest of the frames' automatic
+    // exposures, so that no frame clips more than its own still render would. Without
+    // --exposure the frames are kept (linear) until all are rendered.
+    const double bytes = static_cast<double>(w) * h * 3 * 4 * sw.frames;
+    if (std::isnan(a.exposure) && bytes > 4.0 * (1ull << 30))
+        throw ValueError("--sweep: " + std::to_string(sw.frames) + " frames of " + a.size +
+                         " need more than 4 GiB to choose one exposure; give --exposure");
     double ev = a.exposure;
-    for (int i = 0; i < frames; ++i) {
-        const double v = r[0] + i * r[2];
-        s.settings = base;
-        if (what == "alignment") {
-            s.settings.alignmentDeg = v;
-        } else {
-            const glm::dvec3 c = base.camera.target, p = base.light.position - c;
-            const double an = degToRad(v);
-            s.settings.light.position = c + glm::dvec3(std::cos(an) * p.x + std::sin(an) * p.z, p.y,
-                                                       -std::sin(an) * p.x + std::cos(an) * p.z);
+    std::vector<Image> held;
+    std::unique_ptr<VideoWriter> video;
+    auto emit = [&](const Image& linear, int i) {
+        if (format == SequenceFormat::Png) {
+            const auto name = pngFrameName(out, i);
+            if (i == 0 && !name.parent_path().empty()) std::filesystem::create_directories(name.parent_path());
+            writePng8(name, toDisplay(linear, ev));
+            return;
         }
-        const Image img = renderOnce(s, w, h);
-        if (std::isnan(ev)) ev = autoExposureEv(img);  // the first frame's exposure for all frames
-        writeImage(frameName(out, i), img, ev);
+        if (!video) video = std::make_unique<VideoWriter>(out, format, w, h, VideoOptions{a.fps, a.lossless});
+        video->addFrame(toDisplay(linear, ev));
+    };
+    for (int i = 0; i < sw.frames; ++i) {
+        s.settings = sweepFrame(base, sw, i);
+        Image img = renderOnce(s, w, h);
+        if (!std::isnan(a.exposure)) emit(img, i);
+        else held.push_back(std::move(img));
     }
-    std::cout << frames << " frames " << frameName(out, 0).string() << " … " << frameName(out, frames - 1).string()
-              << ", exposure " << ev << " EV\n";
+    if (std::isnan(a.exposure)) {
+        ev = INFINITY;
+        for (const Image& img : held) ev = std::min(ev, autoExposureEv(img));
+        for (int i = 0; i < sw.frames; ++i) emit(held[static_cast<std::size_t>(i)], i);
+    }
+    if (video) video->finish();
+    std::cout << sw.frames << " frames (" << sw.what << " " << sw.from << " to " << sw.to << ") ";
+    if (format == SequenceFormat::Png)
+        std::cout << pngFrameName(out, 0).string() << " … " << pngFrameName(out, sw.frames - 1).string();
+    else
+        std::cout << out.string() << " at " << a.fps << " fps" << (a.lossless ? " (lossless)" : "");
+    std::cout << ", exposure " << ev << " EV\n";
 }
 
 // Paper Fig. 14: reference, isotropic, shift, parametric side by side, each non-reference panel
@@ -276,6 +335,9 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
         ->each([&a](const std::string&) { a.alignmentSet = true; });
     cmd->add_option("--axis", a.axis, "Anisotropy axis: uv (mesh tangent) or a world direction x,y,z projected on "
                                       "the surface (default: sphere uv, car across its length)");
+    cmd->add_option("--alignment-field", a.alignmentField,
+                    "alignment.json: a flake-alignment field over the surface (docs/alignment-fields.md); "
+                    "--alignment turns it");
     cmd->add_option("--scale", a.scale, "Metres per scene unit (sets the sparkle size; default sphere 0.01, car 1)");
     cmd->add_option("--size", a.size, "Image size WxH")->capture_default_str();
     cmd->add_option("--exposure", a.exposure, "Exposure in EV for PNG output (default: automatic)");
@@ -292,9 +354,18 @@ void addRenderCommands(CLI::App& app, int& rc) {
                        "reference, shift, iso, weight or parametric (default: reference when the full set exists, "
                        "else shift)");
     render->add_option("--out", a->out, "Output .exr (linear HDR) or .png (exposure + sRGB)")->capture_default_str();
-    render->add_option("--sweep", a->sweep,
-                       "alignment|light FROM:TO:STEP in degrees: writes OUT_0000… frames (light: azimuth about the "
-                       "vertical through the target)");
+    render->add_option_function<std::vector<std::string>>(
+               "--sweep",
+               [a](const std::vector<std::string>& v) {
+                   a->sweep.clear();
+                   for (const auto& x : v) a->sweep += (a->sweep.empty() ? "" : ":") + x;
+               },
+                       "orbit|alignment|light|env-rotate FROM:TO:STEP in degrees (orbit: camera, light: light azimuth "
+                       "about the vertical through the target); --out a .mp4, .webm, .webp video or PNG frames "
+                       "(DIR/frame_%04d.png, or NAME.png for NAME_0000.png …)")
+        ->expected(1, 2);
+    render->add_option("--fps", a->fps, "Frames per second of a sweep video")->capture_default_str();
+    render->add_flag("--lossless", a->lossless, "Lossless video encoding (frames decode to the PNGs exactly)");
     render->callback([a, &rc] {
         runRender(*a);
         rc = 0;
