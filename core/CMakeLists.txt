@@ -12,6 +12,7 @@ add_library(anicoat_core
   src/cpu_render.cpp
   src/dataset.cpp
   src/error.cpp
+  src/font_freetype.cpp
   src/gltf_loader.cpp
   src/grid.cpp
   src/halfdiff.cpp
@@ -29,9 +30,10 @@ add_library(anicoat_core
   src/synth_optics.cpp
   src/synth_params.cpp
 )
+find_package(Freetype REQUIRED)
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO PkgConfig::FFTW3 anicoat_warnings)
+  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO Freetype::Freetype PkgConfig::FFTW3 anicoat_warnings)
 
 add_subdirectory(fit)

@@ -1,5 +1,7 @@
 #include "anicoat/core/plot.h"
 
+#include "font.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -192,7 +194,15 @@ Rgb mapColor(ColorMap map, double t) {
 // U+0303 COMBINING TILDE: drawn over the previous glyph (ρ̃), takes no width.
 constexpr char32_t kCombiningTilde = 0x0303;
 
-int textWidth(std::string_view utf8, int scale) {
+namespace {
+int emPixels(int scale) { return 10 * std::max(1, scale); }
+bool useSans(Face face) { return face == Face::Sans && font::available(); }
+}  // namespace
+
+bool sansAvailable() { return font::available(); }
+
+int textWidth(std::string_view utf8, int scale, Face face) {
+    if (useSans(face)) return font::advance(decodeUtf8(utf8), emPixels(scale));
     std::size_t n = 0;
     for (char32_t cp : decodeUtf8(utf8)) n += cp != kCombiningTilde;
     return n == 0 ? 0 : int(n) * kCellW * scale - scale;
@@ -248,11 +258,26 @@ void Canvas::disc(double cx, double cy, double radius, Rgb c) {
             if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= radius * radius) pixel(x, y, c);
 }
 
+void Canvas::blend(int x, int y, Rgb c, float a) {
+    if (x < 0 || y < 0 || x >= width() || y >= height()) return;
+    float* p = &m_image.at(x, y, 0);
+    p[0] = c.r * a + p[0] * (1.0f - a);
+    p[1] = c.g * a + p[1] * (1.0f - a);
+    p[2] = c.b * a + p[2] * (1.0f - a);
+}
+
 void Canvas::text(int x, int y, std::string_view utf8, Rgb c, int scale, Align align) {
     scale = std::max(1, scale);
-    const int w = textWidth(utf8, scale);
+    const int w = textWidth(utf8, scale, m_face);
     if (align == Align::Center) x -= w / 2;
     if (align == Align::Right) x -= w;
+    if (useSans(m_face)) {
+        // The cap height sits on the layout's 7 px × scale, so both faces lay out alike.
+        const int em = emPixels(scale);
+        const int baseline = y + static_cast<int>(std::lround(font::capHeight(em)));
+        font::draw(decodeUtf8(utf8), em, x, baseline, [&](int px, int py, float a) { blend(px, py, c, a); });
+        return;
+    }
     int pen = x;
     for (char32_t cp : decodeUtf8(utf8)) {
         if (cp == kCombiningTilde) {  // a 4-px wave two rows above the previous glyph
@@ -273,13 +298,17 @@ void Canvas::text(int x, int y, std::string_view utf8, Rgb c, int scale, Align a
 
 void Canvas::textVertical(int cx, int cy, std::string_view utf8, Rgb c, int scale) {
     // 2 rows of headroom for a combining tilde.
-    const int w = std::max(1, textWidth(utf8, scale)), h = textHeight(scale) + 2 * scale;
+    // and 4 below for descenders.
+    const int w = std::max(1, textWidth(utf8, scale, m_face)), h = textHeight(scale) + 6 * scale;
     Canvas tmp(w, h, kWhite);
-    // Draw into a mask: black text on white, then copy the dark pixels rotated.
+    tmp.setFace(m_face);
+    // Draw into a mask: black text on white, then blend it in rotated with its coverage.
     tmp.text(0, 2 * scale, utf8, kBlack, scale);
     for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            if (tmp.m_image.at(x, y, 0) < 0.5f) pixel(cx - h / 2 + y, cy + w / 2 - x, c);
+        for (int x = 0; x < w; ++x) {
+            const float a = 1.0f - tmp.m_image.at(x, y, 0);
+            if (a > 0.0f) blend(cx - h / 2 + y, cy + w / 2 - x, c, a);
+        }
 }
 
 void Canvas::blit(const Image& src, int x, int y) {
@@ -568,13 +597,27 @@ Image composeGrid(const std::vector<Image>& panels, int columns, int gap, const 
         colW[i % std::size_t(columns)] = std::max(colW[i % std::size_t(columns)], panels[i].width());
         rowH[i / std::size_t(columns)] = std::max(rowH[i / std::size_t(columns)], panels[i].height());
     }
-    const int titleH = title.empty() ? 0 : textHeight(2) + 2 * gap;
-    int W = gap, H = gap + titleH;
+    int W = gap, H = gap;
     for (int w : colW) W += w + gap;
+    // The title never widens the figure (that left empty margins beside the panels): it shrinks
+    // to the small size, and is cut with an ellipsis only if even that does not fit.
+    int titleScale = 2;
+    std::string shown = title;
+    if (!shown.empty() && textWidth(shown, 2) + 2 * gap > W) titleScale = 1;
+    while (!shown.empty() && textWidth(shown, titleScale) + 2 * gap > W) {
+        shown.pop_back();
+        while (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0xC0) == 0x80) shown.pop_back();
+        if (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0x80)) shown.pop_back();
+        if (textWidth(shown + "…", titleScale) + 2 * gap <= W) {
+            shown += "…";
+            break;
+        }
+    }
+    const int titleH = shown.empty() ? 0 : textHeight(titleScale) + 2 * gap;
+    H += titleH;
     for (int h : rowH) H += h + gap;
-    if (!title.empty()) W = std::max(W, textWidth(title, 2) + 2 * gap);
     Canvas cv(W, H, background);
-    if (!title.empty()) cv.text(W / 2, gap, title, kBlack, 2, Align::Center);
+    if (!shown.empty()) cv.text(W / 2, gap, shown, kBlack, titleScale, Align::Center);
     int y = gap + titleH;
     for (int r = 0; r < rows; ++r) {
         int x = gap;
@@ -585,6 +628,42 @@ Image composeGrid(const std::vector<Image>& panels, int columns, int gap, const 
         }
         y += rowH[std::size_t(r)] + gap;
     }
+    return cv.image();
+}
+
+void labelPanel(Image& display, std::string_view utf8, int scale) {
+    if (display.channels() < 3 || utf8.empty()) return;
+    const int pad = 3 * scale;
+    const int w = textWidth(utf8, scale) + 2 * pad, h = textHeight(scale) + 2 * pad + 2 * scale;
+    Canvas cv(w, h, {0.08f, 0.08f, 0.08f});
+    cv.text(pad, pad, utf8, {0.97f, 0.97f, 0.97f}, scale);
+    const Image& box = cv.image();
+    for (int y = 0; y < std::min(h, display.height()); ++y)
+        for (int x = 0; x < std::min(w, display.width()); ++x)
+            for (int c = 0; c < 3; ++c) {
+                // 80 % opaque: the render stays faintly visible under the box.
+                float& d = display.at(x, y, c);
+                d = 0.8f * box.at(x, y, c) + 0.2f * d;
+            }
+}
+
+Image colorScale(int width, ColorMap map, double vmin, double vmax, const std::string& label, Rgb background) {
+    const int barH = 10, h = 6 + barH + 4 + textHeight(1) + 10 + textHeight(1) + 4;
+    Canvas cv(width, h, background);
+    const int x0 = 12 + textWidth(formatTick(vmin, 1.0), 1) / 2, x1 = width - 24;
+    if (x1 - x0 < 16) throw ValueError("colour scale '" + label + "': " + std::to_string(width) + " px is too narrow");
+    if (!(vmax > vmin)) vmax = vmin + 1e-12;
+    for (int x = x0; x < x1; ++x) cv.fillRect(x, 6, 1, barH, mapColor(map, double(x - x0) / double(x1 - x0 - 1)));
+    cv.rect(x0 - 1, 5, x1 - x0 + 2, barH + 2, kBlack);
+    const auto ticks = niceTicks(vmin, vmax, std::max(2, (x1 - x0) / 70));
+    const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1.0;
+    for (double t : ticks) {
+        if (t < vmin - 1e-12 || t > vmax + 1e-12) continue;
+        const int px = x0 + int(std::lround((t - vmin) / (vmax - vmin) * (x1 - x0 - 1)));
+        cv.fillRect(px, 6 + barH + 1, 1, 3, kBlack);
+        cv.text(px, 6 + barH + 5, formatTick(t, step), kBlack, 1, Align::Center);
+    }
+    cv.text(width / 2, 6 + barH + 5 + textHeight(1) + 8, label, kBlack, 1, Align::Center);
     return cv.image();
 }
 

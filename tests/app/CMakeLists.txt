@@ -3,9 +3,11 @@ anicoat_test(anicoat_app_tests
   test_alignment_render.cpp
   test_cli.cpp
   test_cli_sweep.cpp
+  test_report_browser.cpp
   test_demo.cpp
   test_cli_pipeline.cpp
   ${PROJECT_SOURCE_DIR}/app/src/cli/demo_metrics.cpp
+  ${PROJECT_SOURCE_DIR}/app/src/cli/report_html.cpp
   LIBS anicoat_render anicoat_headless anicoat_core
 )
 target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/app/src)

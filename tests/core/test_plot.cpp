@@ -17,6 +17,7 @@ namespace {
 // The glyph of one character as a 5×7 bit string.
 std::string glyphBits(const std::string& ch) {
     Canvas cv(5, 7, kWhite);
+    cv.setFace(Face::Bitmap);
     cv.text(0, 0, ch, kBlack);
     std::string bits;
     for (int y = 0; y < 7; ++y)
@@ -45,17 +46,75 @@ TEST_CASE("the bitmap font has a distinct glyph for every printable character", 
         CHECK(glyphBits(greek) != glyphBits("?"));
     }
     CHECK(glyphBits(" ").find('1') == std::string::npos);
-    CHECK(textWidth("AB") == 11);
-    CHECK(textWidth("θh", 2) == 22);
-    CHECK(textWidth("ρ̃") == textWidth("ρ"));  // the combining tilde takes no width
+    CHECK(textWidth("AB", 1, Face::Bitmap) == 11);
+    CHECK(textWidth("θh", 2, Face::Bitmap) == 22);
+    CHECK(textWidth("ρ̃", 1, Face::Bitmap) == textWidth("ρ", 1, Face::Bitmap));  // the combining tilde takes no width
     // Text stays inside its box: nothing drawn right of textWidth or below textHeight.
     Canvas cv(40, 20, kWhite);
+    cv.setFace(Face::Bitmap);
     cv.text(2, 3, "W8", kBlack);
     for (int y = 0; y < 20; ++y)
         for (int x = 0; x < 40; ++x) {
-            const bool inBox = x >= 2 && x < 2 + textWidth("W8") && y >= 3 && y < 3 + textHeight();
+            const bool inBox = x >= 2 && x < 2 + textWidth("W8", 1, Face::Bitmap) && y >= 3 && y < 3 + textHeight();
             if (!inBox) CHECK(cv.image().at(x, y, 0) == 1.0f);
         }
+}
+
+namespace {
+// Rows [y0, y1) of a canvas holding any ink (a channel below 0.9).
+bool inkInRows(const Canvas& cv, int y0, int y1) {
+    for (int y = std::max(0, y0); y < std::min(cv.height(), y1); ++y)
+        for (int x = 0; x < cv.width(); ++x)
+            if (cv.image().at(x, y, 0) < 0.9f) return true;
+    return false;
+}
+}  // namespace
+
+TEST_CASE("the Sans face is DejaVu through FreeType: descenders, accents, Greek", "[plot]") {
+    // scripts/install-deps.sh installs fonts-dejavu-core; without it the fallback is the bitmap.
+    REQUIRE(sansAvailable());
+    auto drawn = [](const std::string& s) {
+        Canvas cv(120, 30, kWhite);
+        cv.text(4, 8, s, kBlack, 1);
+        return cv;
+    };
+    // Caps sit in [8, 15); only descenders reach below the baseline, only accents above the caps.
+    CHECK_FALSE(inkInRows(drawn("HEAD"), 16, 30));
+    CHECK(inkInRows(drawn("gjpqy"), 16, 30));
+    CHECK_FALSE(inkInRows(drawn("HEAD"), 0, 7));
+    CHECK(inkInRows(drawn("ÉÀ"), 0, 7));
+    // Proportional, with Greek glyphs of their own (not the missing-glyph box).
+    CHECK(textWidth("iiii") < textWidth("WWWW"));
+    CHECK(textWidth("θφσμρΔ") > 0);
+    Canvas a(40, 30, kWhite), b(40, 30, kWhite);
+    a.text(2, 8, "θ", kBlack);
+    b.text(2, 8, "\u2FFF", kBlack);  // an unassigned code point draws the .notdef box
+    CHECK_FALSE(a.image() == b.image());
+    // Anti-aliased: intermediate grey levels.
+    bool grey = false;
+    for (float v : drawn("Anisotropy").image().values()) grey = grey || (v > 0.1f && v < 0.9f);
+    CHECK(grey);
+}
+
+TEST_CASE("composeGrid never leaves an empty margin for a long title", "[plot]") {
+    const Image panel(100, 80, 3, 0.3f);
+    const Image fig = composeGrid({panel, panel}, 2, 12, std::string(300, 'M'));
+    CHECK(fig.width() == 12 + 100 + 12 + 100 + 12);
+    // The panels fill the width: the column right of the second panel is the gap only.
+    CHECK(fig.at(fig.width() - 13, fig.height() - 13, 0) == Approx(0.3f));
+}
+
+TEST_CASE("labelPanel writes a label into the image, colorScale draws its ramp", "[plot]") {
+    Image img(200, 100, 3, 0.5f);
+    labelPanel(img, "(a) reference");
+    CHECK(img.at(1, 1, 0) < 0.2f);            // the dark box
+    CHECK(img.at(150, 80, 0) == 0.5f);         // the rest untouched
+    const Image s = colorScale(400, ColorMap::Viridis, 0.0, 0.25, "scale");
+    CHECK(s.width() == 400);
+    const Rgb lo = mapColor(ColorMap::Viridis, 0.0);
+    bool foundLo = false;
+    for (int x = 0; x < 60; ++x) foundLo = foundLo || near(at(s, x, 10), lo.r, lo.g, lo.b);
+    CHECK(foundLo);
 }
 
 TEST_CASE("ticks are round numbers covering the range", "[plot]") {

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "anicoat/app/scene.h"
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/averaging.h"
 #include "anicoat/core/dataset.h"
@@ -137,14 +138,21 @@ double jnum(const json& j, const char* key) {
 // Places linear HDR renders side by side with a title, all with ONE exposure (the renderer's
 // automatic exposure of the first), so that a change in brightness between them (before/after a
 // transfer, two alignments) stays visible instead of being normalized away.
-void composeRenders(const std::vector<fs::path>& files, const std::string& title, const fs::path& out) {
+void composeRenders(const std::vector<fs::path>& files, const std::vector<std::string>& labels,
+                    const std::string& title, const fs::path& out) {
     std::vector<Image> hdr;
     for (const fs::path& f : files) hdr.push_back(readImage(f));
     const double ev = autoExposureEv(hdr.front());
     std::vector<Image> panels;
-    for (const Image& h : hdr) panels.push_back(toDisplay(h, ev));
+    for (std::size_t i = 0; i < hdr.size(); ++i) {
+        panels.push_back(toDisplay(hdr[i], ev));
+        if (i < labels.size()) plot::labelPanel(panels.back(), labels[i]);
+    }
     plot::savePng(out, plot::composeGrid(panels, static_cast<int>(panels.size()), 12, title));
 }
+
+// Size of the demo's videos: small, so that the 24-frame sweeps add little time.
+const char* const kVideoSize = "320x240";
 
 class Demo {
 public:
@@ -159,12 +167,54 @@ private:
         return r;
     }
 
+    // Alignment patterns over the body (paper Sec. 8.5, Fig. 18): magnet-like fields on the car.
+    template <class Record>
+    void fieldFigures(HtmlReport& report, const std::string& coat, const std::string& name, Record& record);
+
     DemoArgs m_a;
     fs::path m_dir;
     fs::path m_exe;
     std::unique_ptr<DemoRunner> m_runner;
     std::map<std::string, double> m_seconds;
 };
+
+template <class Record>
+void Demo::fieldFigures(HtmlReport& report, const std::string& coat, const std::string& name, Record& record) {
+    // Stripes alternating ±45° every 150 mm up the body, and rings around a point on the door.
+    AlignmentField stripes;
+    stripes.kind = FieldKind::Stripes;
+    stripes.direction = {1, 0, 0};
+    stripes.across = {0, 1, 0};
+    stripes.angleDeg = 45.0;
+    stripes.angle2Deg = -45.0;
+    stripes.periodMm = 150.0;
+    stripes.transitionMm = 30.0;
+    AlignmentField rings;
+    rings.kind = FieldKind::Concentric;
+    rings.centre = {0.3, 0.5, 0.9};
+    std::vector<fs::path> exrs;
+    std::vector<std::string> cmds;
+    for (const auto& [tag, field] : {std::pair<std::string, AlignmentField>{"stripes", stripes}, {"rings", rings}}) {
+        const fs::path json = m_dir / "fields" / (tag + ".json");
+        saveAlignmentField(json, field);
+        const std::string exr = p("renders/" + name + "-field-" + tag + ".exr");
+        const StepRecord& r = step(name + ": render the " + tag + " field",
+                                   {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
+                                    std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize * 3 / 4),
+                                    "--alignment-field", json.string(), "--out", exr});
+        record(r);
+        cmds.push_back(DemoRunner::commandLine(r.args));
+        exrs.push_back(exr);
+    }
+    const std::string png = "figures/" + name + "-fields.png";
+    composeRenders(exrs, {"(a) stripes ±45°, 150 mm", "(b) concentric rings"}, name + ": alignment patterns",
+                   m_dir / png);
+    report.figure({png, "Alignment patterns over the body: " + name,
+                   "(a) Parallel stripes whose flake direction alternates between +45° and −45° every 150 mm up the "
+                   "body (30 mm transitions); (b) concentric rings around a point on the door, as a ring magnet "
+                   "under the wet paint would align them (fields/*.json, docs/alignment-fields.md).",
+                   cmds});
+}
 
 void Demo::run() {
     const auto t0 = std::chrono::steady_clock::now();
@@ -181,7 +231,7 @@ void Demo::run() {
     for (const std::string& n : iso) (void)synthPreset(n);
     if (aligned.empty()) throw ValueError("demo: no aligned preset to run");
 
-    for (const char* sub : {"coatings", "recon", "compare", "params", "figures", "renders"})
+    for (const char* sub : {"coatings", "recon", "compare", "params", "figures", "renders", "videos", "fields"})
         fs::create_directories(m_dir / sub);
     const std::string size = std::to_string(m_a.size);
     const std::string rsize = std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize);
@@ -189,7 +239,10 @@ void Demo::run() {
     // Steps per aligned coating (synth, plot, 3 × reconstruct + compare, fit, parametric
     // reconstruct + compare, 2 figures, 2 × 4 renders) and per isotropic target (synth, transfer,
     // 2 renders, 2 alignments), for the progress line and its ETA.
-    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log", aligned.size() * 21 + iso.size() * 6);
+    // Motion and fields: a turntable and an alignment sweep per aligned coating, two field renders
+    // of the first, and a before/after turntable of the first transfer target.
+    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log",
+                                            aligned.size() * 23 + 2 + iso.size() * 6 + (iso.empty() ? 0 : 2));
     std::cout << "anicoat demo: " << aligned.size() << " aligned and " << iso.size()
               << " isotropic synthetic coatings, tiles " << size << "x" << size << " px, renders " << rsize
               << "; output in " << m_dir.string() << std::endl;
@@ -301,6 +354,28 @@ void Demo::run() {
                            "|difference from the reference| × 3 (cf. paper Fig. 14).",
                            {DemoRunner::commandLine(m_runner->steps().back().args)}});
         }
+        // Motion (the paper's supplementary video): a turntable of the car, and the alignment turning
+        // with object, light and camera fixed. Small frames, one exposure per video.
+        {
+            const std::string turn = "videos/" + name + "-turntable.webm", sweep = "videos/" + name + "-alignment.webm";
+            const StepRecord& t = step(name + ": turntable video", {"render", "--coating", coat, "--mode", "shift",
+                                                                   "--mesh", "car", "--size", kVideoSize, "--sweep",
+                                                                   "orbit:0:345:15", "--out", p(turn)});
+            record(t);
+            const std::string turnCmd = DemoRunner::commandLine(t.args);
+            const StepRecord& a = step(name + ": alignment sweep video",
+                                       {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
+                                        kVideoSize, "--sweep", "alignment:0:345:15", "--out", p(sweep)});
+            record(a);
+            report.videos({{turn, sweep},
+                           {"(a) turntable", "(b) alignment 0° → 345°"},
+                           name + " in motion",
+                           "(a) The camera orbits the car (24 frames, 15° apart); (b) object, light and camera stay "
+                           "fixed while the azimuthal alignment of the flakes turns by 15° per frame (cf. the paper's "
+                           "supplementary video). Shift reconstruction, one exposure for each whole video.",
+                           {turnCmd, DemoRunner::commandLine(a.args)}});
+        }
+        if (name == first) fieldFigures(report, coat, name, record);
         report.figure({fitPng, "Parametric fit of " + name,
                        "Measured and fitted anisotropic slices (remapped), residual, and azimuthal profiles with the "
                        "measured points as dots (cf. paper Fig. 15).",
@@ -360,8 +435,8 @@ void Demo::run() {
         rec(step(name + ": render after", {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--size", rsize,
                                            "--out", after}));
         const std::string pair = "figures/" + name + "-transfer.png";
-        composeRenders({before, after}, name + ": (a) original isotropic, (b) with the anisotropy of " + first,
-                       m_dir / pair);
+        composeRenders({before, after}, {"(a) original isotropic", "(b) with the anisotropy of " + first},
+                       "Transfer to " + name, m_dir / pair);
         report.figure({pair, "Transfer to " + name, "(a) the isotropic coating, (b) with the transferred anisotropy; both with the same exposure.",
                        cmds});
         std::vector<std::string> cmds2;
@@ -375,8 +450,26 @@ void Demo::run() {
             cmds2.push_back(DemoRunner::commandLine(r.args));
             al.push_back(png);
         }
+        if (name == iso.front()) {
+            const std::string vb = "videos/" + name + "-before.webm", va = "videos/" + name + "-after.webm";
+            const StepRecord& b = step(name + ": turntable before", {"render", "--coating", coat, "--mode", "iso",
+                                                                    "--mesh", "car", "--size", kVideoSize, "--sweep",
+                                                                    "orbit:0:345:15", "--out", p(vb)});
+            record(b);
+            const std::string bCmd = DemoRunner::commandLine(b.args);
+            const StepRecord& a = step(name + ": turntable after", {"render", "--coating", out, "--mode", "shift",
+                                                                   "--mesh", "car", "--size", kVideoSize, "--sweep",
+                                                                   "orbit:0:345:15", "--out", p(va)});
+            record(a);
+            report.videos({{vb, va},
+                           {"(a) before: " + name, "(b) after: with the anisotropy of " + first},
+                           "Transfer to " + name + " in motion",
+                           "The same turntable before and after the transfer of anisotropy.",
+                           {bCmd, DemoRunner::commandLine(a.args)}});
+        }
         const std::string alPng = "figures/" + name + "-alignments.png";
-        composeRenders(al, name + " with " + first + "'s anisotropy: alignment 0° and 90°", m_dir / alPng);
+        composeRenders(al, {"(a) alignment 0°", "(b) alignment 90°"}, name + " with " + first + "'s anisotropy",
+                       m_dir / alPng);
         report.figure({alPng, "Two alignments of the transferred anisotropy on " + name,
                        "The same coating, light and camera; only the azimuthal alignment of the flakes is rotated by "
                        "90° (cf. paper Fig. 18).",

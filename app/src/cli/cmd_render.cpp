@@ -17,6 +17,7 @@
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/plot.h"
 #include "cli/commands.h"
 #include "cli/video_writer.h"
 
@@ -290,38 +291,51 @@ void runFigure(const RenderArgs& a) {
         panels.push_back(renderOnce(s, w, h));
     }
     const double ev = std::isnan(a.exposure) ? autoExposureEv(panels[0]) : a.exposure;
+    // Difference insets in false colour: |mode − reference| luminance over the reference's
+    // highlight level (the 99.5th-percentile luminance that the automatic exposure maps to 0.8),
+    // 0 … kDiffMax, with the scale under the figure.
+    constexpr double kDiffMax = 0.25;
+    const double highlight = 0.8 / std::exp2(autoExposureEv(panels[0]));
+    const char* labels[] = {"(a) reference", "(b) isotropic", "(c) shift", "(d) parametric"};
     const int gap = 4;
-    Image fig(static_cast<int>(modes.size()) * (w + gap) - gap, h, 3, 1.0f);
+    const int figW = static_cast<int>(modes.size()) * (w + gap) - gap;
+    const Image scale = plot::colorScale(figW, plot::ColorMap::Viridis, 0.0, kDiffMax,
+                                         "inset: |mode − reference| luminance / reference highlight");
+    Image fig(figW, h + scale.height(), 3, 1.0f);
     const int iw = w / 3, ih = h / 3;
+    auto lum = [](const Image& im, int x, int y) {
+        return 0.2126 * im.at(x, y, 0) + 0.7152 * im.at(x, y, 1) + 0.0722 * im.at(x, y, 2);
+    };
     for (std::size_t k = 0; k < panels.size(); ++k) {
-        const Image disp = toDisplay(panels[k], ev);
+        Image disp = toDisplay(panels[k], ev);
         const int x0 = static_cast<int>(k) * (w + gap);
+        if (k > 0) {
+            // The inset: 3:1 box average of the relative difference, framed by a white border.
+            for (int y = 0; y < ih; ++y)
+                for (int x = 0; x < iw; ++x) {
+                    double d = 0.0;
+                    for (int yy = 0; yy < 3; ++yy)
+                        for (int xx = 0; xx < 3; ++xx)
+                            d += std::fabs(lum(panels[k], 3 * x + xx, 3 * y + yy) - lum(panels[0], 3 * x + xx, 3 * y + yy));
+                    const plot::Rgb c = plot::mapColor(plot::ColorMap::Viridis, d / 9.0 / highlight / kDiffMax);
+                    const bool border = x == 0 || y == 0 || x == iw - 1 || y == ih - 1;
+                    const float rgb[3] = {c.r, c.g, c.b};
+                    for (int ch = 0; ch < 3; ++ch) disp.at(w - iw + x, h - ih + y, ch) = border ? 1.0f : rgb[ch];
+                }
+        }
+        plot::labelPanel(disp, labels[static_cast<std::size_t>(modes[k] == RenderMode::Parametric ? 3 : k)]);
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 for (int c = 0; c < 3; ++c) fig.at(x0 + x, y, c) = disp.at(x, y, c);
-        if (k == 0) continue;
-        // The inset: the difference ×3 in linear space, shown with the same exposure, downscaled
-        // 3:1 by box averaging, framed by a 1-pixel white border.
-        Image diff(w, h, 3);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                for (int c = 0; c < 3; ++c)
-                    diff.at(x, y, c) = 3.0f * std::fabs(panels[k].at(x, y, c) - panels[0].at(x, y, c));
-        const Image dd = toDisplay(diff, ev);
-        for (int y = 0; y < ih; ++y)
-            for (int x = 0; x < iw; ++x)
-                for (int c = 0; c < 3; ++c) {
-                    float v = 0.0f;
-                    for (int yy = 0; yy < 3; ++yy)
-                        for (int xx = 0; xx < 3; ++xx) v += dd.at(3 * x + xx, 3 * y + yy, c);
-                    const bool border = x == 0 || y == 0 || x == iw - 1 || y == ih - 1;
-                    fig.at(x0 + w - iw + x, h - ih + y, c) = border ? 1.0f : v / 9.0f;
-                }
     }
+    for (int y = 0; y < scale.height(); ++y)
+        for (int x = 0; x < figW; ++x)
+            for (int c = 0; c < 3; ++c) fig.at(x, h + y, c) = scale.at(x, y, c);
     writePng8(a.out, fig);
     std::cout << a.out << ": ";
     for (RenderMode m : modes) std::cout << renderModeName(m) << " ";
-    std::cout << "(insets |mode - reference| x3), exposure " << ev << " EV\n";
+    std::cout << "(insets |mode - reference| / highlight, false colour 0 to " << kDiffMax << "), exposure " << ev
+              << " EV\n";
 }
 
 void addSceneOptions(CLI::App* cmd, RenderArgs& a) {

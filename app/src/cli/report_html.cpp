@@ -45,6 +45,25 @@ void HtmlReport::figure(const ReportFigure& f) {
     m_body += "</figcaption>\n</figure>\n";
 }
 
+void HtmlReport::videos(const ReportVideos& v) {
+    m_body += "<figure>\n<div class=\"videos\">";
+    for (std::size_t i = 0; i < v.files.size(); ++i) {
+        m_files.push_back(v.files[i]);
+        const std::string label = i < v.labels.size() ? v.labels[i] : "";
+        const std::string ext = fs::path(v.files[i]).extension().string();
+        m_body += "<div><div class=\"vlabel\">" + escape(label) +
+                  "</div><video controls loop muted autoplay playsinline preload=\"auto\"><source src=\"" +
+                  escape(v.files[i]) + "\" type=\"video/" + (ext == ".mp4" ? "mp4" : "webm") + "\"></video></div>";
+    }
+    m_body += "</div>\n<figcaption><b>" + escape(v.title) + ".</b> " + v.caption;
+    if (!v.commands.empty()) {
+        m_body += "<details><summary>reproduce</summary><pre>";
+        for (const std::string& c : v.commands) m_body += escape(c) + "\n";
+        m_body += "</pre></details>";
+    }
+    m_body += "</figcaption>\n</figure>\n";
+}
+
 void HtmlReport::table(const ReportTable& t) {
     m_body += "<h3>" + escape(t.title) + "</h3>\n<table>\n<tr>";
     for (const std::string& h : t.header) m_body += "<th>" + escape(h) + "</th>";
@@ -75,6 +94,9 @@ void HtmlReport::write(const fs::path& dir) const {
                "figure{margin:1.5em 0;padding:.5em;background:#fff;border:1px solid #ddd}\n"
                "figure img{max-width:100%;image-rendering:auto}\n"
                "figcaption{font-size:.9em;margin-top:.4em}\n"
+               ".videos{display:flex;flex-wrap:wrap;gap:12px}\n"
+               ".videos video{display:block;max-width:100%}\n"
+               ".vlabel{font-weight:bold;font-size:.9em;margin-bottom:.2em}\n"
                "table{border-collapse:collapse;margin:.5em 0;font-size:.85em;background:#fff}\n"
                "td,th{border:1px solid #bbb;padding:.2em .5em;text-align:right}\n"
                "th{background:#eee}\n"

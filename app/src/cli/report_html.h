@@ -15,6 +15,15 @@ struct ReportFigure {
     std::vector<std::string> commands;  // shell lines that reproduce it
 };
 
+// Videos shown side by side (looping, muted, with controls), e.g. a turntable, or before | after.
+struct ReportVideos {
+    std::vector<std::string> files;   // relative to the report folder (.webm / .mp4)
+    std::vector<std::string> labels;  // one per video, shown above it
+    std::string title;
+    std::string caption;
+    std::vector<std::string> commands;
+};
+
 struct ReportTable {
     std::string title;
     std::vector<std::string> header;
@@ -28,10 +37,11 @@ public:
     void section(const std::string& title, const std::string& introHtml);
     void paragraph(const std::string& html);
     void figure(const ReportFigure& f);
+    void videos(const ReportVideos& v);
     void table(const ReportTable& t);
     void commandBlock(const std::string& title, const std::vector<std::string>& lines);
 
-    // Every figure file the report refers to, in order.
+    // Every figure and video file the report refers to, in order.
     const std::vector<std::string>& figureFiles() const { return m_files; }
     // Writes <dir>/index.html atomically.
     void write(const std::filesystem::path& dir) const;

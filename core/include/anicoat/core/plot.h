@@ -35,10 +35,15 @@ Rgb mapColor(ColorMap map, double t);
 
 enum class Align { Left, Center, Right };
 
-// The bitmap font: glyphs 5×7 on a 6×9 cell at scale 1; printable ASCII plus θ φ ° σ μ ρ Δ · ± ²
-// (UTF-8). Unknown characters draw as '?'.
-int textWidth(std::string_view utf8, int scale = 1);
-int textHeight(int scale = 1);
+// Two faces. Sans: DejaVu Sans (Debian fonts-dejavu-core) through FreeType, anti-aliased, at an
+// em of 10 px × scale, with descenders, accents and Greek; the text's top edge is its cap height
+// (descenders reach about 2.5 px × scale below textHeight). Where the font file is missing
+// (sansAvailable() false) Sans falls back to Bitmap. Bitmap: glyphs 5×7 on a 6×9 cell at scale 1;
+// printable ASCII plus θ φ ° σ μ ρ Δ · ± ² (UTF-8); unknown characters draw as '?'.
+enum class Face { Sans, Bitmap };
+bool sansAvailable();
+int textWidth(std::string_view utf8, int scale = 1, Face face = Face::Sans);
+int textHeight(int scale = 1);  // the cap height, both faces: 7 px × scale
 
 // An RGB canvas with drawing primitives; coordinates in pixels, origin top left.
 class Canvas {
@@ -60,9 +65,13 @@ public:
     // Text rotated 90° counter-clockwise (reading bottom to top), centred on (cx, cy).
     void textVertical(int cx, int cy, std::string_view utf8, Rgb c, int scale = 1);
     void blit(const Image& src, int x, int y);
+    void setFace(Face face) { m_face = face; }
+    Face face() const { return m_face; }
 
 private:
+    void blend(int x, int y, Rgb c, float alpha);
     Image m_image;
+    Face m_face = Face::Sans;
 };
 
 // About `target` round tick values covering [lo, hi] (1, 2, 5 × 10^k steps).
@@ -111,6 +120,14 @@ Image renderLineChart(const LineChart& c, int width, int height);
 // title above all of them.
 Image composeGrid(const std::vector<Image>& panels, int columns, int gap = 12, const std::string& title = "",
                   Rgb background = kWhite);
+
+// Writes a panel label ("(a) reference") into the top left corner of a display image: light text
+// on a dark box, so that it reads on any render.
+void labelPanel(Image& display, std::string_view utf8, int scale = 1);
+
+// A horizontal false-colour scale `width` px wide: the map from vmin to vmax with ticks and a label.
+Image colorScale(int width, ColorMap map, double vmin, double vmax, const std::string& label,
+                 Rgb background = kWhite);
 
 // Saves as an 8-bit PNG (writePng8: atomic, IoError naming the file).
 void savePng(const std::filesystem::path& path, const Image& figure);
