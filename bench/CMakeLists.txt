@@ -14,3 +14,6 @@ target_include_directories(anicoat_bench_render PRIVATE ${PROJECT_SOURCE_DIR}/te
 anicoat_bench(capture bench_capture.cpp LIBS anicoat_device)
 anicoat_bench(viewer bench_viewer.cpp LIBS anicoat_view anicoat_headless anicoat_render anicoat_core)
 target_include_directories(anicoat_bench_viewer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+anicoat_bench(alignment bench_alignment.cpp LIBS anicoat_render anicoat_headless anicoat_core)
+target_include_directories(anicoat_bench_alignment PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(anicoat_bench_alignment PRIVATE ANICOAT_BINARY_DIR="${PROJECT_BINARY_DIR}")

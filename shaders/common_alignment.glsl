@@ -52,21 +52,22 @@ vec3 evaluateField(vec3 position, vec3 n, vec3 uvTangent, vec2 uvScene, out vec2
         return dot(r, r) > 1e-12 ? r : uvTangent;
     }
     if (k == 7) {
-        float d2[16];
+        // One pass: weights relative to the nearest segment so far, the sum rescaled whenever a
+        // nearer one turns up (the same result as weighting by the final nearest distance).
+        vec3 sum = vec3(0.0);
         float dmin = 1e30;
         for (int i = 0; i + 1 < uFieldPathCount; ++i) {
             vec3 a = uFieldPath[i], d = uFieldPath[i + 1] - a;
             float len2 = dot(d, d);
-            float t = len2 > 0.0 ? clamp(dot(position - a, d) / len2, 0.0, 1.0) : 0.0;
+            if (len2 <= 0.0) continue;
+            float t = clamp(dot(position - a, d) / len2, 0.0, 1.0);
             vec3 q = a + t * d - position;
-            d2[i] = dot(q, q);
-            dmin = min(dmin, d2[i]);
-        }
-        vec3 sum = vec3(0.0);
-        for (int i = 0; i + 1 < uFieldPathCount; ++i) {
-            vec3 d = uFieldPath[i + 1] - uFieldPath[i];
-            float len2 = dot(d, d);
-            if (len2 > 0.0) sum += exp(-(d2[i] - dmin) * uFieldSigma2) * d * inversesqrt(len2);
+            float d2 = dot(q, q);
+            if (d2 < dmin) {
+                sum *= exp(-(dmin - d2) * uFieldSigma2);
+                dmin = d2;
+            }
+            sum += exp(-(d2 - dmin) * uFieldSigma2) * d * inversesqrt(len2);
         }
         vec3 p = sum - n * dot(n, sum);
         return dot(p, p) > 1e-8 ? p : uvTangent;

@@ -157,23 +157,23 @@ FieldSample evaluateField(const AlignmentField& f, const glm::dvec3& position, c
             // nearest segment's: continuous, the nearest segment dominates beyond widthMm and
             // the weights never all underflow far from the path.
             const double sigma = f.widthMm / mmPerUnit, inv2 = 1.0 / (sigma * sigma);
-            double d2[kMaxSwipePoints];
+            // One pass (as the shader): weights relative to the nearest segment so far, the sum
+            // rescaled whenever a nearer one turns up.
+            glm::dvec3 sum(0.0);
             double dmin = std::numeric_limits<double>::infinity();
             const std::size_t segs = std::min<std::size_t>(f.path.size(), kMaxSwipePoints) - 1;
             for (std::size_t i = 0; i < segs; ++i) {
                 const glm::dvec3 a = f.path[i], d = f.path[i + 1] - a;
                 const double len2 = glm::dot(d, d);
-                const double t = len2 > 0.0 ? std::clamp(glm::dot(position - a, d) / len2, 0.0, 1.0) : 0.0;
-                const glm::dvec3 q = a + t * d - position;
-                d2[i] = glm::dot(q, q);
-                dmin = std::min(dmin, d2[i]);
-            }
-            glm::dvec3 sum(0.0);
-            for (std::size_t i = 0; i < segs; ++i) {
-                const glm::dvec3 d = f.path[i + 1] - f.path[i];
-                const double len2 = glm::dot(d, d);
                 if (len2 <= 0.0) continue;
-                sum += std::exp(-(d2[i] - dmin) * inv2) * d / std::sqrt(len2);
+                const double t = std::clamp(glm::dot(position - a, d) / len2, 0.0, 1.0);
+                const glm::dvec3 q = a + t * d - position;
+                const double d2 = glm::dot(q, q);
+                if (d2 < dmin) {
+                    sum *= std::isinf(dmin) ? 0.0 : std::exp(-(dmin - d2) * inv2);
+                    dmin = d2;
+                }
+                sum += std::exp(-(d2 - dmin) * inv2) * d / std::sqrt(len2);
             }
             const glm::dvec3 p = project(sum);
             return {glm::dot(p, p) > kDirEps2 ? p : uvTangent, 0.0};

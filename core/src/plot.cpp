@@ -604,20 +604,21 @@ Image composeGrid(const std::vector<Image>& panels, int columns, int gap, const 
     int titleScale = 2;
     std::string shown = title;
     if (!shown.empty() && textWidth(shown, 2) + 2 * gap > W) titleScale = 1;
-    while (!shown.empty() && textWidth(shown, titleScale) + 2 * gap > W) {
-        shown.pop_back();
-        while (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0xC0) == 0x80) shown.pop_back();
-        if (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0x80)) shown.pop_back();
-        if (textWidth(shown + "…", titleScale) + 2 * gap <= W) {
-            shown += "…";
-            break;
+    if (!shown.empty() && textWidth(shown, titleScale) + 2 * gap > W) {
+        // Cut whole UTF-8 characters until the text and an ellipsis fit.
+        while (!shown.empty() && textWidth(shown + "…", titleScale) + 2 * gap > W) {
+            while (!shown.empty() && (static_cast<unsigned char>(shown.back()) & 0xC0) == 0x80) shown.pop_back();
+            if (!shown.empty()) shown.pop_back();
         }
+        shown += "…";
     }
-    const int titleH = shown.empty() ? 0 : textHeight(titleScale) + 2 * gap;
+    // Room above the caps for ascenders and accents and below for descenders, even with gap 0.
+    const int tpad = std::max(gap, 3 * titleScale);
+    const int titleH = shown.empty() ? 0 : textHeight(titleScale) + 2 * tpad;
     H += titleH;
     for (int h : rowH) H += h + gap;
     Canvas cv(W, H, background);
-    if (!shown.empty()) cv.text(W / 2, gap, shown, kBlack, titleScale, Align::Center);
+    if (!shown.empty()) cv.text(W / 2, tpad, shown, kBlack, titleScale, Align::Center);
     int y = gap + titleH;
     for (int r = 0; r < rows; ++r) {
         int x = gap;
@@ -634,6 +635,9 @@ Image composeGrid(const std::vector<Image>& panels, int columns, int gap, const 
 void labelPanel(Image& display, std::string_view utf8, int scale) {
     if (display.channels() < 3 || utf8.empty()) return;
     const int pad = 3 * scale;
+    // A label wider than a small panel keeps only its letter, "(a)".
+    if (textWidth(utf8, scale) + 2 * pad > display.width() && utf8.find(' ') != std::string_view::npos)
+        utf8 = utf8.substr(0, utf8.find(' '));
     const int w = textWidth(utf8, scale) + 2 * pad, h = textHeight(scale) + 2 * pad + 2 * scale;
     Canvas cv(w, h, {0.08f, 0.08f, 0.08f});
     cv.text(pad, pad, utf8, {0.97f, 0.97f, 0.97f}, scale);

@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include "anicoat/core/image_io.h"
+#include "browser_check.h"
 #include "common/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -44,6 +45,24 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
         for (std::size_t i = 0; i < image.values().size() && !varied; ++i) varied = image.values()[i] != image.values()[0];
         CHECK(varied);
     }
+    // The videos: per aligned coating a turntable and an alignment sweep, the transfer's before/after.
+    const std::regex video("<source src=\"([^\"]+)\"");
+    std::set<std::string> videos;
+    for (auto it = std::sregex_iterator(html.begin(), html.end(), video); it != std::sregex_iterator(); ++it)
+        videos.insert((*it)[1]);
+    CHECK(videos.size() == 4);
+    for (const std::string& v : videos) CHECK(fs::file_size(out / v) > 1000);
+    // As a reader sees it: every image and video loads in headless Chromium, no console error.
+    const auto b = anicoat::test::checkInBrowser(out / "index.html", out / "screenshot.png");
+    INFO(b.log);
+    REQUIRE(b.ran);
+    CHECK(b.images == static_cast<int>(files.size()));
+    CHECK(b.videos == 4);
+    CHECK(b.broken == 0);
+    INFO(b.brokenList);
+    CHECK(b.consoleErrors.empty());
+    if (const char* keep = std::getenv("ANICOAT_KEEP_DEMO")) fs::copy(out, keep, fs::copy_options::recursive |
+                                                                               fs::copy_options::overwrite_existing);
     // The validation tables are there, with numbers.
     CHECK(html.find("Reconstruction against the full reference") != std::string::npos);
     CHECK(html.find("psychophysical") != std::string::npos);
