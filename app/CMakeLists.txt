@@ -74,6 +74,6 @@ add_library(anicoat_view
 )
 target_include_directories(anicoat_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/view)
 target_link_libraries(anicoat_view PUBLIC anicoat_render anicoat_core PRIVATE anicoat_warnings)
-add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp)
+add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp src/view/alignment_panel.cpp)
 target_link_libraries(anicoat-view PRIVATE anicoat_view PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::OpenGL
   CLI11::CLI11 ${CMAKE_DL_LIBS} anicoat_warnings)

@@ -13,13 +13,17 @@ anicoat_test(anicoat_app_tests
 target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/app/src)
 add_dependencies(anicoat_app_tests anicoat)
 
+# The alignment panel's picking is tested here; its file includes ImGui.
+pkg_check_modules(TEST_IMGUI REQUIRED IMPORTED_TARGET imgui)
 # The desktop viewer: the session on a headless context, the window-free units, and the real
 # window under Xvfb driven by scripts.
 anicoat_test(anicoat_viewer_tests
   test_viewer_units.cpp
   test_viewer_session.cpp
   test_viewer_window.cpp
-  LIBS anicoat_view anicoat_headless anicoat_render anicoat_core
+  test_alignment_panel.cpp
+  ${PROJECT_SOURCE_DIR}/app/src/view/alignment_panel.cpp
+  LIBS anicoat_view anicoat_headless anicoat_render anicoat_core PkgConfig::TEST_IMGUI
 )
 target_include_directories(anicoat_viewer_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(anicoat_viewer_tests anicoat-view)

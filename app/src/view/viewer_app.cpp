@@ -21,6 +21,7 @@
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "alignment_panel.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -83,6 +84,7 @@ private:
     std::filesystem::path m_recentFile;
     std::string m_folderField;
     std::string m_gltfField;
+    AlignmentPanel m_alignmentPanel;
     std::string m_paramsField = "params.json";
     std::string m_shotField = "anicoat-view.png";
     std::deque<std::string> m_drops;
@@ -598,6 +600,10 @@ void ViewerApp::drawPanel() {
                                 ImGuiSliderFlags_Logarithmic))
             m_dirty = true;
     }
+
+    if (m_alignmentPanel.draw(s.settings(), s.mesh(), s.renderer().settings().camera,
+                              static_cast<int>(ImGui::GetIO().DisplaySize.x), static_cast<int>(ImGui::GetIO().DisplaySize.y)))
+        m_dirty = true;
 
     if (ImGui::CollapsingHeader("Mode", ImGuiTreeNodeFlags_DefaultOpen)) {
         auto modeCombo = [&](const char* label, RenderMode current, auto&& onPick) {
