@@ -453,6 +453,8 @@ Image renderFitFigure(const AngularGrid& grid, const std::vector<double>& measur
                       summary->rmseLinear, summary->iterations, summary->timeMs);
         head += buf;
     }
+    plot::letterPanels(panels);
+    plot::letterPanels(charts, static_cast<int>(panels.size()));
     const Image top = plot::composeGrid(panels, 3, 8);
     const Image bottom = plot::composeGrid(charts, 2, 8);
     return plot::composeGrid({top, bottom}, 1, 0, head);

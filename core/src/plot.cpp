@@ -651,6 +651,13 @@ void labelPanel(Image& display, std::string_view utf8, int scale) {
             }
 }
 
+void letterPanels(std::vector<Image>& panels, int first) {
+    for (std::size_t i = 0; i < panels.size(); ++i) {
+        const std::string label = std::string("(") + static_cast<char>('a' + (first + static_cast<int>(i)) % 26) + ")";
+        labelPanel(panels[i], label);
+    }
+}
+
 Image colorScale(int width, ColorMap map, double vmin, double vmax, const std::string& label, Rgb background) {
     const int barH = 10, h = 6 + barH + 4 + textHeight(1) + 10 + textHeight(1) + 4;
     Canvas cv(width, h, background);

@@ -91,6 +91,7 @@ Image slicesFigure(const Coating& c) {
         if (!prof.series.empty()) panels.push_back(plot::renderLineChart(prof, 420, 330));
     }
     if (panels.empty()) throw FormatError("coating '" + c.name + "' has neither slice to plot");
+    plot::letterPanels(panels);
     return plot::composeGrid(panels, 3, 12, "Captured slices of " + c.name + " (cf. Filip et al. 2021, Fig. 10)");
 }
 
@@ -298,8 +299,8 @@ void Demo::run() {
         record(step(name + ": plot the captured slices", {"plot-slices", coat, "--out", p(slicesPng)}));
         report.section("Captured slices: " + name, "");
         report.figure({slicesPng, "Captured slices of " + name,
-                       "Left: the characteristic slice B_C(θh, θd) at φ*; middle: the anisotropic slice B_A(θh, φh) at "
-                       "θd = 0; right: its azimuthal profiles. Note the one-sided azimuthal highlight (no copy at "
+                       "(a) The characteristic slice B_C(θh, θd) at φ*; (b) the anisotropic slice B_A(θh, φh) at "
+                       "θd = 0; (c) its azimuthal profiles. Note the one-sided azimuthal highlight (no copy at "
                        "φ + 180°), as in the paper's measured coatings (Fig. 10).",
                        {DemoRunner::commandLine(m_runner->steps().back().args)}});
 
@@ -351,7 +352,8 @@ void Demo::run() {
             report.figure({figPng, name + " on the " + std::string(mesh),
                            "(a) full reference set, (b) isotropic characteristic slice, (c) shift reconstruction from "
                            "the two slices, (d) the same with the parametric model of the anisotropic slice; insets: "
-                           "|difference from the reference| × 3 (cf. paper Fig. 14).",
+                           "|difference from the reference| in luminance over the reference's highlight level, in false "
+                           "colour with its scale below (cf. paper Fig. 14).",
                            {DemoRunner::commandLine(m_runner->steps().back().args)}});
         }
         // Motion (the paper's supplementary video): a turntable of the car, and the alignment turning
@@ -377,8 +379,8 @@ void Demo::run() {
         }
         if (name == first) fieldFigures(report, coat, name, record);
         report.figure({fitPng, "Parametric fit of " + name,
-                       "Measured and fitted anisotropic slices (remapped), residual, and azimuthal profiles with the "
-                       "measured points as dots (cf. paper Fig. 15).",
+                       "(a) Measured and (b) fitted anisotropic slices (remapped), (c) the residual, and the azimuthal "
+                       "profiles (d) remapped and (e) as BRDF, with the measured points as dots (cf. paper Fig. 15).",
                        {fitCommand}});
 
         // Psychophysical analogue: sphere renders at two alignments.

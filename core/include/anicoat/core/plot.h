@@ -125,6 +125,9 @@ Image composeGrid(const std::vector<Image>& panels, int columns, int gap = 12, c
 // on a dark box, so that it reads on any render.
 void labelPanel(Image& display, std::string_view utf8, int scale = 1);
 
+// Labels panels (a), (b), ... in order (labelPanel), starting at letter `first` (0 = a).
+void letterPanels(std::vector<Image>& panels, int first = 0);
+
 // A horizontal false-colour scale `width` px wide: the map from vmin to vmax with ticks and a label.
 Image colorScale(int width, ColorMap map, double vmin, double vmax, const std::string& label,
                  Rgb background = kWhite);
