@@ -208,8 +208,13 @@ void runRender(const RenderArgs& a) {
     int w = 0, h = 0;
     parseSize(a.size, w, h);
     const std::filesystem::path out = a.out;
-    if (a.sweep.empty()) isExr(out);
-    else sequenceFormat(out), parseSweep(a.sweep);  // fail before anything is loaded
+    // Bad output names and sweeps fail before anything is loaded.
+    if (a.sweep.empty()) {
+        isExr(out);
+    } else {
+        sequenceFormat(out);
+        parseSweep(a.sweep);
+    }
     // The mode decides whether the full set is read at all (it is 24× the other slices).
     RenderMode mode = RenderMode::Reference;
     bool needFull = true;
