@@ -64,7 +64,7 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
         apply(settings);
         changed = true;
     }
-    if (!ImGui::CollapsingHeader("Alignment field")) return changed;
+    if (!ImGui::CollapsingHeader("Alignment field", ImGuiTreeNodeFlags_DefaultOpen)) return changed;
     if (ImGui::Checkbox("use a field", &m_enabled)) changed = true;
     if (ImGui::BeginCombo("pattern", fieldKindName(m_field.kind))) {
         for (int k = 0; k <= static_cast<int>(FieldKind::DirectionMap); ++k) {
