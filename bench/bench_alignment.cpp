@@ -70,6 +70,8 @@ int main() {
     swipe.kind = FieldKind::Swipe;
     for (int i = 0; i < 16; ++i) swipe.path.push_back({-1.0 + i / 7.5, 0.4 * std::sin(i * 0.7), 0.9});
     swipe.widthMm = 2.0;
+    AlignmentField swipe4 = swipe;
+    swipe4.path.resize(4);
     AlignmentField map;
     map.kind = FieldKind::AngleMap;
     Image deg(256, 256, 1);
@@ -80,7 +82,7 @@ int main() {
 
     const std::vector<std::pair<const char*, ShadingSettings>> cases = {
         {"uniform field", with(&uniform)}, {"no field (--alignment)", with(nullptr)}, {"radial", with(&radial)},
-        {"stripes", with(&stripes)},       {"swipe (16 points)", with(&swipe)},      {"angle map 256x256", with(&map)}};
+        {"stripes", with(&stripes)},       {"swipe (16 points)", with(&swipe)}, {"swipe (4 points)", with(&swipe4)},      {"angle map 256x256", with(&map)}};
     std::vector<std::function<void()>> frames;
     for (const auto& c : cases) {
         const ShadingSettings s = c.second;

@@ -15,7 +15,7 @@ uniform vec4 uFieldParams;      // angle (rad), angle2 (rad), mm per scene unit,
 uniform vec2 uFieldParams2;     // stripes: transition half-width (periods); swirl: twist (rad/mm)
 uniform int uFieldPathCount;
 uniform vec3 uFieldPath[16];    // alignment_field.h kMaxSwipePoints
-uniform float uFieldSigma2;     // swipe: 1 / (width in scene units)²
+uniform float uFieldSigma2;     // swipe: (width in scene units)²
 uniform sampler2D uFieldMap;    // RG32F (cos, sin), GL_LINEAR, GL_REPEAT
 uniform vec4 uFieldMapTransform;  // origin (mm), 1 / size (mm)
 uniform float uFieldUvScale;    // mesh uv to scene units
@@ -52,25 +52,19 @@ vec3 evaluateField(vec3 position, vec3 n, vec3 uvTangent, vec2 uvScene, out vec2
         return dot(r, r) > 1e-12 ? r : uvTangent;
     }
     if (k == 7) {
-        // One pass: weights relative to the nearest segment so far, the sum rescaled whenever a
-        // nearer one turns up (the same result as weighting by the final nearest distance).
+        // Segment directions weighted by (σ² / (σ² + d²))²: one pass, no exp, and no underflow
+        // before d reaches 10⁹ σ (alignment_field.cpp).
         vec3 sum = vec3(0.0);
-        float dmin = 1e30;
         for (int i = 0; i + 1 < uFieldPathCount; ++i) {
             vec3 a = uFieldPath[i], d = uFieldPath[i + 1] - a;
-            float len2 = dot(d, d);
-            if (len2 <= 0.0) continue;
+            float len2 = max(dot(d, d), 1e-30);
             float t = clamp(dot(position - a, d) / len2, 0.0, 1.0);
             vec3 q = a + t * d - position;
-            float d2 = dot(q, q);
-            if (d2 < dmin) {
-                sum *= exp(-(dmin - d2) * uFieldSigma2);
-                dmin = d2;
-            }
-            sum += exp(-(d2 - dmin) * uFieldSigma2) * d * inversesqrt(len2);
+            float w = uFieldSigma2 / (uFieldSigma2 + dot(q, q));
+            sum += (w * w * inversesqrt(len2)) * d;
         }
         vec3 p = sum - n * dot(n, sum);
-        return dot(p, p) > 1e-8 ? p : uvTangent;
+        return dot(p, p) > 1e-16 * dot(sum, sum) + 1e-30 ? p : uvTangent;
     }
     // 8, 9: the (cos, sin) image in uv (mm).
     vec2 c = texture(uFieldMap, (uvScene * uFieldParams.z - uFieldMapTransform.xy) * uFieldMapTransform.zw).rg;

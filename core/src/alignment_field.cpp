@@ -153,30 +153,24 @@ FieldSample evaluateField(const AlignmentField& f, const glm::dvec3& position, c
             return {axisOr(f.direction), degToRad(f.angleDeg + (f.angle2Deg - f.angleDeg) * w)};
         }
         case FieldKind::Swipe: {
-            // Segment directions weighted by a Gaussian of their distance relative to the
-            // nearest segment's: continuous, the nearest segment dominates beyond widthMm and
-            // the weights never all underflow far from the path.
-            const double sigma = f.widthMm / mmPerUnit, inv2 = 1.0 / (sigma * sigma);
-            // One pass (as the shader): weights relative to the nearest segment so far, the sum
-            // rescaled whenever a nearer one turns up.
+            // Segment directions weighted by (σ² / (σ² + d²))², d the distance to the segment and
+            // σ = widthMm: near the path the nearest segment dominates (weights fall as d⁻⁴),
+            // corners blend over about widthMm, the field is continuous, and the weights stay
+            // representable in float (the shader) until d reaches about 10⁹ σ. One pass, no exp.
+            const double sigma = f.widthMm / mmPerUnit, s2 = sigma * sigma;
             glm::dvec3 sum(0.0);
-            double dmin = std::numeric_limits<double>::infinity();
             const std::size_t segs = std::min<std::size_t>(f.path.size(), kMaxSwipePoints) - 1;
             for (std::size_t i = 0; i < segs; ++i) {
                 const glm::dvec3 a = f.path[i], d = f.path[i + 1] - a;
-                const double len2 = glm::dot(d, d);
-                if (len2 <= 0.0) continue;
+                const double len2 = std::max(glm::dot(d, d), 1e-30);
                 const double t = std::clamp(glm::dot(position - a, d) / len2, 0.0, 1.0);
                 const glm::dvec3 q = a + t * d - position;
-                const double d2 = glm::dot(q, q);
-                if (d2 < dmin) {
-                    sum *= std::isinf(dmin) ? 0.0 : std::exp(-(dmin - d2) * inv2);
-                    dmin = d2;
-                }
-                sum += std::exp(-(d2 - dmin) * inv2) * d / std::sqrt(len2);
+                const double w = s2 / (s2 + glm::dot(q, q));
+                sum += (w * w / std::sqrt(len2)) * d;
             }
             const glm::dvec3 p = project(sum);
-            return {glm::dot(p, p) > kDirEps2 ? p : uvTangent, 0.0};
+            // Undefined only where the weighted directions cancel (relative to their size).
+            return {glm::dot(p, p) > 1e-16 * glm::dot(sum, sum) + 1e-30 ? p : uvTangent, 0.0};
         }
         case FieldKind::AngleMap:
         case FieldKind::DirectionMap: {

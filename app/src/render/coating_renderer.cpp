@@ -417,7 +417,7 @@ struct CoatingRenderer::Impl {
         gl.Uniform1i(uniform(p, "uFieldPathCount"), count);
         gl.Uniform3fv(uniform(p, "uFieldPath"), kMaxSwipePoints, path.data());
         const double sigma = f->widthMm / mmPerUnit;
-        gl.Uniform1f(uniform(p, "uFieldSigma2"), static_cast<float>(1.0 / (sigma * sigma)));
+        gl.Uniform1f(uniform(p, "uFieldSigma2"), static_cast<float>(sigma * sigma));
         gl.Uniform4f(uniform(p, "uFieldMapTransform"), static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
                      static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y));
         gl.Uniform1f(uniform(p, "uFieldUvScale"), static_cast<float>(uvScale));

@@ -50,7 +50,7 @@ struct AlignmentField {
     double transitionMm = 1.0;              // Stripes: width of the smooth turn between two stripes
     double twistDegPerMm = 0.0;             // Swirl: extra turn per millimetre of radius
     std::vector<glm::dvec3> path;           // Swipe: 2..kMaxSwipePoints points, scene units
-    double widthMm = 20.0;                  // Swipe: softening radius of the segment weights
+    double widthMm = 20.0;                  // Swipe: σ of the segment weights (σ² / (σ² + d²))²
     // AngleMap / DirectionMap: the file (as given), and the image it decodes to: two channels,
     // (cos, sin) of the angle from the uv tangent, so that bilinear filtering interpolates
     // directions and angles wrap correctly (the GL renderer uploads this image as it is).
