@@ -4,6 +4,7 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/surface_coating.vert
   ${PROJECT_SOURCE_DIR}/shaders/surface_coating.frag
   ${PROJECT_SOURCE_DIR}/shaders/common_shading.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/common_alignment.glsl
   ${PROJECT_SOURCE_DIR}/shaders/bench_floor.frag
   ${PROJECT_SOURCE_DIR}/shaders/present_display.vert
   ${PROJECT_SOURCE_DIR}/shaders/present_display.frag
@@ -50,6 +51,7 @@ add_executable(anicoat
   src/cli/demo_metrics.cpp
   src/cli/demo_runner.cpp
   src/cli/report_html.cpp
+  src/cli/video_writer.cpp
 )
 target_include_directories(anicoat PRIVATE src)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11
@@ -77,6 +79,7 @@ add_library(anicoat_view
 )
 target_include_directories(anicoat_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/view)
 target_link_libraries(anicoat_view PUBLIC anicoat_render anicoat_core PRIVATE anicoat_fit anicoat_warnings)
-add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp src/view/environment_panel.cpp)
+add_executable(anicoat-view src/view/main.cpp src/view/viewer_app.cpp src/view/environment_panel.cpp
+  src/view/alignment_panel.cpp)
 target_link_libraries(anicoat-view PRIVATE anicoat_view PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::OpenGL
   CLI11::CLI11 ${CMAKE_DL_LIBS} anicoat_warnings)

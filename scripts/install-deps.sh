@@ -13,6 +13,7 @@ packages=(
   libosmesa6-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
   xvfb xauth libx11-dev
   blender-data
+  ffmpeg chromium libfreetype-dev fonts-dejavu-core
 )
 
 missing=()

@@ -8,6 +8,7 @@
 
 #include "common_shading.glsl"
 #include "environment_lighting.glsl"
+#include "common_alignment.glsl"
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -100,7 +101,7 @@ void main() {
     float rho = max(length(dx), length(dy));
     float lod = rho > 1.0 ? log2(rho) : 0.0;
 
-    mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
+    mat3 frame = alignmentFrame(vPosition, vNormal, vTangent, vUv, uAxisMode, uAxisDirection, uAlignment);
     vec3 wo = normalize(uEye - vPosition);
     vec3 woL = wo * frame;  // (t·ω, b·ω, n·ω)
     vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;

@@ -8,6 +8,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/common.hpp>
 
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/averaging.h"
@@ -69,6 +70,7 @@ void ShadingSettings::validate() const {
     if (backgroundMode != BackgroundMode::Colour && !environment)
         throw ValueError("background env/blur needs an environment");
     if (coat.enabled && !environment) throw ValueError("the clear coat reflects an environment; none is set");
+    if (field) field->validate();
 }
 
 const char* toneCurveName(ToneCurve c) {

@@ -13,6 +13,7 @@ anicoat_test(anicoat_core_tests
   test_framework_fidelity.cpp
   test_mesh.cpp
   test_shading.cpp
+  test_alignment_field.cpp
   test_gltf.cpp
   test_environment.cpp
   LIBS anicoat_core

@@ -26,6 +26,7 @@
 #include "anicoat/core/plot.h"
 #include "slice_plots.h"
 #include "environment_panel.h"
+#include "alignment_panel.h"
 #include "view_script.h"
 #include "viewer_session.h"
 
@@ -135,6 +136,7 @@ private:
     std::filesystem::path m_recentFile;
     std::string m_folderField;
     std::string m_gltfField;
+    AlignmentPanel m_alignmentPanel;
     std::string m_paramsField = "params.json";
     std::string m_shotField = "anicoat-view.png";
     std::deque<std::string> m_drops;
@@ -481,8 +483,9 @@ void ViewerApp::handleInput() {
                 auto& light = m_session->settings().light;
                 light.position = orbitPoint(light.position, m_session->camera().target(), -0.3 * dx, 0.3 * dy);
             } else if (left) {
-                // alt+drag turns the environment instead (environment_panel.cpp).
-                if (!ImGui::GetIO().KeyAlt) m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
+                // alt+drag turns the environment instead (environment_panel.cpp), ctrl+drag moves the
+                // alignment field's centre (alignment_panel.cpp).
+                if (!ImGui::GetIO().KeyAlt && !ImGui::GetIO().KeyCtrl) m_session->camera().orbit(-0.3 * dx, 0.3 * dy);
             } else {
                 m_session->camera().pan(dx / viewH, dy / viewH);
             }
@@ -911,6 +914,9 @@ void ViewerApp::drawPanel() {
     // Environment lighting (environment_panel.cpp) and the alignment field (alignment_panel.cpp)
     // each add one collapsing section here, with one call each, between the scene and the files.
     if (m_environment.draw(s.settings(), s.mesh(), s.toneCurve, m_dragging || ImGui::IsAnyItemActive(), m_error))
+        m_dirty = true;
+    if (m_alignmentPanel.draw(s.settings(), s.mesh(), s.renderer().settings().camera, m_layout.view.x, m_layout.view.y,
+                              static_cast<int>(m_layout.view.w), static_cast<int>(m_layout.view.h)))
         m_dirty = true;
 
     if (ImGui::CollapsingHeader("Files")) {

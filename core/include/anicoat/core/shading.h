@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,8 @@ struct PointLight {
     double intensity = 30.0;
     void validate() const;
 };
+
+struct AlignmentField;  // alignment_field.h
 
 enum class AnisotropyAxis {
     UvTangent,       // the mesh's tangent (∂P/∂u)
@@ -105,6 +108,9 @@ struct ShadingSettings {
     ClearCoat coat;
     BackgroundMode backgroundMode = BackgroundMode::Colour;
     GroundPlane ground;
+    // An alignment field (alignment_field.h) replaces axis / axisDirection when set; alignmentDeg
+    // is added to its rotation. Shared and immutable, so copies of the settings stay cheap.
+    std::shared_ptr<const AlignmentField> field;
     void validate() const;
 };
 
