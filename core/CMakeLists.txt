@@ -8,6 +8,7 @@ add_library(anicoat_core
   src/coating.cpp
   src/compare.cpp
   src/composition.cpp
+  src/car_model.cpp
   src/cpu_render.cpp
   src/dataset.cpp
   src/error.cpp
@@ -23,6 +24,7 @@ add_library(anicoat_core
   src/plot.cpp
   src/mesh.cpp
   src/shading.cpp
+  src/simple_material.cpp
   src/shift_table.cpp
   src/synth.cpp
   src/synth_optics.cpp

@@ -10,6 +10,7 @@
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/parallel.h"
+#include "anicoat/core/simple_material.h"
 
 namespace anicoat {
 
@@ -222,6 +223,10 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& s, const 
         return glm::dvec2(mesh.uvs[mesh.indices[t]]) * w.x + glm::dvec2(mesh.uvs[mesh.indices[t + 1]]) * w.y +
                glm::dvec2(mesh.uvs[mesh.indices[t + 2]]) * w.z;
     };
+    // Material per triangle (mesh.h MeshPart): the coating or a simple material.
+    std::vector<int> triMaterial(mesh.triangleCount(), MeshPart::kCoatingMaterial);
+    for (const MeshPart& part : mesh.parts)
+        std::fill_n(triMaterial.begin() + part.firstIndex / 3, part.indexCount / 3, part.material);
     Image out(width, height, 3);
     if (coverage) coverage->assign(n, 0);
     const double tileScale = s.metresPerUnit * mesh.uvScale / (data.tileSizeMm() * 1e-3);
@@ -242,6 +247,21 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& s, const 
                 const glm::dvec3 tt = glm::dvec3(glm::vec3(mesh.tangents[i0])) * w.x +
                                       glm::dvec3(glm::vec3(mesh.tangents[i1])) * w.y +
                                       glm::dvec3(glm::vec3(mesh.tangents[i2])) * w.z;
+                const int material = triMaterial[t / 3];
+                if (material != MeshPart::kCoatingMaterial) {
+                    // A simple material (surface_simple.frag): its BRDF · cosθi · I / r².
+                    const glm::dvec3 nu = glm::normalize(nn);
+                    const glm::dvec3 toLight = s.light.position - p;
+                    const double r2 = glm::dot(toLight, toLight);
+                    const glm::dvec3 wi = toLight / std::sqrt(r2), wo = glm::normalize(s.camera.eye - p);
+                    const glm::dvec3 f = simpleMaterialBrdf(mesh.materials[static_cast<std::size_t>(material)], nu, wi, wo);
+                    c = f * (std::max(glm::dot(nu, wi), 0.0) * s.light.intensity / r2);
+                    if (coverage) (*coverage)[k] = 1;
+                    out.at(x, y, 0) = static_cast<float>(c.x);
+                    out.at(x, y, 1) = static_cast<float>(c.y);
+                    out.at(x, y, 2) = static_cast<float>(c.z);
+                    continue;
+                }
                 const glm::dvec2 uv = uvAt(t, w);
                 const glm::dvec2 dx = (uvAt(t, bary(t, x + 1.5, y + 0.5)) - uv) * tileScale * texel;
                 const glm::dvec2 dy = (uvAt(t, bary(t, x + 0.5, y + 1.5)) - uv) * tileScale * texel;

@@ -3,10 +3,12 @@
 // limit and a visited set (cycles), file system access is confined to the file's folder and
 // images are never decoded: a broken or hostile file gives FormatError, never a crash.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 
 #include <glm/geometric.hpp>
@@ -239,6 +241,45 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
     Mesh out;
     out.name = path.stem().string();
 
+    // Materials: primitives whose material is named like the paint ("paint", "coating", "body",
+    // case-insensitive) or that have none get the coating; the others a simple material from
+    // their metallic-roughness factors. A file without any paint-named material is coating
+    // everywhere (it says nothing about which surfaces are paint).
+    auto isPaintName = [](std::string n) {
+        std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        return n.rfind("paint", 0) == 0 || n.rfind("coating", 0) == 0 || n.rfind("body", 0) == 0;
+    };
+    bool anyPaint = false;
+    for (const auto& mat : model.materials) anyPaint = anyPaint || isPaintName(mat.name);
+    std::vector<int> materialOf(model.materials.size(), MeshPart::kCoatingMaterial);
+    std::vector<int> partMaterials;  // per primitive added
+    if (anyPaint)
+        for (std::size_t i = 0; i < model.materials.size(); ++i) {
+            const auto& mat = model.materials[i];
+            if (isPaintName(mat.name)) continue;
+            const auto& pbr = mat.pbrMetallicRoughness;
+            SimpleMaterial sm;
+            sm.name = mat.name;
+            if (pbr.baseColorFactor.size() >= 3)
+                sm.baseColor = glm::clamp(glm::vec3(static_cast<float>(pbr.baseColorFactor[0]),
+                                                    static_cast<float>(pbr.baseColorFactor[1]),
+                                                    static_cast<float>(pbr.baseColorFactor[2])),
+                                          0.0f, 1.0f);
+            sm.metallic = std::clamp(static_cast<float>(pbr.metallicFactor), 0.0f, 1.0f);
+            sm.roughness = std::clamp(static_cast<float>(pbr.roughnessFactor), 0.0f, 1.0f);
+            if (!std::isfinite(sm.metallic) || !std::isfinite(sm.roughness) || !std::isfinite(sm.baseColor.x) ||
+                !std::isfinite(sm.baseColor.y) || !std::isfinite(sm.baseColor.z))
+                reader.fail("material '" + mat.name + "' has a non-finite factor");
+            materialOf[i] = static_cast<int>(out.materials.size());
+            out.materials.push_back(sm);
+        }
+    std::vector<std::uint32_t> primitiveIndexEnd;
+    // POSITION accessors used by more than one primitive (saveGltf's parts share one).
+    std::map<int, int> positionUses;
+    for (const auto& mesh : model.meshes)
+        for (const auto& prim : mesh.primitives)
+            if (const auto it = prim.attributes.find("POSITION"); it != prim.attributes.end()) ++positionUses[it->second];
+
     auto addPrimitive = [&](const tinygltf::Primitive& prim, const glm::dmat4& m) {
         if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) return;  // points and lines carry no surface
         const auto pos = prim.attributes.find("POSITION");
@@ -281,15 +322,6 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
         }
         if (!uvs.empty()) {
             for (std::size_t i = 0; i < n; ++i) p.uvs.emplace_back(uvs[2 * i], uvs[2 * i + 1]);
-        } else {
-            // No uvs: a planar projection on the two widest axes, in scene units.
-            const Bounds b = meshBounds(p);
-            const glm::dvec3 e = b.extent();
-            int drop = 0;
-            if (e.y < e[drop]) drop = 1;
-            if (e.z < e[drop]) drop = 2;
-            const int a0 = drop == 0 ? 1 : 0, a1 = drop == 2 ? 1 : 2;
-            for (const auto& q : p.positions) p.uvs.emplace_back(q[a0], q[a1]);
         }
         // Bring this primitive's uvs to scene units so that one scale serves the whole mesh;
         // files written by anicoat (saveGltf) already hold scene units.
@@ -297,7 +329,14 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
             const float k = static_cast<float>(estimateUvScale(p));
             for (auto& uv : p.uvs) uv *= k;
         }
-        if (!tangents.empty()) {
+        if (uvs.empty()) {
+            // No uvs: per-face box projection in scene units (mesh.h boxProjectUvs); it splits
+            // vertices where the projection axis changes and makes its own tangents (a file's
+            // tangents belong to uvs it does not have).
+            boxProjectUvs(p);
+            if (out.positions.size() + p.positions.size() > options.maxVertices)
+                reader.fail("more than " + std::to_string(options.maxVertices) + " vertices");
+        } else if (!tangents.empty()) {
             for (std::size_t i = 0; i < n; ++i) {
                 glm::dvec3 t = glm::dmat3(m) * glm::dvec3(tangents[4 * i], tangents[4 * i + 1], tangents[4 * i + 2]);
                 const double len = glm::length(t);
@@ -307,12 +346,36 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
         } else {
             generateTangents(p);
         }
+        // Only the vertices this primitive uses where primitives share one vertex accessor
+        // (saveGltf's parts do), which would otherwise be appended once per primitive.
+        if (positionUses[pos->second] > 1) {
+            std::vector<std::uint32_t> remap(p.positions.size(), UINT32_MAX);
+            Mesh c;
+            for (auto& i : p.indices) {
+                if (remap[i] == UINT32_MAX) {
+                    remap[i] = static_cast<std::uint32_t>(c.positions.size());
+                    c.positions.push_back(p.positions[i]);
+                    c.normals.push_back(p.normals[i]);
+                    c.uvs.push_back(p.uvs[i]);
+                    c.tangents.push_back(p.tangents[i]);
+                }
+                i = remap[i];
+            }
+            p.positions = std::move(c.positions);
+            p.normals = std::move(c.normals);
+            p.uvs = std::move(c.uvs);
+            p.tangents = std::move(c.tangents);
+        }
         const auto offset = static_cast<std::uint32_t>(out.positions.size());
         out.positions.insert(out.positions.end(), p.positions.begin(), p.positions.end());
         out.normals.insert(out.normals.end(), p.normals.begin(), p.normals.end());
         out.uvs.insert(out.uvs.end(), p.uvs.begin(), p.uvs.end());
         out.tangents.insert(out.tangents.end(), p.tangents.begin(), p.tangents.end());
         for (auto i : p.indices) out.indices.push_back(i + offset);
+        partMaterials.push_back(prim.material >= 0 && static_cast<std::size_t>(prim.material) < materialOf.size()
+                                    ? materialOf[static_cast<std::size_t>(prim.material)]
+                                    : MeshPart::kCoatingMaterial);
+        primitiveIndexEnd.push_back(static_cast<std::uint32_t>(out.indices.size()));
     };
 
     std::set<int> visiting;
@@ -348,6 +411,22 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
     }
     for (int r : roots) visit(r, glm::dmat4(1.0), 0);
     if (out.indices.empty()) reader.fail("no triangles in the scene");
+    if (!out.materials.empty()) {
+        // Consecutive primitives of one material form one part.
+        std::uint32_t begin = 0;
+        for (std::size_t k = 0; k < partMaterials.size(); ++k) {
+            const std::uint32_t end = primitiveIndexEnd[k];
+            if (end == begin) continue;
+            const int mat = partMaterials[k];
+            if (!out.parts.empty() && out.parts.back().material == mat) {
+                out.parts.back().indexCount += end - begin;
+            } else {
+                out.parts.push_back({begin, end - begin, mat,
+                                     mat == MeshPart::kCoatingMaterial ? "paint" : out.materials[static_cast<std::size_t>(mat)].name});
+            }
+            begin = end;
+        }
+    }
     out.uvScale = 1.0;
     out.validate();
     return out;
@@ -387,11 +466,30 @@ void saveGltf(const Mesh& mesh, const std::filesystem::path& path) {
     j["scene"] = 0;
     j["scenes"] = json::array({{{"nodes", {0}}}});
     j["nodes"] = json::array({{{"mesh", 0}, {"name", mesh.name}}});
-    j["meshes"] = json::array({{{"name", mesh.name},
-                                {"primitives",
-                                 json::array({{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 2}, {"TANGENT", 3}}},
-                                               {"indices", 4},
-                                               {"mode", 4}}})}}});
+    // One primitive per part, each with its own index accessor over the shared index view;
+    // the coating parts refer to a material named "paint" (loadGltf's convention).
+    std::vector<MeshPart> parts = mesh.parts;
+    if (parts.empty()) parts.push_back({0, static_cast<std::uint32_t>(mesh.indices.size()), MeshPart::kCoatingMaterial, "paint"});
+    json primitives = json::array(), materials = json::array();
+    const bool withMaterials = !mesh.parts.empty();
+    if (withMaterials) {
+        materials.push_back({{"name", "paint"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}}}});
+        for (const SimpleMaterial& m : mesh.materials)
+            materials.push_back({{"name", m.name},
+                                 {"pbrMetallicRoughness",
+                                  {{"baseColorFactor", {m.baseColor.x, m.baseColor.y, m.baseColor.z, 1.0}},
+                                   {"metallicFactor", m.metallic},
+                                   {"roughnessFactor", m.roughness}}}});
+    }
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+        json prim = {{"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 2}, {"TANGENT", 3}}},
+                     {"indices", 4 + k},
+                     {"mode", 4}};
+        if (withMaterials) prim["material"] = parts[k].material + 1;
+        primitives.push_back(prim);
+    }
+    j["meshes"] = json::array({{{"name", mesh.name}, {"primitives", primitives}}});
+    if (withMaterials) j["materials"] = materials;
     j["buffers"] = json::array({{{"uri", binName}, {"byteLength", bin.size()}}});
     const std::size_t sizes[] = {n * 12, n * 12, n * 8, n * 16, mesh.indices.size() * 4};
     json views = json::array();
@@ -401,14 +499,17 @@ void saveGltf(const Mesh& mesh, const std::filesystem::path& path) {
         views.push_back(v);
     }
     j["bufferViews"] = views;
-    j["accessors"] = json::array({
+    json accessors = json::array({
         {{"bufferView", 0}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"},
          {"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}},
         {{"bufferView", 1}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}},
         {{"bufferView", 2}, {"componentType", 5126}, {"count", n}, {"type", "VEC2"}},
         {{"bufferView", 3}, {"componentType", 5126}, {"count", n}, {"type", "VEC4"}},
-        {{"bufferView", 4}, {"componentType", 5125}, {"count", mesh.indices.size()}, {"type", "SCALAR"}},
     });
+    for (const MeshPart& part : parts)
+        accessors.push_back({{"bufferView", 4}, {"byteOffset", std::size_t{part.firstIndex} * 4}, {"componentType", 5125},
+                             {"count", part.indexCount}, {"type", "SCALAR"}});
+    j["accessors"] = accessors;
     auto writeAtomic = [](const std::filesystem::path& p, const void* data, std::size_t bytes) {
         const auto tmp = p.string() + ".tmp";
         {

@@ -39,6 +39,19 @@ void Mesh::validate() const {
             throw FormatError(what + ": vertex " + std::to_string(i) + " holds a non-finite value");
     }
     if (!(uvScale > 0.0) || !std::isfinite(uvScale)) throw FormatError(what + ": uvScale must be positive");
+    std::size_t next = 0;
+    for (const MeshPart& p : parts) {
+        if (p.firstIndex != next || p.indexCount % 3 != 0 || p.indexCount == 0)
+            throw FormatError(what + ": part '" + p.name + "' does not continue the previous one with whole triangles");
+        if (p.material != MeshPart::kCoatingMaterial &&
+            (p.material < 0 || static_cast<std::size_t>(p.material) >= materials.size()))
+            throw FormatError(what + ": part '" + p.name + "' refers to material " + std::to_string(p.material) +
+                              " of " + std::to_string(materials.size()));
+        next += p.indexCount;
+    }
+    if (!parts.empty() && next != indices.size())
+        throw FormatError(what + ": the parts cover " + std::to_string(next) + " of " + std::to_string(indices.size()) +
+                          " indices");
 }
 
 Bounds meshBounds(const Mesh& mesh) {
@@ -79,89 +92,6 @@ Mesh makeUvSphere(double radius, int longitudeSegments, int latitudeSegments) {
             if (j != nv - 1) m.indices.insert(m.indices.end(), {b, c, d});
         }
     }
-    return m;
-}
-
-namespace {
-
-double smoothstep(double a, double b, double x) {
-    const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
-    return t * t * (3.0 - 2.0 * t);
-}
-
-// A point of the car body at length parameter s ∈ [0, 1] and section angle t ∈ [0, 2π).
-glm::dvec3 carPoint(double s, double t) {
-    constexpr double kLength = 4.4, kHalfWidth = 0.9, kBottom = 0.3;
-    const double x = -0.5 * kLength * std::cos(kPi * s);  // denser rings at both ends
-    const double r = std::fabs(2.0 * x / kLength);
-    // Ends close like a superellipsoid: the section shrinks to a point at x = ±L/2.
-    const double close = std::pow(std::max(0.0, 1.0 - std::pow(r, 3.0)), 1.0 / 3.0);
-    // Beltline 1.0 m, a cabin rising to 1.45 m between the windscreen and the rear window,
-    // a slightly lower hood at the front.
-    const double cabin = smoothstep(0.75, 0.2, x) * smoothstep(-1.55, -0.85, x);
-    const double hood = 0.08 * smoothstep(0.6, 2.2, x);
-    const double top = 1.0 - hood + 0.45 * cabin;
-    const double yc = 0.5 * (top + kBottom), h = 0.5 * (top - kBottom) * close;
-    const double w = kHalfWidth * close * (1.0 - 0.12 * cabin * std::max(0.0, std::sin(t)));
-    // Superellipse exponent 2/4: boxy sides with rounded edges.
-    auto sp = [](double v) { return std::copysign(std::pow(std::fabs(v), 0.5), v); };
-    return {x, yc + h * sp(std::sin(t)), w * sp(std::cos(t))};
-}
-
-}  // namespace
-
-Mesh makeCarBody(int ns, int nt) {
-    if (ns < 8 || nt < 8) throw ValueError("car body needs at least 8 x 8 segments");
-    Mesh m;
-    m.name = "car";
-    // Arc length around each section for v, along the top line for u.
-    std::vector<double> uAlong(ns + 1, 0.0);
-    for (int i = 1; i <= ns; ++i)
-        uAlong[i] = uAlong[i - 1] + glm::length(carPoint(double(i) / ns, kPi / 2) - carPoint(double(i - 1) / ns, kPi / 2));
-    for (int i = 0; i <= ns; ++i) {
-        const double s = double(i) / ns;
-        double v = 0.0;
-        glm::dvec3 prev = carPoint(s, 0.0);
-        for (int j = 0; j <= nt; ++j) {
-            const double t = 2.0 * kPi * j / nt;
-            const glm::dvec3 p = carPoint(s, t);
-            v += glm::length(p - prev);
-            prev = p;
-            // Central differences of the parametric surface: smooth across the t seam.
-            const double hs = 1e-4, ht = 1e-4;
-            const glm::dvec3 ds = carPoint(std::min(1.0, s + hs), t) - carPoint(std::max(0.0, s - hs), t);
-            const glm::dvec3 dt = carPoint(s, t + ht) - carPoint(s, t - ht);
-            glm::dvec3 n = glm::cross(ds, dt);
-            if (glm::length(n) < 1e-12) n = glm::dvec3(i == 0 ? -1.0 : 1.0, 0.0, 0.0);  // the end points
-            n = glm::normalize(n);
-            // Outward: away from the section centre.
-            const glm::dvec3 c{p.x, carPoint(s, kPi / 2).y * 0.5 + carPoint(s, 3 * kPi / 2).y * 0.5, 0.0};
-            if (glm::dot(n, p - c) < 0.0 && glm::length(p - c) > 1e-9) n = -n;
-            glm::dvec3 tan = ds - n * glm::dot(n, ds);
-            if (glm::length(tan) < 1e-12) tan = glm::cross(n, glm::dvec3(0, 1, 0));
-            if (glm::length(tan) < 1e-12) tan = glm::dvec3(0, 0, 1);
-            tan = glm::normalize(tan);
-            m.positions.emplace_back(p);
-            m.normals.emplace_back(n);
-            m.uvs.emplace_back(uAlong[i], v);
-            const double hand = glm::dot(glm::cross(n, tan), dt) < 0.0 ? -1.0 : 1.0;
-            m.tangents.emplace_back(glm::vec3(tan), static_cast<float>(hand));
-        }
-    }
-    for (int i = 0; i < ns; ++i)
-        for (int j = 0; j < nt; ++j) {
-            const std::uint32_t a = i * (nt + 1) + j, b = a + 1, c = a + (nt + 1), d = c + 1;
-            // Orient each triangle so that its face normal agrees with the vertex normals.
-            auto tri = [&](std::uint32_t p0, std::uint32_t p1, std::uint32_t p2) {
-                const glm::vec3 f = glm::cross(m.positions[p1] - m.positions[p0], m.positions[p2] - m.positions[p0]);
-                if (glm::length(f) < 1e-14f) return;  // degenerate at the closed ends
-                const glm::vec3 nn = m.normals[p0] + m.normals[p1] + m.normals[p2];
-                if (glm::dot(f, nn) >= 0.0f) m.indices.insert(m.indices.end(), {p0, p1, p2});
-                else m.indices.insert(m.indices.end(), {p0, p2, p1});
-            };
-            tri(a, c, b);
-            tri(b, c, d);
-        }
     return m;
 }
 
@@ -208,6 +138,82 @@ void generateTangents(Mesh& mesh) {
         const float w = glm::dot(glm::cross(nn, t), bit[i]) < 0.0f ? -1.0f : 1.0f;
         mesh.tangents[i] = glm::vec4(t, w);
     }
+}
+
+void boxProjectUvs(Mesh& mesh) {
+    if (mesh.normals.size() != mesh.positions.size()) generateNormals(mesh);
+    // One copy of a vertex per projection axis that uses it.
+    std::vector<std::uint32_t> copy(mesh.positions.size() * 3, UINT32_MAX);
+    std::vector<glm::vec3> pos, nor;
+    std::vector<glm::vec2> uv;
+    pos.reserve(mesh.positions.size());
+    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        const glm::vec3 a = mesh.positions[mesh.indices[t]], b = mesh.positions[mesh.indices[t + 1]],
+                        c = mesh.positions[mesh.indices[t + 2]];
+        const glm::vec3 f = glm::abs(glm::cross(b - a, c - a));
+        const int axis = f.x >= f.y && f.x >= f.z ? 0 : f.y >= f.z ? 1 : 2;
+        // The two other axes, in an order that keeps the projection right-handed about +axis.
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t i = mesh.indices[t + k];
+            std::uint32_t& c3 = copy[static_cast<std::size_t>(i) * 3 + axis];
+            if (c3 == UINT32_MAX) {
+                c3 = static_cast<std::uint32_t>(pos.size());
+                pos.push_back(mesh.positions[i]);
+                nor.push_back(mesh.normals[i]);
+                uv.emplace_back(mesh.positions[i][u], mesh.positions[i][v]);
+            }
+            mesh.indices[t + k] = c3;
+        }
+    }
+    mesh.positions = std::move(pos);
+    mesh.normals = std::move(nor);
+    mesh.uvs = std::move(uv);
+    mesh.uvScale = 1.0;
+    generateTangents(mesh);
+}
+
+Mesh makeSpeedShape(int nx, int nz) {
+    if (nx < 4 || nz < 4) throw ValueError("speed shape needs at least 4 x 4 segments");
+    // A patch of a torus-like double curvature: radius Rx along x, Rz along z (convex, +y up).
+    constexpr double kRx = 0.55, kRz = 1.1, kHalfX = 0.3, kHalfZ = 0.15;
+    Mesh m;
+    m.name = "panel";
+    const double ax = kHalfX / kRx, az = kHalfZ / kRz;  // half angles
+    auto point = [&](double a, double b) {
+        // Rotate by a about z (curvature along x, radius kRx) on a circle of radius kRz about x.
+        const glm::dvec3 onZ{0.0, kRz * std::cos(b) - (kRz - kRx), kRz * std::sin(b)};
+        const double r = onZ.y;  // distance from the x-curvature centre (at y = 0 before the shift)
+        return glm::dvec3(r * std::sin(a), r * std::cos(a), onZ.z);
+    };
+    double ymin = 1e9;
+    for (int i = 0; i <= nx; ++i)
+        for (int j = 0; j <= nz; ++j) ymin = std::min(ymin, point(-ax + 2 * ax * i / nx, -az + 2 * az * j / nz).y);
+    for (int j = 0; j <= nz; ++j) {
+        const double b = -az + 2.0 * az * j / nz;
+        for (int i = 0; i <= nx; ++i) {
+            const double a = -ax + 2.0 * ax * i / nx;
+            const glm::dvec3 p = point(a, b);
+            const double h = 1e-5;
+            const glm::dvec3 da = point(a + h, b) - point(a - h, b), db = point(a, b + h) - point(a, b - h);
+            glm::dvec3 n = glm::normalize(glm::cross(db, da));
+            if (n.y < 0) n = -n;
+            m.positions.emplace_back(p - glm::dvec3(0.0, ymin, 0.0));
+            m.normals.emplace_back(n);
+            // Arc lengths: along x on this row's circle (radius kRz cos b − (kRz − kRx)), along z
+            // on the kRz circle.
+            m.uvs.emplace_back(a * (kRz * std::cos(b) - (kRz - kRx)), b * kRz);
+            const glm::dvec3 t = glm::normalize(da);
+            m.tangents.emplace_back(glm::vec3(t), glm::dot(glm::cross(n, t), db) < 0.0 ? -1.0f : 1.0f);
+        }
+    }
+    for (int j = 0; j < nz; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const std::uint32_t a = j * (nx + 1) + i, b = a + 1, c = a + (nx + 1), d = c + 1;
+            // Counter-clockwise seen from +y: (x, z) → a, c, b has normal +y.
+            m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+        }
+    return m;
 }
 
 double estimateUvScale(const Mesh& mesh) {

@@ -75,13 +75,64 @@ TEST_CASE("glTF round trip keeps positions, normals, uvs and tangents", "[gltf]"
     CHECK(back.uvScale == 1.0);
 }
 
-TEST_CASE("The committed car model loads and is small", "[gltf]") {
+TEST_CASE("The committed car model is makeCarBody's, with its parts and materials", "[gltf]") {
     const std::filesystem::path car = std::filesystem::path(ANICOAT_SOURCE_DIR) / "models" / "car.gltf";
     const Mesh m = loadGltf(car);
-    CHECK(m.triangleCount() > 10000);
-    CHECK(meshBounds(m).extent().x == Approx(4.4).epsilon(0.01));
+    const Mesh made = makeCarBody();
+    // Regenerated whenever car_model.cpp changes (anicoat-make-car models/car.gltf).
+    // The same triangles (vertices on part boundaries load once per part).
+    REQUIRE(m.triangleCount() == made.triangleCount());
+    CHECK(m.vertexCount() < made.vertexCount() * 11 / 10);
+    for (std::size_t k = 0; k < m.indices.size(); k += 97)
+        REQUIRE(glm::length(m.positions[m.indices[k]] - made.positions[made.indices[k]]) < 1e-6f);
+    CHECK(meshBounds(m).extent().x == Approx(4.5).epsilon(0.02));
+    REQUIRE(m.parts.size() == made.parts.size());
+    for (std::size_t k = 0; k < m.parts.size(); ++k) {
+        CHECK(m.parts[k].name == made.parts[k].name);
+        CHECK(m.parts[k].material == made.parts[k].material);
+        CHECK(m.parts[k].indexCount == made.parts[k].indexCount);
+    }
+    REQUIRE(m.materials.size() == made.materials.size());
+    for (std::size_t k = 0; k < m.materials.size(); ++k) {
+        CHECK(m.materials[k].name == made.materials[k].name);
+        CHECK(glm::length(m.materials[k].baseColor - made.materials[k].baseColor) < 1e-6f);
+        CHECK(m.materials[k].roughness == Approx(made.materials[k].roughness));
+    }
+    // 150 k triangles with normals, uvs and tangents: a few MB (the old slab was 1.1 MB).
     const auto bytes = std::filesystem::file_size(car) + std::filesystem::file_size(car.parent_path() / "car.bin");
-    CHECK(bytes < 2u * 1024 * 1024);
+    CHECK(bytes < 8u * 1024 * 1024);
+}
+
+TEST_CASE("A box without TEXCOORD_0 gets non-zero uv area on every face", "[gltf]") {
+    test::TempDir dir("gltf");
+    // A unit cube, 8 shared corners, 12 triangles, no normals and no uvs.
+    float pos[24];
+    for (int k = 0; k < 8; ++k) {
+        pos[3 * k] = k & 1 ? 1.0f : 0.0f;
+        pos[3 * k + 1] = k & 2 ? 1.0f : 0.0f;
+        pos[3 * k + 2] = k & 4 ? 1.0f : 0.0f;
+    }
+    const std::uint16_t idx[36] = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                   2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+    std::vector<unsigned char> bin(96 + 72);
+    std::memcpy(bin.data(), pos, 96);
+    std::memcpy(bin.data() + 96, idx, 72);
+    json j = triangleGltf();
+    j["buffers"] = json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+    j["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 96}},
+                                    {{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 72}}});
+    j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 8}, {"type", "VEC3"},
+                                   {"min", {0, 0, 0}}, {"max", {1, 1, 1}}},
+                                  {{"bufferView", 1}, {"componentType", 5123}, {"count", 36}, {"type", "SCALAR"}}});
+    const Mesh m = loadGltf(write(dir, "cube.gltf", j.dump()));
+    REQUIRE(m.triangleCount() == 12);
+    for (std::size_t t = 0; t < m.indices.size(); t += 3) {
+        const glm::dvec2 d1 = m.uvs[m.indices[t + 1]] - m.uvs[m.indices[t]];
+        const glm::dvec2 d2 = m.uvs[m.indices[t + 2]] - m.uvs[m.indices[t]];
+        INFO("triangle " << t / 3);
+        CHECK(0.5 * std::fabs(d1.x * d2.y - d2.x * d1.y) == Approx(0.5));
+    }
+    CHECK(m.parts.empty());  // no materials: coating everywhere
 }
 
 TEST_CASE("glTF node transforms are applied and missing normals and tangents generated", "[gltf]") {

@@ -1,4 +1,5 @@
 // Meshes: the UV sphere, the car body, generated normals and tangents (mesh.h).
+#include <algorithm>
 #include <map>
 #include <tuple>
 
@@ -76,23 +77,130 @@ TEST_CASE("Generated tangents follow the uv gradient and normals the faces", "[m
     CHECK(estimateUvScale(twice) == Approx(2.0 * estimateUvScale(s)).epsilon(1e-4));
 }
 
-TEST_CASE("The car body is closed, smooth and car sized", "[mesh]") {
-    const Mesh car = makeCarBody(80, 48);
+namespace {
+
+struct TriangleStats {
+    double minArea = 1e30;    // m²
+    int flipped = 0;          // face normal against the mean of its vertex normals
+    int badTangents = 0;      // not unit, or not orthogonal to the normal
+};
+
+TriangleStats triangleStats(const Mesh& m, std::uint32_t first, std::uint32_t count) {
+    TriangleStats s;
+    for (std::size_t t = first; t < first + count; t += 3) {
+        const auto i0 = m.indices[t], i1 = m.indices[t + 1], i2 = m.indices[t + 2];
+        const glm::dvec3 f = glm::cross(glm::dvec3(m.positions[i1] - m.positions[i0]), glm::dvec3(m.positions[i2] - m.positions[i0]));
+        s.minArea = std::min(s.minArea, 0.5 * glm::length(f));
+        const glm::dvec3 nn = glm::dvec3(m.normals[i0] + m.normals[i1] + m.normals[i2]);
+        if (glm::dot(f, nn) <= 0.0) ++s.flipped;
+        for (auto i : {i0, i1, i2}) {
+            const glm::vec3 tt(m.tangents[i]);
+            if (std::fabs(glm::length(tt) - 1.0f) > 1e-3f || std::fabs(glm::dot(tt, m.normals[i])) > 1e-3f ||
+                std::fabs(m.tangents[i].w) != 1.0f)
+                ++s.badTangents;
+        }
+    }
+    return s;
+}
+
+Mesh partMesh(const Mesh& m, const std::string& name) {
+    Mesh out = m;
+    out.indices.clear();
+    out.parts.clear();
+    for (const auto& p : m.parts)
+        if (p.name == name) out.indices.insert(out.indices.end(), m.indices.begin() + p.firstIndex, m.indices.begin() + p.firstIndex + p.indexCount);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("The car is closed, car sized, on the ground, with its parts and sound triangles", "[mesh]") {
+    const Mesh car = makeCarBody();
     REQUIRE_NOTHROW(car.validate());
     const Bounds b = meshBounds(car);
-    CHECK(b.extent().x == Approx(4.4).epsilon(0.01));
-    CHECK(b.extent().z == Approx(1.8).epsilon(0.02));
-    CHECK(b.max.y == Approx(1.45).epsilon(0.02));
-    CHECK(closedSurface(car));
-    // Smooth: neighbouring normals along a section differ by less than 25°.
-    for (int j = 0; j < 48; ++j) {
-        const std::size_t a = 40 * 49 + j, c = a + 1;
-        REQUIRE(glm::dot(car.normals[a], car.normals[c]) > std::cos(degToRad(25.0)));
+    CHECK(b.extent().x == Approx(4.5).epsilon(0.02));
+    CHECK(b.extent().z == Approx(1.8).epsilon(0.03));
+    CHECK(b.max.y == Approx(1.42).epsilon(0.02));
+    CHECK(std::fabs(b.min.y) < 1e-3);  // the tyres stand on the ground plane y = 0
+    // Every part named, with its material; the paint is the coating.
+    std::map<std::string, int> parts;
+    for (const auto& p : car.parts) parts[p.name] = p.material;
+    for (const char* n : {"paint", "glass", "tyre", "rim", "headlight", "taillight", "trim"}) CHECK(parts.count(n) == 1);
+    CHECK(parts["paint"] == MeshPart::kCoatingMaterial);
+    // The body shell (paint, glass, lights, trim together) is closed, and so is every wheel
+    // part; no degenerate or flipped triangles; unit tangents orthogonal to the normals.
+    Mesh shell = car;
+    shell.indices.clear();
+    for (const auto& p : car.parts)
+        if (p.name != "tyre" && p.name != "rim")
+            shell.indices.insert(shell.indices.end(), car.indices.begin() + p.firstIndex, car.indices.begin() + p.firstIndex + p.indexCount);
+    CHECK(closedSurface(shell));
+    CHECK(closedSurface(partMesh(car, "tyre")));
+    CHECK(closedSurface(partMesh(car, "rim")));
+    const TriangleStats st = triangleStats(car, 0, static_cast<std::uint32_t>(car.indices.size()));
+    INFO("min triangle area " << st.minArea << " m², flipped " << st.flipped << ", bad tangents " << st.badTangents);
+    CHECK(st.minArea > 1e-8);
+    CHECK(st.flipped == 0);
+    CHECK(st.badTangents == 0);
+    // Uvs for flakes: in metres, and no triangle has a zero-area or strongly stretched uv map
+    // (uv area within 1 % .. 100 % of the 3D area: the box projection foreshortens by at most
+    // the cosine of the face to its axis, ≥ 1/√3 in the worst case).
+    double minRatio = 1e9, maxRatio = 0.0;
+    for (std::size_t t = 0; t < car.indices.size(); t += 3) {
+        const auto i0 = car.indices[t], i1 = car.indices[t + 1], i2 = car.indices[t + 2];
+        const double a3 = 0.5 * glm::length(glm::cross(glm::dvec3(car.positions[i1] - car.positions[i0]),
+                                                         glm::dvec3(car.positions[i2] - car.positions[i0])));
+        const glm::dvec2 d1 = car.uvs[i1] - car.uvs[i0], d2 = car.uvs[i2] - car.uvs[i0];
+        const double auv = 0.5 * std::fabs(d1.x * d2.y - d2.x * d1.y);
+        minRatio = std::min(minRatio, auv / a3);
+        maxRatio = std::max(maxRatio, auv / a3);
     }
-    // Normals point outwards (away from the length axis), tangents run along the length.
-    const std::size_t mid = 40 * 49 + 12;
-    CHECK(glm::dot(car.normals[mid], glm::vec3(0, car.positions[mid].y - 0.8f, car.positions[mid].z)) > 0);
-    CHECK(std::fabs(car.tangents[mid].x) > 0.9f);
+    INFO("uv area / 3D area: " << minRatio << " .. " << maxRatio);
+    CHECK(minRatio > 0.5);
+    CHECK(maxRatio < 1.0001);
+}
+
+TEST_CASE("The speed shape panel is curved in two directions and sound", "[mesh]") {
+    const Mesh p = makeSpeedShape();
+    REQUIRE_NOTHROW(p.validate());
+    const Bounds b = meshBounds(p);
+    // Arc lengths 0.6 and 0.3 m on radii 0.55 and 1.1 m: chords 2 R sin(L / 2R).
+    CHECK(b.extent().x == Approx(2 * 0.55 * std::sin(0.3 / 0.55)).epsilon(0.002));
+    CHECK(b.extent().z == Approx(2 * 1.1 * std::sin(0.15 / 1.1)).epsilon(0.002));
+    CHECK(std::fabs(b.min.y) < 1e-6);
+    // Convex up in both directions: the centre is the highest point, and the normals at the
+    // ends lean outwards along x and along z.
+    const std::size_t nx = 97, centre = 24 * nx + 48;
+    CHECK(p.positions[centre].y == Approx(b.max.y).epsilon(1e-4));
+    CHECK(p.normals[24 * nx + 0].x < -0.4f);
+    CHECK(p.normals[24 * nx + 96].x > 0.4f);
+    CHECK(p.normals[0 * nx + 48].z < -0.1f);
+    CHECK(p.normals[48 * nx + 48].z > 0.1f);
+    const TriangleStats st = triangleStats(p, 0, static_cast<std::uint32_t>(p.indices.size()));
+    CHECK(st.minArea > 1e-6);
+    CHECK(st.flipped == 0);
+    CHECK(st.badTangents == 0);
+    // Uv = arc lengths: the panel's uv area equals its surface area within 1 %.
+    CHECK(estimateUvScale(p) == Approx(1.0).epsilon(0.01));
+}
+
+TEST_CASE("Box projection gives every face of a box non-zero uv area", "[mesh]") {
+    // A unit cube with shared corner vertices (8 of them) and no uvs: a single planar
+    // projection gives two of its faces zero uv area.
+    Mesh cube;
+    cube.name = "cube";
+    for (int k = 0; k < 8; ++k) cube.positions.emplace_back(k & 1 ? 1.0f : 0.0f, k & 2 ? 1.0f : 0.0f, k & 4 ? 1.0f : 0.0f);
+    cube.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+    generateNormals(cube);
+    boxProjectUvs(cube);
+    REQUIRE_NOTHROW(cube.validate());
+    CHECK(cube.vertexCount() == 24);  // each corner once per face axis
+    for (std::size_t t = 0; t < cube.indices.size(); t += 3) {
+        const glm::dvec2 d1 = cube.uvs[cube.indices[t + 1]] - cube.uvs[cube.indices[t]];
+        const glm::dvec2 d2 = cube.uvs[cube.indices[t + 2]] - cube.uvs[cube.indices[t]];
+        CHECK(0.5 * std::fabs(d1.x * d2.y - d2.x * d1.y) == Approx(0.5));  // the face's own area
+    }
+    for (const auto& t : cube.tangents) CHECK(glm::length(glm::vec3(t)) == Approx(1.0f));
 }
 
 TEST_CASE("Mesh validation names what is wrong", "[mesh]") {

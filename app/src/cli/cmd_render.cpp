@@ -83,7 +83,9 @@ struct Session {
 };
 
 void applySceneArgs(const RenderArgs& a, Session& s) {
-    s.settings = defaultSettings(s.mesh);
+    int fw = 1, fh = 1;
+    parseSize(a.size, fw, fh);
+    s.settings = defaultSettings(s.mesh, static_cast<double>(fw) / fh);
     if (!a.camera.empty()) {
         const auto v = parseNumbers(a.camera, 10, "--camera eye,target,up,fov");
         s.settings.camera = Camera{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]}, v[9]};

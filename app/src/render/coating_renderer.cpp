@@ -53,8 +53,11 @@ struct CoatingRenderer::Impl {
     static constexpr int kVariants = 3;
     std::array<Program, kVariants> coating;
     Program floor;
+    Program simple;  // surface_simple.frag: the mesh's non-coating parts (mesh.h MeshPart)
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei indexCount = 0;
+    std::vector<MeshPart> parts;            // never empty once a mesh is set
+    std::vector<SimpleMaterial> materials;
     Bounds bounds;
     double uvScale = 1.0;
 
@@ -151,20 +154,23 @@ struct CoatingRenderer::Impl {
             {"ANICOAT_ONE_TILE_PER_LAYER"},
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS"}};
         std::array<Program, kVariants> c;
-        Program f, pr;
+        Program f, pr, sm;
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
             f = link("surface_coating.vert", "bench_floor.frag");
+            sm = link("surface_coating.vert", "surface_simple.frag");
             pr = link("present_display.vert", "present_display.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
             drop(f);
+            drop(sm);
             throw;
         }
         deletePrograms();
         coating = std::move(c);
         floor = std::move(f);
+        simple = std::move(sm);
         present = std::move(pr);
     }
 
@@ -176,6 +182,7 @@ struct CoatingRenderer::Impl {
     void deletePrograms() {
         for (Program& p : coating) drop(p);
         drop(floor);
+        drop(simple);
         drop(present);
     }
 
@@ -374,10 +381,39 @@ struct CoatingRenderer::Impl {
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
         }
         gl.BindVertexArray(vao);
-        gl.DrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
+        // The coating parts with the coating program (the floor benchmark draws everything).
+        for (const MeshPart& part : parts)
+            if (useFloor || part.material == MeshPart::kCoatingMaterial)
+                gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(part.indexCount), GL_UNSIGNED_INT,
+                                reinterpret_cast<void*>(std::size_t{part.firstIndex} * sizeof(std::uint32_t)));
+        if (!useFloor) drawSimpleParts(vp);
         gl.BindVertexArray(0);
         gl.UseProgram(0);
         checkGl("drawing");
+    }
+
+    // The non-coating parts, each with its simple material (surface_simple.frag).
+    void drawSimpleParts(const glm::mat4& vp) {
+        bool bound = false;
+        for (const MeshPart& part : parts) {
+            if (part.material == MeshPart::kCoatingMaterial) continue;
+            Program& p = simple;
+            if (!bound) {
+                gl.UseProgram(p.id);
+                gl.UniformMatrix4fv(uniform(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+                const glm::vec3 eye(settings.camera.eye), light(settings.light.position);
+                gl.Uniform3f(uniform(p, "uEye"), eye.x, eye.y, eye.z);
+                gl.Uniform3f(uniform(p, "uLightPos"), light.x, light.y, light.z);
+                gl.Uniform1f(uniform(p, "uLightIntensity"), static_cast<float>(settings.light.intensity));
+                bound = true;
+            }
+            const SimpleMaterial& m = materials[static_cast<std::size_t>(part.material)];
+            gl.Uniform3f(uniform(p, "uBaseColor"), m.baseColor.x, m.baseColor.y, m.baseColor.z);
+            gl.Uniform1f(uniform(p, "uMetallic"), m.metallic);
+            gl.Uniform1f(uniform(p, "uRoughness"), m.roughness);
+            gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(part.indexCount), GL_UNSIGNED_INT,
+                            reinterpret_cast<void*>(std::size_t{part.firstIndex} * sizeof(std::uint32_t)));
+        }
     }
 
     // Runs f; an exception becomes lastError and false (the renderer never throws from drawing).
@@ -558,6 +594,10 @@ void CoatingRenderer::setMesh(const Mesh& mesh) {
     d.gl.BindVertexArray(0);
     d.checkGl("uploading the mesh");
     d.indexCount = static_cast<GLsizei>(mesh.indices.size());
+    d.parts = mesh.parts;
+    if (d.parts.empty())
+        d.parts.push_back({0, static_cast<std::uint32_t>(mesh.indices.size()), MeshPart::kCoatingMaterial, "paint"});
+    d.materials = mesh.materials;
     d.bounds = anicoat::meshBounds(mesh);
     d.uvScale = mesh.uvScale;
 }

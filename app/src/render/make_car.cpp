@@ -1,5 +1,6 @@
-// anicoat-make-car: writes the project's car-like body (makeCarBody) as models/car.gltf + .bin.
-// Run once and commit the files: `anicoat-make-car models/car.gltf`.
+// anicoat-make-car: writes the project's car (makeCarBody, core/src/car_model.cpp) as
+// models/car.gltf + .bin. Run and commit the files whenever car_model.cpp changes:
+// `anicoat-make-car models/car.gltf`.
 #include <iostream>
 
 #include "anicoat/core/error.h"
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
         const anicoat::Mesh car = anicoat::makeCarBody();
         anicoat::saveGltf(car, argv[1]);
         std::cout << argv[1] << ": " << car.vertexCount() << " vertices, " << car.triangleCount() << " triangles\n";
+        for (const auto& p : car.parts) std::cout << "  " << p.name << ": " << p.indexCount / 3 << " triangles\n";
     } catch (const anicoat::Error& e) {
         std::cerr << "anicoat-make-car: " << e.what() << "\n";
         return 1;

@@ -40,6 +40,9 @@ SceneMesh loadSceneMesh(const std::string& spec) {
         s.mesh = loadGltf(findModel("car.gltf"));
         s.mesh.name = "car";
         s.kind = MeshKind::Car;
+    } else if (spec == "panel") {
+        s.mesh = makeSpeedShape();
+        s.kind = MeshKind::Panel;
     } else {
         s.mesh = loadGltf(spec);
         s.kind = MeshKind::File;
@@ -60,23 +63,46 @@ double boundingRadius(const Mesh& mesh, const glm::dvec3& centre) {
 
 }  // namespace
 
-Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg) {
+Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg, double aspect) {
     Camera c;
     c.fovYDeg = fovYDeg;
-    c.target = meshBounds(mesh).center();
-    const double radius = boundingRadius(mesh, c.target);
-    // 1.08: a small margin around the bounding sphere.
-    const double dist = 1.08 * radius / std::sin(0.5 * degToRad(fovYDeg));
-    c.eye = c.target + glm::normalize(direction) * dist;
+    const Bounds b = meshBounds(mesh);
+    c.target = b.center();
     c.up = {0.0, 1.0, 0.0};
+    const glm::dvec3 d = glm::normalize(direction);
+    glm::dvec3 right = glm::cross(-d, c.up);
+    if (glm::length(right) < 1e-9) right = {1.0, 0.0, 0.0};
+    right = glm::normalize(right);
+    const glm::dvec3 up = glm::cross(right, -d);
+    // A vertex at offset o (towards the eye by o·d) fits at distance D when
+    // |o·right| ≤ (D − o·d) tan(fovX/2) and |o·up| ≤ (D − o·d) tan(fovY/2); 0.92 leaves a margin.
+    const double ty = 0.92 * std::tan(0.5 * degToRad(fovYDeg)), tx = ty * std::max(aspect, 1e-3);
+    double dist = 1e-6;
+    for (const glm::vec3& p : mesh.positions) {
+        const glm::dvec3 o = glm::dvec3(p) - c.target;
+        dist = std::max({dist, glm::dot(o, d) + std::fabs(glm::dot(o, right)) / tx,
+                         glm::dot(o, d) + std::fabs(glm::dot(o, up)) / ty});
+    }
+    c.eye = c.target + d * dist;
     return c;
 }
 
-ShadingSettings defaultSettings(const SceneMesh& m) {
+ShadingSettings defaultSettings(const SceneMesh& m, double aspect) {
     ShadingSettings s;
     const Bounds b = meshBounds(m.mesh);
-    const glm::dvec3 dir = m.kind == MeshKind::Sphere ? glm::dvec3(0.0, 0.15, 1.0) : glm::dvec3(0.9, 0.45, 1.25);
-    s.camera = fitCamera(m.mesh, dir, 30.0);
+    const glm::dvec3 dir = m.kind == MeshKind::Sphere  ? glm::dvec3(0.0, 0.15, 1.0)
+                           : m.kind == MeshKind::Panel ? glm::dvec3(0.35, 1.0, 1.2)
+                                                       : glm::dvec3(0.9, 0.45, 1.25);
+    if (m.kind == MeshKind::Sphere) {
+        // The sphere keeps its bounding-sphere framing (a box around it would leave it small).
+        s.camera.fovYDeg = 30.0;
+        s.camera.target = b.center();
+        const double dist = 1.08 * boundingRadius(m.mesh, b.center()) / std::sin(0.5 * degToRad(30.0));
+        s.camera.eye = s.camera.target + glm::normalize(dir) * dist;
+        s.camera.up = {0.0, 1.0, 0.0};
+    } else {
+        s.camera = fitCamera(m.mesh, dir, 30.0, aspect);
+    }
     const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
     const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up));
     const glm::dvec3 up = glm::cross(right, fwd);

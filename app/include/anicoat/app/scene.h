@@ -12,14 +12,15 @@
 
 namespace anicoat {
 
-enum class MeshKind { Sphere, Car, File };
+enum class MeshKind { Sphere, Car, File, Panel };
 
 struct SceneMesh {
     Mesh mesh;
     MeshKind kind = MeshKind::Sphere;
 };
 
-// "sphere" (radius 1 at the origin), "car" (models/car.gltf) or a .gltf/.glb path.
+// "sphere" (radius 1 at the origin), "car" (models/car.gltf: standing on the ground plane
+// y = 0, front at +x), "panel" (makeSpeedShape, lowest point on y = 0) or a .gltf/.glb path.
 // Throws IoError / FormatError naming the file.
 SceneMesh loadSceneMesh(const std::string& spec);
 
@@ -27,15 +28,16 @@ SceneMesh loadSceneMesh(const std::string& spec);
 // Throws IoError listing the places searched.
 std::filesystem::path findModel(const std::string& name);
 
-// Settings that frame the mesh: camera on a fixed direction per kind at the distance that fits
-// its bounding sphere, light above right of the camera with intensity r² (irradiance ≈ 1 at the
+// Settings that frame the mesh: camera on a fixed direction per kind at the distance where the
+// mesh fills the frame of that aspect (fitCamera; the sphere: its bounding sphere), light above right of the camera with intensity r² (irradiance ≈ 1 at the
 // centre), the anisotropy axis (sphere: uv tangent; car: across its length, Filip & Kolafová
 // 2018) and the physical scale (sphere 1 cm per unit, so that a 2 cm sphere shows its sparkle; car and files 1 m per unit).
-ShadingSettings defaultSettings(const SceneMesh& mesh);
+ShadingSettings defaultSettings(const SceneMesh& mesh, double aspect = 1.0);
 
 // The camera looking at the mesh's centre (of its bounds) from `direction` (any length), at
-// the distance where its bounding sphere (about that centre) fits the vertical field of view.
-Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg);
+// the distance where its vertices fill 92 % of the field of view
+// (vertical fovYDeg, horizontal from `aspect` = width / height), whichever is tighter.
+Camera fitCamera(const Mesh& mesh, const glm::dvec3& direction, double fovYDeg, double aspect = 1.0);
 
 // Exposure (EV, ×2^EV) that maps the 99.5th percentile of non-zero luminance to 0.8.
 double autoExposureEv(const Image& linear);

@@ -13,6 +13,26 @@
 
 namespace anicoat {
 
+// A surface that is not the coating (tyres, rims, glass, lights, underbody): the glTF 2.0
+// metallic-roughness model (glTF 2.0 specification, Appendix B: Lambert diffuse, GGX
+// distribution with separable Smith masking, Schlick Fresnel; F0 = 0.04 for dielectrics).
+struct SimpleMaterial {
+    std::string name;
+    glm::vec3 baseColor{0.5f};   // linear Rec.709
+    float metallic = 0.0f;
+    float roughness = 0.5f;      // perceptual roughness; GGX α = roughness²
+};
+
+// A range of triangles with one material: `material` indexes Mesh::materials, or is
+// kCoatingMaterial for the effect coating. A mesh without parts is coating everywhere.
+struct MeshPart {
+    static constexpr int kCoatingMaterial = -1;
+    std::uint32_t firstIndex = 0;   // into Mesh::indices, a multiple of 3
+    std::uint32_t indexCount = 0;
+    int material = kCoatingMaterial;
+    std::string name;
+};
+
 // An indexed triangle list in scene units. Texture coordinates are in scene units along the
 // surface (uvScale converts a file's own uv units), so that tile coordinate = uv · uvScale ·
 // metresPerUnit / tileSize (Filip et al. 2021, Sec. 4: tiles of 6.3 mm repeat over the object).
@@ -24,6 +44,8 @@ struct Mesh {
     std::vector<glm::vec4> tangents;   // xyz unit tangent along +u, w = ±1 handedness (glTF convention)
     std::vector<std::uint32_t> indices;
     double uvScale = 1.0;              // scene units per uv unit
+    std::vector<SimpleMaterial> materials;
+    std::vector<MeshPart> parts;       // consecutive, covering `indices`; empty: all coating
 
     std::size_t vertexCount() const { return positions.size(); }
     std::size_t triangleCount() const { return indices.size() / 3; }
@@ -46,11 +68,27 @@ Bounds meshBounds(const Mesh& mesh);
 // uv = (φ·r, θ·r) (arc length), tangent = ∂P/∂φ normalized (the east direction).
 Mesh makeUvSphere(double radius = 1.0, int longitudeSegments = 128, int latitudeSegments = 64);
 
-// The project's car-like body (models/car.gltf is this mesh): a closed, smooth parametric
-// surface, length 4.4 along x (front at +x), width 1.8 along z, height 0.3–1.45 along y, in
-// metres. Rings of superellipse cross-sections whose height follows hood, cabin and trunk;
-// normals and tangents (along the length) are analytic, uv = arc lengths in metres.
-Mesh makeCarBody(int lengthSegments = 160, int sectionSegments = 96);
+// The project's car (models/car.gltf is this mesh, car_model.cpp): a saloon 4.5 m long along x
+// (front at +x), 1.8 m wide along z, 1.42 m high, standing on y = 0 (the ground plane), in
+// metres. The body shell is the zero set of a smooth signed distance field (bonnet, cabin,
+// boot, wheel arches, a shoulder character line) polygonized by marching tetrahedra on a grid
+// of `cellSize`, with normals from the field's gradient; it is closed. Parts: the coating
+// (body), glass (the greenhouse above the beltline), head and tail lights, a dark underbody,
+// and four wheels (tyre and rim, each closed). Uvs: per-face box projection (boxProjectUvs) in
+// metres, tangents from them.
+Mesh makeCarBody(double cellSize = 0.025);
+
+// A speed shape: the coating industry's demonstration panel, 0.6 × 0.3 m, curved in two
+// directions (radius 0.55 m along x, 1.1 m along z), centred on x, z = 0 with its lowest point
+// on y = 0, convex side up (+y). Uv = arc lengths in metres, tangent along x.
+Mesh makeSpeedShape(int segmentsX = 96, int segmentsZ = 48);
+
+// Per-face box projection for meshes without usable uvs: each triangle takes the two world axes
+// other than the dominant axis of its face normal, in scene units (so every face with non-zero
+// area has non-zero uv area; a single planar projection gives zero-area uvs on faces
+// perpendicular to it). Vertices shared by faces of different axes are duplicated. Normals are
+// kept (generated first if missing); tangents are regenerated from the new uvs.
+void boxProjectUvs(Mesh& mesh);
 
 // Per-vertex normals from area-weighted face normals (for files without normals).
 void generateNormals(Mesh& mesh);
