@@ -4,6 +4,7 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/surface_coating.vert
   ${PROJECT_SOURCE_DIR}/shaders/surface_coating.frag
   ${PROJECT_SOURCE_DIR}/shaders/common_shading.glsl
+  ${PROJECT_SOURCE_DIR}/shaders/common_tiling.glsl
   ${PROJECT_SOURCE_DIR}/shaders/surface_simple.frag
   ${PROJECT_SOURCE_DIR}/shaders/bench_floor.frag
   ${PROJECT_SOURCE_DIR}/shaders/present_display.vert

@@ -25,6 +25,7 @@ add_library(anicoat_core
   src/mesh.cpp
   src/shading.cpp
   src/simple_material.cpp
+  src/tile_sampling.cpp
   src/shift_table.cpp
   src/synth.cpp
   src/synth_optics.cpp

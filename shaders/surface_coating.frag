@@ -7,6 +7,7 @@
 #version 330 core
 
 #include "common_shading.glsl"
+#include "common_tiling.glsl"
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -40,12 +41,20 @@ uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
+// One tile per layer: with the footprint statistics, the cell's offset coordinate at the capped
+// level (common_tiling.glsl); without, the unwrapped tile coordinate, whose implicit derivatives
+// pick the level of the full mip chain (its last level is the tile mean). The branch is on a
+// uniform, so the implicit derivatives stay in uniform control flow.
+vec3 fetchLayer(sampler2DArray atlas, vec2 at, float layer, float level) {
+    if (uFootprint == 1) return textureLod(atlas, vec3(at, layer), level).rgb;
+    return texture(atlas, vec3(at, layer)).rgb;
+}
+
 #ifdef ANICOAT_ONE_TILE_PER_LAYER
-// One tile per layer (shading.h AtlasLayout::oneTilePerLayer): layer k is image k, the unwrapped
-// tile coordinate repeats in hardware and its derivatives pick the level of the full mip chain,
-// whose last level is the tile mean.
+// One tile per layer (shading.h AtlasLayout::oneTilePerLayer): layer k is image k, repeated in
+// hardware.
 vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
-    return texture(uAtlas, vec3(tile, image)).rgb;
+    return fetchLayer(uAtlas, tile, image, level);
 }
 #else
 // Padded cells (row-major, layer after layer): the atlas position of image k, sampled at the
@@ -65,6 +74,11 @@ void main() {
     vec2 dx = dFdx(tile) * uTileSizePx, dy = dFdy(tile) * uTileSizePx;
     float rho = max(length(dx), length(dy));
     float lod = rho > 1.0 ? log2(rho) : 0.0;
+    // tile_sampling.h: each tile-sized cell reads the tile at its own offset, at most at the
+    // reliable level (the gain below restores the footprint's spread).
+    bool footprint = uFootprint == 1;
+    vec2 at = footprint ? tile + stochasticTileOffset(tile) : tile;
+    float sampledLod = footprint ? min(lod, uReliableLod) : lod;
 
     mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
     vec3 toLight = uLightPos - vPosition;
@@ -80,10 +94,14 @@ void main() {
     vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
     vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
     vec3 sp = wrappedSegment(a.y, uAxisStart.z, uAxisStep.z, uAxisCount.z);
-    vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;
+    vec2 inCell = fract(at) * uTileSizePx / uLayerSize;
     // shading.h atlasLevel: beyond the image levels, trilinear filtering towards the mean level
     // fades to the tile mean as the footprint grows to a whole tile.
-    float level = lod <= uMaxLod ? lod : uMaxLod + min((lod - uMaxLod) / uMeanSpan, 1.0);
+#ifdef ANICOAT_ONE_TILE_PER_LAYER
+    float level = sampledLod;  // the full chain (fetchLayer; unused by the plain texture())
+#else
+    float level = sampledLod <= uMaxLod ? sampledLod : uMaxLod + min((sampledLod - uMaxLod) / uMeanSpan, 1.0);
+#endif
     vec3 brdf = vec3(0.0);
     for (int k = 0; k < 4; ++k) {
         int bh = k >> 1, bd = k & 1;
@@ -97,12 +115,17 @@ void main() {
         // array is read once per corner, image k at layer k / 2.
         bool firstEven = mod(pair.x, 2.0) < 0.5;
         float even = firstEven ? pair.x : pair.z, odd = firstEven ? pair.z : pair.x;
-        brdf += (firstEven ? w0 : w1) * texture(uAtlas, vec3(tile, floor(even * 0.5))).rgb;
-        brdf += (firstEven ? w1 : w0) * texture(uAtlasOdd, vec3(tile, floor(odd * 0.5))).rgb;
+        brdf += (firstEven ? w0 : w1) * fetchLayer(uAtlas, at, floor(even * 0.5), level);
+        brdf += (firstEven ? w1 : w0) * fetchLayer(uAtlasOdd, at, floor(odd * 0.5), level);
 #else
-        brdf += w0 * sampleTile(pair.x, tile, inCell, level);
-        brdf += w1 * sampleTile(pair.z, tile, inCell, level);
+        brdf += w0 * sampleTile(pair.x, at, inCell, level);
+        brdf += w1 * sampleTile(pair.z, at, inCell, level);
 #endif
+    }
+    // The deviation from the interpolated mean, scaled to the footprint's spread.
+    if (footprint) {
+        vec3 mean = interpolatedMean(sh, sd, sp, uAxisCount);
+        brdf = mean + footprintGain(lod) * (brdf - mean);
     }
     fragColor = lit ? vec4(brdf * (wiL.z * uLightIntensity / r2), 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
 }

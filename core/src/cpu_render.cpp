@@ -24,6 +24,9 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     // One tile per layer: entry k is tile k whichever array holds it.
     const int count = m_layout.oneTilePerLayer ? static_cast<int>(tiles.size()) : m_layout.layers;
     for (int l = 0; l < count; ++l) m_layers.push_back(buildAtlasLayer(m_layout, tiles, l, true));
+    m_means = tileMeans(tiles);
+    // The padded atlas stores image levels up to kAtlasMaxLod only (coating_renderer.cpp alike).
+    m_footprint = buildFootprintModel(tiles, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
 
 glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) const {
@@ -71,15 +74,23 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
     return c;
 }
 
-glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel) const {
+glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel,
+                                 bool footprintStatistics) const {
     const double lod = mipLevel(texelsPerPixel);
-    glm::dvec3 sum(0.0);
+    // tile_sampling.h: the cell's random offset, the lod capped at the reliable level, and the
+    // deviation from the (interpolated) mean scaled by the footprint gain.
+    const glm::dvec2 at = footprintStatistics ? tile + stochasticTileOffset(tile) : tile;
+    const double sampled = footprintStatistics ? m_footprint.sampledLod(lod) : lod;
+    glm::dvec3 sum(0.0), mean(0.0);
     for (const Corner& c : lookupCorners(m_axes, a.theta_h, a.theta_d, a.phi_h)) {
         if (c.weight <= 0.0) continue;
         const std::size_t iT = m_grid.fullIndex(c.ih, c.id, c.ip);
-        sum += c.weight * static_cast<double>(m_table.scale[iT]) * sampleTile(m_table.source[iT], tile, lod);
+        const double w = c.weight * static_cast<double>(m_table.scale[iT]);
+        sum += w * sampleTile(m_table.source[iT], at, sampled);
+        mean += w * glm::dvec3(m_means[m_table.source[iT]]);
     }
-    return sum;
+    if (!footprintStatistics) return sum;
+    return mean + m_footprint.gainAt(lod) * (sum - mean);
 }
 
 glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, const glm::dvec3& position,
@@ -96,7 +107,7 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, cons
     if (wiL.z <= 0.0 || woL.z <= 0.0) return glm::dvec3(0.0);
     const LookupAngles a = lookupAngles(wiL, woL);
     const double tileScale = s.metresPerUnit / (data.tileSizeMm() * 1e-3);
-    const glm::dvec3 b = data.brdf(a, uvScene * tileScale, texelsPerPixel);
+    const glm::dvec3 b = data.brdf(a, uvScene * tileScale, texelsPerPixel, s.footprintStatistics);
     return b * (a.cosTheta_i * s.light.intensity / r2);
 }
 

@@ -10,6 +10,7 @@ anicoat_test(anicoat_core_tests
   test_synth.cpp
   test_framework_validation.cpp
   test_framework_presets.cpp
+  test_footprint.cpp
   test_mesh.cpp
   test_shading.cpp
   test_gltf.cpp

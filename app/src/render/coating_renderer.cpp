@@ -13,6 +13,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/tile_sampling.h"
 #include "render/gl_api.h"
 
 namespace anicoat {
@@ -25,9 +26,12 @@ struct AtlasTexture {
     std::array<GLuint, 2> atlas{0, 0};
     AtlasLayout layout;
     std::size_t bytes = 0;
+    std::vector<glm::vec3> means;   // per image (tileMeans), for the mean tables
+    FootprintModel footprint;       // tile_sampling.h, the same as CpuShadingData's
 };
 
 struct TableTexture {
+    GLuint meanTexture = 0;  // 3D RGBA32F, nφh × nθd × nθh: scale × image mean of every cell
     GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
@@ -230,6 +234,8 @@ struct CoatingRenderer::Impl {
                                  GL_RGBA, GL_FLOAT, data.levels[lv].data());
         }
         t.bytes = l.bytesRgba16f();
+        t.means = tileMeans(tiles);
+        t.footprint = buildFootprintModel(tiles, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
     }
 
@@ -264,10 +270,34 @@ struct CoatingRenderer::Impl {
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         t.bytes = texels.size() * sizeof(float);
+        // The mean table (tile_sampling.h): its trilinear filtering over (φh, θd, θh) is the
+        // eight-corner interpolation of the cells' scaled means in one fetch (φh repeats, θ clamps).
+        const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
+        std::vector<float> means(static_cast<std::size_t>(axes.nPhi_h) * axes.nTheta_d * axes.nTheta_h * 4, 0.0f);
+        for (int ih = 0; ih < axes.nTheta_h; ++ih)
+            for (int id = 0; id < axes.nTheta_d; ++id)
+                for (int ip = 0; ip < axes.nPhi_h; ++ip) {
+                    const std::size_t a = grid.fullIndex(ih, id, ip);
+                    const std::size_t texel = (static_cast<std::size_t>(ih) * axes.nTheta_d + id) * axes.nPhi_h + ip;
+                    const glm::vec3 m = table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
+                    for (int c = 0; c < 3; ++c) means[texel * 4 + c] = table.scale[a] * m[c];
+                    means[texel * 4 + 3] = 1.0f;
+                }
+        gl.GenTextures(1, &t.meanTexture);
+        gl.BindTexture(GL_TEXTURE_3D, t.meanTexture);
+        gl.TexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, axes.nPhi_h, axes.nTheta_d, axes.nTheta_h, 0, GL_RGBA, GL_FLOAT,
+                      means.data());
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+        t.bytes += means.size() * sizeof(float);
         return t;
     }
 
     static void deleteTable(detail::GlApi& api, TableTexture& t) {
+        if (t.meanTexture) api.DeleteTextures(1, &t.meanTexture);
         if (t.texture) api.DeleteTextures(1, &t.texture);
         t = TableTexture{};
     }
@@ -340,6 +370,8 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D_ARRAY, atlas.atlas[1]);
         gl.ActiveTexture(GL_TEXTURE1);
         gl.BindTexture(GL_TEXTURE_2D, table.texture);
+        gl.ActiveTexture(GL_TEXTURE3);
+        gl.BindTexture(GL_TEXTURE_3D, table.meanTexture);
         gl.ActiveTexture(GL_TEXTURE0);
 
         const glm::mat4 vp = viewProjection(w, h);
@@ -379,6 +411,12 @@ struct CoatingRenderer::Impl {
             gl.Uniform1i(uniform(p, "uAxisMode"), settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0);
             const glm::vec3 ad(glm::normalize(settings.axisDirection));
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
+            // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
+            gl.Uniform1i(uniform(p, "uFootprint"), settings.footprintStatistics ? 1 : 0);
+            gl.Uniform1i(uniform(p, "uMeanTable"), 3);
+            gl.Uniform1f(uniform(p, "uReliableLod"), static_cast<float>(atlas.footprint.reliableLod));
+            gl.Uniform1fv(uniform(p, "uFootprintGain"), static_cast<GLsizei>(atlas.footprint.gain.size()),
+                          atlas.footprint.gain.data());
         }
         gl.BindVertexArray(vao);
         // The coating parts with the coating program (the floor benchmark draws everything).

@@ -11,6 +11,7 @@
 #include "anicoat/core/image.h"
 #include "anicoat/core/mesh.h"
 #include "anicoat/core/shading.h"
+#include "anicoat/core/tile_sampling.h"
 
 namespace anicoat {
 
@@ -22,7 +23,12 @@ public:
 
     // BRDF (1/sr, linear RGB) for the angles at tile coordinate `tile` (in tiles, unwrapped) with
     // a footprint of `texelsPerPixel` level-0 texels.
-    glm::dvec3 brdf(const LookupAngles& angles, const glm::dvec2& tile, double texelsPerPixel) const;
+    // With footprintStatistics (the default, ShadingSettings::footprintStatistics), the tile is
+    // read at its stochastic cell offset and the deviation from the mean gets the footprint
+    // gain (tile_sampling.h); without, the plain repeated tile and mip chain.
+    glm::dvec3 brdf(const LookupAngles& angles, const glm::dvec2& tile, double texelsPerPixel,
+                    bool footprintStatistics = true) const;
+    const FootprintModel& footprintModel() const { return m_footprint; }
 
     double tileSizeMm() const { return m_tileSizeMm; }
     const AtlasLayout& layout() const { return m_layout; }
@@ -36,6 +42,8 @@ private:
     RenderTable m_table;
     AtlasLayout m_layout;
     std::vector<AtlasLayer> m_layers;
+    std::vector<glm::vec3> m_means;   // per image (tileMeans)
+    FootprintModel m_footprint;
     double m_tileSizeMm = 6.3;
 };
 

@@ -51,6 +51,9 @@ struct ShadingSettings {
     glm::dvec3 axisDirection{0.0, 0.0, 1.0};  // for WorldDirection
     double metresPerUnit = 0.01;              // physical size of one scene unit
     glm::dvec3 background{0.0, 0.0, 0.0};     // linear RGB where no surface is hit
+    // Stochastic tiling and footprint variance (tile_sampling.h); false: the plain repeated
+    // tile and its mip chain (the tile mean at a distance).
+    bool footprintStatistics = true;
     void validate() const;
 };
 
