@@ -26,7 +26,7 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     for (int l = 0; l < count; ++l) m_layers.push_back(buildAtlasLayer(m_layout, tiles, l, true));
     m_means = tileMeans(tiles);
     // The padded atlas stores image levels up to kAtlasMaxLod only (coating_renderer.cpp alike).
-    m_footprint = buildFootprintModel(tiles, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
+    m_footprint = buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
 
 glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) const {

@@ -137,4 +137,9 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
     return m;
 }
 
+FootprintModel buildFootprintModel(const Coating& coating, double maxSampledLod) {
+    return buildFootprintModel(tileImages(coating, coating.characteristic ? TileSource::Characteristic : TileSource::Full),
+                               maxSampledLod);
+}
+
 }  // namespace anicoat

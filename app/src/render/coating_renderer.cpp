@@ -204,7 +204,8 @@ struct CoatingRenderer::Impl {
         }
     }
 
-    AtlasTexture uploadAtlas(const std::vector<const Image*>& tiles, int tileW, int tileH, int maxArrays) {
+    AtlasTexture uploadAtlas(const Coating& coating, const std::vector<const Image*>& tiles, int tileW, int tileH,
+                             int maxArrays) {
         AtlasTexture t;
         const int layers = options.maxArrayLayers > 0 ? std::min(options.maxArrayLayers, limits.maxArrayLayers)
                                                       : limits.maxArrayLayers;
@@ -235,7 +236,7 @@ struct CoatingRenderer::Impl {
         }
         t.bytes = l.bytesRgba16f();
         t.means = tileMeans(tiles);
-        t.footprint = buildFootprintModel(tiles, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
+        t.footprint = buildFootprintModel(coating, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
     }
 
@@ -546,10 +547,10 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
     AtlasTexture charAtlas, fullAtlas;
     try {
         if (coating.characteristic)
-            charAtlas = d.uploadAtlas(tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
+            charAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
                                       coating.tileHeightPx, atlasArrays(TileSource::Characteristic, coating.grid));
         if (coating.full && d.options.uploadFullSet)
-            fullAtlas = d.uploadAtlas(tileImages(coating, TileSource::Full), coating.tileWidthPx, coating.tileHeightPx,
+            fullAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Full), coating.tileWidthPx, coating.tileHeightPx,
                                       atlasArrays(TileSource::Full, coating.grid));
         d.checkGl("uploading the coating");
     } catch (...) {

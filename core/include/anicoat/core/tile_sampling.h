@@ -29,6 +29,7 @@
 
 #include <glm/vec2.hpp>
 
+#include "anicoat/core/coating.h"
 #include "anicoat/core/image.h"
 
 namespace anicoat {
@@ -52,5 +53,10 @@ struct FootprintModel {
 // 4096 random positions per lod step. `maxSampledLod` caps the reliable level (the padded
 // atlas stores image levels only up to kAtlasMaxLod). Deterministic.
 FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, double maxSampledLod);
+
+// The model of a coating, whichever tiles a mode reads: built from its characteristic slice
+// when it has one, else from its full set, so that every mode and atlas (and the GL renderer
+// and the CPU reference) use the same gains.
+FootprintModel buildFootprintModel(const Coating& coating, double maxSampledLod);
 
 }  // namespace anicoat
