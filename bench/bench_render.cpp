@@ -3,6 +3,9 @@
 // measured in the same run), plus each mode's upload time and texture memory.
 #include <chrono>
 #include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
@@ -34,9 +37,77 @@ void reportAgainstFloors(const char* name, CoatingRenderer& r, int size) {
                   1.0 / res[2].medianRatioToFirst);
 }
 
+// The footprint-statistics sampling (tile_sampling.h: stochastic cell offsets, capped lod, the
+// variance gain over the mean table) against the plain repeated lookup, frame by frame in the
+// same run at 1024²: the sphere in the reference and shift modes and the car in shift. Then the
+// car's geometry share: the same car frame at 1/256 of the pixels (fragment work negligible,
+// vertex and triangle setup unchanged) against the full frame.
+void benchFootprintAndCar(CoatingRenderer& r, const Coating& coating, int size) {
+    const SceneMesh sphere = loadSceneMesh("sphere"), car = loadSceneMesh("car");
+    const auto frames = [&r](const ShadingSettings& base, int w, int h) {
+        std::vector<std::function<void()>> f;
+        for (bool on : {true, false})
+            f.push_back([&r, base, on, w, h] {
+                ShadingSettings s = base;
+                s.footprintStatistics = on;
+                r.setSettings(s);
+                r.render(w, h);
+                r.finish();
+            });
+        return f;
+    };
+    const AnisoModelParams params;
+    r.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Shift, &params));
+    for (RenderMode mode : {RenderMode::Reference, RenderMode::Shift}) {
+        r.setMode(mode);
+        r.setMesh(sphere.mesh);
+        const auto res = bench::roundsMs(9, frames(defaultSettings(sphere), size, size));
+        char name[96];
+        std::snprintf(name, sizeof name, "footprint sampling, sphere %s %dx%d", renderModeName(mode), size, size);
+        bench::report(name, res[0].medianMs, "plain lookup", res[1].medianMs, 1.0 / res[1].medianRatioToFirst);
+    }
+    r.setMode(RenderMode::Shift);
+    r.setMesh(car.mesh);
+    const ShadingSettings carSettings = defaultSettings(car);
+    const auto res = bench::roundsMs(9, frames(carSettings, size, size));
+    char name[96];
+    std::snprintf(name, sizeof name, "footprint sampling, car shift %dx%d", size, size);
+    bench::report(name, res[0].medianMs, "plain lookup", res[1].medianMs, 1.0 / res[1].medianRatioToFirst);
+    // Geometry share: the car's full frame against the car at 64 × 64 pixels minus a
+    // 12-triangle mesh at 64 × 64 (what remains is the car's vertex and triangle work; the
+    // frame's fixed costs cancel), round by round.
+    r.setSettings(carSettings);
+    Coating slices = coating;
+    slices.full.reset();
+    CoatingRenderer small(HeadlessContext::getProcAddress());
+    small.setCoating(slices);
+    small.setTable(RenderMode::Shift, modeTable(slices, RenderMode::Shift, &params));
+    small.setMode(RenderMode::Shift);
+    small.setMesh(makeUvSphere(1.0, 3, 2));
+    small.setSettings(carSettings);
+    const auto g = bench::roundsMs(9, {[&r, size] {
+                                           r.render(size, size);
+                                           r.finish();
+                                       },
+                                       [&r] {
+                                           r.render(64, 64);
+                                           r.finish();
+                                       },
+                                       [&small] {
+                                           small.render(64, 64);
+                                           small.finish();
+                                       }});
+    std::printf("car (%zu vertices, %zu triangles): %.1f ms a %dx%d frame; at 64x64 %.2f ms, a 12-triangle mesh %.2f ms: "
+                "geometry share %.1f %%\n",
+                car.mesh.vertexCount(), car.mesh.triangleCount(), g[0].medianMs, size, size, g[1].medianMs, g[2].medianMs,
+                100.0 * (g[1].medianRatioToFirst - g[2].medianRatioToFirst));
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+    // `anicoat_bench_render footprint`: only the footprint sampling and car section.
+    const bool onlyFootprint = argc > 1 && std::string(argv[1]) == "footprint";
     constexpr int kSize = 1024;
     const auto t0 = std::chrono::steady_clock::now();
     // The paper's grid and tile size: 2160 full-set images of 150×150, 90 characteristic images.
@@ -57,6 +128,10 @@ int main() {
                 up.characteristicLayout.layers, up.characteristicLayout.layerW, up.characteristicLayout.layerH,
                 up.fullLayout.levels(), up.characteristicLayout.levels());
 
+    if (onlyFootprint) {
+        benchFootprintAndCar(r, coating, kSize);
+        return 0;
+    }
     // Upload time of the characteristic slice alone (what every table mode needs).
     {
         Coating slices = coating;
@@ -87,6 +162,8 @@ int main() {
         reportAgainstFloors(name, r, kSize);
         std::printf("    texture memory %.1f MiB, table build+upload %.2f ms\n", r.gpuBytes(mode) / 1048576.0, tableMs);
     }
+
+    benchFootprintAndCar(r, coating, kSize);
 
     // The padded-cell layout, which the reference mode takes only where the layer limit is below
     // half the full set: here forced with a limit of 1024 layers (2 × 2 cells per layer).

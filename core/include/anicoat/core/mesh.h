@@ -76,7 +76,7 @@ Mesh makeUvSphere(double radius = 1.0, int longitudeSegments = 128, int latitude
 // (body), glass (the greenhouse above the beltline), head and tail lights, a dark underbody,
 // and four wheels (tyre and rim, each closed). Uvs: per-face box projection (boxProjectUvs) in
 // metres, tangents from them.
-Mesh makeCarBody(double cellSize = 0.025);
+Mesh makeCarBody(double cellSize = 0.035);
 
 // A speed shape: the coating industry's demonstration panel, 0.6 × 0.3 m, curved in two
 // directions (radius 0.55 m along x, 1.1 m along z), centred on x, z = 0 with its lowest point
