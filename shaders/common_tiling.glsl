@@ -1,7 +1,6 @@
-// Tile sampling with the coating's footprint statistics: core/include/anicoat/core/tile_sampling.h
+// Tile sampling with the coating's footprint statistics (the ANICOAT_FOOTPRINT variants): core/include/anicoat/core/tile_sampling.h
 // and core/src/tile_sampling.cpp, function for function (same hash, same gain table).
 
-uniform int uFootprint;              // 1: stochastic tiling + footprint variance; 0: the plain repeat
 uniform float uReliableLod;          // FootprintModel::reliableLod: the highest lod sampled
 uniform float uFootprintGain[64];    // FootprintModel::gain at lod k / 4
 uniform sampler3D uMeanTable;        // scale × image mean per cell, texel (iφh, iθd, iθh)

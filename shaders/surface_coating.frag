@@ -41,13 +41,15 @@ uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
-// One tile per layer: with the footprint statistics, the cell's offset coordinate at the capped
-// level (common_tiling.glsl); without, the unwrapped tile coordinate, whose implicit derivatives
-// pick the level of the full mip chain (its last level is the tile mean). The branch is on a
-// uniform, so the implicit derivatives stay in uniform control flow.
+// One tile per layer: with the footprint statistics (ANICOAT_FOOTPRINT), the cell's offset
+// coordinate at the capped level (common_tiling.glsl); without, the unwrapped tile coordinate,
+// whose implicit derivatives pick the level of the full mip chain (its last level is the mean).
 vec3 fetchLayer(sampler2DArray atlas, vec2 at, float layer, float level) {
-    if (uFootprint == 1) return textureLod(atlas, vec3(at, layer), level).rgb;
+#ifdef ANICOAT_FOOTPRINT
+    return textureLod(atlas, vec3(at, layer), level).rgb;
+#else
     return texture(atlas, vec3(at, layer)).rgb;
+#endif
 }
 
 #ifdef ANICOAT_ONE_TILE_PER_LAYER
@@ -76,9 +78,13 @@ void main() {
     float lod = rho > 1.0 ? log2(rho) : 0.0;
     // tile_sampling.h: each tile-sized cell reads the tile at its own offset, at most at the
     // reliable level (the gain below restores the footprint's spread).
-    bool footprint = uFootprint == 1;
-    vec2 at = footprint ? tile + stochasticTileOffset(tile) : tile;
-    float sampledLod = footprint ? min(lod, uReliableLod) : lod;
+#ifdef ANICOAT_FOOTPRINT
+    vec2 at = tile + stochasticTileOffset(tile);
+    float sampledLod = min(lod, uReliableLod);
+#else
+    vec2 at = tile;
+    float sampledLod = lod;
+#endif
 
     mat3 frame = shadingFrame(vNormal, vTangent, uAxisMode, uAxisDirection, uAlignment);
     vec3 toLight = uLightPos - vPosition;
@@ -123,9 +129,9 @@ void main() {
 #endif
     }
     // The deviation from the interpolated mean, scaled to the footprint's spread.
-    if (footprint) {
-        vec3 mean = interpolatedMean(sh, sd, sp, uAxisCount);
-        brdf = mean + footprintGain(lod) * (brdf - mean);
-    }
+#ifdef ANICOAT_FOOTPRINT
+    vec3 mean = interpolatedMean(sh, sd, sp, uAxisCount);
+    brdf = mean + footprintGain(lod) * (brdf - mean);
+#endif
     fragColor = lit ? vec4(brdf * (wiL.z * uLightIntensity / r2), 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
 }

@@ -1,4 +1,5 @@
 // The demo's pipeline end to end at a reduced size: every figure its index lists is a real image.
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -30,9 +31,11 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
     std::set<std::string> files;
     for (auto it = std::sregex_iterator(html.begin(), html.end(), img); it != std::sregex_iterator(); ++it)
         files.insert((*it)[1]);
-    // One aligned coating: slices, two Fig. 14 layouts, the fit; one isotropic target: transfer
-    // pair and the two alignments.
-    CHECK(files.size() >= 6);
+    // One aligned coating: slices, three Fig. 14 layouts (sphere, car, bonnet close-up), the fit;
+    // one isotropic target: transfer pair and the two alignments.
+    CHECK(files.size() >= 7);
+    CHECK(std::any_of(files.begin(), files.end(), [](const std::string& f) { return f.find("fig14-bonnet") != std::string::npos; }));
+    CHECK(std::any_of(files.begin(), files.end(), [](const std::string& f) { return f.find("fig14-car") != std::string::npos; }));
     for (const std::string& f : files) {
         INFO(f);
         REQUIRE(fs::is_regular_file(out / f));

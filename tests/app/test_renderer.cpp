@@ -48,8 +48,12 @@ TEST_CASE("GL and CPU renders of the sphere agree", "[gpu]") {
     const Coating coating = analyticCoating();
     // Two scales: close up (mip levels 0–2, sparkle resolved) and far (footprint beyond the
     // stored levels, fading to the tile means).
+    // With the footprint statistics (stochastic tiling + variance gain, the default) and with
+    // the plain repeated lookup.
+    for (bool footprint : {true, false})
     for (double metresPerUnit : {0.004, 0.05}) {
-        const ShadingSettings s = testSettings(metresPerUnit);
+        ShadingSettings s = testSettings(metresPerUnit);
+        s.footprintStatistics = footprint;
         for (RenderMode mode : {RenderMode::Reference, RenderMode::Isotropic}) {
             const Image glImg = renderGl(coating, mode, s);
             const CpuShadingData data(coating, mode == RenderMode::Reference ? referenceTable(coating.grid)
@@ -60,7 +64,8 @@ TEST_CASE("GL and CPU renders of the sphere agree", "[gpu]") {
             const double d = meanRelativeDifference(glImg, cpu, &mask);
             INFO("mode " << renderModeName(mode) << ", metres/unit " << metresPerUnit << ": mean relative difference "
                          << d);
-            WARN("GL vs CPU " << renderModeName(mode) << " at " << metresPerUnit << " m/unit: " << d);
+            WARN("GL vs CPU " << renderModeName(mode) << " at " << metresPerUnit << " m/unit"
+                              << (footprint ? "" : ", plain lookup") << ": " << d);
             CHECK(imageSum(cpu) > 1.0);
             // 1%: the tolerance of issue 6. What remains is float vs double shading, llvmpipe's
             // 2×2-quad derivatives against the ray differentials, and the tessellated sphere.

@@ -187,9 +187,9 @@ void Demo::run() {
     const std::string rsize = std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize);
     const std::string seed = std::to_string(m_a.seed);
     // Steps per aligned coating (synth, plot, 3 × reconstruct + compare, fit, parametric
-    // reconstruct + compare, 2 figures, 2 × 4 renders) and per isotropic target (synth, transfer,
+    // reconstruct + compare, 3 figures, 2 × 4 renders) and per isotropic target (synth, transfer,
     // 2 renders, 2 alignments), for the progress line and its ETA.
-    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log", aligned.size() * 21 + iso.size() * 6);
+    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log", aligned.size() * 22 + iso.size() * 6);
     std::cout << "anicoat demo: " << aligned.size() << " aligned and " << iso.size()
               << " isotropic synthetic coatings, tiles " << size << "x" << size << " px, renders " << rsize
               << "; output in " << m_dir.string() << std::endl;
@@ -289,13 +289,27 @@ void Demo::run() {
 
         // Fig. 14 on the sphere and the car.
         report.section("Reference, isotropic, shift and parametric renders: " + name, "");
-        for (const char* mesh : {"sphere", "car"}) {
-            const std::string figPng = "figures/" + name + "-fig14-" + mesh + ".png";
-            record(step(name + ": Fig. 14 on the " + mesh, {"figure", "--coating", coat, "--params", params, "--mesh",
-                                                             mesh, "--size", std::to_string(m_a.renderSize / 4 * 3) + "x" +
-                                                                                 std::to_string(m_a.renderSize / 4 * 3),
-                                                             "--out", p(figPng)}));
-            report.figure({figPng, name + " on the " + std::string(mesh),
+        // The sphere, the whole car on its default framing, and a close-up of the bonnet (0.46 m
+        // away, 0.27 mm a pixel at 768 px: the sparkle as texture) under a light near its mirror
+        // direction.
+        struct View {
+            const char* label;
+            const char* mesh;
+            std::vector<std::string> extra;
+        };
+        const std::vector<View> views{
+            {"sphere", "sphere", {}},
+            {"car", "car", {}},
+            {"bonnet", "car", {"--camera", "1.55,1.2,0.35,1.3,0.9,0.1,0,1,0,25", "--light", "0.9,1.6,-0.3,1.0"}}};
+        for (const View& v : views) {
+            const std::string figPng = "figures/" + name + "-fig14-" + v.label + ".png";
+            std::vector<std::string> args{"figure", "--coating", coat, "--params", params, "--mesh", v.mesh, "--size",
+                                          std::to_string(m_a.renderSize / 4 * 3) + "x" +
+                                              std::to_string(m_a.renderSize / 4 * 3),
+                                          "--out", p(figPng)};
+            args.insert(args.end(), v.extra.begin(), v.extra.end());
+            record(step(name + ": Fig. 14 on the " + v.label, args));
+            report.figure({figPng, name + " on the " + std::string(v.label == std::string("bonnet") ? "car's bonnet, close up" : v.label),
                            "(a) full reference set, (b) isotropic characteristic slice, (c) shift reconstruction from "
                            "the two slices, (d) the same with the parametric model of the anisotropic slice; insets: "
                            "|difference from the reference| × 3 (cf. paper Fig. 14).",

@@ -54,7 +54,11 @@ struct CoatingRenderer::Impl {
     // (ANICOAT_ONE_TILE_PER_LAYER: every corner samples the same unwrapped tile coordinate with
     // the hardware's repeat wrap and mip selection, so the rasterizer shares the coordinate and
     // level work between the eight fetches); the same over two arrays (ANICOAT_TWO_ARRAYS).
-    static constexpr int kVariants = 3;
+    // Each with and without the footprint statistics (ANICOAT_FOOTPRINT, tile_sampling.h): a
+    // compile-time choice, since on llvmpipe a texture() under a branch loses the per-quad level
+    // selection the plain lookup relies on.
+    static constexpr int kLayouts = 3;
+    static constexpr int kVariants = 2 * kLayouts;
     std::array<Program, kVariants> coating;
     Program floor;
     Program simple;  // surface_simple.frag: the mesh's non-coating parts (mesh.h MeshPart)
@@ -149,14 +153,19 @@ struct CoatingRenderer::Impl {
     }
 
     // The coating program variant for an atlas layout (index into `coating`).
-    static int variantOf(const AtlasLayout& l) { return l.arrays == 2 ? 2 : l.oneTilePerLayer ? 1 : 0; }
+    static int variantOf(const AtlasLayout& l, bool footprint) {
+        return (l.arrays == 2 ? 2 : l.oneTilePerLayer ? 1 : 0) + (footprint ? kLayouts : 0);
+    }
 
     void buildPrograms() {
         shaderLog.clear();
         static const std::array<std::vector<std::string>, kVariants> kDefines{
             std::vector<std::string>{},
             {"ANICOAT_ONE_TILE_PER_LAYER"},
-            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS"}};
+            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS"},
+            {"ANICOAT_FOOTPRINT"},
+            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_FOOTPRINT"},
+            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS", "ANICOAT_FOOTPRINT"}};
         std::array<Program, kVariants> c;
         Program f, pr, sm;
         try {
@@ -356,7 +365,7 @@ struct CoatingRenderer::Impl {
         const TableTexture& table = it->second;
         const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
         if (!atlas.atlas[0]) throw Error("the mode's tiles are not uploaded");
-        Program& p = useFloor ? floor : coating[static_cast<std::size_t>(variantOf(atlas.layout))];
+        Program& p = useFloor ? floor : coating[static_cast<std::size_t>(variantOf(atlas.layout, settings.footprintStatistics))];
 
         gl.Viewport(x, y, w, h);
         gl.Enable(GL_DEPTH_TEST);
@@ -413,7 +422,6 @@ struct CoatingRenderer::Impl {
             const glm::vec3 ad(glm::normalize(settings.axisDirection));
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
             // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
-            gl.Uniform1i(uniform(p, "uFootprint"), settings.footprintStatistics ? 1 : 0);
             gl.Uniform1i(uniform(p, "uMeanTable"), 3);
             gl.Uniform1f(uniform(p, "uReliableLod"), static_cast<float>(atlas.footprint.reliableLod));
             gl.Uniform1fv(uniform(p, "uFootprintGain"), static_cast<GLsizei>(atlas.footprint.gain.size()),
