@@ -9,6 +9,7 @@ add_library(anicoat_core
   src/coating.cpp
   src/compare.cpp
   src/composition.cpp
+  src/car_model.cpp
   src/cpu_render.cpp
   src/dataset.cpp
   src/environment.cpp
@@ -26,6 +27,8 @@ add_library(anicoat_core
   src/plot.cpp
   src/mesh.cpp
   src/shading.cpp
+  src/simple_material.cpp
+  src/tile_sampling.cpp
   src/shift_table.cpp
   src/synth.cpp
   src/synth_optics.cpp

@@ -9,6 +9,7 @@
 #include "common_shading.glsl"
 #include "environment_lighting.glsl"
 #include "common_alignment.glsl"
+#include "common_tiling.glsl"
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -45,12 +46,22 @@ uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
+// One tile per layer: with the footprint statistics (ANICOAT_FOOTPRINT), the cell's offset
+// coordinate at the capped level (common_tiling.glsl); without, the unwrapped tile coordinate,
+// whose implicit derivatives pick the level of the full mip chain (its last level is the mean).
+vec3 fetchLayer(sampler2DArray atlas, vec2 at, float layer, float level) {
+#ifdef ANICOAT_FOOTPRINT
+    return textureLod(atlas, vec3(at, layer), level).rgb;
+#else
+    return texture(atlas, vec3(at, layer)).rgb;
+#endif
+}
+
 #ifdef ANICOAT_ONE_TILE_PER_LAYER
-// One tile per layer (shading.h AtlasLayout::oneTilePerLayer): layer k is image k, the unwrapped
-// tile coordinate repeats in hardware and its derivatives pick the level of the full mip chain,
-// whose last level is the tile mean.
+// One tile per layer (shading.h AtlasLayout::oneTilePerLayer): layer k is image k, repeated in
+// hardware.
 vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
-    return texture(uAtlas, vec3(tile, image)).rgb;
+    return fetchLayer(uAtlas, tile, image, level);
 }
 #else
 // Padded cells (row-major, layer after layer): the atlas position of image k, sampled at the
@@ -65,8 +76,9 @@ vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
 #endif
 
 // The table lookup for one light direction (shadeLight in core/src/cpu_render.cpp): the BRDF
-// interpolated over the eight grid cells around its (θh, θd, φh), 1/sr.
-vec3 shadeLight(vec3 wiL, vec3 woL, vec2 tile, vec2 inCell, float level) {
+// interpolated over the eight grid cells around its (θh, θd, φh), 1/sr. `at` is the (offset)
+// tile coordinate, `lod` the footprint's level before the reliable-level cap.
+vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float lod) {
     vec3 a = lookupAngles(wiL, woL);
     vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
     vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
@@ -84,13 +96,18 @@ vec3 shadeLight(vec3 wiL, vec3 woL, vec2 tile, vec2 inCell, float level) {
         // array is read once per corner, image k at layer k / 2.
         bool firstEven = mod(pair.x, 2.0) < 0.5;
         float even = firstEven ? pair.x : pair.z, odd = firstEven ? pair.z : pair.x;
-        brdf += (firstEven ? w0 : w1) * texture(uAtlas, vec3(tile, floor(even * 0.5))).rgb;
-        brdf += (firstEven ? w1 : w0) * texture(uAtlasOdd, vec3(tile, floor(odd * 0.5))).rgb;
+        brdf += (firstEven ? w0 : w1) * fetchLayer(uAtlas, at, floor(even * 0.5), level);
+        brdf += (firstEven ? w1 : w0) * fetchLayer(uAtlasOdd, at, floor(odd * 0.5), level);
 #else
-        brdf += w0 * sampleTile(pair.x, tile, inCell, level);
-        brdf += w1 * sampleTile(pair.z, tile, inCell, level);
+        brdf += w0 * sampleTile(pair.x, at, inCell, level);
+        brdf += w1 * sampleTile(pair.z, at, inCell, level);
 #endif
     }
+#ifdef ANICOAT_FOOTPRINT
+    // The deviation from the interpolated mean, scaled to the footprint's spread.
+    vec3 mean = interpolatedMean(sh, sd, sp, uAxisCount);
+    brdf = mean + footprintGain(lod) * (brdf - mean);
+#endif
     return brdf;
 }
 
@@ -100,14 +117,27 @@ void main() {
     vec2 dx = dFdx(tile) * uTileSizePx, dy = dFdy(tile) * uTileSizePx;
     float rho = max(length(dx), length(dy));
     float lod = rho > 1.0 ? log2(rho) : 0.0;
+    // tile_sampling.h: each tile-sized cell reads the tile at its own offset, at most at the
+    // reliable level (the gain in shadeLight restores the footprint's spread).
+#ifdef ANICOAT_FOOTPRINT
+    vec2 at = tile + stochasticTileOffset(tile);
+    float sampledLod = min(lod, uReliableLod);
+#else
+    vec2 at = tile;
+    float sampledLod = lod;
+#endif
 
     mat3 frame = alignmentFrame(vPosition, vNormal, vTangent, vUv, uAxisMode, uAxisDirection, uAlignment);
     vec3 wo = normalize(uEye - vPosition);
     vec3 woL = wo * frame;  // (t·ω, b·ω, n·ω)
-    vec2 inCell = fract(tile) * uTileSizePx / uLayerSize;
+    vec2 inCell = fract(at) * uTileSizePx / uLayerSize;
     // shading.h atlasLevel: beyond the image levels, trilinear filtering towards the mean level
     // fades to the tile mean as the footprint grows to a whole tile.
-    float level = lod <= uMaxLod ? lod : uMaxLod + min((lod - uMaxLod) / uMeanSpan, 1.0);
+#ifdef ANICOAT_ONE_TILE_PER_LAYER
+    float level = sampledLod;  // the full chain (fetchLayer; unused by the plain texture())
+#else
+    float level = sampledLod <= uMaxLod ? sampledLod : uMaxLod + min((sampledLod - uMaxLod) / uMeanSpan, 1.0);
+#endif
     float fo = uCoat == 1 ? fresnelDielectric(woL.z, uCoatIor) : 0.0;
     vec3 color = vec3(0.0);
     // A uniform loop bound: the samples in shadeLight take implicit derivatives, which need
@@ -116,7 +146,7 @@ void main() {
         vec3 irradiance;
         vec3 wiL = lightDirection(k, vPosition, irradiance) * frame;
         bool lit = wiL.z > 0.0 && woL.z > 0.0;
-        vec3 brdf = shadeLight(wiL, woL, tile, inCell, level);
+        vec3 brdf = shadeLight(wiL, woL, at, inCell, level, lod);
         float t = uCoat == 1 ? (1.0 - fresnelDielectric(wiL.z, uCoatIor)) * (1.0 - fo) : 1.0;
         color += lit ? brdf * irradiance * (wiL.z * t) : vec3(0.0);
     }

@@ -12,6 +12,7 @@
 #include "anicoat/core/environment.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/parallel.h"
+#include "anicoat/core/simple_material.h"
 
 namespace anicoat {
 
@@ -25,6 +26,9 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     // One tile per layer: entry k is tile k whichever array holds it.
     const int count = m_layout.oneTilePerLayer ? static_cast<int>(tiles.size()) : m_layout.layers;
     for (int l = 0; l < count; ++l) m_layers.push_back(buildAtlasLayer(m_layout, tiles, l, true));
+    m_means = tileMeans(tiles);
+    // The padded atlas stores image levels up to kAtlasMaxLod only (coating_renderer.cpp alike).
+    m_footprint = buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
 
 glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) const {
@@ -72,29 +76,37 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
     return c;
 }
 
-glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel) const {
+glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel,
+                                 bool footprintStatistics) const {
     const double lod = mipLevel(texelsPerPixel);
-    glm::dvec3 sum(0.0);
+    // tile_sampling.h: the cell's random offset, the lod capped at the reliable level, and the
+    // deviation from the (interpolated) mean scaled by the footprint gain.
+    const glm::dvec2 at = footprintStatistics ? tile + stochasticTileOffset(tile) : tile;
+    const double sampled = footprintStatistics ? m_footprint.sampledLod(lod) : lod;
+    glm::dvec3 sum(0.0), mean(0.0);
     for (const Corner& c : lookupCorners(m_axes, a.theta_h, a.theta_d, a.phi_h)) {
         if (c.weight <= 0.0) continue;
         const std::size_t iT = m_grid.fullIndex(c.ih, c.id, c.ip);
-        sum += c.weight * static_cast<double>(m_table.scale[iT]) * sampleTile(m_table.source[iT], tile, lod);
+        const double w = c.weight * static_cast<double>(m_table.scale[iT]);
+        sum += w * sampleTile(m_table.source[iT], at, sampled);
+        mean += w * glm::dvec3(m_means[m_table.source[iT]]);
     }
-    return sum;
+    if (!footprintStatistics) return sum;
+    return mean + m_footprint.gainAt(lod) * (sum - mean);
 }
 
 namespace {
 
 // One light through the table lookup: BRDF · cosθi, or 0 below the surface.
 glm::dvec3 shadeLight(const CpuShadingData& data, const ShadingFrame& f, const glm::dvec3& wi, const glm::dvec3& wo,
-                      const glm::dvec2& tile, double texelsPerPixel, double& cosI) {
+                      const glm::dvec2& tile, double texelsPerPixel, bool footprintStatistics, double& cosI) {
     const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};
     const glm::dvec3 woL{glm::dot(wo, f.t), glm::dot(wo, f.b), glm::dot(wo, f.n)};
     cosI = wiL.z;
     // Light or viewer below the surface: no reflection.
     if (wiL.z <= 0.0 || woL.z <= 0.0) return glm::dvec3(0.0);
     const LookupAngles a = lookupAngles(wiL, woL);
-    return data.brdf(a, tile, texelsPerPixel) * a.cosTheta_i;
+    return data.brdf(a, tile, texelsPerPixel, footprintStatistics) * a.cosTheta_i;
 }
 
 double smoothstep(double e0, double e1, double x) {
@@ -120,11 +132,11 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, cons
     if (s.light.intensity > 0.0) {
         const glm::dvec3 toLight = s.light.position - position;
         const double r2 = glm::dot(toLight, toLight);
-        const glm::dvec3 b = shadeLight(data, f, toLight / std::sqrt(r2), wo, tile, texelsPerPixel, cosI);
+        const glm::dvec3 b = shadeLight(data, f, toLight / std::sqrt(r2), wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
         sum += b * (s.light.intensity / r2) * transmit(cosI);
     }
     for (const DirectionalLight& l : s.lights) {
-        const glm::dvec3 b = shadeLight(data, f, glm::normalize(l.direction), wo, tile, texelsPerPixel, cosI);
+        const glm::dvec3 b = shadeLight(data, f, glm::normalize(l.direction), wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
         sum += b * l.irradiance * transmit(cosI);
     }
     if (coat && cosO > 0.0) {
@@ -299,6 +311,10 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings,
         return glm::dvec2(mesh.uvs[mesh.indices[t]]) * w.x + glm::dvec2(mesh.uvs[mesh.indices[t + 1]]) * w.y +
                glm::dvec2(mesh.uvs[mesh.indices[t + 2]]) * w.z;
     };
+    // Material per triangle (mesh.h MeshPart): the coating or a simple material.
+    std::vector<int> triMaterial(mesh.triangleCount(), MeshPart::kCoatingMaterial);
+    for (const MeshPart& part : mesh.parts)
+        std::fill_n(triMaterial.begin() + part.firstIndex / 3, part.indexCount / 3, part.material);
     Image out(width, height, 3);
     if (coverage) coverage->assign(n, 0);
     auto pixelRay = [&](double px, double py) {
@@ -324,6 +340,26 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings,
                 const glm::dvec3 tt = glm::dvec3(glm::vec3(mesh.tangents[i0])) * w.x +
                                       glm::dvec3(glm::vec3(mesh.tangents[i1])) * w.y +
                                       glm::dvec3(glm::vec3(mesh.tangents[i2])) * w.z;
+                const int material = triMaterial[t / 3];
+                if (material != MeshPart::kCoatingMaterial) {
+                    // A simple material (surface_simple.frag): its BRDF · cosθi · I / r².
+                    const glm::dvec3 nu = glm::normalize(nn);
+                    const glm::dvec3 toLight = s.light.position - p;
+                    const double r2 = glm::dot(toLight, toLight);
+                    const glm::dvec3 wi = toLight / std::sqrt(r2), wo = glm::normalize(s.camera.eye - p);
+                    const SimpleMaterial& m = mesh.materials[static_cast<std::size_t>(material)];
+                    c = simpleMaterialBrdf(m, nu, wi, wo) * (std::max(glm::dot(nu, wi), 0.0) * s.light.intensity / r2);
+                    // The environment's directional lights, as for the coating (surface_simple.frag).
+                    for (const DirectionalLight& l : s.lights) {
+                        const glm::dvec3 li = glm::normalize(l.direction);
+                        c += simpleMaterialBrdf(m, nu, li, wo) * l.irradiance * std::max(glm::dot(nu, li), 0.0);
+                    }
+                    if (coverage) (*coverage)[k] = 1;
+                    out.at(x, y, 0) = static_cast<float>(c.x);
+                    out.at(x, y, 1) = static_cast<float>(c.y);
+                    out.at(x, y, 2) = static_cast<float>(c.z);
+                    continue;
+                }
                 const glm::dvec2 uv = uvAt(t, w);
                 const glm::dvec2 dx = (uvAt(t, bary(t, x + 1.5, y + 0.5)) - uv) * tileScale * texel;
                 const glm::dvec2 dy = (uvAt(t, bary(t, x + 0.5, y + 1.5)) - uv) * tileScale * texel;

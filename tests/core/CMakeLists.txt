@@ -11,6 +11,7 @@ anicoat_test(anicoat_core_tests
   test_framework_validation.cpp
   test_framework_presets.cpp
   test_framework_fidelity.cpp
+  test_footprint.cpp
   test_mesh.cpp
   test_shading.cpp
   test_alignment_field.cpp

@@ -14,6 +14,7 @@
 #include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/tile_sampling.h"
 #include "render/gl_api.h"
 
 namespace anicoat {
@@ -26,9 +27,12 @@ struct AtlasTexture {
     std::array<GLuint, 2> atlas{0, 0};
     AtlasLayout layout;
     std::size_t bytes = 0;
+    std::vector<glm::vec3> means;   // per image (tileMeans), for the mean tables
+    FootprintModel footprint;       // tile_sampling.h, the same as CpuShadingData's
 };
 
 struct TableTexture {
+    GLuint meanTexture = 0;  // 3D RGBA32F, nφh × nθd × nθh: scale × image mean of every cell
     GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
@@ -51,7 +55,11 @@ struct CoatingRenderer::Impl {
     // (ANICOAT_ONE_TILE_PER_LAYER: every corner samples the same unwrapped tile coordinate with
     // the hardware's repeat wrap and mip selection, so the rasterizer shares the coordinate and
     // level work between the eight fetches); the same over two arrays (ANICOAT_TWO_ARRAYS).
-    static constexpr int kVariants = 3;
+    // Each with and without the footprint statistics (ANICOAT_FOOTPRINT, tile_sampling.h): a
+    // compile-time choice, since on llvmpipe a texture() under a branch loses the per-quad level
+    // selection the plain lookup relies on.
+    static constexpr int kLayouts = 3;
+    static constexpr int kVariants = 2 * kLayouts;
     std::array<Program, kVariants> coating;
     Program floor;
     Program background;  // present_display.vert + scene_background.frag
@@ -60,8 +68,11 @@ struct CoatingRenderer::Impl {
     std::shared_ptr<const EnvironmentMap> environmentKeep;
     bool lightsDirty = true;
     int lightCount = 0;
+    Program simple;  // surface_simple.frag: the mesh's non-coating parts (mesh.h MeshPart)
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei indexCount = 0;
+    std::vector<MeshPart> parts;            // never empty once a mesh is set
+    std::vector<SimpleMaterial> materials;
     Bounds bounds;
     double uvScale = 1.0;
 
@@ -154,31 +165,39 @@ struct CoatingRenderer::Impl {
     }
 
     // The coating program variant for an atlas layout (index into `coating`).
-    static int variantOf(const AtlasLayout& l) { return l.arrays == 2 ? 2 : l.oneTilePerLayer ? 1 : 0; }
+    static int variantOf(const AtlasLayout& l, bool footprint) {
+        return (l.arrays == 2 ? 2 : l.oneTilePerLayer ? 1 : 0) + (footprint ? kLayouts : 0);
+    }
 
     void buildPrograms() {
         shaderLog.clear();
         static const std::array<std::vector<std::string>, kVariants> kDefines{
             std::vector<std::string>{},
             {"ANICOAT_ONE_TILE_PER_LAYER"},
-            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS"}};
+            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS"},
+            {"ANICOAT_FOOTPRINT"},
+            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_FOOTPRINT"},
+            {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS", "ANICOAT_FOOTPRINT"}};
         std::array<Program, kVariants> c;
-        Program f, pr, bg;
+        Program f, pr, bg, sm;
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
             f = link("surface_coating.vert", "bench_floor.frag");
+            sm = link("surface_coating.vert", "surface_simple.frag");
             pr = link("present_display.vert", "present_display.frag");
             bg = link("present_display.vert", "scene_background.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
             drop(f);
             drop(pr);
+            drop(sm);
             throw;
         }
         deletePrograms();
         coating = std::move(c);
         floor = std::move(f);
+        simple = std::move(sm);
         present = std::move(pr);
         background = std::move(bg);
     }
@@ -191,6 +210,7 @@ struct CoatingRenderer::Impl {
     void deletePrograms() {
         for (Program& p : coating) drop(p);
         drop(floor);
+        drop(simple);
         drop(present);
         drop(background);
     }
@@ -311,7 +331,8 @@ struct CoatingRenderer::Impl {
         }
     }
 
-    AtlasTexture uploadAtlas(const std::vector<const Image*>& tiles, int tileW, int tileH, int maxArrays) {
+    AtlasTexture uploadAtlas(const Coating& coating, const std::vector<const Image*>& tiles, int tileW, int tileH,
+                             int maxArrays) {
         AtlasTexture t;
         const int layers = options.maxArrayLayers > 0 ? std::min(options.maxArrayLayers, limits.maxArrayLayers)
                                                       : limits.maxArrayLayers;
@@ -341,6 +362,8 @@ struct CoatingRenderer::Impl {
                                  GL_RGBA, GL_FLOAT, data.levels[lv].data());
         }
         t.bytes = l.bytesRgba16f();
+        t.means = tileMeans(tiles);
+        t.footprint = buildFootprintModel(coating, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
     }
 
@@ -375,10 +398,34 @@ struct CoatingRenderer::Impl {
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         t.bytes = texels.size() * sizeof(float);
+        // The mean table (tile_sampling.h): its trilinear filtering over (φh, θd, θh) is the
+        // eight-corner interpolation of the cells' scaled means in one fetch (φh repeats, θ clamps).
+        const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
+        std::vector<float> means(static_cast<std::size_t>(axes.nPhi_h) * axes.nTheta_d * axes.nTheta_h * 4, 0.0f);
+        for (int ih = 0; ih < axes.nTheta_h; ++ih)
+            for (int id = 0; id < axes.nTheta_d; ++id)
+                for (int ip = 0; ip < axes.nPhi_h; ++ip) {
+                    const std::size_t a = grid.fullIndex(ih, id, ip);
+                    const std::size_t texel = (static_cast<std::size_t>(ih) * axes.nTheta_d + id) * axes.nPhi_h + ip;
+                    const glm::vec3 m = table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
+                    for (int c = 0; c < 3; ++c) means[texel * 4 + c] = table.scale[a] * m[c];
+                    means[texel * 4 + 3] = 1.0f;
+                }
+        gl.GenTextures(1, &t.meanTexture);
+        gl.BindTexture(GL_TEXTURE_3D, t.meanTexture);
+        gl.TexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, axes.nPhi_h, axes.nTheta_d, axes.nTheta_h, 0, GL_RGBA, GL_FLOAT,
+                      means.data());
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        gl.TexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+        t.bytes += means.size() * sizeof(float);
         return t;
     }
 
     static void deleteTable(detail::GlApi& api, TableTexture& t) {
+        if (t.meanTexture) api.DeleteTextures(1, &t.meanTexture);
         if (t.texture) api.DeleteTextures(1, &t.texture);
         t = TableTexture{};
     }
@@ -436,7 +483,7 @@ struct CoatingRenderer::Impl {
         const TableTexture& table = it->second;
         const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
         if (!atlas.atlas[0]) throw Error("the mode's tiles are not uploaded");
-        Program& p = useFloor ? floor : coating[static_cast<std::size_t>(variantOf(atlas.layout))];
+        Program& p = useFloor ? floor : coating[static_cast<std::size_t>(variantOf(atlas.layout, settings.footprintStatistics))];
 
         gl.Viewport(x, y, w, h);
         gl.Enable(GL_DEPTH_TEST);
@@ -461,6 +508,8 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D_ARRAY, atlas.atlas[1]);
         gl.ActiveTexture(GL_TEXTURE1);
         gl.BindTexture(GL_TEXTURE_2D, table.texture);
+        gl.ActiveTexture(GL_TEXTURE6);
+        gl.BindTexture(GL_TEXTURE_3D, table.meanTexture);
         gl.ActiveTexture(GL_TEXTURE0);
 
         const glm::mat4 vp = viewProjection(w, h);
@@ -508,9 +557,19 @@ struct CoatingRenderer::Impl {
                          coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
                               : 0.0f);
             setFieldUniforms(p);
+            // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
+            gl.Uniform1i(uniform(p, "uMeanTable"), 6);
+            gl.Uniform1f(uniform(p, "uReliableLod"), static_cast<float>(atlas.footprint.reliableLod));
+            gl.Uniform1fv(uniform(p, "uFootprintGain"), static_cast<GLsizei>(atlas.footprint.gain.size()),
+                          atlas.footprint.gain.data());
         }
         gl.BindVertexArray(vao);
-        gl.DrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
+        // The coating parts with the coating program (the floor benchmark draws everything).
+        for (const MeshPart& part : parts)
+            if (useFloor || part.material == MeshPart::kCoatingMaterial)
+                gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(part.indexCount), GL_UNSIGNED_INT,
+                                reinterpret_cast<void*>(std::size_t{part.firstIndex} * sizeof(std::uint32_t)));
+        if (!useFloor) drawSimpleParts(vp);
         gl.BindVertexArray(0);
         gl.UseProgram(0);
         checkGl("drawing");
@@ -521,7 +580,7 @@ struct CoatingRenderer::Impl {
         const AlignmentField* f = settings.field.get();
         gl.Uniform1i(uniform(p, "uFieldKind"), f ? static_cast<int>(f->kind) : -1);
         // Always its own unit: a sampler2D left on unit 0 would clash with the atlas array there.
-        gl.Uniform1i(uniform(p, "uFieldMap"), 3);
+        gl.Uniform1i(uniform(p, "uFieldMap"), 5);
         if (!f) return;
         double rot = settings.alignmentDeg + f->rotationDeg;
         if (f->kind == FieldKind::Uniform) rot += f->angleDeg;
@@ -550,7 +609,7 @@ struct CoatingRenderer::Impl {
         gl.Uniform4f(uniform(p, "uFieldMapTransform"), static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
                      static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y));
         gl.Uniform1f(uniform(p, "uFieldUvScale"), static_cast<float>(uvScale));
-        gl.ActiveTexture(GL_TEXTURE3);
+        gl.ActiveTexture(GL_TEXTURE5);
         gl.BindTexture(GL_TEXTURE_2D, fieldMap);
         gl.ActiveTexture(GL_TEXTURE0);
     }
@@ -575,6 +634,29 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D, 0);
         checkGl("uploading the alignment field image");
         fieldMapSource = img;
+    }
+
+    // The non-coating parts, each with its simple material (surface_simple.frag).
+    void drawSimpleParts(const glm::mat4& vp) {
+        bool bound = false;
+        for (const MeshPart& part : parts) {
+            if (part.material == MeshPart::kCoatingMaterial) continue;
+            Program& p = simple;
+            if (!bound) {
+                gl.UseProgram(p.id);
+                gl.UniformMatrix4fv(uniform(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+                const glm::vec3 eye(settings.camera.eye);
+                gl.Uniform3f(uniform(p, "uEye"), eye.x, eye.y, eye.z);
+                setLightingUniforms(p);
+                bound = true;
+            }
+            const SimpleMaterial& m = materials[static_cast<std::size_t>(part.material)];
+            gl.Uniform3f(uniform(p, "uBaseColor"), m.baseColor.x, m.baseColor.y, m.baseColor.z);
+            gl.Uniform1f(uniform(p, "uMetallic"), m.metallic);
+            gl.Uniform1f(uniform(p, "uRoughness"), m.roughness);
+            gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(part.indexCount), GL_UNSIGNED_INT,
+                            reinterpret_cast<void*>(std::size_t{part.firstIndex} * sizeof(std::uint32_t)));
+        }
     }
 
     // Runs f; an exception becomes lastError and false (the renderer never throws from drawing).
@@ -672,10 +754,10 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
     AtlasTexture charAtlas, fullAtlas;
     try {
         if (coating.characteristic)
-            charAtlas = d.uploadAtlas(tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
+            charAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
                                       coating.tileHeightPx, atlasArrays(TileSource::Characteristic, coating.grid));
         if (coating.full && d.options.uploadFullSet)
-            fullAtlas = d.uploadAtlas(tileImages(coating, TileSource::Full), coating.tileWidthPx, coating.tileHeightPx,
+            fullAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Full), coating.tileWidthPx, coating.tileHeightPx,
                                       atlasArrays(TileSource::Full, coating.grid));
         d.checkGl("uploading the coating");
     } catch (...) {
@@ -758,6 +840,10 @@ void CoatingRenderer::setMesh(const Mesh& mesh) {
     d.gl.BindVertexArray(0);
     d.checkGl("uploading the mesh");
     d.indexCount = static_cast<GLsizei>(mesh.indices.size());
+    d.parts = mesh.parts;
+    if (d.parts.empty())
+        d.parts.push_back({0, static_cast<std::uint32_t>(mesh.indices.size()), MeshPart::kCoatingMaterial, "paint"});
+    d.materials = mesh.materials;
     d.bounds = anicoat::meshBounds(mesh);
     d.uvScale = mesh.uvScale;
     d.bodyAxis = bodyLengthAxis(d.bounds.extent());

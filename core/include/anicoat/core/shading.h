@@ -111,6 +111,9 @@ struct ShadingSettings {
     // An alignment field (alignment_field.h) replaces axis / axisDirection when set; alignmentDeg
     // is added to its rotation. Shared and immutable, so copies of the settings stay cheap.
     std::shared_ptr<const AlignmentField> field;
+    // Stochastic tiling and footprint variance (tile_sampling.h); false: the plain repeated
+    // tile and its mip chain (the tile mean at a distance).
+    bool footprintStatistics = true;
     void validate() const;
 };
 
