@@ -1,6 +1,7 @@
 # anicoat_core: data model, geometry, dataset I/O, synthetic coatings, framework, CPU shading.
 # No OpenGL, window, serial or Ceres dependency.
 add_library(anicoat_core
+  src/atomic_file.cpp
   src/averaging.cpp
   src/baselines.cpp
   src/aniso_model.cpp
@@ -16,9 +17,11 @@ add_library(anicoat_core
   src/halfdiff.cpp
   src/image.cpp
   src/image_io.cpp
+  src/json_limits.cpp
   src/import.cpp
   src/lowfreq.cpp
   src/parallel.cpp
+  src/parse_number.cpp
   src/reconstruct.cpp
   src/plot.cpp
   src/mesh.cpp

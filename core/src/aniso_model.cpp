@@ -9,6 +9,7 @@
 
 #include "anicoat/core/characteristic.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/json_limits.h"
 #include "anicoat/core/plot.h"
 
 namespace anicoat {
@@ -270,14 +271,7 @@ bool fitSummaryFromJson(const json& j, FitSummary& out) {
 }
 
 AnisoModelParams loadParams(const fs::path& path) {
-    std::ifstream in(path);
-    if (!in) throw IoError(path.string() + ": cannot open params file");
-    json j;
-    try {
-        j = json::parse(in);
-    } catch (const json::exception& e) {
-        throw FormatError(path.string() + ": not valid JSON (" + e.what() + ")");
-    }
+    const json j = readJsonFile(path);  // depth- and size-bounded (json_limits.h)
     try {
         return paramsFromJson(j);
     } catch (const FormatError& e) {

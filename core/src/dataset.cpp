@@ -1,9 +1,13 @@
 #include "anicoat/core/dataset.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,8 +17,10 @@
 #include <sstream>
 
 #include "anicoat/core/angles.h"
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/json_limits.h"
 #include "anicoat/core/parallel.h"
 
 namespace anicoat {
@@ -56,6 +62,57 @@ json angleJson(const HalfDiff& hd) {
 }
 
 // --- loading -------------------------------------------------------------------------------------
+
+// Field readers that name the path to the value ("grid.theta_h_deg[3]") in their FormatError.
+const json& field(const json& obj, const char* key, const std::string& where) {
+    if (!obj.is_object()) throw FormatError(jsonTypeMessage(where, "an object", obj));
+    const auto it = obj.find(key);
+    if (it == obj.end()) throw FormatError("field '" + (where.empty() ? "" : where + ".") + key + "' is missing");
+    return *it;
+}
+
+std::string join(const std::string& where, const char* key) { return where.empty() ? key : where + "." + key; }
+
+double number(const json& v, const std::string& name) {
+    if (!v.is_number()) throw FormatError(jsonTypeMessage(name, "a number", v));
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) throw FormatError("field '" + name + "' must be finite");
+    return d;
+}
+
+double numberAt(const json& obj, const char* key, const std::string& where) {
+    return number(field(obj, key, where), join(where, key));
+}
+
+// An integer field in [lo, hi], read without narrowing (3e9 is out of range, not negative).
+long long integerAt(const json& obj, const char* key, const std::string& where, long long lo, long long hi) {
+    const json& v = field(obj, key, where);
+    const std::string name = join(where, key);
+    if (!v.is_number_integer()) throw FormatError(jsonTypeMessage(name, "an integer", v));
+    if (v.is_number_unsigned() ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                               : (v.get<long long>() < lo || v.get<long long>() > hi))
+        throw FormatError("field '" + name + "' = " + v.dump() + " is outside [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "]");
+    return v.get<long long>();
+}
+
+std::string stringAt(const json& obj, const char* key, const std::string& where) {
+    const json& v = field(obj, key, where);
+    if (!v.is_string()) throw FormatError(jsonTypeMessage(join(where, key), "a string", v));
+    return v.get<std::string>();
+}
+
+std::vector<double> degAxis(const json& obj, const char* key, const std::string& where) {
+    const json& a = field(obj, key, where);
+    const std::string name = join(where, key);
+    if (!a.is_array()) throw FormatError(jsonTypeMessage(name, "an array", a));
+    if (a.size() > kMaxAxisSamples)
+        throw FormatError("field '" + name + "' has " + std::to_string(a.size()) + " values, at most " +
+                          std::to_string(kMaxAxisSamples));
+    std::vector<double> v;
+    for (std::size_t i = 0; i < a.size(); ++i) v.push_back(degToRad(number(a[i], name + "[" + std::to_string(i) + "]")));
+    return v;
+}
 
 class Reader {
 public:
@@ -118,19 +175,26 @@ bool Reader::parseManifest(Coating& c, json& m) {
         add(DatasetProblem::MissingManifest, m_manifestPath, "missing: a coating folder needs a coating.json manifest");
         return false;
     }
-    std::ifstream in(m_manifestPath);
-    if (!in) {
-        add(DatasetProblem::UnreadableFile, m_manifestPath, "cannot be read");
+    std::string text;
+    try {
+        text = readFileBounded(m_manifestPath);
+    } catch (const IoError&) {
+        add(DatasetProblem::UnreadableFile, m_manifestPath, "cannot be read (or is larger than 256 MiB)");
         return false;
     }
     try {
-        m = json::parse(in);
+        // Depth-limited: a provenance nested 150,000 arrays deep must not reach the recursive parser.
+        checkJsonDepth(text, "", kMaxJsonDepth);
+        m = json::parse(text);
+    } catch (const FormatError& e) {
+        add(DatasetProblem::BadManifest, m_manifestPath, e.what());
+        return false;
     } catch (const json::exception& e) {
         add(DatasetProblem::BadManifest, m_manifestPath, std::string("is not valid JSON: ") + e.what());
         return false;
     }
     try {
-        if (!m.is_object() || m.value("format", std::string()) != kFormatTag) {
+        if (!m.is_object() || !m.contains("format") || m["format"] != kFormatTag) {
             add(DatasetProblem::BadManifest, m_manifestPath, std::string("field 'format' must be \"") + kFormatTag + "\"");
             return false;
         }
@@ -138,36 +202,40 @@ bool Reader::parseManifest(Coating& c, json& m) {
             add(DatasetProblem::BadManifest, m_manifestPath, "field 'format_version' is missing or not an integer");
             return false;
         }
-        const int version = m["format_version"].get<int>();
+        const long long version = integerAt(m, "format_version", "", -1000000, 1000000);
         if (version != kDatasetFormatVersion) {
             add(DatasetProblem::UnknownVersion, m_manifestPath,
                 "format_version " + std::to_string(version) + " is not supported (this anicoat reads version " +
                     std::to_string(kDatasetFormatVersion) + ")");
             return false;
         }
-        c.name = m.value("name", std::string());
-        const json& g = m.at("grid");
-        auto axis = [&](const char* key) {
-            std::vector<double> v;
-            for (const json& x : g.at(key)) v.push_back(degToRad(x.get<double>()));
-            return v;
-        };
-        c.grid.theta_h = axis("theta_h_deg");
-        c.grid.theta_d = axis("theta_d_deg");
-        c.grid.phi_h = axis("phi_h_deg");
-        c.grid.phi_d = degToRad(g.at("phi_d_deg").get<double>());
-        const json& t = m.at("tile");
-        c.tileWidthPx = m_tileW = t.at("width_px").get<int>();
-        c.tileHeightPx = m_tileH = t.at("height_px").get<int>();
-        c.pixelPitchUm = t.at("pixel_pitch_um").get<double>();
-        if (m_tileW <= 0 || m_tileH <= 0 || !(c.pixelPitchUm > 0.0)) {
-            add(DatasetProblem::BadManifest, m_manifestPath, "tile width_px, height_px and pixel_pitch_um must be positive");
+        c.name = m.contains("name") ? stringAt(m, "name", "") : std::string();
+        const json& g = field(m, "grid", "");
+        c.grid.theta_h = degAxis(g, "theta_h_deg", "grid");
+        c.grid.theta_d = degAxis(g, "theta_d_deg", "grid");
+        c.grid.phi_h = degAxis(g, "phi_h_deg", "grid");
+        c.grid.phi_d = degToRad(numberAt(g, "phi_d_deg", "grid"));
+        const json& t = field(m, "tile", "");
+        c.tileWidthPx = m_tileW = static_cast<int>(integerAt(t, "width_px", "tile", 1, kMaxTileSidePx));
+        c.tileHeightPx = m_tileH = static_cast<int>(integerAt(t, "height_px", "tile", 1, kMaxTileSidePx));
+        c.pixelPitchUm = numberAt(t, "pixel_pitch_um", "tile");
+        if (!(c.pixelPitchUm > 0.0)) {
+            add(DatasetProblem::BadManifest, m_manifestPath, "field 'tile.pixel_pitch_um' must be positive");
+            return false;
+        }
+        if (static_cast<long long>(m_tileW) * m_tileH > kMaxImagePixels) {
+            add(DatasetProblem::BadManifest, m_manifestPath,
+                "tile " + std::to_string(m_tileW) + "x" + std::to_string(m_tileH) + " exceeds " +
+                    std::to_string(kMaxImagePixels) + " pixels");
             return false;
         }
         if (m.contains("color_space") && m["color_space"] != "linear-rec709")
             add(DatasetProblem::BadManifest, m_manifestPath,
-                "color_space '" + m["color_space"].get<std::string>() + "' is not supported (linear-rec709)");
+                "color_space " + m["color_space"].dump() + " is not supported (linear-rec709)");
         if (m.contains("provenance")) c.provenance = m["provenance"];
+    } catch (const FormatError& e) {
+        add(DatasetProblem::BadManifest, m_manifestPath, e.what());
+        return false;
     } catch (const json::exception& e) {
         add(DatasetProblem::BadManifest, m_manifestPath, std::string("missing or mistyped field: ") + e.what());
         return false;
@@ -198,16 +266,18 @@ void Reader::parseImageList(const json& list, const char* what, Coating& c, std:
             std::string(what) + " lists " + std::to_string(list.size()) + " images, the grid needs " +
                 std::to_string(expected));
     const double charPhi = c.characteristic ? c.characteristic->phi_h : 0.0;
-    for (const json& e : list) {
+    for (std::size_t n = 0; n < list.size(); ++n) {
+        const json& e = list[n];
+        const std::string where = std::string(what) + ".images[" + std::to_string(n) + "]";
         try {
-            const std::string rel = e.at("file").get<std::string>();
+            const std::string rel = stringAt(e, "file", where);
             fs::path resolved;
             const bool safe = safeRelative(rel, resolved);
             if (safe) m_listed.insert(resolved.generic_string());
-            const double th = degToRad(e.at("theta_h_deg").get<double>());
-            const double td = degToRad(e.at("theta_d_deg").get<double>());
-            const double ph = degToRad(e.at("phi_h_deg").get<double>());
-            const double pd = degToRad(e.at("phi_d_deg").get<double>());
+            const double th = degToRad(numberAt(e, "theta_h_deg", where));
+            const double td = degToRad(numberAt(e, "theta_d_deg", where));
+            const double ph = degToRad(numberAt(e, "phi_h_deg", where));
+            const double pd = degToRad(numberAt(e, "phi_d_deg", where));
             const double tol = degToRad(kAngleTolDeg);
             const long ih = AngularGrid::findIndex(g.theta_h, th, tol);
             const long id = AngularGrid::findIndex(g.theta_d, td, tol);
@@ -229,15 +299,18 @@ void Reader::parseImageList(const json& list, const char* what, Coating& c, std:
             seen[idx] = true;
             if (e.contains("actual")) {
                 const json& a = e["actual"];
-                act[idx] = {degToRad(a.at("theta_h_deg").get<double>()), degToRad(a.at("phi_h_deg").get<double>()),
-                            degToRad(a.at("theta_d_deg").get<double>()), degToRad(a.at("phi_d_deg").get<double>())};
+                const std::string aw = where + ".actual";
+                act[idx] = {degToRad(numberAt(a, "theta_h_deg", aw)), degToRad(numberAt(a, "phi_h_deg", aw)),
+                            degToRad(numberAt(a, "theta_d_deg", aw)), degToRad(numberAt(a, "phi_d_deg", aw))};
                 ++withActual;
             }
             if (!safe) continue;
             m_slots.push_back({resolved, &images[idx]});
+        } catch (const FormatError& ex) {
+            add(DatasetProblem::BadManifest, m_manifestPath, ex.what());
         } catch (const json::exception& ex) {
             add(DatasetProblem::BadManifest, m_manifestPath,
-                std::string(what) + " image entry is missing or mistypes a field: " + ex.what());
+                where + " is missing or mistypes a field: " + ex.what());
         }
     }
     if (actual) {
@@ -284,15 +357,18 @@ void Reader::readAnisotropic(Coating& c) {
         std::string cell;
         bool numeric = true;
         while (std::getline(ss, cell, ',')) {
+            // Strict: the whole cell ("0.5abc" is not 0.5; trailing spaces and '\r' are fine).
+            // NaN and infinities parse here and are reported as bad values below.
+            while (!cell.empty() && (cell.back() == ' ' || cell.back() == '\r')) cell.pop_back();
             char* end = nullptr;
             const double v = std::strtod(cell.c_str(), &end);
-            if (end == cell.c_str()) numeric = false;
+            if (cell.empty() || end != cell.c_str() + cell.size()) numeric = false;
             f.push_back(v);
         }
         const std::size_t need = withActual ? 9 : 5;
         if (!numeric || f.size() != need) {
             add(DatasetProblem::BadManifest, path, "line " + std::to_string(lineNo) + " is not " + std::to_string(need) +
-                                                       " comma-separated numbers");
+                                                       " comma-separated numbers ('" + line.substr(0, 80) + "')");
             continue;
         }
         const long ih = AngularGrid::findIndex(g.theta_h, degToRad(f[0]), tol);
@@ -333,17 +409,32 @@ void Reader::readImages() {
             add(DatasetProblem::MissingFile, path, "missing: listed in coating.json");
             return;
         }
-        Image img;
+        // The header is checked against the tile size before any pixel is decoded: a small
+        // compressed file claiming 14000 x 14000 pixels costs nothing.
+        ImageHeader h;
         try {
-            img = readImage(path);
+            h = readImageHeader(path);
         } catch (const Error& e) {
             add(DatasetProblem::UnreadableFile, path, std::string("cannot be read as an image (") + e.what() + ")");
             return;
         }
-        if (img.width() != m_tileW || img.height() != m_tileH) {
+        if (h.format != ImageFormat::Exr) {
+            add(DatasetProblem::UnreadableFile, path,
+                std::string("is ") + (h.format == ImageFormat::Unknown ? "not an image anicoat knows" : imageFormatName(h.format)) +
+                    " by its content; coating tiles are OpenEXR");
+            return;
+        }
+        if (h.width != m_tileW || h.height != m_tileH) {
             add(DatasetProblem::BadImageSize, path,
-                "is " + std::to_string(img.width()) + "x" + std::to_string(img.height()) + " pixels, the tile is " +
+                "is " + std::to_string(h.width) + "x" + std::to_string(h.height) + " pixels, the tile is " +
                     std::to_string(m_tileW) + "x" + std::to_string(m_tileH));
+            return;
+        }
+        Image img;
+        try {
+            img = readImage(path, ImageExpectation{m_tileW, m_tileH, ImageFormat::Exr});
+        } catch (const Error& e) {
+            add(DatasetProblem::UnreadableFile, path, std::string("cannot be read as an image (") + e.what() + ")");
             return;
         }
         if (img.channels() != 3) {
@@ -373,6 +464,16 @@ void Reader::findExtraFiles() {
         const fs::path rel = fs::relative(it->path(), m_dir, ec).lexically_normal();
         const std::string key = rel.generic_string();
         if (key == kManifestName || m_listed.count(key)) continue;
+        if (it->is_symlink()) {
+            std::error_code lec;
+            const fs::path target = fs::weakly_canonical(it->path(), lec);
+            const std::string d = fs::weakly_canonical(m_dir, lec).string() + "/";
+            if (target.string().rfind(d, 0) != 0) {
+                add(DatasetProblem::UnsafePath, it->path(), "is a symbolic link that leaves the coating folder (to " +
+                                                                target.string() + ")");
+                continue;
+            }
+        }
         add(DatasetProblem::ExtraFile, it->path(), "is not listed in coating.json (remove it or add it to the manifest)");
     }
 }
@@ -389,22 +490,27 @@ std::vector<DatasetIssue> Reader::run(Coating* out) {
         if (m.contains("characteristic") && !m["characteristic"].is_null()) {
             const json& ch = m["characteristic"];
             c.characteristic = CharacteristicSlice{};
-            c.characteristic->phi_h = degToRad(ch.at("phi_h_deg").get<double>());
-            parseImageList(ch.at("images"), "characteristic", c, c.characteristic->images, false,
+            c.characteristic->phi_h = degToRad(numberAt(ch, "phi_h_deg", "characteristic"));
+            parseImageList(field(ch, "images", "characteristic"), "characteristic", c, c.characteristic->images, false,
                            &c.characteristic->actual);
         }
         if (m.contains("anisotropic") && !m["anisotropic"].is_null()) readAnisotropic(c);
         if (m.contains("full") && !m["full"].is_null()) {
             if (m_options.loadFull || out == nullptr) {
                 c.full = FullSet{};
-                parseImageList(m["full"].at("images"), "full", c, c.full->images, true, nullptr);
+                parseImageList(field(m["full"], "images", "full"), "full", c, c.full->images, true, nullptr);
             } else {
-                for (const json& e : m["full"].at("images")) {
+                const json& list = field(m["full"], "images", "full");
+                if (!list.is_array()) throw FormatError(jsonTypeMessage("full.images", "an array", list));
+                for (std::size_t n = 0; n < list.size(); ++n) {
                     fs::path r;
-                    if (safeRelative(e.at("file").get<std::string>(), r)) m_listed.insert(r.generic_string());
+                    if (safeRelative(stringAt(list[n], "file", "full.images[" + std::to_string(n) + "]"), r))
+                        m_listed.insert(r.generic_string());
                 }
             }
         }
+    } catch (const FormatError& e) {
+        add(DatasetProblem::BadManifest, m_manifestPath, e.what());
     } catch (const json::exception& e) {
         add(DatasetProblem::BadManifest, m_manifestPath, std::string("missing or mistyped field: ") + e.what());
     }
@@ -422,9 +528,29 @@ std::vector<DatasetIssue> Reader::run(Coating* out) {
 
 // --- saving --------------------------------------------------------------------------------------
 
-std::string uniqueSuffix() {
-    static std::atomic<unsigned> counter{0};
-    return std::to_string(::getpid()) + "-" + std::to_string(counter++);
+// Leftovers of killed saves: ".NAME.saving-PID-..." (an unfinished or swapped-out folder) and
+// ".NAME.old-PID-..." (the previous version, moved aside by the two-rename fallback). A dead
+// writer's old version is moved back when `dir` is missing; the rest is removed.
+void recoverAndClean(const fs::path& parent, const fs::path& dir) {
+    const std::string name = dir.filename().string();
+    std::error_code ec;
+    if (!fs::exists(dir, ec)) {
+        const std::string oldPrefix = "." + name + ".old-";
+        for (auto it = fs::directory_iterator(parent, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+            const std::string n = it->path().filename().string();
+            if (n.rfind(oldPrefix, 0) != 0 || !fs::is_regular_file(it->path() / kManifestName)) continue;
+            const long pid = std::strtol(n.c_str() + oldPrefix.size(), nullptr, 10);
+            if (pid <= 0 || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+            std::error_code rec;
+            fs::rename(it->path(), dir, rec);
+            if (!rec) {
+                syncDirectory(parent);
+                break;
+            }
+        }
+    }
+    removeStaleTemporaries(parent, "." + name + ".saving-");
+    removeStaleTemporaries(parent, "." + name + ".old-");
 }
 
 }  // namespace
@@ -466,7 +592,10 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
     const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
     fs::create_directories(parent, ec);
     if (ec) throw IoError(parent.string() + ": cannot create folder: " + ec.message());
-    const fs::path tmp = parent / ("." + dir.filename().string() + ".saving-" + uniqueSuffix());
+    if (::access(parent.c_str(), W_OK) != 0)
+        throw IoError(parent.string() + ": cannot write into this folder: " + std::strerror(errno));
+    recoverAndClean(parent, dir);
+    const fs::path tmp = parent / ("." + dir.filename().string() + ".saving-" + uniqueTempSuffix());
     const AngularGrid& g = coating.grid;
     std::size_t written = 0;
     auto fileDone = [&] {
@@ -474,7 +603,8 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         if (options.onFileWritten) options.onFileWritten(written);
     };
     try {
-        fs::create_directories(tmp);
+        fs::create_directories(tmp, ec);
+        if (ec) throw IoError(tmp.string() + ": cannot create folder: " + ec.message());
         json m;
         m["format"] = kFormatTag;
         m["format_version"] = kDatasetFormatVersion;
@@ -494,7 +624,8 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         m["full"] = nullptr;
         if (coating.characteristic) {
             const CharacteristicSlice& ch = *coating.characteristic;
-            fs::create_directories(tmp / "characteristic");
+            fs::create_directories(tmp / "characteristic", ec);
+            if (ec) throw IoError((tmp / "characteristic").string() + ": cannot create folder: " + ec.message());
             json list = json::array();
             for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
                 for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
@@ -511,7 +642,7 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         }
         if (coating.anisotropic) {
             const AnisotropicSlice& an = *coating.anisotropic;
-            std::ofstream out(tmp / kAnisotropicFile);
+            std::ostringstream out;
             out << "theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf";
             if (!an.actual.empty()) out << ",actual_theta_h_deg,actual_phi_h_deg,actual_theta_d_deg,actual_phi_d_deg";
             out << "\n";
@@ -531,13 +662,13 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
                     }
                     out << "\n";
                 }
-            out.close();
-            if (!out) throw IoError((tmp / kAnisotropicFile).string() + ": write failed");
+            writeFileAtomic(tmp / kAnisotropicFile, out.str());
             fileDone();
             m["anisotropic"] = {{"file", kAnisotropicFile}};
         }
         if (coating.full) {
-            fs::create_directories(tmp / "full");
+            fs::create_directories(tmp / "full", ec);
+            if (ec) throw IoError((tmp / "full").string() + ": cannot create folder: " + ec.message());
             json list = json::array();
             std::vector<std::string> names(coating.full->images.size());
             for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
@@ -559,27 +690,44 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         }
         // The manifest goes last: a folder without it is never taken for a coating.
         const fs::path manifest = tmp / kManifestName;
-        {
-            std::ofstream out(manifest);
-            out << m.dump(1) << "\n";
-            out.close();
-            if (!out) throw IoError(manifest.string() + ": write failed");
-        }
+        writeFileAtomic(manifest, m.dump(1) + "\n");
+        syncDirectory(tmp);
         fileDone();
     } catch (...) {
         fs::remove_all(tmp, ec);
         throw;
     }
-    // Swap the new folder in: old -> aside, new -> place, then drop the old one.
-    const fs::path aside = parent / ("." + dir.filename().string() + ".old-" + uniqueSuffix());
+    auto step = [&](const char* name) {
+        if (options.onSwapStep) options.onSwapStep(name);
+    };
     const bool hadOld = fs::exists(dir);
+    try {
+        // One atomic exchange: `dir` holds the old or the new folder at every instant.
+        if (hadOld && !options.forceTwoRenames) {
+            step("exchange");
+            if (exchangePaths(tmp, dir)) {
+                syncDirectory(parent);
+                step("exchanged");
+                fs::remove_all(tmp, ec);  // now the previous version
+                return;
+            }
+        }
+    } catch (const IoError&) {
+        fs::remove_all(tmp, ec);
+        throw;
+    }
+    // Fallback: old -> aside, new -> place, then drop the old one.
+    const fs::path aside = parent / ("." + dir.filename().string() + ".old-" + uniqueTempSuffix());
     if (hadOld) {
+        step("aside");
         fs::rename(dir, aside, ec);
         if (ec) {
+            const std::string why = ec.message();
             fs::remove_all(tmp, ec);
-            throw IoError(dir.string() + ": cannot move the previous coating aside: " + ec.message());
+            throw IoError(dir.string() + ": cannot move the previous coating aside: " + why);
         }
     }
+    step("place");
     fs::rename(tmp, dir, ec);
     if (ec) {
         const std::string why = ec.message();
@@ -587,6 +735,8 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         fs::remove_all(tmp, ec);
         throw IoError(dir.string() + ": cannot move the saved coating into place: " + why);
     }
+    syncDirectory(parent);
+    step("placed");
     if (hadOld) fs::remove_all(aside, ec);
 }
 

@@ -4,6 +4,7 @@
 // images are never decoded: a broken or hostile file gives FormatError, never a crash.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -19,6 +20,7 @@
 #include <tiny_gltf.h>
 
 #include "anicoat/core/error.h"
+#include "anicoat/core/json_limits.h"
 #include "anicoat/core/mesh.h"
 
 namespace anicoat {
@@ -202,6 +204,18 @@ glm::dmat4 nodeMatrix(const tinygltf::Node& n) {
     return m;
 }
 
+// tinygltf parses with nlohmann::json's recursive DOM: 30,000 nested arrays (60 kB) overflow the
+// stack. The JSON (the whole .gltf, or the JSON chunk of a .glb) is depth-scanned first.
+void precheckGltfJson(const std::filesystem::path& path, const std::string& file, bool binary) {
+    std::string text = readFileBounded(path, kMaxFileBytes);
+    if (binary && text.size() >= 20 && text.compare(0, 4, "glTF") == 0) {
+        std::uint32_t chunkLen = 0;
+        std::memcpy(&chunkLen, text.data() + 12, 4);  // little-endian, as glTF 2.0 Sec. 4.4 specifies
+        text = text.substr(20, std::min<std::size_t>(chunkLen, text.size() - 20));
+    }
+    checkJsonDepth(text, file + ": glTF", kMaxJsonDepth);
+}
+
 }  // namespace
 
 Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options) {
@@ -212,6 +226,12 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
     if (ec) throw IoError(file + ": cannot read its size");
     if (size > kMaxFileBytes) throw FormatError(file + ": larger than 1 GiB");
     if (size < 4) throw FormatError(file + ": too short to be glTF");
+
+    {
+        std::string e = path.extension().string();
+        std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+        precheckGltfJson(path, file, e == ".glb");
+    }
 
     FsContext ctx{std::filesystem::weakly_canonical(std::filesystem::absolute(path).parent_path(), ec)};
     tinygltf::TinyGLTF loader;

@@ -1,11 +1,13 @@
 // The OpenImageIO adapter: the only file of anicoat that includes OpenImageIO.
 #include "anicoat/core/image_io.h"
 
-#include <unistd.h>
+#include <cstring>
+#include <fstream>
 
 #include <OpenImageIO/imageio.h>
 #include <Imath/half.h>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/error.h"
 
 namespace anicoat {
@@ -20,53 +22,98 @@ std::string lastOiioError() {
     return e.empty() ? std::string("unknown OpenImageIO error") : e;
 }
 
-fs::path temporarySibling(const fs::path& path) {
-    // Keep the extension last: OpenImageIO picks the writer from it.
-    return path.parent_path() /
-           (path.stem().string() + ".tmp" + std::to_string(::getpid()) + path.extension().string());
-}
-
 void writeWith(const fs::path& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc type) {
-    const fs::path tmp = temporarySibling(path);
-    {
+    writeFileAtomicWith(path, [&](const fs::path& tmp) {
+        // The writer is chosen from the final name; the temporary keeps the same extension.
         auto out = OIIO::ImageOutput::create(path.string());
         if (!out) throw IoError(path.string() + ": cannot create an image writer: " + lastOiioError());
         if (!out->open(tmp.string(), spec)) throw IoError(path.string() + ": cannot open for writing: " + out->geterror());
         if (!out->write_image(type, pixels)) {
             const std::string err = out->geterror();
             out->close();
-            std::error_code ec;
-            fs::remove(tmp, ec);
             throw IoError(path.string() + ": write failed: " + err);
         }
         if (!out->close()) throw IoError(path.string() + ": close failed: " + out->geterror());
-    }
+    });
+}
+
+std::unique_ptr<OIIO::ImageInput> openInput(const fs::path& path) {
     std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw IoError(path.string() + ": cannot rename the written file into place: " + ec.message());
+    if (!fs::is_regular_file(path, ec)) throw IoError(path.string() + ": no such image file");
+    auto in = OIIO::ImageInput::open(path.string());
+    if (!in) throw IoError(path.string() + ": cannot open image: " + lastOiioError());
+    return in;
+}
+
+}  // namespace
+
+const char* imageFormatName(ImageFormat f) {
+    switch (f) {
+        case ImageFormat::Exr: return "OpenEXR";
+        case ImageFormat::Hdr: return "Radiance HDR";
+        case ImageFormat::Png: return "PNG";
+        case ImageFormat::Jpeg: return "JPEG";
+        case ImageFormat::Tiff: return "TIFF";
+        case ImageFormat::Bmp: return "BMP";
+        case ImageFormat::Unknown: break;
     }
+    return "unknown";
+}
+
+ImageFormat sniffImageFormat(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char b[16] = {};
+    in.read(reinterpret_cast<char*>(b), sizeof b);
+    const std::size_t n = static_cast<std::size_t>(in.gcount());
+    auto is = [&](const char* magic, std::size_t len) { return n >= len && std::memcmp(b, magic, len) == 0; };
+    // Magic numbers from each format's specification.
+    if (is("\x76\x2f\x31\x01", 4)) return ImageFormat::Exr;
+    if (is("\x89PNG\r\n\x1a\n", 8)) return ImageFormat::Png;
+    if (is("\xff\xd8\xff", 3)) return ImageFormat::Jpeg;
+    if (is("II*\0", 4) || is("MM\0*", 4)) return ImageFormat::Tiff;
+    if (is("#?RADIANCE", 10) || is("#?RGBE", 6)) return ImageFormat::Hdr;
+    if (is("BM", 2)) return ImageFormat::Bmp;
+    return ImageFormat::Unknown;
+}
+
+namespace {
+
+ImageHeader headerOf(const OIIO::ImageSpec& spec, ImageFormat format) {
+    return ImageHeader{spec.width, spec.height, spec.nchannels, format, spec.format.is_floating_point()};
+}
+
+void checkHeader(const fs::path& path, const ImageHeader& h, const ImageExpectation& e) {
+    if (e.format != ImageFormat::Unknown && h.format != e.format)
+        throw FormatError(path.string() + ": is " + (h.format == ImageFormat::Unknown ? std::string("not an image anicoat knows")
+                                                                                     : std::string("a ") + imageFormatName(h.format) + " file") +
+                          " (by its content), expected " + imageFormatName(e.format));
+    if (h.width <= 0 || h.height <= 0 || h.channels <= 0) throw FormatError(path.string() + ": image has no pixels");
+    if (h.channels > kMaxImageChannels)
+        throw FormatError(path.string() + ": image has " + std::to_string(h.channels) + " channels (at most " +
+                          std::to_string(kMaxImageChannels) + ")");
+    const std::string size = std::to_string(h.width) + "x" + std::to_string(h.height);
+    if ((e.width > 0 && h.width != e.width) || (e.height > 0 && h.height != e.height))
+        throw FormatError(path.string() + ": is " + size + " pixels, the tile is " + std::to_string(e.width) + "x" +
+                          std::to_string(e.height));
+    const long long pixels = static_cast<long long>(h.width) * static_cast<long long>(h.height);
+    if (pixels > e.maxPixels)
+        throw FormatError(path.string() + ": is " + size + " pixels, more than the " + std::to_string(e.maxPixels) +
+                          " anicoat decodes");
 }
 
 }  // namespace
 
 ImageHeader readImageHeader(const fs::path& path) {
-    auto in = OIIO::ImageInput::open(path.string());
-    if (!in) throw IoError(path.string() + ": cannot open image: " + lastOiioError());
-    const OIIO::ImageSpec& spec = in->spec();
-    ImageHeader h{spec.width, spec.height, spec.nchannels};
+    auto in = openInput(path);
+    const ImageHeader h = headerOf(in->spec(), sniffImageFormat(path));
     in->close();
     return h;
 }
 
-Image readImage(const fs::path& path) {
-    if (!fs::is_regular_file(path)) throw IoError(path.string() + ": no such image file");
-    auto in = OIIO::ImageInput::open(path.string());
-    if (!in) throw IoError(path.string() + ": cannot open image: " + lastOiioError());
+Image readImage(const fs::path& path, const ImageExpectation& expect) {
+    auto in = openInput(path);
     const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-        throw FormatError(path.string() + ": image has no pixels");
+    checkHeader(path, headerOf(spec, sniffImageFormat(path)), expect);
     Image img(spec.width, spec.height, spec.nchannels);
     if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data()))
         throw FormatError(path.string() + ": cannot read pixels: " + in->geterror());

@@ -13,6 +13,7 @@
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
 #include "anicoat/core/parallel.h"
+#include "anicoat/core/parse_number.h"
 
 namespace anicoat {
 
@@ -54,11 +55,27 @@ std::vector<std::string> splitCsv(const std::string& line) {
 }
 
 double parseNumber(const std::string& s, const std::string& where) {
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (s.empty() || end == s.c_str() || *end != '\0' || !std::isfinite(v))
-        throw FormatError(where + ": '" + s + "' is not a number");
-    return v;
+    try {
+        return parseDoubleStrict(s, where);
+    } catch (const ValueError& e) {
+        throw FormatError(e.what());
+    }
+}
+
+// The CSV may only name files inside the image folder: no absolute path, no "..", no symbolic
+// link that leads out.
+fs::path confinedImagePath(const fs::path& dir, const std::string& name, const std::string& where) {
+    const fs::path p(name);
+    bool bad = name.empty() || p.is_absolute() || p.has_root_name() || p.has_root_directory();
+    for (const auto& part : p)
+        if (part == "..") bad = true;
+    if (!bad) {
+        std::error_code ec;
+        const std::string d = fs::weakly_canonical(dir, ec).string() + "/";
+        if (fs::weakly_canonical(dir / p, ec).string().rfind(d, 0) != 0) bad = true;
+    }
+    if (bad) throw FormatError(where + ": file '" + name + "' is outside the image folder " + dir.string());
+    return dir / p.lexically_normal();
 }
 
 std::vector<Entry> entriesFromCsv(const ImportOptions& o) {
@@ -87,11 +104,11 @@ std::vector<Entry> entriesFromCsv(const ImportOptions& o) {
             throw FormatError(where + ": has " + std::to_string(c.size()) + " cells, the header " +
                               std::to_string(header.size()));
         Entry e;
-        e.file = o.imagesDir / c[col["file"]];
-        e.th = parseNumber(c[col["theta_h_deg"]], where);
-        e.td = parseNumber(c[col["theta_d_deg"]], where);
-        e.ph = col.count("phi_h_deg") ? parseNumber(c[col["phi_h_deg"]], where) : *o.phi_hDeg;
-        e.pd = col.count("phi_d_deg") ? parseNumber(c[col["phi_d_deg"]], where) : o.phi_dDeg;
+        e.file = confinedImagePath(o.imagesDir, c[col["file"]], where);
+        e.th = parseNumber(c[col["theta_h_deg"]], where + " theta_h_deg");
+        e.td = parseNumber(c[col["theta_d_deg"]], where + " theta_d_deg");
+        e.ph = col.count("phi_h_deg") ? parseNumber(c[col["phi_h_deg"]], where + " phi_h_deg") : *o.phi_hDeg;
+        e.pd = col.count("phi_d_deg") ? parseNumber(c[col["phi_d_deg"]], where + " phi_d_deg") : o.phi_dDeg;
         e.origin = where;
         out.push_back(e);
     }
@@ -131,6 +148,9 @@ void ImportOptions::validate() const {
     if (!(scale > 0.0) || !std::isfinite(scale)) throw ValueError("import: --scale must be positive and finite");
     if (crop && ((*crop)[2] <= 0 || (*crop)[3] <= 0 || (*crop)[0] < 0 || (*crop)[1] < 0))
         throw ValueError("import: --crop needs x,y >= 0 and width,height > 0");
+    if (crop && static_cast<long long>((*crop)[2]) * (*crop)[3] > kMaxImagePixels)
+        throw ValueError("import: --crop " + std::to_string((*crop)[2]) + "x" + std::to_string((*crop)[3]) +
+                         " is larger than " + std::to_string(kMaxImagePixels) + " pixels");
 }
 
 bool anglesFromFileName(const std::string& name, double& th, double& td, std::optional<double>& ph,
@@ -184,26 +204,34 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
     parallelFor(entries.size(), [&](std::size_t i) {
         const Entry& e = entries[i];
         if (!fs::is_regular_file(e.file)) throw IoError(e.file.string() + ": missing (named by " + e.origin + ")");
-        Image src = readImage(e.file);
-        if (src.channels() < 3 && src.channels() != 1)
-            throw FormatError(e.file.string() + ": has " + std::to_string(src.channels()) + " channels; need gray or RGB");
-        int x0 = 0, y0 = 0, w = src.width(), h = src.height();
+        // Header first: size, crop and the pixel cap are checked before any pixel is decoded.
+        const ImageHeader hdr = readImageHeader(e.file);
+        if (hdr.format == ImageFormat::Unknown)
+            throw FormatError(e.file.string() + ": is not an image anicoat knows by its content (EXR, HDR, PNG, JPEG, "
+                              "TIFF, BMP)");
+        if (hdr.channels < 3 && hdr.channels != 1)
+            throw FormatError(e.file.string() + ": has " + std::to_string(hdr.channels) + " channels; need gray or RGB");
+        long long x0 = 0, y0 = 0, w = hdr.width, h = hdr.height;
         if (o.crop) {
             x0 = (*o.crop)[0];
             y0 = (*o.crop)[1];
             w = (*o.crop)[2];
             h = (*o.crop)[3];
-            if (x0 + w > src.width() || y0 + h > src.height())
+            // 64-bit sums: 2147483000 + 1000 must not wrap to a negative int and pass.
+            if (x0 + w > hdr.width || y0 + h > hdr.height)
                 throw FormatError(e.file.string() + ": the crop " + std::to_string(w) + "x" + std::to_string(h) + "+" +
                                   std::to_string(x0) + "+" + std::to_string(y0) + " does not fit the " +
-                                  std::to_string(src.width()) + "x" + std::to_string(src.height()) + " image");
+                                  std::to_string(hdr.width) + "x" + std::to_string(hdr.height) + " image");
         }
-        Image img(w, h, 3);
-        const bool ldr = isLdr(e.file) && o.decodeSrgb;
+        const Image src = readImage(e.file);
+        Image img(static_cast<int>(w), static_cast<int>(h), 3);
+        // By content, not by extension: integer pixels (PNG, JPEG, 8/16-bit TIFF) are display
+        // (sRGB) encoded, floating-point pixels (EXR, HDR, float TIFF) are linear.
+        const bool ldr = !hdr.floatingPoint && o.decodeSrgb;
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 for (int ch = 0; ch < 3; ++ch) {
-                    double v = src.at(x0 + x, y0 + y, src.channels() == 1 ? 0 : ch);
+                    double v = src.at(static_cast<int>(x0 + x), static_cast<int>(y0 + y), src.channels() == 1 ? 0 : ch);
                     if (!std::isfinite(v) || v < 0.0)
                         throw FormatError(e.file.string() + ": pixel (" + std::to_string(x0 + x) + ", " +
                                           std::to_string(y0 + y) + ") is negative, NaN or infinite");

@@ -1,6 +1,11 @@
 #include "anicoat/device/capture.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <chrono>
 #include <cmath>
@@ -15,6 +20,7 @@
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/json_limits.h"
 #include "anicoat/device/hdr.h"
 #include "anicoat/device/kinematics.h"
 #include "file_util.h"
@@ -40,10 +46,16 @@ json hdJson(const HalfDiff& h) {
     return json{radToDeg(h.theta_h), radToDeg(h.phi_h), radToDeg(h.theta_d), radToDeg(h.phi_d)};
 }
 
+// A number read from a capture file; the error names the file and the field.
+double numberFrom(const json& v, const std::string& where, const std::string& name) {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw FormatError(where + ": " + jsonTypeMessage(name, "a finite number", v));
+    return v.get<double>();
+}
+
 AxisPositions axesFrom(const json& j, const std::string& where) {
     if (!j.is_array() || j.size() != kAxisCount) throw FormatError(where + ": expected 4 axis positions");
     AxisPositions a{};
-    for (std::size_t k = 0; k < kAxisCount; ++k) a[k] = degToRad(j[k].get<double>());
+    for (std::size_t k = 0; k < kAxisCount; ++k) a[k] = degToRad(numberFrom(j[k], where, "axis " + std::to_string(k)));
     return a;
 }
 
@@ -60,14 +72,19 @@ AngularGrid gridFrom(const json& j, const std::string& where) {
     AngularGrid g;
     auto rad = [&](const char* key) {
         std::vector<double> v;
-        if (!j.contains(key) || !j[key].is_array()) throw FormatError(where + ": grid lacks '" + key + "'");
-        for (const auto& x : j[key]) v.push_back(degToRad(x.get<double>()));
+        if (!j.is_object() || !j.contains(key) || !j[key].is_array()) throw FormatError(where + ": grid lacks '" + key + "'");
+        if (j[key].size() > kMaxAxisSamples)
+            throw FormatError(where + ": grid." + key + " has " + std::to_string(j[key].size()) + " values, at most " +
+                              std::to_string(kMaxAxisSamples));
+        for (std::size_t i = 0; i < j[key].size(); ++i)
+            v.push_back(degToRad(numberFrom(j[key][i], where, std::string("grid.") + key + "[" + std::to_string(i) + "]")));
         return v;
     };
     g.theta_h = rad("theta_h_deg");
     g.theta_d = rad("theta_d_deg");
     g.phi_h = rad("phi_h_deg");
-    g.phi_d = degToRad(j.at("phi_d_deg").get<double>());
+    if (!j.contains("phi_d_deg")) throw FormatError(where + ": grid lacks 'phi_d_deg'");
+    g.phi_d = degToRad(numberFrom(j["phi_d_deg"], where, "grid.phi_d_deg"));
     try {
         g.validate();
     } catch (const ValueError& e) {
@@ -98,10 +115,12 @@ JournalState readJournal(const fs::path& file) {
         if (line.empty()) continue;
         json j;
         try {
-            j = json::parse(line);
-        } catch (const json::exception&) {
+            j = parseJsonBounded(line, "line");
+        } catch (const FormatError&) {
             throw FormatError("capture journal " + file.string() + ": line " + std::to_string(lineNo) + " is damaged");
         }
+        if (!j.is_object())
+            throw FormatError("capture journal " + file.string() + ": line " + std::to_string(lineNo) + " is damaged");
         const std::string ev = j.value("event", std::string());
         const std::string where = "capture journal " + file.string() + " line " + std::to_string(lineNo);
         try {
@@ -115,7 +134,7 @@ JournalState readJournal(const fs::path& file) {
                 const auto& a = j.at("actual_deg");
                 e.actual = {degToRad(a.at(0).get<double>()), degToRad(a.at(1).get<double>()), degToRad(a.at(2).get<double>()),
                             degToRad(a.at(3).get<double>())};
-                e.value = j.at("value").get<double>();
+                e.value = numberFrom(j.at("value"), where, "value");
                 auto it = seen.find(e.key);
                 if (it != seen.end()) throw FormatError(where + ": acquisition " + e.key + " is journaled twice");
                 seen[e.key] = st.entries.size();
@@ -137,8 +156,68 @@ namespace {
 class Runner {
 public:
     Runner(const InstrumentSpec& spec, const CaptureOptions& o) : m_spec(spec), m_o(o) {}
+    ~Runner() {
+        if (m_lockFd >= 0) ::close(m_lockFd);
+    }
+    Runner(const Runner&) = delete;
+    Runner& operator=(const Runner&) = delete;
 
     CaptureSummary run() {
+        lockFolder();
+        try {
+            return runLocked();
+        } catch (...) {
+            // A fresh capture that fails before its first acquisition leaves nothing behind that
+            // would block a fresh run (a killed one is recognised by its journal instead).
+            if (!m_o.resume && m_acquiredNow == 0) removeUnstartedCapture();
+            throw;
+        }
+    }
+
+private:
+    // One run per capture folder: a second run (or --resume) on the same folder is refused
+    // while the first holds the lock; the kernel drops the lock when the process dies.
+    void lockFolder() {
+        std::error_code ec;
+        if (!fs::is_directory(m_o.outDir, ec)) {
+            if (m_o.resume)
+                throw IoError("capture folder " + m_o.outDir.string() + ": no " + kCaptureManifest + " to resume from");
+            fs::create_directories(m_o.outDir, ec);
+            if (ec) throw IoError("cannot create capture folder " + m_o.outDir.string() + ": " + ec.message());
+            m_createdDir = true;
+        }
+        m_lockFd = ::open(m_o.outDir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (m_lockFd < 0) throw IoError("capture folder " + m_o.outDir.string() + ": cannot open: " + std::strerror(errno));
+        if (::flock(m_lockFd, LOCK_EX | LOCK_NB) != 0) {
+            const int err = errno;
+            ::close(m_lockFd);
+            m_lockFd = -1;
+            if (err == EWOULDBLOCK)
+                throw IoError("capture folder " + m_o.outDir.string() +
+                              " is in use by another anicoat-capture run (locked); wait for it to end, then --resume");
+            throw IoError("capture folder " + m_o.outDir.string() + ": cannot lock: " + std::strerror(err));
+        }
+    }
+
+    // True when the folder holds a capture that acquired something (a journal with an entry).
+    bool hasAcquisitions() const {
+        try {
+            return !readJournal(journalPath()).entries.empty();
+        } catch (const Error&) {
+            return true;  // a damaged journal is not ours to discard
+        }
+    }
+
+    void removeUnstartedCapture() {
+        if (hasAcquisitions()) return;
+        std::error_code ec;
+        for (const char* f : {kCaptureManifest, kJournalName, "plan-phase1.csv", "plan-phase2.csv"})
+            fs::remove(m_o.outDir / f, ec);
+        fs::remove(m_o.outDir / "frames", ec);  // only when empty
+        if (m_createdDir) fs::remove(m_o.outDir, ec);  // only when empty
+    }
+
+    CaptureSummary runLocked() {
         // Connect first, so that a wrong port leaves no half-started capture folder behind.
         m_client = std::make_unique<InstrumentClient>(openSerialTransport(m_o.port, m_spec.baud), m_spec, m_o.client);
         m_client->identify();
@@ -188,23 +267,18 @@ public:
         return s;
     }
 
-private:
     fs::path journalPath() const { return m_o.outDir / kJournalName; }
 
     void prepareFolder() {
         const fs::path manifest = m_o.outDir / kCaptureManifest;
         std::error_code ec;
         if (m_o.resume) {
-            std::ifstream in(manifest);
-            if (!in) throw IoError("capture folder " + m_o.outDir.string() + ": no " + kCaptureManifest + " to resume from");
-            json j;
-            try {
-                in >> j;
-            } catch (const json::exception& e) {
-                throw FormatError(manifest.string() + " is not valid JSON: " + e.what());
-            }
-            m_grid = gridFrom(j.at("grid"), manifest.string());
-            m_name = j.value("name", m_o.name);
+            if (!fs::is_regular_file(manifest, ec))
+                throw IoError("capture folder " + m_o.outDir.string() + ": no " + kCaptureManifest + " to resume from");
+            const json j = readJsonFile(manifest);  // depth- and size-bounded
+            if (!j.is_object() || !j.contains("grid")) throw FormatError(manifest.string() + ": field 'grid' is missing");
+            m_grid = gridFrom(j["grid"], manifest.string());
+            m_name = j.contains("name") && j["name"].is_string() ? j["name"].get<std::string>() : m_o.name;
             if (j.contains("instrument") && j["instrument"] != m_spec.source)
                 throw ValueError("capture folder " + m_o.outDir.string() + " was started with a different instrument description");
             // Cut a truncated last journal line so that appends start on a fresh line.
@@ -213,25 +287,25 @@ private:
                 const auto size = fs::file_size(journalPath());
                 fs::resize_file(journalPath(), size - m_journal.ignoredTail);
             }
+            // Every journaled tile is read in full: a tile cut short by a power cut can keep an
+            // intact header. An unreadable one is dropped from the journal and acquired again.
+            std::set<std::string> bad;
             for (const JournalEntry& e : m_journal.entries) {
-                const fs::path f = m_o.outDir / e.file;
-                bool good = false;
-                try {
-                    const ImageHeader h = readImageHeader(f);
-                    good = h.width > 0 && h.channels == 3;
-                } catch (const Error&) {
-                    good = false;
+                if (!tileIsReadable(m_o.outDir / e.file)) {
+                    bad.insert(e.key);
+                    continue;
                 }
-                if (!good)
-                    throw FormatError("capture folder " + m_o.outDir.string() + ": journaled acquisition " + e.key +
-                                      " has no readable file " + e.file);
                 m_done[e.key] = e;
             }
+            if (!bad.empty()) dropFromJournal(bad);
             m_resumed = m_done.size();
             removeDebris();
         } else {
-            if (fs::exists(manifest, ec) || fs::exists(journalPath(), ec))
+            // A folder whose journal records no acquisition was never started (or failed before
+            // its first acquisition): a fresh run takes it over.
+            if (hasAcquisitions())
                 throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; pass --resume to continue it");
+            fs::remove(journalPath(), ec);
             fs::create_directories(m_o.outDir / "frames", ec);
             if (ec) throw IoError("cannot create " + (m_o.outDir / "frames").string() + ": " + ec.message());
             m_grid = m_o.grid;
@@ -242,6 +316,46 @@ private:
         fs::create_directories(m_o.outDir / "frames", ec);
     }
 
+    static bool tileIsReadable(const fs::path& f) {
+        try {
+            const Image img = readImage(f, ImageExpectation{0, 0, ImageFormat::Exr});
+            if (img.channels() != 3) return false;
+            for (float v : img.values())
+                if (!std::isfinite(v)) return false;
+            return true;
+        } catch (const Error&) {
+            return false;
+        }
+    }
+
+    // Rewrites the journal without the acquisitions in `keys` (atomically: a kill leaves the old
+    // or the new journal, both consistent) and removes their tiles.
+    void dropFromJournal(const std::set<std::string>& keys) {
+        const std::string text = readFileBounded(journalPath());
+        std::string kept;
+        std::size_t pos = 0;
+        while (pos < text.size()) {
+            std::size_t nl = text.find('\n', pos);
+            if (nl == std::string::npos) break;  // a truncated tail was already cut
+            const std::string line = text.substr(pos, nl - pos);
+            pos = nl + 1;
+            bool drop = false;
+            try {
+                const json j = parseJsonBounded(line, "line");
+                drop = j.is_object() && j.value("event", std::string()) == "acq" && j.contains("key") &&
+                       j["key"].is_string() && keys.count(j["key"].get<std::string>());
+            } catch (const Error&) {
+            }
+            if (!drop) kept += line + "\n";
+        }
+        detail::writeFileAtomic(journalPath(), kept);
+        m_journal = readJournal(journalPath());
+        for (const std::string& k : keys) {
+            std::error_code ec;
+            fs::remove(m_o.outDir / "frames" / (k + ".exr"), ec);
+        }
+    }
+
     // A killed run can leave a tile that was written but not journaled, a temporary file of an
     // interrupted write, or a half-saved coating folder; none of them counts, so remove them.
     void removeDebris() {
@@ -250,9 +364,12 @@ private:
         std::error_code ec;
         for (const auto& f : fs::directory_iterator(m_o.outDir / "frames", ec))
             if (!keep.count(f.path().filename().string())) fs::remove(f.path(), ec);
-        for (const auto& f : fs::directory_iterator(m_o.outDir, ec))
-            if (f.path().filename().string().rfind("." + std::string(kCoatingSubdir) + ".saving-", 0) == 0)
+        for (const auto& f : fs::directory_iterator(m_o.outDir, ec)) {
+            const std::string n = f.path().filename().string();
+            // (".coating.old-*" is left to saveCoating, which moves it back if coating/ is missing.)
+            if (n.rfind("." + std::string(kCoatingSubdir) + ".saving-", 0) == 0 || n.find(".tmp-") != std::string::npos)
                 fs::remove_all(f.path(), ec);
+        }
     }
 
     void requireComplete(const PhasePlan& p) const {
@@ -433,6 +550,8 @@ private:
     std::unique_ptr<InstrumentClient> m_client;
     Clock::time_point m_start;
     std::size_t m_total = 0, m_acquiredNow = 0, m_resumed = 0, m_retries = 0;
+    int m_lockFd = -1;
+    bool m_createdDir = false;
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/json_limits.h"
 
 namespace anicoat::device {
 
@@ -131,14 +132,7 @@ InstrumentSpec parseInstrument(const nlohmann::json& j, const std::string& origi
 }
 
 InstrumentSpec loadInstrument(const std::filesystem::path& path) {
-    std::ifstream in(path);
-    if (!in) throw IoError("cannot open instrument file " + path.string());
-    nlohmann::json j;
-    try {
-        in >> j;
-    } catch (const nlohmann::json::exception& e) {
-        throw FormatError("instrument file " + path.string() + " is not valid JSON: " + e.what());
-    }
+    const nlohmann::json j = readJsonFile(path);  // depth- and size-bounded
     return parseInstrument(j, "instrument file " + path.string());
 }
 

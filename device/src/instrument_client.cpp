@@ -210,6 +210,11 @@ Frame InstrumentClient::expose(double exposureMs) {
     f.bits = static_cast<int>(bits);
     f.exposureMs = exposureMs;
     const std::size_t expected = w * h * c;
+    // Every chunk carries at least one sample: a reply claiming more chunks than samples (up to
+    // 2^64 - 1) would keep the capture reading forever.
+    if (chunks > expected)
+        throw DeviceError("instrument on " + portName() + ": EXPOSE reply announces " + a[5] + " chunks for " +
+                          std::to_string(expected) + " samples (" + a[1] + " x " + a[2] + " x " + a[3] + ")");
     f.samples.reserve(expected);
     std::vector<std::uint8_t> bytes;
     for (std::uint64_t k = 0; k < chunks; ++k) {
@@ -218,6 +223,9 @@ Frame InstrumentClient::expose(double exposureMs) {
         if (r.size() != 3 || !parseUnsigned(r[0], rid) || !parseUnsigned(r[1], rk) || rid != id || rk != k ||
             !base64Decode(r[2], bytes) || bytes.size() % 2 != 0)
             throw DeviceError("instrument on " + portName() + ": malformed READ reply for frame " + a[0]);
+        if (f.samples.size() + bytes.size() / 2 > expected)
+            throw DeviceError("instrument on " + portName() + ": frame " + a[0] + " sends more than the " +
+                              std::to_string(expected) + " samples its EXPOSE reply announced");
         for (std::size_t q = 0; q + 1 < bytes.size(); q += 2)
             f.samples.push_back(static_cast<std::uint16_t>(bytes[q] | (bytes[q + 1] << 8)));
     }

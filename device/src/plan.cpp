@@ -1,6 +1,9 @@
 #include "anicoat/device/plan.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <unordered_map>
 #include <chrono>
 #include <cmath>
 
@@ -39,25 +42,22 @@ double pathMotionS(const InstrumentSpec& spec, const AxisPositions& start, const
     return t;
 }
 
-std::vector<std::size_t> orderForMotion(const InstrumentSpec& spec, const AxisPositions& start,
-                                        const std::vector<AxisPositions>& points, double budgetS) {
-    const std::size_t n = points.size();
-    std::vector<std::size_t> order;
-    if (n == 0) return order;
-    // Node 0 is the start, nodes 1..n the points; move time is symmetric, so one triangle would do,
-    // but the full matrix keeps the 2-opt loop simple (n ≤ a few thousand).
-    const std::size_t m = n + 1;
-    std::vector<double> cost(m * m, 0.0);
-    auto pos = [&](std::size_t k) -> const AxisPositions& { return k == 0 ? start : points[k - 1]; };
-    for (std::size_t a = 0; a < m; ++a)
-        for (std::size_t b = a + 1; b < m; ++b) cost[a * m + b] = cost[b * m + a] = moveTimeS(spec, pos(a), pos(b));
-    auto c = [&](std::size_t a, std::size_t b) { return cost[a * m + b]; };
+namespace {
 
-    // Nearest neighbour from the start.
+// Nearest neighbour, then 2-opt and or-opt, on a move-time function c(a, b) of nodes 0..m-1
+// (node 0 the fixed start).
+template <class Cost>
+std::vector<std::size_t> orderWith(std::size_t m, const Cost& c, double budgetS, bool nearestNeighbour) {
+    const std::size_t n = m - 1;
+    std::vector<std::size_t> order;
+
+    // Nearest neighbour from the start (quadratic; large plans start from the raster order).
     std::vector<std::size_t> path{0};
     std::vector<char> used(m, 0);
     used[0] = 1;
-    for (std::size_t step = 0; step < n; ++step) {
+    if (!nearestNeighbour)
+        for (std::size_t k = 1; k < m; ++k) path.push_back(k);
+    for (std::size_t step = 0; nearestNeighbour && step < n; ++step) {
         const std::size_t cur = path.back();
         std::size_t best = 0;
         double bestCost = std::numeric_limits<double>::infinity();
@@ -122,6 +122,29 @@ std::vector<std::size_t> orderForMotion(const InstrumentSpec& spec, const AxisPo
     return order;
 }
 
+}  // namespace
+
+std::vector<std::size_t> orderForMotion(const InstrumentSpec& spec, const AxisPositions& start,
+                                        const std::vector<AxisPositions>& points, double budgetS) {
+    const std::size_t n = points.size();
+    if (n == 0) return {};
+    // Node 0 is the start, nodes 1..n the points.
+    const std::size_t m = n + 1;
+    auto pos = [&](std::size_t k) -> const AxisPositions& { return k == 0 ? start : points[k - 1]; };
+    if (m <= kMaxCostMatrixNodes) {
+        // A full matrix (at most 2048^2 doubles, 32 MiB) keeps the 2-opt loop cheap.
+        std::vector<double> cost(m * m, 0.0);
+        for (std::size_t a = 0; a < m; ++a)
+            for (std::size_t b = a + 1; b < m; ++b) cost[a * m + b] = cost[b * m + a] = moveTimeS(spec, pos(a), pos(b));
+        return orderWith(m, [&](std::size_t a, std::size_t b) { return cost[a * m + b]; }, budgetS, true);
+    }
+    // Larger plans compute move times on the fly (O(n) memory instead of the n x n matrix:
+    // 12,960 points would need 1.3 GB) and start 2-opt from the raster order instead of the
+    // quadratic nearest-neighbour tour, so that the budget bounds the time.
+    return orderWith(m, [&](std::size_t a, std::size_t b) { return moveTimeS(spec, pos(a), pos(b)); }, budgetS,
+                     false);
+}
+
 namespace {
 
 bool sameGeometry(const RealisedGeometry& a, const RealisedGeometry& b, double tol) {
@@ -132,8 +155,25 @@ bool sameGeometry(const RealisedGeometry& a, const RealisedGeometry& b, double t
 // geometries, then orders them.
 void buildPhase(const InstrumentSpec& spec, PhasePlan& plan, const std::vector<std::pair<SliceCell, HalfDiff>>& cells,
                 AcquisitionKind kind, const std::vector<const PhasePlan*>& earlier, const PlanOptions& options) {
+    if (cells.size() > kMaxPlanCells)
+        throw ValueError("capture plan: phase " + std::to_string(plan.phase) + " has " + std::to_string(cells.size()) +
+                         " cells, at most " + std::to_string(kMaxPlanCells) +
+                         " can be planned (reduce the --theta-h/--theta-d/--phi-h counts)");
     std::vector<Acquisition> raster;
     plan.cellCount = cells.size();
+    // Chord length <= angle, so two directions within tol differ by <= tol in every coordinate.
+    const double cellSize = std::max(options.mergeTolerance, 1e-9);
+    auto cellOf = [&](const glm::dvec3& v) {
+        return std::array<long long, 3>{static_cast<long long>(std::floor(v.x / cellSize)),
+                                        static_cast<long long>(std::floor(v.y / cellSize)),
+                                        static_cast<long long>(std::floor(v.z / cellSize))};
+    };
+    // Collisions only add candidates; each is verified with sameGeometry.
+    auto cellKey = [](long long x, long long y, long long z) {
+        return static_cast<std::uint64_t>(x) * 73856093ull ^ static_cast<std::uint64_t>(y) * 19349663ull ^
+               static_cast<std::uint64_t>(z) * 83492791ull;
+    };
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> buckets;
     for (const auto& [cell, nominal] : cells) {
         RealisedGeometry g = realise(spec, nominal);
         if (!g.reachable) {
@@ -151,14 +191,25 @@ void buildPhase(const InstrumentSpec& spec, PhasePlan& plan, const std::vector<s
             if (done) break;
         }
         if (done) continue;
-        for (Acquisition& a : raster)
-            if (sameGeometry(a.geometry, g, options.mergeTolerance)) {
-                a.cells.push_back(cell);
-                ++plan.mergedWithinPhase;
-                done = true;
-                break;
-            }
-        if (done) continue;
+        // The first earlier acquisition of this phase with the same geometry, found through a
+        // grid on wi of cell size tol (a match lies in one of the 27 neighbouring cells): linear
+        // instead of quadratic in the phase's size, same result as a scan in raster order.
+        std::size_t match = raster.size();
+        const auto c0 = cellOf(g.dirs.wi);
+        for (long long dx = -1; dx <= 1; ++dx)
+            for (long long dy = -1; dy <= 1; ++dy)
+                for (long long dz = -1; dz <= 1; ++dz) {
+                    const auto it = buckets.find(cellKey(c0[0] + dx, c0[1] + dy, c0[2] + dz));
+                    if (it == buckets.end()) continue;
+                    for (std::size_t k : it->second)
+                        if (k < match && sameGeometry(raster[k].geometry, g, options.mergeTolerance)) match = k;
+                }
+        if (match < raster.size()) {
+            raster[match].cells.push_back(cell);
+            ++plan.mergedWithinPhase;
+            continue;
+        }
+        buckets[cellKey(c0[0], c0[1], c0[2])].push_back(raster.size());
         Acquisition a;
         a.phase = plan.phase;
         a.id = static_cast<int>(raster.size()) + 1;

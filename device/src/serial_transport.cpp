@@ -3,6 +3,9 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -150,6 +153,38 @@ speed_t termiosSpeed(int baud) {
     }
 }
 
+// One program per port: flock (honoured by every anicoat-capture, also as root) and TIOCEXCL
+// (the kernel refuses further opens of the terminal to non-root programs). Throws DeviceError
+// naming the port when another program holds it.
+void lockPort(int fd, const std::string& port) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EWOULDBLOCK)
+            throw DeviceError("serial port " + port + ": in use by another program (locked); only one capture per port");
+        throw DeviceError("serial port " + port + ": cannot lock: " + std::strerror(errno));
+    }
+    ::ioctl(fd, TIOCEXCL);  // best effort: not every driver supports it
+}
+
+// "not found" only for a path that does not exist: a regular file or /dev/null is named as
+// what it is.
+void checkPortPath(const std::string& port) {
+    struct stat st {};
+    if (::stat(port.c_str(), &st) != 0) {
+        if (errno == ENOENT) throw DeviceError("serial port " + port + ": not found (no such device)");
+        throw DeviceError("serial port " + port + ": cannot be examined: " + std::strerror(errno));
+    }
+    if (S_ISDIR(st.st_mode)) throw DeviceError("serial port " + port + ": is a folder, not a serial port");
+    if (!S_ISCHR(st.st_mode)) throw DeviceError("serial port " + port + ": is a regular file, not a serial port");
+    const int fd = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        if (errno == EBUSY) throw DeviceError("serial port " + port + ": in use by another program (busy)");
+        throw DeviceError("serial port " + port + ": cannot open: " + std::strerror(errno));
+    }
+    const bool tty = ::isatty(fd) == 1;
+    ::close(fd);
+    if (!tty) throw DeviceError("serial port " + port + ": is a device but not a serial port (not a terminal)");
+}
+
 bool isPseudoTerminal(const std::string& port) {
     std::error_code ec;
     const auto real = std::filesystem::canonical(port, ec);
@@ -159,6 +194,12 @@ bool isPseudoTerminal(const std::string& port) {
 std::unique_ptr<LineTransport> openTermios(const std::string& port, int baud) {
     const int fd = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) throw DeviceError("serial port " + port + ": cannot open: " + std::strerror(errno));
+    try {
+        lockPort(fd, port);
+    } catch (...) {
+        ::close(fd);
+        throw;
+    }
     termios t{};
     if (::tcgetattr(fd, &t) != 0) {
         ::close(fd);
@@ -185,6 +226,7 @@ std::unique_ptr<LineTransport> openTermios(const std::string& port, int baud) {
 
 std::unique_ptr<LineTransport> openSerialTransport(const std::string& port, int baud) {
     if (port.empty()) throw DeviceError("serial port: no port name given");
+    checkPortPath(port);
     if (isPseudoTerminal(port)) return openTermios(port, baud);
     sp_port* p = nullptr;
     if (sp_get_port_by_name(port.c_str(), &p) != SP_OK) throw DeviceError(spError("not found", port));
@@ -192,6 +234,18 @@ std::unique_ptr<LineTransport> openSerialTransport(const std::string& port, int 
         const std::string e = spError("cannot open", port);
         sp_free_port(p);
         throw DeviceError(e);
+    }
+    {
+        int fd = -1;
+        if (sp_get_port_handle(p, &fd) == SP_OK && fd >= 0) {
+            try {
+                lockPort(fd, port);
+            } catch (...) {
+                sp_close(p);
+                sp_free_port(p);
+                throw;
+            }
+        }
     }
     const bool ok = sp_set_baudrate(p, baud) == SP_OK && sp_set_bits(p, 8) == SP_OK &&
                     sp_set_parity(p, SP_PARITY_NONE) == SP_OK && sp_set_stopbits(p, 1) == SP_OK &&

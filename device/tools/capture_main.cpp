@@ -7,7 +7,11 @@
 #include <fstream>
 #include <iostream>
 
+#include <filesystem>
+#include <new>
+
 #include "anicoat/core/angles.h"
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/device/capture.h"
 #include "anicoat/device/plan.h"
 #include "anicoat/device/serial_transport.h"
@@ -114,9 +118,7 @@ int main(int argc, char** argv) {
                 std::cout << "unreachable: " << sliceName(u.cell.slice) << " (" << u.cell.ih << ", " << u.cell.j << "): " << u.why << "\n";
         if (!planOut.empty()) {
             if (planOut.size() > 5 && planOut.substr(planOut.size() - 5) == ".json") {
-                std::ofstream out(planOut);
-                if (!out) throw IoError("cannot write plan " + planOut);
-                out << planToJson({&p1, &p2}).dump(1) << "\n";
+                writeFileAtomic(planOut, planToJson({&p1, &p2}).dump(1) + "\n");
             } else {
                 writePlanCsv(planOut, {&p1, &p2});
             }
@@ -163,6 +165,15 @@ int main(int argc, char** argv) {
     } catch (const anicoat::Error& e) {
         if (::isatty(2)) std::fprintf(stderr, "\n");
         std::cerr << "anicoat-capture: " << e.what() << "\n";
+        return 1;
+    } catch (const std::filesystem::filesystem_error& e) {
+        std::cerr << "anicoat-capture: " << e.path1().string() << ": " << e.code().message() << "\n";
+        return 1;
+    } catch (const nlohmann::json::exception& e) {
+        std::cerr << "anicoat-capture: a JSON value has the wrong type or is missing: " << e.what() << "\n";
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "anicoat-capture: out of memory: the input asks for more memory than this machine has\n";
         return 1;
     } catch (const std::exception& e) {
         std::cerr << "anicoat-capture: internal error: " << e.what() << "\n";

@@ -23,10 +23,15 @@ inline void parseAxis(const std::string& text, const char* option, std::size_t& 
         std::size_t used = 0;
         const long nn = std::stol(text.substr(0, colon), &used);
         if (used != colon || nn < 1) throw std::invalid_argument("count");
+        if (static_cast<unsigned long>(nn) > kMaxAxisSamples)
+            throw ValueError(std::string(option) + " '" + text + "': at most " + std::to_string(kMaxAxisSamples) +
+                             " samples per axis");
         const std::string s = text.substr(colon + 1);
         step = std::stod(s, &used);
         if (used != s.size() || !(step > 0.0)) throw std::invalid_argument("step");
         n = static_cast<std::size_t>(nn);
+    } catch (const ValueError&) {
+        throw;
     } catch (const std::exception&) {
         throw ValueError(std::string(option) + " '" + text + "': expected COUNT:STEP_DEG, e.g. 18:5");
     }

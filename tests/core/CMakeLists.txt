@@ -13,6 +13,7 @@ anicoat_test(anicoat_core_tests
   test_mesh.cpp
   test_shading.cpp
   test_gltf.cpp
+  test_fuzz_inputs.cpp
   LIBS anicoat_core
 )
 target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests

@@ -1,13 +1,24 @@
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "anicoat/core/angles.h"
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/image_io.h"
+#include "anicoat/core/json_limits.h"
+#include "anicoat/core/parse_number.h"
 #include "common/temp_dir.h"
 
 using namespace anicoat;
@@ -319,4 +330,188 @@ TEST_CASE("describeCoating lists the slices", "[dataset]") {
     CHECK_THAT(s, Catch::Contains("characteristic:  6 RGB images"));
     CHECK_THAT(s, Catch::Contains("anisotropic:     12 luminance values"));
     CHECK_THAT(s, Catch::Contains("full set:        24 RGB images"));
+}
+
+// --- crash safety and hostile manifests ----------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> entriesOf(const fs::path& dir) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// Saves smallCoating named `name` over `dir` in a fresh process (this test executable running
+// the hidden case below; a plain fork would inherit the image library's thread pools in an
+// unusable state) that SIGKILLs itself at swap step `killAt`.
+void saveAndDieAt(const std::string& name, const fs::path& dir, const std::string& killAt, bool twoRenames) {
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        ::setenv("ANICOAT_SWAP_CHILD_DIR", dir.c_str(), 1);
+        ::setenv("ANICOAT_SWAP_CHILD_NAME", name.c_str(), 1);
+        ::setenv("ANICOAT_SWAP_CHILD_KILL_AT", killAt.c_str(), 1);
+        ::setenv("ANICOAT_SWAP_CHILD_TWO_RENAMES", twoRenames ? "1" : "0", 1);
+        const int devnull = ::open("/dev/null", O_WRONLY);
+        ::dup2(devnull, 1);
+        ::execl("/proc/self/exe", "anicoat_core_tests", "[.swap-child]", static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    INFO("child status " << status);
+    REQUIRE(WIFSIGNALED(status));
+    REQUIRE(WTERMSIG(status) == SIGKILL);
+}
+
+}  // namespace
+
+// Not a test by itself (hidden): the child process of the swap test.
+TEST_CASE("swap child: save and die at a step", "[.swap-child]") {
+    const char* dir = std::getenv("ANICOAT_SWAP_CHILD_DIR");
+    REQUIRE(dir != nullptr);
+    Coating c = smallCoating(false);
+    c.name = std::getenv("ANICOAT_SWAP_CHILD_NAME");
+    const std::string killAt = std::getenv("ANICOAT_SWAP_CHILD_KILL_AT");
+    SaveOptions o;
+    o.forceTwoRenames = std::string(std::getenv("ANICOAT_SWAP_CHILD_TWO_RENAMES")) == "1";
+    o.onSwapStep = [&](const char* step) {
+        if (killAt == step) ::raise(SIGKILL);
+    };
+    saveCoating(c, dir, o);
+    CHECK(false);  // the kill step was never reached
+}
+
+TEST_CASE("a kill at each step of the coating swap leaves the old or the new coating; the next save cleans up",
+          "[dataset][atomic][hostile]") {
+    Coating first = smallCoating(false);
+    first.name = "first";
+    struct Step {
+        const char* name;
+        bool twoRenames;
+        const char* expect;  // name at the destination right after the kill ("" = none)
+    };
+    // With RENAME_EXCHANGE the destination is always valid; the two-rename fallback leaves the
+    // old version aside between its renames, which the next save moves back.
+    const Step steps[] = {{"exchange", false, "first"}, {"exchanged", false, "second"}, {"aside", true, "first"},
+                          {"place", true, ""},          {"placed", true, "second"}};
+    for (const Step& s : steps) {
+        INFO("killed at " << s.name << (s.twoRenames ? " (two renames)" : " (exchange)"));
+        test::TempDir tmp("swap");
+        saveCoating(first, tmp / "coat");
+        saveAndDieAt("second", tmp / "coat", s.name, s.twoRenames);
+        if (*s.expect) {
+            REQUIRE(validateDataset(tmp / "coat").empty());
+            CHECK(loadCoating(tmp / "coat").name == s.expect);
+        } else {
+            CHECK_FALSE(fs::exists(tmp / "coat"));
+        }
+        // The killed process left a temporary (or the aside copy) behind ...
+        CHECK(entriesOf(tmp.path()).size() >= 2);
+        // ... which the next save removes (or moves back first when the destination is missing).
+        Coating third = smallCoating(false);
+        third.name = "third";
+        if (!*s.expect) {
+            saveAndDieAt("third", tmp / "coat", "exchange", false);  // dies before its own swap
+            REQUIRE(validateDataset(tmp / "coat").empty());
+            CHECK(loadCoating(tmp / "coat").name == "first");  // recovered from the aside copy
+        }
+        saveCoating(third, tmp / "coat");
+        CHECK(loadCoating(tmp / "coat").name == "third");
+        CHECK(entriesOf(tmp.path()) == std::vector<std::string>{"coat"});
+    }
+}
+
+TEST_CASE("hostile manifests: deep nesting, huge grids and tiles, mistyped fields are named", "[dataset][hostile]") {
+    test::TempDir tmp("ds-hostile");
+    saveCoating(smallCoating(false), tmp / "good");
+    const std::string manifest = [&] {
+        std::ifstream in(tmp / "good" / kManifestName);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    }();
+    auto withManifest = [&](const std::string& from, const std::string& to) {
+        fs::remove_all(tmp / "bad");
+        fs::copy(tmp / "good", tmp / "bad", fs::copy_options::recursive);
+        std::string m = manifest;
+        const auto at = m.find(from);
+        REQUIRE(at != std::string::npos);
+        m.replace(at, from.size(), to);
+        std::ofstream(tmp / "bad" / kManifestName) << m;
+        return tmp / "bad";
+    };
+    auto firstProblem = [&](const fs::path& dir) {
+        const auto issues = validateDataset(dir);
+        REQUIRE_FALSE(issues.empty());
+        return issues.front().message;
+    };
+    CHECK_THAT(firstProblem(withManifest("\"provenance\":", "\"provenance\": " + std::string(150000, '[') +
+                                                                 std::string(150000, ']') + ", \"p\":")),
+               Catch::Contains("coating.json") && Catch::Contains("nests deeper than 64"));
+    CHECK_THAT(firstProblem(withManifest("\"width_px\": 8", "\"width_px\": 3000000000")),
+               Catch::Contains("tile.width_px") && Catch::Contains("outside [1, 8192]"));
+    CHECK_THAT(firstProblem(withManifest("\"width_px\": 8", "\"width_px\": \"8\"")),
+               Catch::Contains("tile.width_px") && Catch::Contains("must be an integer, is string"));
+    CHECK_THAT(firstProblem(withManifest("\"grid\": {\n  \"phi_d_deg\": 90.0", "\"grid\": {\n  \"phi_d_deg\": \"90\"")),
+               Catch::Contains("grid.phi_d_deg") && Catch::Contains("must be a number, is string"));
+    CHECK_THAT(firstProblem(withManifest("\"phi_d_deg\": 90.0", "\"phi_d_deg\": null")),
+               Catch::Contains("characteristic.images[0].phi_d_deg") && Catch::Contains("missing or null"));
+    std::string axis = "[0";
+    for (int i = 1; i < 90000; ++i) axis += "," + std::to_string(i * 0.0005);
+    axis += "]";
+    CHECK_THAT(firstProblem(withManifest("\"theta_h_deg\": [", "\"theta_h_deg\": " + axis + ", \"x\": [")),
+               Catch::Contains("grid.theta_h_deg") && Catch::Contains("at most 1024"));
+    // The grid cap itself: 1024 x 5 x 1024 cells exceed 2^20.
+    AngularGrid g = AngularGrid::uniformDeg(1000, 0.05, 5, 1.0, 1000, 0.3, 90.0);
+    CHECK_THROWS_WITH(g.validate(), Catch::Contains("exceeds the limit"));
+    CHECK_THROWS_WITH(AngularGrid::uniformDeg(899999, 0.0001, 1, 1.0, 24, 15.0, 90.0), Catch::Contains("theta_h"));
+}
+
+TEST_CASE("strict numbers, bounded JSON and the atomic write", "[dataset][hostile]") {
+    CHECK(parseDoubleStrict("0.5", "f") == 0.5);
+    CHECK(parseDoubleStrict(" 0.5 \r", "f") == 0.5);
+    CHECK_THROWS_WITH(parseDoubleStrict("0.5abc", "cell x"), Catch::Contains("cell x") && Catch::Contains("0.5abc"));
+    CHECK_THROWS_WITH(parseDoubleStrict("", "cell x"), Catch::Contains("cell x"));
+    CHECK_THROWS_WITH(parseDoubleStrict("nan", "v"), Catch::Contains("finite"));
+    CHECK_THROWS_WITH(parseDoubleStrict("1e999", "v"), Catch::Contains("finite"));
+    CHECK(parseIntegerStrict("42\r", "n", 0, 100) == 42);
+    CHECK_THROWS_WITH(parseIntegerStrict("3000000000", "width", 1, 2147483647), Catch::Contains("width") && Catch::Contains("outside"));
+    CHECK_THROWS_WITH(parseIntegerStrict("4.5", "n"), Catch::Contains("not an integer"));
+    CHECK_THROWS_WITH(parseIntegerStrict("99999999999999999999999", "n"), Catch::Contains("outside"));
+
+    CHECK_NOTHROW(checkJsonDepth("[[[\"[[[[[[\"]]]", "x", 3));
+    CHECK_THROWS_WITH(checkJsonDepth("[[[[]]]]", "file.json", 3), Catch::Contains("file.json") && Catch::Contains("deeper than 3"));
+    CHECK(parseJsonBounded("{\"a\": [1, 2]}", "x")["a"][1] == 2);
+    CHECK_THROWS_WITH(parseJsonBounded("{\"a\": ", "p.json"), Catch::Contains("p.json") && Catch::Contains("not valid JSON"));
+
+    test::TempDir tmp("atomic");
+    writeFileAtomic(tmp / "a.txt", "one");
+    writeFileAtomic(tmp / "a.txt", "two");
+    std::ifstream in(tmp / "a.txt");
+    std::string text;
+    in >> text;
+    CHECK(text == "two");
+    CHECK(entriesOf(tmp.path()) == std::vector<std::string>{"a.txt"});
+    // A failing writer leaves no temporary behind, and the old file stays.
+    CHECK_THROWS_WITH(writeFileAtomicWith(tmp / "a.txt", [](const fs::path& t) {
+                          std::ofstream(t) << "partial";
+                          throw IoError("injected");
+                      }),
+                      Catch::Contains("injected"));
+    CHECK(entriesOf(tmp.path()) == std::vector<std::string>{"a.txt"});
+    CHECK_THROWS_AS(writeFileAtomic(tmp / "no-such-folder" / "b.txt", "x"), IoError);
+    // Temporaries of a dead process are removed; a live one's stay.
+    const pid_t dead = [] {
+        const pid_t p = ::fork();
+        if (p == 0) ::_exit(0);
+        ::waitpid(p, nullptr, 0);
+        return p;
+    }();
+    fs::create_directories(tmp / (".coat.saving-" + std::to_string(dead) + "-abc"));
+    fs::create_directories(tmp / (".coat.saving-" + std::to_string(::getppid()) + "-abc"));
+    CHECK(removeStaleTemporaries(tmp.path(), ".coat.saving-") == 1);
+    CHECK(entriesOf(tmp.path()).size() == 2);
 }

@@ -150,3 +150,25 @@ TEST_CASE("Broken and hostile glTF files give clear errors", "[gltf]") {
     j["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin);
     expectError("index", j, "out of range");
 }
+
+TEST_CASE("glTF nested 30,000 levels deep is refused before tinygltf parses it", "[gltf][hostile]") {
+    test::TempDir dir("gltf-deep");
+    // 60 kB: {"asset":{"version":"2.0"},"extras":[[[...]]]}
+    const std::string deep = "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + std::string(30000, '[') +
+                             std::string(30000, ']') + "}";
+    CHECK_THROWS_WITH(loadGltf(write(dir, "deep.gltf", deep)), Catch::Contains("deep.gltf") && Catch::Contains("nests deeper"));
+    // The same JSON as the chunk of a binary glTF (glTF 2.0 Sec. 4.4: 12-byte header, chunk
+    // length and type, then the JSON).
+    std::string glb = "glTF";
+    auto u32 = [&](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+    u32(2);
+    u32(static_cast<std::uint32_t>(20 + deep.size()));
+    u32(static_cast<std::uint32_t>(deep.size()));
+    glb += "JSON";
+    glb += deep;
+    CHECK_THROWS_WITH(loadGltf(write(dir, "deep.glb", glb)), Catch::Contains("deep.glb") && Catch::Contains("nests deeper"));
+    // A strings with brackets inside does not count as nesting.
+    json j = triangleGltf();
+    j["asset"]["generator"] = std::string(1000, '[');
+    CHECK_NOTHROW(loadGltf(write(dir, "brackets.gltf", j.dump())));
+}

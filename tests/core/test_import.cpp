@@ -121,3 +121,54 @@ TEST_CASE("import errors name the file and the problem", "[import][bad]") {
         CHECK_THROWS_WITH(importCoating(o), Catch::Contains("line 2") && Catch::Contains("not a number"));
     }
 }
+
+TEST_CASE("import decides sRGB by content: a PNG named .exr is decoded, an EXR named .png is not", "[import][hostile]") {
+    test::TempDir tmp("imp-sniff");
+    fs::create_directories(tmp / "a");
+    fs::create_directories(tmp / "b");
+    for (double th : {0.0, 5.0})
+        for (double ph : {0.0, 180.0}) {
+            char name[64];
+            std::snprintf(name, sizeof name, "th%02.0f_td00_ph%03.0f", th, ph);
+            writePng8(tmp / "png.png", Image(4, 4, 3, 0.5f));
+            fs::rename(tmp / "png.png", tmp / "a" / (std::string(name) + ".exr"));
+            writeExr(tmp / "exr.exr", Image(4, 4, 3, 0.5f));
+            fs::rename(tmp / "exr.exr", tmp / "b" / (std::string(name) + ".png"));
+        }
+    ImportOptions o;
+    o.imagesDir = tmp / "a";
+    const Coating a = importCoating(o);
+    REQUIRE(a.anisotropic);
+    CHECK(a.anisotropic->values[0] == Approx(0.21586).epsilon(1e-3));  // 128/255 sRGB-decoded
+    o.imagesDir = tmp / "b";
+    const Coating b = importCoating(o);
+    REQUIRE(b.anisotropic);
+    CHECK(b.anisotropic->values[0] == Approx(0.5).epsilon(1e-3));  // linear EXR values kept
+    CHECK(sniffImageFormat(tmp / "a" / "th00_td00_ph000.exr") == ImageFormat::Png);
+    CHECK(sniffImageFormat(tmp / "b" / "th00_td00_ph000.png") == ImageFormat::Exr);
+}
+
+TEST_CASE("import: crop bounds in 64 bits, CSV confined to the image folder, strict CSV numbers", "[import][hostile]") {
+    test::TempDir tmp("imp-hostile");
+    fs::create_directories(tmp / "raw");
+    writeExr(tmp / "raw" / "th00_td00_ph000.exr", Image(8, 8, 3, 0.5f));
+    ImportOptions o;
+    o.imagesDir = tmp / "raw";
+    o.crop = std::array<int, 4>{2147483000, 0, 1000, 4};
+    CHECK_THROWS_WITH(importCoating(o), Catch::Contains("does not fit the 8x8 image"));
+    o.crop.reset();
+    writeExr(tmp / "outside.exr", Image(8, 8, 3, 0.5f));
+    for (const std::string& name : {std::string("../outside.exr"), (tmp / "outside.exr").string(), std::string("./../raw/../../outside.exr")}) {
+        std::ofstream(tmp / "a.csv") << "file,theta_h_deg,theta_d_deg,phi_h_deg\n" << name << ",0,0,0\n";
+        o.anglesCsv = tmp / "a.csv";
+        CHECK_THROWS_WITH(importCoating(o), Catch::Contains("a.csv line 2") && Catch::Contains("outside the image folder"));
+    }
+    fs::create_symlink(tmp / "outside.exr", tmp / "raw" / "link.exr");
+    std::ofstream(tmp / "a.csv") << "file,theta_h_deg,theta_d_deg,phi_h_deg\nlink.exr,0,0,0\n";
+    CHECK_THROWS_WITH(importCoating(o), Catch::Contains("outside the image folder"));
+    std::ofstream(tmp / "a.csv") << "file,theta_h_deg,theta_d_deg,phi_h_deg\r\nth00_td00_ph000.exr,0.5abc,0,0\r\n";
+    CHECK_THROWS_WITH(importCoating(o), Catch::Contains("theta_h_deg") && Catch::Contains("'0.5abc' is not a number"));
+    // Trailing '\r' and spaces are fine.
+    std::ofstream(tmp / "a.csv") << "file,theta_h_deg,theta_d_deg,phi_h_deg\r\nth00_td00_ph000.exr,0 ,0,0\r\n";
+    CHECK_NOTHROW(importCoating(o));
+}

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "anicoat/core/angles.h"
@@ -21,6 +22,7 @@
 #include "anicoat/device/capture.h"
 #include "anicoat/device/kinematics.h"
 #include "anicoat/device/simulator.h"
+#include "common/run_limited.h"
 #include "common/temp_dir.h"
 
 using namespace anicoat;
@@ -248,8 +250,13 @@ TEST_CASE("capture folder errors: a second fresh run and a resume without a capt
     CaptureOptions o = captureOptions(sim.portPath(), dir / "none");
     o.resume = true;
     CHECK_THROWS_WITH(runCapture(spec, o), Catch::Contains("capture.json") && Catch::Contains("none"));
+    // A folder holds a capture once its journal records an acquisition; capture.json alone is a
+    // run that failed (or was killed) before its first acquisition, which a fresh run takes over.
     fs::create_directories(dir / "busy");
     std::ofstream(dir / "busy" / kCaptureManifest) << "{}";
+    std::ofstream(dir / "busy" / kJournalName)
+        << "{\"event\":\"acq\",\"key\":\"p1-001\",\"phase\":1,\"file\":\"frames/p1-001.exr\",\"axes_deg\":[0,0,0,0],"
+           "\"planned_axes_deg\":[0,0,0,0],\"actual_deg\":[0,0,0,0],\"value\":0.1}\n";
     CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("--resume"));
     CHECK_THROWS_WITH(runCapture(spec, captureOptions(dir / "no-such-port", dir / "x")), Catch::Contains("no-such-port"));
     // Garbage mid-journal is an error; a truncated last line is not.
@@ -353,4 +360,199 @@ TEST_CASE("killing the capture process at random points and resuming equals an u
     }
     CHECK(frames == 48);
     sim.stop();
+}
+
+// --- hostile input and crash safety -------------------------------------------------------------
+
+namespace {
+
+pid_t spawnChild(const std::vector<std::string>& args, const std::string& log) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        std::vector<char*> argv;
+        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+int waitChild(pid_t pid) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+std::vector<std::string> captureArgs(const std::string& port, const fs::path& out, bool resume,
+                                     const std::string& timeScale = "0.002") {
+    std::vector<std::string> a{ANICOAT_CAPTURE_EXE, "run",        "--port",  port,     "--out",        out.string(),
+                               "--theta-h",         "6:15",       "--theta-d", "3:30", "--phi-h",      "6:60",
+                               "--time-scale",      timeScale,    "--reply-timeout-ms", "60", "--no-progress"};
+    if (resume) a.push_back("--resume");
+    return a;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::size_t journaledAcquisitions(const fs::path& dir) {
+    try {
+        return readJournal(dir / kJournalName).entries.size();
+    } catch (const Error&) {
+        return 0;
+    }
+}
+
+void requireSameCoating(const fs::path& a, const fs::path& b) {
+    const Coating ca = loadCoating(a);
+    const Coating cb = loadCoating(b);
+    CHECK(ca.anisotropic->values == cb.anisotropic->values);
+    REQUIRE(ca.characteristic->images.size() == cb.characteristic->images.size());
+    for (std::size_t k = 0; k < ca.characteristic->images.size(); ++k)
+        CHECK(ca.characteristic->images[k] == cb.characteristic->images[k]);
+}
+
+}  // namespace
+
+TEST_CASE("a second --resume on a running capture is refused and the folder stays resumable",
+          "[device][capture][hostile]") {
+    Simulator sim(simOptions(31));
+    sim.start();
+    test::TempDir dir("lock");
+    // Slower time scale so that the first run is still going when the second one starts.
+    const pid_t first = spawnChild(captureArgs(sim.portPath(), dir / "cap", false, "0.01"), (dir / "a.log").string());
+    const auto t0 = std::chrono::steady_clock::now();
+    while (journaledAcquisitions(dir / "cap") < 3 &&
+           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    REQUIRE(journaledAcquisitions(dir / "cap") >= 3);
+    const int second = waitChild(spawnChild(captureArgs(sim.portPath(), dir / "cap", true), (dir / "b.log").string()));
+    const std::string secondOut = slurp(dir / "b.log");
+    INFO(secondOut);
+    CHECK(second == 1);
+    CHECK(secondOut.find("in use by another anicoat-capture run") != std::string::npos);
+    // A second capture into another folder on the same port is refused by the port lock.
+    const int third = waitChild(spawnChild(captureArgs(sim.portPath(), dir / "other", false), (dir / "c.log").string()));
+    const std::string thirdOut = slurp(dir / "c.log");
+    INFO(thirdOut);
+    CHECK(third == 1);
+    CHECK(thirdOut.find("serial port " + sim.portPath() + ": in use") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "other"));  // a failed start leaves nothing behind
+    ::kill(first, SIGKILL);
+    waitChild(first);
+    // Still resumable: no acquisition journaled twice, the resume completes.
+    const int resumed = waitChild(spawnChild(captureArgs(sim.portPath(), dir / "cap", true), (dir / "d.log").string()));
+    INFO(slurp(dir / "d.log"));
+    CHECK(resumed == 0);
+    CHECK(readJournal(dir / "cap" / kJournalName).entries.size() == 48);
+    sim.stop();
+}
+
+TEST_CASE("a journaled tile cut short with its header intact is re-acquired; the result equals an uninterrupted run",
+          "[device][capture][hostile]") {
+    Simulator sim(simOptions(41));
+    sim.start();
+    test::TempDir dir("trunc");
+    const InstrumentSpec spec = defaultInstrument();
+    runCapture(spec, captureOptions(sim.portPath(), dir / "whole"));
+    runCapture(spec, captureOptions(sim.portPath(), dir / "cut"));
+    const JournalState js = readJournal(dir / "cut" / kJournalName);
+    REQUIRE(js.entries.size() == 48);
+    // Cut two tiles (one per phase) to 60% of their size: the header stays readable.
+    std::vector<std::string> cutKeys;
+    for (const JournalEntry& e : {js.entries[3], js.entries.back()}) {
+        const fs::path f = dir / "cut" / e.file;
+        const auto size = fs::file_size(f);
+        fs::resize_file(f, size * 6 / 10);
+        CHECK_NOTHROW(readImageHeader(f));
+        CHECK_THROWS(readImage(f));
+        cutKeys.push_back(e.key);
+    }
+    CaptureOptions o = captureOptions(sim.portPath(), dir / "cut");
+    o.resume = true;
+    const CaptureSummary s = runCapture(spec, o);
+    CHECK(s.acquiredNow == 2);
+    CHECK(s.resumed == 46);
+    const JournalState after = readJournal(dir / "cut" / kJournalName);
+    CHECK(after.entries.size() == 48);
+    requireSameCoating(dir / "whole" / kCoatingSubdir, dir / "cut" / kCoatingSubdir);
+    // A later resume finds everything in order.
+    const CaptureSummary again = runCapture(spec, o);
+    CHECK(again.acquiredNow == 0);
+    sim.stop();
+}
+
+TEST_CASE("capture paths: bad ports, a mistyped capture.json and a start that failed before acquiring",
+          "[device][capture][hostile]") {
+    Simulator sim(simOptions(51));
+    sim.start();
+    test::TempDir dir("paths");
+    const InstrumentSpec spec = defaultInstrument();
+    std::ofstream(dir / "plain-file") << "x";
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions((dir / "plain-file").string(), dir / "a")),
+                      Catch::Contains("plain-file") && Catch::Contains("regular file, not a serial port"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions("/dev/null", dir / "a")),
+                      Catch::Contains("/dev/null") && Catch::Contains("not a serial port"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions((dir / "nothing").string(), dir / "a")),
+                      Catch::Contains("nothing") && Catch::Contains("not found"));
+    CHECK_FALSE(fs::exists(dir / "a"));  // failed before the first acquisition: nothing left behind
+
+    // A start that died before its first acquisition (capture.json, no journal) does not block.
+    fs::create_directories(dir / "b");
+    std::ofstream(dir / "b" / kCaptureManifest) << "{\"format\": 1}";
+    const CaptureSummary s = runCapture(spec, captureOptions(sim.portPath(), dir / "b"));
+    CHECK(s.acquiredNow == 48);
+
+    // A mistyped grid value in capture.json names the file and the field.
+    std::string m = slurp(dir / "b" / kCaptureManifest);
+    const auto at = m.find("\"phi_d_deg\": 90.0");
+    REQUIRE(at != std::string::npos);
+    m.replace(at, 17, "\"phi_d_deg\": \"90\"");
+    std::ofstream(dir / "b" / kCaptureManifest) << m;
+    CaptureOptions o = captureOptions(sim.portPath(), dir / "b");
+    o.resume = true;
+    CHECK_THROWS_WITH(runCapture(spec, o), Catch::Contains("capture.json") && Catch::Contains("grid.phi_d_deg") &&
+                                               Catch::Contains("is string"));
+    // And a capture.json nested 100,000 levels deep is refused before parsing.
+    std::ofstream(dir / "b" / kCaptureManifest) << std::string(100000, '[') << std::string(100000, ']');
+    CHECK_THROWS_WITH(runCapture(spec, o), Catch::Contains("capture.json") && Catch::Contains("nests deeper"));
+    sim.stop();
+}
+
+TEST_CASE("anicoat-capture plan: a dense grid plans in bounded memory, an oversized one is refused in one line",
+          "[device][hostile]") {
+    test::TempDir dir("plan");
+    const test::LimitedRun ok = test::runLimited(
+        {ANICOAT_CAPTURE_EXE, "plan", "--phi-h", "720:0.5", "--out", (dir / "plan.csv").string()},
+        (dir / "a.log").string(), 60.0);
+    std::printf("plan --phi-h 720:0.5: exit %d, %.2f s, peak %.0f MB\n", ok.status, ok.wallS, ok.peakRssMb);
+    INFO(ok.output.substr(0, 2000));
+    CHECK(ok.status == 0);
+    CHECK(ok.wallS < 30.0);
+    CHECK(ok.peakRssMb < 500.0);
+    CHECK(fs::exists(dir / "plan.csv"));
+    for (const auto& f : fs::directory_iterator(dir.path()))
+        CHECK(f.path().filename().string().find(".tmp-") == std::string::npos);
+    for (const std::string& axis : {std::string("3600:0.1"), std::string("900000:0.0001")}) {
+        const test::LimitedRun bad =
+            test::runLimited({ANICOAT_CAPTURE_EXE, "plan", "--phi-h", axis}, (dir / "b.log").string(), 30.0);
+        std::printf("plan --phi-h %s: exit %d, %.2f s, peak %.0f MB\n", axis.c_str(), bad.status, bad.wallS, bad.peakRssMb);
+        INFO(bad.output);
+        CHECK(bad.status == 1);
+        CHECK(test::outputLines(bad.output).size() == 1);
+        CHECK(bad.output.find("--phi-h") != std::string::npos);
+        CHECK(bad.peakRssMb < 500.0);
+    }
+    const test::LimitedRun typo =
+        test::runLimited({ANICOAT_CAPTURE_EXE, "plan", "--theta-h", "18:5x"}, (dir / "c.log").string(), 30.0);
+    CHECK(typo.status == 1);
+    CHECK(typo.output.find("--theta-h") != std::string::npos);
 }

@@ -1,7 +1,14 @@
 #include <catch2/catch.hpp>
 
+#include <chrono>
+#include <memory>
+#include <optional>
+
 #include "anicoat/core/error.h"
+#include "anicoat/device/instrument.h"
+#include "anicoat/device/instrument_client.h"
 #include "anicoat/device/protocol.h"
+#include "anicoat/device/serial_transport.h"
 
 using namespace anicoat::device;
 
@@ -106,4 +113,70 @@ TEST_CASE("port discovery enumerates or says why not", "[device][ports]") {
     CHECK((usb.available || !usb.note.empty()));
     if (usb.available) CHECK(usb.matches.size() <= usb.deviceCount);
     CHECK_THROWS_WITH(openSerialTransport("/dev/anicoat-no-such-port", 115200), Catch::Contains("/dev/anicoat-no-such-port"));
+}
+
+namespace {
+
+// An instrument that answers EXPOSE with a chosen reply and every READ with `samplesPerRead`
+// 16-bit samples: enough to check the client's bounds on what a reply announces.
+class ScriptedTransport final : public anicoat::device::LineTransport {
+public:
+    ScriptedTransport(std::vector<std::string> exposeReply, std::size_t samplesPerRead)
+        : m_expose(std::move(exposeReply)), m_samples(samplesPerRead) {}
+    void writeLine(const std::string& line) override {
+        using namespace anicoat::device;
+        const ParseResult r = parseLine(std::string_view(line).substr(0, line.size() - 1));
+        if (r.status != ParseStatus::Ok) return;
+        ++reads;
+        std::vector<std::string> args;
+        if (r.message.word == "EXPOSE") args = m_expose;
+        else if (r.message.word == "READ") {
+            const std::vector<std::uint8_t> bytes(2 * m_samples, 1);
+            args = {r.message.args[0], r.message.args[1], base64Encode(bytes.data(), bytes.size())};
+        }
+        std::string reply = encodeLine({r.message.seq, "OK", args.empty() ? std::vector<std::string>{"1"} : args});
+        reply.pop_back();
+        m_pending.push_back(reply);
+    }
+    std::optional<std::string> readLine(std::chrono::milliseconds) override {
+        if (m_pending.empty()) return std::nullopt;
+        std::string l = m_pending.front();
+        m_pending.erase(m_pending.begin());
+        return l;
+    }
+    void discardInput() override { m_pending.clear(); }
+    const std::string& portName() const override { return m_name; }
+    std::size_t reads = 0;
+
+private:
+    std::vector<std::string> m_expose;
+    std::size_t m_samples;
+    std::vector<std::string> m_pending;
+    std::string m_name = "scripted";
+};
+
+}  // namespace
+
+TEST_CASE("EXPOSE replies are bounded: chunk counts against width x height x channels, samples as announced",
+          "[device][protocol][hostile]") {
+    using namespace anicoat::device;
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+        auto t = std::make_unique<ScriptedTransport>(
+            std::vector<std::string>{"7", "4", "4", "1", "12", "18446744073709551615"}, 1);
+        InstrumentClient c(std::move(t), defaultInstrument());
+        CHECK_THROWS_WITH(c.expose(1.0), Catch::Contains("scripted") && Catch::Contains("18446744073709551615 chunks"));
+    }
+    {
+        // 2 chunks announced for 16 samples, each READ delivering 9: more than announced.
+        auto t = std::make_unique<ScriptedTransport>(std::vector<std::string>{"7", "4", "4", "1", "12", "2"}, 9);
+        InstrumentClient c(std::move(t), defaultInstrument());
+        CHECK_THROWS_WITH(c.expose(1.0), Catch::Contains("more than the 16 samples"));
+    }
+    {
+        auto t = std::make_unique<ScriptedTransport>(std::vector<std::string>{"7", "4", "4", "1", "12", "2"}, 8);
+        InstrumentClient c(std::move(t), defaultInstrument());
+        CHECK(c.expose(1.0).samples.size() == 16);
+    }
+    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5));
 }

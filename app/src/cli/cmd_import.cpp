@@ -7,6 +7,7 @@
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/import.h"
+#include "anicoat/core/parse_number.h"
 #include "cli/commands.h"
 
 namespace anicoat::cli {
@@ -53,8 +54,13 @@ void addImportCommands(CLI::App& app, int& rc) {
             std::stringstream ss(a->crop);
             std::string cell;
             int n = 0;
-            while (std::getline(ss, cell, ',') && n < 4) c[n++] = std::stoi(cell);
-            if (n != 4) throw ValueError("--crop '" + a->crop + "': expected X,Y,W,H");
+            const char* names[] = {"X", "Y", "W", "H"};
+            while (std::getline(ss, cell, ',')) {
+                if (n == 4) throw ValueError("--crop '" + a->crop + "': expected X,Y,W,H (four integers)");
+                c[n] = static_cast<int>(parseIntegerStrict(cell, std::string("--crop ") + names[n], 0, 1 << 30));
+                ++n;
+            }
+            if (n != 4) throw ValueError("--crop '" + a->crop + "': expected X,Y,W,H (four integers)");
             o.crop = c;
         }
         ImportSummary s;

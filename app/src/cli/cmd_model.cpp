@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/aniso_model.h"
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
@@ -71,27 +72,24 @@ AngularGrid parseGrid(const std::string& spec) {
     std::istringstream in(spec);
     if (!(in >> nT >> c1 >> sT >> c2 >> nP >> c3 >> sP) || c1 != ':' || c2 != ',' || c3 != ':')
         throw ValueError("--grid '" + spec + "': expected NTHETA:STEP_DEG,NPHI:STEP_DEG, e.g. 18:5,24:15");
+    if (nT > kMaxAxisSamples || nP > kMaxAxisSamples)
+        throw ValueError("--grid '" + spec + "': at most " + std::to_string(kMaxAxisSamples) + " samples per axis");
     AngularGrid g = AngularGrid::uniformDeg(nT, sT, 1, 15.0, nP, sP, 90.0);
     g.validate();
     return g;
 }
 
 void writeSliceCsv(const fs::path& path, const AngularGrid& g, const std::vector<double>& v) {
-    const fs::path tmp = path.string() + ".tmp";
     {
-        std::ofstream out(tmp);
-        if (!out) throw IoError(path.string() + ": cannot write");
+        std::ostringstream out;
         out << "theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf\n";
         out.precision(17);
         for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
             for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
                 out << radToDeg(g.theta_h[ih]) << ',' << radToDeg(g.phi_h[ip]) << ",0," << radToDeg(g.phi_d) << ','
                     << v[g.anisoIndex(ih, ip)] << '\n';
-        if (!out) throw IoError(path.string() + ": write failed");
+        writeFileAtomic(path, out.str());  // temporary sibling with pid+random, fsync, rename
     }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) throw IoError(path.string() + ": cannot rename into place");
 }
 
 void addFit(CLI::App& app, int& rc) {

@@ -11,6 +11,7 @@
 
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/json_limits.h"
 #include "anicoat/core/synth.h"
 #include "cli/commands.h"
 
@@ -29,14 +30,7 @@ struct SynthArgs {
 };
 
 SynthParams readParamsFile(const std::filesystem::path& path, const SynthParams& base) {
-    std::ifstream f(path);
-    if (!f) throw IoError("cannot read synth parameters '" + path.string() + "'");
-    nlohmann::json j;
-    try {
-        f >> j;
-    } catch (const nlohmann::json::exception& e) {
-        throw FormatError("synth parameters '" + path.string() + "' are not valid JSON: " + e.what());
-    }
+    const nlohmann::json j = readJsonFile(path);  // depth- and size-bounded
     // Keys in the file override the preset's values.
     nlohmann::json merged = base.toJson();
     if (!j.is_object()) throw FormatError("synth parameters '" + path.string() + "' must be a JSON object");
@@ -45,6 +39,8 @@ SynthParams readParamsFile(const std::filesystem::path& path, const SynthParams&
         return SynthParams::fromJson(merged);
     } catch (const ValueError& e) {
         throw ValueError(path.string() + ": " + e.what());
+    } catch (const nlohmann::json::exception& e) {
+        throw FormatError(path.string() + ": a parameter has the wrong type (" + e.what() + ")");
     }
 }
 

@@ -7,6 +7,12 @@
 
 namespace anicoat {
 
+// Limits of every grid anicoat accepts (files, options, captures): 1024 samples per axis and
+// 2^20 cells in θh × θd × φh, about 500 times the paper's 2160. Checked before anything the size
+// of the grid is allocated, so a small file cannot ask for gigabytes.
+inline constexpr std::size_t kMaxAxisSamples = 1024;
+inline constexpr std::size_t kMaxGridCells = std::size_t(1) << 20;
+
 struct AngularGrid {
     std::vector<double> theta_h;  // radians, strictly increasing
     std::vector<double> theta_d;  // radians, strictly increasing
@@ -16,7 +22,8 @@ struct AngularGrid {
     // The paper's grid: θh 0–85° step 5° (18), θd 0–60° step 15° (5), φh 0–345° step 15° (24),
     // φd = 90°.
     static AngularGrid paperDefault();
-    // A uniform grid from counts and steps in degrees, all starting at 0.
+    // A uniform grid from counts and steps in degrees, all starting at 0. Throws ValueError for
+    // a count above kMaxAxisSamples (before allocating).
     static AngularGrid uniformDeg(std::size_t nTheta_h, double stepTheta_hDeg, std::size_t nTheta_d,
                                   double stepTheta_dDeg, std::size_t nPhi_h, double stepPhi_hDeg,
                                   double phi_dDeg);
@@ -38,7 +45,8 @@ struct AngularGrid {
     static long findIndex(const std::vector<double>& axis, double value, double tol = 1e-6);
 
     // Throws ValueError naming the axis when an axis is empty, not increasing, or out of range
-    // (θh in [0, 90°), θd in [0, 90°), φh in [0, 360°)).
+    // (θh in [0, 90°), θd in [0, 90°), φh in [0, 360°)), or when an axis has more than
+    // kMaxAxisSamples values or the grid more than kMaxGridCells cells.
     void validate() const;
 
     bool operator==(const AngularGrid& other) const = default;

@@ -69,6 +69,11 @@ struct PlanOptions {
 };
 
 // Phase 1: the anisotropic slice (θd = 0, φd = grid.phi_d) from `start`.
+// Limits: a phase plans at most 16,384 cells (38 times the paper's 432; the merge and the
+// ordering are quadratic in it), and the move-time matrix is kept in memory up to 2048 nodes.
+inline constexpr std::size_t kMaxPlanCells = 16384;
+inline constexpr std::size_t kMaxCostMatrixNodes = 2048;
+
 PhasePlan planAnisotropicPhase(const InstrumentSpec& spec, const AngularGrid& grid, const AxisPositions& start,
                                const PlanOptions& options = {});
 // Phase 2: the characteristic slice at φh = grid.phi_h[phiStarIndex]; cells whose geometry a
