@@ -343,8 +343,8 @@ std::vector<std::string> entriesOf(const fs::path& dir) {
     return names;
 }
 
-// Saves smallCoating named `name` over `dir` in a fresh process (this test executable running
-// the hidden case below; a plain fork would inherit the image library's thread pools in an
+// Saves smallCoating named `name` over `dir` in a fresh process (this test executable, see
+// kSwapChild below; a plain fork would inherit the image library's thread pools in an
 // unusable state) that SIGKILLs itself at swap step `killAt`.
 void saveAndDieAt(const std::string& name, const fs::path& dir, const std::string& killAt, bool twoRenames) {
     const pid_t pid = ::fork();
@@ -356,7 +356,7 @@ void saveAndDieAt(const std::string& name, const fs::path& dir, const std::strin
         ::setenv("ANICOAT_SWAP_CHILD_TWO_RENAMES", twoRenames ? "1" : "0", 1);
         const int devnull = ::open("/dev/null", O_WRONLY);
         ::dup2(devnull, 1);
-        ::execl("/proc/self/exe", "anicoat_core_tests", "[.swap-child]", static_cast<char*>(nullptr));
+        ::execl("/proc/self/exe", "anicoat_core_tests", static_cast<char*>(nullptr));
         ::_exit(127);
     }
     int status = 0;
@@ -368,10 +368,14 @@ void saveAndDieAt(const std::string& name, const fs::path& dir, const std::strin
 
 }  // namespace
 
-// Not a test by itself (hidden): the child process of the swap test.
-TEST_CASE("swap child: save and die at a step", "[.swap-child]") {
+namespace {
+
+// The child process of the swap test: this executable started with ANICOAT_SWAP_CHILD_DIR set
+// saves and kills itself at the requested step before the test framework starts. Exit status
+// 3 means the step was never reached.
+[[maybe_unused]] const bool kSwapChild = [] {
     const char* dir = std::getenv("ANICOAT_SWAP_CHILD_DIR");
-    REQUIRE(dir != nullptr);
+    if (dir == nullptr) return false;
     Coating c = smallCoating(false);
     c.name = std::getenv("ANICOAT_SWAP_CHILD_NAME");
     const std::string killAt = std::getenv("ANICOAT_SWAP_CHILD_KILL_AT");
@@ -380,9 +384,14 @@ TEST_CASE("swap child: save and die at a step", "[.swap-child]") {
     o.onSwapStep = [&](const char* step) {
         if (killAt == step) ::raise(SIGKILL);
     };
-    saveCoating(c, dir, o);
-    CHECK(false);  // the kill step was never reached
-}
+    try {
+        saveCoating(c, dir, o);
+    } catch (...) {
+    }
+    ::_exit(3);
+}();
+
+}  // namespace
 
 TEST_CASE("a kill at each step of the coating swap leaves the old or the new coating; the next save cleans up",
           "[dataset][atomic][hostile]") {

@@ -505,6 +505,34 @@ TEST_CASE("capture paths: bad ports, a mistyped capture.json and a start that fa
                       Catch::Contains("nothing") && Catch::Contains("not found"));
     CHECK_FALSE(fs::exists(dir / "a"));  // failed before the first acquisition: nothing left behind
 
+    // An instrument that answers ID and then hangs: the failed start leaves nothing that blocks
+    // a fresh run.
+    {
+        SimOptions so = simOptions(52);
+        so.faults.stallAtRequest = 2;
+        so.faults.stallMs = 3000.0;
+        Simulator idOnly(so);
+        idOnly.start();
+        CaptureOptions o2 = captureOptions(idOnly.portPath(), dir / "c");
+        o2.client.maxTries = 2;  // give up within the stall
+        CHECK_THROWS_AS(runCapture(spec, o2), DeviceError);
+        CHECK_FALSE(fs::exists(dir / "c"));
+        idOnly.stop();
+    }
+    fs::create_directories(dir / "d");
+    {
+        SimOptions so = simOptions(53);
+        so.faults.stallAtRequest = 2;
+        so.faults.stallMs = 3000.0;
+        Simulator idOnly(so);
+        idOnly.start();
+        CaptureOptions o2 = captureOptions(idOnly.portPath(), dir / "d");
+        o2.client.maxTries = 2;  // give up within the stall
+        CHECK_THROWS_AS(runCapture(spec, o2), DeviceError);
+        CHECK(fs::is_empty(dir / "d"));  // an existing folder is kept, but emptied of the start's files
+        idOnly.stop();
+    }
+
     // A start that died before its first acquisition (capture.json, no journal) does not block.
     fs::create_directories(dir / "b");
     std::ofstream(dir / "b" / kCaptureManifest) << "{\"format\": 1}";
