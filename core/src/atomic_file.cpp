@@ -65,6 +65,8 @@ void renameIntoPlace(const fs::path& tmp, const fs::path& path) {
 }  // namespace
 
 void writeFileAtomic(const fs::path& path, std::string_view bytes) {
+    // Temporaries of this name left by killed writers go first.
+    removeStaleTemporaries(path.parent_path(), "." + path.stem().string() + ".tmp-");
     const fs::path tmp = temporarySiblingOf(path);
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0) throw IoError(path.string() + ": cannot create a file in its folder: " + std::strerror(errno));

@@ -348,3 +348,20 @@ TEST_CASE("validate lists a deep-nested or mistyped manifest in its problem line
     CHECK(r.output.find("nests deeper") != std::string::npos);
     CHECK(r.peakRssMb < 500.0);
 }
+
+TEST_CASE("render refuses a glTF nested 30,000 levels deep in one line", "[cli][hostile][gpu]") {
+    test::TempDir d("hostile-gltf");
+    const std::filesystem::path c = goodCoating(d);
+    writeText(d / "deep.gltf", "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + test::deepJsonArray(30000) + "}");
+    const test::LimitedRun r = test::runLimited(
+        {exe(), "render", "--coating", c.string(), "--mesh", (d / "deep.gltf").string(), "--out", (d / "x.png").string()},
+        (d / "log.txt").string(), 30.0);
+    std::printf("hostile: render with a glTF 30,000 levels deep: exit %d  %.2f s  %.0f MB\n", r.status, r.wallS,
+                r.peakRssMb);
+    INFO(r.output);
+    CHECK(r.status == 1);
+    CHECK(test::outputLines(r.output).size() == 1);
+    CHECK(r.output.find("deep.gltf") != std::string::npos);
+    CHECK(r.output.find("nests deeper") != std::string::npos);
+    CHECK(r.peakRssMb < 500.0);
+}

@@ -523,4 +523,8 @@ TEST_CASE("strict numbers, bounded JSON and the atomic write", "[dataset][hostil
     fs::create_directories(tmp / (".coat.saving-" + std::to_string(::getppid()) + "-abc"));
     CHECK(removeStaleTemporaries(tmp.path(), ".coat.saving-") == 1);
     CHECK(entriesOf(tmp.path()).size() == 2);
+    // A killed writer's temporary file goes with the next write of the same name.
+    std::ofstream(tmp / (".a.tmp-" + std::to_string(dead) + "-0123.txt")) << "partial";
+    writeFileAtomic(tmp / "a.txt", "three");
+    CHECK(entriesOf(tmp.path()).size() == 2);
 }

@@ -19,7 +19,8 @@ std::string uniqueTempSuffix();
 std::filesystem::path temporarySiblingOf(const std::filesystem::path& path);
 
 // Writes `bytes` to a temporary sibling, fsyncs it, renames it over `path` and fsyncs the
-// folder. On any failure the temporary is removed and IoError names `path`.
+// folder. On any failure the temporary is removed and IoError names `path`. Temporaries of the
+// same name left by dead processes are removed first.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 
 // The same for writers that need a file name (image libraries): `writeTo` writes the complete
