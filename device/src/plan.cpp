@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdint>
-#include <unordered_map>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 
 #include <glm/geometric.hpp>
 #include <cstdio>
