@@ -44,7 +44,7 @@ void report(const char* what, const test::FuzzStats& st) {
     std::printf("fuzz %-16s %6zu inputs: %zu accepted, %zu rejected, %zu foreign\n", what, st.runs, st.accepted,
                 st.rejected, st.foreign);
     INFO(what << ": first foreign exception: " << st.firstForeign);
-    CHECK(st.runs > 50);
+    CHECK(st.runs >= 20);  // the loop ran (under ASan a dataset load takes ~60 ms)
     CHECK(st.foreign == 0);
 }
 
