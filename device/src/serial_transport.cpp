@@ -165,8 +165,9 @@ void lockPort(int fd, const std::string& port) {
     ::ioctl(fd, TIOCEXCL);  // best effort: not every driver supports it
 }
 
-// "not found" only for a path that does not exist: a regular file or /dev/null is named as
-// what it is.
+// "not found" only for a path that does not exist: a folder or a regular file is named as what
+// it is (a character device that is no serial port, such as /dev/null, is named when opening it
+// fails; the port is not opened twice, which resets some USB instruments).
 void checkPortPath(const std::string& port) {
     struct stat st {};
     if (::stat(port.c_str(), &st) != 0) {
@@ -175,14 +176,6 @@ void checkPortPath(const std::string& port) {
     }
     if (S_ISDIR(st.st_mode)) throw DeviceError("serial port " + port + ": is a folder, not a serial port");
     if (!S_ISCHR(st.st_mode)) throw DeviceError("serial port " + port + ": is a regular file, not a serial port");
-    const int fd = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) {
-        if (errno == EBUSY) throw DeviceError("serial port " + port + ": in use by another program (busy)");
-        throw DeviceError("serial port " + port + ": cannot open: " + std::strerror(errno));
-    }
-    const bool tty = ::isatty(fd) == 1;
-    ::close(fd);
-    if (!tty) throw DeviceError("serial port " + port + ": is a device but not a serial port (not a terminal)");
 }
 
 bool isPseudoTerminal(const std::string& port) {
@@ -193,7 +186,10 @@ bool isPseudoTerminal(const std::string& port) {
 
 std::unique_ptr<LineTransport> openTermios(const std::string& port, int baud) {
     const int fd = ::open(port.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) throw DeviceError("serial port " + port + ": cannot open: " + std::strerror(errno));
+    if (fd < 0) {
+        if (errno == EBUSY) throw DeviceError("serial port " + port + ": in use by another program (busy)");
+        throw DeviceError("serial port " + port + ": cannot open: " + std::strerror(errno));
+    }
     try {
         lockPort(fd, port);
     } catch (...) {
@@ -229,7 +225,8 @@ std::unique_ptr<LineTransport> openSerialTransport(const std::string& port, int 
     checkPortPath(port);
     if (isPseudoTerminal(port)) return openTermios(port, baud);
     sp_port* p = nullptr;
-    if (sp_get_port_by_name(port.c_str(), &p) != SP_OK) throw DeviceError(spError("not found", port));
+    if (sp_get_port_by_name(port.c_str(), &p) != SP_OK)
+        throw DeviceError("serial port " + port + ": is a device but not a serial port");
     if (sp_open(p, SP_MODE_READ_WRITE) != SP_OK) {
         const std::string e = spError("cannot open", port);
         sp_free_port(p);
