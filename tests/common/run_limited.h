@@ -22,7 +22,10 @@ struct LimitedRun {
     int status = -1;          // exit status; -signal when killed by a signal; -1000 on timeout
     std::string output;       // stdout and stderr together
     double wallS = 0.0;
-    double peakRssMb = 0.0;   // the child's peak resident set size
+    // The child's peak resident set size from wait4's ru_maxrss. An upper bound: Linux carries the
+    // resident size of the forked copy of this (test) process over exec into the figure, so
+    // it is at least this process's size when fork() ran.
+    double peakRssMb = 0.0;
     bool timedOut = false;
 };
 
