@@ -7,6 +7,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/characteristic.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/json_limits.h"
@@ -284,29 +285,7 @@ AnisoModelParams loadParams(const fs::path& path) {
 
 void saveParams(const fs::path& path, const AnisoModelParams& p, const FitSummary* fit) {
     p.validate();
-    static std::atomic<unsigned> counter{0};
-    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-    std::string tmpName = ".";
-    tmpName += path.filename().string();
-    tmpName += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-    const fs::path tmp = dir / tmpName;
-    {
-        std::ofstream out(tmp);
-        if (!out) throw IoError(tmp.string() + ": cannot write params file");
-        out << paramsToJson(p, fit).dump(2) << "\n";
-        out.flush();
-        if (!out) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw IoError(tmp.string() + ": write failed");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw IoError(path.string() + ": cannot rename the params file into place");
-    }
+    writeFileAtomic(path, paramsToJson(p, fit).dump(2) + "\n");
 }
 
 // ---------------------------------------------------------------------------------------------

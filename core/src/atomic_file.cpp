@@ -64,7 +64,16 @@ void renameIntoPlace(const fs::path& tmp, const fs::path& path) {
 
 }  // namespace
 
-void writeFileAtomic(const fs::path& path, std::string_view bytes) {
+void writeFileAtomic(const fs::path& path, std::string_view bytes, WriteMode mode) {
+    if (mode == WriteMode::Staged) {
+        writeFileAtomicWith(path, [&](const fs::path& target) {
+            std::FILE* f = std::fopen(target.c_str(), "wb");
+            if (!f) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
+            const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+            if (std::fclose(f) != 0 || !ok) throw IoError(path.string() + ": write failed: " + std::strerror(errno));
+        }, mode);
+        return;
+    }
     // Temporaries of this name left by killed writers go first.
     removeStaleTemporaries(path.parent_path(), "." + path.stem().string() + ".tmp-");
     const fs::path tmp = temporarySiblingOf(path);
@@ -95,7 +104,17 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
     renameIntoPlace(tmp, path);
 }
 
-void writeFileAtomicWith(const fs::path& path, const std::function<void(const fs::path&)>& writeTo) {
+void writeFileAtomicWith(const fs::path& path, const std::function<void(const fs::path&)>& writeTo, WriteMode mode) {
+    if (mode == WriteMode::Staged) {
+        try {
+            writeTo(path);
+        } catch (...) {
+            std::error_code ec;
+            fs::remove(path, ec);
+            throw;
+        }
+        return;
+    }
     const fs::path tmp = temporarySiblingOf(path);
     try {
         writeTo(tmp);
@@ -106,6 +125,15 @@ void writeFileAtomicWith(const fs::path& path, const std::function<void(const fs
         throw;
     }
     renameIntoPlace(tmp, path);
+}
+
+void syncFileSystem(const fs::path& dir) {
+    const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) throw IoError(dir.string() + ": cannot open to flush it: " + std::strerror(errno));
+    const int rc = ::syncfs(fd);
+    const int err = errno;
+    ::close(fd);
+    if (rc != 0) throw IoError(dir.string() + ": cannot flush to disk: " + std::strerror(err));
 }
 
 bool exchangePaths(const fs::path& a, const fs::path& b) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/parallel.h"
@@ -251,21 +252,7 @@ nlohmann::json ComparisonReport::toJson() const {
 }
 
 void saveComparisonJson(const ComparisonReport& report, const std::filesystem::path& path) {
-    namespace fs = std::filesystem;
-    const fs::path tmp = path.string() + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw IoError(tmp.string() + ": cannot be opened for writing");
-        out << report.toJson().dump(1) << "\n";
-        out.flush();
-        if (!out) throw IoError(tmp.string() + ": write failed");
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw IoError(path.string() + ": cannot be written (" + ec.message() + ")");
-    }
+    writeFileAtomic(path, report.toJson().dump(1) + "\n");
 }
 
 }  // namespace anicoat

@@ -634,7 +634,7 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
                 for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
                     const std::size_t idx = g.charIndex(ih, id);
                     const std::string rel = characteristicFileName(g.theta_h[ih], g.theta_d[id]);
-                    writeExr(tmp / rel, ch.images[idx]);
+                    writeExr(tmp / rel, ch.images[idx], PixelStorage::Half, WriteMode::Staged);
                     fileDone();
                     json e = angleJson({g.theta_h[ih], ch.phi_h, g.theta_d[id], g.phi_d});
                     e["file"] = rel;
@@ -665,7 +665,7 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
                     }
                     out << "\n";
                 }
-            writeFileAtomic(tmp / kAnisotropicFile, out.str());
+            writeFileAtomic(tmp / kAnisotropicFile, out.str(), WriteMode::Staged);
             fileDone();
             m["anisotropic"] = {{"file", kAnisotropicFile}};
         }
@@ -685,15 +685,18 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
                     }
             std::mutex doneMutex;
             parallelFor(names.size(), [&](std::size_t i) {
-                writeExr(tmp / names[i], coating.full->images[i]);
+                writeExr(tmp / names[i], coating.full->images[i], PixelStorage::Half, WriteMode::Staged);
                 std::lock_guard<std::mutex> lock(doneMutex);
                 fileDone();
             }, 8);
             m["full"] = {{"images", list}};
         }
-        // The manifest goes last: a folder without it is never taken for a coating.
+        // The manifest goes last: a folder without it is never taken for a coating. The staging
+        // folder's files are written without an fsync each; one syncfs flushes them all before
+        // the folder is swapped into place.
         const fs::path manifest = tmp / kManifestName;
-        writeFileAtomic(manifest, m.dump(1) + "\n");
+        writeFileAtomic(manifest, m.dump(1) + "\n", WriteMode::Staged);
+        syncFileSystem(tmp);
         syncDirectory(tmp);
         fileDone();
     } catch (...) {

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/error.h"
 #include "anicoat/core/json_limits.h"
 #include "anicoat/core/mesh.h"
@@ -531,15 +532,7 @@ void saveGltf(const Mesh& mesh, const std::filesystem::path& path) {
                              {"count", part.indexCount}, {"type", "SCALAR"}});
     j["accessors"] = accessors;
     auto writeAtomic = [](const std::filesystem::path& p, const void* data, std::size_t bytes) {
-        const auto tmp = p.string() + ".tmp";
-        {
-            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-            if (!out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes)))
-                throw IoError(p.string() + ": cannot write");
-        }
-        std::error_code ec;
-        std::filesystem::rename(tmp, p, ec);
-        if (ec) throw IoError(p.string() + ": cannot rename into place (" + ec.message() + ")");
+        writeFileAtomic(p, std::string_view(static_cast<const char*>(data), bytes));
     };
     writeAtomic(path.parent_path() / binName, bin.data(), bin.size());
     const std::string text = j.dump(1);

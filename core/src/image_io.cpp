@@ -22,7 +22,8 @@ std::string lastOiioError() {
     return e.empty() ? std::string("unknown OpenImageIO error") : e;
 }
 
-void writeWith(const fs::path& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc type) {
+void writeWith(const fs::path& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc type,
+               WriteMode mode = WriteMode::Durable) {
     writeFileAtomicWith(path, [&](const fs::path& tmp) {
         // The writer is chosen from the final name; the temporary keeps the same extension.
         auto out = OIIO::ImageOutput::create(path.string());
@@ -34,7 +35,7 @@ void writeWith(const fs::path& path, const OIIO::ImageSpec& spec, const void* pi
             throw IoError(path.string() + ": write failed: " + err);
         }
         if (!out->close()) throw IoError(path.string() + ": close failed: " + out->geterror());
-    });
+    }, mode);
 }
 
 std::unique_ptr<OIIO::ImageInput> openInput(const fs::path& path) {
@@ -121,7 +122,7 @@ Image readImage(const fs::path& path, const ImageExpectation& expect) {
     return img;
 }
 
-void writeExr(const fs::path& path, const Image& image, PixelStorage storage) {
+void writeExr(const fs::path& path, const Image& image, PixelStorage storage, WriteMode mode) {
     if (image.empty()) throw ValueError(path.string() + ": refusing to write an empty image");
     OIIO::ImageSpec spec(image.width(), image.height(), image.channels(),
                          storage == PixelStorage::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
@@ -130,7 +131,7 @@ void writeExr(const fs::path& path, const Image& image, PixelStorage storage) {
     // an empty one keeps files byte-identical for identical images.
     spec.attribute("DateTime", "");
     if (image.channels() == 1) spec.channelnames = {"Y"};
-    writeWith(path, spec, image.data(), OIIO::TypeDesc::FLOAT);
+    writeWith(path, spec, image.data(), OIIO::TypeDesc::FLOAT, mode);
 }
 
 void writePng8(const fs::path& path, const Image& display) {

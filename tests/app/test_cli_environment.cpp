@@ -43,8 +43,9 @@ TEST_CASE("anicoat render with an environment, and bad environments in one line"
                          "--exposure 0 --tonemap clip --out " + (dir / "fig.png").string(),
                          dir);
     REQUIRE(r.status == 0);
-    // The colour background 0.2 (linear) at 0 EV, clipped: sRGB 0.484.
-    CHECK(readImage(dir / "fig.png").at(0, 0, 1) == Approx(0.484).margin(0.006));
+    // The colour background 0.2 (linear) at 0 EV, clipped: sRGB 0.484 (the first panel's
+    // bottom-left corner: its label sits top left, the difference insets bottom right).
+    CHECK(readImage(dir / "fig.png").at(0, 31, 1) == Approx(0.484).margin(0.006));
 
     // Bad environments: exit status 1, one line naming the file.
     std::ofstream(dir / "broken.exr") << "not an image";

@@ -117,10 +117,31 @@ TEST_CASE("Sweep videos have the stated frames, size and duration, and start wit
         CHECK(std::filesystem::exists(dir / "seq/frame_0002.png"));
         CHECK_FALSE(std::filesystem::exists(dir / "seq/frame_0003.png"));
     }
+    SECTION("env-rotate turns the environment: the first frame is the still, a half turn differs") {
+        const std::string env = " --env studio --samples 8 --tonemap clip";
+        r = test::runAnicoat(base + env + " --env-rotate 30 --out " + (dir / "env0.png").string(), dir);
+        REQUIRE(r.status == 0);
+        r = test::runAnicoat(base + env + " --env-rotate 30 --sweep env-rotate:30:210:90 --out " +
+                                 (dir / "env/f_%04d.png").string(),
+                             dir);
+        INFO(r.output);
+        REQUIRE(r.status == 0);
+        const Image e0 = readImage(dir / "env0.png"), f0 = readImage(dir / "env/f_0000.png");
+        const Image f2 = readImage(dir / "env/f_0002.png");
+        REQUIRE(f0.sameShape(e0));
+        CHECK_FALSE(std::filesystem::exists(dir / "env/f_0003.png"));
+        double first = 0.0, half = 0.0;
+        for (std::size_t i = 0; i < e0.values().size(); ++i) {
+            first = std::max(first, double(std::fabs(f0.values()[i] - e0.values()[i])));
+            half += std::fabs(f2.values()[i] - e0.values()[i]);
+        }
+        CHECK(first <= 1.0 / 255.0 + 1e-6);  // one 8-bit level: the lights turned back and forth
+        CHECK(half / e0.values().size() > 0.01);
+    }
     SECTION("bad sweeps fail in one line before rendering") {
         r = test::runAnicoat(base + " --sweep env-rotate:0:90:10 --out " + (dir / "e.webm").string(), dir);
         CHECK(r.status == 1);
-        CHECK(r.output.find("environment lighting") != std::string::npos);
+        CHECK(r.output.find("env-rotate needs --env") != std::string::npos);
         r = test::runAnicoat(base + " --sweep spin:0:90:10 --out " + (dir / "e.webm").string(), dir);
         CHECK(r.status == 1);
         CHECK(r.output.find("spin") != std::string::npos);

@@ -332,7 +332,18 @@ TEST_CASE("Viewer session: the scene file holds what was rendered and reads back
     CHECK(f.coating == std::filesystem::absolute(dir / "coat").lexically_normal());
     CHECK(f.mode == RenderMode::Parametric);
     REQUIRE(f.model);
-    CHECK(*f.model == s.params());
+    {
+        // Equal up to the degree <-> radian round trip of the file (the params are fitted on open,
+        // so they are arbitrary doubles).
+        const nlohmann::json a = paramsToJson(*f.model), b = paramsToJson(s.params());
+        REQUIRE(a.size() == b.size());
+        for (auto it = b.begin(); it != b.end(); ++it) {
+            INFO(it.key());
+            REQUIRE(a.contains(it.key()));
+            if (it->is_number()) CHECK(a[it.key()].get<double>() == Approx(it->get<double>()).epsilon(1e-12).margin(1e-300));
+            else CHECK(a[it.key()] == *it);
+        }
+    }
     CHECK(f.settings.alignmentDeg == 25.0);
     CHECK(f.exposureEv == 0.5);
     CHECK(f.width == kViewW);

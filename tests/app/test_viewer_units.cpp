@@ -7,6 +7,9 @@
 #include <glm/geometric.hpp>
 
 #include "anicoat/app/scene.h"
+#include "anicoat/app/scene_file.h"
+#include "anicoat/core/alignment_field.h"
+#include "anicoat/core/environment.h"
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
 #include "app/test_coating.h"
@@ -315,4 +318,59 @@ TEST_CASE("Slice plots: the residual is model minus measured, updated only when 
     CHECK(rows.size() == 4);
     CHECK(std::is_sorted(rows.begin(), rows.end()));
     CHECK(rows.back() <= 9);
+}
+
+TEST_CASE("Scene files carry the environment, coat, ground, tone curve and alignment field", "[viewer][scene]") {
+    SceneFile s;
+    s.coating = "/data/coat";
+    s.mesh = "car";
+    s.settings.environment = studioEnvironment();
+    s.settings.environmentRotationDeg = 40.0;
+    s.settings.environmentIntensity = 1.5;
+    s.settings.lights = environmentLights(*s.settings.environment, 16, degToRad(40.0), 1.5);
+    s.settings.backgroundMode = BackgroundMode::Blurred;
+    s.settings.coat.enabled = true;
+    s.settings.coat.ior = 1.45;
+    s.settings.ground.enabled = true;
+    s.settings.ground.height = -0.25;
+    s.settings.ground.halfExtent = {2.0, 0.7, 0.9};
+    AlignmentField field;
+    field.kind = FieldKind::Radial;
+    field.centre = {0.1, 0.2, 0.3};
+    field.rotationDeg = 30.0;
+    s.settings.field = std::make_shared<AlignmentField>(field);
+    s.tone = "agx";
+    const SceneFile r = sceneFromJson(sceneToJson(s), "/data", "scene.json");
+    REQUIRE(r.settings.environment);
+    CHECK(r.settings.environment->name == "studio");
+    CHECK(r.settings.environmentRotationDeg == 40.0);
+    CHECK(r.settings.environmentIntensity == 1.5);
+    // Median cut is deterministic: the same count, rotation and intensity give the same lights.
+    REQUIRE(r.settings.lights.size() == s.settings.lights.size());
+    for (std::size_t i = 0; i < r.settings.lights.size(); ++i) {
+        CHECK(glm::length(r.settings.lights[i].direction - s.settings.lights[i].direction) < 1e-12);
+        CHECK(glm::length(r.settings.lights[i].irradiance - s.settings.lights[i].irradiance) < 1e-12);
+    }
+    CHECK(r.settings.backgroundMode == BackgroundMode::Blurred);
+    CHECK(r.settings.coat.enabled);
+    CHECK(r.settings.coat.ior == 1.45);
+    CHECK(r.settings.ground.enabled);
+    CHECK(r.settings.ground.height == -0.25);
+    CHECK(r.settings.ground.halfExtent.x == 2.0);
+    CHECK(sceneToneCurve(r) == ToneCurve::Agx);
+    REQUIRE(r.settings.field);
+    CHECK(r.settings.field->kind == FieldKind::Radial);
+    CHECK(r.settings.field->rotationDeg == 30.0);
+    CHECK(glm::length(r.settings.field->centre - field.centre) < 1e-12);
+
+    // Bad sections are named.
+    nlohmann::json j = sceneToJson(s);
+    j["environment"]["background"] = "sky";
+    CHECK_THROWS_WITH(sceneFromJson(j, "/data", "scene.json"), Catch::Contains("environment.background"));
+    j = sceneToJson(s);
+    j["exposure"]["tone"] = "filmic";
+    CHECK_THROWS_WITH(sceneFromJson(j, "/data", "scene.json"), Catch::Contains("exposure.tone"));
+    j = sceneToJson(s);
+    j["environment"]["name"] = "/no/such/map.exr";
+    CHECK_THROWS_WITH(sceneFromJson(j, "/data", "scene.json"), Catch::Contains("/no/such/map.exr"));
 }

@@ -528,8 +528,11 @@ TEST_CASE("anicoat-view: Fit changes the parametric render and the plots, toward
     for (std::size_t i = 0; i < m.values().size(); ++i) {
         d0 += std::fabs(p0.values()[i] - m.values()[i]);
         d1 += std::fabs(p1.values()[i] - m.values()[i]);
-        l0 += std::fabs(std::log(p0.values()[i] + 1e-3) - std::log(m.values()[i] + 1e-3));
-        l1 += std::fabs(std::log(p1.values()[i] + 1e-3) - std::log(m.values()[i] + 1e-3));
+        // max(·, 0): the footprint gain (tile_sampling.h) can leave a dark sample slightly below
+        // zero (docs/renderer.md); the display clamps it, and so does this measure.
+        auto lg = [](float v) { return std::log(std::max(v, 0.0f) + 1e-3); };
+        l0 += std::fabs(lg(p0.values()[i]) - lg(m.values()[i]));
+        l1 += std::fabs(lg(p1.values()[i]) - lg(m.values()[i]));
     }
     INFO("sum |parametric - shift|: edited " << d0 << ", fitted " << d1 << "; of the logs: edited " << l0
                                              << ", fitted " << l1);

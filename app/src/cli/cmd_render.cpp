@@ -312,7 +312,7 @@ void runSceneRender(const RenderArgs& a) {
     HeadlessContext context;
     const Image img = renderSceneFile(scene, w, h, HeadlessContext::getProcAddress());
     const double ev = std::isnan(a.exposure) ? scene.exposureEv : a.exposure;
-    writeImage(out, img, ev, ToneCurve::Clip);
+    writeImage(out, img, ev, a.tonemap.empty() ? sceneToneCurve(scene) : parseToneCurve(a.tonemap));
     std::cout << out.string() << ": scene " << a.scene << ", " << renderModeName(scene.mode) << ", " << w << "x" << h
               << ", exposure " << ev << " EV\n";
 }

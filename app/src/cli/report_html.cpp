@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <sstream>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/error.h"
 
 namespace anicoat::cli {
@@ -85,9 +87,8 @@ void HtmlReport::commandBlock(const std::string& title, const std::vector<std::s
 
 void HtmlReport::write(const fs::path& dir) const {
     const fs::path path = dir / "index.html";
-    const fs::path tmp = dir / (".index.html.tmp" + std::to_string(::getpid()));
     {
-        std::ofstream out(tmp);
+        std::ostringstream out;
         out << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" << escape(m_title)
             << "</title>\n<style>\n"
                "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222;background:#fafafa}\n"
@@ -104,12 +105,8 @@ void HtmlReport::write(const fs::path& dir) const {
                ".note{font-size:.85em;color:#444}\n"
                "</style></head><body>\n<h1>"
             << escape(m_title) << "</h1>\n<ol>\n" << m_toc << "</ol>\n" << m_body << "</body></html>\n";
-        out.close();
-        if (!out) throw IoError(tmp.string() + ": write failed");
+        writeFileAtomic(path, out.str());
     }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) throw IoError(path.string() + ": cannot move the report into place: " + ec.message());
 }
 
 }  // namespace anicoat::cli

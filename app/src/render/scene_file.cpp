@@ -8,7 +8,11 @@
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/scene.h"
+#include "anicoat/core/alignment_field.h"
+#include "anicoat/core/angles.h"
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/dataset.h"
+#include "anicoat/core/environment.h"
 #include "anicoat/core/error.h"
 
 namespace anicoat {
@@ -66,7 +70,7 @@ void SceneFile::validate() const {
     if (mode == RenderMode::Parametric && !model) throw ValueError("scene: mode parametric needs mode.model params");
     if (anisotropyFromModel && !model) throw ValueError("scene: mode.anisotropy model needs mode.model params");
     if (model) model->validate();
-    if (tone != "srgb") throw ValueError("scene: exposure.tone '" + tone + "' is unknown (srgb)");
+    if (tone != "srgb") (void)sceneToneCurve(*this);  // ValueError naming the accepted words
     if (!std::isfinite(exposureEv)) throw ValueError("scene: exposure.ev must be finite");
     if (width < 1 || height < 1 || width > 16384 || height > 16384)
         throw ValueError("scene: image size must be within 1x1 .. 16384x16384");
@@ -91,8 +95,27 @@ json sceneToJson(const SceneFile& s) {
         align["axis"] = "uv";
     else
         align["axis"] = vec(s.settings.axisDirection);
+    if (s.settings.field) align["field"] = json::parse(alignmentFieldToJson(*s.settings.field));
     j["alignment"] = align;
     j["exposure"] = {{"ev", s.exposureEv}, {"tone", s.tone}};
+    if (const auto& env = s.settings.environment) {
+        // The lights are stored as the count they were cut into: median cut is deterministic, so
+        // the same map, count, rotation and intensity give the same lights (environment.h).
+        const GroundPlane& g = s.settings.ground;
+        const ClearCoat& coat = s.settings.coat;
+        j["environment"] = {
+            {"name", env->name},
+            {"rotationDeg", s.settings.environmentRotationDeg},
+            {"intensity", s.settings.environmentIntensity},
+            {"lights", s.settings.lights.size()},
+            {"background", s.settings.backgroundMode == BackgroundMode::Colour        ? "colour"
+                           : s.settings.backgroundMode == BackgroundMode::Environment ? "env"
+                                                                                      : "blur"},
+            {"coat", {{"on", coat.enabled}, {"ior", coat.ior}, {"roughness", coat.roughness}}},
+            {"ground",
+             {{"on", g.enabled}, {"albedo", g.albedo}, {"height", g.height}, {"centre", vec(g.centre)},
+              {"halfExtent", vec(g.halfExtent)}, {"fadeRadius", g.fadeRadius}}}};
+    }
     j["background"] = {{"rgb", vec(s.settings.background)}};
     j["image"] = {{"width", s.width}, {"height", s.height}};
     return j;
@@ -150,6 +173,44 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
     s.exposureEv = r.number(exposure, "exposure", "ev");
     s.tone = exposure.contains("tone") ? r.text(exposure, "exposure", "tone") : "srgb";
     if (j.contains("background")) s.settings.background = r.vec3(r.section("background"), "background", "rgb");
+    if (align.contains("field")) {
+        if (!align["field"].is_object()) r.fail("alignment.field", "must be an alignment.json object");
+        s.settings.field = std::make_shared<AlignmentField>(
+            alignmentFieldFromJsonText(align["field"].dump(), baseDir, fileName + ": alignment.field"));
+    }
+    if (j.contains("environment")) {
+        const json& e = r.section("environment");
+        const std::string name = r.text(e, "environment", "name");
+        s.settings.environment = loadEnvironment(name);
+        s.settings.environmentRotationDeg = r.number(e, "environment", "rotationDeg");
+        s.settings.environmentIntensity = r.number(e, "environment", "intensity");
+        const double n = r.number(e, "environment", "lights");
+        if (!(n >= 0 && n <= 4096) || n != std::floor(n)) r.fail("environment.lights", "must be an integer in 0..4096");
+        if (n > 0)
+            s.settings.lights = environmentLights(*s.settings.environment, static_cast<int>(n),
+                                                  degToRad(s.settings.environmentRotationDeg),
+                                                  s.settings.environmentIntensity);
+        const std::string bg = r.text(e, "environment", "background");
+        if (bg == "colour") s.settings.backgroundMode = BackgroundMode::Colour;
+        else if (bg == "env") s.settings.backgroundMode = BackgroundMode::Environment;
+        else if (bg == "blur") s.settings.backgroundMode = BackgroundMode::Blurred;
+        else r.fail("environment.background", "must be colour, env or blur, not '" + bg + "'");
+        if (!e.contains("coat") || !e["coat"].is_object()) r.fail("environment.coat", "missing or not an object");
+        const json& coat = e["coat"];
+        if (!coat.contains("on") || !coat["on"].is_boolean()) r.fail("environment.coat.on", "must be true or false");
+        s.settings.coat = {coat["on"].get<bool>(), r.number(coat, "environment.coat", "ior"),
+                           r.number(coat, "environment.coat", "roughness")};
+        if (!e.contains("ground") || !e["ground"].is_object()) r.fail("environment.ground", "missing or not an object");
+        const json& g = e["ground"];
+        if (!g.contains("on") || !g["on"].is_boolean()) r.fail("environment.ground.on", "must be true or false");
+        GroundPlane& gp = s.settings.ground;
+        gp.enabled = g["on"].get<bool>();
+        gp.albedo = r.number(g, "environment.ground", "albedo");
+        gp.height = r.number(g, "environment.ground", "height");
+        gp.centre = r.vec3(g, "environment.ground", "centre");
+        gp.halfExtent = r.vec3(g, "environment.ground", "halfExtent");
+        gp.fadeRadius = r.number(g, "environment.ground", "fadeRadius");
+    }
     if (j.contains("image")) {
         const json& img = r.section("image");
         s.width = static_cast<int>(r.number(img, "image", "width"));
@@ -177,27 +238,16 @@ SceneFile loadSceneFile(const fs::path& path) {
 }
 
 void saveSceneFile(const fs::path& path, const SceneFile& scene) {
-    const std::string text = sceneToJson(scene).dump(2) + "\n";  // validates first
-    static std::atomic<unsigned> counter{0};
-    const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-    const fs::path tmp =
-        dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    {
-        std::ofstream out(tmp);
-        if (!out) throw IoError(tmp.string() + ": cannot write the scene file");
-        out << text;
-        out.flush();
-        if (!out) {
-            std::error_code ec;
-            fs::remove(tmp, ec);
-            throw IoError(tmp.string() + ": write failed");
-        }
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw IoError(path.string() + ": cannot rename the scene file into place");
+    writeFileAtomic(path, sceneToJson(scene).dump(2) + "\n");  // validates first
+}
+
+ToneCurve sceneToneCurve(const SceneFile& scene) {
+    // "srgb": the plain exposure + sRGB of version-1 files written before the tone curves.
+    if (scene.tone == "srgb") return ToneCurve::Clip;
+    try {
+        return parseToneCurve(scene.tone);
+    } catch (const ValueError&) {
+        throw ValueError("scene: exposure.tone '" + scene.tone + "' is not one of srgb, clip, aces, agx");
     }
 }
 

@@ -1,5 +1,6 @@
 #include "view_state.h"
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/plot.h"
 
 #include <algorithm>
@@ -60,15 +61,9 @@ void RecentList::load(const std::filesystem::path& file) {
 void RecentList::save(const std::filesystem::path& file) const {
     std::error_code ec;
     if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
-    const auto tmp = file.string() + ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::trunc);
-        if (!f) throw IoError("cannot write recent list " + tmp);
-        for (const auto& s : m_items) f << s << '\n';
-        if (!f) throw IoError("error writing recent list " + tmp);
-    }
-    std::filesystem::rename(tmp, file, ec);
-    if (ec) throw IoError("cannot rename " + tmp + " to " + file.string() + ": " + ec.message());
+    std::string text;
+    for (const auto& s : m_items) text += s + '\n';
+    writeFileAtomic(file, text);
 }
 
 std::filesystem::path defaultRecentFile() {

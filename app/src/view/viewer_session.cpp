@@ -531,6 +531,7 @@ SceneFile ViewerSession::sceneFile() const {
     f.settings = m_settings;
     f.settings.camera = {m_renderedPose.eye, m_renderedPose.target, m_renderedPose.up, m_renderedPose.fovYDeg};
     f.exposureEv = exposureEv;
+    f.tone = toneCurveName(toneCurve);
     f.width = m_renderedCompare == CompareMode::SideBySide ? m_viewW / 2 : m_viewW;
     f.height = m_viewH;
     return f;
@@ -546,7 +547,7 @@ void ViewerSession::screenshot(const std::filesystem::path& path) {
     if (ext == ".exr")
         writeExr(path, m_frame, PixelStorage::Float);
     else
-        writePng8(path, falseColour() ? m_frame : toDisplay(m_frame, exposureEv));
+        writePng8(path, falseColour() ? m_frame : toDisplay(m_frame, exposureEv, toneCurve));
 }
 
 }  // namespace anicoat

@@ -1,7 +1,8 @@
 // A scene as one versioned JSON file, written by anicoat-view ("Save scene", `save-scene`) and
 // rendered by `anicoat render --scene FILE` at any size, so that the picture in the viewer and the
 // one from the command line are the same render. One JSON section per concern (coating, mesh,
-// camera, lights, mode, alignment, exposure, background, image); a new concern adds a section.
+// camera, lights, mode, alignment with its field, exposure and tone curve, background, environment
+// with coat and ground, image); a new concern adds a section.
 #pragma once
 
 #include <filesystem>
@@ -28,7 +29,7 @@ struct SceneFile {
     std::optional<AnisoModelParams> model;  // the parametric mode's params (required by it)
     ShadingSettings settings;               // camera, light, alignment and axis, scale, background
     double exposureEv = 0.0;                // display exposure of PNG output
-    std::string tone = "srgb";              // display transform after exposure; only "srgb" so far
+    std::string tone = "srgb";              // tone curve after exposure: clip, aces, agx ("srgb" = clip)
     int width = 512, height = 512;          // the size it was saved at: render's default size
 
     // ValueError naming the field.
@@ -42,6 +43,8 @@ SceneFile sceneFromJson(const nlohmann::json& j, const std::filesystem::path& ba
 
 SceneFile loadSceneFile(const std::filesystem::path& path);                     // IoError / FormatError
 void saveSceneFile(const std::filesystem::path& path, const SceneFile& scene);  // atomic; IoError
+// The scene's tone curve (ValueError naming the accepted words).
+ToneCurve sceneToneCurve(const SceneFile& scene);
 
 // Loads the scene's coating and mesh and renders it at width × height through a CoatingRenderer
 // in the context current now: linear RGB, rows top to bottom. Throws Error naming what failed.

@@ -18,22 +18,33 @@ std::string uniqueTempSuffix();
 // writers (OpenImageIO) pick the format from it.
 std::filesystem::path temporarySiblingOf(const std::filesystem::path& path);
 
+// How a file is written. Durable: its own temporary, fsync, rename and folder fsync. Staged: for
+// files inside a staging folder that is synced as a whole (syncFileSystem) and then moved into
+// place in one rename (saveCoating): the folder is never taken for a result before that rename,
+// so its files need neither a temporary nor an fsync each (2160 fsyncs cost tens of seconds).
+enum class WriteMode { Durable, Staged };
+
 // Writes `bytes` to a temporary sibling, fsyncs it, renames it over `path` and fsyncs the
 // folder. On any failure the temporary is removed and IoError names `path`. Temporaries of the
 // same name left by dead processes are removed first.
-void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes, WriteMode mode = WriteMode::Durable);
 
 // The same for writers that need a file name (image libraries): `writeTo` writes the complete
 // file at the temporary path it is given; then fsync, rename, folder fsync as above. Whatever
 // `writeTo` throws propagates after the temporary is removed.
 void writeFileAtomicWith(const std::filesystem::path& path,
-                         const std::function<void(const std::filesystem::path& tmp)>& writeTo);
+                         const std::function<void(const std::filesystem::path& tmp)>& writeTo,
+                         WriteMode mode = WriteMode::Durable);
 
 // fsyncs a file (by path); throws IoError naming it when that fails.
 void syncFile(const std::filesystem::path& path);
 // fsyncs a folder so that renames and creations inside it survive a power cut. Best effort:
 // file systems that cannot sync a folder are not an error.
 void syncDirectory(const std::filesystem::path& dir);
+
+// Flushes everything written to the file system that holds `dir` (syncfs(2)): one call for a
+// whole staging folder. Throws IoError naming `dir` when it cannot be opened or synced.
+void syncFileSystem(const std::filesystem::path& dir);
 
 // Exchanges two paths atomically (Linux renameat2 RENAME_EXCHANGE). False when the file system
 // or kernel does not support it (the caller falls back to two renames); IoError otherwise.

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "anicoat/core/atomic_file.h"
 #include "anicoat/core/image.h"
 
 namespace anicoat {
@@ -48,8 +49,9 @@ struct ImageExpectation {
 Image readImage(const std::filesystem::path& path, const ImageExpectation& expect = {});
 
 // Writes an OpenEXR file (zip compression). Written atomically (atomic_file.h:
-// temporary sibling, fsync, rename, folder fsync).
-void writeExr(const std::filesystem::path& path, const Image& image, PixelStorage storage = PixelStorage::Half);
+// temporary sibling, fsync, rename, folder fsync), or straight into a staging folder (Staged).
+void writeExr(const std::filesystem::path& path, const Image& image, PixelStorage storage = PixelStorage::Half,
+              WriteMode mode = WriteMode::Durable);
 
 // Writes an 8-bit PNG from display values in [0, 1] (clamped; no transfer function is applied
 // here). Written atomically (atomic_file.h:
