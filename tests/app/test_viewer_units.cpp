@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
 
 #include <glm/geometric.hpp>
 
@@ -373,4 +374,16 @@ TEST_CASE("Scene files carry the environment, coat, ground, tone curve and align
     j = sceneToJson(s);
     j["environment"]["name"] = "/no/such/map.exr";
     CHECK_THROWS_WITH(sceneFromJson(j, "/data", "scene.json"), Catch::Contains("/no/such/map.exr"));
+}
+
+TEST_CASE("A scene file nested 100,000 levels deep is refused in one error naming it", "[viewer][scene][hostile]") {
+    test::TempDir dir("scene-deep");
+    const auto path = dir / "deep.json";
+    std::ofstream(path) << "{\"x\": " << std::string(100000, '[') << std::string(100000, ']') << "}";
+    try {
+        (void)loadSceneFile(path);
+        FAIL("a 100,000-deep scene file was accepted");
+    } catch (const FormatError& e) {
+        CHECK_THAT(e.what(), Catch::Contains(path.string()) && Catch::Contains("deeper"));
+    }
 }

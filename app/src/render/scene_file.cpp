@@ -14,6 +14,7 @@
 #include "anicoat/core/dataset.h"
 #include "anicoat/core/environment.h"
 #include "anicoat/core/error.h"
+#include "anicoat/core/json_limits.h"
 
 namespace anicoat {
 namespace fs = std::filesystem;
@@ -225,14 +226,8 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
 }
 
 SceneFile loadSceneFile(const fs::path& path) {
-    std::ifstream in(path);
-    if (!in) throw IoError(path.string() + ": cannot read the scene file");
-    json j;
-    try {
-        in >> j;
-    } catch (const json::exception& e) {
-        throw FormatError(path.string() + ": not valid JSON (" + e.what() + ")");
-    }
+    // Depth- and size-limited (json_limits.h): IoError / FormatError naming the file.
+    const json j = readJsonFile(path);
     const fs::path base = fs::absolute(path).parent_path();
     return sceneFromJson(j, base, path.string());
 }
