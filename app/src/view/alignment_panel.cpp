@@ -10,6 +10,7 @@
 
 #include "anicoat/core/angles.h"
 #include "anicoat/core/error.h"
+#include "hover_probe.h"
 #include "anicoat/core/image_io.h"
 
 namespace anicoat {
@@ -17,31 +18,10 @@ namespace anicoat {
 std::optional<glm::dvec3> pickSurface(const Mesh& mesh, const Camera& c, int width, int height, double px,
                                       double py) {
     if (width <= 0 || height <= 0) return std::nullopt;
-    const glm::dvec3 fwd = glm::normalize(c.target - c.eye);
-    const glm::dvec3 right = glm::normalize(glm::cross(fwd, c.up));
-    const glm::dvec3 up = glm::cross(right, fwd);
-    const double ty = std::tan(degToRad(c.fovYDeg) * 0.5), tx = ty * width / height;
-    const double x = (2.0 * px / width - 1.0) * tx, y = (1.0 - 2.0 * py / height) * ty;
-    const glm::dvec3 d = glm::normalize(fwd + x * right + y * up);
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        const glm::dvec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
-            e(mesh.positions[mesh.indices[t + 2]]);
-        const glm::dvec3 e1 = b - a, e2 = e - a, p = glm::cross(d, e2);
-        const double det = glm::dot(e1, p);
-        if (std::fabs(det) < 1e-14) continue;
-        const double inv = 1.0 / det;
-        const glm::dvec3 s = c.eye - a;
-        const double u = glm::dot(s, p) * inv;
-        if (u < 0.0 || u > 1.0) continue;
-        const glm::dvec3 q = glm::cross(s, e1);
-        const double v = glm::dot(d, q) * inv;
-        if (v < 0.0 || u + v > 1.0) continue;
-        const double dist = glm::dot(e2, q) * inv;
-        if (dist > 1e-9 && dist < best) best = dist;
-    }
-    if (!std::isfinite(best)) return std::nullopt;
-    return c.eye + best * d;
+    const Ray ray = viewRay(c, width, height, px, py);
+    const std::optional<MeshHit> hit = nearestHit(mesh, ray);
+    if (!hit) return std::nullopt;
+    return ray.origin + hit->t * ray.direction;
 }
 
 void AlignmentPanel::apply(ShadingSettings& settings) {

@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "anicoat/core/alignment_field.h"
 #include "anicoat/core/angles.h"
 
 namespace anicoat {
@@ -28,17 +29,10 @@ std::size_t nearestIndex(const std::vector<double>& values, double v) {
     return v - values[i - 1] <= values[i] - v ? i - 1 : i;
 }
 
-ProbeResult probeView(const Mesh& mesh, const ShadingSettings& s, int width, int height, double px, double py,
-                      const AngularGrid& grid, const std::vector<double>& meanBrdf) {
-    ProbeResult r;
-    if (width <= 0 || height <= 0) return r;
-    const Ray ray = viewRay(s.camera, width, height, px, py);
-    double best = std::numeric_limits<double>::infinity();
-    std::size_t tri = 0;
-    double bu = 0.0, bv = 0.0;
+std::optional<MeshHit> nearestHit(const Mesh& mesh, const Ray& ray) {
+    std::optional<MeshHit> best;
     const std::size_t n = mesh.triangleCount();
     for (std::size_t k = 0; k < n; ++k) {
-        // Möller & Trumbore 1997: the ray against triangle k, no culling (the renderer draws both).
         const glm::dvec3 a = mesh.positions[mesh.indices[3 * k]], b = mesh.positions[mesh.indices[3 * k + 1]],
                          c = mesh.positions[mesh.indices[3 * k + 2]];
         const glm::dvec3 e1 = b - a, e2 = c - a, p = glm::cross(ray.direction, e2);
@@ -52,14 +46,20 @@ ProbeResult probeView(const Mesh& mesh, const ShadingSettings& s, int width, int
         const double v = glm::dot(ray.direction, q) * inv;
         if (v < 0.0 || u + v > 1.0) continue;
         const double t = glm::dot(e2, q) * inv;
-        if (t > 1e-9 && t < best) {
-            best = t;
-            tri = k;
-            bu = u;
-            bv = v;
-        }
+        if (t > 1e-9 && (!best || t < best->t)) best = MeshHit{t, k, u, v};
     }
-    if (!std::isfinite(best)) return r;
+    return best;
+}
+
+ProbeResult probeView(const Mesh& mesh, const ShadingSettings& s, int width, int height, double px, double py,
+                      const AngularGrid& grid, const std::vector<double>& meanBrdf) {
+    ProbeResult r;
+    if (width <= 0 || height <= 0) return r;
+    const Ray ray = viewRay(s.camera, width, height, px, py);
+    const std::optional<MeshHit> hit = nearestHit(mesh, ray);
+    if (!hit) return r;
+    const double best = hit->t, bu = hit->u, bv = hit->v;
+    const std::size_t tri = hit->triangle;
     r.hit = true;
     const std::uint32_t i0 = mesh.indices[3 * tri], i1 = mesh.indices[3 * tri + 1], i2 = mesh.indices[3 * tri + 2];
     const double w0 = 1.0 - bu - bv;
@@ -70,7 +70,11 @@ ProbeResult probeView(const Mesh& mesh, const ShadingSettings& s, int width, int
     if (mesh.tangents.size() == mesh.positions.size())
         tangent = w0 * glm::dvec3(mesh.tangents[i0]) + bu * glm::dvec3(mesh.tangents[i1]) +
                   bv * glm::dvec3(mesh.tangents[i2]);
-    const ShadingFrame f = shadingFrame(r.normal, tangent, s);
+    glm::dvec2 uv{0.0};
+    if (mesh.uvs.size() == mesh.positions.size())
+        uv = w0 * glm::dvec2(mesh.uvs[i0]) + bu * glm::dvec2(mesh.uvs[i1]) + bv * glm::dvec2(mesh.uvs[i2]);
+    // The frame the renderer uses, alignment field included (alignment_field.h).
+    const ShadingFrame f = alignmentFrame(r.position, r.normal, tangent, uv * mesh.uvScale, s);
     const glm::dvec3 wi = glm::normalize(s.light.position - r.position);
     const glm::dvec3 wo = glm::normalize(s.camera.eye - r.position);
     const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};

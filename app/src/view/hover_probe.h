@@ -4,6 +4,8 @@
 // against the CPU geometry of the same pixel.
 #pragma once
 
+#include <optional>
+
 #include <cstddef>
 #include <vector>
 
@@ -31,6 +33,16 @@ struct Ray {
     glm::dvec3 origin, direction;
 };
 Ray viewRay(const Camera& camera, int width, int height, double px, double py);
+
+// The nearest hit of a ray on a mesh: distance along the ray, triangle, barycentrics of its
+// second and third vertices. Möller & Trumbore 1997 over every triangle, no culling (the renderer
+// draws both sides). Shared by the hover readout and the alignment panel's picking.
+struct MeshHit {
+    double t = 0.0;
+    std::size_t triangle = 0;
+    double u = 0.0, v = 0.0;
+};
+std::optional<MeshHit> nearestHit(const Mesh& mesh, const Ray& ray);
 
 // Nearest hit of the ray on the mesh (Möller–Trumbore over every triangle; about 0.3 ms for the
 // 37k triangles of the built-in sphere), with the vertex normal and tangent interpolated, then
