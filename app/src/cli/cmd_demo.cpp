@@ -183,6 +183,8 @@ void composeRenders(const std::vector<fs::path>& files, const std::vector<std::s
 
 // Size of the demo's videos: small, so that the 24-frame sweeps add little time.
 const char* const kVideoSize = "320x240";
+// The car is seen in the procedural studio (blurred background, ground, ACES) rather than under
+// one point light on black: 16 median-cut lights keep the figures and videos quick.
 
 class Demo {
 public:
@@ -330,8 +332,10 @@ void Demo::run() {
         report.section("Captured slices: " + name, "");
         report.figure({slicesPng, "Captured slices of " + name,
                        "(a) The characteristic slice B_C(θh, θd) at φ*; (b) the anisotropic slice B_A(θh, φh) at "
-                       "θd = 0; (c) its azimuthal profiles. Note the one-sided azimuthal highlight (no copy at "
-                       "φ + 180°), as in the paper's measured coatings (Fig. 10).",
+                       "θd = 0; (c) its azimuthal profiles; (d) each φh's distance as the characteristic azimuth "
+                       "under the paper's log-mean rule and the log-median rule (docs/framework.md). Note the "
+                       "one-sided azimuthal highlight (no copy at φ + 180°), as in the paper's measured coatings "
+                       "(Fig. 10).",
                        {DemoRunner::commandLine(m_runner->steps().back().args)}});
 
         // Reconstructions and their validation.
@@ -383,7 +387,7 @@ void Demo::run() {
         };
         const std::vector<View> views{
             {"sphere", "sphere", {}},
-            {"car", "car", {}},
+            {"car", "car", {"--env", "studio", "--samples", "16"}},
             {"bonnet", "car", {"--camera", "1.55,1.2,0.35,1.3,0.9,0.1,0,1,0,25", "--light", "0.9,1.6,-0.3,1.0"}}};
         for (const View& v : views) {
             const std::string figPng = "figures/" + name + "-fig14-" + v.label + ".png";
@@ -405,13 +409,14 @@ void Demo::run() {
         {
             const std::string turn = "videos/" + name + "-turntable.webm", sweep = "videos/" + name + "-alignment.webm";
             const StepRecord& t = step(name + ": turntable video", {"render", "--coating", coat, "--mode", "shift",
-                                                                   "--mesh", "car", "--size", kVideoSize, "--sweep",
-                                                                   "orbit:0:345:15", "--out", p(turn)});
+                                                                   "--mesh", "car", "--size", kVideoSize, "--env", "studio", "--samples", "16",
+                                                                   "--sweep", "orbit:0:345:15", "--out", p(turn)});
             record(t);
             const std::string turnCmd = DemoRunner::commandLine(t.args);
             const StepRecord& a = step(name + ": alignment sweep video",
                                        {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
-                                        kVideoSize, "--sweep", "alignment:0:345:15", "--out", p(sweep)});
+                                        kVideoSize, "--env", "studio", "--samples", "16", "--sweep",
+                                        "alignment:0:345:15", "--out", p(sweep)});
             record(a);
             report.videos({{turn, sweep},
                            {"(a) turntable", "(b) alignment 0° → 345°"},
@@ -499,13 +504,13 @@ void Demo::run() {
         if (name == iso.front()) {
             const std::string vb = "videos/" + name + "-before.webm", va = "videos/" + name + "-after.webm";
             const StepRecord& b = step(name + ": turntable before", {"render", "--coating", coat, "--mode", "iso",
-                                                                    "--mesh", "car", "--size", kVideoSize, "--sweep",
-                                                                    "orbit:0:345:15", "--out", p(vb)});
+                                                                    "--mesh", "car", "--size", kVideoSize, "--env", "studio", "--samples", "16",
+                                                                    "--sweep", "orbit:0:345:15", "--out", p(vb)});
             record(b);
             const std::string bCmd = DemoRunner::commandLine(b.args);
             const StepRecord& a = step(name + ": turntable after", {"render", "--coating", out, "--mode", "shift",
-                                                                   "--mesh", "car", "--size", kVideoSize, "--sweep",
-                                                                   "orbit:0:345:15", "--out", p(va)});
+                                                                   "--mesh", "car", "--size", kVideoSize, "--env", "studio", "--samples", "16",
+                                                                   "--sweep", "orbit:0:345:15", "--out", p(va)});
             record(a);
             report.videos({{vb, va},
                            {"(a) before: " + name, "(b) after: with the anisotropy of " + first},
