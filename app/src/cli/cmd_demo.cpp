@@ -233,7 +233,8 @@ void Demo::fieldFigures(HtmlReport& report, const std::string& coat, const std::
         const StepRecord& r = step(name + ": render the " + tag + " field",
                                    {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
                                     std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize * 3 / 4),
-                                    "--alignment-field", json.string(), "--out", exr});
+                                    "--env", "studio", "--samples", "16", "--alignment-field", json.string(),
+                                    "--out", exr});
         record(r);
         cmds.push_back(DemoRunner::commandLine(r.args));
         exrs.push_back(exr);
