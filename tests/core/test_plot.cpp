@@ -92,7 +92,8 @@ TEST_CASE("the Sans face is DejaVu through FreeType: descenders, accents, Greek"
     CHECK_FALSE(a.image() == b.image());
     // Anti-aliased: intermediate grey levels.
     bool grey = false;
-    for (float v : drawn("Anisotropy").image().values()) grey = grey || (v > 0.1f && v < 0.9f);
+    const Canvas word = drawn("Anisotropy");  // named: a range-for over a temporary's member dangles
+    for (float v : word.image().values()) grey = grey || (v > 0.1f && v < 0.9f);
     CHECK(grey);
 }
 
