@@ -42,12 +42,12 @@ Face& instance() {
 bool available() { return instance().face != nullptr; }
 std::string facePath() { return instance().path; }
 
-int advance(std::u32string_view text, int pixelSize) {
-    Face& f = instance();
-    if (!f.face) return 0;
-    std::lock_guard<std::mutex> lock(f.mutex);
-    FT_Set_Pixel_Sizes(f.face, 0, static_cast<FT_UInt>(pixelSize));
-    long pen = 0;
+namespace {
+
+// The pen walk that measuring and drawing share: kerning between neighbours, then one glyph load
+// (with `loadFlags`); onGlyph(pen) sees the loaded glyph at the pen position (1/64 px).
+template <class OnGlyph>
+long walkGlyphs(Face& f, std::u32string_view text, long pen, FT_Int32 loadFlags, OnGlyph&& onGlyph) {
     FT_UInt prev = 0;
     for (char32_t cp : text) {
         const FT_UInt gi = FT_Get_Char_Index(f.face, cp);
@@ -56,9 +56,22 @@ int advance(std::u32string_view text, int pixelSize) {
             FT_Get_Kerning(f.face, prev, gi, FT_KERNING_DEFAULT, &k);
             pen += k.x;
         }
-        if (FT_Load_Glyph(f.face, gi, FT_LOAD_DEFAULT) == 0) pen += f.face->glyph->advance.x;
         prev = gi;
+        if (FT_Load_Glyph(f.face, gi, loadFlags) != 0) continue;
+        onGlyph(pen);
+        pen += f.face->glyph->advance.x;
     }
+    return pen;
+}
+
+}  // namespace
+
+int advance(std::u32string_view text, int pixelSize) {
+    Face& f = instance();
+    if (!f.face) return 0;
+    std::lock_guard<std::mutex> lock(f.mutex);
+    FT_Set_Pixel_Sizes(f.face, 0, static_cast<FT_UInt>(pixelSize));
+    const long pen = walkGlyphs(f, text, 0, FT_LOAD_DEFAULT, [](long) {});
     return static_cast<int>(std::lround(pen / 64.0));
 }
 
@@ -68,17 +81,7 @@ void draw(std::u32string_view text, int pixelSize, int penX, int baselineY,
     if (!f.face) return;
     std::lock_guard<std::mutex> lock(f.mutex);
     FT_Set_Pixel_Sizes(f.face, 0, static_cast<FT_UInt>(pixelSize));
-    long pen = static_cast<long>(penX) * 64;
-    FT_UInt prev = 0;
-    for (char32_t cp : text) {
-        const FT_UInt gi = FT_Get_Char_Index(f.face, cp);
-        if (prev && gi && FT_HAS_KERNING(f.face)) {
-            FT_Vector k;
-            FT_Get_Kerning(f.face, prev, gi, FT_KERNING_DEFAULT, &k);
-            pen += k.x;
-        }
-        prev = gi;
-        if (FT_Load_Glyph(f.face, gi, FT_LOAD_RENDER) != 0) continue;
+    walkGlyphs(f, text, static_cast<long>(penX) * 64, FT_LOAD_RENDER, [&](long pen) {
         const FT_GlyphSlot g = f.face->glyph;
         const FT_Bitmap& bm = g->bitmap;
         const int x0 = static_cast<int>(std::lround(pen / 64.0)) + g->bitmap_left, y0 = baselineY - g->bitmap_top;
@@ -87,8 +90,7 @@ void draw(std::u32string_view text, int pixelSize, int penX, int baselineY,
                 const unsigned char a = bm.buffer[row * static_cast<unsigned>(std::abs(bm.pitch)) + col];
                 if (a) plot(x0 + static_cast<int>(col), y0 + static_cast<int>(row), a / 255.0f);
             }
-        pen += g->advance.x;
-    }
+    });
 }
 
 double capHeight(int pixelSize) {
