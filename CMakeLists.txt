@@ -29,8 +29,10 @@ include(AnicoatDependencies)
 include(AnicoatHelpers)
 
 add_subdirectory(core)
+add_subdirectory(fit)
 add_subdirectory(device)
 add_subdirectory(app)
+add_subdirectory(tests/support)
 
 if(ANICOAT_BUILD_BENCH)
   add_subdirectory(bench)

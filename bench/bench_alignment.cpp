@@ -16,10 +16,10 @@
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
-#include "anicoat/core/alignment_field.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/mesh.h"
-#include "app/test_coating.h"
+#include "anicoat/core/shading/alignment_field.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "support/test_coating.h"
 #include "bench_util.h"
 
 using namespace anicoat;

@@ -7,11 +7,11 @@
 #include <random>
 #include <vector>
 
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/synth.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/synth/synth.h"
 #include "anicoat/fit/fit_model.h"
 #include "bench_util.h"
-#include "../tests/fit/model_draws.h"
+#include "support/model_draws.h"
 
 using namespace anicoat;
 

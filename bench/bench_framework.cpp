@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <vector>
 
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/composition.h"
-#include "anicoat/core/compare.h"
-#include "anicoat/core/lowfreq.h"
-#include "anicoat/core/parallel.h"
-#include "anicoat/core/shift_table.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/composition.h"
+#include "anicoat/core/dataset/compare.h"
+#include "anicoat/core/framework/lowfreq.h"
+#include "anicoat/core/util/parallel.h"
+#include "anicoat/core/framework/shift_table.h"
 #include "bench_util.h"
 
 using namespace anicoat;

@@ -10,9 +10,9 @@
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
 #include "anicoat/app/scene.h"
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/environment.h"
-#include "app/test_coating.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/shading/environment.h"
+#include "support/test_coating.h"
 #include "bench_util.h"
 
 using namespace anicoat;

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "anicoat/core/parallel.h"
-#include "anicoat/core/synth.h"
+#include "anicoat/core/util/parallel.h"
+#include "anicoat/core/synth/synth.h"
 #include "bench_util.h"
 
 using namespace anicoat;

@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "anicoat/app/headless_context.h"
-#include "anicoat/core/angles.h"
-#include "app/test_coating.h"
-#include "app/window_target.h"
+#include "anicoat/core/geometry/angles.h"
+#include "support/test_coating.h"
+#include "support/window_target.h"
 #include "bench_util.h"
-#include "slice_plots.h"
-#include "viewer_session.h"
+#include "anicoat/view/slice_plots.h"
+#include "anicoat/view/viewer_session.h"
 
 using namespace anicoat;
 

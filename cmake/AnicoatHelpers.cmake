@@ -28,7 +28,7 @@ include(Catch)
 function(anicoat_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain anicoat_warnings ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain anicoat_test_support anicoat_warnings ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE
     ANICOAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANICOAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   string(REGEX REPLACE "^anicoat_(.*)_tests$" "\\1" layer "${name}")

@@ -1,4 +1,4 @@
-// Flake-alignment fields: the GLSL twin of core/include/anicoat/core/alignment_field.h
+// Flake-alignment fields: the GLSL twin of core/include/anicoat/core/shading/alignment_field.h
 // (evaluateField, sampleDirections, alignmentFrame; same names, same cases). Schema and the
 // behaviour at undefined points: docs/alignment-fields.md.
 

@@ -1,4 +1,4 @@
-// The shading model of core/include/anicoat/core/shading.h, function for function (same names,
+// The shading model of core/include/anicoat/core/shading/shading.h, function for function (same names,
 // same argument order). Rusinkiewicz 1998 half/difference angles, MERL frame: n = z, t = x.
 
 const float kPi = 3.14159265358979;

@@ -1,5 +1,5 @@
-// Tile sampling with the coating's footprint statistics (the ANICOAT_FOOTPRINT variants): core/include/anicoat/core/tile_sampling.h
-// and core/src/tile_sampling.cpp, function for function (same hash, same gain table).
+// Tile sampling with the coating's footprint statistics (the ANICOAT_FOOTPRINT variants): core/include/anicoat/core/shading/tile_sampling.h
+// and core/src/shading/tile_sampling.cpp, function for function (same hash, same gain table).
 
 uniform float uReliableLod;          // FootprintModel::reliableLod: the highest lod sampled
 uniform float uFootprintGain[64];    // FootprintModel::gain at lod k / 4

@@ -1,5 +1,5 @@
 // Environment lighting shared by the coating and the background pass, function for function as
-// core/src/environment.cpp and core/src/cpu_render.cpp (same names).
+// core/src/shading/environment.cpp and core/src/shading/cpu_render.cpp (same names).
 
 // The light list (coating_renderer.cpp uploadLights): texel (k, 0) = position (w = 1: a point
 // light) or direction towards the light (w = 0); texel (k, 1) = intensity (point) or

@@ -1,5 +1,5 @@
 // Display transform of a linear render: ×2^EV, clamp, sRGB (IEC 61966-2-1), the same as
-// toDisplay() in app/src/render/scene.cpp; or |image − other| × scale for comparisons.
+// toDisplay() in app/render/src/scene.cpp; or |image − other| × scale for comparisons.
 #version 330 core
 
 in vec2 vUv;
@@ -10,7 +10,7 @@ uniform int uDifference;
 uniform float uDifferenceScale;
 uniform float uExposure;
 uniform int uSrgb;
-uniform int uToneCurve;  // 0 clip, 1 ACES, 2 AgX (applyToneCurve in core/src/shading.cpp)
+uniform int uToneCurve;  // 0 clip, 1 ACES, 2 AgX (applyToneCurve in core/src/shading/shading.cpp)
 
 out vec4 fragColor;
 

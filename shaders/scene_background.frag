@@ -1,6 +1,6 @@
 // The background pass under the object: per pixel the eye ray's background (a colour, the
 // environment, or its blurred level) and the ground plane with its contact shadow, as
-// backgroundRadiance in core/src/cpu_render.cpp.
+// backgroundRadiance in core/src/shading/cpu_render.cpp.
 #version 330 core
 
 #include "environment_lighting.glsl"

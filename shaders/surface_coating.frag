@@ -75,7 +75,7 @@ vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
 }
 #endif
 
-// The table lookup for one light direction (shadeLight in core/src/cpu_render.cpp): the BRDF
+// The table lookup for one light direction (shadeLight in core/src/shading/cpu_render.cpp): the BRDF
 // interpolated over the eight grid cells around its (θh, θd, φh), 1/sr. `at` is the (offset)
 // tile coordinate, `lod` the footprint's level before the reliable-level cap.
 vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float lod) {

@@ -1,7 +1,7 @@
 // The parts of a mesh that are not the coating (tyres, rims, glass, lights, underbody): the glTF
 // 2.0 metallic-roughness BRDF (specification Appendix B) under the light list (the point light and
 // the environment's directional lights, environment_lighting.glsl), the twin of
-// core/src/simple_material.cpp simpleMaterialBrdf (same terms, same order).
+// core/src/shading/simple_material.cpp simpleMaterialBrdf (same terms, same order).
 #version 330 core
 
 #include "environment_lighting.glsl"

@@ -15,12 +15,12 @@
 #include <sstream>
 #include <thread>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/characteristic.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/json_limits.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/framework/characteristic.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/util/json_limits.h"
 #include "anicoat/device/hdr.h"
 #include "anicoat/device/kinematics.h"
 #include "file_util.h"

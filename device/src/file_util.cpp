@@ -6,8 +6,8 @@
 #include <cerrno>
 #include <cstring>
 
-#include "anicoat/core/atomic_file.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/atomic_file.h"
+#include "anicoat/core/util/error.h"
 
 namespace anicoat::device::detail {
 

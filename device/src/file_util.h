@@ -6,7 +6,7 @@
 
 namespace anicoat::device::detail {
 
-// Writes `text` atomically and durably (anicoat/core/atomic_file.h).
+// Writes `text` atomically and durably (anicoat/core/util/atomic_file.h).
 void writeFileAtomic(const std::filesystem::path& path, const std::string& text);
 // Appends one line (a '\n' is added) and fsyncs, so that a killed process leaves at most a
 // truncated last line behind.

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/error.h"
 
 namespace anicoat::device {
 

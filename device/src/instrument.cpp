@@ -5,9 +5,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/json_limits.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/util/json_limits.h"
 
 namespace anicoat::device {
 

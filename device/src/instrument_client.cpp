@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <thread>
 
-#include "anicoat/core/angles.h"
+#include "anicoat/core/geometry/angles.h"
 
 namespace anicoat::device {
 

@@ -5,7 +5,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
+#include "anicoat/core/geometry/angles.h"
 
 namespace anicoat::device {
 

@@ -12,8 +12,8 @@
 #include <limits>
 #include <sstream>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
 #include "file_util.h"
 
 namespace anicoat::device {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/error.h"
 
 namespace anicoat::device {
 

@@ -15,7 +15,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/protocol.h"
 
 namespace anicoat::device {

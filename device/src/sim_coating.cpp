@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "anicoat/core/synth.h"
+#include "anicoat/core/synth/synth.h"
 
 namespace anicoat::device {
 

@@ -14,8 +14,8 @@
 #include <mutex>
 #include <random>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/kinematics.h"
 #include "anicoat/device/protocol.h"
 

@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <new>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/atomic_file.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/atomic_file.h"
 #include "anicoat/device/capture.h"
 #include "anicoat/device/plan.h"
 #include "anicoat/device/serial_transport.h"

@@ -5,8 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "anicoat/core/error.h"
-#include "anicoat/core/grid.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/grid.h"
 #include "anicoat/device/instrument.h"
 
 namespace anicoat::device::tools {

@@ -8,11 +8,11 @@ anicoat_test(anicoat_app_tests
   test_report_browser.cpp
   test_demo.cpp
   test_cli_pipeline.cpp
-  ${PROJECT_SOURCE_DIR}/app/src/cli/demo_metrics.cpp
-  ${PROJECT_SOURCE_DIR}/app/src/cli/report_html.cpp
+  ${PROJECT_SOURCE_DIR}/app/tools/anicoat/demo_metrics.cpp
+  ${PROJECT_SOURCE_DIR}/app/tools/anicoat/report_html.cpp
   LIBS anicoat_render anicoat_headless anicoat_core
 )
-target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/app/src)
+target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/tools/anicoat)
 add_dependencies(anicoat_app_tests anicoat)
 
 # The alignment panel's picking is tested here; its file includes ImGui.
@@ -25,10 +25,10 @@ anicoat_test(anicoat_viewer_tests
   test_viewer_window.cpp
   x11_keys.cpp
   test_alignment_panel.cpp
-  ${PROJECT_SOURCE_DIR}/app/src/view/alignment_panel.cpp
+  ${PROJECT_SOURCE_DIR}/app/tools/anicoat-view/alignment_panel.cpp
   LIBS anicoat_view anicoat_headless anicoat_render anicoat_core PkgConfig::TEST_IMGUI
 )
-target_include_directories(anicoat_viewer_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(anicoat_viewer_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/tools/anicoat-view)
 # Xlib: the window tests send key events to the viewer's window (a fast Ctrl+Z).
 find_package(X11 REQUIRED)
 target_link_libraries(anicoat_viewer_tests PRIVATE X11::X11)

@@ -4,7 +4,7 @@
 #include <glm/geometric.hpp>
 
 #include "alignment_panel.h"
-#include "anicoat/core/mesh.h"
+#include "anicoat/core/geometry/mesh.h"
 
 using namespace anicoat;
 

@@ -9,13 +9,13 @@
 
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/alignment_field.h"
-#include "anicoat/core/angles.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/mesh.h"
-#include "common/temp_dir.h"
-#include "render_fixture.h"
-#include "test_coating.h"
+#include "anicoat/core/shading/alignment_field.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "support/temp_dir.h"
+#include "support/render_fixture.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 using namespace anicoat::test;

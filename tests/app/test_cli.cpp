@@ -11,16 +11,16 @@
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/shader_library.h"
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "common/hostile_files.h"
-#include "common/run_anicoat.h"
-#include "common/run_limited.h"
-#include "common/temp_dir.h"
-#include "render_fixture.h"
-#include "test_coating.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "support/hostile_files.h"
+#include "support/run_anicoat.h"
+#include "support/run_limited.h"
+#include "support/temp_dir.h"
+#include "support/render_fixture.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 

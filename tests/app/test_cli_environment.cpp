@@ -4,11 +4,11 @@
 
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/image_io.h"
-#include "common/run_anicoat.h"
-#include "common/temp_dir.h"
-#include "test_coating.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "support/run_anicoat.h"
+#include "support/temp_dir.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 

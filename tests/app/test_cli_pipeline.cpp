@@ -7,9 +7,9 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "anicoat/core/dataset.h"
-#include "common/run_anicoat.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "support/run_anicoat.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;

@@ -9,13 +9,13 @@
 #include <map>
 #include <sstream>
 
-#include "anicoat/core/coating.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/image.h"
-#include "anicoat/core/image_io.h"
-#include "common/run_anicoat.h"
-#include "common/temp_dir.h"
-#include "test_coating.h"
+#include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/image.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "support/run_anicoat.h"
+#include "support/temp_dir.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 

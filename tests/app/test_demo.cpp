@@ -7,9 +7,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/image_io.h"
+#include "anicoat/core/dataset/image_io.h"
 #include "browser_check.h"
-#include "common/temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -75,7 +75,7 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
 
 #include <random>
 
-#include "cli/demo_metrics.h"
+#include "demo_metrics.h"
 
 TEST_CASE("demo image distance: zero for equal renders, pooling forgives displaced sparkle", "[demo]") {
     using anicoat::Image;

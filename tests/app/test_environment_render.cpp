@@ -7,11 +7,11 @@
 #include <glm/geometric.hpp>
 
 #include "anicoat/app/scene.h"
-#include "anicoat/core/angles.h"
-#include "anicoat/core/environment.h"
-#include "anicoat/core/mesh.h"
-#include "render_fixture.h"
-#include "test_coating.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/shading/environment.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "support/render_fixture.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 using namespace anicoat::test;

@@ -1,15 +1,15 @@
 // The GL renderer against the CPU reference and the properties of issue 6 (tests on llvmpipe).
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/composition.h"
-#include "anicoat/core/shift_table.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/composition.h"
+#include "anicoat/core/framework/shift_table.h"
 #include "anicoat/app/scene.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/mesh.h"
-#include "render_fixture.h"
-#include "test_coating.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "support/render_fixture.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 using namespace anicoat::test;

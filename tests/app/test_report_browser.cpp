@@ -5,14 +5,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/plot.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/plot/plot.h"
 #include "browser_check.h"
-#include "cli/report_html.h"
-#include "common/run_anicoat.h"
-#include "common/temp_dir.h"
-#include "test_coating.h"
+#include "report_html.h"
+#include "support/run_anicoat.h"
+#include "support/temp_dir.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;

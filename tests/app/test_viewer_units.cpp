@@ -9,17 +9,17 @@
 
 #include "anicoat/app/scene.h"
 #include "anicoat/app/scene_file.h"
-#include "anicoat/core/alignment_field.h"
-#include "anicoat/core/environment.h"
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
-#include "app/test_coating.h"
-#include "common/temp_dir.h"
-#include "edit_pipeline.h"
-#include "orbit_camera.h"
-#include "slice_plots.h"
-#include "view_script.h"
-#include "view_state.h"
+#include "anicoat/core/shading/alignment_field.h"
+#include "anicoat/core/shading/environment.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "support/test_coating.h"
+#include "support/temp_dir.h"
+#include "anicoat/view/edit_pipeline.h"
+#include "anicoat/view/orbit_camera.h"
+#include "anicoat/view/slice_plots.h"
+#include "anicoat/view/view_script.h"
+#include "anicoat/view/view_state.h"
 
 using namespace anicoat;
 

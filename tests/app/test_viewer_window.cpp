@@ -21,18 +21,18 @@
 
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/composition.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/plot.h"
-#include "anicoat/core/shading.h"
-#include "app/test_coating.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/composition.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/plot/plot.h"
+#include "anicoat/core/shading/shading.h"
+#include "support/test_coating.h"
 #include "app/x11_keys.h"
-#include "view_state.h"
-#include "common/temp_dir.h"
+#include "anicoat/view/view_state.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 

@@ -20,5 +20,3 @@ anicoat_test(anicoat_core_tests
   test_fuzz_inputs.cpp
   LIBS anicoat_core
 )
-target_include_directories(anicoat_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
-)

@@ -8,11 +8,11 @@
 
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/alignment_field.h"
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/shading/alignment_field.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <fstream>
 
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/characteristic.h"
-#include "anicoat/core/error.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/framework/characteristic.h"
+#include "anicoat/core/util/error.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 using Catch::Matchers::Contains;

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/characteristic.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/framework/characteristic.h"
+#include "anicoat/core/util/error.h"
 
 using namespace anicoat;
 

@@ -12,14 +12,14 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/atomic_file.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/json_limits.h"
-#include "anicoat/core/parse_number.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/atomic_file.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/util/json_limits.h"
+#include "anicoat/core/util/parse_number.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;

@@ -11,14 +11,14 @@
 
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/cpu_render.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/environment.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/mesh.h"
-#include "app/test_coating.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/shading/cpu_render.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/shading/environment.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "support/test_coating.h"
 
 using namespace anicoat;
 

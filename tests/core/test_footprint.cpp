@@ -7,10 +7,10 @@
 
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/cpu_render.h"
-#include "anicoat/core/synth.h"
-#include "anicoat/core/tile_sampling.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/shading/cpu_render.h"
+#include "anicoat/core/synth/synth.h"
+#include "anicoat/core/shading/tile_sampling.h"
 
 using namespace anicoat;
 

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <limits>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/baselines.h"
-#include "anicoat/core/composition.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/shift_table.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/baselines.h"
+#include "anicoat/core/framework/composition.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/framework/shift_table.h"
 
 using namespace anicoat;
 

@@ -15,18 +15,18 @@
 
 #include <glm/glm.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/baselines.h"
-#include "anicoat/core/characteristic.h"
-#include "anicoat/core/compare.h"
-#include "anicoat/core/composition.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/halfdiff.h"
-#include "anicoat/core/reconstruct.h"
-#include "anicoat/core/shift_table.h"
-#include "anicoat/core/synth.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/baselines.h"
+#include "anicoat/core/framework/characteristic.h"
+#include "anicoat/core/dataset/compare.h"
+#include "anicoat/core/framework/composition.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/halfdiff.h"
+#include "anicoat/core/framework/reconstruct.h"
+#include "anicoat/core/framework/shift_table.h"
+#include "anicoat/core/synth/synth.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;

@@ -9,14 +9,14 @@
 #include <utility>
 #include <string>
 
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/baselines.h"
-#include "anicoat/core/compare.h"
-#include "anicoat/core/composition.h"
-#include "anicoat/core/lowfreq.h"
-#include "anicoat/core/reconstruct.h"
-#include "anicoat/core/shift_table.h"
-#include "anicoat/core/synth.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/baselines.h"
+#include "anicoat/core/dataset/compare.h"
+#include "anicoat/core/framework/composition.h"
+#include "anicoat/core/framework/lowfreq.h"
+#include "anicoat/core/framework/reconstruct.h"
+#include "anicoat/core/framework/shift_table.h"
+#include "anicoat/core/synth/synth.h"
 
 using namespace anicoat;
 

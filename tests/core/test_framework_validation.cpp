@@ -4,12 +4,12 @@
 
 #include <cmath>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/averaging.h"
-#include "anicoat/core/compare.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/lowfreq.h"
-#include "anicoat/core/reconstruct.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/dataset/compare.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/framework/lowfreq.h"
+#include "anicoat/core/framework/reconstruct.h"
 
 using namespace anicoat;
 

@@ -10,16 +10,16 @@
 
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/aniso_model.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/import.h"
-#include "anicoat/core/json_limits.h"
-#include "anicoat/core/mesh.h"
-#include "anicoat/core/synth.h"
-#include "common/fuzz_mutate.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/model/aniso_model.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/dataset/import.h"
+#include "anicoat/core/util/json_limits.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "anicoat/core/synth/synth.h"
+#include "support/fuzz_mutate.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;

@@ -7,9 +7,9 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
-#include "anicoat/core/error.h"
-#include "anicoat/core/mesh.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/mesh.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 using nlohmann::json;

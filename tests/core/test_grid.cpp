@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/grid.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/grid.h"
 
 using namespace anicoat;
 

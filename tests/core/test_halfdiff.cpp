@@ -3,9 +3,9 @@
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/grid.h"
-#include "anicoat/core/halfdiff.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/geometry/grid.h"
+#include "anicoat/core/geometry/halfdiff.h"
 
 using namespace anicoat;
 

@@ -2,12 +2,12 @@
 
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/import.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/dataset/import.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 namespace fs = std::filesystem;

@@ -6,9 +6,9 @@
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/mesh.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/mesh.h"
 
 using namespace anicoat;
 

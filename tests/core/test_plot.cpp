@@ -4,10 +4,10 @@
 #include <set>
 #include <string>
 
-#include "anicoat/core/error.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/plot.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/plot/plot.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 using namespace anicoat::plot;

@@ -4,10 +4,10 @@
 #include <catch2/catch.hpp>
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/halfdiff.h"
-#include "anicoat/core/shading.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/halfdiff.h"
+#include "anicoat/core/shading/shading.h"
 
 using namespace anicoat;
 

@@ -12,13 +12,13 @@
 
 #include <glm/geometric.hpp>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/characteristic.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/error.h"
-#include "anicoat/core/synth.h"
-#include "anicoat/core/synth_optics.h"
-#include "common/temp_dir.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/framework/characteristic.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/synth/synth.h"
+#include "anicoat/core/synth/synth_optics.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 

@@ -7,7 +7,6 @@ anicoat_test(anicoat_device_tests
   test_capture.cpp
   LIBS anicoat_device
 )
-target_include_directories(anicoat_device_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 # The kill-and-resume test runs the real executable as a child process.
 add_dependencies(anicoat_device_tests anicoat-capture)
 target_compile_definitions(anicoat_device_tests PRIVATE ANICOAT_CAPTURE_EXE="$<TARGET_FILE:anicoat-capture>")

@@ -15,15 +15,15 @@
 #include <sstream>
 #include <thread>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/dataset.h"
-#include "anicoat/core/image_io.h"
-#include "anicoat/core/reconstruct.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/framework/reconstruct.h"
 #include "anicoat/device/capture.h"
 #include "anicoat/device/kinematics.h"
 #include "anicoat/device/simulator.h"
-#include "common/run_limited.h"
-#include "common/temp_dir.h"
+#include "support/run_limited.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 using namespace anicoat::device;

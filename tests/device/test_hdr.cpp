@@ -1,6 +1,6 @@
 #include <catch2/catch.hpp>
 
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/hdr.h"
 
 using namespace anicoat;

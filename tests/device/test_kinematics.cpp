@@ -2,11 +2,11 @@
 
 #include <random>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/kinematics.h"
-#include "common/temp_dir.h"
+#include "support/temp_dir.h"
 
 #include <fstream>
 

@@ -5,10 +5,10 @@
 #include <random>
 #include <set>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/plan.h"
-#include "common/temp_dir.h"
+#include "support/temp_dir.h"
 
 using namespace anicoat;
 using namespace anicoat::device;

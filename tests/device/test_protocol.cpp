@@ -4,7 +4,7 @@
 #include <memory>
 #include <optional>
 
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/instrument_client.h"
 #include "anicoat/device/protocol.h"

@@ -4,4 +4,3 @@ anicoat_test(anicoat_fit_tests
   test_fit_global.cpp
   LIBS anicoat_fit anicoat_core
 )
-target_include_directories(anicoat_fit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -8,11 +8,11 @@
 #include <cstdio>
 #include <random>
 
-#include "anicoat/core/error.h"
-#include "anicoat/core/parallel.h"
-#include "anicoat/core/synth.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/util/parallel.h"
+#include "anicoat/core/synth/synth.h"
 #include "anicoat/fit/fit_model.h"
-#include "fit/model_draws.h"
+#include "support/model_draws.h"
 
 using namespace anicoat;
 using namespace anicoat::fit;

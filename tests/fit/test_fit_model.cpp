@@ -6,11 +6,11 @@
 #include <fstream>
 #include <random>
 
-#include "anicoat/core/angles.h"
-#include "anicoat/core/error.h"
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/fit/fit_model.h"
-#include "common/temp_dir.h"
-#include "fit/model_draws.h"
+#include "support/temp_dir.h"
+#include "support/model_draws.h"
 
 using namespace anicoat;
 using namespace anicoat::fit;

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "anicoat/core/synth.h"
+#include "anicoat/core/synth/synth.h"
 #include "anicoat/fit/fit_model.h"
 
 using namespace anicoat;

@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "anicoat/core/grid.h"
+#include "anicoat/core/geometry/grid.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/instrument_client.h"
 #include "anicoat/device/plan.h"

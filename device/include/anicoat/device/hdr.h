@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "anicoat/core/image.h"
+#include "anicoat/core/dataset/image.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/instrument_client.h"
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "anicoat/core/error.h"
+#include "anicoat/core/util/error.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/protocol.h"
 #include "anicoat/device/serial_transport.h"

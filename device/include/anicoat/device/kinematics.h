@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "anicoat/core/halfdiff.h"
+#include "anicoat/core/geometry/halfdiff.h"
 #include "anicoat/device/instrument.h"
 
 namespace anicoat::device {

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "anicoat/core/grid.h"
+#include "anicoat/core/geometry/grid.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/kinematics.h"
 

@@ -8,7 +8,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "anicoat/core/image.h"
+#include "anicoat/core/dataset/image.h"
 
 namespace anicoat::device {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <thread>
 
-#include "anicoat/core/halfdiff.h"
+#include "anicoat/core/geometry/halfdiff.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/sim_coating.h"
 

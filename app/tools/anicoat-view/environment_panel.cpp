@@ -1,0 +1,101 @@
+#include "environment_panel.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <imgui.h>
+
+#include "anicoat/app/scene.h"
+#include "anicoat/core/geometry/angles.h"
+
+namespace anicoat {
+
+bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& toneCurve, bool interactive,
+                            std::string& error) {
+    bool changed = false;
+    const std::vector<std::string> names = environmentNames();
+    if (ImGui::CollapsingHeader("Environment", ImGuiTreeNodeFlags_DefaultOpen)) {
+        const char* current = m_choice == 0 ? "off (point light)" : names[static_cast<std::size_t>(m_choice - 1)].c_str();
+        if (ImGui::BeginCombo("environment", current)) {
+            for (int i = 0; i <= static_cast<int>(names.size()); ++i) {
+                const char* label = i == 0 ? "off (point light)" : names[static_cast<std::size_t>(i - 1)].c_str();
+                if (ImGui::Selectable(label, i == m_choice) && i != m_choice) {
+                    try {
+                        m_env = i == 0 ? nullptr : loadEnvironment(names[static_cast<std::size_t>(i - 1)]);
+                        m_choice = i;
+                        changed = true;
+                    } catch (const std::exception& e) {
+                        error = e.what();
+                    }
+                }
+            }
+            ImGui::EndCombo();
+        }
+        if (m_env) {
+            changed |= ImGui::SliderFloat("rotation deg", &m_rotationDeg, -180.0f, 180.0f, "%.1f");
+            changed |= ImGui::SliderFloat("env intensity", &m_intensity, 0.01f, 100.0f, "%.2f",
+                                          ImGuiSliderFlags_Logarithmic);
+            const char* backgrounds[] = {"colour", "environment", "blurred"};
+            changed |= ImGui::Combo("background", &m_background, backgrounds, 3);
+            changed |= ImGui::Checkbox("ground", &m_ground);
+            ImGui::SameLine();
+            changed |= ImGui::Checkbox("clear coat", &m_coat);
+            changed |= ImGui::SliderInt("lights", &m_lights, 1, 1024, "%d", ImGuiSliderFlags_Logarithmic);
+            ImGui::TextDisabled("alt+drag: turn the environment; %d lights while moving", kMovingLights);
+        }
+        const char* tones[] = {"clip", "ACES", "AgX"};
+        ImGui::Combo("tone curve", &m_tone, tones, 3);
+    }
+    toneCurve = m_env ? static_cast<ToneCurve>(m_tone) : ToneCurve::Clip;
+
+    // Alt + left drag outside the panel turns the environment (0.3° per pixel, as the orbit).
+    const ImGuiIO& io = ImGui::GetIO();
+    if (m_env && io.KeyAlt && ImGui::IsMouseDown(ImGuiMouseButton_Left) && !io.WantCaptureMouse &&
+        io.MouseDelta.x != 0.0f) {
+        m_rotationDeg = std::remainder(m_rotationDeg + 0.3f * io.MouseDelta.x, 360.0f);
+        changed = true;
+    }
+    const bool moving = interactive || (m_env && io.KeyAlt && ImGui::IsMouseDown(ImGuiMouseButton_Left));
+    // Progressive refinement: 4 lights while moving; once still, each frame renders again with
+    // 4× the lights of the last one until the chosen count, so the first still frame comes as
+    // fast as a moving one and the view sharpens over the next frames.
+    int want = 0;
+    if (m_env) {
+        const int first = std::min(kMovingLights, m_lights);
+        if (moving || changed) want = first;
+        else want = std::min(m_lights, std::max(first, m_lightsNow * 4));
+    }
+    // ViewerSession::setMesh resets the settings: apply again whenever they lost the environment.
+    if (!changed && want == m_lightsNow && s.environment == m_env && m_applied) return false;
+    if (!m_env) {
+        if (s.environment || !s.lights.empty()) {
+            s.environment.reset();
+            s.lights.clear();
+            s.coat.enabled = false;
+            s.backgroundMode = BackgroundMode::Colour;
+            s.ground.enabled = false;
+            if (m_pointIntensity >= 0.0) s.light.intensity = m_pointIntensity;
+            m_pointIntensity = -1.0;
+        }
+        m_lightsNow = 0;
+        m_applied = true;
+        return changed;
+    }
+    if (m_pointIntensity < 0.0 || s.environment != m_env) {
+        if (s.light.intensity > 0.0) m_pointIntensity = s.light.intensity;
+        s.light.intensity = 0.0;
+    }
+    s.environment = m_env;
+    s.environmentRotationDeg = m_rotationDeg;
+    s.environmentIntensity = m_intensity;
+    s.lights = environmentLights(*m_env, want, degToRad(m_rotationDeg), m_intensity);
+    s.coat.enabled = m_coat;
+    s.backgroundMode = static_cast<BackgroundMode>(m_background);
+    s.ground = groundUnder(mesh);
+    s.ground.enabled = m_ground;
+    m_lightsNow = want;
+    m_applied = true;
+    return true;
+}
+
+}  // namespace anicoat

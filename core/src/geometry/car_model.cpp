@@ -1,0 +1,361 @@
+// The project's car (mesh.h makeCarBody): a saloon body shell from a smooth signed distance
+// field, polygonized by marching tetrahedra, plus wheels as closed surfaces of revolution, with
+// the non-paint parts (glass, lights, tyres, rims, underbody) as their own simple materials.
+// Generated in code (models/car.gltf is written from it) so that the project can redistribute it.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/geometry/mesh.h"
+
+namespace anicoat {
+
+namespace {
+
+// Dimensions in metres: a mid-size saloon (length 4.5, width 1.8, height 1.42, wheelbase 2.7).
+constexpr double kHalfLength = 2.25, kHalfWidth = 0.9, kRoof = 1.42, kBottom = 0.17;
+constexpr double kAxleX = 1.36, kWheelRadius = 0.33, kTyreHalfWidth = 0.11, kWheelZ = 0.76;
+constexpr double kArchRadius = 0.41, kArchInnerZ = 0.6;
+
+double clamp01(double x) { return std::clamp(x, 0.0, 1.0); }
+double smoothstep(double a, double b, double x) {
+    const double t = clamp01((x - a) / (b - a));
+    return t * t * (3.0 - 2.0 * t);
+}
+// Polynomial smooth minimum / maximum (Quilez 2013, "smooth minimum"): rounds the junction of
+// two fields over a width k, which gives the body its fillets.
+double smin(double a, double b, double k) {
+    const double h = clamp01(0.5 + 0.5 * (b - a) / k);
+    return b + (a - b) * h - k * h * (1.0 - h);
+}
+double smax(double a, double b, double k) { return -smin(-a, -b, k); }
+
+// Top of the lower body (bonnet, beltline, boot deck) along the length.
+double lowerTop(double x) {
+    // Nose 0.72 → bonnet 0.93 at the windscreen base (x 0.85) → belt 0.98 → boot deck 1.0 → tail.
+    const double bonnet = 0.72 + 0.21 * smoothstep(2.25, 0.85, x);
+    const double belt = 0.05 * smoothstep(0.85, -1.4, x);
+    const double tail = -0.06 * smoothstep(-1.9, -2.25, x);
+    return bonnet + belt + tail;
+}
+
+// The greenhouse (cabin) profile in the side view: windscreen, roof, rear window, as half-planes.
+double cabinField(const glm::dvec3& p) {
+    // Windscreen from (0.85, 0.95) to (0.1, 1.40); rear window from (-0.9, 1.40) to (-1.55, 1.0).
+    const glm::dvec2 q{p.x, p.y};
+    auto plane = [&](glm::dvec2 a, glm::dvec2 b, bool front) {
+        glm::dvec2 d = glm::normalize(b - a), n{d.y, -d.x};
+        if ((front && n.x < 0) || (!front && n.x > 0)) n = -n;
+        return glm::dot(q - a, n);
+    };
+    const double wind = plane({0.85, 0.95}, {0.1, kRoof - 0.02}, true);
+    const double rear = plane({-0.9, kRoof - 0.02}, {-1.6, 1.0}, false);
+    const double roof = p.y - kRoof;
+    // Tumblehome: the cabin narrows from 0.78 at the belt to 0.64 at the roof.
+    const double halfW = 0.78 - 0.14 * smoothstep(0.95, kRoof, p.y);
+    const double side = std::fabs(p.z) - halfW;
+    const double bottom = 0.8 - p.y;
+    double d = smax(wind, rear, 0.25);
+    d = smax(d, roof, 0.18);
+    d = smax(d, side, 0.12);
+    return smax(d, bottom, 0.02);
+}
+
+double lowerField(const glm::dvec3& p) {
+    // Front face leans back above the bumper, the tail a little.
+    const double front = p.x - kHalfLength + 0.28 * smoothstep(0.45, 0.85, p.y) + 0.06 * smoothstep(0.35, 0.15, p.y);
+    const double back = -p.x - kHalfLength + 0.1 * smoothstep(0.6, 1.0, p.y) + 0.05 * smoothstep(0.35, 0.15, p.y);
+    // Sides: a shoulder character line at y 0.84 (the side steps out 18 mm above it and falls
+    // back towards the belt), a slight tumblehome, and a sill that tucks in at the bottom.
+    const double shoulder = 0.018 * std::max(0.0, 1.0 - std::fabs(p.y - 0.84) / 0.09);
+    const double halfW = kHalfWidth - 0.05 * smoothstep(0.86, 1.0, p.y) - 0.03 * smoothstep(0.32, 0.18, p.y) +
+                         shoulder - 0.018;
+    const double side = std::fabs(p.z) - halfW;
+    const double top = p.y - lowerTop(p.x);
+    const double bottom = kBottom - p.y;
+    double d = smax(front, back, 0.05);
+    d = smax(d, side, 0.38);  // rounded corners in plan view
+    d = smax(d, top, 0.1);
+    return smax(d, bottom, 0.06);
+}
+
+// Wheel arches: cylinders about the axles, cut from the outer part of the body.
+double archField(const glm::dvec3& p) {
+    double d = 1e9;
+    for (double ax : {kAxleX, -kAxleX}) {
+        const double r = std::hypot(p.x - ax, p.y - kWheelRadius) - kArchRadius;
+        d = std::min(d, smax(r, kArchInnerZ - std::fabs(p.z), 0.03));
+    }
+    return d;
+}
+
+double bodyField(const glm::dvec3& p) {
+    const double body = smin(lowerField(p), cabinField(p), 0.06);
+    return smax(body, -archField(p), 0.03);
+}
+
+glm::dvec3 fieldGradient(const glm::dvec3& p) {
+    const double h = 1e-4;
+    const glm::dvec3 g{bodyField(p + glm::dvec3(h, 0, 0)) - bodyField(p - glm::dvec3(h, 0, 0)),
+                       bodyField(p + glm::dvec3(0, h, 0)) - bodyField(p - glm::dvec3(0, h, 0)),
+                       bodyField(p + glm::dvec3(0, 0, h)) - bodyField(p - glm::dvec3(0, 0, h))};
+    const double len = glm::length(g);
+    return len > 1e-12 ? g / len : glm::dvec3(0, 1, 0);
+}
+
+enum Material : int { kGlass = 0, kTyre, kRim, kHeadlight, kTaillight, kTrim, kMaterialCount };
+
+// Which part a body triangle belongs to, from its centroid and face normal.
+int bodyMaterial(const glm::dvec3& c, const glm::dvec3& n) {
+    const double az = std::fabs(c.z);
+    // Underbody, wheel wells and sills below the bumper line: dark.
+    if (c.y < 0.3 && n.y < -0.3) return kTrim;
+    if (archField(c) > -0.02 && archField(c) < 0.03 && az < kHalfWidth - 0.04) return kTrim;
+    // Greenhouse: above the belt, on the cabin's surface.
+    if (c.y > 1.0 && c.y < kRoof - 0.05 && std::fabs(cabinField(c)) < 0.02) {
+        const bool sideGlass = std::fabs(n.z) > 0.55;
+        if (sideGlass) {
+            const bool pillarB = c.x > -0.42 && c.x < -0.3;
+            if (c.x < 0.68 && c.x > -1.3 && !pillarB && c.y < kRoof - 0.09) return kGlass;
+        } else if (n.x > 0.25 && az < 0.6) {
+            return kGlass;  // windscreen
+        } else if (n.x < -0.25 && az < 0.56) {
+            return kGlass;  // rear window
+        }
+    }
+    // Head lights in the front corners, tail lights in the rear, grille between the lights.
+    if (c.x > 1.85 && n.x > 0.15 && c.y > 0.6 && c.y < 0.78 && az > 0.42 && az < 0.84) return kHeadlight;
+    if (c.x > 2.0 && n.x > 0.4 && c.y > 0.34 && c.y < 0.56 && az < 0.48) return kTrim;
+    if (c.x < -2.0 && n.x < -0.2 && c.y > 0.78 && c.y < 0.93 && az > 0.4 && az < 0.86) return kTaillight;
+    return MeshPart::kCoatingMaterial;
+}
+
+struct Assembly {
+    Mesh mesh;
+    std::vector<int> triMaterial;
+
+    void append(const Mesh& m, int material) {
+        const auto offset = static_cast<std::uint32_t>(mesh.positions.size());
+        mesh.positions.insert(mesh.positions.end(), m.positions.begin(), m.positions.end());
+        mesh.normals.insert(mesh.normals.end(), m.normals.begin(), m.normals.end());
+        for (auto i : m.indices) mesh.indices.push_back(i + offset);
+        triMaterial.insert(triMaterial.end(), m.indices.size() / 3, material);
+    }
+};
+
+// Naive surface nets (Gibson 1998, "Constrained elastic surface nets"): one vertex in every
+// grid cube the surface crosses (the mean of the crossings on its edges, then pulled onto the
+// surface by two Newton steps, kept inside the cube), and one quad for every grid edge with a
+// sign change, joining the four cubes around it, oriented from inside to outside. About two
+// triangles per surface cell (marching tetrahedra give five to ten), closed where the field's
+// features are wider than a cell.
+void polygonizeBody(double h, Assembly& out) {
+    const glm::dvec3 lo{-kHalfLength - 0.08, kBottom - 0.06, -kHalfWidth - 0.06};
+    const glm::dvec3 hi{kHalfLength + 0.08, kRoof + 0.06, kHalfWidth + 0.06};
+    const int nx = static_cast<int>(std::ceil((hi.x - lo.x) / h)), ny = static_cast<int>(std::ceil((hi.y - lo.y) / h)),
+              nz = static_cast<int>(std::ceil((hi.z - lo.z) / h));
+    auto vid = [&](int i, int j, int k) {
+        return (static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i;
+    };
+    auto cid = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * ny + j) * nx + i; };
+    auto at = [&](int i, int j, int k) { return lo + glm::dvec3(i, j, k) * h; };
+    std::vector<float> f(static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1));
+    for (int k = 0; k <= nz; ++k)
+        for (int j = 0; j <= ny; ++j)
+            for (int i = 0; i <= nx; ++i) {
+                double v = bodyField(at(i, j, k));
+                if (std::fabs(v) < 1e-7) v = 1e-7;  // never exactly on the surface
+                f[vid(i, j, k)] = static_cast<float>(v);
+            }
+    Mesh body;
+    std::vector<std::int32_t> cubeVertex(static_cast<std::size_t>(nx) * ny * nz, -1);
+    static const int kEdges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                      {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                float v[8];
+                glm::dvec3 p[8];
+                bool anyIn = false, anyOut = false;
+                for (int c = 0; c < 8; ++c) {
+                    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+                    v[c] = f[vid(i + di, j + dj, k + dk)];
+                    p[c] = at(i + di, j + dj, k + dk);
+                    (v[c] < 0 ? anyIn : anyOut) = true;
+                }
+                if (!anyIn || !anyOut) continue;
+                glm::dvec3 sum(0.0);
+                int n = 0;
+                for (const auto& e : kEdges) {
+                    if ((v[e[0]] < 0) == (v[e[1]] < 0)) continue;
+                    const double t = v[e[0]] / (v[e[0]] - v[e[1]]);
+                    sum += p[e[0]] + (p[e[1]] - p[e[0]]) * t;
+                    ++n;
+                }
+                glm::dvec3 q = sum / double(n);
+                for (int it = 0; it < 2; ++it) {
+                    const glm::dvec3 g = fieldGradient(q);
+                    q -= g * bodyField(q);
+                    q = glm::clamp(q, p[0] + 0.05 * h, p[7] - 0.05 * h);
+                }
+                cubeVertex[cid(i, j, k)] = static_cast<std::int32_t>(body.positions.size());
+                body.positions.emplace_back(q);
+            }
+    // Quads across sign-changing edges, for each axis: the four cubes around the edge in
+    // counter-clockwise order about the axis (offsets in the two other axes).
+    for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+        const int ext[3] = {nx, ny, nz};
+        for (int k = 0; k <= nz; ++k)
+            for (int j = 0; j <= ny; ++j)
+                for (int i = 0; i <= nx; ++i) {
+                    int g[3] = {i, j, k};
+                    if (g[axis] >= ext[axis]) continue;
+                    if (g[u] < 1 || g[u] >= ext[u] || g[w] < 1 || g[w] >= ext[w]) continue;
+                    int g1[3] = {i, j, k};
+                    g1[axis] += 1;
+                    const float a = f[vid(g[0], g[1], g[2])], b = f[vid(g1[0], g1[1], g1[2])];
+                    if ((a < 0) == (b < 0)) continue;
+                    static const int kAround[4][2] = {{-1, -1}, {0, -1}, {0, 0}, {-1, 0}};
+                    std::uint32_t quad[4];
+                    bool ok = true;
+                    for (int c = 0; c < 4; ++c) {
+                        int q[3] = {i, j, k};
+                        q[u] += kAround[c][0];
+                        q[w] += kAround[c][1];
+                        const std::int32_t id = cubeVertex[cid(q[0], q[1], q[2])];
+                        if (id < 0) ok = false;
+                        quad[c] = static_cast<std::uint32_t>(id);
+                    }
+                    if (!ok) continue;
+                    // Inside at the lower end: the quad faces +axis as listed; else reversed.
+                    if (!(a < 0)) std::swap(quad[1], quad[3]);
+                    // Split along the shorter diagonal.
+                    const double d02 = glm::length(body.positions[quad[0]] - body.positions[quad[2]]);
+                    const double d13 = glm::length(body.positions[quad[1]] - body.positions[quad[3]]);
+                    if (d02 <= d13)
+                        body.indices.insert(body.indices.end(), {quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]});
+                    else
+                        body.indices.insert(body.indices.end(), {quad[0], quad[1], quad[3], quad[1], quad[2], quad[3]});
+                }
+    }
+    body.normals.resize(body.positions.size());
+    for (std::size_t v = 0; v < body.positions.size(); ++v) body.normals[v] = glm::vec3(fieldGradient(body.positions[v]));
+    const auto offset = static_cast<std::uint32_t>(out.mesh.positions.size());
+    out.mesh.positions.insert(out.mesh.positions.end(), body.positions.begin(), body.positions.end());
+    out.mesh.normals.insert(out.mesh.normals.end(), body.normals.begin(), body.normals.end());
+    for (std::size_t t = 0; t < body.indices.size(); t += 3) {
+        const glm::dvec3 a = body.positions[body.indices[t]], b = body.positions[body.indices[t + 1]],
+                         c = body.positions[body.indices[t + 2]];
+        out.triMaterial.push_back(bodyMaterial((a + b + c) / 3.0, glm::normalize(glm::cross(b - a, c - a))));
+        for (int e = 0; e < 3; ++e) out.mesh.indices.push_back(body.indices[t + e] + offset);
+    }
+}
+
+// A closed surface of revolution about the z axis through `centre`: the closed profile loop
+// (r, z) is swept over `segments` angles; corners of the profile are duplicated so that the
+// normals (area-weighted per segment) keep the crease. `zOfAngle` may modulate a profile point's
+// z with the angle (the rim's spokes); it returns the offset for point index i at angle φ.
+template <class ZMod>
+Mesh lathe(const std::vector<glm::dvec2>& loop, int segments, const glm::dvec3& centre, bool mirrorZ, ZMod zMod) {
+    Mesh m;
+    const int np = static_cast<int>(loop.size());
+    // Each profile edge is its own strip (duplicated vertices at the corners).
+    for (int e = 0; e < np; ++e) {
+        const int e1 = (e + 1) % np;
+        const auto base = static_cast<std::uint32_t>(m.positions.size());
+        for (int s = 0; s <= segments; ++s) {
+            const double phi = 2.0 * kPi * (s % segments) / segments;
+            for (int q : {e, e1}) {
+                const double r = loop[q].x, z = loop[q].y + zMod(q, phi);
+                glm::dvec3 p{r * std::cos(phi), r * std::sin(phi), mirrorZ ? -z : z};
+                m.positions.emplace_back(centre + p);
+            }
+        }
+        for (int s = 0; s < segments; ++s) {
+            const std::uint32_t a = base + 2 * s, b = a + 1, c = a + 2, d = a + 3;
+            // Profile loops run counter-clockwise in (r, z): the outward side is to the right of
+            // the edge direction. Wound so that the face normal points outwards; mirrored
+            // wheels flip the winding back.
+            if (!mirrorZ) m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+            else m.indices.insert(m.indices.end(), {a, b, c, b, d, c});
+        }
+    }
+    generateNormals(m);
+    return m;
+}
+
+}  // namespace
+
+Mesh makeCarBody(double cellSize) {
+    if (!(cellSize >= 0.005 && cellSize <= 0.1)) throw ValueError("car cell size must be in [0.005, 0.1] m");
+    Assembly as;
+    polygonizeBody(cellSize, as);
+    // Wheels: a tyre (rounded rectangle profile, r 0.215 to 0.33) and a rim inside it with five
+    // spokes standing out of a dished face, each a closed surface of revolution.
+    const double R = kWheelRadius, W = kTyreHalfWidth;
+    std::vector<glm::dvec2> tyre;  // counter-clockwise in (r, z)
+    auto arc = [&](std::vector<glm::dvec2>& loop, glm::dvec2 c, double r, double a0, double a1, int n) {
+        for (int i = 0; i <= n; ++i) {
+            const double a = a0 + (a1 - a0) * i / n;
+            loop.push_back(c + r * glm::dvec2(std::cos(a), std::sin(a)));
+        }
+    };
+    // (r, z): inner bead at r 0.215, sidewalls bulging to the tread at R, rounded shoulders.
+    tyre.push_back({0.215, -W + 0.01});
+    arc(tyre, {R - 0.045, -W + 0.045}, 0.045, -0.5 * kPi, 0.0, 5);   // lower (z−) shoulder
+    arc(tyre, {R - 0.045, W - 0.045}, 0.045, 0.0, 0.5 * kPi, 5);     // upper (z+) shoulder
+    tyre.push_back({0.215, W - 0.01});
+    // Rim: outer face at z 0.09 (dished to 0.05 between the spokes), barrel r 0.215, hub hole 0.035.
+    const std::vector<glm::dvec2> rim{{0.035, -0.07}, {0.212, -0.07}, {0.212, 0.085}, {0.19, 0.095},
+                                      {0.12, 0.095}, {0.06, 0.1}, {0.035, 0.1}};
+    auto spokes = [](int q, double phi) {
+        // Points 4 and 5 (the face between r 0.06 and 0.12) sink between five spokes.
+        if (q != 4 && q != 5) return 0.0;
+        const double s = std::pow(std::max(0.0, std::cos(2.5 * phi)), 2.0);
+        return -0.045 * (1.0 - s) * (q == 4 ? 1.0 : 0.6);
+    };
+    for (double ax : {kAxleX, -kAxleX})
+        for (double side : {1.0, -1.0}) {
+            const glm::dvec3 c{ax, R, side * kWheelZ};
+            as.append(lathe(tyre, 64, c, side < 0, [](int, double) { return 0.0; }), kTyre);
+            as.append(lathe(rim, 60, c, side < 0, spokes), kRim);
+        }
+    // Triangles grouped by material: coating first, then the materials in order.
+    Mesh& m = as.mesh;
+    std::vector<std::uint32_t> sorted;
+    sorted.reserve(m.indices.size());
+    for (int mat = MeshPart::kCoatingMaterial; mat < kMaterialCount; ++mat) {
+        const auto first = static_cast<std::uint32_t>(sorted.size());
+        for (std::size_t t = 0; t < as.triMaterial.size(); ++t)
+            if (as.triMaterial[t] == mat)
+                for (int e = 0; e < 3; ++e) sorted.push_back(m.indices[3 * t + e]);
+        const auto count = static_cast<std::uint32_t>(sorted.size()) - first;
+        static const char* kNames[] = {"paint", "glass", "tyre", "rim", "headlight", "taillight", "trim"};
+        if (count) m.parts.push_back({first, count, mat, kNames[mat + 1]});
+    }
+    m.indices = std::move(sorted);
+    m.materials = {
+        // Tinted glass: dark transmission, a smooth dielectric surface (F0 0.04).
+        {"glass", {0.012f, 0.014f, 0.016f}, 0.0f, 0.04f},
+        {"tyre", {0.022f, 0.022f, 0.022f}, 0.0f, 0.75f},
+        {"rim", {0.8f, 0.8f, 0.82f}, 1.0f, 0.45f},
+        // Lamps: a clear lens over a chrome reflector (a smooth metal), tail lamps red.
+        {"headlight", {0.9f, 0.9f, 0.88f}, 1.0f, 0.18f},
+        {"taillight", {0.35f, 0.01f, 0.008f}, 0.0f, 0.2f},
+        {"trim", {0.03f, 0.03f, 0.032f}, 0.0f, 0.6f},
+    };
+    m.name = "car";
+    // Uvs in metres by per-face box projection (a few millimetre tiles, so seams show only
+    // as flakes cut along a line), tangents from them.
+    boxProjectUvs(m);
+    m.validate();
+    return m;
+}
+
+}  // namespace anicoat

@@ -1,0 +1,362 @@
+#include "anicoat/core/shading/environment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <queue>
+
+#include <glm/geometric.hpp>
+
+#include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/core/dataset/image_io.h"
+
+namespace anicoat {
+
+namespace fs = std::filesystem;
+
+glm::dvec2 envDirectionToUv(const glm::dvec3& d) {
+    double u = std::atan2(d.x, -d.z) / (2.0 * kPi);
+    if (u < 0.0) u += 1.0;
+    if (u >= 1.0) u = 0.0;
+    const double v = std::acos(std::clamp(d.y, -1.0, 1.0)) / kPi;
+    return {u, v};
+}
+
+glm::dvec3 envUvToDirection(const glm::dvec2& uv) {
+    const double phi = 2.0 * kPi * uv.x, theta = kPi * uv.y;
+    return {std::sin(theta) * std::sin(phi), std::cos(theta), -std::sin(theta) * std::cos(phi)};
+}
+
+// R_y(a) (x, y, z) = (cos a x + sin a z, y, −sin a x + cos a z): +z turns towards +x.
+glm::dvec3 envToWorld(const glm::dvec3& l, double a) {
+    const double c = std::cos(a), s = std::sin(a);
+    return {c * l.x + s * l.z, l.y, -s * l.x + c * l.z};
+}
+
+glm::dvec3 envToLocal(const glm::dvec3& w, double a) { return envToWorld(w, -a); }
+
+glm::dvec3 EnvironmentMap::texel(int level, int x, int y) const {
+    const Image& im = levels[static_cast<std::size_t>(level)];
+    const int w = im.width(), h = im.height();
+    x = ((x % w) + w) % w;  // GL_REPEAT along u
+    y = std::clamp(y, 0, h - 1);  // GL_CLAMP_TO_EDGE along v
+    return {im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)};
+}
+
+glm::dvec3 EnvironmentMap::radiance(const glm::dvec3& local, double level) const {
+    const glm::dvec2 uv = envDirectionToUv(local);
+    auto bilinear = [&](int l) {
+        const Image& im = levels[static_cast<std::size_t>(l)];
+        const double x = uv.x * im.width() - 0.5, y = uv.y * im.height() - 0.5;
+        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+        const double fx = x - x0, fy = y - y0;
+        return (texel(l, x0, y0) * (1 - fx) + texel(l, x0 + 1, y0) * fx) * (1 - fy) +
+               (texel(l, x0, y0 + 1) * (1 - fx) + texel(l, x0 + 1, y0 + 1) * fx) * fy;
+    };
+    const double l = std::clamp(level, 0.0, static_cast<double>(levelCount() - 1));
+    const int l0 = static_cast<int>(std::floor(l));
+    const double f = l - l0;
+    glm::dvec3 c = bilinear(l0);
+    if (f > 0.0 && l0 + 1 < levelCount()) c = c * (1.0 - f) + bilinear(l0 + 1) * f;
+    return c;
+}
+
+namespace {
+
+// Area average onto OpenGL's next level size ⌊size / 2⌋ (the 2 × 2 box where sizes halve
+// exactly; fractional texel coverage for odd sizes).
+Image downsample(const Image& src) {
+    const int sw = src.width(), sh = src.height();
+    const int w = std::max(1, sw / 2), h = std::max(1, sh / 2);
+    Image out(w, h, 3);
+    const double fx = static_cast<double>(sw) / w, fy = static_cast<double>(sh) / h;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double ax = x * fx, bx = (x + 1) * fx, ay = y * fy, by = (y + 1) * fy;
+            double sum[3] = {0, 0, 0}, wsum = 0.0;
+            for (int yy = static_cast<int>(ay); yy < std::min(sh, static_cast<int>(std::ceil(by))); ++yy) {
+                const double wy = std::min<double>(by, yy + 1) - std::max<double>(ay, yy);
+                for (int xx = static_cast<int>(ax); xx < std::min(sw, static_cast<int>(std::ceil(bx))); ++xx) {
+                    const double wgt = wy * (std::min<double>(bx, xx + 1) - std::max<double>(ax, xx));
+                    if (wgt <= 0.0) continue;
+                    for (int c = 0; c < 3; ++c) sum[c] += wgt * src.at(xx, yy, c);
+                    wsum += wgt;
+                }
+            }
+            for (int c = 0; c < 3; ++c) out.at(x, y, c) = static_cast<float>(sum[c] / wsum);
+        }
+    return out;
+}
+
+double smoothstep(double e0, double e1, double x) {
+    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// A rectangular softbox seen from the origin: centre direction, its width and height axes and
+// half-sizes in the tangent plane at unit distance (tan of the half angles).
+struct Softbox {
+    glm::dvec3 centre, across, up;
+    double halfWidth, halfHeight;
+    glm::dvec3 radiance;
+};
+
+double softboxMask(const Softbox& b, const glm::dvec3& d) {
+    const double c = glm::dot(d, b.centre);
+    if (c <= 0.05) return 0.0;
+    const glm::dvec3 p = d / c - b.centre;
+    const double x = std::fabs(glm::dot(p, b.across)), y = std::fabs(glm::dot(p, b.up));
+    // Soft edges, as a diffuser's falloff.
+    return (1.0 - smoothstep(b.halfWidth - 0.04, b.halfWidth + 0.02, x)) *
+           (1.0 - smoothstep(b.halfHeight - 0.04, b.halfHeight + 0.02, y));
+}
+
+Softbox makeSoftbox(glm::dvec3 centre, double halfWidth, double halfHeight, glm::dvec3 radiance) {
+    centre = glm::normalize(centre);
+    const glm::dvec3 ref = std::fabs(centre.y) > 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 across = glm::normalize(glm::cross(ref, centre));
+    return {centre, across, glm::cross(centre, across), halfWidth, halfHeight, radiance};
+}
+
+const char* const kBlenderNames[] = {"city", "courtyard", "forest", "interior", "night", "sunrise", "sunset"};
+
+}  // namespace
+
+std::shared_ptr<const EnvironmentMap> makeEnvironment(const Image& radiance, const std::string& source) {
+    const int w = radiance.width(), h = radiance.height();
+    if (w != 2 * h)
+        throw FormatError(source + ": environment map is " + std::to_string(w) + "x" + std::to_string(h) +
+                          ", an equirectangular map must be 2:1 (width = 2 x height)");
+    if (h < 4) throw FormatError(source + ": environment map is smaller than 8x4 texels");
+    if (radiance.channels() < 1) throw FormatError(source + ": environment map has no channels");
+    auto env = std::make_shared<EnvironmentMap>();
+    env->name = source;
+    const int ch = radiance.channels();
+    double mean = 0.0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const float v = radiance.at(x, y, ch >= 3 ? c : 0);
+                if (std::isnan(v) || std::isinf(v))
+                    throw FormatError(source + ": environment texel (" + std::to_string(x) + ", " + std::to_string(y) +
+                                      ") is " + (std::isnan(v) ? "NaN" : "infinite") + "; radiance must be finite");
+                mean += v;
+            }
+    mean /= 3.0 * w * h;
+    // Lossy EXR compression (DWA, as in Debian's blender-data HDRIs) leaves small negative
+    // values around dark texels (down to −0.004 on maps of mean 0.1–1): up to 5 % of the map's
+    // mean they are noise and read as 0; anything more negative is an error.
+    const double tolerated = -0.05 * std::max(mean, 0.0);
+    Image base(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const float v = radiance.at(x, y, ch >= 3 ? c : 0);
+                if (v < tolerated)
+                    throw FormatError(source + ": environment texel (" + std::to_string(x) + ", " + std::to_string(y) +
+                                      ") is negative (" + std::to_string(v) + "); radiance must be >= 0");
+                base.at(x, y, c) = std::max(v, 0.0f);
+            }
+    env->levels.push_back(std::move(base));
+    while (env->levels.back().height() > 1) env->levels.push_back(downsample(env->levels.back()));
+    return env;
+}
+
+std::shared_ptr<const EnvironmentMap> studioEnvironment() {
+    static const std::shared_ptr<const EnvironmentMap> cached = [] {
+        const int w = 1024, h = 512;
+        // The camera of defaultSettings looks from +z: the key strip stands front left, the fill
+        // front right, the large overhead box above and a thin rim strip behind.
+        const Softbox boxes[] = {
+            makeSoftbox({0.0, 1.0, 0.12}, 0.75, 0.32, glm::dvec3(6.0, 6.0, 6.2)),
+            makeSoftbox({-0.85, 0.3, 0.65}, 0.16, 0.62, glm::dvec3(5.0, 4.9, 4.7)),
+            makeSoftbox({0.9, 0.22, 0.45}, 0.2, 0.5, glm::dvec3(2.6, 2.6, 2.7)),
+            makeSoftbox({0.15, 0.28, -1.0}, 0.7, 0.07, glm::dvec3(3.0, 3.0, 3.0)),
+        };
+        Image img(w, h, 3);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const glm::dvec3 d = envUvToDirection({(x + 0.5) / w, (y + 0.5) / h});
+                // Studio walls: a soft cool-grey gradient, darker towards the horizon; a dim
+                // warm-grey floor; a gentle blend across the horizon.
+                const double up = std::max(d.y, 0.0);
+                const glm::dvec3 wall = glm::dvec3(0.30, 0.31, 0.33) + glm::dvec3(0.22, 0.23, 0.25) * std::sqrt(up);
+                const glm::dvec3 floor(0.055, 0.05, 0.045);
+                glm::dvec3 c = glm::mix(floor, wall, smoothstep(-0.06, 0.04, d.y));
+                for (const Softbox& b : boxes) c = glm::mix(c, b.radiance, softboxMask(b, d));
+                for (int k = 0; k < 3; ++k) img.at(x, y, k) = static_cast<float>(c[k]);
+            }
+        auto env = makeEnvironment(img, "studio");
+        std::const_pointer_cast<EnvironmentMap>(env)->name = "studio";
+        return env;
+    }();
+    return cached;
+}
+
+std::vector<fs::path> hdriDirectories() {
+    std::vector<fs::path> dirs;
+    if (const char* e = std::getenv("ANICOAT_HDRI_DIR"); e && *e) dirs.emplace_back(e);
+    dirs.emplace_back("/usr/share/blender/datafiles/studiolights/world");
+    return dirs;
+}
+
+std::vector<std::string> environmentNames() {
+    std::vector<std::string> n{"studio"};
+    for (const char* b : kBlenderNames) n.emplace_back(b);
+    n.emplace_back("blender-studio");
+    return n;
+}
+
+std::shared_ptr<const EnvironmentMap> loadEnvironment(const std::string& spec) {
+    if (spec == "studio") return studioEnvironment();
+    std::string stem;
+    if (spec == "blender-studio") stem = "studio";
+    for (const char* b : kBlenderNames)
+        if (spec == b) stem = b;
+    if (!stem.empty()) {
+        std::string searched;
+        for (const fs::path& d : hdriDirectories()) {
+            std::error_code ec;
+            if (fs::is_regular_file(d / (stem + ".exr"), ec)) {
+                auto env = makeEnvironment(readImage(d / (stem + ".exr")), (d / (stem + ".exr")).string());
+                std::const_pointer_cast<EnvironmentMap>(env)->name = spec;
+                return env;
+            }
+            searched += (searched.empty() ? "" : ", ") + d.string();
+        }
+        throw IoError("environment " + spec + ": " + stem + ".exr not found (searched " + searched +
+                      "; Debian package blender-data)");
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(spec, ec)) {
+        std::string names;
+        for (const auto& n : environmentNames()) names += (names.empty() ? "" : ", ") + n;
+        throw IoError(spec + ": no such environment file (names: " + names + ")");
+    }
+    return makeEnvironment(readImage(spec), spec);
+}
+
+std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int count, double rotationRad,
+                                                double intensity) {
+    if (count < 1) throw ValueError("environment lights: the count must be >= 1");
+    if (!(intensity >= 0.0) || !std::isfinite(intensity)) throw ValueError("environment intensity must be >= 0");
+    int level = 0;
+    while (level + 1 < env.levelCount() && env.levels[static_cast<std::size_t>(level)].width() > 512) ++level;
+    const Image& im = env.levels[static_cast<std::size_t>(level)];
+    const int w = im.width(), h = im.height();
+    const double dPhi = 2.0 * kPi / w;
+    // Per texel: solid angle (exact for the row's band), radiance × solid angle, and the energy
+    // (luminance × solid angle) that the cut balances.
+    std::vector<double> rowOmega(static_cast<std::size_t>(h)), rowSin(static_cast<std::size_t>(h));
+    for (int y = 0; y < h; ++y) {
+        rowOmega[y] = dPhi * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
+        rowSin[y] = std::sin(kPi * (y + 0.5) / h);
+    }
+    std::vector<double> energy(static_cast<std::size_t>(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            energy[static_cast<std::size_t>(y) * w + x] =
+                luminance709(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)) * rowOmega[y];
+    struct Region {
+        int x0, y0, x1, y1;
+        double e;
+        int order;
+    };
+    auto regionEnergy = [&](int x0, int y0, int x1, int y1) {
+        double e = 0.0;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) e += energy[static_cast<std::size_t>(y) * w + x];
+        return e;
+    };
+    // Highest energy first; ties (a black or constant map) by creation order, so the result
+    // never depends on the heap's internals.
+    auto cmp = [](const Region& a, const Region& b) { return a.e != b.e ? a.e < b.e : a.order > b.order; };
+    std::priority_queue<Region, std::vector<Region>, decltype(cmp)> open(cmp);
+    std::vector<Region> done;
+    int order = 0;
+    open.push({0, 0, w, h, regionEnergy(0, 0, w, h), order++});
+    while (!open.empty() && static_cast<int>(open.size() + done.size()) < count) {
+        const Region r = open.top();
+        open.pop();
+        const int rw = r.x1 - r.x0, rh = r.y1 - r.y0;
+        if (rw == 1 && rh == 1) {
+            done.push_back(r);
+            continue;
+        }
+        const double midSin = rowSin[static_cast<std::size_t>((r.y0 + r.y1) / 2)];
+        const bool alongX = rh == 1 || (rw > 1 && rw * dPhi * midSin >= rh * (kPi / h));
+        // Cumulative energy along the split axis; cut where it first reaches half (at least
+        // one texel on each side).
+        const int n = alongX ? rw : rh;
+        std::vector<double> line(static_cast<std::size_t>(n), 0.0);
+        for (int y = r.y0; y < r.y1; ++y)
+            for (int x = r.x0; x < r.x1; ++x)
+                line[static_cast<std::size_t>(alongX ? x - r.x0 : y - r.y0)] +=
+                    energy[static_cast<std::size_t>(y) * w + x];
+        double total = 0.0;
+        for (double v : line) total += v;
+        int cut = n / 2;
+        if (total > 0.0) {
+            double acc = 0.0;
+            cut = 1;
+            for (int i = 0; i < n - 1; ++i) {
+                acc += line[static_cast<std::size_t>(i)];
+                cut = i + 1;
+                if (acc >= 0.5 * total) break;
+            }
+        }
+        cut = std::clamp(cut, 1, n - 1);
+        Region a = r, b = r;
+        if (alongX) a.x1 = b.x0 = r.x0 + cut;
+        else a.y1 = b.y0 = r.y0 + cut;
+        a.e = regionEnergy(a.x0, a.y0, a.x1, a.y1);
+        b.e = r.e - a.e;
+        a.order = order++;
+        b.order = order++;
+        open.push(a);
+        open.push(b);
+    }
+    while (!open.empty()) {
+        done.push_back(open.top());
+        open.pop();
+    }
+    std::sort(done.begin(), done.end(), [](const Region& a, const Region& b) { return a.order < b.order; });
+    std::vector<DirectionalLight> lights;
+    lights.reserve(done.size());
+    for (const Region& r : done) {
+        glm::dvec3 sum(0.0), centroid(0.0), plain(0.0);
+        for (int y = r.y0; y < r.y1; ++y)
+            for (int x = r.x0; x < r.x1; ++x) {
+                const glm::dvec3 d = envUvToDirection({(x + 0.5) / w, (y + 0.5) / h});
+                const double om = rowOmega[static_cast<std::size_t>(y)];
+                sum += glm::dvec3(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)) * om;
+                centroid += d * energy[static_cast<std::size_t>(y) * w + x];
+                plain += d * om;
+            }
+        // The energy centroid; a black region takes its geometric centre.
+        const glm::dvec3 c = glm::length(centroid) > 1e-300 ? centroid : plain;
+        const glm::dvec3 dir = glm::length(c) > 1e-300 ? glm::normalize(c) : glm::dvec3(0, 1, 0);
+        lights.push_back({envToWorld(dir, rotationRad), sum * intensity});
+    }
+    return lights;
+}
+
+double fresnelDielectric(double cosI, double eta) {
+    cosI = std::clamp(cosI, 0.0, 1.0);
+    const double sinT2 = (1.0 - cosI * cosI) / (eta * eta);
+    if (sinT2 >= 1.0) return 1.0;
+    const double cosT = std::sqrt(1.0 - sinT2);
+    const double rs = (cosI - eta * cosT) / (cosI + eta * cosT);
+    const double rp = (eta * cosI - cosT) / (eta * cosI + cosT);
+    return 0.5 * (rs * rs + rp * rp);
+}
+
+double coatEnvironmentLevel(const EnvironmentMap& env, double roughness) {
+    if (!(roughness > 0.0)) return 0.0;
+    const double texelAngle = 2.0 * kPi / env.width();
+    const double l = std::log2(std::max(2.0 * roughness / texelAngle, 1.0));
+    return std::min(l, static_cast<double>(env.levelCount() - 1));
+}
+
+}  // namespace anicoat
