@@ -3,13 +3,14 @@
 // layers change from pixel to pixel (as the coating lookup's do), to show what that costs.
 #version 330 core
 
+#include "coating_uniforms.glsl"  // generated from coating_uniforms.h
+
 in vec3 vPosition;
 in vec3 vNormal;
 in vec3 vTangent;
 in vec2 vUv;
 
 uniform sampler2DArray uAtlas;
-uniform float uTileScale;
 uniform int uLayers;
 uniform int uPerPixelLayers;  // 1: the layer also varies from pixel to pixel, as a lookup's do
 

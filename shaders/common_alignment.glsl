@@ -4,21 +4,11 @@
 
 // Included after common_shading.glsl (it calls shadingFrame).
 
+// Its values are members of the CoatingUniforms block (coating_uniforms.h), which the including
+// shader declares first (#include "coating_uniforms.glsl").
 // Set by CoatingRenderer from ShadingSettings::field. uFieldKind < 0: no field (the legacy
 // uv tangent / world axis with uAlignment, bit for bit as before).
-uniform int uFieldKind;         // alignment_field.h FieldKind order: 0 uniform … 9 direction map
-uniform vec2 uFieldRotation;    // cos, sin of alignmentDeg + rotationDeg (+ angleDeg for uniform)
-uniform vec3 uFieldCentre;      // scene units
-uniform vec3 uFieldDirection;   // unit: the world axis, the body axis or the stripes' direction
-uniform vec3 uFieldAcross;      // unit: the stripes alternate along it
-uniform vec4 uFieldParams;      // angle (rad), angle2 (rad), mm per scene unit, 1 / period (1/mm)
-uniform vec2 uFieldParams2;     // stripes: transition half-width (periods); swirl: twist (rad/mm)
-uniform int uFieldPathCount;
-uniform vec3 uFieldPath[16];    // alignment_field.h kMaxSwipePoints
-uniform float uFieldSigma2;     // swipe: (width in scene units)²
 uniform sampler2D uFieldMap;    // RG32F (cos, sin), GL_LINEAR, GL_REPEAT
-uniform vec4 uFieldMapTransform;  // origin (mm), 1 / size (mm)
-uniform float uFieldUvScale;    // mesh uv to scene units
 
 float fieldStripeBlend(float f, float h) {
     return smoothstep(1.0 - h, 1.0 + h, f) - smoothstep(2.0 - h, 2.0 + h, f) + 1.0 - smoothstep(-h, h, f);

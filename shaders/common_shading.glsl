@@ -1,7 +1,8 @@
-// The shading model of core/include/anicoat/core/shading/shading.h, function for function (same names,
-// same argument order). Rusinkiewicz 1998 half/difference angles, MERL frame: n = z, t = x.
+// The shading frame of core/include/anicoat/core/shading/shading.h (same name, same argument
+// order) and the half/difference lookup (common_halfdiff.glsl, the twin of halfdiff_lookup.h).
+// MERL frame: n = z, t = x.
 
-const float kPi = 3.14159265358979;
+#include "common_halfdiff.glsl"
 
 // shadingFrame: tangent orthogonalized against n, optionally replaced by a world direction
 // projected onto the tangent plane, then rotated by the alignment (cos, sin) about n.
@@ -20,33 +21,4 @@ mat3 shadingFrame(vec3 normal, vec3 uvTangent, int axisMode, vec3 axisDirection,
     vec3 b = cross(n, t);
     // Rotated by the alignment about n: n × (c t + s b) = c b − s t.
     return mat3(alignment.x * t + alignment.y * b, alignment.x * b - alignment.y * t, n);
-}
-
-// lookupAngles: x = θh, y = φh in [0, 2π), z = θd (angle between ωi and h).
-vec3 lookupAngles(vec3 wi, vec3 wo) {
-    vec3 h = wi + wo;
-    float len2 = dot(h, h);
-    h = len2 > 1e-24 ? h * inversesqrt(len2) : vec3(0, 0, 1);
-    float theta_h = acos(clamp(h.z, -1.0, 1.0));
-    float phi_h = atan(h.y, h.x);
-    if (phi_h < 0.0) phi_h += 2.0 * kPi;
-    float theta_d = acos(clamp(dot(wi, h), -1.0, 1.0));
-    return vec3(theta_h, phi_h, theta_d);
-}
-
-// One clamped axis of lookupCorners: (i0, i1, fraction).
-vec3 clampedSegment(float x, float x0, float dx, int n) {
-    float p = n > 1 ? (x - x0) / dx : 0.0;
-    p = clamp(p, 0.0, float(n - 1));
-    float i0 = min(floor(p), float(n - 1));
-    return vec3(i0, min(i0 + 1.0, float(n - 1)), p - i0);
-}
-
-// The wrapped φh axis of lookupCorners: (i0, i1, fraction).
-vec3 wrappedSegment(float phi, float phi0, float dphi, int n) {
-    float p = mod((phi - phi0) / dphi, float(n));
-    float i0 = floor(p);
-    if (i0 >= float(n)) i0 = 0.0;
-    float f = clamp(p - i0, 0.0, 1.0);
-    return vec3(i0, mod(i0 + 1.0, float(n)), f);
 }

@@ -1,8 +1,8 @@
 // Tile sampling with the coating's footprint statistics (the ANICOAT_FOOTPRINT variants): core/include/anicoat/core/shading/tile_sampling.h
 // and core/src/shading/tile_sampling.cpp, function for function (same hash, same gain table).
 
-uniform float uReliableLod;          // FootprintModel::reliableLod: the highest lod sampled
-uniform float uFootprintGain[64];    // FootprintModel::gain at lod k / 4
+// Its values are members of the CoatingUniforms block (coating_uniforms.h), which the including
+// shader declares first (#include "coating_uniforms.glsl").
 uniform sampler3D uMeanTable;        // scale × image mean per cell, texel (iφh, iθd, iθh)
 
 // pcg2d (Jarzynski & Olano 2020, JCGT 9(3)).

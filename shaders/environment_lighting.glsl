@@ -4,12 +4,11 @@
 // The light list (coating_renderer.cpp uploadLights): texel (k, 0) = position (w = 1: a point
 // light) or direction towards the light (w = 0); texel (k, 1) = intensity (point) or
 // irradiance (directional), RGB.
+// Its values are members of the CoatingUniforms block (coating_uniforms.h), which the including
+// shader declares first (#include "coating_uniforms.glsl").
 uniform sampler2D uLights;
-uniform int uLightCount;
 
 uniform sampler2D uEnvironment;  // equirectangular radiance, prefiltered mips (RGBA32F)
-uniform vec2 uEnvRotation;       // cos, sin of the rotation about +y
-uniform float uEnvIntensity;
 
 const float kInvTwoPi = 0.159154943091895;
 const float kInvPi = 0.318309886183791;

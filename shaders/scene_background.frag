@@ -3,23 +3,12 @@
 // backgroundRadiance in core/src/shading/cpu_render.cpp.
 #version 330 core
 
+#include "coating_uniforms.glsl"  // generated from coating_uniforms.h
+
 #include "environment_lighting.glsl"
 
 in vec2 vUv;
 
-uniform vec3 uEye;
-uniform vec3 uForward;      // unit
-uniform vec3 uRightTan;     // right × tan(fov_x / 2)
-uniform vec3 uUpTan;        // up × tan(fov_y / 2)
-uniform int uBackgroundMode;  // 0 colour, 1 environment, 2 blurred
-uniform float uBlurLevel;
-uniform vec3 uBackground;
-uniform int uGround;
-uniform float uGroundAlbedo;
-uniform float uGroundHeight;
-uniform vec3 uGroundCentre;
-uniform vec3 uGroundHalfExtent;
-uniform float uGroundFade;
 
 out vec4 fragColor;
 

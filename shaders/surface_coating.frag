@@ -6,6 +6,8 @@
 // unwrapped tile coordinate so that wrapping never breaks them.
 #version 330 core
 
+#include "coating_uniforms.glsl"  // generated from coating_uniforms.h
+
 #include "common_shading.glsl"
 #include "environment_lighting.glsl"
 #include "common_alignment.glsl"
@@ -20,29 +22,9 @@ uniform sampler2DArray uAtlas;
 uniform sampler2DArray uAtlasOdd;  // ANICOAT_TWO_ARRAYS: the odd images (uAtlas the even ones)
 uniform sampler2D uTable;   // RGBA32F per cell and its φh neighbour: (image, scale) of (iθh, iθd, iφh) and of
                             // (iθh, iθd, (iφh + 1) mod nφh); texel (iφh, iθh·nθd + iθd)
-uniform vec3 uAtlasCells;   // tiles per layer, cells per row, 1 / tiles per layer
-uniform vec2 uCellSize;     // cell size, normalized to the layer
-uniform vec2 uPadOrigin;    // the tile's start inside its cell, normalized to the layer
 
-uniform vec3 uAxisStart;    // θh0, θd0, φh0
-uniform vec3 uAxisStep;
-uniform ivec3 uAxisCount;
 
-uniform vec2 uLayerSize;
-uniform vec2 uTileSizePx;
-uniform float uMaxLod;      // the last image level; the level after it holds the tile means
-uniform float uMeanSpan;
 
-uniform float uTileScale;   // tiles per scene unit of uv
-uniform vec3 uEye;
-uniform vec3 uLightPos;        // the point light, also light 0 of uLights when its intensity is > 0
-uniform float uLightIntensity;
-uniform int uCoat;             // 1: clear coat on (ShadingSettings::coat)
-uniform float uCoatIor;
-uniform float uCoatLevel;      // the prefiltered environment level (coatEnvironmentLevel)
-uniform vec2 uAlignment;    // cos, sin of the alignment angle
-uniform int uAxisMode;      // 0 uv tangent, 1 world direction
-uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
@@ -79,18 +61,18 @@ vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
 // interpolated over the eight grid cells around its (θh, θd, φh), 1/sr. `at` is the (offset)
 // tile coordinate, `lod` the footprint's level before the reliable-level cap.
 vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float lod) {
-    vec3 a = lookupAngles(wiL, woL);
+    vec3 a = halfDiffAngles(wiL, woL);
     vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
     vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
     vec3 sp = wrappedSegment(a.y, uAxisStart.z, uAxisStep.z, uAxisCount.z);
     vec3 brdf = vec3(0.0);
     for (int k = 0; k < 4; ++k) {
         int bh = k >> 1, bd = k & 1;
-        float w = (bh == 1 ? sh.z : 1.0 - sh.z) * (bd == 1 ? sd.z : 1.0 - sd.z);
-        int ih = int(bh == 1 ? sh.y : sh.x);
-        int id = int(bd == 1 ? sd.y : sd.x);
+        float w = segmentWeight(sh, bh) * segmentWeight(sd, bd);
+        int ih = segmentIndex(sh, bh);
+        int id = segmentIndex(sd, bd);
         vec4 pair = texelFetch(uTable, ivec2(int(sp.x), ih * uAxisCount.y + id), 0);
-        float w0 = w * (1.0 - sp.z) * pair.y, w1 = w * sp.z * pair.w;
+        float w0 = w * segmentWeight(sp, 0) * pair.y, w1 = w * segmentWeight(sp, 1) * pair.w;
 #ifdef ANICOAT_TWO_ARRAYS
         // The two φh neighbours are one even and one odd image (shading.h atlasArrays): each
         // array is read once per corner, image k at layer k / 2.

@@ -4,6 +4,8 @@
 // core/src/shading/simple_material.cpp simpleMaterialBrdf (same terms, same order).
 #version 330 core
 
+#include "coating_uniforms.glsl"  // generated from coating_uniforms.h
+
 #include "environment_lighting.glsl"
 
 in vec3 vPosition;
@@ -11,7 +13,6 @@ in vec3 vNormal;
 in vec3 vTangent;
 in vec2 vUv;
 
-uniform vec3 uEye;
 uniform vec3 uBaseColor;
 uniform float uMetallic;
 uniform float uRoughness;

@@ -1,5 +1,6 @@
 anicoat_test(anicoat_app_tests
   test_renderer.cpp
+  test_glsl_twin.cpp
   test_environment_render.cpp
   test_cli_environment.cpp
   test_alignment_render.cpp
@@ -12,7 +13,9 @@ anicoat_test(anicoat_app_tests
   ${PROJECT_SOURCE_DIR}/app/tools/anicoat/report_html.cpp
   LIBS anicoat_render anicoat_headless anicoat_core
 )
-target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/tools/anicoat)
+# app/render/src: the GLSL twin test drives GL through the renderer's entry-point table (gl_api.h).
+target_include_directories(anicoat_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/tools/anicoat
+  ${PROJECT_SOURCE_DIR}/app/render/src)
 add_dependencies(anicoat_app_tests anicoat)
 
 # The alignment panel's picking is tested here; its file includes ImGui.

@@ -88,7 +88,7 @@ TEST_CASE("Shaders come from the first directory that has them, else the embedde
     test::TempDir dir("shaders");
     const ShaderLibrary lib({dir.path()});
     CHECK(lib.load("surface_coating.frag").origin == "embedded");
-    CHECK(lib.load("surface_coating.frag").text.find("lookupAngles") != std::string::npos);  // include expanded
+    CHECK(lib.load("surface_coating.frag").text.find("halfDiffAngles") != std::string::npos);  // include expanded
     std::ofstream(dir / "bench_floor.frag") << "// local copy\n";
     CHECK(lib.load("bench_floor.frag").origin == (dir / "bench_floor.frag").string());
     CHECK_THROWS_AS(lib.load("missing.frag"), Error);

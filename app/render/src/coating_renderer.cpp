@@ -11,6 +11,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "anicoat/app/coating_uniforms.h"
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
@@ -43,6 +44,32 @@ struct Program {
     std::map<std::string, GLint> uniforms;
 };
 
+static_assert(kMaxFieldPathPoints == kMaxSwipePoints, "coating_uniforms.h uFieldPath holds the swipe path");
+static_assert(kFootprintGainEntries == FootprintModel::kSteps, "coating_uniforms.h uFootprintGain holds the gain table");
+
+// Conversions into the block's std140 types (float, as glUniform*f took them).
+std140::Vec2 vec2(double x, double y) { return {static_cast<float>(x), static_cast<float>(y)}; }
+std140::Vec3 vec3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+std140::Vec3 vec3(const glm::dvec3& v) { return vec3(glm::vec3(v)); }
+std140::Mat4 mat4(const glm::mat4& m) {
+    std140::Mat4 out;
+    const float* p = glm::value_ptr(m);
+    std::copy(p, p + 16, out.m);
+    return out;
+}
+
+// The texture unit of every sampler the programs declare, set once when a program is linked.
+struct SamplerUnit {
+    const char* name;
+    int unit;
+};
+constexpr SamplerUnit kSamplerUnits[] = {
+    {"uAtlas", 0},   {"uTable", 1},  {"uAtlasOdd", 2}, {"uEnvironment", 3}, {"uLights", 4},
+    {"uFieldMap", 5},  // its own unit: a sampler2D left on unit 0 would clash with the atlas array there
+    {"uMeanTable", 6},  // tile_sampling.h: the mean table (common_tiling.glsl)
+    {"uImage", 0},   {"uOther", 1},  // present_display.frag
+};
+
 }  // namespace
 
 struct CoatingRenderer::Impl {
@@ -64,6 +91,7 @@ struct CoatingRenderer::Impl {
     Program floor;
     Program background;  // present_display.vert + scene_background.frag
     GLuint lightsTexture = 0, environmentTexture = 0;
+    GLuint uniformBuffer = 0;  // CoatingUniforms (coating_uniforms.h), binding kCoatingUniformsBinding
     const EnvironmentMap* uploadedEnvironment = nullptr;
     std::shared_ptr<const EnvironmentMap> environmentKeep;
     bool lightsDirty = true;
@@ -138,7 +166,11 @@ struct CoatingRenderer::Impl {
         return s;
     }
 
-    Program link(const std::string& vert, const std::string& frag, const std::vector<std::string>& fragDefines = {}) {
+    // `named`: the uniforms outside the CoatingUniforms block this program may have (set by name
+    // per draw); any other non-sampler uniform is an error, so a uniform cannot be declared in
+    // GLSL and silently never set.
+    Program link(const std::string& vert, const std::string& frag, const std::vector<std::string>& fragDefines = {},
+                 const std::vector<std::string>& named = {}) {
         const GLuint vs = compile(GL_VERTEX_SHADER, vert);
         GLuint fs = 0;
         try {
@@ -161,7 +193,56 @@ struct CoatingRenderer::Impl {
             gl.DeleteProgram(p);
             throw Error("shaders " + vert + " + " + frag + " do not link: " + log);
         }
+        try {
+            bindBlockAndSamplers(p, vert + " + " + frag, named);
+        } catch (...) {
+            gl.DeleteProgram(p);
+            throw;
+        }
         return {p, {}};
+    }
+
+    // The program's CoatingUniforms block to its binding point (its size must be the struct's),
+    // its samplers to their units (kSamplerUnits), and the check that every other uniform is
+    // one the renderer sets by name.
+    void bindBlockAndSamplers(GLuint p, const std::string& what, const std::vector<std::string>& named) {
+        const GLuint block = gl.GetUniformBlockIndex(p, kCoatingUniformsBlock);
+        if (block != GL_INVALID_INDEX) {
+            GLint size = 0;
+            gl.GetActiveUniformBlockiv(p, block, GL_UNIFORM_BLOCK_DATA_SIZE, &size);
+            if (size != static_cast<GLint>(sizeof(CoatingUniforms)))
+                throw Error("shaders " + what + ": the CoatingUniforms block is " + std::to_string(size) +
+                            " bytes, the C++ struct " + std::to_string(sizeof(CoatingUniforms)));
+            gl.UniformBlockBinding(p, block, kCoatingUniformsBinding);
+        }
+        GLint count = 0;
+        gl.GetProgramiv(p, GL_ACTIVE_UNIFORMS, &count);
+        gl.UseProgram(p);
+        for (GLuint i = 0; i < static_cast<GLuint>(count); ++i) {
+            char name[256] = {0};
+            GLint arraySize = 0, blockIndex = -1;
+            GLenum type = 0;
+            gl.GetActiveUniform(p, i, sizeof name, nullptr, &arraySize, &type, name);
+            gl.GetActiveUniformsiv(p, 1, &i, GL_UNIFORM_BLOCK_INDEX, &blockIndex);
+            if (blockIndex >= 0) continue;
+            const bool sampler = type == GL_SAMPLER_2D || type == GL_SAMPLER_3D || type == GL_SAMPLER_2D_ARRAY;
+            if (sampler) {
+                const SamplerUnit* s = nullptr;
+                for (const SamplerUnit& u : kSamplerUnits)
+                    if (std::string(name) == u.name) s = &u;
+                if (!s) {
+                    gl.UseProgram(0);
+                    throw Error("shaders " + what + ": sampler " + name + " has no texture unit (kSamplerUnits)");
+                }
+                gl.Uniform1i(gl.GetUniformLocation(p, name), s->unit);
+            } else if (std::find(named.begin(), named.end(), std::string(name)) == named.end()) {
+                gl.UseProgram(0);
+                throw Error("shaders " + what + ": uniform " + name +
+                            " is outside the CoatingUniforms block (coating_uniforms.h; docs/renderer.md, how to add a "
+                            "uniform)");
+            }
+        }
+        gl.UseProgram(0);
     }
 
     // The coating program variant for an atlas layout (index into `coating`).
@@ -183,9 +264,10 @@ struct CoatingRenderer::Impl {
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
-            f = link("surface_coating.vert", "bench_floor.frag");
-            sm = link("surface_coating.vert", "surface_simple.frag");
-            pr = link("present_display.vert", "present_display.frag");
+            f = link("surface_coating.vert", "bench_floor.frag", {}, {"uLayers", "uPerPixelLayers"});
+            sm = link("surface_coating.vert", "surface_simple.frag", {}, {"uBaseColor", "uMetallic", "uRoughness"});
+            pr = link("present_display.vert", "present_display.frag", {},
+                      {"uDifference", "uDifferenceScale", "uExposure", "uSrgb", "uToneCurve"});
             bg = link("present_display.vert", "scene_background.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
@@ -272,44 +354,50 @@ struct CoatingRenderer::Impl {
         checkGl("uploading the environment");
     }
 
-    void setLightingUniforms(Program& p) {
-        gl.Uniform1i(uniform(p, "uLights"), 4);
-        gl.Uniform1i(uniform(p, "uLightCount"), lightCount);
-        gl.Uniform1i(uniform(p, "uEnvironment"), 3);
+    // The scene part of the block: camera, light list and environment (environment_lighting.glsl,
+    // shared by every scene program), background and ground (scene_background.frag).
+    void fillSceneUniforms(CoatingUniforms& u, int w, int h, const glm::mat4& vp) const {
+        u.uViewProjection = mat4(vp);
+        u.uEye = vec3(glm::vec3(settings.camera.eye));
+        u.uLightCount = lightCount;
         const double r = degToRad(settings.environmentRotationDeg);
-        gl.Uniform2f(uniform(p, "uEnvRotation"), static_cast<float>(std::cos(r)), static_cast<float>(std::sin(r)));
-        gl.Uniform1f(uniform(p, "uEnvIntensity"), static_cast<float>(settings.environmentIntensity));
-    }
-
-    // The background and ground under the object (scene_background.frag), no depth written.
-    void drawBackground(int w, int h) {
-        Program& p = background;
-        gl.Disable(GL_DEPTH_TEST);
-        gl.DepthMask(GL_FALSE);
-        gl.UseProgram(p.id);
-        setLightingUniforms(p);
+        u.uEnvRotation = vec2(std::cos(r), std::sin(r));
+        u.uEnvIntensity = static_cast<float>(settings.environmentIntensity);
         const Camera& c = settings.camera;
         const glm::dvec3 fwd = glm::normalize(c.target - c.eye);
         const glm::dvec3 right = glm::normalize(glm::cross(fwd, c.up));
         const glm::dvec3 up = glm::cross(right, fwd);
         const double ty = std::tan(degToRad(c.fovYDeg) * 0.5), tx = ty * w / h;
-        auto set3 = [&](const char* n, const glm::dvec3& v) {
-            gl.Uniform3f(uniform(p, n), static_cast<float>(v.x), static_cast<float>(v.y), static_cast<float>(v.z));
-        };
-        set3("uEye", c.eye);
-        set3("uForward", fwd);
-        set3("uRightTan", right * tx);
-        set3("uUpTan", up * ty);
-        gl.Uniform1i(uniform(p, "uBackgroundMode"), static_cast<int>(settings.backgroundMode));
-        gl.Uniform1f(uniform(p, "uBlurLevel"), static_cast<float>(kBlurredBackgroundLevel));
-        set3("uBackground", settings.background);
+        u.uForward = vec3(fwd);
+        u.uRightTan = vec3(right * tx);
+        u.uUpTan = vec3(up * ty);
+        u.uBackgroundMode = static_cast<int>(settings.backgroundMode);
+        u.uBlurLevel = static_cast<float>(kBlurredBackgroundLevel);
+        u.uBackground = vec3(settings.background);
         const GroundPlane& g = settings.ground;
-        gl.Uniform1i(uniform(p, "uGround"), g.enabled ? 1 : 0);
-        gl.Uniform1f(uniform(p, "uGroundAlbedo"), static_cast<float>(g.albedo));
-        gl.Uniform1f(uniform(p, "uGroundHeight"), static_cast<float>(g.height));
-        set3("uGroundCentre", g.centre);
-        set3("uGroundHalfExtent", g.halfExtent);
-        gl.Uniform1f(uniform(p, "uGroundFade"), static_cast<float>(g.fadeRadius));
+        u.uGround = g.enabled ? 1 : 0;
+        u.uGroundAlbedo = static_cast<float>(g.albedo);
+        u.uGroundHeight = static_cast<float>(g.height);
+        u.uGroundCentre = vec3(g.centre);
+        u.uGroundHalfExtent = vec3(g.halfExtent);
+        u.uGroundFade = static_cast<float>(g.fadeRadius);
+    }
+
+    // The block to its buffer and binding point: one upload per draw, read by every program.
+    void uploadUniforms(const CoatingUniforms& u) {
+        if (!uniformBuffer) gl.GenBuffers(1, &uniformBuffer);
+        gl.BindBuffer(GL_UNIFORM_BUFFER, uniformBuffer);
+        gl.BufferData(GL_UNIFORM_BUFFER, sizeof u, &u, GL_DYNAMIC_DRAW);
+        gl.BindBuffer(GL_UNIFORM_BUFFER, 0);
+        gl.BindBufferBase(GL_UNIFORM_BUFFER, kCoatingUniformsBinding, uniformBuffer);
+    }
+
+    // The background and ground under the object (scene_background.frag), no depth written.
+    void drawBackground() {
+        Program& p = background;
+        gl.Disable(GL_DEPTH_TEST);
+        gl.DepthMask(GL_FALSE);
+        gl.UseProgram(p.id);
         gl.BindVertexArray(presentVao);
         gl.DrawArrays(GL_TRIANGLES, 0, 3);
         gl.BindVertexArray(0);
@@ -499,8 +587,20 @@ struct CoatingRenderer::Impl {
             gl.ActiveTexture(GL_TEXTURE4);
             gl.BindTexture(GL_TEXTURE_2D, lightsTexture);
             gl.ActiveTexture(GL_TEXTURE0);
-            if (settings.backgroundMode != BackgroundMode::Colour || settings.ground.enabled) drawBackground(w, h);
         }
+        const glm::mat4 vp = viewProjection(w, h);
+        const double tileScale = settings.metresPerUnit * uvScale / (tileSizeMm * 1e-3);
+        const AtlasLayout& l = atlas.layout;
+        CoatingUniforms u;
+        if (useFloor) {
+            u.uViewProjection = mat4(vp);
+            u.uTileScale = static_cast<float>(tileScale * l.tileW / l.layerW);
+        } else {
+            fillSceneUniforms(u, w, h, vp);
+            fillCoatingUniforms(u, atlas, tileScale);
+        }
+        uploadUniforms(u);
+        if (!useFloor && (settings.backgroundMode != BackgroundMode::Colour || settings.ground.enabled)) drawBackground();
         gl.UseProgram(p.id);
         gl.ActiveTexture(GL_TEXTURE0);
         gl.BindTexture(GL_TEXTURE_2D_ARRAY, atlas.atlas[0]);
@@ -512,56 +612,13 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_3D, table.meanTexture);
         gl.ActiveTexture(GL_TEXTURE0);
 
-        const glm::mat4 vp = viewProjection(w, h);
-        gl.UniformMatrix4fv(uniform(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-        gl.Uniform1i(uniform(p, "uAtlas"), 0);
-        const double tileScale = settings.metresPerUnit * uvScale / (tileSizeMm * 1e-3);
-        const AtlasLayout& l = atlas.layout;
         if (useFloor) {
-            gl.Uniform1f(uniform(p, "uTileScale"), static_cast<float>(tileScale * l.tileW / l.layerW));
             gl.Uniform1i(uniform(p, "uLayers"), l.layers);
             gl.Uniform1i(uniform(p, "uPerPixelLayers"), floorPerPixelLayers ? 1 : 0);
         } else {
-            gl.Uniform1i(uniform(p, "uTable"), 1);
-            gl.Uniform1i(uniform(p, "uAtlasOdd"), 2);
-            gl.Uniform3f(uniform(p, "uAxisStart"), static_cast<float>(axes.theta_h0), static_cast<float>(axes.theta_d0),
-                         static_cast<float>(axes.phi_h0));
-            gl.Uniform3f(uniform(p, "uAxisStep"), static_cast<float>(axes.dTheta_h), static_cast<float>(axes.dTheta_d),
-                         static_cast<float>(axes.dPhi_h));
-            gl.Uniform3i(uniform(p, "uAxisCount"), axes.nTheta_h, axes.nTheta_d, axes.nPhi_h);
-            gl.Uniform2f(uniform(p, "uLayerSize"), static_cast<float>(l.layerW), static_cast<float>(l.layerH));
-            gl.Uniform3f(uniform(p, "uAtlasCells"), static_cast<float>(l.tilesPerLayer()), static_cast<float>(l.cols),
-                         1.0f / static_cast<float>(l.tilesPerLayer()));
-            gl.Uniform2f(uniform(p, "uCellSize"), static_cast<float>(l.cellW) / l.layerW,
-                         static_cast<float>(l.cellH) / l.layerH);
-            gl.Uniform2f(uniform(p, "uPadOrigin"), static_cast<float>(l.pad) / l.layerW,
-                         static_cast<float>(l.pad) / l.layerH);
-            gl.Uniform2f(uniform(p, "uTileSizePx"), static_cast<float>(l.tileW), static_cast<float>(l.tileH));
-            gl.Uniform1f(uniform(p, "uMaxLod"), static_cast<float>(kAtlasMaxLod));
-            gl.Uniform1f(uniform(p, "uMeanSpan"), static_cast<float>(atlasFadeSpan(l.tileW, l.tileH)));
-            gl.Uniform1f(uniform(p, "uTileScale"), static_cast<float>(tileScale));
-            const glm::vec3 eye(settings.camera.eye), light(settings.light.position);
-            gl.Uniform3f(uniform(p, "uEye"), eye.x, eye.y, eye.z);
-            gl.Uniform3f(uniform(p, "uLightPos"), light.x, light.y, light.z);
-            gl.Uniform1f(uniform(p, "uLightIntensity"), static_cast<float>(settings.light.intensity));
-            const double a = degToRad(settings.alignmentDeg);
-            gl.Uniform2f(uniform(p, "uAlignment"), static_cast<float>(std::cos(a)), static_cast<float>(std::sin(a)));
-            gl.Uniform1i(uniform(p, "uAxisMode"), settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0);
-            const glm::vec3 ad(glm::normalize(settings.axisDirection));
-            gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
-            setLightingUniforms(p);
-            const bool coat = settings.coat.enabled && settings.environment;
-            gl.Uniform1i(uniform(p, "uCoat"), coat ? 1 : 0);
-            gl.Uniform1f(uniform(p, "uCoatIor"), static_cast<float>(settings.coat.ior));
-            gl.Uniform1f(uniform(p, "uCoatLevel"),
-                         coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
-                              : 0.0f);
-            setFieldUniforms(p);
-            // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
-            gl.Uniform1i(uniform(p, "uMeanTable"), 6);
-            gl.Uniform1f(uniform(p, "uReliableLod"), static_cast<float>(atlas.footprint.reliableLod));
-            gl.Uniform1fv(uniform(p, "uFootprintGain"), static_cast<GLsizei>(atlas.footprint.gain.size()),
-                          atlas.footprint.gain.data());
+            gl.ActiveTexture(GL_TEXTURE5);
+            gl.BindTexture(GL_TEXTURE_2D, fieldMap);
+            gl.ActiveTexture(GL_TEXTURE0);
         }
         gl.BindVertexArray(vao);
         // The coating parts with the coating program (the floor benchmark draws everything).
@@ -569,49 +626,69 @@ struct CoatingRenderer::Impl {
             if (useFloor || part.material == MeshPart::kCoatingMaterial)
                 gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(part.indexCount), GL_UNSIGNED_INT,
                                 reinterpret_cast<void*>(std::size_t{part.firstIndex} * sizeof(std::uint32_t)));
-        if (!useFloor) drawSimpleParts(vp);
+        if (!useFloor) drawSimpleParts();
         gl.BindVertexArray(0);
         gl.UseProgram(0);
         checkGl("drawing");
     }
 
+    // The coating part of the block: the lookup axes and the atlas (surface_coating.frag), the
+    // anisotropy axis, the clear coat, the alignment field and the footprint statistics.
+    void fillCoatingUniforms(CoatingUniforms& u, const AtlasTexture& atlas, double tileScale) const {
+        const AtlasLayout& l = atlas.layout;
+        u.uAxisStart = vec3(glm::dvec3(axes.theta_h0, axes.theta_d0, axes.phi_h0));
+        u.uAxisStep = vec3(glm::dvec3(axes.dTheta_h, axes.dTheta_d, axes.dPhi_h));
+        u.uAxisCount = {axes.nTheta_h, axes.nTheta_d, axes.nPhi_h};
+        u.uLayerSize = {static_cast<float>(l.layerW), static_cast<float>(l.layerH)};
+        u.uAtlasCells = {static_cast<float>(l.tilesPerLayer()), static_cast<float>(l.cols),
+                         1.0f / static_cast<float>(l.tilesPerLayer())};
+        u.uCellSize = {static_cast<float>(l.cellW) / l.layerW, static_cast<float>(l.cellH) / l.layerH};
+        u.uPadOrigin = {static_cast<float>(l.pad) / l.layerW, static_cast<float>(l.pad) / l.layerH};
+        u.uTileSizePx = {static_cast<float>(l.tileW), static_cast<float>(l.tileH)};
+        u.uMaxLod = static_cast<float>(kAtlasMaxLod);
+        u.uMeanSpan = static_cast<float>(atlasFadeSpan(l.tileW, l.tileH));
+        u.uTileScale = static_cast<float>(tileScale);
+        const double a = degToRad(settings.alignmentDeg);
+        u.uAlignment = vec2(std::cos(a), std::sin(a));
+        u.uAxisMode = settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0;
+        u.uAxisDirection = vec3(glm::vec3(glm::normalize(settings.axisDirection)));
+        const bool coat = settings.coat.enabled && settings.environment;
+        u.uCoat = coat ? 1 : 0;
+        u.uCoatIor = static_cast<float>(settings.coat.ior);
+        u.uCoatLevel =
+            coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness)) : 0.0f;
+        fillFieldUniforms(u);
+        // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
+        u.uReliableLod = static_cast<float>(atlas.footprint.reliableLod);
+        for (int i = 0; i < kFootprintGainEntries && i < static_cast<int>(atlas.footprint.gain.size()); ++i)
+            u.uFootprintGain[i] = atlas.footprint.gain[static_cast<std::size_t>(i)];
+    }
+
     // shaders/common_alignment.glsl: the same quantities evaluateField uses (alignment_field.h).
-    void setFieldUniforms(Program& p) {
+    void fillFieldUniforms(CoatingUniforms& u) const {
         const AlignmentField* f = settings.field.get();
-        gl.Uniform1i(uniform(p, "uFieldKind"), f ? static_cast<int>(f->kind) : -1);
-        // Always its own unit: a sampler2D left on unit 0 would clash with the atlas array there.
-        gl.Uniform1i(uniform(p, "uFieldMap"), 5);
+        u.uFieldKind = f ? static_cast<int>(f->kind) : -1;
         if (!f) return;
         double rot = settings.alignmentDeg + f->rotationDeg;
         if (f->kind == FieldKind::Uniform) rot += f->angleDeg;
         const double ra = degToRad(rot);
-        gl.Uniform2f(uniform(p, "uFieldRotation"), static_cast<float>(std::cos(ra)), static_cast<float>(std::sin(ra)));
-        const glm::vec3 c(f->centre);
-        gl.Uniform3f(uniform(p, "uFieldCentre"), c.x, c.y, c.z);
-        const glm::vec3 dir(glm::normalize(f->kind == FieldKind::Body ? bodyAxis : f->direction));
-        gl.Uniform3f(uniform(p, "uFieldDirection"), dir.x, dir.y, dir.z);
-        const glm::vec3 ac(glm::normalize(f->across));
-        gl.Uniform3f(uniform(p, "uFieldAcross"), ac.x, ac.y, ac.z);
+        u.uFieldRotation = vec2(std::cos(ra), std::sin(ra));
+        u.uFieldCentre = vec3(glm::vec3(f->centre));
+        u.uFieldDirection = vec3(glm::vec3(glm::normalize(f->kind == FieldKind::Body ? bodyAxis : f->direction)));
+        u.uFieldAcross = vec3(glm::vec3(glm::normalize(f->across)));
         const double mmPerUnit = settings.metresPerUnit * 1e3;
-        gl.Uniform4f(uniform(p, "uFieldParams"), static_cast<float>(degToRad(f->angleDeg)),
-                     static_cast<float>(degToRad(f->angle2Deg)), static_cast<float>(mmPerUnit),
-                     static_cast<float>(1.0 / f->periodMm));
-        gl.Uniform2f(uniform(p, "uFieldParams2"), static_cast<float>(std::min(0.5 * f->transitionMm / f->periodMm, 0.5)),
-                     static_cast<float>(degToRad(f->twistDegPerMm)));
-        std::array<float, 3 * kMaxSwipePoints> path{};
+        u.uFieldParams = {static_cast<float>(degToRad(f->angleDeg)), static_cast<float>(degToRad(f->angle2Deg)),
+                          static_cast<float>(mmPerUnit), static_cast<float>(1.0 / f->periodMm)};
+        u.uFieldParams2 = {static_cast<float>(std::min(0.5 * f->transitionMm / f->periodMm, 0.5)),
+                           static_cast<float>(degToRad(f->twistDegPerMm))};
         const int count = static_cast<int>(std::min<std::size_t>(f->path.size(), kMaxSwipePoints));
-        for (int i = 0; i < count; ++i)
-            for (int k = 0; k < 3; ++k) path[static_cast<std::size_t>(3 * i + k)] = static_cast<float>(f->path[i][k]);
-        gl.Uniform1i(uniform(p, "uFieldPathCount"), count);
-        gl.Uniform3fv(uniform(p, "uFieldPath"), kMaxSwipePoints, path.data());
+        for (int i = 0; i < count; ++i) u.uFieldPath[i] = vec3(f->path[static_cast<std::size_t>(i)]);
+        u.uFieldPathCount = count;
         const double sigma = f->widthMm / mmPerUnit;
-        gl.Uniform1f(uniform(p, "uFieldSigma2"), static_cast<float>(sigma * sigma));
-        gl.Uniform4f(uniform(p, "uFieldMapTransform"), static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
-                     static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y));
-        gl.Uniform1f(uniform(p, "uFieldUvScale"), static_cast<float>(uvScale));
-        gl.ActiveTexture(GL_TEXTURE5);
-        gl.BindTexture(GL_TEXTURE_2D, fieldMap);
-        gl.ActiveTexture(GL_TEXTURE0);
+        u.uFieldSigma2 = static_cast<float>(sigma * sigma);
+        u.uFieldMapTransform = {static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
+                                static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y)};
+        u.uFieldUvScale = static_cast<float>(uvScale);
     }
 
     // Uploads the field's (cos, sin) image as RG32F with bilinear filtering and repeat wrap.
@@ -637,17 +714,13 @@ struct CoatingRenderer::Impl {
     }
 
     // The non-coating parts, each with its simple material (surface_simple.frag).
-    void drawSimpleParts(const glm::mat4& vp) {
+    void drawSimpleParts() {
         bool bound = false;
         for (const MeshPart& part : parts) {
             if (part.material == MeshPart::kCoatingMaterial) continue;
             Program& p = simple;
             if (!bound) {
-                gl.UseProgram(p.id);
-                gl.UniformMatrix4fv(uniform(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-                const glm::vec3 eye(settings.camera.eye);
-                gl.Uniform3f(uniform(p, "uEye"), eye.x, eye.y, eye.z);
-                setLightingUniforms(p);
+                gl.UseProgram(p.id);  // its camera and lights are in the block draw() uploaded
                 bound = true;
             }
             const SimpleMaterial& m = materials[static_cast<std::size_t>(part.material)];
@@ -724,6 +797,7 @@ CoatingRenderer::~CoatingRenderer() {
     d.deletePrograms();
     if (d.lightsTexture) d.gl.DeleteTextures(1, &d.lightsTexture);
     if (d.environmentTexture) d.gl.DeleteTextures(1, &d.environmentTexture);
+    if (d.uniformBuffer) d.gl.DeleteBuffers(1, &d.uniformBuffer);
     if (d.vao) d.gl.DeleteVertexArrays(1, &d.vao);
     if (d.vbo) d.gl.DeleteBuffers(1, &d.vbo);
     if (d.ibo) d.gl.DeleteBuffers(1, &d.ibo);
@@ -887,8 +961,6 @@ bool CoatingRenderer::present(unsigned framebuffer, int x, int y, int width, int
         d.gl.ActiveTexture(GL_TEXTURE1);
         d.gl.BindTexture(GL_TEXTURE_2D, d.targets[static_cast<std::size_t>(diff ? o.differenceFrom : o.slot)].color);
         d.gl.ActiveTexture(GL_TEXTURE0);
-        d.gl.Uniform1i(d.uniform(d.present, "uImage"), 0);
-        d.gl.Uniform1i(d.uniform(d.present, "uOther"), 1);
         d.gl.Uniform1i(d.uniform(d.present, "uDifference"), diff ? 1 : 0);
         d.gl.Uniform1f(d.uniform(d.present, "uDifferenceScale"), static_cast<float>(o.differenceScale));
         d.gl.Uniform1f(d.uniform(d.present, "uExposure"), static_cast<float>(std::exp2(o.exposureEv)));

@@ -77,7 +77,14 @@ namespace anicoat::detail {
     X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                             \
     X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)                     \
     X(PFNGLDRAWELEMENTSPROC, DrawElements)                                           \
-    X(PFNGLDRAWARRAYSPROC, DrawArrays)
+    X(PFNGLDRAWARRAYSPROC, DrawArrays)                                               \
+    X(PFNGLBINDBUFFERBASEPROC, BindBufferBase)                                       \
+    X(PFNGLGETUNIFORMBLOCKINDEXPROC, GetUniformBlockIndex)                           \
+    X(PFNGLUNIFORMBLOCKBINDINGPROC, UniformBlockBinding)                             \
+    X(PFNGLGETACTIVEUNIFORMBLOCKIVPROC, GetActiveUniformBlockiv)                     \
+    X(PFNGLGETACTIVEUNIFORMSIVPROC, GetActiveUniformsiv)                             \
+    X(PFNGLGETACTIVEUNIFORMPROC, GetActiveUniform)                                   \
+    X(PFNGLGETUNIFORMINDICESPROC, GetUniformIndices)
 
 struct GlApi {
 #define ANICOAT_GL_MEMBER(type, name) type name = nullptr;

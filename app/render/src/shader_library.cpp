@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "anicoat/app/coating_uniforms.h"
 #include "anicoat/core/util/error.h"
 
 namespace anicoat {
@@ -33,6 +34,13 @@ ShaderLibrary::ShaderLibrary(std::vector<std::filesystem::path> directories) : m
 ShaderSource ShaderLibrary::loadRaw(const std::string& name) const {
     if (name.find('/') != std::string::npos || name.find("..") != std::string::npos)
         throw Error("shader name '" + name + "' must be a plain file name");
+    // The uniform block is generated from the C++ struct it must match (coating_uniforms.h): only
+    // the copy built with this binary is ever right, so no directory overrides it.
+    if (name == kCoatingUniformsShader) {
+        const char* text = embeddedShader(name);
+        if (!text) throw Error("shader '" + name + "' is not embedded (the build generates it)");
+        return {text, "embedded (generated from coating_uniforms.h)"};
+    }
     for (const auto& dir : m_dirs) {
         const auto path = dir / name;
         std::error_code ec;

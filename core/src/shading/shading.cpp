@@ -9,6 +9,7 @@
 #include <glm/common.hpp>
 
 #include "anicoat/core/shading/alignment_field.h"
+#include "anicoat/core/shading/halfdiff_lookup.h"
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/framework/averaging.h"
@@ -156,13 +157,10 @@ LookupAngles lookupAngles(const glm::dvec3& wiLocal, const glm::dvec3& woLocal) 
     const glm::dvec3 wi = glm::normalize(wiLocal), wo = glm::normalize(woLocal);
     la.cosTheta_i = wi.z;
     la.cosTheta_o = wo.z;
-    glm::dvec3 h = wi + wo;
-    const double len = glm::length(h);
-    h = len > 1e-12 ? h / len : glm::dvec3(0, 0, 1);
-    la.theta_h = std::acos(std::clamp(h.z, -1.0, 1.0));
-    la.phi_h = std::atan2(h.y, h.x);
-    if (la.phi_h < 0.0) la.phi_h += 2.0 * kPi;
-    la.theta_d = std::acos(std::clamp(glm::dot(wi, h), -1.0, 1.0));
+    const glm::dvec3 a = halfDiffAngles(wi, wo);  // halfdiff_lookup.h, the GLSL twin's steps
+    la.theta_h = a.x;
+    la.phi_h = a.y;
+    la.theta_d = a.z;
     return la;
 }
 
@@ -186,39 +184,18 @@ UniformAxes uniformAxes(const AngularGrid& grid) {
     return u;
 }
 
-namespace {
-
-// Clamped linear position along an axis: lower index, upper index, fraction.
-void clampedSegment(double x, double x0, double dx, int n, int& i0, int& i1, double& f) {
-    double p = n > 1 ? (x - x0) / dx : 0.0;
-    p = std::clamp(p, 0.0, static_cast<double>(n - 1));
-    i0 = std::min(static_cast<int>(std::floor(p)), n - 1);
-    i1 = std::min(i0 + 1, n - 1);
-    f = p - i0;
-}
-
-}  // namespace
-
 std::array<Corner, 8> lookupCorners(const UniformAxes& a, double theta_h, double theta_d, double phi_h) {
-    int h0, h1, d0, d1;
-    double fh, fd;
-    clampedSegment(theta_h, a.theta_h0, a.dTheta_h, a.nTheta_h, h0, h1, fh);
-    clampedSegment(theta_d, a.theta_d0, a.dTheta_d, a.nTheta_d, d0, d1, fd);
-    // φh wraps: position in [0, n).
-    double p = (phi_h - a.phi_h0) / a.dPhi_h;
-    p = std::fmod(p, static_cast<double>(a.nPhi_h));
-    if (p < 0.0) p += a.nPhi_h;
-    int p0 = static_cast<int>(std::floor(p));
-    if (p0 >= a.nPhi_h) p0 = 0;
-    const double fp = std::clamp(p - p0, 0.0, 1.0);
-    const int p1 = (p0 + 1) % a.nPhi_h;
+    // halfdiff_lookup.h: the segments the shader's shadeLight uses, in double.
+    const glm::dvec3 sh = clampedSegment(theta_h, a.theta_h0, a.dTheta_h, a.nTheta_h);
+    const glm::dvec3 sd = clampedSegment(theta_d, a.theta_d0, a.dTheta_d, a.nTheta_d);
+    const glm::dvec3 sp = wrappedSegment(phi_h, a.phi_h0, a.dPhi_h, a.nPhi_h);
     std::array<Corner, 8> c{};
     int k = 0;
     for (int ih = 0; ih < 2; ++ih)
         for (int id = 0; id < 2; ++id)
             for (int ip = 0; ip < 2; ++ip) {
-                const double w = (ih ? fh : 1 - fh) * (id ? fd : 1 - fd) * (ip ? fp : 1 - fp);
-                c[k++] = {ih ? h1 : h0, id ? d1 : d0, ip ? p1 : p0, w};
+                const double w = segmentWeight(sh, ih) * segmentWeight(sd, id) * segmentWeight(sp, ip);
+                c[k++] = {segmentIndex(sh, ih), segmentIndex(sd, id), segmentIndex(sp, ip), w};
             }
     return c;
 }

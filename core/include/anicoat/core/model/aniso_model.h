@@ -49,8 +49,9 @@ struct AnisoModelParams {
     bool operator==(const AnisoModelParams&) const = default;
 };
 
-// The eleven fitted parameters, in this order, as one block (what Ceres optimises and what the
-// GLSL twin receives as a uniform array).
+// The eleven fitted parameters, in this order, as one block (what Ceres optimises). The GL
+// renderer has no GLSL version of the model: the parametric mode is a render table computed on
+// the CPU (modeTable).
 enum AnisoParamIndex : std::size_t {
     kA1 = 0, kSigmaTheta1, kMuPhi1, kSigmaPhi1, kA2, kMuTheta2, kSigmaTheta2, kMuPhi2, kSigmaPhi2, kC, kW,
     kAnisoParamCount
