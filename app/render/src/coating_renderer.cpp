@@ -13,6 +13,7 @@
 
 #include "anicoat/app/coating_uniforms.h"
 #include "anicoat/core/shading/alignment_field.h"
+#include "anicoat/core/shading/light.h"
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/shading/tile_sampling.h"
@@ -297,16 +298,15 @@ struct CoatingRenderer::Impl {
         drop(background);
     }
 
-    // The light list as a 2-row RGBA32F texture (environment_lighting.glsl): the point light
-    // first when its intensity is > 0, then the directional lights in their order.
+    // The light list (light.h sceneLights, packLight) as a 2-row RGBA32F texture
+    // (environment_lighting.glsl): where each light is, then what it delivers.
     void uploadLights() {
         std::vector<float> rows[2];
-        auto add = [&](const glm::dvec3& p, float w, const glm::dvec3& e) {
-            rows[0].insert(rows[0].end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z), w});
-            rows[1].insert(rows[1].end(), {static_cast<float>(e.x), static_cast<float>(e.y), static_cast<float>(e.z), 0.0f});
-        };
-        if (settings.light.intensity > 0.0) add(settings.light.position, 1.0f, glm::dvec3(settings.light.intensity));
-        for (const DirectionalLight& l : settings.lights) add(glm::normalize(l.direction), 0.0f, l.irradiance);
+        for (const Light& light : sceneLights(settings)) {
+            const PackedLight l = packLight(light);
+            rows[0].insert(rows[0].end(), {l.where.x, l.where.y, l.where.z, l.where.w});
+            rows[1].insert(rows[1].end(), {l.value.x, l.value.y, l.value.z, 0.0f});
+        }
         lightCount = static_cast<int>(rows[0].size() / 4);
         if (lightCount > limits.maxTextureSize) throw Error("more lights than the texture size allows");
         const int w = std::max(lightCount, 1);

@@ -10,6 +10,7 @@
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/shading/environment.h"
+#include "anicoat/core/shading/light.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/util/parallel.h"
 #include "anicoat/core/shading/simple_material.h"
@@ -129,14 +130,10 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, cons
     auto transmit = [&](double cosI) { return coat ? (1.0 - fresnelDielectric(cosI, s.coat.ior)) * (1.0 - fo) : 1.0; };
     glm::dvec3 sum(0.0);
     double cosI = 0.0;
-    if (s.light.intensity > 0.0) {
-        const glm::dvec3 toLight = s.light.position - position;
-        const double r2 = glm::dot(toLight, toLight);
-        const glm::dvec3 b = shadeLight(data, f, toLight / std::sqrt(r2), wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
-        sum += b * (s.light.intensity / r2) * transmit(cosI);
-    }
-    for (const DirectionalLight& l : s.lights) {
-        const glm::dvec3 b = shadeLight(data, f, glm::normalize(l.direction), wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
+    // light.h: the same list, in the same order, as the GL light texture.
+    for (const Light& light : sceneLights(s)) {
+        const LightSample l = sampleLight(light, position);
+        const glm::dvec3 b = shadeLight(data, f, l.direction, wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
         sum += b * l.irradiance * transmit(cosI);
     }
     if (coat && cosO > 0.0) {
