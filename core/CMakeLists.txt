@@ -27,9 +27,13 @@ add_library(anicoat_core
   src/util/parallel.cpp
   src/util/parse_number.cpp
   src/framework/reconstruct.cpp
+  src/framework/render_mode.cpp
   src/plot/plot.cpp
   src/geometry/mesh.cpp
   src/shading/shading.cpp
+  src/shading/render_modes.cpp
+  src/shading/light.cpp
+  src/shading/table_builder.cpp
   src/shading/simple_material.cpp
   src/shading/tile_sampling.cpp
   src/framework/shift_table.cpp

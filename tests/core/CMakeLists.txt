@@ -14,6 +14,7 @@ anicoat_test(anicoat_core_tests
   test_footprint.cpp
   test_mesh.cpp
   test_shading.cpp
+  test_render_modes_lights.cpp
   test_alignment_field.cpp
   test_gltf.cpp
   test_environment.cpp

@@ -348,7 +348,7 @@ TEST_CASE("presets: colour-true shifting keeps the highlight's colour", "[framew
         double errs[3], reds[3], redRef = 0.0;
         for (int v = 0; v < 3; ++v) {
             ReconstructOptions o;
-            o.method = v == 2 ? ReconstructMethod::Weight : ReconstructMethod::Shift;
+            o.method = v == 2 ? RenderMode::Weighting : ReconstructMethod::Shift;
             o.colourTrue = v == 1;
             errs[v] = chromaError(reconstructCoating(c, o), &reds[v], &redRef);
         }

@@ -153,7 +153,7 @@ TEST_CASE("presets: on aligned coatings shift against both baselines", "[framewo
         const Coating& c = presetCoating(p.name, true);
         const MethodResult shift = run(c, ReconstructMethod::Shift);
         const MethodResult below = run(c, ReconstructMethod::Shift, ShiftSearch::BelowOnly);
-        const MethodResult weight = run(c, ReconstructMethod::Weight);
+        const MethodResult weight = run(c, RenderMode::Weighting);
         const MethodResult iso = run(c, ReconstructMethod::Isotropic);
         const CompareOptions& co = shift.report.options;
         auto inBand = [&](double f) { return std::isfinite(f) && f >= co.fidelityLow && f <= co.fidelityHigh; };

@@ -194,7 +194,7 @@ TEST_CASE("reconstructCoating runs each method and records what it did", "[frame
     CHECK(characteristicBrdf(filtered)[3] == Approx(bc[3]).epsilon(1e-5));
     CHECK_FALSE(filtered.characteristic->images[3] == c.characteristic->images[3]);
 
-    CHECK_THROWS_WITH(parseReconstructMethod("warp"), Catch::Contains("not one of shift, weight, iso"));
+    CHECK_THROWS_WITH(parseReconstructMethod("warp"), Catch::Contains("not one of shift, iso, weight"));
     CHECK_THROWS_WITH(parseShiftSearch("up"), Catch::Contains("not one of nearest, below"));
 
     // Another source's anisotropic slice: the θh and φh axes must agree.

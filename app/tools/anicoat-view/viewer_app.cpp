@@ -44,8 +44,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-constexpr std::array<RenderMode, 5> kModes = {RenderMode::Reference, RenderMode::Isotropic, RenderMode::Shift,
-                                              RenderMode::Parametric, RenderMode::Weighting};
 
 std::string g_glfwError;
 void onGlfwError(int code, const char* text) { g_glfwError = "GLFW error " + std::to_string(code) + ": " + text; }
@@ -813,7 +811,8 @@ void ViewerApp::drawPanel() {
     if (ImGui::CollapsingHeader("Mode and comparison", ImGuiTreeNodeFlags_DefaultOpen)) {
         auto modeCombo = [&](const char* label, RenderMode current, auto&& onPick) {
             if (ImGui::BeginCombo(label, renderModeName(current))) {
-                for (RenderMode m : kModes) {
+                for (const RenderModeInfo& info : kRenderModes) {  // render_mode.h, the one list
+                    const RenderMode m = info.mode;
                     ImGui::BeginDisabled(!s.modeAvailable(m));
                     if (ImGui::Selectable(renderModeName(m), m == current)) onPick(m);
                     ImGui::EndDisabled();

@@ -124,7 +124,7 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         ReconstructSummary s;
         const Coating out = reconstructCoating(input, o, &s);
         saveCoating(out, r->out);
-        std::printf("%s: %zu images by %s", r->out.c_str(), s.cells, methodName(o.method));
+        std::printf("%s: %zu images by %s", r->out.c_str(), s.cells, renderModeName(o.method));
         if (o.method == ReconstructMethod::Shift)
             std::printf(" (%s search; %zu cells without a bright enough source, %zu limited to gain %.3g)",
                         searchName(o.shift.search), s.cappedCells, s.gainLimitedCells, o.shift.maxGain);

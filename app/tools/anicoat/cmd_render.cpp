@@ -518,8 +518,7 @@ void addRenderCommands(CLI::App& app, int& rc) {
     CLI::App* render = app.add_subcommand("render", "Render a coating headless (OSMesa) to EXR (linear) or PNG");
     addSceneOptions(render, *a);
     render->add_option("--mode", a->mode,
-                       "reference, shift, iso, weight or parametric (default: reference when the full set exists, "
-                       "else shift)");
+                       renderModeNames() + " (default: reference when the full set exists, else shift)");
     render->add_option("--scene", a->scene, "Scene JSON saved by anicoat-view: coating, mesh, camera, light, mode, "
                                             "alignment, exposure (other scene options are ignored; --size, --out and "
                                             "--exposure apply)");

@@ -13,6 +13,11 @@
 namespace anicoat {
 
 void ReconstructOptions::validate() const {
+    bool reconstructs = false;
+    for (const RenderModeInfo& m : kRenderModes) reconstructs = reconstructs || (m.mode == method && m.reconstructs);
+    if (!reconstructs)
+        throw ValueError(std::string("reconstruct option method = ") + renderModeName(method) + " is not one of " +
+                         renderModeNames(true));
     shift.validate();
     composition.validate();
     if (phiStarDeg && !std::isfinite(*phiStarDeg))
@@ -22,25 +27,15 @@ void ReconstructOptions::validate() const {
 }
 
 ReconstructMethod parseReconstructMethod(const std::string& word) {
-    if (word == "shift") return ReconstructMethod::Shift;
-    if (word == "weight") return ReconstructMethod::Weight;
-    if (word == "iso") return ReconstructMethod::Isotropic;
-    throw ValueError("reconstruction method '" + word + "' is not one of shift, weight, iso");
+    for (const RenderModeInfo& m : kRenderModes)
+        if (m.reconstructs && (word == m.name || (!m.alias.empty() && word == m.alias))) return m.mode;
+    throw ValueError("reconstruction method '" + word + "' is not one of " + renderModeNames(true));
 }
 
 ShiftSearch parseShiftSearch(const std::string& word) {
     if (word == "nearest") return ShiftSearch::Nearest;
     if (word == "below") return ShiftSearch::BelowOnly;
     throw ValueError("shift search '" + word + "' is not one of nearest, below");
-}
-
-const char* methodName(ReconstructMethod method) {
-    switch (method) {
-        case ReconstructMethod::Shift: return "shift";
-        case ReconstructMethod::Weight: return "weight";
-        case ReconstructMethod::Isotropic: return "iso";
-    }
-    return "?";
 }
 
 const char* searchName(ShiftSearch search) { return search == ShiftSearch::Nearest ? "nearest" : "below"; }
@@ -117,10 +112,13 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
             out.full = materializeShift(*out.characteristic, s.table);
             break;
         }
-        case ReconstructMethod::Weight: out.full = weightingBaseline(out, b); break;
-        case ReconstructMethod::Isotropic: out.full = isotropicBaseline(out); break;
+        case RenderMode::Weighting: out.full = weightingBaseline(out, b); break;
+        case RenderMode::Isotropic: out.full = isotropicBaseline(out); break;
+        case RenderMode::Reference:
+        case RenderMode::Parametric:  // refused by ReconstructOptions::validate
+            throw ValueError(std::string("mode ") + renderModeName(options.method) + " is no reconstruction method");
     }
-    nlohmann::json rec = {{"method", methodName(options.method)},
+    nlohmann::json rec = {{"method", renderModeName(options.method)},
                           {"phi_star_deg", radToDeg(out.grid.phi_h[phiStar])},
                           {"lowfreq_cutoff", options.lowFreqCutoff},
                           {"composition", compositionName(options.composition.rule)},

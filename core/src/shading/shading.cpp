@@ -11,10 +11,6 @@
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/shading/halfdiff_lookup.h"
 #include "anicoat/core/geometry/angles.h"
-#include "anicoat/core/model/aniso_model.h"
-#include "anicoat/core/framework/averaging.h"
-#include "anicoat/core/framework/composition.h"
-#include "anicoat/core/framework/shift_table.h"
 #include "anicoat/core/util/error.h"
 
 namespace anicoat {
@@ -200,26 +196,6 @@ std::array<Corner, 8> lookupCorners(const UniformAxes& a, double theta_h, double
     return c;
 }
 
-const char* renderModeName(RenderMode mode) {
-    switch (mode) {
-        case RenderMode::Reference: return "reference";
-        case RenderMode::Shift: return "shift";
-        case RenderMode::Isotropic: return "iso";
-        case RenderMode::Weighting: return "weight";
-        case RenderMode::Parametric: return "parametric";
-    }
-    return "?";
-}
-
-RenderMode parseRenderMode(const std::string& name) {
-    for (RenderMode m : {RenderMode::Reference, RenderMode::Shift, RenderMode::Isotropic, RenderMode::Weighting,
-                         RenderMode::Parametric})
-        if (name == renderModeName(m)) return m;
-    if (name == "isotropic") return RenderMode::Isotropic;
-    if (name == "weighting") return RenderMode::Weighting;
-    throw ValueError("unknown render mode '" + name + "' (reference, shift, iso, weight, parametric)");
-}
-
 void RenderTable::validate(const AngularGrid& grid, std::size_t imageCount) const {
     const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
     if (source.size() != n || scale.size() != n)
@@ -281,54 +257,6 @@ RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uin
             }
     t.scale = scale;
     return t;
-}
-
-RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params) {
-    const AngularGrid& g = coating.grid;
-    if (mode == RenderMode::Reference) {
-        if (!coating.full) throw ValueError("mode reference needs the coating's full set");
-        return referenceTable(g);
-    }
-    if (!coating.characteristic)
-        throw ValueError(std::string("mode ") + renderModeName(mode) + " needs the coating's characteristic slice");
-    if (mode == RenderMode::Isotropic) return isotropicTable(g);
-    const std::vector<double> bc = characteristicBrdf(coating);
-    std::vector<double> ba;
-    if (mode == RenderMode::Parametric) {
-        if (!params) throw ValueError("mode parametric needs model params (--params)");
-        ba = evaluateSlice(*params, g);
-    } else {
-        if (!coating.anisotropic)
-            throw ValueError(std::string("mode ") + renderModeName(mode) + " needs the coating's anisotropic slice");
-        ba = anisotropicBrdf(coating);
-    }
-    const std::vector<double> b = composeBrdf(g, bc, ba, characteristicPhiIndex(coating));
-    if (mode == RenderMode::Weighting) {
-        std::vector<float> scale(b.size());
-        for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
-            for (std::size_t id = 0; id < g.nTheta_d(); ++id)
-                for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
-                    const std::size_t iT = g.fullIndex(ih, id, ip);
-                    const double c = bc[g.charIndex(ih, id)];
-                    scale[iT] = c > 0.0 ? static_cast<float>(b[iT] / c) : 0.0f;  // as weightingBaseline
-                }
-        return characteristicScaledTable(g, scale);
-    }
-    const ShiftTable shift = buildShiftTable(g, bc, b);
-    return shiftRenderTable(g, shift.source, shift.scale);
-}
-
-std::vector<RenderMode> availableModes(const Coating& coating) {
-    std::vector<RenderMode> modes;
-    if (coating.full) modes.push_back(RenderMode::Reference);
-    if (coating.characteristic) {
-        modes.push_back(RenderMode::Isotropic);
-        if (coating.anisotropic) {
-            modes.push_back(RenderMode::Weighting);
-            modes.push_back(RenderMode::Shift);
-        }
-    }
-    return modes;
 }
 
 std::size_t AtlasLayout::bytesRgba16f() const {

@@ -9,15 +9,14 @@
 
 #include "anicoat/core/dataset/coating.h"
 #include "anicoat/core/framework/composition.h"
+#include "anicoat/core/framework/render_mode.h"
 #include "anicoat/core/framework/shift_table.h"
 
 namespace anicoat {
 
-enum class ReconstructMethod {
-    Shift,      // Fig. 13: shifted, scaled characteristic images
-    Weight,     // Fig. 12 right: each image weighted by the composed BRDF
-    Isotropic,  // Fig. 14b: the characteristic slice for every azimuth
-};
+// The reconstruction methods are the render modes with RenderModeInfo::reconstructs (shift,
+// weight, iso): one vocabulary (render_mode.h).
+using ReconstructMethod = RenderMode;
 
 struct ReconstructOptions {
     ReconstructMethod method = ReconstructMethod::Shift;
@@ -59,10 +58,10 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
 // evaluates into an AnisotropicSlice on target.grid and goes through here as well.
 Coating withAnisotropy(const Coating& target, const AnisotropicSlice& slice, const AngularGrid& sliceGrid);
 
-// "shift" | "weight" | "iso"; "nearest" | "below". ValueError naming the accepted words otherwise.
+// A render mode that reconstructs (kRenderModes: "shift" | "weight" | "iso", and their aliases);
+// "nearest" | "below". ValueError naming the accepted words otherwise.
 ReconstructMethod parseReconstructMethod(const std::string& word);
 ShiftSearch parseShiftSearch(const std::string& word);
-const char* methodName(ReconstructMethod method);
 const char* searchName(ShiftSearch search);
 
 }  // namespace anicoat
