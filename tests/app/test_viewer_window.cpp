@@ -760,7 +760,9 @@ TEST_CASE("anicoat-view false-colour difference: the relative difference on its 
     // The screenshot is relativeDifference of the two modes' linear frames (8-bit rounding).
     const Image expected = relativeDifference(readImage(dir / "a.exr"), readImage(dir / "b.exr"));
     const Image d = readImage(dir / "d.png");
-    CHECK(worstLevels(d, expected, 0, 0) <= 0.5 + 1e-6);
+    // 0.5: the 8-bit rounding; 1e-4 of a level: the display shader's float arithmetic (a float
+    // step of a value near 1 is 255 · 2^-24 ≈ 1.5e-5 levels, and the ratio takes a few).
+    CHECK(worstLevels(d, expected, 0, 0) <= 0.5 + 1e-4);
     // The window shows exactly those 8-bit values.
     CHECK(worstLevels(d, readImage(dir / "dw.png"), 0, 0) == 0.0);
     // A mode against itself is the bottom of the scale everywhere; against another, not.

@@ -14,6 +14,22 @@
 
 using namespace anicoat;
 
+namespace testlights {
+// A light kind that exists only in this test, added as docs/development.md "A light" says: a
+// struct, its two overloads, one more alternative. (A grey directional light given by the
+// direction it shines from.)
+struct GreyDirectionalLight {
+    glm::dvec3 from{0.0, 1.0, 0.0};
+    double irradiance = 1.0;
+};
+LightSample lightSample(const GreyDirectionalLight& l, const glm::dvec3& p) {
+    return lightSample(DirectionalLight{l.from, glm::dvec3(l.irradiance)}, p);
+}
+PackedLight packedLight(const GreyDirectionalLight& l) {
+    return packedLight(DirectionalLight{l.from, glm::dvec3(l.irradiance)});
+}
+}  // namespace testlights
+
 TEST_CASE("every render mode is named, parsed and tabled through the one list", "[shading][modes]") {
     const Coating coating = test::analyticCoating();
     std::set<std::string> names;
@@ -78,4 +94,22 @@ TEST_CASE("lights: one list, packed for the GL texture and sampled by the CPU re
     // A light of no intensity is not in the list (the shaders loop over what is).
     s.light.intensity = 0.0;
     CHECK(sceneLights(s).size() == 2);
+}
+
+TEST_CASE("a light kind added as the recipe says goes through the sampling and the packing", "[shading][light]") {
+    using TestLight = std::variant<PointLight, DirectionalLight, testlights::GreyDirectionalLight>;
+    const std::vector<TestLight> lights = {PointLight{{0.0, 0.0, 2.0}, 4.0}, DirectionalLight{{0.0, 0.0, 2.0}, {1.0, 1.0, 1.0}},
+                                           testlights::GreyDirectionalLight{{0.0, 0.0, 2.0}, 1.0}};
+    const glm::dvec3 p(0.0);
+    // All three deliver irradiance 1 from +z at the origin, and the new kind packs as a
+    // directional light (w = 0) the shader already reads.
+    for (const TestLight& l : lights) {
+        const LightSample s = sampleLight(l, p);
+        CHECK(s.direction.z == Approx(1.0));
+        CHECK(s.irradiance.x == Approx(1.0));
+    }
+    const PackedLight a = packLight(lights[1]), b = packLight(lights[2]);
+    CHECK(a.where == b.where);
+    CHECK(a.value == b.value);
+    CHECK(packLight(lights[0]).where.w == 1.0f);
 }

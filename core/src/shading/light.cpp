@@ -14,28 +14,22 @@ std::vector<Light> sceneLights(const ShadingSettings& s) {
     return out;
 }
 
-LightSample sampleLight(const Light& light, const glm::dvec3& p) {
-    return std::visit(Overloaded{[&](const PointLight& l) {
-                                     const glm::dvec3 toLight = l.position - p;
-                                     const double r2 = glm::dot(toLight, toLight);
-                                     return LightSample{toLight / std::sqrt(r2), glm::dvec3(l.intensity / r2)};
-                                 },
-                                 [](const DirectionalLight& l) {
-                                     return LightSample{glm::normalize(l.direction), l.irradiance};
-                                 }},
-                      light);
+LightSample lightSample(const PointLight& l, const glm::dvec3& p) {
+    const glm::dvec3 toLight = l.position - p;
+    const double r2 = glm::dot(toLight, toLight);
+    return {toLight / std::sqrt(r2), glm::dvec3(l.intensity / r2)};
 }
 
-PackedLight packLight(const Light& light) {
-    return std::visit(Overloaded{[](const PointLight& l) {
-                                     return PackedLight{glm::vec4(glm::vec3(l.position), 1.0f),
-                                                        glm::vec3(static_cast<float>(l.intensity))};
-                                 },
-                                 [](const DirectionalLight& l) {
-                                     return PackedLight{glm::vec4(glm::vec3(glm::normalize(l.direction)), 0.0f),
-                                                        glm::vec3(l.irradiance)};
-                                 }},
-                      light);
+LightSample lightSample(const DirectionalLight& l, const glm::dvec3&) {
+    return {glm::normalize(l.direction), l.irradiance};
+}
+
+PackedLight packedLight(const PointLight& l) {
+    return {glm::vec4(glm::vec3(l.position), 1.0f), glm::vec3(static_cast<float>(l.intensity))};
+}
+
+PackedLight packedLight(const DirectionalLight& l) {
+    return {glm::vec4(glm::vec3(glm::normalize(l.direction)), 0.0f), glm::vec3(l.irradiance)};
 }
 
 }  // namespace anicoat

@@ -1,5 +1,6 @@
-// A light as the shading sees it: one of a set of types in a std::variant, visited with an
-// overload set and no default, so a light type a visitor forgets is a compile error. The GL
+// A light as the shading sees it: one of a set of types in a std::variant, each with its two
+// overloads (lightSample, packedLight), visited with no default, so a light type without one is
+// a compile error. The GL
 // renderer packs the list into its light texture (coating_renderer.cpp uploadLights,
 // environment_lighting.glsl lightDirection) and the CPU reference (cpu_render.cpp shadePoint)
 // shades it, both through sceneLights and the visitors below.
@@ -18,14 +19,6 @@ namespace anicoat {
 
 using Light = std::variant<PointLight, DirectionalLight>;
 
-// std::visit(Overloaded{[](const PointLight&) {…}, [](const DirectionalLight&) {…}}, light).
-template <class... F>
-struct Overloaded : F... {
-    using F::operator()...;
-};
-template <class... F>
-Overloaded(F...) -> Overloaded<F...>;
-
 // The lights of a scene in the order both renderers loop over them: the point light when its
 // intensity is > 0, then the environment's directional lights in their order.
 std::vector<Light> sceneLights(const ShadingSettings& s);
@@ -36,7 +29,8 @@ struct LightSample {
     glm::dvec3 direction{0.0, 0.0, 1.0};
     glm::dvec3 irradiance{0.0};
 };
-LightSample sampleLight(const Light& light, const glm::dvec3& p);
+LightSample lightSample(const PointLight& light, const glm::dvec3& p);
+LightSample lightSample(const DirectionalLight& light, const glm::dvec3& p);
 
 // The two texels of a light in the GL light texture (environment_lighting.glsl): position
 // (w = 1) or unit direction (w = 0), and intensity or irradiance.
@@ -44,6 +38,18 @@ struct PackedLight {
     glm::vec4 where{0.0f};
     glm::vec3 value{0.0f};
 };
-PackedLight packLight(const Light& light);
+PackedLight packedLight(const PointLight& light);
+PackedLight packedLight(const DirectionalLight& light);
+
+// Any light of a variant (Light, or a longer list): the overloads above, or those found next to
+// a type's definition (argument-dependent lookup), chosen by the compiler.
+template <class... L>
+LightSample sampleLight(const std::variant<L...>& light, const glm::dvec3& p) {
+    return std::visit([&](const auto& l) { return lightSample(l, p); }, light);
+}
+template <class... L>
+PackedLight packLight(const std::variant<L...>& light) {
+    return std::visit([](const auto& l) { return packedLight(l); }, light);
+}
 
 }  // namespace anicoat
