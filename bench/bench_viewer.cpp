@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "anicoat/app/headless_context.h"
+#include "anicoat/app/scene.h"
 #include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/shading/environment.h"
 #include "support/test_coating.h"
 #include "support/window_target.h"
 #include "bench_util.h"
@@ -158,5 +160,66 @@ int main() {
     // The same reduced size with the full 192-segment sphere, to show what the drag-time
     // tessellation saves.
     measure(res.apply(1280), res.apply(800), "reduced, full sphere", false, 1280, 800);
+
+    // Environment lighting in the viewer (EnvironmentPanel): the drag frame, at the adaptive drag
+    // size, with the studio cut into k lights (with and without the smooth remainder), the coat,
+    // the blurred background and the ground, against the point-light drag frame in the same
+    // rounds; the parts switched off one by one say what costs. Then one refinement step at full
+    // size (a 16-light batch folded into the running mean) against the full point-light frame.
+    {
+        const int dw = res.apply(1280), dh = res.apply(800);
+        test::WindowTarget window(1280, 800);
+        const ShadingSettings point = s.settings();
+        const auto env = studioEnvironment();
+        const auto envScene = [&](int lights, bool remainder, bool coat, bool background) {
+            ShadingSettings st = point;
+            st.light.intensity = 0.0;
+            st.environment = env;
+            st.lights = environmentLights(*env, lights, 0.0, 1.0);
+            if (remainder) st.lightRemainder = environmentRemainder(*env, st.lights, 0.0, 1.0);
+            st.coat.enabled = coat;
+            st.backgroundMode = background ? BackgroundMode::Blurred : BackgroundMode::Colour;
+            st.ground = groundUnder(s.mesh());
+            st.ground.enabled = background;
+            return st;
+        };
+        const auto frameOf = [&](const ShadingSettings& st, int w, int h, bool dragging, int index) {
+            return [&s, &window, st, w, h, dragging, index] {
+                s.settings() = st;
+                s.setAccumulation(index);
+                s.renderViews(w, h, dragging);
+                s.present(window.fbo, 1280, 800);
+                s.renderer().finish();
+            };
+        };
+        struct Variant {
+            const char* name;
+            ShadingSettings st;
+        };
+        const Variant variants[] = {
+            {"4 lights, coat, background + ground (before)", envScene(4, false, true, true)},
+            {"2 lights + remainder, coat, background + ground", envScene(2, true, true, true)},
+            {"1 light + remainder, coat, background + ground", envScene(1, true, true, true)},
+            {"2 lights + remainder, no coat", envScene(2, true, false, true)},
+            {"2 lights + remainder, coat, no background pass", envScene(2, true, true, false)},
+        };
+        std::vector<std::function<void()>> fns{frameOf(point, dw, dh, true, -1)};
+        for (const Variant& v : variants) fns.push_back(frameOf(v.st, dw, dh, true, -1));
+        const auto r = bench::roundsMs(9, fns);
+        for (std::size_t i = 0; i < std::size(variants); ++i) {
+            char name[128];
+            std::snprintf(name, sizeof name, "env drag %dx%d: %s", dw, dh, variants[i].name);
+            bench::report(name, r[i + 1].medianMs, "point-light drag frame", r[0].medianMs, r[i + 1].medianRatioToFirst);
+        }
+        ShadingSettings batch = envScene(16, true, true, true);
+        batch.lights = environmentLightBatches(*env, 16, 1024, 0.0, 1.0)[1];
+        batch.lightRemainder = environmentRemainder(*env, batch.lights, 0.0, 1.0);
+        frameOf(batch, 1280, 800, false, 0)();  // the running mean's first render, at this size
+        const auto full = bench::roundsMs(5, {frameOf(point, 1280, 800, false, -1), frameOf(batch, 1280, 800, false, 1)});
+        bench::report("env refinement step 1280x800 (16 lights, accumulated)", full[1].medianMs,
+                      "point-light frame 1280x800", full[0].medianMs, full[1].medianRatioToFirst);
+        s.setAccumulation(-1);
+        s.settings() = point;
+    }
     return s.lastError().empty() ? 0 : 1;
 }

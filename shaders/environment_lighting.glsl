@@ -42,6 +42,17 @@ float fresnelDielectric(float cosI, float eta) {
     return 0.5 * (rs * rs + rp * rp);
 }
 
+// coatSpecular: GGX reflection with exact Fresnel in the shading frame, 1/sr.
+float coatSpecular(vec3 wi, vec3 wo, float ior, float alpha) {
+    if (wi.z <= 0.0 || wo.z <= 0.0 || alpha < 1e-3) return 0.0;
+    vec3 h = normalize(wi + wo);
+    float a2 = alpha * alpha;
+    float d = h.z * h.z * (a2 - 1.0) + 1.0;
+    float ti2 = max(0.0, 1.0 - wi.z * wi.z) / (wi.z * wi.z), to2 = max(0.0, 1.0 - wo.z * wo.z) / (wo.z * wo.z);
+    float g = 4.0 / ((1.0 + sqrt(1.0 + a2 * ti2)) * (1.0 + sqrt(1.0 + a2 * to2)));
+    return fresnelDielectric(dot(wi, h), ior) * a2 / (3.14159265358979 * d * d) * g / (4.0 * wi.z * wo.z);
+}
+
 // Light k at point p: direction towards it (unit) and its intensity / r² or irradiance.
 vec3 lightDirection(int k, vec3 p, out vec3 irradiance) {
     vec4 l = texelFetch(uLights, ivec2(k, 0), 0);

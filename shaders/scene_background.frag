@@ -23,6 +23,18 @@ uniform float uGroundFade;
 
 out vec4 fragColor;
 
+const float kGroundShadowSoftness = 3.0;  // shading.h
+
+// ellipsoidShadow (cpu_render.cpp): the bounding ellipsoid's soft cast shadow of a light.
+float ellipsoidShadow(vec3 p, vec3 wi) {
+    vec3 o = (p - uGroundCentre) / uGroundHalfExtent;
+    vec3 d = normalize(wi / uGroundHalfExtent);
+    float b = dot(o, d);
+    if (b >= 0.0) return 1.0;
+    float dist = sqrt(max(dot(o, o) - b * b, 0.0)) - 1.0;
+    return smoothstep(-1.0, 1.0, kGroundShadowSoftness * dist / -b);
+}
+
 void main() {
     vec2 ndc = 2.0 * vUv - 1.0;
     vec3 dir = normalize(uForward + ndc.x * uRightTan + ndc.y * uUpTan);
@@ -42,7 +54,7 @@ void main() {
         for (int k = 0; k < uLightCount; ++k) {
             vec3 irr;
             vec3 wi = lightDirection(k, p, irr);
-            e += irr * max(wi.y, 0.0);
+            e += wi.y > 0.0 ? irr * (wi.y * ellipsoidShadow(p, wi)) : vec3(0.0);
         }
         // Squared: a darker, tighter contact shadow than plain cosine-weighted occlusion.
         c = mix(bg, e * (uGroundAlbedo * kInvPi) * ((1.0 - occ) * (1.0 - occ)), fade);

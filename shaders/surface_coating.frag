@@ -39,6 +39,12 @@ uniform vec3 uLightPos;        // the point light, also light 0 of uLights when 
 uniform float uLightIntensity;
 uniform int uCoat;             // 1: clear coat on (ShadingSettings::coat)
 uniform float uCoatIor;
+uniform float uCoatRoughness;  // GGX α of the coat's highlight of the point light
+uniform int uCoatEnvironment;  // 1: the coat reflects the environment (one is set)
+uniform int uRemainder;        // 1: add the environment's smooth remainder
+uniform vec3 uShRemainder[9];  // environmentRemainder, world frame
+uniform vec3 uAlbedo[16];      // tableAlbedo at cosθo = (k + ½) / 16
+uniform float uCoatRestTransmission;  // 1 − fresnelHemisphericalMean(ior)
 uniform float uCoatLevel;      // the prefiltered environment level (coatEnvironmentLevel)
 uniform vec2 uAlignment;    // cos, sin of the alignment angle
 uniform int uAxisMode;      // 0 uv tangent, 1 world direction
@@ -150,6 +156,28 @@ void main() {
         float t = uCoat == 1 ? (1.0 - fresnelDielectric(wiL.z, uCoatIor)) * (1.0 - fo) : 1.0;
         color += lit ? brdf * irradiance * (wiL.z * t) : vec3(0.0);
     }
-    if (uCoat == 1 && woL.z > 0.0) color += fo * environmentRadiance(2.0 * woL.z * frame[2] - wo, uCoatLevel);
+    if (uRemainder == 1 && woL.z > 0.0) {
+        // shIrradiance × albedoAt / π (cpu_render.cpp shadePoint), through the coat.
+        vec3 n = frame[2];
+        vec3 e = 3.14159265 * 0.282095 * uShRemainder[0] +
+                 2.0943951 * 0.488603 * (uShRemainder[1] * n.y + uShRemainder[2] * n.z + uShRemainder[3] * n.x) +
+                 0.78539816 * (1.092548 * (uShRemainder[4] * n.x * n.y + uShRemainder[5] * n.y * n.z +
+                                           uShRemainder[7] * n.x * n.z) +
+                               0.315392 * uShRemainder[6] * (3.0 * n.z * n.z - 1.0) +
+                               0.546274 * uShRemainder[8] * (n.x * n.x - n.y * n.y));
+        float x = clamp(woL.z * 16.0 - 0.5, 0.0, 15.0);
+        int i = min(int(x), 14);
+        vec3 albedo = mix(uAlbedo[i], uAlbedo[i + 1], x - float(i));
+        float t = uCoat == 1 ? (1.0 - fo) * uCoatRestTransmission : 1.0;
+        color = max(color + albedo * kInvPi * e * t, vec3(0.0));
+    }
+    if (uCoat == 1 && uLightIntensity > 0.0) {
+        // The coat's own highlight of the point light (the environment's is the fetch below).
+        vec3 toLight = uLightPos - vPosition;
+        float r2 = dot(toLight, toLight);
+        vec3 wiL = toLight * inversesqrt(r2) * frame;
+        color += vec3(coatSpecular(wiL, woL, uCoatIor, uCoatRoughness) * max(wiL.z, 0.0) * uLightIntensity / r2);
+    }
+    if (uCoatEnvironment == 1 && woL.z > 0.0) color += fo * environmentRadiance(2.0 * woL.z * frame[2] - wo, uCoatLevel);
     fragColor = vec4(color, 1.0);
 }

@@ -12,6 +12,7 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/present_display.frag
   ${PROJECT_SOURCE_DIR}/shaders/environment_lighting.glsl
   ${PROJECT_SOURCE_DIR}/shaders/scene_background.frag
+  ${PROJECT_SOURCE_DIR}/shaders/present_accumulate.frag
 )
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp

@@ -249,3 +249,49 @@ TEST_CASE("readPixels reports the object's coverage under a background and groun
     CHECK(wrong == 0);
     CHECK(imageSum(img) > 1.0);
 }
+
+TEST_CASE("GL and CPU agree with the smooth remainder and the coat's point-light highlight", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    const CpuShadingData data(coating, referenceTable(coating.grid));
+    ShadingSettings s = envSettings(16);
+    s.lightRemainder = environmentRemainder(*s.environment, s.lights, 0.0, 1.0);
+    ShadingSettings point = testSettings(0.004);  // the point light alone, coat on, no environment
+    point.coat.enabled = true;
+    point.coat.roughness = 0.1;
+    for (const auto& [what, st] : {std::pair{"16 lights + remainder, coat", s}, std::pair{"point light + coat", point}}) {
+        const Image glImg = renderSphereGl(coating, RenderMode::Reference, st);
+        std::vector<unsigned char> coverage;
+        const Image cpu = renderSphereCpu(data, st, kSize, kSize, &coverage);
+        const auto in = interior(coverage, kSize, kSize);
+        const double d = meanRelativeDifference(glImg, cpu, &in);
+        WARN("GL vs CPU, sphere, " << what << ": object " << d);
+        CHECK(imageSum(cpu) > 1.0);
+        CHECK(d < 0.01);
+    }
+}
+
+TEST_CASE("Accumulating the refinement batches gives the render with all their lights", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    ShadingSettings s = envSettings(64);
+    s.backgroundMode = BackgroundMode::Blurred;
+    s.ground = GroundPlane{true, 0.15, -1.0, glm::dvec3(0.0), glm::dvec3(1.0), 4.0};
+    const Image all = renderSphereGl(coating, RenderMode::Reference, s);
+    CoatingRenderer& r = gl().renderer;
+    const auto batches = environmentLightBatches(*s.environment, 16, 64, 0.0, 1.0);
+    REQUIRE(batches.size() == 4);
+    double firstOnly = 0.0;
+    for (std::size_t j = 0; j < batches.size(); ++j) {
+        s.lights = batches[j];
+        r.setSettings(s);
+        REQUIRE(r.accumulate(kSize, kSize, 0, static_cast<int>(j)));
+        if (j == 0) firstOnly = meanRelativeDifference(r.readPixels(), all);
+    }
+    const double d = meanRelativeDifference(r.readPixels(), all);
+    WARN("running mean of 4 batches of 16 against 64 lights: " << d << " (the first batch alone: " << firstOnly << ")");
+    // Float rounding of four blends only: the running mean is the 64-light render.
+    CHECK(d < 1e-3);
+    CHECK(firstOnly > 10.0 * d);
+    // A slot of another size cannot be accumulated into.
+    CHECK_FALSE(r.accumulate(kSize / 2, kSize, 0, 1));
+    CHECK(r.lastError().find("accumulate") != std::string::npos);
+}

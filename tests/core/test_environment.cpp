@@ -18,6 +18,7 @@
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/geometry/mesh.h"
+#include "anicoat/core/synth/synth.h"
 #include "support/test_coating.h"
 
 using namespace anicoat;
@@ -270,4 +271,199 @@ TEST_CASE("The manifest says whether the images contain the top-surface reflecti
     const std::string m = messageOf([&] { loadCoating(dir); });
     CHECK(m.find("coating.json") != std::string::npos);
     fs::remove_all(dir.parent_path());
+}
+
+TEST_CASE("Coat-free data with the analytic coat matches the simulator's coat-included data", "[environment][synth]") {
+    // The same flake coating written both ways (SynthParams::topReflection), its characteristic
+    // slice rendered in the isotropic mode under the point light: coat-included data without
+    // the renderer's coat against coat-free data with it (same IOR and GGX α).
+    SynthOptions o;
+    o.sizePx = 24;
+    o.seed = 3;
+    auto render = [&](const Coating& c, bool coat, double alpha, double ior) {
+        const CpuShadingData data(c, modeTable(c, RenderMode::Isotropic));
+        ShadingSettings s = sphereScene();
+        s.light.position = {2.0, 2.5, 4.0};
+        s.light.intensity = 30.0;
+        // The tile means (a tile is 1 mm, a pixel 1 cm; no footprint statistics): the check is
+        // about the lobes; the sparkle differs between the two runs because each picks its own
+        // characteristic azimuth φ* from its anisotropic slice.
+        s.metresPerUnit = 0.5;
+        s.footprintStatistics = false;
+        s.coat.enabled = coat;
+        s.coat.roughness = alpha;
+        s.coat.ior = ior;
+        std::vector<unsigned char> cov;
+        Image img = renderSphereCpu(data, s, 96, 96, &cov);
+        return std::make_pair(img, cov);
+    };
+    struct Case {
+        const char* what;
+        double alpha, slopeDeg, tolerance;
+    };
+    // α = 0.25 on flat pixels: a lobe the grid resolves. What remains is the linear
+    // interpolation of the coat-included images over the 5° θh and 15° θd steps (the lobe and
+    // T(θi) T(θo) between samples), which the analytic coat evaluates exactly: 0.73 % per pixel
+    // measured, 2 % allowed. α = 0.03 with the preset's 2.5° pixel slopes: the grid cannot hold a
+    // 1.7°-wide lobe (5° steps) and the slopes widen the simulator's, so the highlights differ
+    // in shape (12 % per pixel) and only the image totals are compared: 1.6 % measured, 3 % allowed.
+    for (const Case& k : {Case{"rough coat (alpha 0.25, flat pixels)", 0.25, 0.0, 0.02},
+                          Case{"preset coat (alpha 0.03, 2.5 deg slopes), total", 0.03, 2.5, 0.03}}) {
+        SynthParams p = synthPreset("silver-fine");
+        p.glossRoughness = k.alpha;
+        p.surfaceSlopeDeg = k.slopeDeg;
+        const Coating included = synthesizeCoating(p, "included", o);
+        p.topReflection = false;
+        const Coating free = synthesizeCoating(p, "free", o);
+        REQUIRE(included.topSurfaceReflection == std::optional<bool>(true));
+        REQUIRE(free.topSurfaceReflection == std::optional<bool>(false));
+        const auto [a, cov] = render(included, false, k.alpha, p.binderIndex);
+        const auto [b, covB] = render(free, true, k.alpha, p.binderIndex);
+        const auto [bare, covC] = render(free, false, k.alpha, p.binderIndex);
+        double diff = 0.0, sumA = 0.0, sumB = 0.0, sumBare = 0.0;
+        for (int y = 0; y < 96; ++y)
+            for (int x = 0; x < 96; ++x)
+                if (cov[y * 96 + x])
+                    for (int c = 0; c < 3; ++c) {
+                        diff += std::fabs(a.at(x, y, c) - b.at(x, y, c));
+                        sumA += a.at(x, y, c);
+                        sumB += b.at(x, y, c);
+                        sumBare += bare.at(x, y, c);
+                    }
+        const double perPixel = diff / sumA, total = std::fabs(sumB - sumA) / sumA;
+        WARN(k.what << ": per-pixel " << 100.0 * perPixel << " %, total " << 100.0 * total
+                    << " %; coat-free without the coat " << 100.0 * std::fabs(sumBare - sumA) / sumA << " % off");
+        if (k.slopeDeg == 0.0) CHECK(perPixel < k.tolerance);
+        CHECK(total < k.tolerance);
+        // The coat is what closes the gap: the coat-free data alone miss the top reflection.
+        CHECK(std::fabs(sumBare - sumA) / sumA > 2.0 * total);
+    }
+}
+
+TEST_CASE("The coat-free form is written to and read from the manifest", "[environment][synth][dataset]") {
+    SynthOptions o;
+    o.sizePx = 8;
+    SynthParams p = synthPreset("silver-fine");
+    p.topReflection = false;
+    const fs::path dir = scratch("coatfree");
+    saveCoating(synthesizeCoating(p, "free", o), dir);
+    const Coating c = loadCoating(dir);
+    REQUIRE(c.topSurfaceReflection.has_value());
+    CHECK_FALSE(*c.topSurfaceReflection);
+    CHECK_FALSE(SynthParams::fromJson(p.toJson()).topReflection);
+    CHECK(messageOf([] { SynthParams::fromJson(nlohmann::json{{"topReflection", 1}}); }).find("topReflection") !=
+          std::string::npos);
+    for (const SynthPresetInfo& info : synthPresets()) CHECK(info.topReflection == synthPreset(info.name).topReflection);
+    fs::remove_all(dir);
+}
+
+namespace {
+
+// Σ|a − b| / Σ|b| over the covered pixels.
+double relativeError(const Image& a, const Image& b, const std::vector<unsigned char>& cov) {
+    double d = 0.0, s = 0.0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            if (cov[static_cast<std::size_t>(y) * a.width() + x])
+                for (int c = 0; c < 3; ++c) {
+                    d += std::fabs(a.at(x, y, c) - b.at(x, y, c));
+                    s += std::fabs(b.at(x, y, c));
+                }
+    return d / s;
+}
+
+}  // namespace
+
+TEST_CASE("The smooth remainder brings few lights closer to the converged render", "[environment]") {
+    // The glossy analytic coating on the sphere under the studio and under a smooth gradient sky
+    // with a sun: n lights with and without their SH remainder against 1024 lights.
+    const Coating coating = test::analyticCoating(16, 0.0);
+    const CpuShadingData data(coating, referenceTable(coating.grid));
+    Image sky(256, 128, 3);
+    for (int y = 0; y < 128; ++y)
+        for (int x = 0; x < 256; ++x) {
+            const glm::dvec3 d = envUvToDirection({(x + 0.5) / 256, (y + 0.5) / 128});
+            const double sun = glm::dot(d, glm::normalize(glm::dvec3(0.6, 0.5, 0.4))) > 0.995 ? 400.0 : 0.0;
+            for (int c = 0; c < 3; ++c)
+                sky.at(x, y, c) = static_cast<float>(0.2 + 0.8 * std::max(d.y, 0.0) + 0.3 * (c == 2) * std::max(d.y, 0.0) + sun);
+        }
+    for (const auto& env : {studioEnvironment(), makeEnvironment(sky, "sky")}) {
+        ShadingSettings s = sphereScene();
+        s.environment = env;
+        s.lights = environmentLights(*env, 1024, 0.0, 1.0);
+        std::vector<unsigned char> cov;
+        const int size = 64;
+        const Image ref = renderSphereCpu(data, s, size, size, &cov);
+        for (int n : {4, 16, 64}) {
+            s.lights = environmentLights(*env, n, 0.0, 1.0);
+            s.lightRemainder = {};
+            const double plain = relativeError(renderSphereCpu(data, s, size, size), ref, cov);
+            s.lightRemainder = environmentRemainder(*env, s.lights, 0.0, 1.0);
+            const double rest = relativeError(renderSphereCpu(data, s, size, size), ref, cov);
+            WARN(env->name << ", " << n << " lights against 1024: " << 100.0 * plain << " % alone, " << 100.0 * rest
+                           << " % with the remainder");
+            CHECK(rest < plain);
+        }
+        s.lightRemainder = {};
+    }
+}
+
+TEST_CASE("The remainder of all the map's energy as lights has no constant term", "[environment]") {
+    const auto env = studioEnvironment();
+    const ShCoefficients sh = environmentSh(*env, 0.0, 1.0);
+    const ShCoefficients rem = environmentRemainder(*env, environmentLights(*env, 64, 0.0, 1.0), 0.0, 1.0);
+    // The lights hold the map's ∫ L dω, so the DC term cancels to the quadrature's accuracy.
+    CHECK(std::fabs(rem[0].y) < 0.01 * sh[0].y);
+    // A constant map of radiance 1: the irradiance π on every normal.
+    const auto one = makeEnvironment(constantImage(64, 32, 1.0f), "one");
+    const ShCoefficients c = environmentSh(*one, 0.3, 1.0);
+    for (const glm::dvec3& n : {glm::dvec3(0, 1, 0), glm::dvec3(0.6, 0, 0.8), glm::dvec3(0, -1, 0)})
+        CHECK(shIrradiance(c, n).x == Approx(kPi).epsilon(1e-3));
+}
+
+TEST_CASE("Refinement batches average to the full median cut and each carries the whole map", "[environment]") {
+    const auto env = studioEnvironment();
+    const auto fine = environmentLights(*env, 256, 0.4, 1.0);
+    const auto batches = environmentLightBatches(*env, 16, 256, 0.4, 1.0);
+    REQUIRE(batches.size() == 16);
+    glm::dvec3 total(0.0);
+    for (const auto& l : fine) total += l.irradiance;
+    // The mean of the batches' lights, direction by direction, is the fine cut.
+    std::vector<glm::dvec3> mean(fine.size(), glm::dvec3(0.0));
+    double worstBatch = 0.0;
+    for (const auto& b : batches) {
+        glm::dvec3 sum(0.0);
+        for (const auto& l : b) {
+            sum += l.irradiance;
+            std::size_t k = 0;
+            while (k < fine.size() && glm::length(fine[k].direction - l.direction) > 1e-12) ++k;
+            REQUIRE(k < fine.size());
+            mean[k] += l.irradiance / static_cast<double>(batches.size());
+        }
+        worstBatch = std::max(worstBatch, std::fabs(sum.y / total.y - 1.0));
+        CHECK(b.size() >= 16);
+    }
+    for (std::size_t k = 0; k < fine.size(); ++k) CHECK(mean[k].y == Approx(fine[k].irradiance.y).epsilon(1e-9));
+    WARN("each batch's total against the map's: worst " << 100.0 * worstBatch << " %");
+    CHECK(worstBatch < 0.5);  // median-cut regions hold about equal energy
+}
+
+TEST_CASE("The ground is darker on the side away from the key light", "[environment]") {
+    ShadingSettings s = sphereScene();
+    s.ground.enabled = true;
+    s.ground.height = -1.0;
+    s.ground.centre = glm::dvec3(0.0);
+    s.ground.halfExtent = glm::dvec3(1.0);
+    s.light.intensity = 0.0;
+    // The key light high up on +x, a weak fill from above.
+    s.lights = {{glm::normalize(glm::dvec3(1.0, 1.2, 0.0)), glm::dvec3(3.0)}, {glm::dvec3(0, 1, 0), glm::dvec3(0.3)}};
+    auto groundAt = [&](double x) { return backgroundRadiance(s, {x, 0.0 - 0.5, 0.0}, {0.0, -1.0, 0.0}).y; };
+    const double away = groundAt(-1.6), toward = groundAt(1.6);
+    WARN("ground 1.6 from the centre: away from the key light " << away << ", toward it " << toward);
+    CHECK(away < 0.5 * toward);
+    // The shadow is soft: it brightens gradually into the light.
+    CHECK(groundAt(-1.6) < groundAt(-2.2));
+    CHECK(groundAt(-2.2) < groundAt(-3.5));
+    CHECK(ellipsoidShadow(s.ground, {-1.6, -1.0, 0.0}, glm::normalize(glm::dvec3(1.0, 1.2, 0.0))) < 0.2);
+    CHECK(ellipsoidShadow(s.ground, {1.6, -1.0, 0.0}, glm::normalize(glm::dvec3(1.0, 1.2, 0.0))) == 1.0);
 }

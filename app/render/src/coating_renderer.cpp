@@ -36,6 +36,7 @@ struct TableTexture {
     GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
+    std::vector<glm::vec3> albedo;  // tableAlbedo, for the environment's smooth remainder
 };
 
 struct Program {
@@ -63,6 +64,7 @@ struct CoatingRenderer::Impl {
     std::array<Program, kVariants> coating;
     Program floor;
     Program background;  // present_display.vert + scene_background.frag
+    Program accumulateProgram;  // present_display.vert + present_accumulate.frag
     GLuint lightsTexture = 0, environmentTexture = 0;
     const EnvironmentMap* uploadedEnvironment = nullptr;
     std::shared_ptr<const EnvironmentMap> environmentKeep;
@@ -96,6 +98,7 @@ struct CoatingRenderer::Impl {
         bool rendered = false;
     };
     std::array<Target, CoatingRenderer::kTargets> targets;
+    Target scratch;  // accumulate's render before it is folded into a slot
     Program present;
     GLuint presentVao = 0;
     bool floorPerPixelLayers = false;
@@ -179,7 +182,7 @@ struct CoatingRenderer::Impl {
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_FOOTPRINT"},
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS", "ANICOAT_FOOTPRINT"}};
         std::array<Program, kVariants> c;
-        Program f, pr, bg, sm;
+        Program f, pr, bg, sm, acc;
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
@@ -187,6 +190,7 @@ struct CoatingRenderer::Impl {
             sm = link("surface_coating.vert", "surface_simple.frag");
             pr = link("present_display.vert", "present_display.frag");
             bg = link("present_display.vert", "scene_background.frag");
+            acc = link("present_display.vert", "present_accumulate.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
             drop(f);
@@ -200,6 +204,7 @@ struct CoatingRenderer::Impl {
         simple = std::move(sm);
         present = std::move(pr);
         background = std::move(bg);
+        accumulateProgram = std::move(acc);
     }
 
     void drop(Program& p) {
@@ -213,6 +218,7 @@ struct CoatingRenderer::Impl {
         drop(simple);
         drop(present);
         drop(background);
+        drop(accumulateProgram);
     }
 
     // The light list as a 2-row RGBA32F texture (environment_lighting.glsl): the point light
@@ -376,6 +382,7 @@ struct CoatingRenderer::Impl {
     TableTexture uploadTable(const RenderTable& table) {
         TableTexture t;
         t.tiles = table.tiles;
+        t.albedo = tableAlbedo(grid, table, (table.tiles == TileSource::Full ? fullAtlas : charAtlas).means);
         const int w = axes.nPhi_h, h = axes.nTheta_h * axes.nTheta_d;
         std::vector<float> texels(static_cast<std::size_t>(w) * h * 4);
         for (int ih = 0; ih < axes.nTheta_h; ++ih)
@@ -550,12 +557,26 @@ struct CoatingRenderer::Impl {
             const glm::vec3 ad(glm::normalize(settings.axisDirection));
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
             setLightingUniforms(p);
-            const bool coat = settings.coat.enabled && settings.environment;
+            const bool coat = settings.coat.enabled;
             gl.Uniform1i(uniform(p, "uCoat"), coat ? 1 : 0);
             gl.Uniform1f(uniform(p, "uCoatIor"), static_cast<float>(settings.coat.ior));
+            gl.Uniform1f(uniform(p, "uCoatRoughness"), static_cast<float>(settings.coat.roughness));
+            gl.Uniform1i(uniform(p, "uCoatEnvironment"), coat && settings.environment ? 1 : 0);
+            // The environment's smooth remainder (ShadingSettings::lightRemainder).
+            const bool remainder = settings.lightRemainder != ShCoefficients{};
+            gl.Uniform1i(uniform(p, "uRemainder"), remainder ? 1 : 0);
+            if (remainder) {
+                std::array<float, 27> sh{};
+                for (int k = 0; k < 27; ++k) sh[static_cast<std::size_t>(k)] = static_cast<float>(settings.lightRemainder[k / 3][k % 3]);
+                gl.Uniform3fv(uniform(p, "uShRemainder"), 9, sh.data());
+                gl.Uniform3fv(uniform(p, "uAlbedo"), kAlbedoSamples, glm::value_ptr(table.albedo[0]));
+                gl.Uniform1f(uniform(p, "uCoatRestTransmission"),
+                             static_cast<float>(1.0 - fresnelHemisphericalMean(settings.coat.ior)));
+            }
             gl.Uniform1f(uniform(p, "uCoatLevel"),
-                         coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
-                              : 0.0f);
+                         coat && settings.environment
+                             ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
+                             : 0.0f);
             setFieldUniforms(p);
             // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
             gl.Uniform1i(uniform(p, "uMeanTable"), 6);
@@ -732,6 +753,11 @@ CoatingRenderer::~CoatingRenderer() {
         if (t.color) d.gl.DeleteTextures(1, &t.color);
         if (t.depth) d.gl.DeleteRenderbuffers(1, &t.depth);
     }
+    for (auto* t : {&d.scratch}) {
+        if (t->fbo) d.gl.DeleteFramebuffers(1, &t->fbo);
+        if (t->color) d.gl.DeleteTextures(1, &t->color);
+        if (t->depth) d.gl.DeleteRenderbuffers(1, &t->depth);
+    }
     if (d.presentVao) d.gl.DeleteVertexArrays(1, &d.presentVao);
     if (d.fieldMap) d.gl.DeleteTextures(1, &d.fieldMap);
 }
@@ -863,6 +889,46 @@ void CoatingRenderer::setSettings(const ShadingSettings& settings) {
 }
 
 bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }
+
+bool CoatingRenderer::accumulate(int width, int height, int slot, int index) {
+    Impl& d = *m_impl;
+    if (index <= 0) return d.renderOwn(false, width, height, slot);
+    try {
+        if (slot < 0 || slot >= kTargets) throw Error("render target slot out of range");
+        Impl::Target& t = d.targets[static_cast<std::size_t>(slot)];
+        if (!t.rendered || t.w != width || t.h != height) throw Error("accumulate: the slot holds no render of this size");
+        if (width > d.limits.maxTextureSize || height > d.limits.maxTextureSize) throw Error("render size out of range");
+        if (!d.ensureFramebuffer(d.scratch, width, height)) return false;
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, d.scratch.fbo);
+        d.draw(false, 0, 0, width, height);
+        // The running mean: new × 1/(k+1) + old × k/(k+1), in the blend stage (alpha too, so
+        // the coverage stays what every render says).
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+        d.gl.Viewport(0, 0, width, height);
+        d.gl.Disable(GL_DEPTH_TEST);
+        d.gl.Enable(GL_BLEND);
+        d.gl.BlendColor(0.0f, 0.0f, 0.0f, 1.0f / static_cast<float>(index + 1));
+        d.gl.BlendFunc(GL_CONSTANT_ALPHA, GL_ONE_MINUS_CONSTANT_ALPHA);
+        d.gl.UseProgram(d.accumulateProgram.id);
+        d.gl.ActiveTexture(GL_TEXTURE0);
+        d.gl.BindTexture(GL_TEXTURE_2D, d.scratch.color);
+        d.gl.Uniform1i(d.uniform(d.accumulateProgram, "uImage"), 0);
+        d.gl.BindVertexArray(d.presentVao);
+        d.gl.DrawArrays(GL_TRIANGLES, 0, 3);
+        d.gl.BindVertexArray(0);
+        d.gl.Disable(GL_BLEND);
+        d.gl.Enable(GL_DEPTH_TEST);
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        d.checkGl("accumulating");
+        d.lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        d.gl.Disable(GL_BLEND);
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        d.lastError = e.what();
+        return false;
+    }
+}
 bool CoatingRenderer::renderFloor(int width, int height, bool perPixelLayers) {
     m_impl->floorPerPixelLayers = perPixelLayers;
     return m_impl->renderOwn(true, width, height, 0);

@@ -19,6 +19,8 @@ namespace anicoat::detail {
     X(PFNGLENABLEPROC, Enable)                                                       \
     X(PFNGLDISABLEPROC, Disable)                                                     \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                 \
+    X(PFNGLBLENDFUNCPROC, BlendFunc)                                                 \
+    X(PFNGLBLENDCOLORPROC, BlendColor)                                               \
     X(PFNGLDEPTHMASKPROC, DepthMask)                                                 \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                               \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                               \

@@ -187,10 +187,14 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
         s.settings.environmentIntensity = r.number(e, "environment", "intensity");
         const double n = r.number(e, "environment", "lights");
         if (!(n >= 0 && n <= 4096) || n != std::floor(n)) r.fail("environment.lights", "must be an integer in 0..4096");
-        if (n > 0)
+        if (n > 0) {
             s.settings.lights = environmentLights(*s.settings.environment, static_cast<int>(n),
                                                   degToRad(s.settings.environmentRotationDeg),
                                                   s.settings.environmentIntensity);
+            s.settings.lightRemainder =
+                environmentRemainder(*s.settings.environment, s.settings.lights,
+                                     degToRad(s.settings.environmentRotationDeg), s.settings.environmentIntensity);
+        }
         const std::string bg = r.text(e, "environment", "background");
         if (bg == "colour") s.settings.backgroundMode = BackgroundMode::Colour;
         else if (bg == "env") s.settings.backgroundMode = BackgroundMode::Environment;

@@ -11,7 +11,7 @@
 namespace anicoat {
 
 bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& toneCurve, bool interactive,
-                            std::string& error) {
+                            bool sceneChanged, std::string& error) {
     bool changed = false;
     const std::vector<std::string> names = environmentNames();
     if (ImGui::CollapsingHeader("Environment", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -41,7 +41,10 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
             ImGui::SameLine();
             changed |= ImGui::Checkbox("clear coat", &m_coat);
             changed |= ImGui::SliderInt("lights", &m_lights, 1, 1024, "%d", ImGuiSliderFlags_Logarithmic);
-            ImGui::TextDisabled("alt+drag: turn the environment; %d lights while moving", kMovingLights);
+            ImGui::TextDisabled("alt+drag: turn the environment; %d lights + the smooth rest while moving", kMovingLights);
+            if (!m_batches.empty())
+                ImGui::TextDisabled("refined: %d of %d batches of %d lights", std::max(m_next, 0),
+                                    static_cast<int>(m_batches.size()), std::min(kBatchLights, m_lights));
         }
         const char* tones[] = {"clip", "ACES", "AgX"};
         ImGui::Combo("tone curve", &m_tone, tones, 3);
@@ -56,31 +59,30 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
         changed = true;
     }
     const bool moving = interactive || (m_env && io.KeyAlt && ImGui::IsMouseDown(ImGuiMouseButton_Left));
-    // Progressive refinement: 4 lights while moving; once still, each frame renders again with
-    // 4× the lights of the last one until the chosen count, so the first still frame comes as
-    // fast as a moving one and the view sharpens over the next frames.
-    int want = 0;
-    if (m_env) {
-        const int first = std::min(kMovingLights, m_lights);
-        if (moving || changed) want = first;
-        else want = std::min(m_lights, std::max(first, m_lightsNow * 4));
-    }
+    // Progressive refinement: while moving, kMovingLights median-cut lights and the smooth
+    // remainder; once still, each frame renders the next batch of environmentLightBatches
+    // (kBatchLights lights each, drawn from the cut into the chosen count) and the renderer folds
+    // it into the running mean, which after the last batch is the render with all the lights.
+    m_accumulation = -1;
     // ViewerSession::setMesh resets the settings: apply again whenever they lost the environment.
-    if (!changed && want == m_lightsNow && s.environment == m_env && m_applied) return false;
+    const bool lost = m_env && s.environment != m_env;
     if (!m_env) {
+        m_next = 0;
         if (s.environment || !s.lights.empty()) {
             s.environment.reset();
             s.lights.clear();
+            s.lightRemainder = {};
             s.coat.enabled = false;
             s.backgroundMode = BackgroundMode::Colour;
             s.ground.enabled = false;
             if (m_pointIntensity >= 0.0) s.light.intensity = m_pointIntensity;
             m_pointIntensity = -1.0;
         }
-        m_lightsNow = 0;
         m_applied = true;
         return changed;
     }
+    const bool restart = changed || sceneChanged || moving || lost || !m_applied;
+    if (!restart && m_next >= static_cast<int>(m_batches.size())) return false;  // converged
     if (m_pointIntensity < 0.0 || s.environment != m_env) {
         if (s.light.intensity > 0.0) m_pointIntensity = s.light.intensity;
         s.light.intensity = 0.0;
@@ -88,12 +90,30 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
     s.environment = m_env;
     s.environmentRotationDeg = m_rotationDeg;
     s.environmentIntensity = m_intensity;
-    s.lights = environmentLights(*m_env, want, degToRad(m_rotationDeg), m_intensity);
     s.coat.enabled = m_coat;
     s.backgroundMode = static_cast<BackgroundMode>(m_background);
     s.ground = groundUnder(mesh);
     s.ground.enabled = m_ground;
-    m_lightsNow = want;
+    const double rot = degToRad(m_rotationDeg);
+    if (changed || lost || !m_applied || m_batchLights != m_lights) {
+        const int coarse = std::min(kBatchLights, m_lights);
+        m_batches = environmentLightBatches(*m_env, coarse, m_lights, rot, m_intensity);
+        m_batchRemainders.clear();
+        for (const auto& b : m_batches) m_batchRemainders.push_back(environmentRemainder(*m_env, b, rot, m_intensity));
+        m_moving = environmentLights(*m_env, std::min(kMovingLights, m_lights), rot, m_intensity);
+        m_movingRemainder = environmentRemainder(*m_env, m_moving, rot, m_intensity);
+        m_batchLights = m_lights;
+    }
+    if (restart) {
+        // The first frame after any change: few lights, plain; refinement starts on the next.
+        s.lights = m_moving;
+        s.lightRemainder = m_movingRemainder;
+        m_next = 0;
+    } else {
+        s.lights = m_batches[static_cast<std::size_t>(m_next)];
+        s.lightRemainder = m_batchRemainders[static_cast<std::size_t>(m_next)];
+        m_accumulation = m_next++;
+    }
     m_applied = true;
     return true;
 }

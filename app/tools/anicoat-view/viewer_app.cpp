@@ -112,6 +112,8 @@ private:
     bool m_reduced = false;      // the last frame was rendered below the window's size
     EnvironmentPanel m_environment;
     bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
+    bool m_idleFrame = false;    // m_dirty only for a script's waiting frame
+    bool m_envRestart = false;   // the image changed after the environment panel had planned
     int m_viewW = 0, m_viewH = 0;  // the view's rectangle in framebuffer pixels
     Layout m_layout;
     float m_panelW = 420.0f;       // preferred panel width (the splitter moves it)
@@ -294,7 +296,7 @@ int ViewerApp::run() {
 
 void ViewerApp::frame() {
     // Idle interactive sessions sleep until an event instead of spinning the two cores.
-    if (!m_options.script && !m_dirty && !m_dragging && !m_turntable)
+    if (!m_options.script && !m_dirty && !m_dragging && !m_turntable && !m_environment.refining())
         glfwWaitEventsTimeout(0.25);
     else
         glfwPollEvents();
@@ -547,11 +549,13 @@ void ViewerApp::handleShortcut(const KeyPress& k) {
 void ViewerApp::stepScript() {
     if (Clock::now() < m_sleepUntil) {
         m_dirty = true;  // real frames, so that input sent from outside is seen
+        m_idleFrame = true;
         return;
     }
     if (m_waitFrames > 0) {
         --m_waitFrames;
         m_dirty = true;  // "wait N" renders N real frames
+        m_idleFrame = true;
         return;
     }
     if (m_scriptPos >= m_script.size()) {
@@ -725,6 +729,8 @@ void ViewerApp::updateView() {
     if (m_session->hasCoating() && vw > 1 && vh > 0) {
         const int w = interactive ? m_interactive.apply(vw) : vw;
         const int h = interactive ? m_interactive.apply(vh) : vh;
+        // A render the environment panel did not plan (a resize, another panel) is plain.
+        m_session->setAccumulation(m_envRestart || w != m_viewW || h != m_viewH ? -1 : m_environment.accumulation());
         if (m_session->renderViews(w, h, interactive)) {
             // The rest of a reduced frame (edit, display, UI), from the last one that rendered.
             if (interactive) m_interactive.update(m_session->frameTimes().renderMs, m_otherMs);
@@ -740,6 +746,7 @@ void ViewerApp::updateView() {
 
 bool ViewerApp::ensureFullFrame() {
     if (!m_reduced) return true;
+    m_session->setAccumulation(-1);
     if (!m_session->renderViews(m_viewW, m_viewH)) return false;
     m_reduced = false;
     return true;
@@ -913,11 +920,18 @@ void ViewerApp::drawPanel() {
     }
     // Environment lighting (environment_panel.cpp) and the alignment field (alignment_panel.cpp)
     // each add one collapsing section here, with one call each, between the scene and the files.
-    if (m_environment.draw(s.settings(), s.mesh(), s.toneCurve, m_dragging || ImGui::IsAnyItemActive(), m_error))
+    // Anything that made the frame dirty before here (other than a script's idle frame) changed
+    // the image: the environment's refinement starts again.
+    if (m_environment.draw(s.settings(), s.mesh(), s.toneCurve, m_dragging || ImGui::IsAnyItemActive(),
+                           (m_dirty && !m_idleFrame) || m_envRestart, m_error))
         m_dirty = true;
+    m_idleFrame = false;
+    m_envRestart = false;
     if (m_alignmentPanel.draw(s.settings(), s.mesh(), s.renderer().settings().camera, m_layout.view.x, m_layout.view.y,
-                              static_cast<int>(m_layout.view.w), static_cast<int>(m_layout.view.h)))
+                              static_cast<int>(m_layout.view.w), static_cast<int>(m_layout.view.h))) {
         m_dirty = true;
+        m_envRestart = true;  // seen by the environment panel next frame; rendered plainly now
+    }
 
     if (ImGui::CollapsingHeader("Files")) {
         ImGui::InputText("image", &m_shotField);

@@ -119,7 +119,7 @@ bool parseOnOff(const std::string& text, const std::string& option) {
 // With --env: the median-cut lights replace the default point light (an explicit --light
 // stays), the background is the blurred environment and the ground is on, unless told
 // otherwise; the coat follows the coating's manifest (auto: on only for data without the
-// top-surface reflection).
+// top-surface reflection, with or without --env: it also gives the point light its highlight).
 void applyEnvironmentArgs(const RenderArgs& a, Session& s) {
     ShadingSettings& st = s.settings;
     if (a.samples < 1 || a.samples > 4096) throw ValueError("--samples must be in 1..4096");
@@ -132,18 +132,19 @@ void applyEnvironmentArgs(const RenderArgs& a, Session& s) {
         st.environmentRotationDeg = a.envRotate;
         st.environmentIntensity = a.envIntensity;
         st.lights = environmentLights(*st.environment, a.samples, degToRad(a.envRotate), a.envIntensity);
+        st.lightRemainder = environmentRemainder(*st.environment, st.lights, degToRad(a.envRotate), a.envIntensity);
         if (a.light.empty()) st.light.intensity = 0.0;
         st.backgroundMode = BackgroundMode::Blurred;
         st.ground = groundUnder(s.mesh.mesh);
-    } else if (a.background == "env" || a.background == "blur" || a.coat == "on") {
-        throw ValueError("--background env/blur and --coat on need --env");
+    } else if (a.background == "env" || a.background == "blur") {
+        throw ValueError("--background env/blur need --env");
     }
     if (!a.background.empty()) parseBackground(a.background, st);
     if (!a.ground.empty()) {
         st.ground = groundUnder(s.mesh.mesh);
         st.ground.enabled = parseOnOff(a.ground, "--ground");
     }
-    if (a.coat == "auto") st.coat.enabled = hasEnv && !s.coating.topSurfaceReflection.value_or(true);
+    if (a.coat == "auto") st.coat.enabled = !s.coating.topSurfaceReflection.value_or(true);
     else st.coat.enabled = parseOnOff(a.coat, "--coat auto|on|off");
 }
 

@@ -25,6 +25,7 @@ struct SynthArgs {
     std::string paramsFile;
     bool list = false;
     bool full = false;
+    bool coatFree = false;
     int size = 150;
     std::uint64_t seed = 1;
 };
@@ -55,12 +56,16 @@ void addSynthCommands(CLI::App& app, int& rc) {
     cmd->add_flag("--full", a->full, "Also write the full theta_h x theta_d x phi_h reference set (2160 images)");
     cmd->add_option("--size", a->size, "Tile size in pixels (square, 42 um pitch)")->check(CLI::Range(1, 4096));
     cmd->add_option("--seed", a->seed, "Random seed; the same seed gives the same bytes");
+    cmd->add_flag("--coat-free", a->coatFree,
+                  "Write the coat-free form: no top-surface reflection, no interface transmission (the renderer's "
+                  "clear coat adds both; manifest top_surface_reflection false)");
     cmd->add_option("--params", a->paramsFile,
                     "JSON file whose keys override the preset's parameters (docs/synthetic-coatings.md)");
     cmd->callback([a, &rc] {
         if (a->list) {
             for (const SynthPresetInfo& p : synthPresets())
                 std::cout << std::left << std::setw(30) << p.name << (p.aligned ? "aligned    " : "isotropic  ")
+                          << (p.topReflection ? "coat-included  " : "coat-free      ")
                           << p.description << "\n";
             rc = 0;
             return;
@@ -69,6 +74,7 @@ void addSynthCommands(CLI::App& app, int& rc) {
         if (a->out.empty()) throw ValueError("synth: --out DIR is required");
         SynthParams params = synthPreset(a->preset);
         if (!a->paramsFile.empty()) params = readParamsFile(a->paramsFile, params);
+        if (a->coatFree) params.topReflection = false;
         SynthOptions o;
         o.sizePx = a->size;
         o.seed = a->seed;

@@ -314,7 +314,9 @@ bool ViewerSession::renderSlot(RenderMode mode, int slot, int width, int height)
         m_lastError = e.what();
         return false;
     }
-    const bool ok = m_renderer->render(width, height, slot);
+    const bool accumulate = m_accumulation >= 0 && slot == 0 && m_compare == CompareMode::Off;
+    const bool ok = accumulate ? m_renderer->accumulate(width, height, slot, m_accumulation)
+                               : m_renderer->render(width, height, slot);
     m_renderer->setMode(m_mode);
     if (!ok) m_lastError = m_renderer->lastError();
     return ok;

@@ -622,6 +622,7 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         m["color_space"] = "linear-rec709";
         m["values"] = "brdf_per_sr_without_cosine";
         m["provenance"] = coating.provenance;
+        if (coating.topSurfaceReflection) m["top_surface_reflection"] = *coating.topSurfaceReflection;
         m["characteristic"] = nullptr;
         m["anisotropic"] = nullptr;
         m["full"] = nullptr;

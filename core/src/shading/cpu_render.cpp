@@ -27,6 +27,7 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     const int count = m_layout.oneTilePerLayer ? static_cast<int>(tiles.size()) : m_layout.layers;
     for (int l = 0; l < count; ++l) m_layers.push_back(buildAtlasLayer(m_layout, tiles, l, true));
     m_means = tileMeans(tiles);
+    m_albedo = tableAlbedo(coating.grid, table, m_means);
     // The padded atlas stores image levels up to kAtlasMaxLod only (coating_renderer.cpp alike).
     m_footprint = buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
@@ -116,6 +117,18 @@ double smoothstep(double e0, double e1, double x) {
 
 }  // namespace
 
+double ellipsoidShadow(const GroundPlane& g, const glm::dvec3& p, const glm::dvec3& wi) {
+    // In the frame where the ellipsoid is the unit sphere: the ray's closest approach D to the
+    // centre at distance t along it; D − 1 < 0 is a hit. The penumbra widens with t as behind
+    // an area light of angular radius 1 / kGroundShadowSoftness (Quilez's sphere soft shadow).
+    const glm::dvec3 o = (p - g.centre) / g.halfExtent;
+    const glm::dvec3 d = glm::normalize(wi / g.halfExtent);
+    const double b = glm::dot(o, d);
+    if (b >= 0.0) return 1.0;  // the ellipsoid lies behind the ray
+    const double dist = std::sqrt(std::max(glm::dot(o, o) - b * b, 0.0)) - 1.0;
+    return smoothstep(-1.0, 1.0, kGroundShadowSoftness * dist / -b);
+}
+
 glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, const glm::dvec3& position,
                       const glm::dvec3& normal, const glm::dvec3& uvTangent, const glm::dvec2& uvScene,
                       double texelsPerPixel) {
@@ -124,22 +137,39 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, cons
     const double tileScale = s.metresPerUnit / (data.tileSizeMm() * 1e-3);
     const glm::dvec2 tile = uvScene * tileScale;
     const double cosO = glm::dot(wo, f.n);
-    const bool coat = s.coat.enabled && s.environment;
+    const bool coat = s.coat.enabled;
     const double fo = coat ? fresnelDielectric(cosO, s.coat.ior) : 0.0;
     auto transmit = [&](double cosI) { return coat ? (1.0 - fresnelDielectric(cosI, s.coat.ior)) * (1.0 - fo) : 1.0; };
-    glm::dvec3 sum(0.0);
+    glm::dvec3 sum(0.0), coatTop(0.0);  // beneath the coat; the coat's own reflection
     double cosI = 0.0;
     if (s.light.intensity > 0.0) {
         const glm::dvec3 toLight = s.light.position - position;
         const double r2 = glm::dot(toLight, toLight);
         const glm::dvec3 b = shadeLight(data, f, toLight / std::sqrt(r2), wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
         sum += b * (s.light.intensity / r2) * transmit(cosI);
+        if (coat) {
+            // The coat's own highlight of the point light (the environment's lights are in the
+            // prefiltered reflection below).
+            const glm::dvec3 wi = toLight / std::sqrt(r2);
+            const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};
+            const glm::dvec3 woL{glm::dot(wo, f.t), glm::dot(wo, f.b), cosO};
+            if (wiL.z > 0.0)
+                coatTop += glm::dvec3(coatSpecular(wiL, woL, s.coat.ior, s.coat.roughness) * wiL.z * s.light.intensity / r2);
+        }
     }
     for (const DirectionalLight& l : s.lights) {
         const glm::dvec3 b = shadeLight(data, f, glm::normalize(l.direction), wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
         sum += b * l.irradiance * transmit(cosI);
     }
-    if (coat && cosO > 0.0) {
+    if (cosO > 0.0 && s.lightRemainder != ShCoefficients{}) {
+        // The environment's smooth rest: its irradiance at n × the albedo at this view angle,
+        // through the coat with (1 − F(cosθo)) (1 − F̄), F̄ the coat's mean over the hemisphere.
+        const double t = coat ? (1.0 - fo) * (1.0 - fresnelHemisphericalMean(s.coat.ior)) : 1.0;
+        sum += albedoAt(data.albedo(), cosO) / kPi * shIrradiance(s.lightRemainder, f.n) * t;
+        sum = glm::max(sum, glm::dvec3(0.0));  // the rest may be negative where the lights overshoot
+    }
+    sum += coatTop;
+    if (coat && s.environment && cosO > 0.0) {
         // The mirror direction of the top interface, read from the prefiltered environment.
         const glm::dvec3 r = 2.0 * cosO * f.n - wo;
         const double level = coatEnvironmentLevel(*s.environment, s.coat.roughness);
@@ -170,12 +200,18 @@ glm::dvec3 backgroundRadiance(const ShadingSettings& s, const glm::dvec3& origin
     const double l = glm::length(q);
     const double occ = std::clamp(glm::dot(nq, -q / l) / (l * l), 0.0, 1.0);
     glm::dvec3 e(0.0);
+    // Each light casts the ellipsoid's soft shadow (ellipsoidShadow).
     if (s.light.intensity > 0.0) {
         const glm::dvec3 toLight = s.light.position - p;
         const double r2 = glm::dot(toLight, toLight);
-        e += glm::dvec3(s.light.intensity * std::max(toLight.y, 0.0) / (r2 * std::sqrt(r2)));
+        const double r = std::sqrt(r2);
+        if (toLight.y > 0.0)
+            e += glm::dvec3(s.light.intensity * toLight.y / (r2 * r) * ellipsoidShadow(g, p, toLight / r));
     }
-    for (const DirectionalLight& li : s.lights) e += li.irradiance * std::max(glm::normalize(li.direction).y, 0.0);
+    for (const DirectionalLight& li : s.lights) {
+        const glm::dvec3 wi = glm::normalize(li.direction);
+        if (wi.y > 0.0) e += li.irradiance * (wi.y * ellipsoidShadow(g, p, wi));
+    }
     // Squared: a darker, tighter contact shadow than plain cosine-weighted occlusion.
     const glm::dvec3 ground = e * (g.albedo / kPi) * ((1.0 - occ) * (1.0 - occ));
     return bg * (1.0 - fade) + ground * fade;

@@ -237,8 +237,12 @@ std::shared_ptr<const EnvironmentMap> loadEnvironment(const std::string& spec) {
     return makeEnvironment(readImage(spec), spec);
 }
 
-std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int count, double rotationRad,
-                                                double intensity) {
+namespace {
+
+// The median cut into `count` lights; with `groups`, each light's index among the regions of the
+// cut into `coarse` lights that it refines.
+std::vector<DirectionalLight> medianCut(const EnvironmentMap& env, int count, double rotationRad, double intensity,
+                                        int coarse, std::vector<int>* groups) {
     if (count < 1) throw ValueError("environment lights: the count must be >= 1");
     if (!(intensity >= 0.0) || !std::isfinite(intensity)) throw ValueError("environment intensity must be >= 0");
     int level = 0;
@@ -262,6 +266,7 @@ std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int c
         int x0, y0, x1, y1;
         double e;
         int order;
+        int group = -1;
     };
     auto regionEnergy = [&](int x0, int y0, int x1, int y1) {
         double e = 0.0;
@@ -276,7 +281,26 @@ std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int c
     std::vector<Region> done;
     int order = 0;
     open.push({0, 0, w, h, regionEnergy(0, 0, w, h), order++});
-    while (!open.empty() && static_cast<int>(open.size() + done.size()) < count) {
+    bool grouped = false;
+    auto assignGroups = [&] {
+        // The regions of the coarse cut, numbered in creation order as environmentLights does.
+        std::vector<Region> all(done.begin(), done.end());
+        const std::size_t nDone = all.size();
+        while (!open.empty()) {
+            all.push_back(open.top());
+            open.pop();
+        }
+        std::vector<std::size_t> idx(all.size());
+        for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+        std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return all[a].order < all[b].order; });
+        for (std::size_t k = 0; k < idx.size(); ++k) all[idx[k]].group = static_cast<int>(k);
+        done.assign(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(nDone));
+        for (std::size_t i = nDone; i < all.size(); ++i) open.push(all[i]);
+        grouped = true;
+    };
+    while (true) {
+        if (groups && !grouped && static_cast<int>(open.size() + done.size()) >= coarse) assignGroups();
+        if (open.empty() || static_cast<int>(open.size() + done.size()) >= count) break;
         const Region r = open.top();
         open.pop();
         const int rw = r.x1 - r.x0, rh = r.y1 - r.y0;
@@ -317,11 +341,16 @@ std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int c
         open.push(a);
         open.push(b);
     }
+    if (groups && !grouped) assignGroups();
     while (!open.empty()) {
         done.push_back(open.top());
         open.pop();
     }
     std::sort(done.begin(), done.end(), [](const Region& a, const Region& b) { return a.order < b.order; });
+    if (groups) {
+        groups->clear();
+        for (const Region& r : done) groups->push_back(r.group);
+    }
     std::vector<DirectionalLight> lights;
     lights.reserve(done.size());
     for (const Region& r : done) {
@@ -342,6 +371,100 @@ std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int c
     return lights;
 }
 
+// Real SH basis to order 2 (Ramamoorthi & Hanrahan 2001, Eq. 3).
+std::array<double, 9> shBasis(const glm::dvec3& d) {
+    return {0.282095,
+            0.488603 * d.y, 0.488603 * d.z, 0.488603 * d.x,
+            1.092548 * d.x * d.y, 1.092548 * d.y * d.z, 0.315392 * (3.0 * d.z * d.z - 1.0),
+            1.092548 * d.x * d.z, 0.546274 * (d.x * d.x - d.y * d.y)};
+}
+
+}  // namespace
+
+std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int count, double rotationRad,
+                                                double intensity) {
+    return medianCut(env, count, rotationRad, intensity, 0, nullptr);
+}
+
+std::vector<std::vector<DirectionalLight>> environmentLightBatches(const EnvironmentMap& env, int coarse, int fine,
+                                                                   double rotationRad, double intensity) {
+    if (coarse < 1 || fine < coarse) throw ValueError("environment light batches: need 1 <= coarse <= fine");
+    std::vector<int> group;
+    const std::vector<DirectionalLight> lights = medianCut(env, fine, rotationRad, intensity, coarse, &group);
+    int groupCount = 0;
+    for (int g : group) groupCount = std::max(groupCount, g + 1);
+    std::vector<std::vector<int>> members(static_cast<std::size_t>(groupCount));
+    for (std::size_t i = 0; i < lights.size(); ++i) members[static_cast<std::size_t>(group[i])].push_back(static_cast<int>(i));
+    const int batches = (static_cast<int>(lights.size()) + groupCount - 1) / groupCount;
+    // Which lights batch j takes from a region of n lights: light j mod n when n <= batches,
+    // else lights j, j + batches, ...; then each light's weight batches / (its uses), so that
+    // the batches' mean counts every light exactly once.
+    std::vector<std::vector<int>> pick(static_cast<std::size_t>(batches));
+    std::vector<int> uses(lights.size(), 0);
+    for (const auto& m : members) {
+        const int n = static_cast<int>(m.size());
+        for (int j = 0; j < batches; ++j) {
+            if (n <= batches) pick[static_cast<std::size_t>(j)].push_back(m[static_cast<std::size_t>(j % n)]);
+            else
+                for (int k = j; k < n; k += batches) pick[static_cast<std::size_t>(j)].push_back(m[static_cast<std::size_t>(k)]);
+        }
+    }
+    for (const auto& p : pick)
+        for (int i : p) ++uses[static_cast<std::size_t>(i)];
+    std::vector<std::vector<DirectionalLight>> out(static_cast<std::size_t>(batches));
+    for (int j = 0; j < batches; ++j)
+        for (int i : pick[static_cast<std::size_t>(j)]) {
+            DirectionalLight l = lights[static_cast<std::size_t>(i)];
+            l.irradiance *= static_cast<double>(batches) / uses[static_cast<std::size_t>(i)];
+            out[static_cast<std::size_t>(j)].push_back(l);
+        }
+    return out;
+}
+
+ShCoefficients environmentSh(const EnvironmentMap& env, double rotationRad, double intensity) {
+    int level = 0;
+    while (level + 1 < env.levelCount() && env.levels[static_cast<std::size_t>(level)].width() > 256) ++level;
+    const Image& im = env.levels[static_cast<std::size_t>(level)];
+    const int w = im.width(), h = im.height();
+    ShCoefficients sh{};
+    for (int y = 0; y < h; ++y) {
+        const double om = 2.0 * kPi / w * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
+        for (int x = 0; x < w; ++x) {
+            const glm::dvec3 d = envToWorld(envUvToDirection({(x + 0.5) / w, (y + 0.5) / h}), rotationRad);
+            const glm::dvec3 L(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2));
+            const auto b = shBasis(d);
+            for (int k = 0; k < 9; ++k) sh[static_cast<std::size_t>(k)] += L * (b[static_cast<std::size_t>(k)] * om * intensity);
+        }
+    }
+    return sh;
+}
+
+ShCoefficients lightsSh(const std::vector<DirectionalLight>& lights) {
+    ShCoefficients sh{};
+    for (const DirectionalLight& l : lights) {
+        const auto b = shBasis(glm::normalize(l.direction));
+        for (int k = 0; k < 9; ++k) sh[static_cast<std::size_t>(k)] += l.irradiance * b[static_cast<std::size_t>(k)];
+    }
+    return sh;
+}
+
+ShCoefficients environmentRemainder(const EnvironmentMap& env, const std::vector<DirectionalLight>& lights,
+                                    double rotationRad, double intensity) {
+    ShCoefficients r = environmentSh(env, rotationRad, intensity);
+    const ShCoefficients l = lightsSh(lights);
+    for (int k = 0; k < 9; ++k) r[static_cast<std::size_t>(k)] -= l[static_cast<std::size_t>(k)];
+    return r;
+}
+
+glm::dvec3 shIrradiance(const ShCoefficients& sh, const glm::dvec3& n) {
+    const auto b = shBasis(n);
+    static constexpr double kA[9] = {kPi, 2.0 * kPi / 3.0, 2.0 * kPi / 3.0, 2.0 * kPi / 3.0,
+                                     kPi / 4.0, kPi / 4.0, kPi / 4.0, kPi / 4.0, kPi / 4.0};
+    glm::dvec3 e(0.0);
+    for (int k = 0; k < 9; ++k) e += sh[static_cast<std::size_t>(k)] * (kA[k] * b[static_cast<std::size_t>(k)]);
+    return e;
+}
+
 double fresnelDielectric(double cosI, double eta) {
     cosI = std::clamp(cosI, 0.0, 1.0);
     const double sinT2 = (1.0 - cosI * cosI) / (eta * eta);
@@ -350,6 +473,27 @@ double fresnelDielectric(double cosI, double eta) {
     const double rs = (cosI - eta * cosT) / (cosI + eta * cosT);
     const double rp = (eta * cosI - cosT) / (eta * cosI + cosT);
     return 0.5 * (rs * rs + rp * rp);
+}
+
+double fresnelHemisphericalMean(double ior) {
+    // Midpoint rule in μ² (the cosine weight made uniform): 64 steps, within 1e-4.
+    constexpr int kSteps = 64;
+    double s = 0.0;
+    for (int i = 0; i < kSteps; ++i) s += fresnelDielectric(std::sqrt((i + 0.5) / kSteps), ior);
+    return s / kSteps;
+}
+
+double coatSpecular(const glm::dvec3& wi, const glm::dvec3& wo, double ior, double alpha) {
+    // A mirror (α → 0) reflects a point light into a single direction: nothing on a pixel.
+    if (wi.z <= 0.0 || wo.z <= 0.0 || alpha < 1e-3) return 0.0;
+    const glm::dvec3 h = glm::normalize(wi + wo);
+    const double a2 = alpha * alpha;
+    const double d = h.z * h.z * (a2 - 1.0) + 1.0;  // GGX, Walter et al. 2007, Eq. 33
+    auto g1 = [&](double c) {                       // Smith, Walter et al. 2007, Eq. 34
+        const double tan2 = std::max(0.0, 1.0 - c * c) / (c * c);
+        return 2.0 / (1.0 + std::sqrt(1.0 + a2 * tan2));
+    };
+    return fresnelDielectric(glm::dot(wi, h), ior) * a2 / (kPi * d * d) * g1(wi.z) * g1(wo.z) / (4.0 * wi.z * wo.z);
 }
 
 double coatEnvironmentLevel(const EnvironmentMap& env, double roughness) {

@@ -69,7 +69,6 @@ void ShadingSettings::validate() const {
     ground.validate();
     if (backgroundMode != BackgroundMode::Colour && !environment)
         throw ValueError("background env/blur needs an environment");
-    if (coat.enabled && !environment) throw ValueError("the clear coat reflects an environment; none is set");
     if (field) field->validate();
 }
 
@@ -562,6 +561,42 @@ std::vector<const Image*> tileImages(const Coating& coating, TileSource source) 
         for (const auto& i : coating.characteristic->images) out.push_back(&i);
     }
     return out;
+}
+
+std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table, const std::vector<glm::vec3>& means) {
+    const UniformAxes axes = uniformAxes(grid);
+    // Cosine-weighted stratified directions (Malley's method): albedo = π × the mean BRDF.
+    constexpr int kRings = 24, kSectors = 48, kAzimuths = 4;
+    std::vector<glm::vec3> out(kAlbedoSamples);
+    for (int k = 0; k < kAlbedoSamples; ++k) {
+        const double cosO = (k + 0.5) / kAlbedoSamples, sinO = std::sqrt(1.0 - cosO * cosO);
+        glm::dvec3 sum(0.0);
+        for (int a = 0; a < kAzimuths; ++a) {
+            const double phiO = 2.0 * kPi * (a + 0.5) / kAzimuths;
+            const glm::dvec3 wo{sinO * std::cos(phiO), sinO * std::sin(phiO), cosO};
+            for (int i = 0; i < kRings; ++i)
+                for (int j = 0; j < kSectors; ++j) {
+                    const double r = std::sqrt((i + 0.5) / kRings), phi = 2.0 * kPi * (j + 0.5) / kSectors;
+                    const glm::dvec3 wi{r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0, 1.0 - r * r))};
+                    const LookupAngles la = lookupAngles(wi, wo);
+                    for (const Corner& c : lookupCorners(axes, la.theta_h, la.theta_d, la.phi_h)) {
+                        if (c.weight <= 0.0) continue;
+                        const std::size_t iT = grid.fullIndex(c.ih, c.id, c.ip);
+                        sum += c.weight * static_cast<double>(table.scale[iT]) * glm::dvec3(means[table.source[iT]]);
+                    }
+                }
+        }
+        out[static_cast<std::size_t>(k)] = glm::vec3(sum * (kPi / (kRings * kSectors * kAzimuths)));
+    }
+    return out;
+}
+
+glm::dvec3 albedoAt(const std::vector<glm::vec3>& albedo, double cosTheta_o) {
+    if (albedo.empty()) return glm::dvec3(0.0);
+    const double x = std::clamp(cosTheta_o * kAlbedoSamples - 0.5, 0.0, kAlbedoSamples - 1.0);
+    const int i = std::min(static_cast<int>(x), kAlbedoSamples - 2);
+    const double f = x - i;
+    return glm::dvec3(albedo[static_cast<std::size_t>(i)]) * (1.0 - f) + glm::dvec3(albedo[static_cast<std::size_t>(i + 1)]) * f;
 }
 
 }  // namespace anicoat

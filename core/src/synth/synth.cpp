@@ -639,7 +639,7 @@ void prepareTerms(const SynthParams& p, const std::vector<glm::vec3>& table, std
     out.alpha2 = p.glossRoughness * p.glossRoughness;
     out.wiOut = wi;
     out.woOut = wo;
-    if (sl > 1e-12) {
+    if (sl > 1e-12 && p.topReflection) {
         out.hOut = sum / sl;
         out.topScale = synth::fresnelDielectric(glm::dot(wi, out.hOut), n) * synth::ggxG1(wi.z, p.glossRoughness) *
                        synth::ggxG1(wo.z, p.glossRoughness) / (4.0 * wi.z * wo.z);
@@ -652,7 +652,8 @@ void prepareTerms(const SynthParams& p, const std::vector<glm::vec3>& table, std
     const double ti = 1.0 - synth::fresnelDielectric(wi.z, n), to = 1.0 - synth::fresnelDielectric(wo.z, n);
     // Beer–Lambert attenuation along the two paths through the binder.
     const glm::dvec3 att = glm::exp(-p.binderAbsorption * (1.0 / wii.z + 1.0 / woi.z));
-    out.innerScale = att * (ti * to / (n * n));
+    // The coat-free form (SynthParams::topReflection false) leaves T_i T_o to the renderer's coat.
+    out.innerScale = att * ((p.topReflection ? ti * to : 1.0) / (n * n));
 
     const glm::dvec3 hi = glm::normalize(wii + woi);
     out.wi = glm::vec3(wii);
@@ -695,6 +696,7 @@ Coating synthesizeCoating(const SynthParams& p, const std::string& name, const S
     c.tileWidthPx = o.sizePx;
     c.tileHeightPx = o.sizePx;
     c.pixelPitchUm = o.pixelPitchUm;
+    c.topSurfaceReflection = p.topReflection;
 
     // Anisotropic slice: θd = 0 (retro-reflection), luminance of the spatial mean.
     AnisotropicSlice aniso;

@@ -108,6 +108,7 @@ nlohmann::json SynthParams::toJson() const {
     nlohmann::json j;
     j["binderIndex"] = binderIndex;
     j["glossRoughness"] = glossRoughness;
+    j["topReflection"] = topReflection;
     j["surfaceSlopeDeg"] = surfaceSlopeDeg;
     j["binderAbsorption"] = rgbJson(binderAbsorption);
     j["baseColor"] = rgbJson(baseColor);
@@ -144,7 +145,7 @@ nlohmann::json SynthParams::toJson() const {
 
 SynthParams SynthParams::fromJson(const nlohmann::json& j) {
     static const std::set<std::string> known = {
-        "binderIndex", "glossRoughness", "surfaceSlopeDeg", "binderAbsorption", "baseColor", "flakes", "coverage",
+        "binderIndex", "glossRoughness", "topReflection", "surfaceSlopeDeg", "binderAbsorption", "baseColor", "flakes", "coverage",
         "flakeSizeUm", "flakeSizeSpread", "tiltSigmaDeg", "alignedFraction", "alignmentAzimuthDeg", "alignmentConcentration",
         "symmetry", "alignedTiltMeanDeg", "alignedTiltSigmaDeg", "cloudiness", "cloudScaleMm", "flowLines",
         "flowPeriodMm", "flowAzimuthDeg"};
@@ -158,6 +159,10 @@ SynthParams SynthParams::fromJson(const nlohmann::json& j) {
     num("binderIndex", p.binderIndex);
     num("glossRoughness", p.glossRoughness);
     num("surfaceSlopeDeg", p.surfaceSlopeDeg);
+    if (j.contains("topReflection")) {
+        if (!j.at("topReflection").is_boolean()) throw ValueError("synth parameter 'topReflection' must be true or false");
+        p.topReflection = j.at("topReflection").get<bool>();
+    }
     if (j.contains("binderAbsorption")) p.binderAbsorption = rgbFrom(j.at("binderAbsorption"), "binderAbsorption");
     if (j.contains("baseColor")) p.baseColor = rgbFrom(j.at("baseColor"), "baseColor");
     if (j.contains("flakes")) {
@@ -338,6 +343,7 @@ std::vector<PresetEntry> makePresets() {
         v.push_back({{"silver-cloudy", "isotropic silver with clouds and applicator flow lines (low frequencies)", false},
                      p});
     }
+    for (PresetEntry& e : v) e.info.topReflection = e.params.topReflection;
     return v;
 }
 

@@ -82,6 +82,11 @@ public:
     // Renders into own target `slot` at this size. Never throws: returns false and sets
     // lastError() when something is missing or GL reports an error.
     bool render(int width, int height, int slot = 0);
+    // Progressive refinement: renders the current settings and folds the result into `slot` as
+    // the running mean of renders 0 … index (index 0 replaces the slot; index k weighs the new
+    // render 1 / (k + 1)). With a different light set per call (environmentLightBatches) the
+    // slot converges to the render with all their lights. Never throws.
+    bool accumulate(int width, int height, int slot, int index);
     // Renders linear radiance straight into `framebuffer` (0: the default one) over the given
     // viewport (the framebuffer should be floating point or sRGB-aware). Never throws.
     bool renderTo(unsigned framebuffer, int x, int y, int width, int height);

@@ -161,6 +161,10 @@ public:
     // segments; full frames always draw the mesh as loaded. Never throws: on failure returns
     // false and sets lastError().
     bool renderViews(int width, int height, bool dragging = false);
+    // Progressive refinement (EnvironmentPanel): index >= 0 makes the next single-view render
+    // the index-th of a running mean (CoatingRenderer::accumulate); -1 (the default) renders
+    // plainly. Compare views always render plainly.
+    void setAccumulation(int index) { m_accumulation = index; }
     // Draws the rendered views into `framebuffer` over (0, 0, width, height) with exposure and
     // sRGB, side by side or as the ×3 difference (CoatingRenderer::present). A view smaller than
     // the framebuffer (a drag) is presented at its own size and scaled up (ScaledDisplay).
@@ -229,6 +233,7 @@ private:
 
     Mesh m_mesh;
     std::string m_meshName;
+    int m_accumulation = -1;
     int m_dragSegments = 0;  // sphere segments uploaded for a drag; 0: m_mesh is uploaded
     ShadingSettings m_settings;
     OrbitCamera m_camera;

@@ -32,6 +32,7 @@ public:
 
     double tileSizeMm() const { return m_tileSizeMm; }
     const AtlasLayout& layout() const { return m_layout; }
+    const std::vector<glm::vec3>& albedo() const { return m_albedo; }  // tableAlbedo
 
 private:
     glm::dvec3 sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod) const;
@@ -43,6 +44,7 @@ private:
     AtlasLayout m_layout;
     std::vector<AtlasLayer> m_layers;
     std::vector<glm::vec3> m_means;   // per image (tileMeans)
+    std::vector<glm::vec3> m_albedo;  // tableAlbedo of the table
     FootprintModel m_footprint;
     double m_tileSizeMm = 6.3;
 };
@@ -59,6 +61,10 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& setting
 // environment or its blurred level) and, where enabled, the ground plane with its contact
 // shadow (ShadingSettings::ground), exactly as the GL renderer's background pass.
 glm::dvec3 backgroundRadiance(const ShadingSettings& settings, const glm::dvec3& origin, const glm::dvec3& dir);
+// The visibility in [0, 1] of a light in direction wi (unit) from the ground point p: the cast
+// shadow of the ground's occluder, the object's bounding ellipsoid, soft (Quilez's analytic
+// sphere soft shadow in the ellipsoid's frame, kGroundShadowSoftness); scene_background.frag alike.
+double ellipsoidShadow(const GroundPlane& ground, const glm::dvec3& p, const glm::dvec3& wi);
 
 // Ray-casts the unit sphere at the origin (the parameterization of makeUvSphere) and shades each
 // pixel centre; rows top to bottom, RGB. The footprint comes from the ray differentials of the

@@ -4,6 +4,7 @@
 // lights (median cut, Debevec 2005) that the table-driven shading evaluates one by one.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -78,9 +79,41 @@ struct DirectionalLight {
 std::vector<DirectionalLight> environmentLights(const EnvironmentMap& env, int count, double rotationRad,
                                                 double intensity);
 
+// The low-frequency rest of the environment that a set of lights does not carry: order-2 real
+// spherical harmonics (9 RGB coefficients, Ramamoorthi & Hanrahan 2001, world frame) of the
+// environment minus those of the lights (each a delta of its irradiance). The lights keep the
+// highlights; the remainder corrects the smooth part of the illumination that a few lights
+// misplace. All zero: nothing to add.
+using ShCoefficients = std::array<glm::dvec3, 9>;
+ShCoefficients environmentSh(const EnvironmentMap& env, double rotationRad, double intensity);
+ShCoefficients lightsSh(const std::vector<DirectionalLight>& lights);
+ShCoefficients environmentRemainder(const EnvironmentMap& env, const std::vector<DirectionalLight>& lights,
+                                    double rotationRad, double intensity);
+// The irradiance ∫ L(ω) max(n·ω, 0) dω of an SH radiance at the world normal n (unit):
+// Σ Â_l L_lm Y_lm(n), Â = (π, 2π/3, π/4) (Ramamoorthi & Hanrahan 2001, Eq. 8 and 12).
+glm::dvec3 shIrradiance(const ShCoefficients& sh, const glm::dvec3& n);
+
+// The progressive refinement's light sets: the median cut into `fine` lights grouped by the
+// `coarse` regions they refine (the greedy cut into `fine` lights passes through the cut into
+// `coarse`). Batch j holds, from every coarse region, one of its fine lights in turn (or every
+// batchCount-th where it has more), each scaled so that the mean of all batches is exactly the
+// `fine`-light render while every batch alone carries the whole environment.
+// batchCount = ceil(fine / coarse).
+std::vector<std::vector<DirectionalLight>> environmentLightBatches(const EnvironmentMap& env, int coarse, int fine,
+                                                                   double rotationRad, double intensity);
+
 // Exact Fresnel reflectance of unpolarized light at a dielectric interface (outside n = 1,
 // inside `ior`), for the cosine of the incidence angle (outside).
 double fresnelDielectric(double cosTheta, double ior);
+
+// The cosine-weighted hemispherical mean of fresnelDielectric, 2 ∫ F(μ) μ dμ (0.092 for 1.5).
+double fresnelHemisphericalMean(double ior);
+
+// The clear coat's reflection of a light in the shading frame (n = z): GGX microfacet reflection
+// with exact Fresnel, F(ωi·h) D(h) G1(ωi) G1(ωo) / (4 cosθi cosθo) (Walter et al. 2007, Eq. 20,
+// 33 and 34), 1/sr; 0 below the surface and for α < 0.001 (a mirror). The simulator's top interface (synth.cpp) with a flat
+// pixel normal.
+double coatSpecular(const glm::dvec3& wiL, const glm::dvec3& woL, double ior, double alpha);
 
 // The prefiltered level the clear coat reads for a roughness (the GGX α of its lobe): the level
 // whose texel spans the lobe's angular width 2α; 0 for a mirror.

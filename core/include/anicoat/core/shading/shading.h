@@ -67,6 +67,9 @@ enum class BackgroundMode {
     Blurred,      // the environment at a coarse prefiltered level (kBlurredBackgroundLevel)
 };
 inline constexpr double kBlurredBackgroundLevel = 5.0;
+// The cast shadow's penumbra: that of an area light of angular radius 1 / 3 (about 18°, a
+// studio softbox seen from the ground).
+inline constexpr double kGroundShadowSoftness = 3.0;
 
 // The display tone curve after exposure (PNG output and the viewer; EXR stays linear): clip
 // (clamp to [0, 1]), ACES (Narkowicz 2015's fit of the ACES RRT + ODT), AgX (Sobotka's AgX base
@@ -80,8 +83,9 @@ glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& linear);
 
 // A ground plane under the object (y = its lowest point) with a soft contact shadow: the
 // ambient occlusion of the object's bounding ellipsoid (the analytic occlusion of a sphere,
-// Quilez 2014, in the ellipsoid's normalized frame); radiance = albedo/π · Σ lights' cosine
-// irradiance · visibility, fading into the background beyond `radius` × the object size.
+// Quilez 2014, in the ellipsoid's normalized frame) and each light's cast shadow of the same
+// ellipsoid (cpu_render.h ellipsoidShadow); radiance = albedo/π · Σ lights' cosine irradiance ·
+// shadow · (1 − occlusion)², fading into the background beyond `radius` × the object size.
 struct GroundPlane {
     bool enabled = false;
     double albedo = 0.15;
@@ -102,6 +106,9 @@ struct ShadingSettings {
     // Environment lighting (environment.h): the directional lights it was cut into, shaded
     // like the point light and added to it; the map itself for the coat and the background.
     std::vector<DirectionalLight> lights;
+    // The environment's low-frequency rest that `lights` miss (environmentRemainder), shaded as
+    // its SH irradiance × the coating's directional albedo at the view angle (tableAlbedo).
+    ShCoefficients lightRemainder{};
     std::shared_ptr<const EnvironmentMap> environment;
     double environmentRotationDeg = 0.0;  // about +y, as the lights were made
     double environmentIntensity = 1.0;
@@ -190,6 +197,15 @@ RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uin
 // parametric is asked without params.
 struct AnisoModelParams;
 RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr);
+// The directional albedo ∫ f(ωi, ωo) cosθi dωi of a table over its tile means, at
+// cosθo = (k + ½) / kAlbedoSamples (k = 0 … kAlbedoSamples − 1), averaged over the view azimuth:
+// what the environment's smooth remainder (ShadingSettings::lightRemainder) is shaded with.
+// `means` per image of the table's source (tileMeans).
+inline constexpr int kAlbedoSamples = 16;
+std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table, const std::vector<glm::vec3>& means);
+// Linear in cosθo between the samples, clamped at the ends (environment_lighting.glsl alike).
+glm::dvec3 albedoAt(const std::vector<glm::vec3>& albedo, double cosTheta_o);
+
 // Modes a coating can render without params: reference needs the full set; iso, weight and
 // shift need the characteristic slice (weight and shift also the anisotropic slice).
 std::vector<RenderMode> availableModes(const Coating& coating);

@@ -52,6 +52,12 @@ struct SynthParams {
     double surfaceSlopeDeg = 2.5;                 // Rayleigh σ of the tilt of a pixel's mean surface normal
     glm::dvec3 binderAbsorption{0.0, 0.0, 0.0};   // optical depth of the binder layer per channel
     glm::dvec3 baseColor{0.02, 0.02, 0.02};       // diffuse albedo of the black base under the binder
+    // Which form the images take (the manifest's "top_surface_reflection"). true: as measured,
+    // the top interface's GGX reflection plus the layer beneath times the interface's Fresnel
+    // transmission T(θi) T(θo). false, the coat-free form: the layer beneath alone, without the
+    // top reflection and without T(θi) T(θo); the renderer's clear coat (shading.h ClearCoat)
+    // supplies both (docs/renderer.md, "Clear coat").
+    bool topReflection = true;
 
     // Flakes.
     std::vector<FlakeClass> flakes{FlakeClass{}};
@@ -88,6 +94,7 @@ struct SynthPresetInfo {
     std::string name;
     std::string description;
     bool aligned = false;
+    bool topReflection = true;  // SynthParams::topReflection of the preset's parameters
 };
 
 // Built-in coatings: magnetically aligned analogues of the paper's coating1–4 and isotropic ones.
