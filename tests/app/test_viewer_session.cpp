@@ -13,6 +13,7 @@
 #include "anicoat/app/scene_file.h"
 #include "anicoat/view/hover_probe.h"
 #include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/shading/environment.h"
 #include "anicoat/core/dataset/dataset.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
@@ -406,4 +407,31 @@ TEST_CASE("Viewer session: the angle map behind the plots' highlight agrees with
     // Cached until the next render.
     CHECK(&s.angleMap(1000) == &m);
     CHECK(s.angleMap(1000).width == kViewW);
+}
+
+TEST_CASE("Viewer session: progressive refinement accumulates light batches into the full render", "[viewer][gpu][environment]") {
+    ViewerSession& s = fixture().session;
+    s.setCoating(test::analyticCoating(16));
+    s.setMode(RenderMode::Reference);
+    const ShadingSettings before = s.settings();
+    const auto env = studioEnvironment();
+    s.settings().light.intensity = 0.0;
+    s.settings().environment = env;
+    s.settings().backgroundMode = BackgroundMode::Blurred;
+    s.settings().lights = environmentLights(*env, 64, 0.0, 1.0);
+    s.setAccumulation(-1);
+    const Image all = render(s);
+    // The batches one frame after another, as EnvironmentPanel gives them once the view is still.
+    const auto batches = environmentLightBatches(*env, 16, 64, 0.0, 1.0);
+    Image mean;
+    for (std::size_t j = 0; j < batches.size(); ++j) {
+        s.settings().lights = batches[j];
+        s.setAccumulation(static_cast<int>(j));
+        mean = render(s);
+    }
+    s.setAccumulation(-1);
+    const double scale = maxAbsDiff(all, Image(all.width(), all.height(), 3, 0.0f));
+    WARN("running mean of the batches against 64 lights: max |diff| " << maxAbsDiff(mean, all) << " of " << scale);
+    CHECK(maxAbsDiff(mean, all) < 1e-4 * scale);
+    s.settings() = before;
 }
