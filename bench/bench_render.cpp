@@ -215,7 +215,7 @@ int main(int argc, char** argv) {
         // frame at the same size.
         ShadingSettings moving = coated;
         moving.light.intensity = 0.0;
-        moving.lights = environmentLights(*env.environment, 2, 0.0, 1.0);  // EnvironmentPanel::kMovingLights
+        moving.lights = environmentLights(*env.environment, 1, 0.0, 1.0);  // EnvironmentPanel::kMovingLights
         moving.lightRemainder = environmentRemainder(*env.environment, moving.lights, 0.0, 1.0);
         moving.backgroundMode = BackgroundMode::Blurred;
         moving.ground = groundUnder(sphere.mesh);
@@ -227,7 +227,7 @@ int main(int argc, char** argv) {
             };
         };
         const auto drag = bench::roundsMs(9, {small(moving), small(point)});
-        std::printf("drag frame 320x200: environment (2 lights + remainder, coat, blurred background, ground) %.2f ms; point light "
+        std::printf("drag frame 320x200: environment (1 light + remainder, coat, blurred background, ground) %.2f ms; point light "
                     "%.2f ms; ratio %.2f\n",
                     drag[0].medianMs, drag[1].medianMs, 1.0 / drag[1].medianRatioToFirst);
     }

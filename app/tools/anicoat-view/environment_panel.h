@@ -31,7 +31,7 @@ public:
     bool refining() const { return m_env && m_next < static_cast<int>(m_batches.size()); }
 
     // Lights while the view moves, and per refinement batch.
-    static constexpr int kMovingLights = 2;
+    static constexpr int kMovingLights = 1;
     static constexpr int kBatchLights = 16;
 
 private:
