@@ -68,6 +68,7 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
     const bool lost = m_env && s.environment != m_env;
     if (!m_env) {
         m_next = 0;
+        m_pending = false;
         if (s.environment || !s.lights.empty()) {
             s.environment.reset();
             s.lights.clear();
@@ -82,7 +83,7 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
         return changed;
     }
     const bool restart = changed || sceneChanged || moving || lost || !m_applied;
-    if (!restart && m_next >= static_cast<int>(m_batches.size())) return false;  // converged
+    if (!restart && !m_pending) return false;  // converged
     if (m_pointIntensity < 0.0 || s.environment != m_env) {
         if (s.light.intensity > 0.0) m_pointIntensity = s.light.intensity;
         s.light.intensity = 0.0;
@@ -96,23 +97,35 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
     s.ground.enabled = m_ground;
     const double rot = degToRad(m_rotationDeg);
     if (changed || lost || !m_applied || m_batchLights != m_lights) {
-        const int coarse = std::min(kBatchLights, m_lights);
-        m_batches = environmentLightBatches(*m_env, coarse, m_lights, rot, m_intensity);
-        m_batchRemainders.clear();
-        for (const auto& b : m_batches) m_batchRemainders.push_back(environmentRemainder(*m_env, b, rot, m_intensity));
+        // The map's SH once per change; the batches only when a still view needs them (a
+        // rotation drag changes the scene every frame).
+        m_envSh = environmentSh(*m_env, rot, m_intensity);
         m_moving = environmentLights(*m_env, std::min(kMovingLights, m_lights), rot, m_intensity);
-        m_movingRemainder = environmentRemainder(*m_env, m_moving, rot, m_intensity);
+        m_batches.clear();
         m_batchLights = m_lights;
     }
+    auto remainderOf = [&](const std::vector<DirectionalLight>& lights) {
+        ShCoefficients r = m_envSh;
+        const ShCoefficients l = lightsSh(lights);
+        for (std::size_t k = 0; k < r.size(); ++k) r[k] -= l[k];
+        return r;
+    };
     if (restart) {
         // The first frame after any change: few lights, plain; refinement starts on the next.
         s.lights = m_moving;
-        s.lightRemainder = m_movingRemainder;
+        s.lightRemainder = remainderOf(m_moving);
         m_next = 0;
+        m_pending = true;
     } else {
+        if (m_batches.empty()) {
+            m_batches = environmentLightBatches(*m_env, std::min(kBatchLights, m_lights), m_lights, rot, m_intensity);
+            m_batchRemainders.clear();
+            for (const auto& b : m_batches) m_batchRemainders.push_back(remainderOf(b));
+        }
         s.lights = m_batches[static_cast<std::size_t>(m_next)];
         s.lightRemainder = m_batchRemainders[static_cast<std::size_t>(m_next)];
         m_accumulation = m_next++;
+        m_pending = m_next < static_cast<int>(m_batches.size());
     }
     m_applied = true;
     return true;

@@ -28,7 +28,7 @@ public:
     // -1 for a plain render.
     int accumulation() const { return m_accumulation; }
     // True while batches remain: the window keeps rendering instead of waiting for events.
-    bool refining() const { return m_env && m_next < static_cast<int>(m_batches.size()); }
+    bool refining() const { return m_env && m_pending; }
 
     // Lights while the view moves, and per refinement batch.
     static constexpr int kMovingLights = 1;
@@ -45,7 +45,8 @@ private:
     std::vector<std::vector<DirectionalLight>> m_batches;  // environmentLightBatches
     std::vector<ShCoefficients> m_batchRemainders;
     std::vector<DirectionalLight> m_moving;
-    ShCoefficients m_movingRemainder{};
+    ShCoefficients m_envSh{};  // environmentSh of the map as set
+    bool m_pending = false;    // batches remain to be rendered
     int m_batchLights = 0;  // the count the batches were cut for
     int m_next = 0;         // the next batch to render
     int m_accumulation = -1;
