@@ -69,6 +69,7 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
     if (!m_env) {
         m_next = 0;
         m_pending = false;
+        m_showingMoving = false;
         if (s.environment || !s.lights.empty()) {
             s.environment.reset();
             s.lights.clear();
@@ -84,6 +85,8 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
     }
     const bool restart = changed || sceneChanged || moving || lost || !m_applied;
     if (!restart && !m_pending) return false;  // converged
+    // Held still while a widget is active: the moving frame is already shown.
+    if (restart && !changed && !sceneChanged && !lost && m_applied && m_showingMoving) return false;
     if (m_pointIntensity < 0.0 || s.environment != m_env) {
         if (s.light.intensity > 0.0) m_pointIntensity = s.light.intensity;
         s.light.intensity = 0.0;
@@ -116,7 +119,9 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
         s.lightRemainder = remainderOf(m_moving);
         m_next = 0;
         m_pending = true;
+        m_showingMoving = true;
     } else {
+        m_showingMoving = false;
         if (m_batches.empty()) {
             m_batches = environmentLightBatches(*m_env, std::min(kBatchLights, m_lights), m_lights, rot, m_intensity);
             m_batchRemainders.clear();

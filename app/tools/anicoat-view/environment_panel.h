@@ -47,6 +47,7 @@ private:
     std::vector<DirectionalLight> m_moving;
     ShCoefficients m_envSh{};  // environmentSh of the map as set
     bool m_pending = false;    // batches remain to be rendered
+    bool m_showingMoving = false;  // the last render was the moving frame
     int m_batchLights = 0;  // the count the batches were cut for
     int m_next = 0;         // the next batch to render
     int m_accumulation = -1;
