@@ -141,6 +141,13 @@ JournalState readJournal(const fs::path& file) {
                 st.entries.push_back(e);
             } else if (ev == "phase2") {
                 st.phiStarIndex = j.at("phi_star_index").get<long>();
+                if (j.contains("phi_star_rule")) {
+                    try {
+                        st.phiStarRule = parseAzimuthRule(j.at("phi_star_rule").get<std::string>());
+                    } catch (const ValueError& e) {
+                        throw FormatError(where + ": " + e.what());
+                    }
+                }
             } else if (ev == "done") {
                 st.done = true;
             }
@@ -236,16 +243,21 @@ private:
         std::vector<double> aniso(m_grid.nTheta_h() * m_grid.nPhi_h(), 0.0);
         for (const Acquisition& a : p1.acquisitions)
             for (const SliceCell& c : a.cells) aniso[m_grid.anisoIndex(c.ih, c.j)] = m_done.at(a.key()).value;
-        const std::size_t phiStar = characteristicAzimuthIndex(m_grid, aniso);
+        // A resumed capture whose phase 2 has begun keeps the rule that chose its φ*.
+        const AzimuthRule rule = m_journal.phiStarIndex >= 0 ? m_journal.phiStarRule : m_o.azimuthRule;
+        const std::size_t phiStar = characteristicAzimuthIndex(m_grid, aniso, rule);
         if (m_journal.phiStarIndex >= 0 && static_cast<std::size_t>(m_journal.phiStarIndex) != phiStar)
             throw FormatError("capture folder " + m_o.outDir.string() + ": the journal records phi* index " +
-                              std::to_string(m_journal.phiStarIndex) + " but its phase-1 data give " + std::to_string(phiStar));
+                              std::to_string(m_journal.phiStarIndex) + " but its phase-1 data give " + std::to_string(phiStar) +
+                              " (rule " + azimuthRuleName(rule) + ")");
         if (m_journal.phiStarIndex < 0) {
             detail::appendLineDurable(journalPath(), json{{"event", "phase2"},
                                                           {"phi_star_index", phiStar},
-                                                          {"phi_star_deg", radToDeg(m_grid.phi_h[phiStar])}}
+                                                          {"phi_star_deg", radToDeg(m_grid.phi_h[phiStar])},
+                                                          {"phi_star_rule", azimuthRuleName(rule)}}
                                                          .dump());
             m_journal.phiStarIndex = static_cast<long>(phiStar);
+            m_journal.phiStarRule = rule;
         }
         const PhasePlan p2 = planCharacteristicPhase(m_spec, m_grid, phiStar, p1, m_o.plan);
         requireComplete(p2);
@@ -534,6 +546,7 @@ private:
         c.provenance = {{"source", "anicoat-capture"},
                         {"instrument", m_spec.name},
                         {"phi_star_deg", radToDeg(m_grid.phi_h[phiStar])},
+                        {"phi_star_rule", azimuthRuleName(m_journal.phiStarRule)},
                         {"acquisitions", p1.acquisitions.size() + p2.acquisitions.size()},
                         {"min_light_camera_deg", radToDeg(m_spec.minLightCamera)},
                         {"note", "theta_d = 0 is realised at half the minimum light-camera angle; 'actual' angles record "

@@ -133,6 +133,11 @@ int main(int argc, char** argv) {
     std::string outDir;
     long replyMs = 300;
     bool noProgress = false;
+    std::string phiRule = azimuthRuleName(kDefaultAzimuthRule);
+    run->add_option("--phi-rule", phiRule,
+                    "how phi* is chosen from the phase-1 data: log-median, or log-mean (the paper's rule); a resumed "
+                    "capture keeps the rule its journal records")
+        ->capture_default_str();
     run->add_option("--port", co.port, "serial port of the instrument (the simulator prints its path)")->required();
     run->add_option("--out", outDir, "capture folder")->required();
     run->add_flag("--resume", co.resume, "continue the capture in --out where it stopped");
@@ -145,6 +150,7 @@ int main(int argc, char** argv) {
         const InstrumentSpec spec = tools::instrumentFrom(instrument);
         co.outDir = outDir;
         co.grid = runGrid.grid();
+        co.azimuthRule = parseAzimuthRule(phiRule);
         co.client.replyTimeout = std::chrono::milliseconds(replyMs);
         const bool tty = ::isatty(2);
         if (!noProgress) co.onProgress = [tty](const CaptureProgress& p) { progressBar(p, tty); };

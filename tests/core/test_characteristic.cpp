@@ -14,7 +14,7 @@ TEST_CASE("characteristic azimuth is the column closest to the mean column", "[c
         1.0,  1.0, 1.0, 1.0,  // mean 1.0
     };
     // Column 2 matches rows 1 and 2 and is closest on row 0 in log terms.
-    CHECK(characteristicAzimuthIndex(g, v) == 2);
+    CHECK(characteristicAzimuthIndex(g, v, AzimuthRule::LogMean) == 2);
 }
 
 TEST_CASE("the log distance keeps the specular peak from deciding alone", "[characteristic]") {
@@ -29,7 +29,7 @@ TEST_CASE("the log distance keeps the specular peak from deciding alone", "[char
     };
     const auto d = columnDistancesToMean(v, 4, 3);
     CHECK(d[2] < d[1]);
-    CHECK(characteristicAzimuthIndex(g, v) == 2);
+    CHECK(characteristicAzimuthIndex(g, v, AzimuthRule::LogMean) == 2);
 }
 
 TEST_CASE("subspace rule over full reference luminances", "[characteristic]") {

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <tuple>
 #include <utility>
 #include <string>
 
 #include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/baselines.h"
 #include "anicoat/core/dataset/compare.h"
 #include "anicoat/core/framework/composition.h"
@@ -25,15 +27,19 @@ namespace {
 // 32 px tiles keep the whole preset set to seconds; the grid stays the paper's so the shift
 // searches over 18 θh values as in the real capture.
 // The full reference set only where a test compares against it.
-const Coating& presetCoating(const std::string& name, bool full) {
-    static std::map<std::pair<std::string, bool>, Coating> cache;
-    auto it = cache.find({name, full});
+// `rule` chooses the φ* the characteristic slice is simulated at (the default log-median, or the
+// paper's log-mean).
+const Coating& presetCoating(const std::string& name, bool full, AzimuthRule rule = kDefaultAzimuthRule) {
+    static std::map<std::tuple<std::string, bool, AzimuthRule>, Coating> cache;
+    const auto key = std::make_tuple(name, full, rule);
+    auto it = cache.find(key);
     if (it == cache.end()) {
         SynthOptions o;
         o.sizePx = 32;
         o.seed = 7;
         o.full = full;
-        it = cache.emplace(std::make_pair(name, full), synthesizeCoating(synthPreset(name), name, o)).first;
+        o.azimuthRule = rule;
+        it = cache.emplace(key, synthesizeCoating(synthPreset(name), name, o)).first;
     }
     return it->second;
 }
@@ -148,9 +154,10 @@ TEST_CASE("presets: an isotropic coating passes through nearly unchanged", "[fra
 }
 
 TEST_CASE("presets: on aligned coatings shift against both baselines", "[framework][presets][slow]") {
+    for (AzimuthRule rule : {AzimuthRule::LogMean, AzimuthRule::LogMedian})
     for (const SynthPresetInfo& p : synthPresets()) {
         if (!p.aligned) continue;
-        const Coating& c = presetCoating(p.name, true);
+        const Coating& c = presetCoating(p.name, true, rule);
         const MethodResult shift = run(c, ReconstructMethod::Shift);
         const MethodResult below = run(c, ReconstructMethod::Shift, ShiftSearch::BelowOnly);
         const MethodResult weight = run(c, ReconstructMethod::Weight);
@@ -181,26 +188,30 @@ TEST_CASE("presets: on aligned coatings shift against both baselines", "[framewo
         const auto& B = below.report.overall;
         const auto& W = weight.report.overall;
         const auto& I = iso.report.overall;
-        std::printf("aligned %-27s rel. BRDF error shift %.4f below %.4f weight %.4f iso %.4f | RMSE shift %.4g below "
+        std::printf("%s phi* %3.0f deg, aligned %-27s rel. BRDF error shift %.4f below %.4f weight %.4f iso %.4f | RMSE shift %.4g below "
                     "%.4g weight %.4g iso %.4g | fidelity in band shift %.0f%% below %.0f%% weight %.0f%% iso %.0f%%, "
                     "typically off shift %.2fx below %.2fx weight %.2fx iso %.2fx | weight too weak in %zu images: "
                     "shift in band %.0f%%, closer %.0f%%; weight too strong in %zu: shift in band %.0f%%, closer "
                     "%.0f%% | capped %zu\n",
-                    p.name.c_str(), S.meanRelativeBrdfError, B.meanRelativeBrdfError, W.meanRelativeBrdfError,
+                    azimuthRuleName(rule), radToDeg(c.characteristic->phi_h), p.name.c_str(), S.meanRelativeBrdfError,
+                    B.meanRelativeBrdfError, W.meanRelativeBrdfError,
                     I.meanRelativeBrdfError, S.meanRmse, B.meanRmse, W.meanRmse, I.meanRmse,
                     100 * S.fractionFidelityInBand, 100 * B.fractionFidelityInBand, 100 * W.fractionFidelityInBand,
                     100 * I.fractionFidelityInBand, S.typicalFidelityFactor, B.typicalFidelityFactor,
                     W.typicalFidelityFactor, I.typicalFidelityFactor, weak, pct(weakShiftIn, weak),
                     pct(weakShiftCloser, weak), strong, pct(strongShiftIn, strong), pct(strongShiftCloser, strong),
                     shift.summary.cappedCells);
-        INFO(p.name);
+        INFO(p.name << ", " << azimuthRuleName(rule));
         // BRDF: the shift's images have the composed BRDF exactly (s·B_C(iS) = B) except in
         // capped cells, as the weighting's do, so the two tie; both beat the isotropic baseline.
         CHECK(S.meanRelativeBrdfError < I.meanRelativeBrdfError);
         CHECK(S.meanRelativeBrdfError <= W.meanRelativeBrdfError + 1e-6);
-        // Pixels: shift has the lowest RMSE against the reference.
+        // Pixels: shift has a lower RMSE than weighting; at the paper's φ* (a highlight flank)
+        // also than the isotropic baseline. At the log-median φ* (a plateau azimuth, which most
+        // azimuths resemble) the isotropic baseline's RMSE is 3–11 % lower than the shift's
+        // (docs/framework.md, Results): pixel RMSE is dominated by glints no method predicts.
         CHECK(S.meanRmse < W.meanRmse);
-        CHECK(S.meanRmse < I.meanRmse);
+        if (rule == AzimuthRule::LogMean) CHECK(S.meanRmse < I.meanRmse);
         // Sparkle where weighting brightens dark images without their sparkle: shift is closer.
         CHECK(weakShiftCloser * 2 > weak);
     }

@@ -462,9 +462,21 @@ TEST_CASE("synth slices: characteristic slice at phi*, agreement with the full s
     CHECK(c.provenance.at("seed") == 1);
     CHECK(c.provenance.at("params") == synthPreset("aligned-gold").toJson());
 
-    // φ* is the framework's rule applied to the anisotropic slice.
-    const std::size_t star = characteristicAzimuthIndex(g, c.anisotropic->values);
+    // φ* is the framework's default rule (log-median) applied to the anisotropic slice.
+    const std::size_t star = characteristicAzimuthIndex(g, c.anisotropic->values, AzimuthRule::LogMedian);
     CHECK(c.characteristic->phi_h == g.phi_h[star]);
+    CHECK(c.provenance.at("phiStarRule") == "log-median");
+    // The paper's rule stays selectable; on this aligned coating it picks another azimuth.
+    SynthOptions paper = o;
+    paper.full = false;
+    paper.azimuthRule = AzimuthRule::LogMean;
+    const Coating cp = synthesizeCoating(synthPreset("aligned-gold"), "gold", paper);
+    const std::size_t starPaper = characteristicAzimuthIndex(g, cp.anisotropic->values, AzimuthRule::LogMean);
+    CHECK(cp.characteristic->phi_h == g.phi_h[starPaper]);
+    CHECK(cp.provenance.at("phiStarRule") == "log-mean");
+    CHECK(cp.anisotropic->values == c.anisotropic->values);  // phase 1 does not depend on the rule
+    INFO("log-median " << radToDeg(g.phi_h[star]) << " deg, log-mean " << radToDeg(g.phi_h[starPaper]) << " deg");
+    CHECK(starPaper != star);
     for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
         for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
             // The full set at φ* is the characteristic slice, so are its spatial averages.

@@ -98,8 +98,12 @@ TEST_CASE("a simulated two-slice capture matches the simulator's ground truth wi
     CHECK(c.grid == g);
     CHECK(c.tileWidthPx == 16);
     CHECK(c.characteristic->phi_h == Approx(g.phi_h[s.phiStarIndex]));
+    // φ* is the default rule (log-median) on the phase-1 values, recorded with its rule.
+    CHECK(s.phiStarIndex == characteristicAzimuthIndex(g, c.anisotropic->values, AzimuthRule::LogMedian));
+    CHECK(c.provenance.at("phi_star_rule") == "log-median");
 
     const JournalState j = readJournal(dir / "run" / kJournalName);
+    CHECK(j.phiStarRule == AzimuthRule::LogMedian);
     REQUIRE(j.entries.size() == s.total);
     std::map<std::string, JournalEntry> byKey;
     for (const auto& e : j.entries) byKey[e.key] = e;
@@ -264,7 +268,12 @@ TEST_CASE("capture folder errors: a second fresh run and a resume without a capt
     std::ofstream(dir / "j" / "a.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":2}\n{\"event\":\"acq\",\"ke";
     const JournalState js = readJournal(dir / "j" / "a.jsonl");
     CHECK(js.phiStarIndex == 2);
+    CHECK(js.phiStarRule == AzimuthRule::LogMean);  // no rule recorded: the paper's, as before
     CHECK(js.ignoredTail > 0);
+    std::ofstream(dir / "j" / "r.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"log-median\"}\n";
+    CHECK(readJournal(dir / "j" / "r.jsonl").phiStarRule == AzimuthRule::LogMedian);
+    std::ofstream(dir / "j" / "q.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"mode\"}\n";
+    CHECK_THROWS_WITH(readJournal(dir / "j" / "q.jsonl"), Catch::Contains("line 1") && Catch::Contains("'mode'"));
     std::ofstream(dir / "j" / "b.jsonl") << "{oops\n{\"event\":\"done\"}\n";
     CHECK_THROWS_WITH(readJournal(dir / "j" / "b.jsonl"), Catch::Contains("line 1"));
     sim.stop();

@@ -19,6 +19,7 @@ struct ImportArgs {
     double pitch = 42.0, phi_d = 90.0, scale = 1.0;
     double phi_h = -1.0;
     bool noSrgb = false;
+    std::string phiRule = azimuthRuleName(kDefaultAzimuthRule);
 };
 
 }  // namespace
@@ -38,6 +39,10 @@ void addImportCommands(CLI::App& app, int& rc) {
     cmd->add_option("--phi-h", a->phi_h, "phi_h in degrees for names that carry none");
     cmd->add_option("--scale", a->scale, "Factor from pixel values to BRDF in 1/sr")->capture_default_str();
     cmd->add_option("--crop", a->crop, "Crop X,Y,W,H in pixels (the uniform area of the sample)");
+    cmd->add_option("--phi-rule", a->phiRule,
+                    "A full set's characteristic slice is taken at phi* of its anisotropic slice by this rule: "
+                    "log-median, or log-mean (the paper's rule)")
+        ->capture_default_str();
     cmd->add_flag("--no-srgb", a->noSrgb, "PNG/JPEG/TIFF values are already linear (do not decode sRGB)");
     cmd->callback([a, &rc] {
         ImportOptions o;
@@ -49,6 +54,7 @@ void addImportCommands(CLI::App& app, int& rc) {
         if (a->phi_h >= 0.0) o.phi_hDeg = a->phi_h;
         o.scale = a->scale;
         o.decodeSrgb = !a->noSrgb;
+        o.azimuthRule = parseAzimuthRule(a->phiRule);
         if (!a->crop.empty()) {
             std::array<int, 4> c{};
             std::stringstream ss(a->crop);

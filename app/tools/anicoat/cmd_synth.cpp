@@ -27,6 +27,7 @@ struct SynthArgs {
     bool full = false;
     int size = 150;
     std::uint64_t seed = 1;
+    std::string phiRule = azimuthRuleName(kDefaultAzimuthRule);
 };
 
 SynthParams readParamsFile(const std::filesystem::path& path, const SynthParams& base) {
@@ -55,6 +56,10 @@ void addSynthCommands(CLI::App& app, int& rc) {
     cmd->add_flag("--full", a->full, "Also write the full theta_h x theta_d x phi_h reference set (2160 images)");
     cmd->add_option("--size", a->size, "Tile size in pixels (square, 42 um pitch)")->check(CLI::Range(1, 4096));
     cmd->add_option("--seed", a->seed, "Random seed; the same seed gives the same bytes");
+    cmd->add_option("--phi-rule", a->phiRule,
+                    "How phi* (the characteristic slice's azimuth) is chosen from the anisotropic slice: log-median, "
+                    "or log-mean (the paper's rule; docs/framework.md)")
+        ->capture_default_str();
     cmd->add_option("--params", a->paramsFile,
                     "JSON file whose keys override the preset's parameters (docs/synthetic-coatings.md)");
     cmd->callback([a, &rc] {
@@ -73,6 +78,7 @@ void addSynthCommands(CLI::App& app, int& rc) {
         o.sizePx = a->size;
         o.seed = a->seed;
         o.full = a->full;
+        o.azimuthRule = parseAzimuthRule(a->phiRule);
         Coating c = synthesizeCoating(params, a->preset, o);
         c.provenance["preset"] = a->preset;
         if (!a->paramsFile.empty()) c.provenance["paramsFile"] = a->paramsFile;

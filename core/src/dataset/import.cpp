@@ -289,7 +289,7 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
     }
     std::optional<std::size_t> charPhi;
     if (completePhi.size() == 1) charPhi = completePhi.front();
-    else if (fullSet && c.anisotropic) charPhi = characteristicAzimuthIndex(g, c.anisotropic->values);
+    else if (fullSet && c.anisotropic) charPhi = characteristicAzimuthIndex(g, c.anisotropic->values, o.azimuthRule);
     if (charPhi) {
         CharacteristicSlice ch;
         ch.phi_h = g.phi_h[*charPhi];

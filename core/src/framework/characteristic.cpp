@@ -104,8 +104,8 @@ std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector
                       dr[ip], ip == ir ? "*" : " ");
         s += buf;
     }
-    std::snprintf(buf, sizeof buf, "  * = chosen: log-mean (the paper's rule) %.6g deg, log-median %.6g deg\n",
-                  radToDeg(grid.phi_h[il]), radToDeg(grid.phi_h[ir]));
+    std::snprintf(buf, sizeof buf, "  * = chosen: log-mean (the paper's rule) %.6g deg, log-median %.6g deg (%s is the default)\n",
+                  radToDeg(grid.phi_h[il]), radToDeg(grid.phi_h[ir]), azimuthRuleName(kDefaultAzimuthRule));
     s += buf;
     return s;
 }

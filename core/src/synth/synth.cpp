@@ -705,7 +705,7 @@ Coating synthesizeCoating(const SynthParams& p, const std::string& name, const S
         const glm::dvec3 m = model.meanRgb(d.wi, d.wo);
         aniso.values[i] = luminance709(m.r, m.g, m.b);
     });
-    const std::size_t starIndex = characteristicAzimuthIndex(g, aniso.values);
+    const std::size_t starIndex = characteristicAzimuthIndex(g, aniso.values, o.azimuthRule);
     const double phiStar = g.phi_h[starIndex];
 
     // Characteristic slice at φ*.
@@ -740,6 +740,7 @@ Coating synthesizeCoating(const SynthParams& p, const std::string& name, const S
                     {"sizePx", o.sizePx},
                     {"pixelPitchUm", o.pixelPitchUm},
                     {"characteristicPhiHDeg", radToDeg(phiStar)},
+                    {"phiStarRule", azimuthRuleName(o.azimuthRule)},
                     {"visibleFlakes", model.flakeCount()},
                     {"params", p.toJson()}};
     c.validate();

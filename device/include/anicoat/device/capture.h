@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "anicoat/core/framework/characteristic.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/device/instrument.h"
 #include "anicoat/device/instrument_client.h"
@@ -41,6 +42,9 @@ struct CaptureOptions {
     PlanOptions plan;
     int maxAttempts = 5;       // per acquisition, for recoverable faults (reset, lost frame, ...)
     int maxMoveTries = 3;      // moves to one target before the position counts as unreachable
+    // How φ* is chosen from the phase-1 data (characteristic.h; LogMean is the paper's rule). A
+    // resumed capture keeps the rule its journal records (log-mean when it records none).
+    AzimuthRule azimuthRule = kDefaultAzimuthRule;
     std::function<void(const CaptureProgress&)> onProgress;
     void validate() const;
 };
@@ -80,6 +84,9 @@ struct JournalEntry {
 struct JournalState {
     std::vector<JournalEntry> entries;
     long phiStarIndex = -1;
+    // The rule that chose it ("phi_star_rule"; journals written before the rule was recorded
+    // used the paper's log-mean rule).
+    AzimuthRule phiStarRule = AzimuthRule::LogMean;
     bool done = false;
     std::size_t ignoredTail = 0;  // bytes of a truncated last line
 };

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/framework/characteristic.h"
 
 namespace anicoat {
 
@@ -22,6 +23,8 @@ struct ImportOptions {
     double scale = 1.0;                          // multiplies pixel values into BRDF (1/sr)
     bool decodeSrgb = true;                      // PNG/JPEG values are sRGB-encoded: linearize
     std::optional<std::array<int, 4>> crop;      // x, y, width, height in pixels
+    // A full set's characteristic slice is taken at φ* of its anisotropic slice by this rule.
+    AzimuthRule azimuthRule = kDefaultAzimuthRule;
     void validate() const;
 };
 

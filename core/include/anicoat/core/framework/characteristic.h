@@ -1,6 +1,7 @@
-// Choice of the characteristic azimuth φ* (Filip et al. 2021, Sec. 6, step 1): the column of the
-// anisotropic slice closest to the mean of all columns. Shared by the synthetic coatings (which
-// render the characteristic slice at φ*), the framework and the capture planner.
+// Choice of the characteristic azimuth φ* from the anisotropic slice (Filip et al. 2021, Sec. 6,
+// step 1: the column closest to the mean column; or the column closest to the median column).
+// The one place φ* is chosen: the synthetic coatings (which render the characteristic slice at
+// φ*), the import of full sets, the capture (from its phase-1 data) and the anisotropy transfer.
 #pragma once
 
 #include <cstddef>
@@ -42,10 +43,17 @@ enum class AzimuthRule {
     LogMedian,
 };
 
+// The rule wherever φ* is chosen from an anisotropic slice and no rule is asked for (synth,
+// import, capture, transfer): the median rule ranks 11th of 24 on average on the aligned presets
+// against the paper's 18.5th, at 0.28× its full-set error (docs/framework.md, φ* sensitivity).
+inline constexpr AzimuthRule kDefaultAzimuthRule = AzimuthRule::LogMedian;
+
 std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std::vector<double>& anisotropic,
                                               AzimuthRule rule);
+// Index along φh of the characteristic azimuth of an anisotropic slice laid out as
+// AngularGrid::anisoIndex (θh rows, φh columns), by `rule`. Ties go to the lowest index.
 std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
-                                       AzimuthRule rule);
+                                       AzimuthRule rule = kDefaultAzimuthRule);
 // "log-mean" | "log-median"; ValueError naming the accepted words otherwise.
 AzimuthRule parseAzimuthRule(const std::string& word);
 const char* azimuthRuleName(AzimuthRule rule);
@@ -54,10 +62,9 @@ const char* azimuthRuleName(AzimuthRule rule);
 // each marked (for `anicoat info`).
 std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector<double>& anisotropic);
 
-// Index along φh of the characteristic azimuth of an anisotropic slice laid out as
-// AngularGrid::anisoIndex (θh rows, φh columns). Ties go to the lowest index.
+// The paper's rule (AzimuthRule::LogMean) with another ε of the log distance.
 std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
-                                       double epsilon = kCharacteristicLogEpsilon);
+                                       double epsilon);
 
 // The same rule over whole θh × θd subspaces of reference data: `meanLuminance` is laid out as
 // AngularGrid::fullIndex; returns the φh index whose subspace is closest to the mean subspace.

@@ -215,7 +215,7 @@ Image renderFitFigure(const AngularGrid& grid, const std::vector<double>& measur
 
 // Anisotropy transfer (Filip et al. 2021, Sec. 8.4). The source's azimuthal modulation
 // M(θh, φh) = B_A,src(θh, φh) / B_A,src(θh, φ*_src), relative to its characteristic azimuth φ*
-// (characteristicAzimuthIndex), resampled onto the target's grid, is applied to the target's
+// (characteristicAzimuthIndex, kDefaultAzimuthRule), resampled onto the target's grid, is applied to the target's
 // retro-reflective column B_C,target(θh, θd = 0) (luminance of the characteristic images at θd
 // index 0) times `intensity`. The characteristic images are untouched; its azimuth label phi_h
 // becomes the target-grid azimuth nearest φ*_src, where the new slice equals B_C (so the

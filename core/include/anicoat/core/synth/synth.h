@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/framework/characteristic.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/geometry/halfdiff.h"
 #include "anicoat/core/dataset/image.h"
@@ -152,12 +153,14 @@ struct SynthOptions {
     std::uint64_t seed = 1;
     bool full = false;
     AngularGrid grid = AngularGrid::paperDefault();
+    // How φ* is chosen from the anisotropic slice (characteristic.h); LogMean is the paper's rule.
+    AzimuthRule azimuthRule = kDefaultAzimuthRule;
 
     void validate() const;  // ValueError naming the option
 };
 
 // Anisotropic slice (luminance of the mean image at θd = 0, every θh × φh), characteristic
-// slice at φ* = characteristicAzimuthIndex(grid, anisotropic) (from characteristic.h), and the
+// slice at φ* = characteristicAzimuthIndex(grid, anisotropic, azimuthRule), and the
 // full θh×θd×φh set when options.full. provenance records name/params/seed.
 Coating synthesizeCoating(const SynthParams& p, const std::string& name, const SynthOptions& o);
 
