@@ -15,6 +15,7 @@ add_library(anicoat_core
   src/dataset/dataset.cpp
   src/shading/environment.cpp
   src/util/error.cpp
+  src/util/half.cpp
   src/plot/font_freetype.cpp
   src/geometry/gltf_loader.cpp
   src/geometry/grid.cpp

@@ -1,5 +1,6 @@
 anicoat_test(anicoat_core_tests
   test_halfdiff.cpp
+  test_half.cpp
   test_grid.cpp
   test_dataset.cpp
   test_aniso_model.cpp
