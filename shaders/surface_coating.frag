@@ -20,6 +20,9 @@ uniform sampler2DArray uAtlas;
 uniform sampler2DArray uAtlasOdd;  // ANICOAT_TWO_ARRAYS: the odd images (uAtlas the even ones)
 uniform sampler2D uTable;   // RGBA32F per cell and its φh neighbour: (image, scale) of (iθh, iθd, iφh) and of
                             // (iθh, iθd, (iφh + 1) mod nφh); texel (iφh, iθh·nθd + iθd)
+uniform sampler2D uTableGain;  // RGBA32F colour-true gains (uChannelGain = 1): texel (2iφh, row) the
+                               // cell's RGB gain, (2iφh + 1, row) its φh neighbour's
+uniform int uChannelGain;
 uniform vec3 uAtlasCells;   // tiles per layer, cells per row, 1 / tiles per layer
 uniform vec2 uCellSize;     // cell size, normalized to the layer
 uniform vec2 uPadOrigin;    // the tile's start inside its cell, normalized to the layer
@@ -90,7 +93,13 @@ vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float lod
         int ih = int(bh == 1 ? sh.y : sh.x);
         int id = int(bd == 1 ? sd.y : sd.x);
         vec4 pair = texelFetch(uTable, ivec2(int(sp.x), ih * uAxisCount.y + id), 0);
-        float w0 = w * (1.0 - sp.z) * pair.y, w1 = w * sp.z * pair.w;
+        // Colour-true shifting: per-channel gains on top of the scale (exactly the scalar weight
+        // without them).
+        vec3 w0 = vec3(w * (1.0 - sp.z) * pair.y), w1 = vec3(w * sp.z * pair.w);
+        if (uChannelGain == 1) {
+            w0 *= texelFetch(uTableGain, ivec2(2 * int(sp.x), ih * uAxisCount.y + id), 0).rgb;
+            w1 *= texelFetch(uTableGain, ivec2(2 * int(sp.x) + 1, ih * uAxisCount.y + id), 0).rgb;
+        }
 #ifdef ANICOAT_TWO_ARRAYS
         // The two φh neighbours are one even and one odd image (shading.h atlasArrays): each
         // array is read once per corner, image k at layer k / 2.

@@ -1,6 +1,7 @@
 anicoat_test(anicoat_app_tests
   test_renderer.cpp
   test_environment_render.cpp
+  test_colour_render.cpp
   test_cli_environment.cpp
   test_alignment_render.cpp
   test_cli.cpp

@@ -93,3 +93,29 @@ TEST_CASE("data subcommands chain on the built executable and fail in one line o
         CHECK_THAT(r.output, Catch::Contains("empty-folder"));
     }
 }
+
+TEST_CASE("synth --phi-rule chooses phi* by the median or the paper's mean rule; render --colour-true", "[cli]") {
+    test::TempDir dir("cli-phi-rule");
+    const auto median = run("synth aligned-gold --out " + (dir / "median").string() + " --size 8", dir);
+    REQUIRE(median.status == 0);
+    const auto mean = run("synth aligned-gold --out " + (dir / "mean").string() + " --size 8 --phi-rule log-mean", dir);
+    REQUIRE(mean.status == 0);
+    const Coating a = loadCoating(dir / "median"), b = loadCoating(dir / "mean");
+    CHECK(a.provenance.at("phiStarRule") == "log-median");
+    CHECK(b.provenance.at("phiStarRule") == "log-mean");
+    CHECK(a.anisotropic->values == b.anisotropic->values);
+    CHECK(a.characteristic->phi_h != b.characteristic->phi_h);
+    const auto bad = run("synth aligned-gold --out " + (dir / "bad").string() + " --size 8 --phi-rule median", dir);
+    CHECK(bad.status != 0);
+    CHECK(lines(bad.output) == 1);
+    CHECK(bad.output.find("'median'") != std::string::npos);
+    CHECK(bad.output.find("log-mean, log-median") != std::string::npos);
+    // The colour-true table renders (and differs from the plain one).
+    const std::string base = "render --coating " + (dir / "median").string() + " --mode shift --size 48x48 --out ";
+    REQUIRE(run(base + (dir / "plain.exr").string(), dir).status == 0);
+    REQUIRE(run(base + (dir / "colour.exr").string() + " --colour-true", dir).status == 0);
+    CHECK(fs::file_size(dir / "colour.exr") > 0);
+    std::ifstream p(dir / "plain.exr", std::ios::binary), c(dir / "colour.exr", std::ios::binary);
+    const std::string ps((std::istreambuf_iterator<char>(p)), {}), cs((std::istreambuf_iterator<char>(c)), {});
+    CHECK(ps != cs);
+}

@@ -34,6 +34,9 @@ struct AtlasTexture {
 struct TableTexture {
     GLuint meanTexture = 0;  // 3D RGBA32F, nφh × nθd × nθh: scale × image mean of every cell
     GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
+    // Colour-true gains (RenderTable::channelGain), RGBA32F 2nφh × nθh·nθd: texel 2iφh the
+    // cell's RGB gain, 2iφh + 1 its φh neighbour's; 0 when the table has none.
+    GLuint gainTexture = 0;
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
 };
@@ -342,8 +345,8 @@ struct CoatingRenderer::Impl {
             gl.GenTextures(1, &t.atlas[a]);
             gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas[a]);
             for (int lv = 0; lv < l.levels(); ++lv)
-                gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGBA16F, l.levelWidth(lv), l.levelHeight(lv), l.layers, 0,
-                              GL_RGBA, GL_FLOAT, nullptr);
+                gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGB16F, l.levelWidth(lv), l.levelHeight(lv), l.layers, 0,
+                              GL_RGB, GL_HALF_FLOAT, nullptr);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, l.levels() - 1);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
@@ -351,7 +354,9 @@ struct CoatingRenderer::Impl {
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
         }
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        // RGB halves (atlasLevelToRgbHalf, the same rounding as the CPU reference's): 6-byte
+        // texels, so rows of odd width are 2-aligned.
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 2);
         // One tile per layer: entry k is tile k, layer k / arrays of array k % arrays.
         const int entries = l.oneTilePerLayer ? static_cast<int>(tiles.size()) : l.layers;
         for (int k = 0; k < entries; ++k) {
@@ -359,9 +364,10 @@ struct CoatingRenderer::Impl {
             gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas[k % l.arrays]);
             for (int lv = 0; lv < l.levels(); ++lv)
                 gl.TexSubImage3D(GL_TEXTURE_2D_ARRAY, lv, 0, 0, k / l.arrays, l.levelWidth(lv), l.levelHeight(lv), 1,
-                                 GL_RGBA, GL_FLOAT, data.levels[lv].data());
+                                 GL_RGB, GL_HALF_FLOAT, atlasLevelToRgbHalf(data.levels[lv]).data());
         }
-        t.bytes = l.bytesRgba16f();
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        t.bytes = l.bytesRgb16f();
         t.means = tileMeans(tiles);
         t.footprint = buildFootprintModel(coating, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
@@ -398,6 +404,27 @@ struct CoatingRenderer::Impl {
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         t.bytes = texels.size() * sizeof(float);
+        if (!table.channelGain.empty()) {
+            std::vector<float> gains(static_cast<std::size_t>(2 * w) * h * 4, 1.0f);
+            for (int ih = 0; ih < axes.nTheta_h; ++ih)
+                for (int id = 0; id < axes.nTheta_d; ++id)
+                    for (int ip = 0; ip < axes.nPhi_h; ++ip) {
+                        const std::size_t texel = static_cast<std::size_t>(ih * axes.nTheta_d + id) * 2 * w + 2 * ip;
+                        const int ipNext = (ip + 1) % axes.nPhi_h;
+                        const auto& ga = table.channelGain[grid.fullIndex(ih, id, ip)];
+                        const auto& gb = table.channelGain[grid.fullIndex(ih, id, ipNext)];
+                        for (int c = 0; c < 3; ++c) {
+                            gains[texel * 4 + c] = ga[c];
+                            gains[(texel + 1) * 4 + c] = gb[c];
+                        }
+                    }
+            gl.GenTextures(1, &t.gainTexture);
+            gl.BindTexture(GL_TEXTURE_2D, t.gainTexture);
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, 2 * w, h, 0, GL_RGBA, GL_FLOAT, gains.data());
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+            t.bytes += gains.size() * sizeof(float);
+        }
         // The mean table (tile_sampling.h): its trilinear filtering over (φh, θd, θh) is the
         // eight-corner interpolation of the cells' scaled means in one fetch (φh repeats, θ clamps).
         const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
@@ -408,7 +435,9 @@ struct CoatingRenderer::Impl {
                     const std::size_t a = grid.fullIndex(ih, id, ip);
                     const std::size_t texel = (static_cast<std::size_t>(ih) * axes.nTheta_d + id) * axes.nPhi_h + ip;
                     const glm::vec3 m = table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
-                    for (int c = 0; c < 3; ++c) means[texel * 4 + c] = table.scale[a] * m[c];
+                    for (int c = 0; c < 3; ++c)
+                        means[texel * 4 + c] =
+                            table.scale[a] * (table.channelGain.empty() ? 1.0f : table.channelGain[a][c]) * m[c];
                     means[texel * 4 + 3] = 1.0f;
                 }
         gl.GenTextures(1, &t.meanTexture);
@@ -426,6 +455,7 @@ struct CoatingRenderer::Impl {
 
     static void deleteTable(detail::GlApi& api, TableTexture& t) {
         if (t.meanTexture) api.DeleteTextures(1, &t.meanTexture);
+        if (t.gainTexture) api.DeleteTextures(1, &t.gainTexture);
         if (t.texture) api.DeleteTextures(1, &t.texture);
         t = TableTexture{};
     }
@@ -510,6 +540,8 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D, table.texture);
         gl.ActiveTexture(GL_TEXTURE6);
         gl.BindTexture(GL_TEXTURE_3D, table.meanTexture);
+        gl.ActiveTexture(GL_TEXTURE7);
+        gl.BindTexture(GL_TEXTURE_2D, table.gainTexture);
         gl.ActiveTexture(GL_TEXTURE0);
 
         const glm::mat4 vp = viewProjection(w, h);
@@ -523,6 +555,8 @@ struct CoatingRenderer::Impl {
             gl.Uniform1i(uniform(p, "uPerPixelLayers"), floorPerPixelLayers ? 1 : 0);
         } else {
             gl.Uniform1i(uniform(p, "uTable"), 1);
+            gl.Uniform1i(uniform(p, "uTableGain"), 7);
+            gl.Uniform1i(uniform(p, "uChannelGain"), table.gainTexture ? 1 : 0);
             gl.Uniform1i(uniform(p, "uAtlasOdd"), 2);
             gl.Uniform3f(uniform(p, "uAxisStart"), static_cast<float>(axes.theta_h0), static_cast<float>(axes.theta_d0),
                          static_cast<float>(axes.phi_h0));

@@ -44,6 +44,7 @@ struct RenderArgs {
     std::string env, background, ground, tonemap, coat = "auto";
     double envRotate = 0.0, envIntensity = 1.0;
     int samples = 64, supersample = 1;
+    bool colourTrue = false;
 };
 
 std::vector<double> parseNumbers(const std::string& text, std::size_t count, const std::string& option) {
@@ -94,6 +95,7 @@ struct Session {
     SceneMesh mesh;
     ShadingSettings settings;
     std::optional<AnisoModelParams> params;
+    bool colourTrue = false;  // shift/parametric tables with colour-true gains
 };
 
 // --background env|blur|R,G,B (linear).
@@ -186,6 +188,7 @@ void openSession(const RenderArgs& a, Session& s, bool needFull) {
     lo.loadFull = needFull;
     s.coating = loadCoating(a.coating, lo);
     if (!a.params.empty()) s.params = loadParams(a.params);
+    s.colourTrue = a.colourTrue;
     s.mesh = loadSceneMesh(a.mesh);
     applySceneArgs(a, s);
     RendererOptions ro;
@@ -203,7 +206,7 @@ void openSession(const RenderArgs& a, Session& s, bool needFull) {
 
 void useMode(Session& s, RenderMode mode) {
     if (mode != RenderMode::Reference && mode != RenderMode::Isotropic)
-        s.renderer->setTable(mode, modeTable(s.coating, mode, s.params ? &*s.params : nullptr));
+        s.renderer->setTable(mode, modeTable(s.coating, mode, s.params ? &*s.params : nullptr, s.colourTrue));
     s.renderer->setMode(mode);
 }
 
@@ -509,6 +512,9 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--tonemap", a.tonemap, "aces, agx or clip for PNG output (default: aces with --env, else clip)");
     cmd->add_option("--supersample", a.supersample, "K x K supersampling (anti-aliasing), K = 1..4")
         ->capture_default_str();
+    cmd->add_flag("--colour-true", a.colourTrue,
+                  "shift and parametric modes: per-channel gains so each cell's mean colour is the composed colour "
+                  "(docs/framework.md, colour-true shifting)");
 }
 
 }  // namespace

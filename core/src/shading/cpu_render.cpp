@@ -88,8 +88,13 @@ glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, d
         if (c.weight <= 0.0) continue;
         const std::size_t iT = m_grid.fullIndex(c.ih, c.id, c.ip);
         const double w = c.weight * static_cast<double>(m_table.scale[iT]);
-        sum += w * sampleTile(m_table.source[iT], at, sampled);
-        mean += w * glm::dvec3(m_means[m_table.source[iT]]);
+        // Colour-true gains per channel (RenderTable::channelGain), as surface_coating.frag.
+        const glm::dvec3 wc = m_table.channelGain.empty()
+                                  ? glm::dvec3(w)
+                                  : w * glm::dvec3(m_table.channelGain[iT][0], m_table.channelGain[iT][1],
+                                                   m_table.channelGain[iT][2]);
+        sum += wc * sampleTile(m_table.source[iT], at, sampled);
+        mean += wc * glm::dvec3(m_means[m_table.source[iT]]);
     }
     if (!footprintStatistics) return sum;
     return mean + m_footprint.gainAt(lod) * (sum - mean);

@@ -22,18 +22,9 @@ namespace {
 
 bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-// Round to the nearest IEEE half (as a GL_RGBA16F upload stores it), keeping the CPU reference
-// on exactly the values the GPU samples.
-float toHalfPrecision(float v) {
-    if (v == 0.0f || !std::isfinite(v)) return v;
-    const float a = std::fabs(v);
-    if (a >= 65504.0f) return std::copysign(65504.0f, v);
-    int e;
-    std::frexp(a, &e);                            // a = m · 2^e, m in [0.5, 1)
-    const int exp = std::max(e - 1, -14);         // half's smallest normal exponent is −14
-    const float ulp = std::ldexp(1.0f, exp - 10); // 10 mantissa bits
-    return std::copysign(std::nearbyint(a / ulp) * ulp, v);
-}
+// The nearest IEEE half, saturating at ±65504 (atlasHalf): the values the GL atlas holds, so the
+// CPU reference samples exactly what the GPU samples.
+float toHalfPrecision(float v) { return toFloat(atlasHalf(v)); }
 
 }  // namespace
 
@@ -255,6 +246,15 @@ void RenderTable::validate(const AngularGrid& grid, std::size_t imageCount) cons
         if (!(scale[i] >= 0.0f) || !std::isfinite(scale[i]))
             throw ValueError("render table entry " + std::to_string(i) + " has scale " + std::to_string(scale[i]));
     }
+    if (!channelGain.empty()) {
+        if (channelGain.size() != n)
+            throw ValueError("render table has " + std::to_string(channelGain.size()) + " channel gains, the grid needs " +
+                             std::to_string(n));
+        for (std::size_t i = 0; i < n; ++i)
+            for (float g : channelGain[i])
+                if (!(g >= 0.0f) || !std::isfinite(g))
+                    throw ValueError("render table entry " + std::to_string(i) + " has channel gain " + std::to_string(g));
+    }
 }
 
 RenderTable referenceTable(const AngularGrid& grid) {
@@ -286,9 +286,9 @@ RenderTable isotropicTable(const AngularGrid& grid) {
 }
 
 RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
-                             const std::vector<float>& scale) {
+                             const std::vector<float>& scale, const std::vector<std::array<float, 3>>& channelGain) {
     const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
-    if (sourceTheta_h.size() != n || scale.size() != n)
+    if (sourceTheta_h.size() != n || scale.size() != n || (!channelGain.empty() && channelGain.size() != n))
         throw ValueError("shift table size does not match the grid");
     RenderTable t;
     t.tiles = TileSource::Characteristic;
@@ -303,10 +303,11 @@ RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uin
                 t.source[iT] = static_cast<std::uint32_t>(grid.charIndex(sourceTheta_h[iT], id));
             }
     t.scale = scale;
+    t.channelGain = channelGain;
     return t;
 }
 
-RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params) {
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params, bool colourTrue) {
     const AngularGrid& g = coating.grid;
     if (mode == RenderMode::Reference) {
         if (!coating.full) throw ValueError("mode reference needs the coating's full set");
@@ -337,8 +338,9 @@ RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelP
                 }
         return characteristicScaledTable(g, scale);
     }
-    const ShiftTable shift = buildShiftTable(g, bc, b);
-    return shiftRenderTable(g, shift.source, shift.scale);
+    ShiftTable shift = buildShiftTable(g, bc, b);
+    if (colourTrue) colourTrueGains(shift, characteristicBrdfRgb(coating));
+    return shiftRenderTable(g, shift.source, shift.scale, shift.channelGain);
 }
 
 std::vector<RenderMode> availableModes(const Coating& coating) {
@@ -359,6 +361,15 @@ std::size_t AtlasLayout::bytesRgba16f() const {
     for (int l = 0; l < levels(); ++l)
         total += static_cast<std::size_t>(levelWidth(l)) * levelHeight(l) * layers * arrays * 8;
     return total;
+}
+
+std::size_t AtlasLayout::bytesRgb16f() const { return bytesRgba16f() / 8 * 6; }
+
+std::vector<Half> atlasLevelToRgbHalf(const std::vector<float>& rgba) {
+    std::vector<Half> out(rgba.size() / 4 * 3);
+    for (std::size_t i = 0, j = 0; i + 3 < rgba.size(); i += 4, j += 3)
+        for (int c = 0; c < 3; ++c) out[j + c] = atlasHalf(rgba[i + c]);
+    return out;
 }
 
 AtlasLayout makeAtlasLayout(std::size_t tiles, int tileW, int tileH, int maxLayers, int maxTextureSize,

@@ -18,6 +18,7 @@
 #include <glm/vec3.hpp>
 
 #include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/util/half.h"
 #include "anicoat/core/shading/environment.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/dataset/image.h"
@@ -172,6 +173,9 @@ struct RenderTable {
     TileSource tiles = TileSource::Characteristic;
     std::vector<std::uint32_t> source;  // image index into the full set or characteristic slice
     std::vector<float> scale;
+    // Colour-true shifting (shift_table.h colourTrueGains): an RGB factor per cell on top of
+    // `scale`, so the image's mean colour is the composed colour. Empty: one scalar per cell.
+    std::vector<std::array<float, 3>> channelGain;
     void validate(const AngularGrid& grid, std::size_t imageCount) const;
 };
 
@@ -180,16 +184,20 @@ RenderTable isotropicTable(const AngularGrid& grid);
 // `scale` in fullIndex layout (B/B_C for the weighting baseline).
 RenderTable characteristicScaledTable(const AngularGrid& grid, const std::vector<float>& scale);
 // A shift table: θh source indices (iS, same θd) and scales, both in fullIndex layout.
+// `channelGain` (fullIndex layout or empty) goes into RenderTable::channelGain.
 RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
-                             const std::vector<float>& scale);
+                             const std::vector<float>& scale,
+                             const std::vector<std::array<float, 3>>& channelGain = {});
 
 // The table of a mode for a coating, through the framework (composition.h, shift_table.h):
 // weighting s = B/B_C(iT) with B composed from B_C and B_A (0 where B_C is 0); shift from
 // buildShiftTable(B_C, B); parametric the same with B_A evaluated from `params` (aniso_model.h).
 // Throws ValueError / FormatError when the coating lacks a slice the mode needs, or
 // parametric is asked without params.
+// With `colourTrue`, shift and parametric tables carry colour-true gains (colourTrueGains).
 struct AnisoModelParams;
-RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr);
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr,
+                      bool colourTrue = false);
 // Modes a coating can render without params: reference needs the full set; iso, weight and
 // shift need the characteristic slice (weight and shift also the anisotropic slice).
 std::vector<RenderMode> availableModes(const Coating& coating);
@@ -231,6 +239,8 @@ struct AtlasLayout {
     int levelHeight(int level) const { return std::max(1, layerH >> level); }
     // Bytes of one RGBA16F copy with all stored levels, all arrays.
     std::size_t bytesRgba16f() const;
+    // The same as RGB16F (what the renderer uploads: 3/4 of it).
+    std::size_t bytesRgb16f() const;
 };
 
 // One tile per layer when `tiles` ≤ maxArrays × maxLayers (in as few arrays as that needs);
@@ -259,6 +269,16 @@ struct AtlasLayer {
 // With one tile per layer, `layer` is the tile index (its array and layer follow from arrays).
 AtlasLayer buildAtlasLayer(const AtlasLayout& layout, const std::vector<const Image*>& tiles, int layer,
                            bool roundToHalf);
+
+// The half an atlas texel holds: the nearest IEEE half, saturating at ±65504 (a tile brighter
+// than the half range keeps its largest value instead of turning infinite).
+inline Half atlasHalf(float v) {
+    const float a = std::fabs(v);
+    return a >= 65504.0f && std::isfinite(a) ? toHalf(std::copysign(65504.0f, v)) : toHalf(v);
+}
+// One RGBA float level of buildAtlasLayer as RGB halves (atlasHalf), for a GL_RGB16F upload with
+// GL_HALF_FLOAT data: 6 bytes a texel instead of 16 to transfer, 6 instead of 8 to store.
+std::vector<Half> atlasLevelToRgbHalf(const std::vector<float>& rgba);
 
 // The per-image spatial means (RGB), used where a pixel covers more than 2^kAtlasMaxLod texels.
 std::vector<glm::vec3> tileMeans(const std::vector<const Image*>& tiles);
