@@ -47,7 +47,9 @@ int main() {
     const std::size_t phiStar = 3;
 
     std::vector<double> b;
-    const double composeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar); });
+    CompositionOptions paperCompose;
+    paperCompose.rule = CompositionRule::Paper;
+    const double composeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar, paperCompose); });
     ShiftTable t;
     const double tableMs = bench::medianMs(200, [&] { t = buildShiftTable(g, bc, b); });
     // Floor of the table: one pass reading every target and writing one entry per cell.
@@ -100,18 +102,34 @@ int main() {
     // Table + materialization into the existing set: the paper's composition and plain scale
     // against the internal composition with colour-true gains, alternating in the same run.
     const std::vector<std::array<double, 3>> bcRgb = characteristicBrdfRgb(c);
-    CompositionOptions internal;
+    CompositionOptions internal, paperRule;
     internal.rule = CompositionRule::Internal;
-    // Round by round (one call of each per round), so that load changes hit both alike.
+    paperRule.rule = CompositionRule::Paper;
+    // Half-float tiles (util/half.h): the characteristic slice as half (12 MiB instead of 24),
+    // materialized into the float set or into a half set (278 MiB instead of 556).
+    const std::vector<HalfTile> halfSlice = toHalfTiles(s);
+    std::vector<HalfTile> halfSet;
+    FullSet reusedFromHalf = materializeShift(s, t);
+    // Round by round (one call of each per round), so that load changes hit all alike.
     const std::vector<bench::RoundResult> paths = bench::roundsMs(9, {
         [&] {
-            const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar));
+            const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, paperRule));
             materializeShiftInto(s, tp, reused);
         },
         [&] {
             ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
             colourTrueGains(tn, bcRgb);
             materializeShiftInto(s, tn, reused);
+        },
+        [&] {
+            ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+            colourTrueGains(tn, bcRgb);
+            materializeShiftInto(halfSlice, tn, reusedFromHalf);
+        },
+        [&] {
+            ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+            colourTrueGains(tn, bcRgb);
+            materializeShiftInto(halfSlice, tn, halfSet);
         },
     });
     const double internalComposeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar, internal); });
@@ -144,6 +162,19 @@ int main() {
                   copyMs);
     std::printf("  internal composition + colour-true within 1.2x of the paper's path (median round ratio %.2f): %s\n",
                 paths[1].medianRatioToFirst, paths[1].medianRatioToFirst <= 1.2 ? "yes" : "NO");
+    const char* halfNames[] = {"half tiles -> float set, internal+colour", "half tiles -> half set, internal+colour"};
+    for (int h = 0; h < 2; ++h) {
+        const bench::RoundResult& r = paths[2 + h];
+        bench::report(halfNames[h], r.medianMs, "paper path, same rounds", paths[0].medianMs, r.medianRatioToFirst);
+        bench::report(halfNames[h], r.medianMs, "scaled copy, same bytes, 1 thread", copyMs);
+        bench::report(halfNames[h], r.medianMs, "scaled copy into new buffers", freshMs);
+        std::printf("  %s within 1.2x of the paper's path (median round ratio %.2f): %s\n", halfNames[h],
+                    r.medianRatioToFirst, r.medianRatioToFirst <= 1.2 ? "yes" : "NO");
+    }
+    std::printf("  memory: characteristic tiles %.1f MiB float, %.1f MiB half; set %.0f MiB float, %.0f MiB half\n",
+                double(s.images.size() * perImage * sizeof(float)) / 1048576.0,
+                double(s.images.size() * perImage * sizeof(Half)) / 1048576.0, mb,
+                double(t.size() * perImage * sizeof(Half)) / 1048576.0);
     std::printf("  removeLowFrequencies, 90 tiles, cut-off 4: %.1f ms (%.2f ms per tile)\n", lowMs, lowMs / 90.0);
     return 0;
 }

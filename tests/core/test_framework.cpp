@@ -337,3 +337,49 @@ TEST_CASE("reference isotropic baseline picks the subspace closest to the mean",
     shortFull.full->images.pop_back();
     CHECK_THROWS_WITH(fullBrdf(shortFull), Catch::Contains("full set holds 23 images"));
 }
+
+TEST_CASE("half-float tiles materialize as the float path on half-rounded tiles", "[framework][shift][half]") {
+    Coating c = tinyCoating();
+    // Values that are not halves (so the rounding is exercised): 1 + 1e-4 is 2^-14 above 1.
+    for (Image& im : c.characteristic->images)
+        for (float& v : im.values()) v *= 1.0001f;
+    const auto bc = characteristicBrdf(c);
+    ShiftTable t = buildShiftTable(c.grid, bc, composeBrdf(c.grid, bc, anisotropicBrdf(c), 1));
+    const std::vector<HalfTile> half = toHalfTiles(*c.characteristic);
+    REQUIRE(half.size() == c.characteristic->images.size());
+    // The rounded slice as floats, and the accuracy of the rounding.
+    CharacteristicSlice rounded = *c.characteristic;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < half.size(); ++i) {
+        rounded.images[i] = toImage(half[i]);
+        for (std::size_t k = 0; k < rounded.images[i].values().size(); ++k) {
+            const double a = c.characteristic->images[i].values()[k], b = rounded.images[i].values()[k];
+            worst = std::max(worst, std::abs(a - b) / a);
+        }
+    }
+    CHECK(worst <= std::ldexp(1.0, -11));
+    CHECK(worst > 0.0);
+    for (bool colour : {false, true}) {
+        if (colour) colourTrueGains(t, characteristicBrdfRgb(c));
+        INFO("colour-true " << colour);
+        const FullSet expect = materializeShift(rounded, t);
+        FullSet fromHalf;
+        materializeShiftInto(half, t, fromHalf);
+        std::vector<HalfTile> halfSet;
+        materializeShiftInto(half, t, halfSet);
+        REQUIRE(fromHalf.images.size() == expect.images.size());
+        REQUIRE(halfSet.size() == expect.images.size());
+        std::size_t same = 0, sameHalf = 0;
+        for (std::size_t i = 0; i < expect.images.size(); ++i) {
+            same += fromHalf.images[i] == expect.images[i];
+            // Half output = the float set rounded to half, as writing it to a half EXR stores.
+            sameHalf += toImage(halfSet[i]) == toImage(toHalfTile(expect.images[i]));
+        }
+        CHECK(same == expect.images.size());
+        CHECK(sameHalf == expect.images.size());
+    }
+    std::vector<HalfTile> bad = half;
+    bad.pop_back();
+    FullSet out;
+    CHECK_THROWS_AS(materializeShiftInto(bad, t, out), FormatError);
+}

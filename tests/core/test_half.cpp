@@ -90,15 +90,38 @@ TEST_CASE("float to half rounds to nearest even as Imath does, relative error at
     CHECK(std::isinf(toFloat(toHalf(std::numeric_limits<float>::infinity()))));
 }
 
-TEST_CASE("scaled half copies equal the scalar conversions", "[half]") {
-    std::vector<Half> in(1000);
-    for (std::size_t i = 0; i < in.size(); ++i) in[i] = toHalf(0.01f * float(i) + 1e-5f);
-    std::vector<Half> out(in.size());
-    std::vector<float> outF(in.size());
-    scaleHalves(in.data(), in.size(), 1.7f, out.data());
-    scaleHalvesToFloats(in.data(), in.size(), 1.7f, outF.data());
-    std::size_t ok = 0;
-    for (std::size_t i = 0; i < in.size(); ++i)
-        ok += out[i].bits == toHalf(1.7f * toFloat(in[i])).bits && outF[i] == 1.7f * toFloat(in[i]);
-    CHECK(ok == in.size());
+TEST_CASE("the bulk conversions (F16C where the CPU has it) equal the scalar ones", "[half]") {
+    // Every half as input (1000 of them 1 more than a multiple of 24, so SIMD bodies and tails
+    // both run), scaled by factors that overflow, underflow into subnormals and round.
+    std::vector<Half> in(65536 + 1);
+    for (std::size_t i = 0; i < in.size(); ++i) in[i].bits = static_cast<std::uint16_t>(i * 40503u);
+    auto same = [](float a, float b) { return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, 4) == 0; };
+    auto sameHalf = [](Half a, Half b) {
+        const bool nanA = (a.bits & 0x7c00u) == 0x7c00u && (a.bits & 0x03ffu), nanB = (b.bits & 0x7c00u) == 0x7c00u && (b.bits & 0x03ffu);
+        return (nanA && nanB) || a.bits == b.bits;
+    };
+    std::size_t bad = 0;
+    for (float k : {1.0f, 1.7f, 3.1e4f, 1e-6f, -0.37f}) {
+        std::vector<Half> out(in.size());
+        std::vector<float> outF(in.size());
+        scaleHalves(in.data(), in.size(), k, out.data());
+        scaleHalvesToFloats(in.data(), in.size(), k, outF.data());
+        const float kc[3] = {k, 0.5f * k, 2.0f * k};
+        std::vector<Half> rgb(in.size() / 3 * 3);
+        std::vector<float> rgbF(rgb.size());
+        scaleHalvesRgb(in.data(), rgb.size(), kc, rgb.data());
+        scaleHalvesRgbToFloats(in.data(), rgb.size(), kc, rgbF.data());
+        for (std::size_t i = 0; i < in.size(); ++i) {
+            bad += !sameHalf(out[i], toHalf(k * toFloat(in[i]))) || !same(outF[i], k * toFloat(in[i]));
+            if (i < rgb.size())
+                bad += !sameHalf(rgb[i], toHalf(kc[i % 3] * toFloat(in[i]))) || !same(rgbF[i], kc[i % 3] * toFloat(in[i]));
+        }
+    }
+    // float -> half over a spread of bit patterns (normal, subnormal, overflow, NaN, both signs).
+    std::vector<float> fs(1 << 20);
+    for (std::size_t i = 0; i < fs.size(); ++i) fs[i] = fromBits(static_cast<std::uint32_t>(i * 4099u) * 1031u);
+    std::vector<Half> hs(fs.size());
+    floatsToHalves(fs.data(), fs.size(), hs.data());
+    for (std::size_t i = 0; i < fs.size(); ++i) bad += !sameHalf(hs[i], toHalf(fs[i]));
+    CHECK(bad == 0);
 }

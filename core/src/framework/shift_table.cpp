@@ -177,6 +177,107 @@ void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& ta
     }, 8);
 }
 
+HalfTile toHalfTile(const Image& image) {
+    HalfTile t;
+    t.width = image.width();
+    t.height = image.height();
+    t.channels = image.channels();
+    t.values.resize(image.values().size());
+    floatsToHalves(image.data(), t.values.size(), t.values.data());
+    return t;
+}
+
+Image toImage(const HalfTile& tile) {
+    Image im(tile.width, tile.height, tile.channels);
+    halvesToFloats(tile.values.data(), tile.values.size(), im.data());
+    return im;
+}
+
+std::vector<HalfTile> toHalfTiles(const CharacteristicSlice& slice) {
+    std::vector<HalfTile> out(slice.images.size());
+    parallelFor(out.size(), [&](std::size_t i) { out[i] = toHalfTile(slice.images[i]); });
+    return out;
+}
+
+namespace {
+
+// The checks of materializeShiftInto for half tiles; returns whether the table is colour-true.
+bool checkHalfInputs(const std::vector<HalfTile>& slice, const ShiftTable& table) {
+    const AngularGrid& g = table.grid;
+    const std::size_t expected = g.nTheta_h() * g.nTheta_d();
+    if (slice.size() != expected)
+        throw FormatError("shift: characteristic slice holds " + std::to_string(slice.size()) +
+                          " half tiles, the shift table's grid needs " + std::to_string(expected));
+    if (table.source.size() != expected * g.nPhi_h() || table.scale.size() != table.source.size())
+        throw FormatError("shift: table holds " + std::to_string(table.source.size()) + " cells, its grid needs " +
+                          std::to_string(expected * g.nPhi_h()));
+    for (const HalfTile& t : slice)
+        if (!t.sameShape(slice.front()) || t.values.empty() ||
+            t.values.size() != std::size_t(t.width) * t.height * t.channels)
+            throw FormatError("shift: characteristic half tiles differ in size or are empty");
+    const bool colour = !table.channelGain.empty();
+    if (colour && table.channelGain.size() != table.size())
+        throw FormatError("shift: table holds " + std::to_string(table.channelGain.size()) + " colour gains for " +
+                          std::to_string(table.size()) + " cells");
+    if (colour && slice.front().channels != 3) throw FormatError("shift: colour-true gains need RGB characteristic images");
+    return colour;
+}
+
+// Cell → (source tile, per-channel factor) as in materializeShiftInto.
+template <class Write>
+void forEachHalfCell(const std::vector<HalfTile>& slice, const ShiftTable& table, bool colour, Write write) {
+    const AngularGrid& g = table.grid;
+    const std::size_t np = g.nPhi_h();
+    parallelFor(table.size(), [&](std::size_t cell) {
+        const std::size_t id = (cell / np) % g.nTheta_d();
+        const std::size_t iS = table.source[cell];
+        ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
+        const float s = table.scale[cell];
+        std::array<float, 3> k{s, s, s};
+        if (colour)
+            for (int c = 0; c < 3; ++c) k[c] = s * table.channelGain[cell][c];  // Fig. 13, line 9, per channel
+        write(cell, slice[g.charIndex(iS, id)], colour, k);
+    }, 8);
+}
+
+}  // namespace
+
+void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, FullSet& out) {
+    const bool colour = checkHalfInputs(slice, table);
+    out.images.resize(table.size());
+    forEachHalfCell(slice, table, colour, [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
+        Image& dst = out.images[cell];
+        if (dst.width() != src.width || dst.height() != src.height || dst.channels() != src.channels)
+            dst = Image(src.width, src.height, src.channels);
+        const std::size_t n = src.values.size();
+        if (!rgb) {
+            scaleHalvesToFloats(src.values.data(), n, k[0], dst.data());
+            return;
+        }
+        scaleHalvesRgbToFloats(src.values.data(), n, k.data(), dst.data());
+    });
+}
+
+void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, std::vector<HalfTile>& out) {
+    const bool colour = checkHalfInputs(slice, table);
+    out.resize(table.size());
+    forEachHalfCell(slice, table, colour, [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
+        HalfTile& dst = out[cell];
+        if (!dst.sameShape(src) || dst.values.size() != src.values.size()) {
+            dst.width = src.width;
+            dst.height = src.height;
+            dst.channels = src.channels;
+            dst.values.resize(src.values.size());
+        }
+        const std::size_t n = src.values.size();
+        if (!rgb) {
+            scaleHalves(src.values.data(), n, k[0], dst.values.data());
+            return;
+        }
+        scaleHalvesRgb(src.values.data(), n, k.data(), dst.values.data());
+    });
+}
+
 void markGuardedRows(ShiftTable& table, const std::vector<bool>& guardedRows) {
     const AngularGrid& g = table.grid;
     if (guardedRows.size() != g.nTheta_h())

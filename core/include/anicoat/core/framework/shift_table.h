@@ -12,6 +12,7 @@
 
 #include "anicoat/core/dataset/coating.h"
 #include "anicoat/core/geometry/grid.h"
+#include "anicoat/core/util/half.h"
 
 namespace anicoat {
 
@@ -95,5 +96,25 @@ FullSet materializeShift(const CharacteristicSlice& slice, const ShiftTable& tab
 // in place (no allocation, no page faults: the steady state of live editing, where the table
 // changes and the set is rebuilt); others are (re)allocated.
 void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& table, FullSet& out);
+
+// A tile stored as IEEE half floats (util/half.h), channels interleaved as in Image: half the
+// memory of a float tile. Exact for the dataset's tiles (its EXR files store half, so a loaded
+// tile's floats are halves already); otherwise each value is rounded to the nearest half,
+// relative error at most 2^-11 for normal values (2^-14 … 65504).
+struct HalfTile {
+    int width = 0, height = 0, channels = 0;
+    std::vector<Half> values;
+    bool sameShape(const HalfTile& o) const { return width == o.width && height == o.height && channels == o.channels; }
+};
+HalfTile toHalfTile(const Image& image);
+Image toImage(const HalfTile& tile);
+// The characteristic slice's images as half tiles (charIndex layout).
+std::vector<HalfTile> toHalfTiles(const CharacteristicSlice& slice);
+
+// materializeShiftInto from half tiles: into a float set (equal to materializing the slice
+// rounded to half), or into half tiles, image = half(s · g_c · S_C(iS)) (what writing the float
+// set to the dataset's half EXR stores: 278 MiB instead of 556 MiB at 150 × 150 RGB).
+void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, FullSet& out);
+void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, std::vector<HalfTile>& out);
 
 }  // namespace anicoat
