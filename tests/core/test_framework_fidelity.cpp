@@ -33,15 +33,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const Coating& synthCoating(const std::string& name, int sizePx, std::uint64_t seed, bool full) {
-    static std::map<std::tuple<std::string, int, std::uint64_t, bool>, Coating> cache;
-    const auto key = std::make_tuple(name, sizePx, seed, full);
+const Coating& synthCoating(const std::string& name, int sizePx, std::uint64_t seed, bool full,
+                            AzimuthRule rule = kDefaultAzimuthRule) {
+    static std::map<std::tuple<std::string, int, std::uint64_t, bool, AzimuthRule>, Coating> cache;
+    const auto key = std::make_tuple(name, sizePx, seed, full, rule);
     auto it = cache.find(key);
     if (it == cache.end()) {
         SynthOptions o;
         o.sizePx = sizePx;
         o.seed = seed;
         o.full = full;
+        o.azimuthRule = rule;
         it = cache.emplace(key, synthesizeCoating(synthPreset(name), name, o)).first;
     }
     return it->second;
@@ -251,38 +253,52 @@ TEST_CASE("internal composition halves the large-theta_d error of an analytic GG
           "[framework][composition]") {
     const Tabulated t = tabulateGgx();
     const AngularGrid& g = t.g;
-    const std::size_t k = characteristicAzimuthIndex(g, t.ba);
-    const auto bc = subspace(g, t.ref, k);
-    const auto paper = errorByThetaD(g, composeBrdf(g, bc, t.ba, k), t.ref);
-    CompositionOptions o;
-    o.rule = CompositionRule::Internal;
-    o.binderIndex = 1.0;  // the fixture has no binder: its lobe lives at the external half vector
-    const auto own = errorByThetaD(g, composeBrdf(g, bc, t.ba, k, o), t.ref);
-    o.binderIndex = kDefaultBinderIndex;
-    const auto clear = errorByThetaD(g, composeBrdf(g, bc, t.ba, k, o), t.ref);
-    std::printf("GGX + Lambert, phi* %.0f deg, mean rel. BRDF error at theta_d 0/15/30/45/60:\n", radToDeg(g.phi_h[k]));
-    printRow("paper", paper);
-    printRow("internal, n = 1 (the fixture's)", own);
-    printRow("internal, n = 1.5 (default)", clear);
-    for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
-        INFO("theta_d index " << id);
-        if (radToDeg(g.theta_d[id]) >= 45.0 - 1e-9) {
-            CHECK(own[id] <= 0.5 * paper[id]);
-            CHECK(clear[id] <= 0.6 * paper[id]);
-        } else {
-            CHECK(own[id] <= paper[id] + 1e-9);
+    // Under both φ* rules: the paper's (the fixture's figures in docs/framework.md were first
+    // taken there) and the default log-median one.
+    for (AzimuthRule rule : {AzimuthRule::LogMean, AzimuthRule::LogMedian}) {
+        const std::size_t k = characteristicAzimuthIndex(g, t.ba, rule);
+        const auto bc = subspace(g, t.ref, k);
+        CompositionOptions paperRule;
+        paperRule.rule = CompositionRule::Paper;
+        const auto paper = errorByThetaD(g, composeBrdf(g, bc, t.ba, k, paperRule), t.ref);
+        CompositionOptions o;
+        o.rule = CompositionRule::Internal;
+        o.binderIndex = 1.0;  // the fixture has no binder: its lobe lives at the external half vector
+        const auto own = errorByThetaD(g, composeBrdf(g, bc, t.ba, k, o), t.ref);
+        o.binderIndex = kDefaultBinderIndex;
+        const auto clear = errorByThetaD(g, composeBrdf(g, bc, t.ba, k, o), t.ref);
+        std::printf("GGX + Lambert, phi* %.0f deg (%s rule), mean rel. BRDF error at theta_d 0/15/30/45/60:\n",
+                    radToDeg(g.phi_h[k]), azimuthRuleName(rule));
+        printRow("paper", paper);
+        printRow("internal, n = 1 (the fixture's)", own);
+        printRow("internal, n = 1.5 (default)", clear);
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
+            INFO(azimuthRuleName(rule) << ", theta_d index " << id);
+            if (radToDeg(g.theta_d[id]) >= 45.0 - 1e-9) {
+                CHECK(own[id] <= 0.5 * paper[id]);
+                // The wrong binder index still helps; by 0.6× at the paper's φ*, less (0.61–0.68×)
+                // at the better φ* where the paper's composition errs less.
+                if (rule == AzimuthRule::LogMean) CHECK(clear[id] <= 0.6 * paper[id]);
+                else CHECK(clear[id] < 0.75 * paper[id]);
+            } else {
+                CHECK(own[id] <= paper[id] + 1e-9);
+            }
         }
     }
 }
 
 TEST_CASE("presets: the internal composition holds across theta_d; sparkle no worse", "[framework][presets][slow]") {
-    std::printf("aligned presets, 32 px, seed 7: mean rel. BRDF error of shift at theta_d 0/15/30/45/60, typical "
-                "fidelity factor, fidelity in band\n");
+    // The characteristic slice at the paper's φ* (a highlight flank, where the paper's
+    // composition errs most) and at the default log-median φ* (a plateau azimuth).
+    for (AzimuthRule rule : {AzimuthRule::LogMean, AzimuthRule::LogMedian}) {
+    std::printf("aligned presets, 32 px, seed 7, %s phi*: mean rel. BRDF error of shift at theta_d 0/15/30/45/60, "
+                "typical fidelity factor, fidelity in band\n",
+                azimuthRuleName(rule));
     for (const char* name : kAligned) {
-        const Coating& c = synthCoating(name, 32, 7, true);
+        const Coating& c = synthCoating(name, 32, 7, true, rule);
         const AngularGrid& g = c.grid;
         std::vector<double> err[2];
-        double factor[2], band[2];
+        double factor[2], band[2], low[2] = {0.0, 0.0};
         for (int v = 0; v < 2; ++v) {
             ReconstructOptions o;
             o.composition.rule = v == 0 ? CompositionRule::Paper : CompositionRule::Internal;
@@ -291,23 +307,29 @@ TEST_CASE("presets: the internal composition holds across theta_d; sparkle no wo
             err[v].assign(g.nTheta_d(), 0.0);
             for (const ImageComparison& m : rep.images)
                 err[v][m.id] += m.relativeBrdfError / double(g.nTheta_h() * g.nPhi_h());
+            for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+                if (radToDeg(g.theta_d[id]) < 45.0 - 1e-9) low[v] += err[v][id];
             factor[v] = rep.overall.typicalFidelityFactor;
             band[v] = rep.overall.fractionFidelityInBand;
         }
-        std::printf(" %s\n", name);
+        std::printf(" %s (phi* %.0f deg)\n", name, radToDeg(c.characteristic->phi_h));
         printRow("paper", err[0]);
         printRow("internal", err[1]);
         std::printf("  typical fidelity factor paper %.2f internal %.2f, in band %.0f %% / %.0f %%\n", factor[0],
                     factor[1], 100 * band[0], 100 * band[1]);
-        INFO(name);
+        INFO(name << ", " << azimuthRuleName(rule) << " phi*");
         for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
             INFO("theta_d index " << id);
             if (radToDeg(g.theta_d[id]) >= 45.0 - 1e-9)
                 CHECK(err[1][id] <= 0.5 * err[0][id]);
-            else
+            else if (rule == AzimuthRule::LogMean)
                 CHECK(err[1][id] <= err[0][id] + 1e-9);
         }
+        // At the log-median φ* one θd ≤ 30° cell is worse (aligned-bronze-coarse θd 15°: 0.029
+        // against 0.026); over θd ≤ 30° the internal rule is lower on every preset.
+        CHECK(low[1] <= low[0]);
         CHECK(factor[1] <= factor[0] * 1.02);
+    }
     }
 }
 
@@ -438,4 +460,55 @@ TEST_CASE("grids agree within the format's 1e-6 deg, and the composition guard i
     CHECK(guardedCompositionRows(g, ba, 1) == 0);
     ba[g.anisoIndex(2, 1)] = 0.0;
     CHECK(guardedCompositionRows(g, ba, 1) == 1);
+}
+
+TEST_CASE("presets: the composition rules on every preset (the default's evidence)", "[framework][presets][slow]") {
+    // Every preset, 32 px, seed 7, the default φ* rule: overall and per-θd error of the shift,
+    // typical fidelity factor and share in band, paper against internal composition.
+    std::printf("composition rules, 32 px, seed 7: preset | rel. error paper / internal | theta_d 45-60 paper / "
+                "internal | theta_d <= 30 paper / internal | typical fidelity factor paper / internal | in band\n");
+    double worstIsoFactorRatio = 0.0;
+    for (const SynthPresetInfo& p : synthPresets()) {
+        const Coating& c = synthCoating(p.name, 32, 7, true);
+        const AngularGrid& g = c.grid;
+        double overall[2], high[2], low[2], factor[2], band[2];
+        for (int v = 0; v < 2; ++v) {
+            ReconstructOptions o;
+            o.composition.rule = v == 0 ? CompositionRule::Paper : CompositionRule::Internal;
+            const Coating rec = reconstructCoating(c, o);
+            const ComparisonReport rep = compareSets(g, *rec.full, *c.full);
+            std::vector<double> e(g.nTheta_d(), 0.0);
+            for (const ImageComparison& m : rep.images) e[m.id] += m.relativeBrdfError / double(g.nTheta_h() * g.nPhi_h());
+            overall[v] = mean(e);
+            high[v] = low[v] = 0.0;
+            int nh = 0, nl = 0;
+            for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+                if (radToDeg(g.theta_d[id]) >= 45.0 - 1e-9) high[v] += e[id], ++nh;
+                else low[v] += e[id], ++nl;
+            high[v] /= nh;
+            low[v] /= nl;
+            factor[v] = rep.overall.typicalFidelityFactor;
+            band[v] = rep.overall.fractionFidelityInBand;
+        }
+        std::printf("  %-28s | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | %.0f / %.0f %%\n", p.name.c_str(),
+                    overall[0], overall[1], high[0], high[1], low[0], low[1], factor[0], factor[1], 100 * band[0],
+                    100 * band[1]);
+        INFO(p.name);
+        if (p.aligned) {
+            CHECK(high[1] <= 0.5 * high[0]);
+            CHECK(low[1] <= low[0]);
+            CHECK(factor[1] < factor[0]);
+        } else {
+            // Isotropic: the BRDF passes through under either rule.
+            CHECK(overall[0] < 1e-3);
+            CHECK(overall[1] < 1e-3);
+            worstIsoFactorRatio = std::max(worstIsoFactorRatio, factor[1] / factor[0]);
+        }
+    }
+    std::printf("  worst isotropic typical-fidelity-factor ratio internal / paper %.3f\n", worstIsoFactorRatio);
+    // The decision (docs/framework.md §3): "sparkle fidelity no worse" does not hold on the
+    // isotropic presets (the internal rule's ratios, a few 10⁻³ off 1, send more cells of the
+    // paper's own-image rule to other θh images), so the paper's rule stays the default.
+    CHECK(worstIsoFactorRatio > 1.0);
+    CHECK(CompositionOptions{}.rule == CompositionRule::Paper);
 }
