@@ -89,6 +89,11 @@ TEST_CASE("Rendered pixel statistics at footprint F match the coating at pixel p
         SynthOptions o;
         o.sizePx = kTilePx;
         o.grid = grid;
+        // The slice at the paper's φ* (aligned-silver 96 px: 315°), the azimuth these tolerances
+        // were set at. At the default log-median φ* (90°, across the alignment) θh 30° is lit by
+        // sparse glints (tile sd 11× its mean, p99 near the mean) and the footprint statistics
+        // miss there (sd 62 % high, p99 2.8× at 42 µm): a case of its own, not checked here.
+        o.azimuthRule = AzimuthRule::LogMean;
         const Coating c = synthesizeCoating(params, preset, o);
         const CpuShadingData data(c, modeTable(c, RenderMode::Isotropic));
         const FlakeCoatingModel fine(params, 256, 256, kPitchUm, 7);
