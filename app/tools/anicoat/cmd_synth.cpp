@@ -28,6 +28,7 @@ struct SynthArgs {
     bool coatFree = false;
     int size = 150;
     std::uint64_t seed = 1;
+    std::string phiRule = azimuthRuleName(kDefaultAzimuthRule);
 };
 
 SynthParams readParamsFile(const std::filesystem::path& path, const SynthParams& base) {
@@ -59,6 +60,10 @@ void addSynthCommands(CLI::App& app, int& rc) {
     cmd->add_flag("--coat-free", a->coatFree,
                   "Write the coat-free form: no top-surface reflection, no interface transmission (the renderer's "
                   "clear coat adds both; manifest top_surface_reflection false)");
+    cmd->add_option("--phi-rule", a->phiRule,
+                    "How phi* (the characteristic slice's azimuth) is chosen from the anisotropic slice: log-median, "
+                    "or log-mean (the paper's rule; docs/framework.md)")
+        ->capture_default_str();
     cmd->add_option("--params", a->paramsFile,
                     "JSON file whose keys override the preset's parameters (docs/synthetic-coatings.md)");
     cmd->callback([a, &rc] {
@@ -79,6 +84,7 @@ void addSynthCommands(CLI::App& app, int& rc) {
         o.sizePx = a->size;
         o.seed = a->seed;
         o.full = a->full;
+        o.azimuthRule = parseAzimuthRule(a->phiRule);
         Coating c = synthesizeCoating(params, a->preset, o);
         c.provenance["preset"] = a->preset;
         if (!a->paramsFile.empty()) c.provenance["paramsFile"] = a->paramsFile;
