@@ -412,27 +412,32 @@ void standardErrors(const Prepared& prep, const FitOptions& options, const Start
     Eigen::VectorXd inv = Eigen::VectorXd::Zero(Eigen::Index(np));
     for (long i = 0; i < long(np); ++i) inv[i] = ev[i] > cutoff ? 1.0 / ev[i] : 0.0;
     const Eigen::MatrixXd pinv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
-    // Sandwich (heteroscedasticity-consistent, HC1) covariance (JᵀJ)⁺·Jᵀdiag(r²)J·(JᵀJ)⁺·n/(n − p):
-    // the measurement noise is multiplicative in linear BRDF, so its size in the remapped domain
-    // varies from cell to cell (it shrinks where ρ·c approaches ε), and the pooled s²·(JᵀJ)⁺
-    // understated the errors of the parameters fed by the noisiest cells (a1, μφ2: 15–16 of 20
-    // draws within 2σ instead of about 19).
+    // Sandwich (heteroscedasticity-consistent) covariance (JᵀJ)⁺·Jᵀdiag(r²/(1 − h)²)J·(JᵀJ)⁺, HC3 of
+    // MacKinnon and White 1985, with h the leverage of each cell, hₖ = Jₖ(JᵀJ)⁺Jₖᵀ. The measurement
+    // noise is multiplicative in linear BRDF, so its size in the remapped domain varies from cell to
+    // cell (it shrinks where ρ·c approaches ε), and the pooled s²·(JᵀJ)⁺ understated the errors of
+    // the parameters fed by the noisiest cells. The specular lobe and the azimuthal highlight are
+    // each determined by a few cells of high leverage, whose residuals the fit pulls towards zero:
+    // the plain sandwich with N/(N − P) (HC1) still covered the 2-SE intervals 92–95% of the time on
+    // 1000 model draws, HC3 covers them 94–96% (docs/model.md, "Calibration of the standard errors").
     Eigen::MatrixXd meat = Eigen::MatrixXd::Zero(Eigen::Index(np), Eigen::Index(np));
     for (std::size_t k = 0; k < n; ++k) {
         const Eigen::VectorXd g = J.row(Eigen::Index(k)).transpose();
-        meat.noalias() += (residuals[k] * residuals[k]) * g * g.transpose();
+        const double h = g.dot(pinv * g);
+        // 1e-6: a cell with leverage 1 fixes a parameter alone and has residual 0 at the solution.
+        const double keep = std::max(1.0 - h, 1e-6);
+        meat.noalias() += (residuals[k] * residuals[k] / (keep * keep)) * g * g.transpose();
     }
     const Eigen::MatrixXd cov = pinv * meat * pinv;
-    const double s2 = double(n) / double(n - np);
     for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
-        double se = std::sqrt(std::max(0.0, s2 * cov(long(i), long(i))));
+        double se = std::sqrt(std::max(0.0, cov(long(i), long(i))));
         if (i == kSigmaPhi1 || i == kSigmaPhi2) se *= 0.5 * std::pow(q[i], -1.5);
         if (i == kA1 || i == kA2 || i == kC) se *= std::exp(q[i]);  // σ(a) = a·σ(ln a)
         result.standardErrors[i] = se;
     }
     if (prep.fitRef)
         result.rhoRefStandardError =  // σ(ρ_ref) = ρ_ref·σ(ln ρ_ref)
-            o.ref * std::sqrt(std::max(0.0, s2 * cov(long(kAnisoParamCount), long(kAnisoParamCount))));
+            o.ref * std::sqrt(std::max(0.0, cov(long(kAnisoParamCount), long(kAnisoParamCount))));
 }
 
 // The data-driven guess; `modulationWidth` selects how σθ1 is estimated (see below).

@@ -233,21 +233,55 @@ TEST_CASE("fit reaches the noise floor on 20 of 20 model draws without the true 
         std::printf(" %s %d", i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef", within[i]);
     std::printf("; worst rho_ref error %.2f SE\n", worstRef);
     CHECK(atFloor == kDraws);
-    // Coverage of the 2-SE intervals. With exact standard errors each parameter is within 2 SE
-    // with probability 0.95, so "≥ 18 of 20" fails for a given parameter with probability 0.075
-    // and for at least one of the 12 with probability 0.61: not a usable pass criterion. Checked
-    // instead: the pooled coverage over all 240 estimates at least 90% (expected 95%; 216 or fewer
-    // has probability 0.0007 with exact errors), and no parameter below 16 of 20 (probability
-    // 0.016 per parameter). Measured 2026-12-15: pooled 220/240; 10 of 12 parameters at ≥ 18/20,
-    // μθ2 and w at 17/20.
-    int pooled = 0;
+    // Every parameter within 2 standard errors of the truth in at least 18 of these 20 draws. The
+    // draws are fixed, so this is a regression check on these 20, not a statistical test: with
+    // exact standard errors a given parameter would fall to 17 or fewer with probability 0.075.
+    // Whether the errors are calibrated is checked on 200 draws below. Measured 2026-12-18 (HC3
+    // sandwich): a1 19, σθ1 19, μφ1 19, σφ1 19, a2 19, μθ2 18, σθ2 19, μφ2 19, σφ2 18, c 19, w 18,
+    // ρ_ref 19.
     for (std::size_t i = 0; i <= kAnisoParamCount; ++i) {
         INFO((i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef"));
-        CHECK(within[i] >= 16);
+        CHECK(within[i] >= 18);
+    }
+}
+
+TEST_CASE("the fit's standard errors are calibrated: 2-SE intervals cover the truth 95% of the time on 200 draws",
+          "[fit][slow]") {
+    // The draws of the test above (the same generator and seed, its 20 first) and 180 more,
+    // fitted as `anicoat fit` does. With exact standard errors and a linear model a 2-SE interval
+    // holds the truth with probability 0.954. Checked: the coverage pooled over the 12 parameters
+    // in [0.94, 0.97] (the plain HC1 sandwich gave 0.933 on these draws, the pooled s²(JᵀJ)⁺
+    // 0.929), and no parameter below 0.90.
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(2026);
+    constexpr int kDraws = 200;
+    std::vector<AnisoModelParams> truths;
+    std::vector<std::vector<double>> slices;
+    for (int d = 0; d < kDraws; ++d) {  // drawn in order, as above
+        truths.push_back(test::drawParams(rng));
+        slices.push_back(test::noisySlice(truths.back(), grid, 0.02, rng));
+    }
+    std::array<int, kAnisoParamCount + 1> within{};
+    for (int d = 0; d < kDraws; ++d) {
+        const FitResult r = fitAnisotropicSlice(grid, slices[std::size_t(d)], FitOptions{});
+        const AnisoModelParams& truth = truths[std::size_t(d)];
+        for (std::size_t i = 0; i < kAnisoParamCount; ++i) within[i] += errorInSigmas(truth, r, i) <= 2.0;
+        within[kAnisoParamCount] += std::abs(r.params.rhoRef - truth.rhoRef) <= 2.0 * r.rhoRefStandardError;
+    }
+    int pooled = 0;
+    std::printf("coverage of the 2-SE intervals on %d draws:", kDraws);
+    for (std::size_t i = 0; i <= kAnisoParamCount; ++i) {
+        std::printf(" %s %.3f", i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef", within[i] / double(kDraws));
         pooled += within[i];
     }
-    std::printf("pooled coverage of the 2-SE intervals: %d/%d\n", pooled, kDraws * int(kAnisoParamCount + 1));
-    CHECK(pooled >= 216);
+    const double pooledShare = pooled / double(kDraws * int(kAnisoParamCount + 1));
+    std::printf("; pooled %.4f\n", pooledShare);
+    CHECK(pooledShare >= 0.94);
+    CHECK(pooledShare <= 0.97);
+    for (std::size_t i = 0; i <= kAnisoParamCount; ++i) {
+        INFO((i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef"));
+        CHECK(within[i] >= int(0.90 * kDraws));
+    }
 }
 
 TEST_CASE("the analytic Jacobian of the fit matches automatic differentiation", "[fit]") {

@@ -38,8 +38,8 @@ struct FitResult {
     FitSummary summary;
     AnisoModelParams firstGuess; // the data-driven first guess (start 0)
     // Standard errors of the winner's parameter block (AnisoParamIndex order, radians and 1/rad),
-    // from the heteroscedasticity-consistent sandwich covariance (JᵀJ)⁺JᵀD(r²)J(JᵀJ)⁺·N/(N − P)
-    // at the solution; and of ρ_ref (0 when fixed).
+    // from the heteroscedasticity-consistent sandwich covariance (JᵀJ)⁺JᵀD(r²/(1 − h)²)J(JᵀJ)⁺ at
+    // the solution (HC3, h the leverage of each cell); and of ρ_ref (0 when fixed).
     AnisoParamBlock standardErrors{};
     double rhoRefStandardError = 0.0;
     std::vector<double> startCosts;  // final cost of every converged start
