@@ -60,8 +60,11 @@ AnisoParamBlock fromInternal(const Internal& q) {
 
 // Everything the residuals need, per cell: the angles, the remap's cosine factor and
 // ln(ρ·c + ε), the data part of remap(ρ, θh, ρ_ref) = ln(ρ·c + ε) − ln(ρ_ref·c + ε).
+// Laid out as AngularGrid::anisoIndex (θh-major); the axes are kept too, because the angle terms
+// of the residuals depend on the row or the column alone and SliceCost computes them once each.
 struct Cells {
     std::vector<double> theta, phi, cosf, lnData;
+    std::vector<double> rowTheta, rowCosf, colPhi;  // θh, the remap's cosine factor; φh
 };
 
 // All residuals of the slice in one functor: one Jet pass per evaluation covers the partials of
@@ -137,47 +140,85 @@ public:
         for (std::size_t i : kAmplitudes) q[i] = std::exp(q[i]);
         const double ref = m_logRef ? std::exp(parameters[1][0]) : parameters[1][0];
         const Cells& c = *m_cells;
-        const std::size_t n = c.lnData.size();
+        const std::size_t nT = c.rowTheta.size(), nP = c.colPhi.size();
         double* J = jacobians ? jacobians[0] : nullptr;
         double* Jr = jacobians ? jacobians[1] : nullptr;
         const double is1 = 1.0 / q[kSigmaTheta1], is2 = 1.0 / q[kSigmaTheta2];
-        for (std::size_t k = 0; k < n; ++k) {
-            const double th = c.theta[k];
+        // The terms of one row (θh) and of one column (φh), each computed once: the decline, the
+        // remap reference's ln(ρ_ref·c + ε) and the lobes' squared distances and their partials.
+        // Every cell then combines them with the same operations in the same order as the direct
+        // formula, so the result is the same to the bit.
+        m_rows.resize(nT);
+        m_cols.resize(nP);
+        for (std::size_t i = 0; i < nT; ++i) {
+            const double th = c.rowTheta[i];
+            Row& r = m_rows[i];
             const double u1 = th * is1;
-            const double d1 = wrappedAzimuthDelta(c.phi[k], q[kMuPhi1], m_symmetric);
             const double u2 = (th - q[kMuTheta2]) * is2;
-            const double d2 = wrappedAzimuthDelta(c.phi[k], q[kMuPhi2], m_symmetric);
-            double l1, s1, l2, s2;
-            lobeAndSlope(m_lobe, u1 * u1 + d1 * d1 * q[kSigmaPhi1], m_nu, l1, s1);
-            lobeAndSlope(m_lobe, u2 * u2 + d2 * d2 * q[kSigmaPhi2], m_nu, l2, s2);
+            r.u1u1 = u1 * u1;
+            r.u2u2 = u2 * u2;
+            r.dSigmaTheta1 = -2.0 * u1 * u1 * is1;
+            r.dMuTheta2 = -2.0 * u2 * is2;
+            r.dSigmaTheta2 = -2.0 * u2 * u2 * is2;
             const double e = std::exp(q[kW] * th);
-            const double den = ref * c.cosf[k] + kRemapEpsilon;
-            residuals[k] = q[kA1] * l1 + q[kA2] * l2 + q[kC] * e + std::log(den) - c.lnData[k];
-            if (J) {
-                double* row = J + k * kAnisoParamCount;
-                const double g1 = q[kA1] * s1, g2 = q[kA2] * s2;
-                row[kA1] = q[kA1] * l1;  // d/d(ln a1)
-                row[kSigmaTheta1] = g1 * (-2.0 * u1 * u1 * is1);
-                row[kMuPhi1] = g1 * (-2.0 * d1 * q[kSigmaPhi1]);
-                row[kSigmaPhi1] = g1 * d1 * d1;
-                row[kA2] = q[kA2] * l2;
-                row[kMuTheta2] = g2 * (-2.0 * u2 * is2);
-                row[kSigmaTheta2] = g2 * (-2.0 * u2 * u2 * is2);
-                row[kMuPhi2] = g2 * (-2.0 * d2 * q[kSigmaPhi2]);
-                row[kSigmaPhi2] = g2 * d2 * d2;
-                row[kC] = q[kC] * e;
-                row[kW] = q[kC] * th * e;
+            r.decline = q[kC] * e;
+            r.dW = q[kC] * th * e;
+            const double den = ref * c.rowCosf[i] + kRemapEpsilon;
+            r.lnRef = std::log(den);
+            r.dRef = (m_logRef ? ref : 1.0) * c.rowCosf[i] / den;
+        }
+        for (std::size_t j = 0; j < nP; ++j) {
+            Col& a = m_cols[j];
+            a.d1 = wrappedAzimuthDelta(c.colPhi[j], q[kMuPhi1], m_symmetric);
+            a.d2 = wrappedAzimuthDelta(c.colPhi[j], q[kMuPhi2], m_symmetric);
+            a.d1d1k = a.d1 * a.d1 * q[kSigmaPhi1];
+            a.d2d2k = a.d2 * a.d2 * q[kSigmaPhi2];
+            a.dMuPhi1 = -2.0 * a.d1 * q[kSigmaPhi1];
+            a.dMuPhi2 = -2.0 * a.d2 * q[kSigmaPhi2];
+        }
+        for (std::size_t i = 0; i < nT; ++i) {
+            const Row& r = m_rows[i];
+            for (std::size_t j = 0; j < nP; ++j) {
+                const Col& a = m_cols[j];
+                const std::size_t k = i * nP + j;
+                double l1, s1, l2, s2;
+                lobeAndSlope(m_lobe, r.u1u1 + a.d1d1k, m_nu, l1, s1);
+                lobeAndSlope(m_lobe, r.u2u2 + a.d2d2k, m_nu, l2, s2);
+                residuals[k] = q[kA1] * l1 + q[kA2] * l2 + r.decline + r.lnRef - c.lnData[k];
+                if (J) {
+                    double* row = J + k * kAnisoParamCount;
+                    const double g1 = q[kA1] * s1, g2 = q[kA2] * s2;
+                    row[kA1] = q[kA1] * l1;  // d/d(ln a1)
+                    row[kSigmaTheta1] = g1 * r.dSigmaTheta1;
+                    row[kMuPhi1] = g1 * a.dMuPhi1;
+                    row[kSigmaPhi1] = g1 * a.d1 * a.d1;
+                    row[kA2] = q[kA2] * l2;
+                    row[kMuTheta2] = g2 * r.dMuTheta2;
+                    row[kSigmaTheta2] = g2 * r.dSigmaTheta2;
+                    row[kMuPhi2] = g2 * a.dMuPhi2;
+                    row[kSigmaPhi2] = g2 * a.d2 * a.d2;
+                    row[kC] = r.decline;
+                    row[kW] = r.dW;
+                }
+                if (Jr) Jr[k] = r.dRef;
+                // A step to an overflowing amplitude or reference: reported as a failed evaluation,
+                // which LM answers with a shorter step (and no log output).
+                if (!std::isfinite(residuals[k])) return false;
             }
-            if (Jr) Jr[k] = (m_logRef ? ref : 1.0) * c.cosf[k] / den;
-            // A step to an overflowing amplitude or reference: reported as a failed evaluation, which
-            // LM answers with a shorter step (and no log output).
-            if (!std::isfinite(residuals[k])) return false;
         }
         return true;
     }
 
 private:
+    struct Row {
+        double u1u1, u2u2, dSigmaTheta1, dMuTheta2, dSigmaTheta2, decline, dW, lnRef, dRef;
+    };
+    struct Col {
+        double d1, d2, d1d1k, d2d2k, dMuPhi1, dMuPhi2;
+    };
     const Cells* m_cells;
+    mutable std::vector<Row> m_rows;  // scratch of Evaluate; one SliceCost serves one solver thread
+    mutable std::vector<Col> m_cols;
     LobeType m_lobe;
     bool m_symmetric;
     double m_nu;
@@ -302,6 +343,9 @@ Prepared prepare(const AngularGrid& grid, const std::vector<double>& slice, cons
     c.phi.resize(n);
     c.cosf.resize(n);
     c.lnData.resize(n);
+    c.rowTheta = grid.theta_h;
+    c.colPhi = grid.phi_h;
+    for (double t : grid.theta_h) c.rowCosf.push_back(remapCosFactor(t));
     p.remapped.resize(n);
     for (std::size_t ih = 0; ih < grid.nTheta_h(); ++ih)
         for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip) {
