@@ -98,29 +98,6 @@ struct SliceResidual {
 
 using AutoDiffSliceCost = ceres::AutoDiffCostFunction<SliceResidual, ceres::DYNAMIC, kAnisoParamCount, 1>;
 
-// L(r²) and dL/d(r²) of each lobe profile (evalLobe).
-inline void lobeAndSlope(LobeType lobe, double r2, double nu, double& value, double& slope) {
-    switch (lobe) {
-    case LobeType::Cauchy: {
-        const double inv = 1.0 / (1.0 + r2);
-        value = inv;
-        slope = -inv * inv;
-        return;
-    }
-    case LobeType::StudentT: {
-        const double base = 1.0 + r2 / nu;
-        value = std::pow(base, -(nu + 1.0) * 0.5);
-        slope = -(nu + 1.0) / (2.0 * nu) * value / base;
-        return;
-    }
-    case LobeType::Gaussian:
-    default:
-        value = std::exp(-0.5 * r2);
-        slope = -0.5 * value;
-        return;
-    }
-}
-
 // The same residuals with their Jacobian written out: the functor above, differentiated by
 // hand, about twice as fast per LM iteration as the automatic derivatives, which dominated the
 // time of a fit. The test "the analytic Jacobian of the fit matches automatic differentiation"
@@ -176,14 +153,22 @@ public:
             a.dMuPhi1 = -2.0 * a.d1 * q[kSigmaPhi1];
             a.dMuPhi2 = -2.0 * a.d2 * q[kSigmaPhi2];
         }
+        // The lobe profiles of a row in one call each: L and dL/d(r²) of both lobes.
+        m_lobeRow.resize(6 * nP);
+        double *r1 = m_lobeRow.data(), *r2 = r1 + nP, *v1 = r2 + nP, *v2 = v1 + nP, *sl1 = v2 + nP, *sl2 = sl1 + nP;
+        const LobeProfile& lobe = m_lobe.profile();
         for (std::size_t i = 0; i < nT; ++i) {
             const Row& r = m_rows[i];
             for (std::size_t j = 0; j < nP; ++j) {
+                r1[j] = r.u1u1 + m_cols[j].d1d1k;
+                r2[j] = r.u2u2 + m_cols[j].d2d2k;
+            }
+            lobe.valuesAndSlopes(r1, nP, m_nu, v1, sl1);
+            lobe.valuesAndSlopes(r2, nP, m_nu, v2, sl2);
+            for (std::size_t j = 0; j < nP; ++j) {
                 const Col& a = m_cols[j];
                 const std::size_t k = i * nP + j;
-                double l1, s1, l2, s2;
-                lobeAndSlope(m_lobe, r.u1u1 + a.d1d1k, m_nu, l1, s1);
-                lobeAndSlope(m_lobe, r.u2u2 + a.d2d2k, m_nu, l2, s2);
+                const double l1 = v1[j], s1 = sl1[j], l2 = v2[j], s2 = sl2[j];
                 residuals[k] = q[kA1] * l1 + q[kA2] * l2 + r.decline + r.lnRef - c.lnData[k];
                 if (J) {
                     double* row = J + k * kAnisoParamCount;
@@ -219,21 +204,12 @@ private:
     const Cells* m_cells;
     mutable std::vector<Row> m_rows;  // scratch of Evaluate; one SliceCost serves one solver thread
     mutable std::vector<Col> m_cols;
+    mutable std::vector<double> m_lobeRow;
     LobeType m_lobe;
     bool m_symmetric;
     double m_nu;
     bool m_logRef;
 };
-
-// Half width at half maximum of a lobe profile in units of σ: L(r²) = 1/2.
-double hwhmFactor(LobeType lobe, double nu) {
-    switch (lobe) {
-    case LobeType::Cauchy: return 1.0;
-    case LobeType::StudentT: return std::sqrt(nu * (std::pow(2.0, 2.0 / (nu + 1.0)) - 1.0));
-    case LobeType::Gaussian:
-    default: return std::sqrt(2.0 * std::log(2.0));
-    }
-}
 
 // The bounds a fit enforces on a grid (internal block, κφ for the azimuthal widths): kAnisoBounds,
 // with the floors of the azimuthal widths and of σθ2 raised to half the grid step. A lobe
@@ -270,16 +246,6 @@ FitBounds fitBounds(const AngularGrid& grid) {
         b.upper[i] = std::log(hi[i]);
     }
     return b;
-}
-
-// r² with L(r²) = q for q in (0, 1): the inverse of evalLobe.
-double inverseLobe(LobeType lobe, double q, double nu) {
-    switch (lobe) {
-    case LobeType::Cauchy: return 1.0 / q - 1.0;
-    case LobeType::StudentT: return nu * (std::pow(q, -2.0 / (nu + 1.0)) - 1.0);
-    case LobeType::Gaussian:
-    default: return -2.0 * std::log(q);
-    }
 }
 
 // Keeps a start inside the bounds Ceres enforces (a start outside them is rejected).
@@ -484,36 +450,37 @@ void standardErrors(const Prepared& prep, const FitOptions& options, const Start
             o.ref * std::sqrt(std::max(0.0, cov(long(kAnisoParamCount), long(kAnisoParamCount))));
 }
 
-// The data-driven guess; `modulationWidth` selects how σθ1 is estimated (see below).
-AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& remapped, const FitOptions& options,
-                           double rhoRef, bool modulationWidth) {
-    const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h();
-    ANICOAT_CHECK(remapped.size() == nT * nP, "initialGuess: slice size does not match the grid");
-    const double stepT = meanStep(grid.theta_h, degToRad(5.0));
-    const double stepP = nP > 0 ? 2.0 * kPi / double(nP) : degToRad(15.0);
-    const double hw = hwhmFactor(options.lobe, options.nu);
-    auto v = [&](std::size_t i, std::size_t j) { return remapped[grid.anisoIndex(i, j)]; };
-    const FitBounds bounds = fitBounds(grid);
-    auto clampParams = [&](AnisoModelParams& g) {
+// The data-driven guess, in three steps on the remapped slice: the decline from the row minima,
+// the specular lobe from the θh = 0 row, the azimuthal lobe at the peak of what is left.
+struct GuessContext {
+    const AngularGrid& grid;
+    const std::vector<double>& remapped;
+    const FitOptions& options;
+    std::size_t nT, nP;
+    double stepT, stepP;
+    double hw;  // the lobe's half width at half maximum in units of σ
+    FitBounds bounds;
+
+    double v(std::size_t i, std::size_t j) const { return remapped[grid.anisoIndex(i, j)]; }
+    double decline(const AnisoModelParams& g, double theta) const { return g.c * std::exp(g.w * theta); }
+    void clampParams(AnisoModelParams& g) const {
         Internal q = toInternal(toBlock(g));
         clampToBounds(q, bounds);
         fromBlock(fromInternal(q), g);
-    };
+    }
+};
 
-    AnisoModelParams g;
-    g.lobe = options.lobe;
-    g.symmetric = options.symmetric;
-    g.nu = options.nu;
-    g.rhoRef = rhoRef;
-
-    // Decline: least squares of ln(row minimum) against θh over the rows at θh ≥ 15°, where the
-    // specular lobe (σθ1 of a few degrees) has died out, that stand clearly above zero (2% of the
-    // largest such row minimum). Rows nearer the pole would let the decline absorb the specular
-    // lobe when that is azimuthally broad.
+// Decline: least squares of ln(row minimum) against θh over the rows at θh ≥ 15°, where the
+// specular lobe (σθ1 of a few degrees) has died out, that stand clearly above zero (2% of the
+// largest such row minimum). Rows nearer the pole would let the decline absorb the specular
+// lobe when that is azimuthally broad.
+void guessDecline(const GuessContext& x, AnisoModelParams& g) {
+    const std::size_t nT = x.nT, nP = x.nP;
+    const AngularGrid& grid = x.grid;
     std::vector<double> rowMin(nT);
     for (std::size_t i = 0; i < nT; ++i) {
         double m = std::numeric_limits<double>::infinity();
-        for (std::size_t j = 0; j < nP; ++j) m = std::min(m, v(i, j));
+        for (std::size_t j = 0; j < nP; ++j) m = std::min(m, x.v(i, j));
         rowMin[i] = m;
     }
     std::size_t iDecline = 0;
@@ -524,8 +491,8 @@ AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& r
     int cnt = 0;
     for (std::size_t i = iDecline; i < nT; ++i)
         if (rowMin[i] > 0.02 * maxRowMin && rowMin[i] > 1e-6) {
-            const double x = grid.theta_h[i], y = std::log(rowMin[i]);
-            sx += x; sy += y; sxx += x * x; sxy += x * y; ++cnt;
+            const double t = grid.theta_h[i], y = std::log(rowMin[i]);
+            sx += t; sy += y; sxx += t * t; sxy += t * y; ++cnt;
         }
     if (cnt >= 2 && sxx * cnt - sx * sx > 1e-12) {
         g.w = (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx);
@@ -536,20 +503,26 @@ AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& r
     }
     g.w = std::clamp(g.w, kAnisoBounds[kW].lower, kAnisoBounds[kW].upper);
     // The decline must leave room for the specular lobe at θh = 0: at most half of that row's peak.
-    {
-        double peak0 = 0.0;
-        for (std::size_t j = 0; j < nP; ++j) peak0 = std::max(peak0, v(0, j));
-        const double at0 = g.c * std::exp(g.w * grid.theta_h[0]);
-        if (peak0 > 0.0 && at0 > 0.5 * peak0) g.c *= 0.5 * peak0 / at0;
-    }
+    double peak0 = 0.0;
+    for (std::size_t j = 0; j < nP; ++j) peak0 = std::max(peak0, x.v(0, j));
+    const double at0 = g.c * std::exp(g.w * grid.theta_h[0]);
+    if (peak0 > 0.0 && at0 > 0.5 * peak0) g.c *= 0.5 * peak0 / at0;
     g.c = std::clamp(g.c, 0.01, kAnisoBounds[kC].upper);
-    auto decline = [&](double theta) { return g.c * std::exp(g.w * theta); };
+}
 
-    // Specular lobe: the θh = 0 row's excess over the decline.
+// Specular lobe: the θh = 0 row's excess over the decline gives a1, μφ1 and σφ1. Two estimates
+// of σθ1, each a start of the fit. (a) The half-maximum run down the column from the θh = 0 row:
+// robust, but quantised to the θh step. (b) `modulationWidth`: the lobe's azimuthal modulation
+// (max − min over φh) falls from that row to the next by q = L(θ1²/σθ1²) for a separable lobe,
+// free of the φ-independent decline; inverting the profile gives σθ1 unquantised, but only where
+// the first row has azimuthal structure.
+void guessSpecular(const GuessContext& x, bool modulationWidth, AnisoModelParams& g) {
+    const std::size_t nT = x.nT, nP = x.nP;
+    const AngularGrid& grid = x.grid;
     std::vector<double> row0(nP);
     std::size_t j1 = 0;
     for (std::size_t j = 0; j < nP; ++j) {
-        row0[j] = v(0, j) - decline(grid.theta_h[0]);
+        row0[j] = x.v(0, j) - x.decline(g, grid.theta_h[0]);
         if (row0[j] > row0[j1]) j1 = j;
     }
     const double rowMax = row0[j1], rowLo = *std::min_element(row0.begin(), row0.end());
@@ -558,52 +531,50 @@ AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& r
     if (rowMax - rowLo < 0.05 * std::abs(rowMax) + 1e-9) {
         g.sigmaPhi1 = kAnisoBounds[kSigmaPhi1].upper;  // flat row: an isotropic specular lobe
     } else {
-        const double fwhm = halfMaxWidth(row0, j1, 0.5 * (rowMax + rowLo), stepP, true);
-        g.sigmaPhi1 = 0.5 * fwhm / hw;
+        const double fwhm = halfMaxWidth(row0, j1, 0.5 * (rowMax + rowLo), x.stepP, true);
+        g.sigmaPhi1 = 0.5 * fwhm / x.hw;
     }
-    {
-        std::vector<double> col(nT);
-        for (std::size_t i = 0; i < nT; ++i) col[i] = v(i, j1) - decline(grid.theta_h[i]);
-        // Two estimates of σθ1, each a start of the fit. (a) The half-maximum run down the column
-        // from the θh = 0 row: robust, but quantised to the θh step. (b) The lobe's azimuthal
-        // modulation (max − min over φh) falls from that row to the next by q = L(θ1²/σθ1²) for a
-        // separable lobe, free of the φ-independent decline; inverting the profile gives σθ1
-        // unquantised, but only where the first row has azimuthal structure.
-        double m0 = 0.0, m1 = 0.0;
-        if (nT > 1) {
-            double lo0 = v(0, 0), hi0 = lo0, lo1 = v(1, 0), hi1 = lo1;
-            for (std::size_t j = 1; j < nP; ++j) {
-                lo0 = std::min(lo0, v(0, j));
-                hi0 = std::max(hi0, v(0, j));
-                lo1 = std::min(lo1, v(1, j));
-                hi1 = std::max(hi1, v(1, j));
-            }
-            m0 = hi0 - lo0;
-            m1 = hi1 - lo1;
+    std::vector<double> col(nT);
+    for (std::size_t i = 0; i < nT; ++i) col[i] = x.v(i, j1) - x.decline(g, grid.theta_h[i]);
+    double m0 = 0.0, m1 = 0.0;
+    if (nT > 1) {
+        double lo0 = x.v(0, 0), hi0 = lo0, lo1 = x.v(1, 0), hi1 = lo1;
+        for (std::size_t j = 1; j < nP; ++j) {
+            lo0 = std::min(lo0, x.v(0, j));
+            hi0 = std::max(hi0, x.v(0, j));
+            lo1 = std::min(lo1, x.v(1, j));
+            hi1 = std::max(hi1, x.v(1, j));
         }
-        if (modulationWidth && nT > 1 && m0 > 0.1 * std::abs(rowMax + decline(grid.theta_h[0])) && m1 < m0) {
-            const double q = std::clamp(m1 / m0, 1e-3, 0.99);
-            g.sigmaTheta1 = (grid.theta_h[1] - grid.theta_h[0]) / std::sqrt(inverseLobe(options.lobe, q, options.nu));
-        } else {
-            const double halfWidth = halfMaxWidth(col, 0, 0.5 * col[0], stepT, false) - 0.5 * stepT;
-            g.sigmaTheta1 = std::max(0.5 * stepT, halfWidth) / hw;
-        }
+        m0 = hi0 - lo0;
+        m1 = hi1 - lo1;
     }
+    if (modulationWidth && nT > 1 && m0 > 0.1 * std::abs(rowMax + x.decline(g, grid.theta_h[0])) && m1 < m0) {
+        const double q = std::clamp(m1 / m0, 1e-3, 0.99);
+        g.sigmaTheta1 =
+            (grid.theta_h[1] - grid.theta_h[0]) / std::sqrt(x.options.lobe.profile().inverse(q, x.options.nu));
+    } else {
+        const double halfWidth = halfMaxWidth(col, 0, 0.5 * col[0], x.stepT, false) - 0.5 * x.stepT;
+        g.sigmaTheta1 = std::max(0.5 * x.stepT, halfWidth) / x.hw;
+    }
+}
 
-    // Azimuthal lobe: the peak of what is left after the decline and the specular lobe guess,
-    // searched from the second θh row on (the first is the specular highlight itself).
+// Azimuthal lobe: the peak of what is left after the decline and the specular lobe guess,
+// searched from the second θh row on (the first is the specular highlight itself), and with
+// `modulationWidth` past the specular lobe's reach (2σθ1), so that its spill into the next rows
+// is not taken for the azimuthal highlight; its widths from the half-maximum runs there.
+void guessAzimuthal(const GuessContext& x, bool modulationWidth, AnisoModelParams& g) {
+    const std::size_t nT = x.nT, nP = x.nP;
+    const AngularGrid& grid = x.grid;
     AnisoModelParams spec = g;
     spec.a2 = 0.0;
     spec.sigmaPhi2 = degToRad(30.0);
     spec.sigmaTheta2 = degToRad(10.0);
-    clampParams(spec);
+    x.clampParams(spec);
     spec.a2 = 0.0;
     std::vector<double> rest(nT * nP);
     for (std::size_t i = 0; i < nT; ++i)
         for (std::size_t j = 0; j < nP; ++j)
-            rest[grid.anisoIndex(i, j)] = v(i, j) - evalAnisoModel(spec, grid.theta_h[i], grid.phi_h[j]);
-    // Past the specular lobe's reach (2σθ1), so that its spill into the next rows is not taken
-    // for the azimuthal highlight.
+            rest[grid.anisoIndex(i, j)] = x.v(i, j) - evalAnisoModel(spec, grid.theta_h[i], grid.phi_h[j]);
     std::size_t iStart = nT > 2 ? 1 : 0;
     while (modulationWidth && iStart + 1 < nT && grid.theta_h[iStart] - grid.theta_h[0] < 2.0 * g.sigmaTheta1) ++iStart;
     std::size_t i2 = iStart, j2 = 0;
@@ -617,15 +588,38 @@ AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& r
     g.a2 = std::max(0.05, peak);
     g.muTheta2 = grid.theta_h[i2];
     g.muPhi2 = grid.phi_h[j2];
-    {
-        std::vector<double> row(nP), col(nT);
-        for (std::size_t j = 0; j < nP; ++j) row[j] = rest[grid.anisoIndex(i2, j)];
-        for (std::size_t i = 0; i < nT; ++i) col[i] = rest[grid.anisoIndex(i, j2)];
-        const double half = 0.5 * peak;
-        g.sigmaPhi2 = peak > 0.0 ? 0.5 * halfMaxWidth(row, j2, half, stepP, true) / hw : degToRad(30.0);
-        g.sigmaTheta2 = peak > 0.0 ? 0.5 * halfMaxWidth(col, i2, half, stepT, false) / hw : degToRad(10.0);
-    }
-    clampParams(g);
+    std::vector<double> row(nP), col(nT);
+    for (std::size_t j = 0; j < nP; ++j) row[j] = rest[grid.anisoIndex(i2, j)];
+    for (std::size_t i = 0; i < nT; ++i) col[i] = rest[grid.anisoIndex(i, j2)];
+    const double half = 0.5 * peak;
+    g.sigmaPhi2 = peak > 0.0 ? 0.5 * halfMaxWidth(row, j2, half, x.stepP, true) / x.hw : degToRad(30.0);
+    g.sigmaTheta2 = peak > 0.0 ? 0.5 * halfMaxWidth(col, i2, half, x.stepT, false) / x.hw : degToRad(10.0);
+}
+
+// `modulationWidth` selects how σθ1 is estimated (guessSpecular) and where the azimuthal lobe is
+// searched (guessAzimuthal).
+AnisoModelParams dataGuess(const AngularGrid& grid, const std::vector<double>& remapped, const FitOptions& options,
+                           double rhoRef, bool modulationWidth) {
+    const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h();
+    ANICOAT_CHECK(remapped.size() == nT * nP, "initialGuess: slice size does not match the grid");
+    const GuessContext x{grid,
+                         remapped,
+                         options,
+                         nT,
+                         nP,
+                         meanStep(grid.theta_h, degToRad(5.0)),
+                         nP > 0 ? 2.0 * kPi / double(nP) : degToRad(15.0),
+                         options.lobe.profile().halfWidth(options.nu),
+                         fitBounds(grid)};
+    AnisoModelParams g;
+    g.lobe = options.lobe;
+    g.symmetric = options.symmetric;
+    g.nu = options.nu;
+    g.rhoRef = rhoRef;
+    guessDecline(x, g);
+    guessSpecular(x, modulationWidth, g);
+    guessAzimuthal(x, modulationWidth, g);
+    x.clampParams(g);
     return g;
 }
 
@@ -729,7 +723,7 @@ std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& p
         for (std::size_t k = 0; k < n; ++k) {
             const double u = (prep.cells.theta[k] - muTheta) / sigmaTheta;
             const double d = wrappedAzimuthDelta(prep.cells.phi[k], muPhi, options.symmetric);
-            v[k] = evalLobe(options.lobe, u * u + d * d * kappa, options.nu);
+            v[k] = options.lobe.profile().value(u * u + d * d * kappa, options.nu);
         }
         return v;
     };
@@ -1086,9 +1080,11 @@ double jacobianMismatch(const AngularGrid& grid, const std::vector<double>& slic
     return worst;
 }
 
-BestLobeReport fitBestLobe(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options) {
+BestLobeReport fitBestLobe(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options,
+                           std::span<const LobeType> lobes) {
+    if (lobes.empty()) throw ValueError("fit: fitBestLobe needs at least one lobe type");
     BestLobeReport report;
-    for (LobeType lobe : {LobeType::Gaussian, LobeType::Cauchy, LobeType::StudentT}) {
+    for (LobeType lobe : lobes) {
         FitOptions o = options;
         o.lobe = lobe;
         report.fits.push_back({lobe, fitAnisotropicSlice(grid, slice, o)});

@@ -80,7 +80,7 @@ TEST_CASE("Viewer session: every mode renders, edits show at once and undo resto
     const Image edited = render(s);
     CHECK(maxAbsDiff(before, edited) > 1e-3);
     s.editParam("lobe", "cauchy");
-    CHECK(s.params().lobe == LobeType::Cauchy);
+    CHECK(s.params().lobe == lobeType<CauchyLobe>());
     REQUIRE(s.undo());
     REQUIRE(s.undo());
     CHECK_FALSE(s.undo());

@@ -120,8 +120,8 @@ TEST_CASE("the model is Eq. (1): Gaussian reference value, symmetry, heavy tails
     g.c = 0.0;
     g.a1 = 0.0;
     AnisoModelParams cauchy = g, student = g;
-    cauchy.lobe = LobeType::Cauchy;
-    student.lobe = LobeType::StudentT;
+    cauchy.lobe = lobeType<CauchyLobe>();
+    student.lobe = lobeType<StudentTLobe>();
     const double far = g.muPhi2 + 4 * g.sigmaPhi2;
     CHECK(evalAnisoModel(cauchy, g.muTheta2, far) > evalAnisoModel(student, g.muTheta2, far));
     CHECK(evalAnisoModel(student, g.muTheta2, far) > 10 * evalAnisoModel(g, g.muTheta2, far));
@@ -145,7 +145,7 @@ TEST_CASE("evaluateSlice is the unremapped model in anisoIndex layout", "[aniso_
 
 TEST_CASE("params JSON round trip and atomic save", "[aniso_model]") {
     AnisoModelParams p = sampleParams();
-    p.lobe = LobeType::StudentT;
+    p.lobe = lobeType<StudentTLobe>();
     p.symmetric = true;
     p.nu = 6.0;
     FitSummary fs;
@@ -157,7 +157,7 @@ TEST_CASE("params JSON round trip and atomic save", "[aniso_model]") {
     CHECK(j.at("version") == kAnisoParamsVersion);
     CHECK(j.at("params").at("muPhi2Deg").get<double>() == Approx(60.0));
     const AnisoModelParams q = paramsFromJson(j);
-    CHECK(q.lobe == LobeType::StudentT);
+    CHECK(q.lobe == lobeType<StudentTLobe>());
     CHECK(q.symmetric);
     const AnisoParamBlock a = toBlock(p), b = toBlock(q);
     for (std::size_t i = 0; i < kAnisoParamCount; ++i) CHECK(b[i] == Approx(a[i]).epsilon(1e-14));

@@ -11,6 +11,7 @@
 #include "anicoat/fit/fit_model.h"
 #include "support/temp_dir.h"
 #include "support/model_draws.h"
+#include "support/test_lobe.h"
 
 using namespace anicoat;
 using namespace anicoat::fit;
@@ -78,20 +79,20 @@ RecoveryCount recoverDraws(int draws, LobeType lobe, bool symmetric, std::uint64
 }  // namespace
 
 TEST_CASE("fit recovers 20 of 20 random model draws with 2% noise from the automatic first guess", "[fit]") {
-    const RecoveryCount c = recoverDraws(20, LobeType::Gaussian, false, 2026);
+    const RecoveryCount c = recoverDraws(20, lobeType<GaussianLobe>(), false, 2026);
     CHECK(c.recovered == 20);
 }
 
 TEST_CASE("fit recovers heavy-tailed and symmetric model draws", "[fit]") {
-    CHECK(recoverDraws(5, LobeType::Cauchy, false, 7).recovered == 5);
-    CHECK(recoverDraws(5, LobeType::StudentT, false, 8).recovered == 5);
-    CHECK(recoverDraws(5, LobeType::Gaussian, true, 9).recovered == 5);
+    CHECK(recoverDraws(5, lobeType<CauchyLobe>(), false, 7).recovered == 5);
+    CHECK(recoverDraws(5, lobeType<StudentTLobe>(), false, 8).recovered == 5);
+    CHECK(recoverDraws(5, lobeType<GaussianLobe>(), true, 9).recovered == 5);
 }
 
 TEST_CASE("the best-lobe helper picks the lobe the data were made with", "[fit]") {
     const AngularGrid grid = AngularGrid::paperDefault();
     std::mt19937_64 rng(31);
-    for (LobeType lobe : {LobeType::Gaussian, LobeType::Cauchy}) {
+    for (LobeType lobe : {lobeType<GaussianLobe>(), lobeType<CauchyLobe>()}) {
         AnisoModelParams truth = test::drawParams(rng, lobe);
         const std::vector<double> slice = test::noisySlice(truth, grid, 0.02, rng);
         FitOptions o;
@@ -170,15 +171,15 @@ TEST_CASE("fit options and inputs are validated", "[fit]") {
 TEST_CASE("a fitted model survives its params file: same slice after save and load", "[fit]") {
     const AngularGrid grid = AngularGrid::paperDefault();
     std::mt19937_64 rng(5);
-    const AnisoModelParams truth = test::drawParams(rng, LobeType::StudentT, true);
+    const AnisoModelParams truth = test::drawParams(rng, lobeType<StudentTLobe>(), true);
     FitOptions o;
-    o.lobe = LobeType::StudentT;
+    o.lobe = lobeType<StudentTLobe>();
     o.symmetric = true;
     const FitResult r = fitAnisotropicSlice(grid, test::noisySlice(truth, grid, 0.02, rng), o);
     test::TempDir dir("fitparams");
     saveParams(dir / "p.json", r.params, &r.summary);
     const AnisoModelParams back = loadParams(dir / "p.json");
-    CHECK(back.lobe == LobeType::StudentT);
+    CHECK(back.lobe == lobeType<StudentTLobe>());
     CHECK(back.symmetric);
     const std::vector<double> a = evaluateSlice(r.params, grid), b = evaluateSlice(back, grid);
     for (std::size_t k = 0; k < a.size(); ++k) CHECK(b[k] == Approx(a[k]).epsilon(1e-12));
@@ -284,10 +285,31 @@ TEST_CASE("the fit's standard errors are calibrated: 2-SE intervals cover the tr
     }
 }
 
+TEST_CASE("a lobe defined outside the library is fitted and picked by the best-lobe helper", "[fit][lobes]") {
+    // The squared Cauchy lobe of tests/support/test_lobe.h: no edit of the library or the fit.
+    const AngularGrid grid = AngularGrid::paperDefault();
+    std::mt19937_64 rng(41);
+    const LobeType lobe = lobeType<test::CauchySquaredLobe>();
+    const AnisoModelParams truth = test::drawParams(rng, lobe);
+    const std::vector<double> slice = test::noisySlice(truth, grid, 0.02, rng);
+    FitOptions o;
+    o.lobe = lobe;
+    CHECK(jacobianMismatch(grid, slice, o, truth) < 1e-12);
+    const FitResult r = fitAnisotropicSlice(grid, slice, o);
+    CHECK(r.params.lobe == lobe);
+    const double floorCost = sliceCost(truth, grid, slice);
+    std::printf("cauchy-squared draw: cost %.5g, noise floor %.5g\n", r.summary.cost, floorCost);
+    CHECK(r.summary.cost <= 1.05 * floorCost);
+    const BestLobeReport rep = fitBestLobe(grid, slice, FitOptions{}, test::TestLobes::kTypes);
+    REQUIRE(rep.fits.size() == test::TestLobes::kCount);
+    for (const auto& f : rep.fits) std::printf("  lobe %-15s RMSE remapped %.5f\n", f.lobe.name(), f.result.summary.rmseRemapped);
+    CHECK(rep.fits[rep.best].lobe == lobe);
+}
+
 TEST_CASE("the analytic Jacobian of the fit matches automatic differentiation", "[fit]") {
     const AngularGrid grid = AngularGrid::paperDefault();
     std::mt19937_64 rng(12);
-    for (LobeType lobe : {LobeType::Gaussian, LobeType::Cauchy, LobeType::StudentT})
+    for (LobeType lobe : kLobes)
         for (bool symmetric : {false, true}) {
             AnisoModelParams p = test::drawParams(rng, lobe, symmetric);
             const std::vector<double> slice = test::noisySlice(p, grid, 0.02, rng);

@@ -1007,10 +1007,15 @@ void ViewerApp::drawModelSection() {
         ImGui::TextDisabled("%s mode does not use the model: choose parametric", renderModeName(s.mode()));
     ImGui::BeginDisabled(!used);
     bool changed = false, committed = false;
-    const char* lobes[] = {"gaussian", "cauchy", "student-t"};
-    int lobe = static_cast<int>(p.lobe);
-    if (ImGui::Combo("lobe", &lobe, lobes, 3)) {
-        p.lobe = static_cast<LobeType>(lobe);
+    // The lobe list of the params file and the CLI (lobes.h).
+    std::array<const char*, BuiltinLobes::kCount> lobeNames{};
+    int lobe = 0;
+    for (std::size_t i = 0; i < kLobes.size(); ++i) {
+        lobeNames[i] = kLobes[i].name();
+        if (kLobes[i] == p.lobe) lobe = int(i);
+    }
+    if (ImGui::Combo("lobe", &lobe, lobeNames.data(), int(lobeNames.size()))) {
+        p.lobe = kLobes[std::size_t(lobe)];
         committed = true;
     }
     if (ImGui::Checkbox("symmetric", &p.symmetric)) committed = true;
@@ -1031,7 +1036,7 @@ void ViewerApp::drawModelSection() {
         anyActivated |= ImGui::IsItemActivated();
         anyReleased |= ImGui::IsItemDeactivatedAfterEdit();
     }
-    if (p.lobe == LobeType::StudentT) {
+    if (p.lobe.usesNu()) {
         double lo = kNuLower, hi = kNuUpper;
         if (ImGui::SliderScalar("nu", ImGuiDataType_Double, &p.nu, &lo, &hi, "%.2f", ImGuiSliderFlags_Logarithmic))
             changed = true;

@@ -98,7 +98,7 @@ void addFit(CLI::App& app, int& rc) {
     CLI::App* cmd = app.add_subcommand("fit", "Fit the parametric anisotropy model to a coating's anisotropic slice");
     cmd->add_option("COATING", a->coating, "Coating folder with an anisotropic slice")->required();
     cmd->add_option("--out", a->out, "Params file to write (JSON)")->required();
-    cmd->add_option("--lobe", a->lobe, "Lobe shape: gaussian, cauchy, student-t, or best (fit all three, keep the best)")
+    cmd->add_option("--lobe", a->lobe, "Lobe shape: " + lobeNames(kLobes) + ", or best (fit each, keep the best)")
         ->capture_default_str();
     cmd->add_flag("--symmetric", a->symmetric, "Mirror every lobe at mu + 180 deg (a two-fold symmetric material)");
     cmd->add_option("--plot", a->plotFile, "Fit figure PNG (default: the params path with .png)");

@@ -89,7 +89,7 @@ void ViewerSession::fitParams() {
     fit::FitOptions o;
     o.lobe = m_params.lobe;
     o.symmetric = m_params.symmetric;
-    if (m_params.lobe == LobeType::StudentT) o.nu = m_params.nu;
+    if (m_params.lobe.usesNu()) o.nu = m_params.nu;
     const fit::FitResult r = fit::fitAnisotropicSlice(m_coating->grid, m_coating->anisotropic->values, o);
     setParams(r.params);
     m_lastFitMs = msSince(t0);

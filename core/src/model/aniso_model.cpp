@@ -55,21 +55,14 @@ double fileScale(std::size_t i) {
     return kAnisoBounds[i].angle ? radToDeg(1.0) : 1.0;
 }
 
-double* fieldOf(AnisoModelParams& p, std::size_t i) {
-    switch (i) {
-    case kA1: return &p.a1;
-    case kSigmaTheta1: return &p.sigmaTheta1;
-    case kMuPhi1: return &p.muPhi1;
-    case kSigmaPhi1: return &p.sigmaPhi1;
-    case kA2: return &p.a2;
-    case kMuTheta2: return &p.muTheta2;
-    case kSigmaTheta2: return &p.sigmaTheta2;
-    case kMuPhi2: return &p.muPhi2;
-    case kSigmaPhi2: return &p.sigmaPhi2;
-    case kC: return &p.c;
-    default: return &p.w;
-    }
-}
+// The struct field of each block index, in AnisoParamIndex order.
+constexpr std::array<double AnisoModelParams::*, kAnisoParamCount> kFields = {
+    &AnisoModelParams::a1,     &AnisoModelParams::sigmaTheta1, &AnisoModelParams::muPhi1,
+    &AnisoModelParams::sigmaPhi1, &AnisoModelParams::a2,       &AnisoModelParams::muTheta2,
+    &AnisoModelParams::sigmaTheta2, &AnisoModelParams::muPhi2, &AnisoModelParams::sigmaPhi2,
+    &AnisoModelParams::c,      &AnisoModelParams::w};
+
+double* fieldOf(AnisoModelParams& p, std::size_t i) { return &(p.*kFields[i]); }
 
 std::string num(double v) {
     std::ostringstream o;
@@ -88,20 +81,24 @@ std::string boundProblem(std::size_t i, double v) {
 
 }  // namespace
 
-const char* lobeTypeName(LobeType lobe) {
-    switch (lobe) {
-    case LobeType::Cauchy: return "cauchy";
-    case LobeType::StudentT: return "student-t";
-    case LobeType::Gaussian:
-    default: return "gaussian";
+const char* lobeTypeName(LobeType lobe) { return lobe.name(); }
+
+std::string lobeNames(std::span<const LobeType> lobes, std::string_view separator) {
+    std::string out;
+    for (LobeType l : lobes) {
+        if (!out.empty()) out += separator;
+        out += l.name();
     }
+    return out;
 }
 
-LobeType lobeTypeFromName(std::string_view name) {
-    if (name == "gaussian") return LobeType::Gaussian;
-    if (name == "cauchy") return LobeType::Cauchy;
-    if (name == "student-t" || name == "studentt" || name == "t") return LobeType::StudentT;
-    throw ValueError("lobe type '" + std::string(name) + "' is not one of gaussian, cauchy, student-t");
+LobeType lobeTypeFromName(std::string_view name, std::span<const LobeType> lobes) {
+    for (LobeType l : lobes) {
+        if (name == l.name()) return l;
+        for (std::string_view alias : l.profile().aliases)
+            if (name == alias) return l;
+    }
+    throw ValueError("lobe type '" + std::string(name) + "' is not one of " + lobeNames(lobes));
 }
 
 void AnisoModelParams::validate() const {
@@ -221,7 +218,7 @@ double requireNumber(const json& obj, const std::string& key, const std::string&
 
 }  // namespace
 
-AnisoModelParams paramsFromJson(const json& j) {
+AnisoModelParams paramsFromJson(const json& j, std::span<const LobeType> lobes) {
     if (!j.is_object()) throw FormatError("params: the file must hold a JSON object");
     const json& ver = requireField(j, "version", "");
     if (!ver.is_number_integer())
@@ -233,7 +230,7 @@ AnisoModelParams paramsFromJson(const json& j) {
     const json& lobe = requireField(j, "lobe", "");
     if (!lobe.is_string()) throw FormatError("params: field 'lobe' must be a string");
     try {
-        p.lobe = lobeTypeFromName(lobe.get<std::string>());
+        p.lobe = lobeTypeFromName(lobe.get<std::string>(), lobes);
     } catch (const ValueError& e) {
         throw FormatError(std::string("params: field 'lobe': ") + e.what());
     }
@@ -274,10 +271,10 @@ bool fitSummaryFromJson(const json& j, FitSummary& out) {
     return true;
 }
 
-AnisoModelParams loadParams(const fs::path& path) {
+AnisoModelParams loadParams(const fs::path& path, std::span<const LobeType> lobes) {
     const json j = readJsonFile(path);  // depth- and size-bounded (json_limits.h)
     try {
-        return paramsFromJson(j);
+        return paramsFromJson(j, lobes);
     } catch (const FormatError& e) {
         throw FormatError(path.string() + ": " + e.what());
     }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "anicoat/core/model/aniso_model.h"
@@ -15,7 +16,7 @@
 namespace anicoat::fit {
 
 struct FitOptions {
-    LobeType lobe = LobeType::Gaussian;
+    LobeType lobe = lobeType<GaussianLobe>();
     bool symmetric = false;
     // Starts run to convergence: the two data-driven guesses, then the structured starts (μφ2 at
     // every grid azimuth, narrow and wide specular lobe, flat and peaked azimuthal widths) that
@@ -71,15 +72,16 @@ double sliceCost(const AnisoModelParams& params, const AngularGrid& grid, const 
 double jacobianMismatch(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options,
                         const AnisoModelParams& at);
 
-// Fits every lobe type with the same options (lobe ignored) and reports which fits best.
+// Fits every lobe type of `lobes` with the same options (lobe ignored) and reports which fits best.
 struct LobeFit {
     LobeType lobe;
     FitResult result;
 };
 struct BestLobeReport {
-    std::vector<LobeFit> fits;  // Gaussian, Cauchy, Student-t
+    std::vector<LobeFit> fits;  // in the order of the list
     std::size_t best = 0;       // index into fits of the lowest remapped RMSE
 };
-BestLobeReport fitBestLobe(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options);
+BestLobeReport fitBestLobe(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options,
+                           std::span<const LobeType> lobes = kLobes);
 
 }  // namespace anicoat::fit
