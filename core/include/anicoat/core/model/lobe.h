@@ -107,8 +107,8 @@ constexpr LobeType lobeType() {
 // names must differ.
 template <class... Ls>
 struct LobeList {
-    // Checked one by one (lobeType<L> requires Lobe), so that the compiler names the lobe and the
-    // function it lacks.
+    // Fails with this message, the compiler's note naming the function the trait lacks (ctest
+    // core.lobe_concept.forgotten_function_fails keeps it so).
     static_assert((Lobe<Ls> && ...), "every entry of a lobe list must satisfy the Lobe concept (lobe.h)");
     static constexpr std::size_t kCount = sizeof...(Ls);
     static constexpr std::array<LobeType, kCount> kTypes = {lobeType<Ls>()...};
