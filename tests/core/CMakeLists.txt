@@ -18,5 +18,6 @@ anicoat_test(anicoat_core_tests
   test_gltf.cpp
   test_environment.cpp
   test_fuzz_inputs.cpp
+  test_enum_names.cpp
   LIBS anicoat_core
 )

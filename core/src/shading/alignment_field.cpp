@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 
@@ -21,16 +22,15 @@ using nlohmann::json;
 
 namespace {
 
-struct KindName {
-    FieldKind kind;
-    const char* name;
-};
-constexpr KindName kKinds[] = {
-    {FieldKind::Uniform, "uniform"},       {FieldKind::WorldAxis, "axis"},        {FieldKind::Body, "body"},
-    {FieldKind::Radial, "radial"},         {FieldKind::Concentric, "concentric"}, {FieldKind::Stripes, "stripes"},
-    {FieldKind::Swirl, "swirl"},           {FieldKind::Swipe, "swipe"},           {FieldKind::AngleMap, "angle-map"},
-    {FieldKind::DirectionMap, "direction-map"},
-};
+constexpr auto kKinds = enumNames<FieldKind>(
+    "alignment field kind",
+    {
+        {FieldKind::Uniform, "uniform"},       {FieldKind::WorldAxis, "axis"},        {FieldKind::Body, "body"},
+        {FieldKind::Radial, "radial"},         {FieldKind::Concentric, "concentric"}, {FieldKind::Stripes, "stripes"},
+        {FieldKind::Swirl, "swirl"},           {FieldKind::Swipe, "swipe"},           {FieldKind::AngleMap, "angle-map"},
+        {FieldKind::DirectionMap, "direction-map"},
+    });
+static_assert(kKinds.unique());
 
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -50,21 +50,10 @@ constexpr double kDirEps2 = 1e-8;
 
 }  // namespace
 
-const char* fieldKindName(FieldKind kind) {
-    for (const auto& k : kKinds)
-        if (k.kind == kind) return k.name;
-    return "?";
-}
+// The names are string literals, so the views are null-terminated.
+const char* fieldKindName(FieldKind kind) { return kKinds.name(kind).data(); }
 
-FieldKind parseFieldKind(const std::string& name) {
-    std::string all;
-    for (const auto& k : kKinds) {
-        if (name == k.name) return k.kind;
-        all += all.empty() ? "" : ", ";
-        all += k.name;
-    }
-    throw ValueError("alignment field kind '" + name + "' is unknown (one of " + all + ")");
-}
+FieldKind parseFieldKind(const std::string& name) { return kKinds.parse(name); }
 
 void AlignmentField::validate() const {
     auto need = [](bool ok, const std::string& msg) {

@@ -15,6 +15,7 @@
 #include "anicoat/core/framework/composition.h"
 #include "anicoat/core/framework/shift_table.h"
 #include "anicoat/core/util/error.h"
+#include "anicoat/core/util/enum_names.h"
 
 namespace anicoat {
 
@@ -73,21 +74,19 @@ void ShadingSettings::validate() const {
     if (field) field->validate();
 }
 
-const char* toneCurveName(ToneCurve c) {
-    switch (c) {
-        case ToneCurve::Clip: return "clip";
-        case ToneCurve::Aces: return "aces";
-        case ToneCurve::Agx: return "agx";
-    }
-    return "clip";
-}
+namespace {
+constexpr auto kToneCurves =
+    enumNames<ToneCurve>("tone curve", {{ToneCurve::Clip, "clip"}, {ToneCurve::Aces, "aces"}, {ToneCurve::Agx, "agx"}});
+static_assert(kToneCurves.unique());
+constexpr auto kBackgroundModes = enumNames<BackgroundMode>(
+    "background", {{BackgroundMode::Colour, "colour"}, {BackgroundMode::Environment, "env"}, {BackgroundMode::Blurred, "blur"}});
+static_assert(kBackgroundModes.unique());
+}  // namespace
 
-ToneCurve parseToneCurve(const std::string& name) {
-    if (name == "clip") return ToneCurve::Clip;
-    if (name == "aces") return ToneCurve::Aces;
-    if (name == "agx") return ToneCurve::Agx;
-    throw ValueError("tone curve '" + name + "' is not one of clip, aces, agx");
-}
+const char* toneCurveName(ToneCurve c) { return kToneCurves.name(c).data(); }
+ToneCurve parseToneCurve(const std::string& name) { return kToneCurves.parse(name); }
+const char* backgroundModeName(BackgroundMode m) { return kBackgroundModes.name(m).data(); }
+BackgroundMode parseBackgroundMode(const std::string& name) { return kBackgroundModes.parse(name); }
 
 glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& x) {
     auto clamp01 = [](glm::dvec3 v) { return glm::clamp(v, glm::dvec3(0.0), glm::dvec3(1.0)); };

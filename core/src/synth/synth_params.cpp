@@ -3,6 +3,7 @@
 #include <set>
 #include <string>
 
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/synth/synth.h"
 
@@ -20,20 +21,16 @@ void requireRgb(const glm::dvec3& v, double lo, double hi, const std::string& fi
     for (int c = 0; c < 3; ++c) requireRange(v[c], lo, hi, field + "[" + std::to_string(c) + "]");
 }
 
-const char* kindName(FlakeKind k) {
-    switch (k) {
-        case FlakeKind::Metallic: return "metallic";
-        case FlakeKind::Interference: return "interference";
-        case FlakeKind::Pearl: return "pearl";
-    }
-    return "metallic";
-}
+constexpr auto kFlakeKinds = enumNames<FlakeKind>(
+    "synth parameter 'flakes[].kind'",
+    {{FlakeKind::Metallic, "metallic"}, {FlakeKind::Interference, "interference"}, {FlakeKind::Pearl, "pearl"}});
+static_assert(kFlakeKinds.unique());
+
+std::string kindName(FlakeKind k) { return std::string(kFlakeKinds.name(k)); }
 
 FlakeKind kindFromName(const std::string& s) {
-    if (s == "metallic") return FlakeKind::Metallic;
-    if (s == "interference") return FlakeKind::Interference;
-    if (s == "pearl") return FlakeKind::Pearl;
-    throw ValueError("synth parameter 'flakes[].kind' = '" + s + "' is not one of metallic, interference, pearl");
+    if (const std::optional<FlakeKind> k = kFlakeKinds.find(s)) return *k;
+    throw ValueError("synth parameter 'flakes[].kind' = '" + s + "' is not one of " + kFlakeKinds.list());
 }
 
 nlohmann::json rgbJson(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }

@@ -67,6 +67,8 @@ enum class BackgroundMode {
     Blurred,      // the environment at a coarse prefiltered level (kBlurredBackgroundLevel)
 };
 inline constexpr double kBlurredBackgroundLevel = 5.0;
+const char* backgroundModeName(BackgroundMode mode);           // colour, env, blur
+BackgroundMode parseBackgroundMode(const std::string& name);  // throws ValueError listing the names
 
 // The display tone curve after exposure (PNG output and the viewer; EXR stays linear): clip
 // (clamp to [0, 1]), ACES (Narkowicz 2015's fit of the ACES RRT + ODT), AgX (Sobotka's AgX base
