@@ -292,7 +292,7 @@ TEST_CASE("Bad alignment.json gives one error naming the field", "[alignment]") 
         {"{", "not valid JSON"},
         {"[]", "top level"},
         {R"({"centre": [0, 0, 0]})", "kind: missing"},
-        {R"({"kind": "spiral"})", "kind: alignment field kind 'spiral' is unknown"},
+        {R"({"kind": "spiral"})", "kind: alignment field kind 'spiral' is not one of uniform, axis"},
         {R"({"kind": "radial", "centre": [0, 0]})", "centre: needs 3 numbers"},
         {R"({"kind": "radial", "centre": [0, "a", 0]})", "centre: needs 3 numbers"},
         {R"({"kind": "radial", "centr": [0, 0, 0]})", "centr: unknown key"},

@@ -109,9 +109,7 @@ json sceneToJson(const SceneFile& s) {
             {"rotationDeg", s.settings.environmentRotationDeg},
             {"intensity", s.settings.environmentIntensity},
             {"lights", s.settings.lights.size()},
-            {"background", s.settings.backgroundMode == BackgroundMode::Colour        ? "colour"
-                           : s.settings.backgroundMode == BackgroundMode::Environment ? "env"
-                                                                                      : "blur"},
+            {"background", backgroundModeName(s.settings.backgroundMode)},
             {"coat", {{"on", coat.enabled}, {"ior", coat.ior}, {"roughness", coat.roughness}}},
             {"ground",
              {{"on", g.enabled}, {"albedo", g.albedo}, {"height", g.height}, {"centre", vec(g.centre)},
@@ -192,10 +190,11 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
                                                   degToRad(s.settings.environmentRotationDeg),
                                                   s.settings.environmentIntensity);
         const std::string bg = r.text(e, "environment", "background");
-        if (bg == "colour") s.settings.backgroundMode = BackgroundMode::Colour;
-        else if (bg == "env") s.settings.backgroundMode = BackgroundMode::Environment;
-        else if (bg == "blur") s.settings.backgroundMode = BackgroundMode::Blurred;
-        else r.fail("environment.background", "must be colour, env or blur, not '" + bg + "'");
+        try {
+            s.settings.backgroundMode = parseBackgroundMode(bg);
+        } catch (const ValueError&) {
+            r.fail("environment.background", "must be colour, env or blur, not '" + bg + "'");
+        }
         if (!e.contains("coat") || !e["coat"].is_object()) r.fail("environment.coat", "missing or not an object");
         const json& coat = e["coat"];
         if (!coat.contains("on") || !coat["on"].is_boolean()) r.fail("environment.coat.on", "must be true or false");
