@@ -14,6 +14,7 @@ packages=(
   xvfb xauth libx11-dev
   blender-data
   ffmpeg chromium libfreetype-dev fonts-dejavu-core
+  clang-format
 )
 
 missing=()

@@ -7,7 +7,8 @@ using namespace anicoat;
 
 namespace {
 enum class Fruit { Apple, Pear, Quince };
-constexpr auto kFruits = enumNames<Fruit>("fruit", {{Fruit::Apple, "apple"}, {Fruit::Pear, "pear"}, {Fruit::Quince, "quince"}});
+constexpr auto kFruits =
+    enumNames<Fruit>("fruit", {{Fruit::Apple, "apple"}, {Fruit::Pear, "pear"}, {Fruit::Quince, "quince"}});
 static_assert(kFruits.size() == 3);
 static_assert(kFruits.unique());
 static_assert(kFruits.name(Fruit::Pear) == "pear");
