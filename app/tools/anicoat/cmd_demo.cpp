@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/app/scene.h"
 #include "anicoat/core/shading/alignment_field.h"
@@ -186,6 +188,42 @@ const char* const kVideoSize = "320x240";
 // The car is seen in the procedural studio (blurred background, ground, ACES) rather than under
 // one point light on black: 16 median-cut lights keep the figures and videos quick.
 
+// The demo's step lists. The loops of Demo::run iterate them and plannedSteps counts from them,
+// so the progress line's "[i/N]" follows any change; run() checks the count at the end.
+constexpr std::array<const char*, 3> kMethods = {"shift", "iso", "weight"};  // reconstruct + compare each
+constexpr std::array<const char*, 2> kAlignments = {"0", "90"};               // sphere renders, transfer renders
+constexpr std::array<const char*, 4> kSphereModes = {"reference", "iso", "shift", "parametric"};
+
+// Fig. 14 on the sphere, the whole car on its default framing, and a close-up of the bonnet
+// (0.46 m away, 0.27 mm a pixel at 768 px: the sparkle as texture) under a light near its
+// mirror direction.
+struct Fig14View {
+    const char* label;
+    const char* mesh;
+    std::vector<std::string> extra;
+};
+const std::vector<Fig14View>& fig14Views() {
+    static const std::vector<Fig14View> views{
+        {"sphere", "sphere", {}},
+        {"car", "car", {"--env", "studio", "--samples", "16"}},
+        {"bonnet", "car", {"--camera", "1.55,1.2,0.35,1.3,0.9,0.1,0,1,0,25", "--light", "0.9,1.6,-0.3,1.0"}}};
+    return views;
+}
+constexpr std::size_t kFieldRenders = 2;       // stripes and rings (Demo::fieldFigures), first coating only
+constexpr std::size_t kEnvironmentScenes = 2;  // car in the studio, sphere in sunset (or the studio)
+
+// Steps of one run: per aligned coating synth, plot, each method's reconstruct and compare, fit,
+// parametric reconstruct and compare, the Fig. 14 views, two videos and the sphere renders; the
+// field renders of the first; per isotropic target synth, transfer, before, after and the
+// alignments, plus the two turntables of the first; the environment scenes.
+std::size_t plannedSteps(std::size_t aligned, std::size_t iso) {
+    const std::size_t perAligned =
+        2 + 2 * kMethods.size() + 3 + fig14Views().size() + 2 + kAlignments.size() * kSphereModes.size();
+    const std::size_t perIso = 4 + kAlignments.size();
+    return aligned * perAligned + (aligned > 0 ? kFieldRenders : 0) + iso * perIso + (iso > 0 ? 2 : 0) +
+           kEnvironmentScenes;
+}
+
 class Demo {
 public:
     Demo(const DemoArgs& a, fs::path exe) : m_a(a), m_dir(a.out), m_exe(std::move(exe)) {}
@@ -269,14 +307,8 @@ void Demo::run() {
     const std::string size = std::to_string(m_a.size);
     const std::string rsize = std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize);
     const std::string seed = std::to_string(m_a.seed);
-    // Steps per aligned coating (synth, plot, 3 × reconstruct + compare, fit, parametric
-    // reconstruct + compare, 3 figures, 2 × 4 renders) and per isotropic target (synth, transfer,
-    // 2 renders, 2 alignments), for the progress line and its ETA.
-    // The bonnet close-up is the third figure. Motion and fields: a turntable and an alignment sweep per aligned coating, two field renders
-    // of the first, and a before/after turntable of the first transfer target; plus the two renders
-    // of the virtual-environment section.
-    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log",
-                                            aligned.size() * 24 + 2 + iso.size() * 6 + (iso.empty() ? 0 : 2) + 2);
+    const std::size_t planned = plannedSteps(aligned.size(), iso.size());
+    m_runner = std::make_unique<DemoRunner>(m_exe, m_dir / "demo.log", planned);
     std::cout << "anicoat demo: " << aligned.size() << " aligned and " << iso.size()
               << " isotropic synthetic coatings, tiles " << size << "x" << size << " px, renders " << rsize
               << "; output in " << m_dir.string() << std::endl;
@@ -341,7 +373,7 @@ void Demo::run() {
 
         // Reconstructions and their validation.
         std::map<std::string, json> cmp;
-        for (const char* method : {"shift", "iso", "weight"}) {
+        for (const char* method : kMethods) {
             const std::string rec = p("recon/" + name + "-" + method);
             record(step(name + ": reconstruct (" + method + ")",
                         {"reconstruct", coat, "--out", rec, "--method", method}));
@@ -378,19 +410,7 @@ void Demo::run() {
 
         // Fig. 14 on the sphere and the car.
         report.section("Reference, isotropic, shift and parametric renders: " + name, "");
-        // The sphere, the whole car on its default framing, and a close-up of the bonnet (0.46 m
-        // away, 0.27 mm a pixel at 768 px: the sparkle as texture) under a light near its mirror
-        // direction.
-        struct View {
-            const char* label;
-            const char* mesh;
-            std::vector<std::string> extra;
-        };
-        const std::vector<View> views{
-            {"sphere", "sphere", {}},
-            {"car", "car", {"--env", "studio", "--samples", "16"}},
-            {"bonnet", "car", {"--camera", "1.55,1.2,0.35,1.3,0.9,0.1,0,1,0,25", "--light", "0.9,1.6,-0.3,1.0"}}};
-        for (const View& v : views) {
+        for (const Fig14View& v : fig14Views()) {
             const std::string figPng = "figures/" + name + "-fig14-" + v.label + ".png";
             std::vector<std::string> args{"figure", "--coating", coat, "--params", params, "--mesh", v.mesh, "--size",
                                           std::to_string(m_a.renderSize / 4 * 3) + "x" +
@@ -435,9 +455,9 @@ void Demo::run() {
 
         // Psychophysical analogue: sphere renders at two alignments.
         std::map<std::string, double> dist, pooledDist;
-        for (const char* alignment : {"0", "90"}) {
+        for (const char* alignment : kAlignments) {
             std::map<std::string, Image> img;
-            for (const char* mode : {"reference", "iso", "shift", "parametric"}) {
+            for (const char* mode : kSphereModes) {
                 const std::string exr = p("renders/" + name + "-" + mode + "-a" + alignment + ".exr");
                 std::vector<std::string> args = {"render", "--coating", coat, "--mode", mode, "--mesh", "sphere",
                                                  "--alignment", alignment, "--size", rsize, "--out", exr};
@@ -493,7 +513,7 @@ void Demo::run() {
                        cmds});
         std::vector<std::string> cmds2;
         std::vector<fs::path> al;
-        for (const char* alignment : {"0", "90"}) {
+        for (const char* alignment : kAlignments) {
             const std::string png = p("renders/" + name + "-with-" + first + "-a" + alignment + ".exr");
             const StepRecord& r = step(name + ": render alignment " + alignment + "°",
                                        {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--alignment",
@@ -536,6 +556,7 @@ void Demo::run() {
         std::error_code ec;
         const bool sunset = fs::is_regular_file("/usr/share/blender/datafiles/studiolights/world/sunset.exr", ec);
         const std::pair<const char*, const char*> scenes[] = {{"car", "studio"}, {"sphere", sunset ? "sunset" : "studio"}};
+        static_assert(sizeof(scenes) / sizeof(scenes[0]) == kEnvironmentScenes);
         for (const auto& [mesh, env] : scenes) {
             const std::string png = "figures/" + first + "-env-" + mesh + "-" + env + ".png";
             record(step(first + ": " + mesh + " in the " + env + " environment",
@@ -549,6 +570,10 @@ void Demo::run() {
         }
     }
 
+    // A step added without its place in plannedSteps shows as a wrong "[i/N]"; fail here instead.
+    ANICOAT_CHECK(m_runner->steps().size() == planned,
+                  "demo: " + std::to_string(m_runner->steps().size()) + " steps run, " + std::to_string(planned) +
+                      " planned (plannedSteps)");
     report.section("Validation figures", "");
     report.table(validation);
     report.table(psycho);
