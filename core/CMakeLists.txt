@@ -8,6 +8,7 @@ add_library(anicoat_core
   src/model/aniso_model.cpp
   src/framework/characteristic.cpp
   src/dataset/coating.cpp
+  src/dataset/provenance.cpp
   src/dataset/compare.cpp
   src/framework/composition.cpp
   src/geometry/car_model.cpp
@@ -26,6 +27,7 @@ add_library(anicoat_core
   src/framework/lowfreq.cpp
   src/util/parallel.cpp
   src/util/parse_number.cpp
+  src/util/parameter_flags.cpp
   src/framework/reconstruct.cpp
   src/plot/plot.cpp
   src/geometry/mesh.cpp

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/characteristic.h"
@@ -32,8 +33,8 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 void CaptureOptions::validate() const {
-    if (outDir.empty()) throw ValueError("capture: no output folder (--out)");
-    if (port.empty()) throw ValueError("capture: no serial port (--port)");
+    if (outDir.empty()) throw ValueError("capture: no output folder (parameter 'outDir')");
+    if (port.empty()) throw ValueError("capture: no serial port (parameter 'port')");
     if (maxAttempts < 1 || maxMoveTries < 1) throw ValueError("capture: attempts must be at least 1");
     grid.validate();
     client.validate();
@@ -194,7 +195,7 @@ private:
             m_lockFd = -1;
             if (err == EWOULDBLOCK)
                 throw IoError("capture folder " + m_o.outDir.string() +
-                              " is in use by another anicoat-capture run (locked); wait for it to end, then --resume");
+                              " is in use by another anicoat-capture run (locked); wait for it to end, then resume it (parameter 'resume')");
             throw IoError("capture folder " + m_o.outDir.string() + ": cannot lock: " + std::strerror(err));
         }
     }
@@ -304,7 +305,7 @@ private:
             // A folder whose journal records no acquisition was never started (or failed before
             // its first acquisition): a fresh run takes it over.
             if (hasAcquisitions())
-                throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; pass --resume to continue it");
+                throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; resume it to continue (parameter 'resume')");
             fs::remove(journalPath(), ec);
             fs::create_directories(m_o.outDir / "frames", ec);
             if (ec) throw IoError("cannot create " + (m_o.outDir / "frames").string() + ": " + ec.message());
@@ -454,7 +455,7 @@ private:
             }
         }
         throw DeviceError(describe(a) + " failed after " + std::to_string(m_o.maxAttempts) + " attempts: " + lastError +
-                          " (the journal is consistent; fix the instrument and run again with --resume)");
+                          " (the journal is consistent; fix the instrument and resume it (parameter 'resume'))");
     }
 
     void finish(const Acquisition& a, const AxisPositions& readBack, const std::vector<Frame>& frames) {

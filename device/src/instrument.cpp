@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"

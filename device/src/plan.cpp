@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
@@ -158,7 +159,7 @@ void buildPhase(const InstrumentSpec& spec, PhasePlan& plan, const std::vector<s
     if (cells.size() > kMaxPlanCells)
         throw ValueError("capture plan: phase " + std::to_string(plan.phase) + " has " + std::to_string(cells.size()) +
                          " cells, at most " + std::to_string(kMaxPlanCells) +
-                         " can be planned (reduce the --theta-h/--theta-d/--phi-h counts)");
+                         " can be planned (reduce the grid's theta_h/theta_d/phi_h counts)");
     std::vector<Acquisition> raster;
     plan.cellCount = cells.size();
     // Chord length <= angle, so two directions within tol differ by <= tol in every coordinate.

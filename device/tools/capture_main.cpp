@@ -9,9 +9,11 @@
 
 #include <filesystem>
 #include <new>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/atomic_file.h"
+#include "anicoat/core/util/parameter_flags.h"
 #include "anicoat/device/capture.h"
 #include "anicoat/device/plan.h"
 #include "anicoat/device/serial_transport.h"
@@ -164,7 +166,10 @@ int main(int argc, char** argv) {
         return app.exit(e);
     } catch (const anicoat::Error& e) {
         if (::isatty(2)) std::fprintf(stderr, "\n");
-        std::cerr << "anicoat-capture: " << e.what() << "\n";
+        // The libraries name their parameters; the user typed flags.
+        std::cerr << "anicoat-capture: "
+                  << anicoat::renameParameters(e.what(), {{"outDir", "--out"}, {"port", "--port"}, {"resume", "--resume"}})
+                  << "\n";
         return 1;
     } catch (const std::filesystem::filesystem_error& e) {
         std::cerr << "anicoat-capture: " << e.path1().string() << ": " << e.code().message() << "\n";

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/shader_library.h"

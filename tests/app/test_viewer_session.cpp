@@ -7,6 +7,7 @@
 
 #include <GL/glcorearb.h>
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/app/headless_context.h"
 #include "anicoat/app/scene.h"

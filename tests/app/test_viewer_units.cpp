@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/app/scene.h"
 #include "anicoat/app/scene_file.h"

@@ -19,5 +19,6 @@ anicoat_test(anicoat_core_tests
   test_environment.cpp
   test_fuzz_inputs.cpp
   test_enum_names.cpp
+  test_parameter_flags.cpp
   LIBS anicoat_core
 )

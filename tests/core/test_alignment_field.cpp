@@ -7,6 +7,7 @@
 #include <memory>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/geometry/angles.h"

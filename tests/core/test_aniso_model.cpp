@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/framework/characteristic.h"

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/shading/cpu_render.h"

@@ -14,6 +14,7 @@
 #include <tuple>
 
 #include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/averaging.h"

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/averaging.h"

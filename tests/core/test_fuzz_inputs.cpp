@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/dataset/dataset.h"

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/dataset/dataset.h"
@@ -257,7 +258,7 @@ TEST_CASE("capture folder errors: a second fresh run and a resume without a capt
     std::ofstream(dir / "busy" / kJournalName)
         << "{\"event\":\"acq\",\"key\":\"p1-001\",\"phase\":1,\"file\":\"frames/p1-001.exr\",\"axes_deg\":[0,0,0,0],"
            "\"planned_axes_deg\":[0,0,0,0],\"actual_deg\":[0,0,0,0],\"value\":0.1}\n";
-    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("--resume"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("parameter 'resume'"));
     CHECK_THROWS_WITH(runCapture(spec, captureOptions(dir / "no-such-port", dir / "x")), Catch::Contains("no-such-port"));
     // Garbage mid-journal is an error; a truncated last line is not.
     fs::create_directories(dir / "j");

@@ -9,6 +9,7 @@
 #include "support/temp_dir.h"
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 using namespace anicoat;
 using namespace anicoat::device;

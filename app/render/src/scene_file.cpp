@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/scene.h"

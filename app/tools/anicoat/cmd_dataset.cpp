@@ -2,6 +2,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/core/framework/characteristic.h"
 #include "anicoat/core/dataset/dataset.h"

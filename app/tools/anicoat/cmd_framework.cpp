@@ -5,6 +5,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <nlohmann/json.hpp>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/dataset/compare.h"

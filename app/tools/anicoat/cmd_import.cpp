@@ -3,6 +3,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/core/dataset/dataset.h"
 #include "anicoat/core/util/error.h"

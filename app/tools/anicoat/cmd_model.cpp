@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <nlohmann/json.hpp>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/core/util/atomic_file.h"
 #include "anicoat/core/model/aniso_model.h"

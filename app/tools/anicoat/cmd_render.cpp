@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/core/dataset/dataset.h"
 #include "anicoat/core/util/error.h"

@@ -2,7 +2,10 @@
 // application; a callback reports its exit status through `rc`.
 #pragma once
 
-#include <CLI/CLI.hpp>
+// CLI11 is forward-declared: only the files that define options include <CLI/CLI.hpp>.
+namespace CLI {
+class App;
+}  // namespace CLI
 
 namespace anicoat::cli {
 

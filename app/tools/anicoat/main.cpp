@@ -5,8 +5,10 @@
 #include <new>
 
 #include <nlohmann/json.hpp>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/core/util/error.h"
+#include "anicoat/core/util/parameter_flags.h"
 #include "commands.h"
 
 namespace {
@@ -40,7 +42,16 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const anicoat::Error& e) {
-        std::cerr << "anicoat: " << e.what() << "\n";
+        // The libraries name their parameters; the user typed flags.
+        std::cerr << "anicoat: "
+                  << anicoat::renameParameters(e.what(), {{"anglesCsv", "--angles"},
+                                                          {"phi_hDeg", "--phi-h"},
+                                                          {"pixelPitchUm", "--pixel-pitch-um"},
+                                                          {"scale", "--scale"},
+                                                          {"crop", "--crop"},
+                                                          {"intensity", "--intensity"},
+                                                          {"params", "--params"}})
+                  << "\n";
         return 1;
     } catch (const std::filesystem::filesystem_error& e) {
         std::cerr << "anicoat: " << describe(e) << "\n";

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 

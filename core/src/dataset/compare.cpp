@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/util/atomic_file.h"
 #include "anicoat/core/geometry/angles.h"

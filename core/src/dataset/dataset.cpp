@@ -13,6 +13,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/atomic_file.h"
@@ -621,7 +622,7 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
                      {"pixel_pitch_um", coating.pixelPitchUm}};
         m["color_space"] = "linear-rec709";
         m["values"] = "brdf_per_sr_without_cosine";
-        m["provenance"] = coating.provenance;
+        m["provenance"] = coating.provenance.json();
         m["characteristic"] = nullptr;
         m["anisotropic"] = nullptr;
         m["full"] = nullptr;

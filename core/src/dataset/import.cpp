@@ -7,6 +7,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/characteristic.h"
@@ -92,7 +93,7 @@ std::vector<Entry> entriesFromCsv(const ImportOptions& o) {
             throw FormatError(csv.string() + ": header lacks the column '" + need +
                               "' (expected file,theta_h_deg,theta_d_deg,phi_h_deg[,phi_d_deg])");
     if (!col.count("phi_h_deg") && !o.phi_hDeg)
-        throw FormatError(csv.string() + ": header lacks 'phi_h_deg' and no --phi-h was given");
+        throw FormatError(csv.string() + ": header lacks 'phi_h_deg' and no parameter 'phi_hDeg' was given");
     std::vector<Entry> out;
     std::size_t lineNo = 1;
     while (std::getline(in, line)) {
@@ -126,8 +127,8 @@ std::vector<Entry> entriesFromNames(const ImportOptions& o) {
         std::optional<double> ph, pd;
         if (!anglesFromFileName(f.filename().string(), th, td, ph, pd))
             throw FormatError(f.string() + ": the file name carries no angles (expected e.g. th05_td15_ph030.exr); "
-                              "give an angles CSV with --angles");
-        if (!ph && !o.phi_hDeg) throw FormatError(f.string() + ": the file name has no phi_h and no --phi-h was given");
+                              "give an angles CSV (parameter 'anglesCsv')");
+        if (!ph && !o.phi_hDeg) throw FormatError(f.string() + ": the file name has no phi_h and no parameter 'phi_hDeg' was given");
         out.push_back({f, th, td, ph ? *ph : *o.phi_hDeg, pd ? *pd : o.phi_dDeg, "file name"});
     }
     return out;
@@ -144,12 +145,12 @@ std::vector<double> axisFrom(const std::set<long long>& keys) {
 void ImportOptions::validate() const {
     if (imagesDir.empty()) throw ValueError("import: no image folder given");
     if (!fs::is_directory(imagesDir)) throw IoError(imagesDir.string() + ": is not a folder");
-    if (!(pixelPitchUm > 0.0)) throw ValueError("import: --pixel-pitch-um must be positive");
-    if (!(scale > 0.0) || !std::isfinite(scale)) throw ValueError("import: --scale must be positive and finite");
+    if (!(pixelPitchUm > 0.0)) throw ValueError("import: parameter 'pixelPitchUm' must be positive");
+    if (!(scale > 0.0) || !std::isfinite(scale)) throw ValueError("import: parameter 'scale' must be positive and finite");
     if (crop && ((*crop)[2] <= 0 || (*crop)[3] <= 0 || (*crop)[0] < 0 || (*crop)[1] < 0))
-        throw ValueError("import: --crop needs x,y >= 0 and width,height > 0");
+        throw ValueError("import: parameter 'crop' needs x,y >= 0 and width,height > 0");
     if (crop && static_cast<long long>((*crop)[2]) * (*crop)[3] > kMaxImagePixels)
-        throw ValueError("import: --crop " + std::to_string((*crop)[2]) + "x" + std::to_string((*crop)[3]) +
+        throw ValueError("import: parameter 'crop' " + std::to_string((*crop)[2]) + "x" + std::to_string((*crop)[3]) +
                          " is larger than " + std::to_string(kMaxImagePixels) + " pixels");
 }
 

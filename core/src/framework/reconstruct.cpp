@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/averaging.h"
@@ -138,7 +139,7 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
         rec["gain_limited_cells"] = s.gainLimitedCells;
         if (options.colourTrue) rec["colour_true"] = true;
     }
-    if (!out.provenance.is_object()) out.provenance = nlohmann::json::object();
+    if (!out.provenance.json().is_object()) out.provenance = nlohmann::json::object();
     out.provenance["reconstruction"] = rec;
     if (summary) *summary = s;
     return out;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/util/atomic_file.h"
 #include "anicoat/core/framework/characteristic.h"
@@ -496,7 +497,7 @@ double sampleSlice(const AngularGrid& g, const std::vector<double>& v, double th
 Coating transferAnisotropy(const AngularGrid& sourceGrid, const AnisotropicSlice& source, const Coating& target,
                            double intensity) {
     if (!std::isfinite(intensity) || intensity <= 0.0)
-        throw ValueError("transfer: --intensity " + num(intensity) + " must be finite and > 0");
+        throw ValueError("transfer: parameter 'intensity' " + num(intensity) + " must be finite and > 0");
     sourceGrid.validate();
     if (source.values.size() != sourceGrid.nTheta_h() * sourceGrid.nPhi_h())
         throw ValueError("transfer: the source anisotropic slice has " + std::to_string(source.values.size()) +

@@ -317,7 +317,7 @@ RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelP
     const std::vector<double> bc = characteristicBrdf(coating);
     std::vector<double> ba;
     if (mode == RenderMode::Parametric) {
-        if (!params) throw ValueError("mode parametric needs model params (--params)");
+        if (!params) throw ValueError("mode parametric needs model params (parameter 'params')");
         ba = evaluateSlice(*params, g);
     } else {
         if (!coating.anisotropic)

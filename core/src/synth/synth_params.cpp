@@ -2,6 +2,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"

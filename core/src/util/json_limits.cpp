@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/util/error.h"
 

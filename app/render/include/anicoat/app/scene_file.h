@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/app/gl_context.h"
 #include "anicoat/core/model/aniso_model.h"

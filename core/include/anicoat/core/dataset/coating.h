@@ -7,8 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "anicoat/core/dataset/provenance.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/geometry/halfdiff.h"
 #include "anicoat/core/dataset/image.h"
@@ -40,7 +39,7 @@ struct Coating {
     int tileWidthPx = 150;
     int tileHeightPx = 150;
     double pixelPitchUm = 42.0;
-    nlohmann::json provenance = nlohmann::json::object();
+    Provenance provenance;
     // Whether the images already hold the reflection of the coating's top (clear-coat) surface
     // (manifest field "top_surface_reflection"; absent: true, as for measured data and the
     // simulator, whose top interface is part of every image). The renderer's clear coat is for

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/core/dataset/coating.h"
 #include "anicoat/core/geometry/grid.h"

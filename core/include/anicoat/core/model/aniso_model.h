@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/dataset/coating.h"

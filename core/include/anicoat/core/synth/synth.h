@@ -9,7 +9,7 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/core/dataset/coating.h"
 #include "anicoat/core/geometry/grid.h"
