@@ -18,6 +18,7 @@
 #include <glm/vec3.hpp>
 
 #include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/util/half.h"
 #include "anicoat/core/shading/environment.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/dataset/image.h"
@@ -69,6 +70,9 @@ enum class BackgroundMode {
 inline constexpr double kBlurredBackgroundLevel = 5.0;
 const char* backgroundModeName(BackgroundMode mode);           // colour, env, blur
 BackgroundMode parseBackgroundMode(const std::string& name);  // throws ValueError listing the names
+// The cast shadow's penumbra: that of an area light of angular radius 1 / 3 (about 18°, a
+// studio softbox seen from the ground).
+inline constexpr double kGroundShadowSoftness = 3.0;
 
 // The display tone curve after exposure (PNG output and the viewer; EXR stays linear): clip
 // (clamp to [0, 1]), ACES (Narkowicz 2015's fit of the ACES RRT + ODT), AgX (Sobotka's AgX base
@@ -82,8 +86,9 @@ glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& linear);
 
 // A ground plane under the object (y = its lowest point) with a soft contact shadow: the
 // ambient occlusion of the object's bounding ellipsoid (the analytic occlusion of a sphere,
-// Quilez 2014, in the ellipsoid's normalized frame); radiance = albedo/π · Σ lights' cosine
-// irradiance · visibility, fading into the background beyond `radius` × the object size.
+// Quilez 2014, in the ellipsoid's normalized frame) and each light's cast shadow of the same
+// ellipsoid (cpu_render.h ellipsoidShadow); radiance = albedo/π · Σ lights' cosine irradiance ·
+// shadow · (1 − occlusion)², fading into the background beyond `radius` × the object size.
 struct GroundPlane {
     bool enabled = false;
     double albedo = 0.15;
@@ -104,6 +109,9 @@ struct ShadingSettings {
     // Environment lighting (environment.h): the directional lights it was cut into, shaded
     // like the point light and added to it; the map itself for the coat and the background.
     std::vector<DirectionalLight> lights;
+    // The environment's low-frequency rest that `lights` miss (environmentRemainder), shaded as
+    // its SH irradiance × the coating's directional albedo at the view angle (tableAlbedo).
+    ShCoefficients lightRemainder{};
     std::shared_ptr<const EnvironmentMap> environment;
     double environmentRotationDeg = 0.0;  // about +y, as the lights were made
     double environmentIntensity = 1.0;
@@ -174,6 +182,9 @@ struct RenderTable {
     TileSource tiles = TileSource::Characteristic;
     std::vector<std::uint32_t> source;  // image index into the full set or characteristic slice
     std::vector<float> scale;
+    // Colour-true shifting (shift_table.h colourTrueGains): an RGB factor per cell on top of
+    // `scale`, so the image's mean colour is the composed colour. Empty: one scalar per cell.
+    std::vector<std::array<float, 3>> channelGain;
     void validate(const AngularGrid& grid, std::size_t imageCount) const;
 };
 
@@ -182,16 +193,29 @@ RenderTable isotropicTable(const AngularGrid& grid);
 // `scale` in fullIndex layout (B/B_C for the weighting baseline).
 RenderTable characteristicScaledTable(const AngularGrid& grid, const std::vector<float>& scale);
 // A shift table: θh source indices (iS, same θd) and scales, both in fullIndex layout.
+// `channelGain` (fullIndex layout or empty) goes into RenderTable::channelGain.
 RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
-                             const std::vector<float>& scale);
+                             const std::vector<float>& scale,
+                             const std::vector<std::array<float, 3>>& channelGain = {});
 
 // The table of a mode for a coating, through the framework (composition.h, shift_table.h):
 // weighting s = B/B_C(iT) with B composed from B_C and B_A (0 where B_C is 0); shift from
 // buildShiftTable(B_C, B); parametric the same with B_A evaluated from `params` (aniso_model.h).
 // Throws ValueError / FormatError when the coating lacks a slice the mode needs, or
 // parametric is asked without params.
+// With `colourTrue`, shift and parametric tables carry colour-true gains (colourTrueGains).
 struct AnisoModelParams;
-RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr);
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr,
+                      bool colourTrue = false);
+// The directional albedo ∫ f(ωi, ωo) cosθi dωi of a table over its tile means, at
+// cosθo = (k + ½) / kAlbedoSamples (k = 0 … kAlbedoSamples − 1), averaged over the view azimuth:
+// what the environment's smooth remainder (ShadingSettings::lightRemainder) is shaded with.
+// `means` per image of the table's source (tileMeans).
+inline constexpr int kAlbedoSamples = 16;
+std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table, const std::vector<glm::vec3>& means);
+// Linear in cosθo between the samples, clamped at the ends (environment_lighting.glsl alike).
+glm::dvec3 albedoAt(const std::vector<glm::vec3>& albedo, double cosTheta_o);
+
 // Modes a coating can render without params: reference needs the full set; iso, weight and
 // shift need the characteristic slice (weight and shift also the anisotropic slice).
 std::vector<RenderMode> availableModes(const Coating& coating);
@@ -233,6 +257,8 @@ struct AtlasLayout {
     int levelHeight(int level) const { return std::max(1, layerH >> level); }
     // Bytes of one RGBA16F copy with all stored levels, all arrays.
     std::size_t bytesRgba16f() const;
+    // The same as RGB16F (what the renderer uploads: 3/4 of it).
+    std::size_t bytesRgb16f() const;
 };
 
 // One tile per layer when `tiles` ≤ maxArrays × maxLayers (in as few arrays as that needs);
@@ -261,6 +287,16 @@ struct AtlasLayer {
 // With one tile per layer, `layer` is the tile index (its array and layer follow from arrays).
 AtlasLayer buildAtlasLayer(const AtlasLayout& layout, const std::vector<const Image*>& tiles, int layer,
                            bool roundToHalf);
+
+// The half an atlas texel holds: the nearest IEEE half, saturating at ±65504 (a tile brighter
+// than the half range keeps its largest value instead of turning infinite).
+inline Half atlasHalf(float v) {
+    const float a = std::fabs(v);
+    return a >= 65504.0f && std::isfinite(a) ? toHalf(std::copysign(65504.0f, v)) : toHalf(v);
+}
+// One RGBA float level of buildAtlasLayer as RGB halves (atlasHalf), for a GL_RGB16F upload with
+// GL_HALF_FLOAT data: 6 bytes a texel instead of 16 to transfer, 6 instead of 8 to store.
+std::vector<Half> atlasLevelToRgbHalf(const std::vector<float>& rgba);
 
 // The per-image spatial means (RGB), used where a pixel covers more than 2^kAtlasMaxLod texels.
 std::vector<glm::vec3> tileMeans(const std::vector<const Image*>& tiles);
