@@ -20,6 +20,8 @@ anicoat_test(anicoat_core_tests
   test_gltf.cpp
   test_environment.cpp
   test_fuzz_inputs.cpp
+  test_enum_names.cpp
+  test_parameter_flags.cpp
   LIBS anicoat_core
 )
 

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/geometry/angles.h"
@@ -292,7 +293,7 @@ TEST_CASE("Bad alignment.json gives one error naming the field", "[alignment]") 
         {"{", "not valid JSON"},
         {"[]", "top level"},
         {R"({"centre": [0, 0, 0]})", "kind: missing"},
-        {R"({"kind": "spiral"})", "kind: alignment field kind 'spiral' is unknown"},
+        {R"({"kind": "spiral"})", "kind: alignment field kind 'spiral' is not one of uniform, axis"},
         {R"({"kind": "radial", "centre": [0, 0]})", "centre: needs 3 numbers"},
         {R"({"kind": "radial", "centre": [0, "a", 0]})", "centre: needs 3 numbers"},
         {R"({"kind": "radial", "centr": [0, 0, 0]})", "centr: unknown key"},

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <span>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/core/model/aniso_params.h"
 #include "anicoat/core/model/lobes.h"

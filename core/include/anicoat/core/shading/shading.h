@@ -68,6 +68,8 @@ enum class BackgroundMode {
     Blurred,      // the environment at a coarse prefiltered level (kBlurredBackgroundLevel)
 };
 inline constexpr double kBlurredBackgroundLevel = 5.0;
+const char* backgroundModeName(BackgroundMode mode);           // colour, env, blur
+BackgroundMode parseBackgroundMode(const std::string& name);  // throws ValueError listing the names
 // The cast shadow's penumbra: that of an area light of angular radius 1 / 3 (about 18°, a
 // studio softbox seen from the ground).
 inline constexpr double kGroundShadowSoftness = 3.0;
