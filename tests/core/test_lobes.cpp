@@ -6,6 +6,8 @@
 #include <cmath>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/util/error.h"
 #include "support/temp_dir.h"
