@@ -1,8 +1,7 @@
 // Tile sampling with the coating's footprint statistics (the ANICOAT_FOOTPRINT variants): core/include/anicoat/core/shading/tile_sampling.h
 // and core/src/shading/tile_sampling.cpp, function for function (same hash, same gain table).
 
-uniform float uReliableLod;          // FootprintModel::reliableLod: the highest lod sampled
-uniform float uFootprintGain[64];    // FootprintModel::gain at lod k / 4
+uniform vec3 uFootprint[64];         // FootprintModel::table at lod k / 4: (sampled lod, ramp, gain)
 uniform sampler3D uMeanTable;        // scale × image mean per cell, texel (iφh, iθd, iθh)
 
 // pcg2d (Jarzynski & Olano 2020, JCGT 9(3)).
@@ -23,12 +22,38 @@ vec2 stochasticTileOffset(vec2 tile) {
     return vec2(v >> 8u) / 16777216.0;
 }
 
-// FootprintModel::gainAt.
-float footprintGain(float lod) {
+// FootprintModel::at: the entry at `lod`, linear between the table's steps.
+vec3 footprintEntry(float lod) {
     float p = clamp(lod * 4.0, 0.0, 63.0);
     int i = int(floor(p));
-    float f = p - float(i);
-    return i < 63 ? mix(uFootprintGain[i], uFootprintGain[i + 1], f) : uFootprintGain[63];
+    return i < 63 ? mix(uFootprint[i], uFootprint[i + 1], p - float(i)) : uFootprint[63];
+}
+
+// magnifiedRamp: a pixel of rho < 1 texels widens the ramp to 1 − rho.
+float magnifiedRamp(float ramp, float rho) {
+    return rho < 1.0 ? max(ramp, 1.0 - rho) : ramp;
+}
+
+// sharpenedWeight applied through the hardware's bilinear filter: the coordinate at which
+// GL_LINEAR's weights on a level of `size` texels are the sharpened ones.
+vec2 sharpenedCoord(vec2 uv, vec2 size, float ramp) {
+    vec2 x = uv * size - 0.5;
+    vec2 i = floor(x);
+    vec2 w = clamp((x - i - 0.5) / max(ramp, 1.0 / 1024.0) + 0.5, 0.0, 1.0);
+    return (i + 0.5 + w) / size;
+}
+
+// The sharpened trilinear lookup at `level` (CpuShadingData::sampleTile): each of the two levels
+// with its own texel grid (`size0` the layer's texels at level 0), blended linearly.
+vec3 sharpenedLookup(sampler2DArray atlas, vec2 uv, float layer, float level, float ramp, vec2 size0) {
+    float l0 = floor(level), t = level - l0;
+    vec2 s0 = max(floor(size0 / exp2(l0)), vec2(1.0));
+    vec3 c = textureLod(atlas, vec3(sharpenedCoord(uv, s0, ramp), layer), l0).rgb;
+    if (t > 0.0) {
+        vec2 s1 = max(floor(size0 / exp2(l0 + 1.0)), vec2(1.0));
+        c = mix(c, textureLod(atlas, vec3(sharpenedCoord(uv, s1, ramp), layer), l0 + 1.0).rgb, t);
+    }
+    return c;
 }
 
 // The eight-corner interpolation of the cells' scaled means (the segments of lookupCorners).

@@ -46,12 +46,16 @@ uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
+// The ramp of the sharpened bilinear weights (common_tiling.glsl), set in main.
+float gRamp = 1.0;
+
 // One tile per layer: with the footprint statistics (ANICOAT_FOOTPRINT), the cell's offset
-// coordinate at the capped level (common_tiling.glsl); without, the unwrapped tile coordinate,
-// whose implicit derivatives pick the level of the full mip chain (its last level is the mean).
+// coordinate at the footprint's level with sharpened weights (common_tiling.glsl); without, the
+// unwrapped tile coordinate, whose implicit derivatives pick the level of the full mip chain
+// (its last level is the mean).
 vec3 fetchLayer(sampler2DArray atlas, vec2 at, float layer, float level) {
 #ifdef ANICOAT_FOOTPRINT
-    return textureLod(atlas, vec3(at, layer), level).rgb;
+    return sharpenedLookup(atlas, fract(at), layer, level, gRamp, uTileSizePx);
 #else
     return texture(atlas, vec3(at, layer)).rgb;
 #endif
@@ -71,14 +75,18 @@ vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
     float cell = image - layer * uAtlasCells.x;
     float row = floor((cell + 0.5) / uAtlasCells.y);
     vec2 origin = vec2(cell - row * uAtlasCells.y, row) * uCellSize + uPadOrigin;
+#ifdef ANICOAT_FOOTPRINT
+    return sharpenedLookup(uAtlas, origin + inCell, layer, level, gRamp, uLayerSize);
+#else
     return textureLod(uAtlas, vec3(origin + inCell, layer), level).rgb;
+#endif
 }
 #endif
 
 // The table lookup for one light direction (shadeLight in core/src/shading/cpu_render.cpp): the BRDF
 // interpolated over the eight grid cells around its (θh, θd, φh), 1/sr. `at` is the (offset)
-// tile coordinate, `lod` the footprint's level before the reliable-level cap.
-vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float lod) {
+// tile coordinate, `gain` the footprint's blend towards the mean (tile_sampling.h, g ≤ 1).
+vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float gain) {
     vec3 a = lookupAngles(wiL, woL);
     vec3 sh = clampedSegment(a.x, uAxisStart.x, uAxisStep.x, uAxisCount.x);
     vec3 sd = clampedSegment(a.z, uAxisStart.y, uAxisStep.y, uAxisCount.y);
@@ -104,9 +112,10 @@ vec3 shadeLight(vec3 wiL, vec3 woL, vec2 at, vec2 inCell, float level, float lod
 #endif
     }
 #ifdef ANICOAT_FOOTPRINT
-    // The deviation from the interpolated mean, scaled to the footprint's spread.
+    // Beyond the reliable level the spread falls towards the interpolated mean (g ≤ 1: never
+    // negative).
     vec3 mean = interpolatedMean(sh, sd, sp, uAxisCount);
-    brdf = mean + footprintGain(lod) * (brdf - mean);
+    brdf = mean + gain * (brdf - mean);
 #endif
     return brdf;
 }
@@ -117,14 +126,18 @@ void main() {
     vec2 dx = dFdx(tile) * uTileSizePx, dy = dFdy(tile) * uTileSizePx;
     float rho = max(length(dx), length(dy));
     float lod = rho > 1.0 ? log2(rho) : 0.0;
-    // tile_sampling.h: each tile-sized cell reads the tile at its own offset, at most at the
-    // reliable level (the gain in shadeLight restores the footprint's spread).
+    // tile_sampling.h: each tile-sized cell reads the tile at its own offset, at the footprint's
+    // level with sharpened weights (the spread of a box pixel of the footprint, never negative).
 #ifdef ANICOAT_FOOTPRINT
     vec2 at = tile + stochasticTileOffset(tile);
-    float sampledLod = min(lod, uReliableLod);
+    vec3 entry = footprintEntry(lod);
+    float sampledLod = entry.x;
+    gRamp = magnifiedRamp(entry.y, rho);
+    float gain = entry.z;
 #else
     vec2 at = tile;
     float sampledLod = lod;
+    float gain = 1.0;
 #endif
 
     mat3 frame = alignmentFrame(vPosition, vNormal, vTangent, vUv, uAxisMode, uAxisDirection, uAlignment);
@@ -146,7 +159,7 @@ void main() {
         vec3 irradiance;
         vec3 wiL = lightDirection(k, vPosition, irradiance) * frame;
         bool lit = wiL.z > 0.0 && woL.z > 0.0;
-        vec3 brdf = shadeLight(wiL, woL, at, inCell, level, lod);
+        vec3 brdf = shadeLight(wiL, woL, at, inCell, level, gain);
         float t = uCoat == 1 ? (1.0 - fresnelDielectric(wiL.z, uCoatIor)) * (1.0 - fo) : 1.0;
         color += lit ? brdf * irradiance * (wiL.z * t) : vec3(0.0);
     }

@@ -31,13 +31,15 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     m_footprint = buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
 
-glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) const {
+glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v, double ramp) const {
     // GL_LINEAR at one level: texel centres at (i + 0.5) / size (OpenGL 4.5, Sec. 8.14.2); the
     // one-tile-per-layer atlas wraps (GL_REPEAT), padded cells never reach the layer's edge.
     const int w = m_layout.levelWidth(level), h = m_layout.levelHeight(level);
     const double x = u * w - 0.5, y = v * h - 0.5;
     const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-    const double fx = x - x0, fy = y - y0;
+    // The weights sharpened towards the nearer texel (tile_sampling.h sharpenedWeight; ramp 1
+    // is GL_LINEAR's own).
+    const double fx = sharpenedWeight(x - x0, ramp), fy = sharpenedWeight(y - y0, ramp);
     const auto& data = m_layers[layer].levels[level];
     const bool repeat = m_layout.oneTilePerLayer;
     auto at = [&](int xx, int yy) {
@@ -50,7 +52,7 @@ glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) co
            (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
 }
 
-glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod) const {
+glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod, double ramp) const {
     const double fx = tile.x - std::floor(tile.x), fy = tile.y - std::floor(tile.y);
     if (m_layout.oneTilePerLayer) {
         // The layer is the tile: trilinear over the whole chain, whose last level is the mean.
@@ -58,8 +60,8 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
         const int l0 = static_cast<int>(std::floor(l));
         const double f = l - l0;
         const int layer = static_cast<int>(image);
-        glm::dvec3 c = bilinear(layer, l0, fx, fy);
-        if (f > 0.0 && l0 + 1 < m_layout.levels()) c = c * (1.0 - f) + bilinear(layer, l0 + 1, fx, fy) * f;
+        glm::dvec3 c = bilinear(layer, l0, fx, fy, ramp);
+        if (f > 0.0 && l0 + 1 < m_layout.levels()) c = c * (1.0 - f) + bilinear(layer, l0 + 1, fx, fy, ramp) * f;
         return c;
     }
     const int perLayer = m_layout.tilesPerLayer();
@@ -71,28 +73,30 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
     const double l = atlasLevel(lod, atlasFadeSpan(m_layout.tileW, m_layout.tileH));
     const int l0 = std::min(static_cast<int>(std::floor(l)), kAtlasMeanLevel);
     const double f = l - l0;
-    glm::dvec3 c = bilinear(layer, l0, u, v);
-    if (f > 0.0 && l0 < kAtlasMeanLevel) c = c * (1.0 - f) + bilinear(layer, l0 + 1, u, v) * f;
+    glm::dvec3 c = bilinear(layer, l0, u, v, ramp);
+    if (f > 0.0 && l0 < kAtlasMeanLevel) c = c * (1.0 - f) + bilinear(layer, l0 + 1, u, v, ramp) * f;
     return c;
 }
 
 glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel,
                                  bool footprintStatistics) const {
     const double lod = mipLevel(texelsPerPixel);
-    // tile_sampling.h: the cell's random offset, the lod capped at the reliable level, and the
-    // deviation from the (interpolated) mean scaled by the footprint gain.
+    // tile_sampling.h: the cell's random offset, the footprint's lod and sharpened weights, and
+    // the blend towards the (interpolated) mean by g ≤ 1.
     const glm::dvec2 at = footprintStatistics ? tile + stochasticTileOffset(tile) : tile;
-    const double sampled = footprintStatistics ? m_footprint.sampledLod(lod) : lod;
+    const FootprintModel::Entry e = footprintStatistics ? m_footprint.at(lod) : FootprintModel::Entry{};
+    const double sampled = footprintStatistics ? double(e.sampledLod) : lod;
+    const double ramp = footprintStatistics ? magnifiedRamp(e.ramp, texelsPerPixel) : 1.0;
     glm::dvec3 sum(0.0), mean(0.0);
     for (const Corner& c : lookupCorners(m_axes, a.theta_h, a.theta_d, a.phi_h)) {
         if (c.weight <= 0.0) continue;
         const std::size_t iT = m_grid.fullIndex(c.ih, c.id, c.ip);
         const double w = c.weight * static_cast<double>(m_table.scale[iT]);
-        sum += w * sampleTile(m_table.source[iT], at, sampled);
+        sum += w * sampleTile(m_table.source[iT], at, sampled, ramp);
         mean += w * glm::dvec3(m_means[m_table.source[iT]]);
     }
     if (!footprintStatistics) return sum;
-    return mean + m_footprint.gainAt(lod) * (sum - mean);
+    return mean + double(e.gain) * (sum - mean);
 }
 
 namespace {

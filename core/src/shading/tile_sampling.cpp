@@ -26,43 +26,56 @@ void pcg2d(std::uint32_t& x, std::uint32_t& y) {
 
 double lum(const float* p) { return luminance709(p[0], p[1], p[2]); }
 
-// Trilinear lookup of one tile's periodic box pyramid, as GL_LINEAR_MIPMAP_LINEAR with
-// GL_REPEAT (cpu_render.cpp CpuShadingData::bilinear / sampleTile, one tile per layer).
+// One tile's periodic box pyramid as luminance, sampled as the renderer samples it: bilinear
+// weights sharpened by sharpenedWeight at each level, GL_REPEAT, linear between two levels
+// (cpu_render.cpp CpuShadingData::bilinear / sampleTile, one tile per layer).
 struct Pyramid {
-    AtlasLayout layout;
-    AtlasLayer layer;
+    std::vector<int> width, height;
+    std::vector<std::vector<double>> y;  // per level, row-major
 
-    double bilinearY(int level, double u, double v) const {
-        const int w = layout.levelWidth(level), h = layout.levelHeight(level);
-        const double x = u * w - 0.5, y = v * h - 0.5;
-        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-        const double fx = x - x0, fy = y - y0;
-        const auto& d = layer.levels[static_cast<std::size_t>(level)];
-        auto at = [&](int xx, int yy) {
-            xx = ((xx % w) + w) % w;
-            yy = ((yy % h) + h) % h;
-            return lum(&d[(static_cast<std::size_t>(yy) * w + xx) * 4]);
+    Pyramid(const AtlasLayout& layout, const AtlasLayer& layer) {
+        for (int l = 0; l < layout.levels(); ++l) {
+            const int w = layout.levelWidth(l), h = layout.levelHeight(l);
+            width.push_back(w);
+            height.push_back(h);
+            const auto& d = layer.levels[static_cast<std::size_t>(l)];
+            std::vector<double> v(static_cast<std::size_t>(w) * h);
+            for (std::size_t i = 0; i < v.size(); ++i) v[i] = lum(&d[4 * i]);
+            y.push_back(std::move(v));
+        }
+    }
+    int levels() const { return static_cast<int>(y.size()); }
+
+    double bilinearY(int level, double u, double v, double ramp) const {
+        const int w = width[static_cast<std::size_t>(level)], h = height[static_cast<std::size_t>(level)];
+        const double x = u * w - 0.5, yy = v * h - 0.5;
+        const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(yy));
+        const double fx = sharpenedWeight(x - x0, ramp), fy = sharpenedWeight(yy - y0, ramp);
+        const auto& d = y[static_cast<std::size_t>(level)];
+        auto at = [&](int i, int j) {
+            i = ((i % w) + w) % w;
+            j = ((j % h) + h) % h;
+            return d[static_cast<std::size_t>(j) * w + i];
         };
         return (at(x0, y0) * (1 - fx) + at(x0 + 1, y0) * fx) * (1 - fy) + (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
     }
-    double trilinearY(double u, double v, double lod) const {
-        const double l = std::clamp(lod, 0.0, static_cast<double>(layout.levels() - 1));
+    double trilinearY(double u, double v, double lod, double ramp) const {
+        const double l = std::clamp(lod, 0.0, static_cast<double>(levels() - 1));
         const int l0 = static_cast<int>(std::floor(l));
         const double f = l - l0;
-        double c = bilinearY(l0, u, v);
-        if (f > 0.0 && l0 + 1 < layout.levels()) c = c * (1.0 - f) + bilinearY(l0 + 1, u, v) * f;
+        double c = bilinearY(l0, u, v, ramp);
+        if (f > 0.0 && l0 + 1 < levels()) c = c * (1.0 - f) + bilinearY(l0 + 1, u, v, ramp) * f;
         return c;
     }
     // Variance of the texel luminances of one level (the box pixels of 2^level texels).
     double levelVariance(int level) const {
-        const auto& d = layer.levels[static_cast<std::size_t>(level)];
-        const std::size_t n = d.size() / 4;
+        const auto& d = y[static_cast<std::size_t>(level)];
         double s = 0.0, s2 = 0.0;
-        for (std::size_t i = 0; i < n; ++i) {
-            const double y = lum(&d[4 * i]);
-            s += y;
-            s2 += y * y;
+        for (double v : d) {
+            s += v;
+            s2 += v * v;
         }
+        const double n = static_cast<double>(d.size());
         return std::max(0.0, s2 / n - (s / n) * (s / n));
     }
 };
@@ -77,66 +90,117 @@ glm::dvec2 stochasticTileOffset(const glm::dvec2& tile) {
     return {static_cast<double>(x >> 8) / 16777216.0, static_cast<double>(y >> 8) / 16777216.0};
 }
 
-double FootprintModel::gainAt(double lod) const {
-    if (gain.empty()) return 1.0;
-    const double p = std::clamp(lod / kLodStep, 0.0, static_cast<double>(gain.size() - 1));
+FootprintModel::Entry FootprintModel::at(double lod) const {
+    if (table.empty()) return {static_cast<float>(std::max(0.0, lod)), 1.0f, 1.0f};
+    const double p = std::clamp(lod / kLodStep, 0.0, static_cast<double>(table.size() - 1));
     const auto i = static_cast<std::size_t>(std::floor(p));
-    const double f = p - static_cast<double>(i);
-    return i + 1 < gain.size() ? gain[i] * (1.0 - f) + gain[i + 1] * f : gain[i];
+    if (i + 1 >= table.size()) return table[i];
+    const float f = static_cast<float>(p - static_cast<double>(i));
+    const Entry &a = table[i], &b = table[i + 1];
+    return {a.sampledLod + (b.sampledLod - a.sampledLod) * f, a.ramp + (b.ramp - a.ramp) * f,
+            a.gain + (b.gain - a.gain) * f};
 }
 
 FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, double maxSampledLod) {
     FootprintModel m;
-    m.gain.assign(FootprintModel::kSteps, 1.0f);
+    m.table.resize(FootprintModel::kSteps);
+    for (int s = 0; s < FootprintModel::kSteps; ++s) m.table[static_cast<std::size_t>(s)].sampledLod = static_cast<float>(s * FootprintModel::kLodStep);
     if (tiles.empty()) return m;
     const int w = tiles[0]->width(), h = tiles[0]->height();
     // The last level at which a tile still has at least 8 × 8 texels (64 box pixels).
     m.reliableLod = std::clamp(std::floor(std::log2(std::min(w, h) / 8.0)), 0.0, std::max(0.0, maxSampledLod));
+    const int top = static_cast<int>(m.reliableLod);
     const std::size_t count = std::min<std::size_t>(16, tiles.size());
-    std::vector<double> sampled(FootprintModel::kSteps, 0.0), target(FootprintModel::kSteps, 0.0);
+    std::vector<Pyramid> pyramids;
+    std::vector<std::vector<double>> levelVar;
+    const AtlasLayout layout = makeAtlasLayout(1, w, h, 1, 1 << 15, 1);
     for (std::size_t k = 0; k < count; ++k) {
         const Image* tile = tiles[k * tiles.size() / count];
-        Pyramid p;
-        p.layout = makeAtlasLayout(1, w, h, 1, 1 << 15, 1);
-        p.layer = buildAtlasLayer(p.layout, {tile}, 0, true);
-        const int top = static_cast<int>(m.reliableLod);
-        std::vector<double> levelVar(static_cast<std::size_t>(top) + 1);
-        for (int l = 0; l <= top; ++l) levelVar[static_cast<std::size_t>(l)] = p.levelVariance(l);
-        std::uint32_t sx = 0x9e3779b9u + static_cast<std::uint32_t>(k), sy = 0x85ebca6bu;
-        for (int s = 0; s < FootprintModel::kSteps; ++s) {
-            const double lod = s * FootprintModel::kLodStep;
-            // Target: the box pixels of the footprint. Between levels the log-variance is
-            // interpolated; beyond the reliable level it falls as 1 / (footprint area).
-            double t;
-            if (lod <= top) {
-                const int l0 = static_cast<int>(std::floor(lod));
-                const int l1 = std::min(l0 + 1, top);
-                const double f = lod - l0, v0 = levelVar[static_cast<std::size_t>(l0)], v1 = levelVar[static_cast<std::size_t>(l1)];
-                t = v0 > 0.0 && v1 > 0.0 ? std::exp(std::log(v0) * (1.0 - f) + std::log(v1) * f) : v0 * (1.0 - f) + v1 * f;
-            } else {
-                t = levelVar[static_cast<std::size_t>(top)] * std::exp2(-2.0 * (lod - top));
-            }
-            // Sampled: the trilinear lookup at the lod the renderer samples, random positions.
-            const double ls = m.sampledLod(lod);
-            constexpr int kN = 2048;
+        pyramids.emplace_back(layout, buildAtlasLayer(layout, {tile}, 0, true));
+        std::vector<double> v(static_cast<std::size_t>(top) + 1);
+        for (int l = 0; l <= top; ++l) v[static_cast<std::size_t>(l)] = pyramids.back().levelVariance(l);
+        levelVar.push_back(std::move(v));
+    }
+    // The same random positions for every candidate (common random numbers), so that the
+    // variance is a monotone function of the ramp and the lod for the bisections below.
+    constexpr int kN = 2048;
+    std::vector<glm::dvec2> positions(static_cast<std::size_t>(kN) * count);
+    std::uint32_t sx = 0x9e3779b9u, sy = 0x85ebca6bu;
+    for (glm::dvec2& p : positions) {
+        pcg2d(sx, sy);
+        p = {(sx >> 8) / 16777216.0, (sy >> 8) / 16777216.0};
+    }
+    // Pooled over the images: Σ variance of the sharpened trilinear lookup at (lod, ramp).
+    auto sampledVariance = [&](double lod, double ramp) {
+        double total = 0.0;
+        for (std::size_t k = 0; k < count; ++k) {
             double sum = 0.0, sum2 = 0.0;
             for (int i = 0; i < kN; ++i) {
-                pcg2d(sx, sy);
-                const double y = p.trilinearY((sx >> 8) / 16777216.0, (sy >> 8) / 16777216.0, ls);
+                const glm::dvec2& p = positions[k * kN + static_cast<std::size_t>(i)];
+                const double y = pyramids[k].trilinearY(p.x, p.y, lod, ramp);
                 sum += y;
                 sum2 += y * y;
             }
-            sampled[static_cast<std::size_t>(s)] += std::max(0.0, sum2 / kN - (sum / kN) * (sum / kN));
-            target[static_cast<std::size_t>(s)] += t;
+            total += std::max(0.0, sum2 / kN - (sum / kN) * (sum / kN));
         }
-    }
+        return total;
+    };
+    // Target: the box pixels of the footprint, pooled. Between levels the log-variance is
+    // interpolated; beyond the reliable level it falls as 1 / (footprint area).
+    auto target = [&](double lod) {
+        double total = 0.0;
+        for (const auto& lv : levelVar) {
+            if (lod <= top) {
+                const int l0 = static_cast<int>(std::floor(lod));
+                const int l1 = std::min(l0 + 1, top);
+                const double f = lod - l0, v0 = lv[static_cast<std::size_t>(l0)], v1 = lv[static_cast<std::size_t>(l1)];
+                total += v0 > 0.0 && v1 > 0.0 ? std::exp(std::log(v0) * (1.0 - f) + std::log(v1) * f) : v0 * (1.0 - f) + v1 * f;
+            } else {
+                total += lv[static_cast<std::size_t>(top)] * std::exp2(-2.0 * (lod - top));
+            }
+        }
+        return total;
+    };
+    constexpr int kBisections = 12;
+    const int topStep = static_cast<int>(std::lround(top / FootprintModel::kLodStep));
+    double topVariance = 0.0;  // of the sample at the top entry before its gain
     for (int s = 0; s < FootprintModel::kSteps; ++s) {
-        const double a = sampled[static_cast<std::size_t>(s)], b = target[static_cast<std::size_t>(s)];
-        m.gain[static_cast<std::size_t>(s)] = a > 0.0 ? static_cast<float>(std::sqrt(b / a)) : 1.0f;
+        const double lod = s * FootprintModel::kLodStep, t = target(lod);
+        FootprintModel::Entry& e = m.table[static_cast<std::size_t>(s)];
+        if (s > topStep) {
+            e = m.table[static_cast<std::size_t>(topStep)];
+            e.gain = topVariance > 0.0 ? static_cast<float>(std::min(1.0, std::sqrt(t / topVariance))) : 1.0f;
+            continue;
+        }
+        e.sampledLod = static_cast<float>(lod);
+        const double bilinear = sampledVariance(lod, 1.0);
+        if (bilinear >= t) {
+            // The plain lookup has spread enough (or too much): blend towards the mean.
+            e.ramp = 1.0f;
+            e.gain = bilinear > 0.0 ? static_cast<float>(std::sqrt(t / bilinear)) : 1.0f;
+        } else if (sampledVariance(lod, 0.0) >= t) {
+            // Sharpen until the spread is the footprint's: the variance falls with the ramp.
+            double lo = 0.0, hi = 1.0;
+            for (int it = 0; it < kBisections; ++it) {
+                const double r = 0.5 * (lo + hi);
+                (sampledVariance(lod, r) >= t ? lo : hi) = r;
+            }
+            e.ramp = static_cast<float>(0.5 * (lo + hi));
+        } else {
+            // Even nearest-texel weights fall short (between two levels, the blend of both):
+            // read a finer level; at level 0 what is left stays short (the gain stays 1).
+            e.ramp = 0.0f;
+            double lo = 0.0, hi = lod;
+            for (int it = 0; it < kBisections; ++it) {
+                const double l = 0.5 * (lo + hi);
+                (sampledVariance(l, 0.0) >= t ? lo : hi) = l;
+            }
+            e.sampledLod = static_cast<float>(lo);
+        }
+        if (s == topStep) topVariance = sampledVariance(e.sampledLod, e.ramp);
     }
     return m;
 }
-
 FootprintModel buildFootprintModel(const Coating& coating, double maxSampledLod) {
     return buildFootprintModel(tileImages(coating, coating.characteristic ? TileSource::Characteristic : TileSource::Full),
                                maxSampledLod);

@@ -216,8 +216,19 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     if (widthPx <= 0 || heightPx <= 0 || widthPx > 4096 || heightPx > 4096)
         throw ValueError("synthetic tile size " + std::to_string(widthPx) + "x" + std::to_string(heightPx) +
                          " must be between 1 and 4096 pixels");
-    if (!(pixelPitchUm > 0.0) || pixelPitchUm > 1000.0)
-        throw ValueError("synthetic tile pixel pitch " + std::to_string(pixelPitchUm) + " um must be in (0, 1000]");
+    if (!(pixelPitchUm > 0.0) || pixelPitchUm > kMaxPitchUm)
+        throw ValueError("synthetic tile pixel pitch " + std::to_string(pixelPitchUm) + " um must be in (0, " +
+                         std::to_string(int(kMaxPitchUm)) + "]");
+    // A pixel coarser than the model's native 42 µm integrates over the flakes and binder
+    // patches inside it: the tile is built at a sub-pitch of at most 42 µm and each pixel is
+    // the box average of its m_sub × m_sub sub-pixels (renderImage, evalPixel, meanRgb).
+    m_sub = pixelPitchUm > kNativePitchUm ? int(std::ceil(pixelPitchUm / kNativePitchUm - 1e-9)) : 1;
+    const int fw = widthPx * m_sub, fh = heightPx * m_sub;
+    const double fpitch = pixelPitchUm / m_sub;
+    if (double(fw) * double(fh) > kMaxSubPixels)
+        throw ValueError("synthetic tile " + std::to_string(widthPx) + "x" + std::to_string(heightPx) + " at " +
+                         std::to_string(pixelPitchUm) + " um needs " + std::to_string(fw) + "x" + std::to_string(fh) +
+                         " sub-pixels of at most 42 um; at most " + std::to_string(int(kMaxSubPixels)) + " are allowed");
 
     // Reflectance tables: one row per (class, thickness bin).
     std::vector<int> rowOffset(p.flakes.size(), 0);
@@ -237,7 +248,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             }
 
     Rng rng(seed * 0x2545F4914F6CDD1Dull + 0x5851F42D4C957F2Dull);
-    const double tileW = widthPx * pixelPitchUm, tileH = heightPx * pixelPitchUm;
+    const double tileW = fw * fpitch, tileH = fh * fpitch;
     const LowFrequencyField field = makeField(p, tileW * 1e-3, tileH * 1e-3, rng);
     const double densityMax = 1.0 + p.cloudiness + p.flowLines;
 
@@ -408,9 +419,9 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
 
     // Rasterize the flakes (tilted discs project to ellipses) into an S × S sub-grid per pixel,
     // in placement order: where discs still overlap, the later one lies above.
-    const int S = std::clamp(int(std::ceil(2.5 * pixelPitchUm / p.flakeSizeUm)), 2, 8);
-    const int gw = widthPx * S, gh = heightPx * S;
-    const double cell = pixelPitchUm / S;
+    const int S = std::clamp(int(std::ceil(2.5 * fpitch / p.flakeSizeUm)), 2, 8);
+    const int gw = fw * S, gh = fh * S;
+    const double cell = fpitch / S;
     std::vector<std::uint32_t> owner(std::size_t(gw) * gh, 0u);  // 0 = base, else flake index + 1
     std::vector<std::uint32_t> painted(flakes.size() + 1, 0u);    // cells of each flake, hidden ones included
     for (std::size_t i = 0; i < flakes.size(); ++i) {
@@ -445,17 +456,17 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     // sub-cells there times its exact projected area π r² cos τ, so that raster steps do not
     // change how much a flake reflects in total (and the orbits above stay exactly symmetric),
     // while the parts hidden under a later flake do not reflect.
-    const std::size_t nPixels = std::size_t(widthPx) * heightPx;
-    const double pixelArea = pixelPitchUm * pixelPitchUm;
+    const std::size_t nPixels = std::size_t(fw) * fh;
+    const double pixelArea = fpitch * fpitch;
     m_pixelStart.assign(nPixels + 1, 0u);
     m_uncovered.assign(nPixels, 0.f);
     m_body.assign(nPixels, glm::vec3(0.f));
     std::vector<std::uint32_t> ids;
     std::vector<int> counts;
     std::vector<double> shares;
-    for (int py = 0; py < heightPx; ++py)
-        for (int px = 0; px < widthPx; ++px) {
-            const std::size_t pix = std::size_t(py) * widthPx + px;
+    for (int py = 0; py < fh; ++py)
+        for (int px = 0; px < fw; ++px) {
+            const std::size_t pix = std::size_t(py) * fw + px;
             ids.clear();
             counts.clear();
             for (int sy = 0; sy < S; ++sy)
@@ -541,6 +552,17 @@ void prepareTerms(const SynthParams& p, const std::vector<glm::vec3>& table, std
 }  // namespace
 
 glm::dvec3 FlakeCoatingModel::evalPrepared(std::size_t pixel, const Prepared& prep) const {
+    if (m_sub == 1) return evalSubPixel(pixel, prep);
+    // The box average over the pixel's sub-pixels.
+    const std::size_t fw = std::size_t(m_width) * m_sub;
+    const std::size_t x0 = (pixel % std::size_t(m_width)) * m_sub, y0 = (pixel / std::size_t(m_width)) * m_sub;
+    glm::dvec3 sum(0.0);
+    for (int j = 0; j < m_sub; ++j)
+        for (int i = 0; i < m_sub; ++i) sum += evalSubPixel((y0 + j) * fw + x0 + i, prep);
+    return sum / double(m_sub * m_sub);
+}
+
+glm::dvec3 FlakeCoatingModel::evalSubPixel(std::size_t pixel, const Prepared& prep) const {
     if (!prep.valid) return glm::dvec3(0.0);
     glm::vec3 sum(0.f);
     const std::uint32_t end = m_pixelStart[pixel + 1];

@@ -24,8 +24,8 @@ public:
     // BRDF (1/sr, linear RGB) for the angles at tile coordinate `tile` (in tiles, unwrapped) with
     // a footprint of `texelsPerPixel` level-0 texels.
     // With footprintStatistics (the default, ShadingSettings::footprintStatistics), the tile is
-    // read at its stochastic cell offset and the deviation from the mean gets the footprint
-    // gain (tile_sampling.h); without, the plain repeated tile and mip chain.
+    // read at its stochastic cell offset with the footprint's sharpened weights, lod and gain
+    // (tile_sampling.h); without, the plain repeated tile and mip chain.
     glm::dvec3 brdf(const LookupAngles& angles, const glm::dvec2& tile, double texelsPerPixel,
                     bool footprintStatistics = true) const;
     const FootprintModel& footprintModel() const { return m_footprint; }
@@ -34,8 +34,9 @@ public:
     const AtlasLayout& layout() const { return m_layout; }
 
 private:
-    glm::dvec3 sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod) const;
-    glm::dvec3 bilinear(int layer, int level, double u, double v) const;
+    // `ramp`: the sharpened bilinear weights' ramp in texels (tile_sampling.h; 1 = bilinear).
+    glm::dvec3 sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod, double ramp) const;
+    glm::dvec3 bilinear(int layer, int level, double u, double v, double ramp) const;
 
     UniformAxes m_axes;
     AngularGrid m_grid;

@@ -11,17 +11,25 @@
 //    operator", HPG) without their blending band: the tiles are periodic and sparkle is white at
 //    the cell scale, so a seam shows only as flakes cut along a line, and one fetch per image
 //    stays one fetch.
-// 2. Footprint variance: the mip chain's box averages are the right pixel values for a pixel of
-//    2^L texels (the mean of the coating under it), but a trilinear lookup blends 4–8 of them
-//    and so lowers the standard deviation (to about 2/3 for uncorrelated texels), and past the
-//    level where a tile still has 8 × 8 texels the levels hold too few values to have any
-//    spread left: the mean level returns a constant. We sample at most that reliable level and
-//    rescale the deviation from the mean, v = μ + g(lod) (s − μ) (the variance-preserving
-//    linear blend of Heitz & Neyret 2018, Sec. 3, and Deliot & Heitz 2019, "Procedural stochastic
-//    textures by tiling and blending", GPU Zen 2), with g chosen so that the sample's spread is
-//    that of a box pixel of the footprint: measured on the mip levels up to the reliable level,
-//    and beyond it falling as 1 / footprint (the average of independent patches, since the tile
-//    is decorrelated beyond a few texels).
+// 2. Footprint spread without negative values: the mip chain's box averages are the right pixel
+//    values for a pixel of 2^L texels (the mean of the coating under it), but a trilinear lookup
+//    blends 4–8 of them and so lowers the standard deviation (to about 2/3 for uncorrelated
+//    texels), and past the level where a tile still has 8 × 8 texels the levels hold too few
+//    values to have any spread left. A linear gain v = μ + g (s − μ) with g > 1 restores the
+//    spread (Heitz & Neyret 2018, Sec. 3) but turns every sample darker than μ (1 − 1 / g)
+//    negative, and clamping those biases the mean. Instead the lookup itself keeps the spread:
+//    the bilinear weights of each level are sharpened towards nearest-texel weights, w(f) =
+//    clamp((f − ½) / r + ½, 0, 1) with a ramp of r texels (r = 1: bilinear, r → 0: nearest;
+//    the "sharp bilinear" of pixel-art upscaling), and where even nearest weights fall short the
+//    lookup reads a finer level. The weights are convex, so a sample is never negative, and
+//    w(1 − f) = 1 − w(f) gives every texel the same average weight over the uniformly
+//    distributed positions of a surface (the stochastic offsets make them uniform), so the
+//    mean is the level's mean, the tile's, for any image: mean-preserving without knowing the
+//    distribution. Beyond the reliable level the spread must fall further (as 1 / footprint,
+//    the average of independent patches) and the linear blend towards the interpolated mean
+//    with g ≤ 1 does it, v = (1 − g) μ + g s ≥ 0 (Deliot & Heitz 2019, "Procedural stochastic
+//    textures by tiling and blending", GPU Zen 2). The ramp, the sampled lod and g are tabulated
+//    per lod so that the sample's spread is that of a box pixel of the footprint.
 #pragma once
 
 #include <cstdint>
@@ -39,18 +47,39 @@ namespace anicoat {
 // identical in GLSL (common_tiling.glsl).
 glm::dvec2 stochasticTileOffset(const glm::dvec2& tile);
 
+// The narrowest ramp, in texels: nearest-texel weights without a division by zero (GLSL alike).
+inline constexpr double kMinSharpenRamp = 1.0 / 1024.0;
+
+// The weight of the upper texel at fraction f ∈ [0, 1) between two texel centres, for a ramp of r
+// texels (common_tiling.glsl sharpenedWeight).
+inline double sharpenedWeight(double f, double ramp) {
+    const double w = (f - 0.5) / (ramp > kMinSharpenRamp ? ramp : kMinSharpenRamp) + 0.5;
+    return w < 0.0 ? 0.0 : w > 1.0 ? 1.0 : w;
+}
+
+// Within a pixel smaller than a texel (magnification) the ramp widens to 1 − ρ texels at ρ
+// texels a pixel, so a close-up shows soft flakes and not texel squares; at ρ ≥ 1 the table's.
+inline double magnifiedRamp(double ramp, double texelsPerPixel) {
+    return texelsPerPixel < 1.0 && 1.0 - texelsPerPixel > ramp ? 1.0 - texelsPerPixel : ramp;
+}
+
 struct FootprintModel {
     static constexpr double kLodStep = 0.25;
     static constexpr int kSteps = 64;    // lod 0 … 15.75
-    double reliableLod = 0.0;            // the highest lod sampled; beyond it only g changes
-    std::vector<float> gain;             // g at lod k · kLodStep, kSteps entries
-    double gainAt(double lod) const;     // linear in lod, clamped to the table
-    double sampledLod(double lod) const { return lod < reliableLod ? lod : reliableLod; }
+    struct Entry {
+        float sampledLod = 0.0f;  // the level read (≤ lod, ≤ reliableLod)
+        float ramp = 1.0f;        // the sharpened bilinear weights' ramp, texels (1 = bilinear)
+        float gain = 1.0f;        // g ≤ 1 of v = μ + g (s − μ)
+    };
+    double reliableLod = 0.0;     // the highest lod sampled; beyond it only g changes
+    std::vector<Entry> table;     // at lod k · kLodStep, kSteps entries
+    Entry at(double lod) const;   // linear in lod, clamped to the table
 };
 
-// The gain table for a set of tiles (the same images the atlas holds, half-rounded as uploaded):
-// up to 16 images spread over the set, each with its own box mip chain, sampled trilinearly at
-// 4096 random positions per lod step. `maxSampledLod` caps the reliable level (the padded
+// The table for a set of tiles (the same images the atlas holds, half-rounded as uploaded): up
+// to 16 images spread over the set, each with its own box mip chain, sampled with sharpened
+// trilinear weights at 2048 random positions per lod step; the ramp and the lod are found by
+// bisection on the pooled variance. `maxSampledLod` caps the reliable level (the padded
 // atlas stores image levels only up to kAtlasMaxLod). Deterministic.
 FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, double maxSampledLod);
 

@@ -98,13 +98,21 @@ SynthParams synthPreset(const std::string& name);
 // One tile of simulated coating; deterministic for (params, size, pitch, seed). The tile is
 // periodic: flakes that cross an edge continue on the opposite side, so tiles repeat seamlessly.
 // The flakes are built once in the constructor; the const methods are thread-safe.
+// The model's native pitch is 42 µm (the paper's camera; the binder surface tilts per 42 µm
+// patch); a coarser pixel is the box average of the ⌈pitch / 42 µm⌉² sub-pixels inside it, so
+// that it integrates over the flakes and surface patches it covers.
 class FlakeCoatingModel {
 public:
+    static constexpr double kNativePitchUm = 42.0;
+    static constexpr double kMaxPitchUm = 10000.0;
+    static constexpr double kMaxSubPixels = 16777216.0;  // 4096², the memory of a 4096² tile at 42 µm
+
     FlakeCoatingModel(const SynthParams& p, int widthPx, int heightPx, double pixelPitchUm, std::uint64_t seed);
 
     int width() const { return m_width; }
     int height() const { return m_height; }
     double pixelPitchUm() const { return m_pixelPitchUm; }
+    int subPixels() const { return m_sub; }  // sub-pixels per pixel and axis (1 up to 42 µm)
     const SynthParams& params() const { return m_params; }
     // Number of flakes visible in the tile.
     std::size_t flakeCount() const { return m_flakeCount; }
@@ -122,14 +130,16 @@ public:
 
 private:
     glm::dvec3 evalPrepared(std::size_t pixel, const Prepared& prep) const;
+    glm::dvec3 evalSubPixel(std::size_t subPixel, const Prepared& prep) const;
 
     SynthParams m_params;
     int m_width = 0;
     int m_height = 0;
     double m_pixelPitchUm = 0.0;
+    int m_sub = 1;
     std::size_t m_flakeCount = 0;
 
-    // Per pixel the visible flakes, contiguous: flakes m_pixelStart[p] .. m_pixelStart[p+1]-1.
+    // Per sub-pixel (pixel when m_sub is 1) the visible flakes, contiguous: flakes m_pixelStart[p] .. m_pixelStart[p+1]-1.
     std::vector<std::uint32_t> m_pixelStart;
     std::vector<float> m_normal;        // 3 per flake entry, unit, z > 0
     std::vector<float> m_weight;        // area fraction of the pixel / cos(tilt)
