@@ -8,6 +8,7 @@
 #include "anicoat/app/scene.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/geometry/mesh.h"
+#include "anicoat/core/synth/synth.h"
 #include "support/render_fixture.h"
 #include "support/test_coating.h"
 
@@ -71,6 +72,39 @@ TEST_CASE("GL and CPU renders of the sphere agree", "[gpu]") {
             // 2×2-quad derivatives against the ray differentials, and the tessellated sphere.
             CHECK(d < 0.01);
         }
+    }
+}
+
+TEST_CASE("GL renders of a sparkling coating are never negative at any footprint", "[gpu]") {
+    // Sparse, off-specular sparkle is where a variance gain above 1 went negative (tile_sampling.h);
+    // the sharpened lookup and g ≤ 1 keep every value ≥ 0 in the shader as in the CPU twin, and
+    // the two agree. Footprints from below a texel (2 mm/unit) to several tiles (20 cm/unit).
+    SynthOptions o;
+    o.sizePx = 32;
+    const Coating coating = synthesizeCoating(synthPreset("aligned-silver"), "aligned-silver", o);
+    for (bool footprint : {true, false})
+    for (double metresPerUnit : {0.002, 0.01, 0.05, 0.2}) {
+        ShadingSettings s = testSettings(metresPerUnit);
+        s.footprintStatistics = footprint;
+        const Image glImg = renderGl(coating, RenderMode::Isotropic, s);
+        float minV = 0.0f;
+        for (float v : glImg.values()) minV = std::min(minV, v);
+        const CpuShadingData data(coating, isotropicTable(coating.grid));
+        std::vector<unsigned char> coverage;
+        const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
+        float minCpu = 0.0f;
+        for (float v : cpu.values()) minCpu = std::min(minCpu, v);
+        const auto mask = interior(coverage, kSize, kSize);
+        const double d = meanRelativeDifference(glImg, cpu, &mask);
+        WARN("aligned-silver, 32 px tiles, " << metresPerUnit << " m/unit" << (footprint ? "" : ", plain lookup")
+                                             << ": smallest value GL " << minV << ", CPU "
+                                             << minCpu << "; GL vs CPU " << d);
+        CHECK(minV >= 0.0f);
+        CHECK(minCpu >= 0.0f);
+        // 2 %: sparkle makes every pixel's float-vs-double and tessellation difference count;
+        // the plain lookup measures 1.1–1.6 % on the same close-up scenes (0.3–0.9 % with the
+        // footprint statistics further out), the smooth analytic coating above 0.4 %.
+        CHECK(d < 0.02);
     }
 }
 
