@@ -6,6 +6,11 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
+#include <iterator>
+#include <map>
+#include <utility>
+#include <vector>
 
 #include <glm/geometric.hpp>
 
@@ -45,16 +50,19 @@ double lowerTop(double x) {
 }
 
 // The greenhouse (cabin) profile in the side view: windscreen, roof, rear window, as half-planes.
+// Windscreen from (0.85, 0.95) to (0.1, 1.40); rear window from (-0.9, 1.40) to (-1.6, 1.0):
+// signed distances, positive outside.
+double sidePlane(const glm::dvec3& p, glm::dvec2 a, glm::dvec2 b, bool front) {
+    const glm::dvec2 d = glm::normalize(b - a);
+    glm::dvec2 n{d.y, -d.x};
+    if ((front && n.x < 0) || (!front && n.x > 0)) n = -n;
+    return glm::dot(glm::dvec2{p.x, p.y} - a, n);
+}
+double windscreenPlane(const glm::dvec3& p) { return sidePlane(p, {0.85, 0.95}, {0.1, kRoof - 0.02}, true); }
+double rearWindowPlane(const glm::dvec3& p) { return sidePlane(p, {-0.9, kRoof - 0.02}, {-1.6, 1.0}, false); }
+
 double cabinField(const glm::dvec3& p) {
-    // Windscreen from (0.85, 0.95) to (0.1, 1.40); rear window from (-0.9, 1.40) to (-1.55, 1.0).
-    const glm::dvec2 q{p.x, p.y};
-    auto plane = [&](glm::dvec2 a, glm::dvec2 b, bool front) {
-        glm::dvec2 d = glm::normalize(b - a), n{d.y, -d.x};
-        if ((front && n.x < 0) || (!front && n.x > 0)) n = -n;
-        return glm::dot(q - a, n);
-    };
-    const double wind = plane({0.85, 0.95}, {0.1, kRoof - 0.02}, true);
-    const double rear = plane({-0.9, kRoof - 0.02}, {-1.6, 1.0}, false);
+    const double wind = windscreenPlane(p), rear = rearWindowPlane(p);
     const double roof = p.y - kRoof;
     // Tumblehome: the cabin narrows from 0.78 at the belt to 0.64 at the roof.
     const double halfW = 0.78 - 0.14 * smoothstep(0.95, kRoof, p.y);
@@ -89,14 +97,14 @@ double archField(const glm::dvec3& p) {
     double d = 1e9;
     for (double ax : {kAxleX, -kAxleX}) {
         const double r = std::hypot(p.x - ax, p.y - kWheelRadius) - kArchRadius;
-        d = std::min(d, smax(r, kArchInnerZ - std::fabs(p.z), 0.03));
+        d = std::min(d, smax(r, kArchInnerZ - std::fabs(p.z), 0.06));
     }
     return d;
 }
 
 double bodyField(const glm::dvec3& p) {
     const double body = smin(lowerField(p), cabinField(p), 0.06);
-    return smax(body, -archField(p), 0.03);
+    return smax(body, -archField(p), 0.08);  // a rolled arch lip wider than the cells, so the grid resolves it
 }
 
 glm::dvec3 fieldGradient(const glm::dvec3& p) {
@@ -110,30 +118,68 @@ glm::dvec3 fieldGradient(const glm::dvec3& p) {
 
 enum Material : int { kGlass = 0, kTyre, kRim, kHeadlight, kTaillight, kTrim, kMaterialCount };
 
-// Which part a body triangle belongs to, from its centroid and face normal.
-int bodyMaterial(const glm::dvec3& c, const glm::dvec3& n) {
-    const double az = std::fabs(c.z);
-    // Underbody, wheel wells and sills below the bumper line: dark.
-    if (c.y < 0.3 && n.y < -0.3) return kTrim;
-    if (archField(c) > -0.02 && archField(c) < 0.03 && az < kHalfWidth - 0.04) return kTrim;
-    // Greenhouse: above the belt, on the cabin's surface.
-    if (c.y > 1.0 && c.y < kRoof - 0.05 && std::fabs(cabinField(c)) < 0.02) {
-        const bool sideGlass = std::fabs(n.z) > 0.55;
-        if (sideGlass) {
-            const bool pillarB = c.x > -0.42 && c.x < -0.3;
-            if (c.x < 0.68 && c.x > -1.3 && !pillarB && c.y < kRoof - 0.09) return kGlass;
-        } else if (n.x > 0.25 && az < 0.6) {
-            return kGlass;  // windscreen
-        } else if (n.x < -0.25 && az < 0.56) {
-            return kGlass;  // rear window
-        }
-    }
-    // Head lights in the front corners, tail lights in the rear, grille between the lights.
-    if (c.x > 1.85 && n.x > 0.15 && c.y > 0.6 && c.y < 0.78 && az > 0.42 && az < 0.84) return kHeadlight;
-    if (c.x > 2.0 && n.x > 0.4 && c.y > 0.34 && c.y < 0.56 && az < 0.48) return kTrim;
-    if (c.x < -2.0 && n.x < -0.2 && c.y > 0.78 && c.y < 0.93 && az > 0.4 && az < 0.86) return kTaillight;
-    return MeshPart::kCoatingMaterial;
+// The non-paint parts of the body as regions of the surface: positive inside, zero on the
+// boundary, smooth functions of the position and the surface normal there (the field's gradient,
+// not a triangle's), so that the boundaries are cut into the mesh along smooth curves
+// (cutAlongRegions) instead of following the cells. The first region that contains a point
+// names its material; outside all of them it is paint.
+struct Region {
+    int material;
+    double (*inside)(const glm::dvec3& p, const glm::dvec3& n);
+};
+
+double min3(double a, double b, double c) { return std::min(a, std::min(b, c)); }
+
+// Window graphics: a soft minimum rounds the corners of the glass over 4 cm, as a real window's.
+double softMin(std::initializer_list<double> v) {
+    double d = 1e9;
+    for (double x : v) d = smin(d, x, 0.04);
+    return d;
 }
+
+double cabinSurface(const glm::dvec3& p) { return 0.02 - std::fabs(cabinField(p)); }
+
+// Boundaries from positions (the window planes, the bonnet line) rather than from normal
+// thresholds: on a gently curved surface a normal threshold moves far with a small change of
+// curvature and its boundary wobbles.
+const Region kRegions[] = {
+    // Underbody and the sills below the bumper line, facing down: dark.
+    {kTrim, [](const glm::dvec3& p, const glm::dvec3& n) { return std::min(0.3 - p.y, -0.3 - n.y); }},
+    // Wheel wells: the inner surface of the arches.
+    {kTrim, [](const glm::dvec3& p, const glm::dvec3&) {
+         const double a = archField(p);
+         return min3(a + 0.02, 0.03 - a, kHalfWidth - 0.04 - std::fabs(p.z));
+     }},
+    // Side glass: above the belt, from the A pillar (10 cm behind the windscreen plane) to the C
+    // pillar, the B pillar excluded, on the cabin's sides.
+    {kGlass, [](const glm::dvec3& p, const glm::dvec3&) {
+         const double pillarB = std::max(p.x + 0.3, -0.42 - p.x);
+         return std::min(softMin({p.y - 1.0, kRoof - 0.09 - p.y, -0.1 - windscreenPlane(p), p.x + 1.3, pillarB}),
+                         std::min(cabinSurface(p), std::fabs(p.z) - 0.5));
+     }},
+    // Windscreen and rear window: where the cabin's surface is the window plane (within 2 cm).
+    {kGlass, [](const glm::dvec3& p, const glm::dvec3&) {
+         return std::min(softMin({p.y - 1.0, kRoof - 0.05 - p.y, 0.6 - std::fabs(p.z)}),
+                         std::min(cabinSurface(p), windscreenPlane(p) + 0.02));
+     }},
+    {kGlass, [](const glm::dvec3& p, const glm::dvec3&) {
+         return std::min(softMin({p.y - 1.0, kRoof - 0.05 - p.y, 0.56 - std::fabs(p.z)}),
+                         std::min(cabinSurface(p), rearWindowPlane(p) + 0.02));
+     }},
+    // Head lamps in the front corners below the bonnet line, the grille between them, tail lamps
+    // at the rear below the boot deck.
+    {kHeadlight, [](const glm::dvec3& p, const glm::dvec3&) {
+         return softMin({p.x - 1.85, p.y - 0.6, std::min(0.78, lowerTop(p.x) - 0.03) - p.y, std::fabs(p.z) - 0.42,
+                         0.84 - std::fabs(p.z)});
+     }},
+    {kTrim, [](const glm::dvec3& p, const glm::dvec3&) {
+         return softMin({p.x - 2.0, p.y - 0.34, 0.56 - p.y, 0.48 - std::fabs(p.z)});
+     }},
+    {kTaillight, [](const glm::dvec3& p, const glm::dvec3&) {
+         return softMin({-2.0 - p.x, p.y - 0.78, std::min(0.93, lowerTop(p.x) - 0.03) - p.y, std::fabs(p.z) - 0.4,
+                         0.86 - std::fabs(p.z)});
+     }},
+};
 
 struct Assembly {
     Mesh mesh;
@@ -148,17 +194,95 @@ struct Assembly {
     }
 };
 
+// Cuts the body's triangles along the regions' boundaries and labels them (kRegions: the first
+// region containing a triangle names it, else paint). Each region's function is evaluated at
+// the vertices; an edge whose ends differ in sign gets one new vertex at the linear zero
+// crossing (clamped to 5–95 % of the edge, so that no sliver triangle appears where a boundary
+// grazes a vertex), pulled onto the surface; every triangle is cut by every region, labelled or
+// not, so that both triangles of an edge split it at the same vertex and the shell stays closed.
+// The boundaries then follow the regions' smooth curves within a few millimetres, not the cells.
+std::vector<int> cutAlongRegions(Mesh& body) {
+    std::vector<int> label(body.indices.size() / 3, -1);  // -1: no region yet
+    auto addVertex = [&](const glm::dvec3& p) {
+        glm::dvec3 q = p;
+        for (int it = 0; it < 2; ++it) q -= fieldGradient(q) * bodyField(q);
+        body.positions.emplace_back(q);
+        body.normals.emplace_back(fieldGradient(q));
+        return static_cast<std::uint32_t>(body.positions.size() - 1);
+    };
+    for (std::size_t r = 0; r < std::size(kRegions); ++r) {
+        const Region& region = kRegions[r];
+        std::vector<double> f(body.positions.size());
+        for (std::size_t v = 0; v < f.size(); ++v) {
+            f[v] = region.inside(glm::dvec3(body.positions[v]), glm::dvec3(body.normals[v]));
+            if (f[v] == 0.0) f[v] = -1e-12;  // on the boundary counts as outside
+        }
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> split;
+        auto crossing = [&](std::uint32_t a, std::uint32_t b) {
+            const auto key = std::minmax(a, b);
+            const auto it = split.find(key);
+            if (it != split.end()) return it->second;
+            const double t = std::clamp(f[key.first] / (f[key.first] - f[key.second]), 0.05, 0.95);
+            const glm::dvec3 p = glm::mix(glm::dvec3(body.positions[key.first]), glm::dvec3(body.positions[key.second]), t);
+            const std::uint32_t id = addVertex(p);
+            split.emplace(key, id);
+            return id;
+        };
+        std::vector<std::uint32_t> indices;
+        std::vector<int> labels;
+        indices.reserve(body.indices.size());
+        auto emit = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, int l) {
+            indices.insert(indices.end(), {a, b, c});
+            labels.push_back(l);
+        };
+        for (std::size_t t = 0; t < body.indices.size(); t += 3) {
+            const int l = label[t / 3];
+            const std::uint32_t v[3] = {body.indices[t], body.indices[t + 1], body.indices[t + 2]};
+            const bool in[3] = {f[v[0]] > 0.0, f[v[1]] > 0.0, f[v[2]] > 0.0};
+            const int count = in[0] + in[1] + in[2];
+            const int inLabel = l < 0 ? static_cast<int>(r) : l;
+            if (count == 0 || count == 3) {
+                emit(v[0], v[1], v[2], count == 3 ? inLabel : l);
+                continue;
+            }
+            // Rotate so that vertex 0 is the one alone on its side (the winding is kept).
+            int k = 0;
+            for (int i = 0; i < 3; ++i)
+                if (in[i] == (count == 1)) k = i;
+            const std::uint32_t a = v[k], b = v[(k + 1) % 3], c = v[(k + 2) % 3];
+            const std::uint32_t ab = crossing(a, b), ca = crossing(c, a);
+            const int alone = count == 1 ? inLabel : l, pair = count == 1 ? l : inLabel;
+            emit(a, ab, ca, alone);
+            // The quad b, c, ca, ab split along its shorter diagonal.
+            auto len = [&](std::uint32_t i, std::uint32_t j) { return glm::length(body.positions[i] - body.positions[j]); };
+            if (len(b, ca) <= len(c, ab)) {
+                emit(ab, b, ca, pair);
+                emit(b, c, ca, pair);
+            } else {
+                emit(ab, b, c, pair);
+                emit(ab, c, ca, pair);
+            }
+        }
+        body.indices = std::move(indices);
+        label = std::move(labels);
+    }
+    std::vector<int> material(label.size());
+    for (std::size_t t = 0; t < label.size(); ++t)
+        material[t] = label[t] < 0 ? MeshPart::kCoatingMaterial : kRegions[label[t]].material;
+    return material;
+}
+
 // Naive surface nets (Gibson 1998, "Constrained elastic surface nets"): one vertex in every
 // grid cube the surface crosses (the mean of the crossings on its edges, then pulled onto the
 // surface by two Newton steps, kept inside the cube), and one quad for every grid edge with a
 // sign change, joining the four cubes around it, oriented from inside to outside. About two
 // triangles per surface cell (marching tetrahedra give five to ten), closed where the field's
 // features are wider than a cell.
-void polygonizeBody(double h, Assembly& out) {
+void polygonizeBody(const glm::dvec3& h, Assembly& out) {
     const glm::dvec3 lo{-kHalfLength - 0.08, kBottom - 0.06, -kHalfWidth - 0.06};
     const glm::dvec3 hi{kHalfLength + 0.08, kRoof + 0.06, kHalfWidth + 0.06};
-    const int nx = static_cast<int>(std::ceil((hi.x - lo.x) / h)), ny = static_cast<int>(std::ceil((hi.y - lo.y) / h)),
-              nz = static_cast<int>(std::ceil((hi.z - lo.z) / h));
+    const int nx = static_cast<int>(std::ceil((hi.x - lo.x) / h.x)), ny = static_cast<int>(std::ceil((hi.y - lo.y) / h.y)),
+              nz = static_cast<int>(std::ceil((hi.z - lo.z) / h.z));
     auto vid = [&](int i, int j, int k) {
         return (static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i;
     };
@@ -246,13 +370,12 @@ void polygonizeBody(double h, Assembly& out) {
     }
     body.normals.resize(body.positions.size());
     for (std::size_t v = 0; v < body.positions.size(); ++v) body.normals[v] = glm::vec3(fieldGradient(body.positions[v]));
+    std::vector<int> labels = cutAlongRegions(body);
     const auto offset = static_cast<std::uint32_t>(out.mesh.positions.size());
     out.mesh.positions.insert(out.mesh.positions.end(), body.positions.begin(), body.positions.end());
     out.mesh.normals.insert(out.mesh.normals.end(), body.normals.begin(), body.normals.end());
     for (std::size_t t = 0; t < body.indices.size(); t += 3) {
-        const glm::dvec3 a = body.positions[body.indices[t]], b = body.positions[body.indices[t + 1]],
-                         c = body.positions[body.indices[t + 2]];
-        out.triMaterial.push_back(bodyMaterial((a + b + c) / 3.0, glm::normalize(glm::cross(b - a, c - a))));
+        out.triMaterial.push_back(labels[t / 3]);
         for (int e = 0; e < 3; ++e) out.mesh.indices.push_back(body.indices[t + e] + offset);
     }
 }
@@ -295,7 +418,11 @@ Mesh lathe(const std::vector<glm::dvec2>& loop, int segments, const glm::dvec3& 
 Mesh makeCarBody(double cellSize) {
     if (!(cellSize >= 0.005 && cellSize <= 0.1)) throw ValueError("car cell size must be in [0.005, 0.1] m");
     Assembly as;
-    polygonizeBody(cellSize, as);
+    // Cells longer along the car (1.7 × cellSize) and across it (1.3 ×) than in height (0.86 ×):
+    // the character lines run lengthwise at constant height (shoulder, belt, sill), the bonnet,
+    // roof and boot curve gently across, so the long surfaces need fewer triangles than the
+    // lines need samples in height.
+    polygonizeBody(glm::dvec3(1.7 * cellSize, 0.86 * cellSize, 1.3 * cellSize), as);
     // Wheels: a tyre (rounded rectangle profile, r 0.215 to 0.33) and a rim inside it with five
     // spokes standing out of a dished face, each a closed surface of revolution.
     const double R = kWheelRadius, W = kTyreHalfWidth;
