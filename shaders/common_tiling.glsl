@@ -1,7 +1,8 @@
 // Tile sampling with the coating's footprint statistics (the ANICOAT_FOOTPRINT variants): core/include/anicoat/core/shading/tile_sampling.h
 // and core/src/shading/tile_sampling.cpp, function for function (same hash, same gain table).
 
-uniform vec3 uFootprint[64];         // FootprintModel::table at lod k / 4: (sampled lod, ramp, gain)
+uniform float uReliableLod;          // FootprintModel::reliableLod: the highest level read
+uniform vec2 uFootprint[80];         // FootprintModel::table: (ramp, gain), 5 per level at lod ℓ + k / 4
 uniform sampler3D uMeanTable;        // scale × image mean per cell, texel (iφh, iθd, iθh)
 
 // pcg2d (Jarzynski & Olano 2020, JCGT 9(3)).
@@ -22,11 +23,19 @@ vec2 stochasticTileOffset(vec2 tile) {
     return vec2(v >> 8u) / 16777216.0;
 }
 
-// FootprintModel::at: the entry at `lod`, linear between the table's steps.
-vec3 footprintEntry(float lod) {
-    float p = clamp(lod * 4.0, 0.0, 63.0);
-    int i = int(floor(p));
-    return i < 63 ? mix(uFootprint[i], uFootprint[i + 1], p - float(i)) : uFootprint[63];
+// FootprintModel::level: the level read at `lod`.
+float footprintLevel(float lod) {
+    return min(floor(clamp(lod, 0.0, 15.0)), uReliableLod);
+}
+
+// FootprintModel::at: (ramp, gain) at `lod`, linear within the row of ⌊lod⌋.
+vec2 footprintEntry(float lod) {
+    float l = clamp(lod, 0.0, 15.999);
+    float row = floor(l);
+    float p = (l - row) * 4.0;
+    float k = min(floor(p), 3.0);
+    int i = int(row) * 5 + int(k);
+    return mix(uFootprint[i], uFootprint[i + 1], p - k);
 }
 
 // magnifiedRamp: a pixel of rho < 1 texels widens the ramp to 1 − rho.
@@ -43,17 +52,11 @@ vec2 sharpenedCoord(vec2 uv, vec2 size, float ramp) {
     return (i + 0.5 + w) / size;
 }
 
-// The sharpened trilinear lookup at `level` (CpuShadingData::sampleTile): each of the two levels
-// with its own texel grid (`size0` the layer's texels at level 0), blended linearly.
-vec3 sharpenedLookup(sampler2DArray atlas, vec2 uv, float layer, float level, float ramp, vec2 size0) {
-    float l0 = floor(level), t = level - l0;
-    vec2 s0 = max(floor(size0 / exp2(l0)), vec2(1.0));
-    vec3 c = textureLod(atlas, vec3(sharpenedCoord(uv, s0, ramp), layer), l0).rgb;
-    if (t > 0.0) {
-        vec2 s1 = max(floor(size0 / exp2(l0 + 1.0)), vec2(1.0));
-        c = mix(c, textureLod(atlas, vec3(sharpenedCoord(uv, s1, ramp), layer), l0 + 1.0).rgb, t);
-    }
-    return c;
+// The sharpened lookup at one level (CpuShadingData::sampleTile with the footprint statistics).
+// Where every image shares the coordinate (one tile per layer) it is computed once per
+// fragment; padded cells compute it per image. `size0`: the layer's texels at level 0.
+vec2 sharpenedAt(vec2 uv, float level, float ramp, vec2 size0) {
+    return sharpenedCoord(uv, max(floor(size0 / exp2(level)), vec2(1.0)), ramp);
 }
 
 // The eight-corner interpolation of the cells' scaled means (the segments of lookupCorners).

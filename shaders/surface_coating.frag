@@ -46,8 +46,10 @@ uniform vec3 uAxisDirection;
 
 out vec4 fragColor;
 
-// The ramp of the sharpened bilinear weights (common_tiling.glsl), set in main.
+// The ramp of the sharpened bilinear weights and, for one tile per layer, the sharpened
+// coordinates of the fragment (common_tiling.glsl), set in main.
 float gRamp = 1.0;
+vec2 gSharpened;
 
 // One tile per layer: with the footprint statistics (ANICOAT_FOOTPRINT), the cell's offset
 // coordinate at the footprint's level with sharpened weights (common_tiling.glsl); without, the
@@ -55,7 +57,7 @@ float gRamp = 1.0;
 // (its last level is the mean).
 vec3 fetchLayer(sampler2DArray atlas, vec2 at, float layer, float level) {
 #ifdef ANICOAT_FOOTPRINT
-    return sharpenedLookup(atlas, fract(at), layer, level, gRamp, uTileSizePx);
+    return textureLod(atlas, vec3(gSharpened, layer), level).rgb;
 #else
     return texture(atlas, vec3(at, layer)).rgb;
 #endif
@@ -76,7 +78,7 @@ vec3 sampleTile(float image, vec2 tile, vec2 inCell, float level) {
     float row = floor((cell + 0.5) / uAtlasCells.y);
     vec2 origin = vec2(cell - row * uAtlasCells.y, row) * uCellSize + uPadOrigin;
 #ifdef ANICOAT_FOOTPRINT
-    return sharpenedLookup(uAtlas, origin + inCell, layer, level, gRamp, uLayerSize);
+    return textureLod(uAtlas, vec3(sharpenedAt(origin + inCell, level, gRamp, uLayerSize), layer), level).rgb;
 #else
     return textureLod(uAtlas, vec3(origin + inCell, layer), level).rgb;
 #endif
@@ -130,10 +132,10 @@ void main() {
     // level with sharpened weights (the spread of a box pixel of the footprint, never negative).
 #ifdef ANICOAT_FOOTPRINT
     vec2 at = tile + stochasticTileOffset(tile);
-    vec3 entry = footprintEntry(lod);
-    float sampledLod = entry.x;
-    gRamp = magnifiedRamp(entry.y, rho);
-    float gain = entry.z;
+    vec2 entry = footprintEntry(lod);
+    float sampledLod = footprintLevel(lod);
+    gRamp = magnifiedRamp(entry.x, rho);
+    float gain = entry.y;
 #else
     vec2 at = tile;
     float sampledLod = lod;
@@ -148,6 +150,9 @@ void main() {
     // fades to the tile mean as the footprint grows to a whole tile.
 #ifdef ANICOAT_ONE_TILE_PER_LAYER
     float level = sampledLod;  // the full chain (fetchLayer; unused by the plain texture())
+#ifdef ANICOAT_FOOTPRINT
+    gSharpened = sharpenedAt(fract(at), level, gRamp, uTileSizePx);
+#endif
 #else
     float level = sampledLod <= uMaxLod ? sampledLod : uMaxLod + min((sampledLod - uMaxLod) / uMeanSpan, 1.0);
 #endif

@@ -101,10 +101,13 @@ TEST_CASE("GL renders of a sparkling coating are never negative at any footprint
                                              << minCpu << "; GL vs CPU " << d);
         CHECK(minV >= 0.0f);
         CHECK(minCpu >= 0.0f);
-        // 2 %: sparkle makes every pixel's float-vs-double and tessellation difference count;
-        // the plain lookup measures 1.1–1.6 % on the same close-up scenes (0.3–0.9 % with the
-        // footprint statistics further out), the smooth analytic coating above 0.4 %.
-        CHECK(d < 0.02);
+        // 3 %: sparkle makes every pixel's difference count. The plain lookup measures 1.1–1.6 %
+        // on the same close-up scenes; the footprint statistics read one level, ⌊lod⌋, and the
+        // lod comes from llvmpipe's per-quad derivatives in GL and from per-pixel ray
+        // differentials on the CPU, so near an integer lod some pixels read neighbouring
+        // levels (1.4 % and 2.3 % at 2 mm and 1 cm a unit; 0.9 % further out; the smooth
+        // analytic coating above 0.3 %).
+        CHECK(d < 0.03);
     }
 }
 

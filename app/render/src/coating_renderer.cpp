@@ -559,9 +559,10 @@ struct CoatingRenderer::Impl {
             setFieldUniforms(p);
             // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
             gl.Uniform1i(uniform(p, "uMeanTable"), 6);
-            static_assert(sizeof(FootprintModel::Entry) == 3 * sizeof(float), "uFootprint is vec3[]");
-            gl.Uniform3fv(uniform(p, "uFootprint"), static_cast<GLsizei>(atlas.footprint.table.size()),
-                          &atlas.footprint.table[0].sampledLod);
+            static_assert(sizeof(FootprintModel::Entry) == 2 * sizeof(float), "uFootprint is vec2[]");
+            gl.Uniform1f(uniform(p, "uReliableLod"), static_cast<float>(atlas.footprint.reliableLod));
+            gl.Uniform2fv(uniform(p, "uFootprint"), static_cast<GLsizei>(atlas.footprint.table.size()),
+                          &atlas.footprint.table[0].ramp);
         }
         gl.BindVertexArray(vao);
         // The coating parts with the coating program (the floor benchmark draws everything).

@@ -61,6 +61,7 @@ namespace anicoat::detail {
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                                 \
     X(PFNGLUNIFORM1FVPROC, Uniform1fv)                                               \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                                 \
+    X(PFNGLUNIFORM2FVPROC, Uniform2fv)                                               \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                                 \
     X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                               \
     X(PFNGLUNIFORM4FPROC, Uniform4f)                                                 \

@@ -85,7 +85,7 @@ glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, d
     // the blend towards the (interpolated) mean by g ≤ 1.
     const glm::dvec2 at = footprintStatistics ? tile + stochasticTileOffset(tile) : tile;
     const FootprintModel::Entry e = footprintStatistics ? m_footprint.at(lod) : FootprintModel::Entry{};
-    const double sampled = footprintStatistics ? double(e.sampledLod) : lod;
+    const double sampled = footprintStatistics ? double(m_footprint.level(lod)) : lod;
     const double ramp = footprintStatistics ? magnifiedRamp(e.ramp, texelsPerPixel) : 1.0;
     glm::dvec3 sum(0.0), mean(0.0);
     for (const Corner& c : lookupCorners(m_axes, a.theta_h, a.theta_d, a.phi_h)) {

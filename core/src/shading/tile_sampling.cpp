@@ -59,14 +59,6 @@ struct Pyramid {
         };
         return (at(x0, y0) * (1 - fx) + at(x0 + 1, y0) * fx) * (1 - fy) + (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
     }
-    double trilinearY(double u, double v, double lod, double ramp) const {
-        const double l = std::clamp(lod, 0.0, static_cast<double>(levels() - 1));
-        const int l0 = static_cast<int>(std::floor(l));
-        const double f = l - l0;
-        double c = bilinearY(l0, u, v, ramp);
-        if (f > 0.0 && l0 + 1 < levels()) c = c * (1.0 - f) + bilinearY(l0 + 1, u, v, ramp) * f;
-        return c;
-    }
     // Variance of the texel luminances of one level (the box pixels of 2^level texels).
     double levelVariance(int level) const {
         const auto& d = y[static_cast<std::size_t>(level)];
@@ -90,21 +82,25 @@ glm::dvec2 stochasticTileOffset(const glm::dvec2& tile) {
     return {static_cast<double>(x >> 8) / 16777216.0, static_cast<double>(y >> 8) / 16777216.0};
 }
 
+int FootprintModel::level(double lod) const {
+    const int l = static_cast<int>(std::floor(std::clamp(lod, 0.0, kLevels - 1.0)));
+    return std::min(l, static_cast<int>(reliableLod));
+}
+
 FootprintModel::Entry FootprintModel::at(double lod) const {
-    if (table.empty()) return {static_cast<float>(std::max(0.0, lod)), 1.0f, 1.0f};
-    const double p = std::clamp(lod / kLodStep, 0.0, static_cast<double>(table.size() - 1));
-    const auto i = static_cast<std::size_t>(std::floor(p));
-    if (i + 1 >= table.size()) return table[i];
-    const float f = static_cast<float>(p - static_cast<double>(i));
-    const Entry &a = table[i], &b = table[i + 1];
-    return {a.sampledLod + (b.sampledLod - a.sampledLod) * f, a.ramp + (b.ramp - a.ramp) * f,
-            a.gain + (b.gain - a.gain) * f};
+    if (table.empty()) return {};
+    const double l = std::clamp(lod, 0.0, kLevels - 1e-9);
+    const int row = static_cast<int>(std::floor(l));
+    const double p = (l - row) * (kPerLevel - 1);
+    const int k = std::min(static_cast<int>(std::floor(p)), kPerLevel - 2);
+    const float f = static_cast<float>(p - k);
+    const Entry &a = table[static_cast<std::size_t>(row * kPerLevel + k)], &b = table[static_cast<std::size_t>(row * kPerLevel + k + 1)];
+    return {a.ramp + (b.ramp - a.ramp) * f, a.gain + (b.gain - a.gain) * f};
 }
 
 FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, double maxSampledLod) {
     FootprintModel m;
     m.table.resize(FootprintModel::kSteps);
-    for (int s = 0; s < FootprintModel::kSteps; ++s) m.table[static_cast<std::size_t>(s)].sampledLod = static_cast<float>(s * FootprintModel::kLodStep);
     if (tiles.empty()) return m;
     const int w = tiles[0]->width(), h = tiles[0]->height();
     // The last level at which a tile still has at least 8 × 8 texels (64 box pixels).
@@ -122,7 +118,7 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
         levelVar.push_back(std::move(v));
     }
     // The same random positions for every candidate (common random numbers), so that the
-    // variance is a monotone function of the ramp and the lod for the bisections below.
+    // variance is a monotone function of the ramp for the bisection below.
     constexpr int kN = 2048;
     std::vector<glm::dvec2> positions(static_cast<std::size_t>(kN) * count);
     std::uint32_t sx = 0x9e3779b9u, sy = 0x85ebca6bu;
@@ -130,14 +126,14 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
         pcg2d(sx, sy);
         p = {(sx >> 8) / 16777216.0, (sy >> 8) / 16777216.0};
     }
-    // Pooled over the images: Σ variance of the sharpened trilinear lookup at (lod, ramp).
-    auto sampledVariance = [&](double lod, double ramp) {
+    // Pooled over the images: Σ variance of the sharpened bilinear lookup at (level, ramp).
+    auto sampledVariance = [&](int level, double ramp) {
         double total = 0.0;
         for (std::size_t k = 0; k < count; ++k) {
             double sum = 0.0, sum2 = 0.0;
             for (int i = 0; i < kN; ++i) {
                 const glm::dvec2& p = positions[k * kN + static_cast<std::size_t>(i)];
-                const double y = pyramids[k].trilinearY(p.x, p.y, lod, ramp);
+                const double y = pyramids[k].bilinearY(level, p.x, p.y, ramp);
                 sum += y;
                 sum2 += y * y;
             }
@@ -150,10 +146,9 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
     auto target = [&](double lod) {
         double total = 0.0;
         for (const auto& lv : levelVar) {
-            if (lod <= top) {
+            if (lod < top) {
                 const int l0 = static_cast<int>(std::floor(lod));
-                const int l1 = std::min(l0 + 1, top);
-                const double f = lod - l0, v0 = lv[static_cast<std::size_t>(l0)], v1 = lv[static_cast<std::size_t>(l1)];
+                const double f = lod - l0, v0 = lv[static_cast<std::size_t>(l0)], v1 = lv[static_cast<std::size_t>(l0 + 1)];
                 total += v0 > 0.0 && v1 > 0.0 ? std::exp(std::log(v0) * (1.0 - f) + std::log(v1) * f) : v0 * (1.0 - f) + v1 * f;
             } else {
                 total += lv[static_cast<std::size_t>(top)] * std::exp2(-2.0 * (lod - top));
@@ -162,45 +157,41 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
         return total;
     };
     constexpr int kBisections = 12;
-    const int topStep = static_cast<int>(std::lround(top / FootprintModel::kLodStep));
-    double topVariance = 0.0;  // of the sample at the top entry before its gain
-    for (int s = 0; s < FootprintModel::kSteps; ++s) {
-        const double lod = s * FootprintModel::kLodStep, t = target(lod);
-        FootprintModel::Entry& e = m.table[static_cast<std::size_t>(s)];
-        if (s > topStep) {
-            e = m.table[static_cast<std::size_t>(topStep)];
-            e.gain = topVariance > 0.0 ? static_cast<float>(std::min(1.0, std::sqrt(t / topVariance))) : 1.0f;
-            continue;
-        }
-        e.sampledLod = static_cast<float>(lod);
-        const double bilinear = sampledVariance(lod, 1.0);
-        if (bilinear >= t) {
-            // The plain lookup has spread enough (or too much): blend towards the mean.
-            e.ramp = 1.0f;
-            e.gain = bilinear > 0.0 ? static_cast<float>(std::sqrt(t / bilinear)) : 1.0f;
-        } else if (sampledVariance(lod, 0.0) >= t) {
-            // Sharpen until the spread is the footprint's: the variance falls with the ramp.
-            double lo = 0.0, hi = 1.0;
-            for (int it = 0; it < kBisections; ++it) {
-                const double r = 0.5 * (lo + hi);
-                (sampledVariance(lod, r) >= t ? lo : hi) = r;
+    FootprintModel::Entry topEntry;
+    double topVariance = 0.0;  // of the sample at the reliable level before its gain
+    for (int row = 0; row < FootprintModel::kLevels; ++row)
+        for (int k = 0; k < FootprintModel::kPerLevel; ++k) {
+            const double lod = row + double(k) / (FootprintModel::kPerLevel - 1), t = target(lod);
+            FootprintModel::Entry& e = m.table[static_cast<std::size_t>(row * FootprintModel::kPerLevel + k)];
+            if (row >= top && !(row == top && k == 0)) {
+                // Beyond the reliable level: its sample, blended towards the mean.
+                e = topEntry;
+                e.gain = topVariance > 0.0 ? static_cast<float>(std::min(1.0, std::sqrt(t / topVariance))) : 1.0f;
+                continue;
             }
-            e.ramp = static_cast<float>(0.5 * (lo + hi));
-        } else {
-            // Even nearest-texel weights fall short (between two levels, the blend of both):
-            // read a finer level; at level 0 what is left stays short (the gain stays 1).
-            e.ramp = 0.0f;
-            double lo = 0.0, hi = lod;
-            for (int it = 0; it < kBisections; ++it) {
-                const double l = 0.5 * (lo + hi);
-                (sampledVariance(l, 0.0) >= t ? lo : hi) = l;
+            const double bilinear = sampledVariance(row, 1.0);
+            if (bilinear >= t) {
+                // Bilinear weights have spread enough (or too much): blend towards the mean.
+                e.ramp = 1.0f;
+                e.gain = bilinear > 0.0 ? static_cast<float>(std::sqrt(t / bilinear)) : 1.0f;
+            } else {
+                // Sharpen until the spread is the footprint's: the variance falls with the
+                // ramp; nearest weights (ramp 0) give the level's own, the most there is.
+                double lo = 0.0, hi = 1.0;
+                for (int it = 0; it < kBisections; ++it) {
+                    const double r = 0.5 * (lo + hi);
+                    (sampledVariance(row, r) >= t ? lo : hi) = r;
+                }
+                e.ramp = static_cast<float>(0.5 * (lo + hi));
             }
-            e.sampledLod = static_cast<float>(lo);
+            if (row == top) {
+                topEntry = e;
+                topVariance = sampledVariance(row, e.ramp);
+            }
         }
-        if (s == topStep) topVariance = sampledVariance(e.sampledLod, e.ramp);
-    }
     return m;
 }
+
 FootprintModel buildFootprintModel(const Coating& coating, double maxSampledLod) {
     return buildFootprintModel(tileImages(coating, coating.characteristic ? TileSource::Characteristic : TileSource::Full),
                                maxSampledLod);

@@ -20,16 +20,19 @@
 //    negative, and clamping those biases the mean. Instead the lookup itself keeps the spread:
 //    the bilinear weights of each level are sharpened towards nearest-texel weights, w(f) =
 //    clamp((f − ½) / r + ½, 0, 1) with a ramp of r texels (r = 1: bilinear, r → 0: nearest;
-//    the "sharp bilinear" of pixel-art upscaling), and where even nearest weights fall short the
-//    lookup reads a finer level. The weights are convex, so a sample is never negative, and
+//    the "sharp bilinear" of pixel-art upscaling). The level read is ⌊lod⌋ (one fetch, as the
+//    plain lookup's trilinear is one): nearest weights at level ℓ have exactly the spread of
+//    box pixels of 2^ℓ texels; as the footprint grows towards the next level the ramp widens,
+//    and where even bilinear weights keep too much spread the blend towards the mean below
+//    takes over. The weights are convex, so a sample is never negative, and
 //    w(1 − f) = 1 − w(f) gives every texel the same average weight over the uniformly
 //    distributed positions of a surface (the stochastic offsets make them uniform), so the
 //    mean is the level's mean, the tile's, for any image: mean-preserving without knowing the
 //    distribution. Beyond the reliable level the spread must fall further (as 1 / footprint,
 //    the average of independent patches) and the linear blend towards the interpolated mean
 //    with g ≤ 1 does it, v = (1 − g) μ + g s ≥ 0 (Deliot & Heitz 2019, "Procedural stochastic
-//    textures by tiling and blending", GPU Zen 2). The ramp, the sampled lod and g are tabulated
-//    per lod so that the sample's spread is that of a box pixel of the footprint.
+//    textures by tiling and blending", GPU Zen 2). The ramp and g are tabulated per lod so that
+//    the sample's spread is that of a box pixel of the footprint.
 #pragma once
 
 #include <cstdint>
@@ -64,22 +67,27 @@ inline double magnifiedRamp(double ramp, double texelsPerPixel) {
 }
 
 struct FootprintModel {
-    static constexpr double kLodStep = 0.25;
-    static constexpr int kSteps = 64;    // lod 0 … 15.75
+    // Per level ℓ a row of kPerLevel entries at lod ℓ + k / 4, k = 0 … 4 (the last is the limit
+    // from below of ℓ + 1, still read at level ℓ): one level is read, never two, so a lookup is
+    // one fetch per image.
+    static constexpr int kLevels = 16;
+    static constexpr int kPerLevel = 5;
+    static constexpr int kSteps = kLevels * kPerLevel;
     struct Entry {
-        float sampledLod = 0.0f;  // the level read (≤ lod, ≤ reliableLod)
-        float ramp = 1.0f;        // the sharpened bilinear weights' ramp, texels (1 = bilinear)
-        float gain = 1.0f;        // g ≤ 1 of v = μ + g (s − μ)
+        float ramp = 1.0f;  // the sharpened bilinear weights' ramp, texels (1 = bilinear)
+        float gain = 1.0f;  // g ≤ 1 of v = μ + g (s − μ)
     };
-    double reliableLod = 0.0;     // the highest lod sampled; beyond it only g changes
-    std::vector<Entry> table;     // at lod k · kLodStep, kSteps entries
-    Entry at(double lod) const;   // linear in lod, clamped to the table
+    double reliableLod = 0.0;     // the highest level read; beyond it only g changes
+    std::vector<Entry> table;     // kSteps entries, row after row
+    // The level read at footprint `lod`: ⌊lod⌋, at most the reliable level.
+    int level(double lod) const;
+    Entry at(double lod) const;   // linear within the row of ⌊lod⌋
 };
 
 // The table for a set of tiles (the same images the atlas holds, half-rounded as uploaded): up
 // to 16 images spread over the set, each with its own box mip chain, sampled with sharpened
-// trilinear weights at 2048 random positions per lod step; the ramp and the lod are found by
-// bisection on the pooled variance. `maxSampledLod` caps the reliable level (the padded
+// bilinear weights at 2048 random positions per lod step; the ramp is found by bisection on the
+// pooled variance. `maxSampledLod` caps the reliable level (the padded
 // atlas stores image levels only up to kAtlasMaxLod). Deterministic.
 FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, double maxSampledLod);
 
