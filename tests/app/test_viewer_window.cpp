@@ -528,8 +528,8 @@ TEST_CASE("anicoat-view: Fit changes the parametric render and the plots, toward
     for (std::size_t i = 0; i < m.values().size(); ++i) {
         d0 += std::fabs(p0.values()[i] - m.values()[i]);
         d1 += std::fabs(p1.values()[i] - m.values()[i]);
-        // max(·, 0): the footprint gain (tile_sampling.h) can leave a dark sample slightly below
-        // zero (docs/renderer.md); the display clamps it, and so does this measure.
+        // max(·, 0) only guards the logarithm: the footprint sampling (tile_sampling.h) never
+        // renders a negative value.
         auto lg = [](float v) { return std::log(std::max(v, 0.0f) + 1e-3); };
         l0 += std::fabs(lg(p0.values()[i]) - lg(m.values()[i]));
         l1 += std::fabs(lg(p1.values()[i]) - lg(m.values()[i]));
