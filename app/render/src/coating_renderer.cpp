@@ -34,8 +34,12 @@ struct AtlasTexture {
 struct TableTexture {
     GLuint meanTexture = 0;  // 3D RGBA32F, nφh × nθd × nθh: scale × image mean of every cell
     GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
+    // Colour-true gains (RenderTable::channelGain), RGBA32F 2nφh × nθh·nθd: texel 2iφh the
+    // cell's RGB gain, 2iφh + 1 its φh neighbour's; 0 when the table has none.
+    GLuint gainTexture = 0;
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
+    std::vector<glm::vec3> albedo;  // tableAlbedo, for the environment's smooth remainder
 };
 
 struct Program {
@@ -63,6 +67,7 @@ struct CoatingRenderer::Impl {
     std::array<Program, kVariants> coating;
     Program floor;
     Program background;  // present_display.vert + scene_background.frag
+    Program accumulateProgram;  // present_display.vert + present_accumulate.frag
     GLuint lightsTexture = 0, environmentTexture = 0;
     const EnvironmentMap* uploadedEnvironment = nullptr;
     std::shared_ptr<const EnvironmentMap> environmentKeep;
@@ -96,6 +101,7 @@ struct CoatingRenderer::Impl {
         bool rendered = false;
     };
     std::array<Target, CoatingRenderer::kTargets> targets;
+    Target scratch;  // accumulate's render before it is folded into a slot
     Program present;
     GLuint presentVao = 0;
     bool floorPerPixelLayers = false;
@@ -179,7 +185,7 @@ struct CoatingRenderer::Impl {
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_FOOTPRINT"},
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS", "ANICOAT_FOOTPRINT"}};
         std::array<Program, kVariants> c;
-        Program f, pr, bg, sm;
+        Program f, pr, bg, sm, acc;
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
@@ -187,6 +193,7 @@ struct CoatingRenderer::Impl {
             sm = link("surface_coating.vert", "surface_simple.frag");
             pr = link("present_display.vert", "present_display.frag");
             bg = link("present_display.vert", "scene_background.frag");
+            acc = link("present_display.vert", "present_accumulate.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
             drop(f);
@@ -200,6 +207,7 @@ struct CoatingRenderer::Impl {
         simple = std::move(sm);
         present = std::move(pr);
         background = std::move(bg);
+        accumulateProgram = std::move(acc);
     }
 
     void drop(Program& p) {
@@ -213,6 +221,7 @@ struct CoatingRenderer::Impl {
         drop(simple);
         drop(present);
         drop(background);
+        drop(accumulateProgram);
     }
 
     // The light list as a 2-row RGBA32F texture (environment_lighting.glsl): the point light
@@ -342,8 +351,8 @@ struct CoatingRenderer::Impl {
             gl.GenTextures(1, &t.atlas[a]);
             gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas[a]);
             for (int lv = 0; lv < l.levels(); ++lv)
-                gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGBA16F, l.levelWidth(lv), l.levelHeight(lv), l.layers, 0,
-                              GL_RGBA, GL_FLOAT, nullptr);
+                gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGB16F, l.levelWidth(lv), l.levelHeight(lv), l.layers, 0,
+                              GL_RGB, GL_HALF_FLOAT, nullptr);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, l.levels() - 1);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
@@ -351,7 +360,9 @@ struct CoatingRenderer::Impl {
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
         }
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        // RGB halves (atlasLevelToRgbHalf, the same rounding as the CPU reference's): 6-byte
+        // texels, so rows of odd width are 2-aligned.
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 2);
         // One tile per layer: entry k is tile k, layer k / arrays of array k % arrays.
         const int entries = l.oneTilePerLayer ? static_cast<int>(tiles.size()) : l.layers;
         for (int k = 0; k < entries; ++k) {
@@ -359,9 +370,10 @@ struct CoatingRenderer::Impl {
             gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas[k % l.arrays]);
             for (int lv = 0; lv < l.levels(); ++lv)
                 gl.TexSubImage3D(GL_TEXTURE_2D_ARRAY, lv, 0, 0, k / l.arrays, l.levelWidth(lv), l.levelHeight(lv), 1,
-                                 GL_RGBA, GL_FLOAT, data.levels[lv].data());
+                                 GL_RGB, GL_HALF_FLOAT, atlasLevelToRgbHalf(data.levels[lv]).data());
         }
-        t.bytes = l.bytesRgba16f();
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        t.bytes = l.bytesRgb16f();
         t.means = tileMeans(tiles);
         t.footprint = buildFootprintModel(coating, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
@@ -376,6 +388,7 @@ struct CoatingRenderer::Impl {
     TableTexture uploadTable(const RenderTable& table) {
         TableTexture t;
         t.tiles = table.tiles;
+        t.albedo = tableAlbedo(grid, table, (table.tiles == TileSource::Full ? fullAtlas : charAtlas).means);
         const int w = axes.nPhi_h, h = axes.nTheta_h * axes.nTheta_d;
         std::vector<float> texels(static_cast<std::size_t>(w) * h * 4);
         for (int ih = 0; ih < axes.nTheta_h; ++ih)
@@ -398,6 +411,27 @@ struct CoatingRenderer::Impl {
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         t.bytes = texels.size() * sizeof(float);
+        if (!table.channelGain.empty()) {
+            std::vector<float> gains(static_cast<std::size_t>(2 * w) * h * 4, 1.0f);
+            for (int ih = 0; ih < axes.nTheta_h; ++ih)
+                for (int id = 0; id < axes.nTheta_d; ++id)
+                    for (int ip = 0; ip < axes.nPhi_h; ++ip) {
+                        const std::size_t texel = static_cast<std::size_t>(ih * axes.nTheta_d + id) * 2 * w + 2 * ip;
+                        const int ipNext = (ip + 1) % axes.nPhi_h;
+                        const auto& ga = table.channelGain[grid.fullIndex(ih, id, ip)];
+                        const auto& gb = table.channelGain[grid.fullIndex(ih, id, ipNext)];
+                        for (int c = 0; c < 3; ++c) {
+                            gains[texel * 4 + c] = ga[c];
+                            gains[(texel + 1) * 4 + c] = gb[c];
+                        }
+                    }
+            gl.GenTextures(1, &t.gainTexture);
+            gl.BindTexture(GL_TEXTURE_2D, t.gainTexture);
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, 2 * w, h, 0, GL_RGBA, GL_FLOAT, gains.data());
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+            t.bytes += gains.size() * sizeof(float);
+        }
         // The mean table (tile_sampling.h): its trilinear filtering over (φh, θd, θh) is the
         // eight-corner interpolation of the cells' scaled means in one fetch (φh repeats, θ clamps).
         const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
@@ -408,7 +442,9 @@ struct CoatingRenderer::Impl {
                     const std::size_t a = grid.fullIndex(ih, id, ip);
                     const std::size_t texel = (static_cast<std::size_t>(ih) * axes.nTheta_d + id) * axes.nPhi_h + ip;
                     const glm::vec3 m = table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
-                    for (int c = 0; c < 3; ++c) means[texel * 4 + c] = table.scale[a] * m[c];
+                    for (int c = 0; c < 3; ++c)
+                        means[texel * 4 + c] =
+                            table.scale[a] * (table.channelGain.empty() ? 1.0f : table.channelGain[a][c]) * m[c];
                     means[texel * 4 + 3] = 1.0f;
                 }
         gl.GenTextures(1, &t.meanTexture);
@@ -426,6 +462,7 @@ struct CoatingRenderer::Impl {
 
     static void deleteTable(detail::GlApi& api, TableTexture& t) {
         if (t.meanTexture) api.DeleteTextures(1, &t.meanTexture);
+        if (t.gainTexture) api.DeleteTextures(1, &t.gainTexture);
         if (t.texture) api.DeleteTextures(1, &t.texture);
         t = TableTexture{};
     }
@@ -510,6 +547,8 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D, table.texture);
         gl.ActiveTexture(GL_TEXTURE6);
         gl.BindTexture(GL_TEXTURE_3D, table.meanTexture);
+        gl.ActiveTexture(GL_TEXTURE7);
+        gl.BindTexture(GL_TEXTURE_2D, table.gainTexture);
         gl.ActiveTexture(GL_TEXTURE0);
 
         const glm::mat4 vp = viewProjection(w, h);
@@ -523,6 +562,8 @@ struct CoatingRenderer::Impl {
             gl.Uniform1i(uniform(p, "uPerPixelLayers"), floorPerPixelLayers ? 1 : 0);
         } else {
             gl.Uniform1i(uniform(p, "uTable"), 1);
+            gl.Uniform1i(uniform(p, "uTableGain"), 7);
+            gl.Uniform1i(uniform(p, "uChannelGain"), table.gainTexture ? 1 : 0);
             gl.Uniform1i(uniform(p, "uAtlasOdd"), 2);
             gl.Uniform3f(uniform(p, "uAxisStart"), static_cast<float>(axes.theta_h0), static_cast<float>(axes.theta_d0),
                          static_cast<float>(axes.phi_h0));
@@ -550,12 +591,26 @@ struct CoatingRenderer::Impl {
             const glm::vec3 ad(glm::normalize(settings.axisDirection));
             gl.Uniform3f(uniform(p, "uAxisDirection"), ad.x, ad.y, ad.z);
             setLightingUniforms(p);
-            const bool coat = settings.coat.enabled && settings.environment;
+            const bool coat = settings.coat.enabled;
             gl.Uniform1i(uniform(p, "uCoat"), coat ? 1 : 0);
             gl.Uniform1f(uniform(p, "uCoatIor"), static_cast<float>(settings.coat.ior));
+            gl.Uniform1f(uniform(p, "uCoatRoughness"), static_cast<float>(settings.coat.roughness));
+            gl.Uniform1i(uniform(p, "uCoatEnvironment"), coat && settings.environment ? 1 : 0);
+            // The environment's smooth remainder (ShadingSettings::lightRemainder).
+            const bool remainder = settings.lightRemainder != ShCoefficients{};
+            gl.Uniform1i(uniform(p, "uRemainder"), remainder ? 1 : 0);
+            if (remainder) {
+                std::array<float, 27> sh{};
+                for (int k = 0; k < 27; ++k) sh[static_cast<std::size_t>(k)] = static_cast<float>(settings.lightRemainder[k / 3][k % 3]);
+                gl.Uniform3fv(uniform(p, "uShRemainder"), 9, sh.data());
+                gl.Uniform3fv(uniform(p, "uAlbedo"), kAlbedoSamples, glm::value_ptr(table.albedo[0]));
+                gl.Uniform1f(uniform(p, "uCoatRestTransmission"),
+                             static_cast<float>(1.0 - fresnelHemisphericalMean(settings.coat.ior)));
+            }
             gl.Uniform1f(uniform(p, "uCoatLevel"),
-                         coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
-                              : 0.0f);
+                         coat && settings.environment
+                             ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
+                             : 0.0f);
             setFieldUniforms(p);
             // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
             gl.Uniform1i(uniform(p, "uMeanTable"), 6);
@@ -733,6 +788,11 @@ CoatingRenderer::~CoatingRenderer() {
         if (t.color) d.gl.DeleteTextures(1, &t.color);
         if (t.depth) d.gl.DeleteRenderbuffers(1, &t.depth);
     }
+    for (auto* t : {&d.scratch}) {
+        if (t->fbo) d.gl.DeleteFramebuffers(1, &t->fbo);
+        if (t->color) d.gl.DeleteTextures(1, &t->color);
+        if (t->depth) d.gl.DeleteRenderbuffers(1, &t->depth);
+    }
     if (d.presentVao) d.gl.DeleteVertexArrays(1, &d.presentVao);
     if (d.fieldMap) d.gl.DeleteTextures(1, &d.fieldMap);
 }
@@ -864,6 +924,46 @@ void CoatingRenderer::setSettings(const ShadingSettings& settings) {
 }
 
 bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }
+
+bool CoatingRenderer::accumulate(int width, int height, int slot, int index) {
+    Impl& d = *m_impl;
+    if (index <= 0) return d.renderOwn(false, width, height, slot);
+    try {
+        if (slot < 0 || slot >= kTargets) throw Error("render target slot out of range");
+        Impl::Target& t = d.targets[static_cast<std::size_t>(slot)];
+        if (!t.rendered || t.w != width || t.h != height) throw Error("accumulate: the slot holds no render of this size");
+        if (width > d.limits.maxTextureSize || height > d.limits.maxTextureSize) throw Error("render size out of range");
+        if (!d.ensureFramebuffer(d.scratch, width, height)) return false;
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, d.scratch.fbo);
+        d.draw(false, 0, 0, width, height);
+        // The running mean: new × 1/(k+1) + old × k/(k+1), in the blend stage (alpha too, so
+        // the coverage stays what every render says).
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+        d.gl.Viewport(0, 0, width, height);
+        d.gl.Disable(GL_DEPTH_TEST);
+        d.gl.Enable(GL_BLEND);
+        d.gl.BlendColor(0.0f, 0.0f, 0.0f, 1.0f / static_cast<float>(index + 1));
+        d.gl.BlendFunc(GL_CONSTANT_ALPHA, GL_ONE_MINUS_CONSTANT_ALPHA);
+        d.gl.UseProgram(d.accumulateProgram.id);
+        d.gl.ActiveTexture(GL_TEXTURE0);
+        d.gl.BindTexture(GL_TEXTURE_2D, d.scratch.color);
+        d.gl.Uniform1i(d.uniform(d.accumulateProgram, "uImage"), 0);
+        d.gl.BindVertexArray(d.presentVao);
+        d.gl.DrawArrays(GL_TRIANGLES, 0, 3);
+        d.gl.BindVertexArray(0);
+        d.gl.Disable(GL_BLEND);
+        d.gl.Enable(GL_DEPTH_TEST);
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        d.checkGl("accumulating");
+        d.lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        d.gl.Disable(GL_BLEND);
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        d.lastError = e.what();
+        return false;
+    }
+}
 bool CoatingRenderer::renderFloor(int width, int height, bool perPixelLayers) {
     m_impl->floorPerPixelLayers = perPixelLayers;
     return m_impl->renderOwn(true, width, height, 0);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/framework/characteristic.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/geometry/halfdiff.h"
 #include "anicoat/core/dataset/image.h"
@@ -52,6 +53,12 @@ struct SynthParams {
     double surfaceSlopeDeg = 2.5;                 // Rayleigh σ of the tilt of a pixel's mean surface normal
     glm::dvec3 binderAbsorption{0.0, 0.0, 0.0};   // optical depth of the binder layer per channel
     glm::dvec3 baseColor{0.02, 0.02, 0.02};       // diffuse albedo of the black base under the binder
+    // Which form the images take (the manifest's "top_surface_reflection"). true: as measured,
+    // the top interface's GGX reflection plus the layer beneath times the interface's Fresnel
+    // transmission T(θi) T(θo). false, the coat-free form: the layer beneath alone, without the
+    // top reflection and without T(θi) T(θo); the renderer's clear coat (shading.h ClearCoat)
+    // supplies both (docs/renderer.md, "Clear coat").
+    bool topReflection = true;
 
     // Flakes.
     std::vector<FlakeClass> flakes{FlakeClass{}};
@@ -88,6 +95,7 @@ struct SynthPresetInfo {
     std::string name;
     std::string description;
     bool aligned = false;
+    bool topReflection = true;  // SynthParams::topReflection of the preset's parameters
 };
 
 // Built-in coatings: magnetically aligned analogues of the paper's coating1–4 and isotropic ones.
@@ -162,12 +170,14 @@ struct SynthOptions {
     std::uint64_t seed = 1;
     bool full = false;
     AngularGrid grid = AngularGrid::paperDefault();
+    // How φ* is chosen from the anisotropic slice (characteristic.h); LogMean is the paper's rule.
+    AzimuthRule azimuthRule = kDefaultAzimuthRule;
 
     void validate() const;  // ValueError naming the option
 };
 
 // Anisotropic slice (luminance of the mean image at θd = 0, every θh × φh), characteristic
-// slice at φ* = characteristicAzimuthIndex(grid, anisotropic) (from characteristic.h), and the
+// slice at φ* = characteristicAzimuthIndex(grid, anisotropic, azimuthRule), and the
 // full θh×θd×φh set when options.full. provenance records name/params/seed.
 Coating synthesizeCoating(const SynthParams& p, const std::string& name, const SynthOptions& o);
 
