@@ -614,9 +614,10 @@ struct CoatingRenderer::Impl {
             setFieldUniforms(p);
             // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
             gl.Uniform1i(uniform(p, "uMeanTable"), 6);
+            static_assert(sizeof(FootprintModel::Entry) == 2 * sizeof(float), "uFootprint is vec2[]");
             gl.Uniform1f(uniform(p, "uReliableLod"), static_cast<float>(atlas.footprint.reliableLod));
-            gl.Uniform1fv(uniform(p, "uFootprintGain"), static_cast<GLsizei>(atlas.footprint.gain.size()),
-                          atlas.footprint.gain.data());
+            gl.Uniform2fv(uniform(p, "uFootprint"), static_cast<GLsizei>(atlas.footprint.table.size()),
+                          &atlas.footprint.table[0].ramp);
         }
         gl.BindVertexArray(vao);
         // The coating parts with the coating program (the floor benchmark draws everything).
