@@ -72,6 +72,15 @@ int main() {
     swipe.widthMm = 2.0;
     AlignmentField swipe4 = swipe;
     swipe4.path.resize(4);
+    // The renderer bakes a swipe given without a map (bakeSwipeField); one that carries an image
+    // not baked for this scale (bakedMetresPerUnit NaN) runs the exact loop over the path.
+    AlignmentField swipeLoop = swipe, swipeLoop4 = swipe4;
+    swipeLoop.directions = swipeLoop4.directions = std::make_shared<Image>(1, 1, 2, 0.0f);
+    SwipeBakeSummary bake;
+    const AlignmentField baked = bakeSwipeField(swipe, makeUvSphere(1.0, 192, 96), base.metresPerUnit, {}, &bake);
+    std::printf("swipe bake (16 points, %.1f mm wide): %dx%d texels of %.3f mm, %zu of %zu exact, %.0f ms\n",
+                swipe.widthMm, bake.width, bake.height, bake.texelMm, bake.texelsExact, bake.texelsWritten, bake.ms);
+    (void)baked;
     AlignmentField map;
     map.kind = FieldKind::AngleMap;
     Image deg(256, 256, 1);
@@ -82,7 +91,8 @@ int main() {
 
     const std::vector<std::pair<const char*, ShadingSettings>> cases = {
         {"uniform field", with(&uniform)}, {"no field (--alignment)", with(nullptr)}, {"radial", with(&radial)},
-        {"stripes", with(&stripes)},       {"swipe (16 points)", with(&swipe)}, {"swipe (4 points)", with(&swipe4)},      {"angle map 256x256", with(&map)}};
+        {"stripes", with(&stripes)},       {"swipe (16 points, baked)", with(&swipe)}, {"swipe (4 points, baked)", with(&swipe4)},
+        {"swipe (16 points, exact loop)", with(&swipeLoop)}, {"swipe (4 points, exact loop)", with(&swipeLoop4)},      {"angle map 256x256", with(&map)}};
     std::vector<std::function<void()>> frames;
     for (const auto& c : cases) {
         const ShadingSettings s = c.second;

@@ -16,6 +16,7 @@ uniform vec2 uFieldParams2;     // stripes: transition half-width (periods); swi
 uniform int uFieldPathCount;
 uniform vec3 uFieldPath[16];    // alignment_field.h kMaxSwipePoints
 uniform float uFieldSigma2;     // swipe: (width in scene units)²
+uniform int uFieldBaked;        // swipe: 1 when uFieldMap holds the baked path (bakeSwipeField)
 uniform sampler2D uFieldMap;    // RG32F (cos, sin), GL_LINEAR, GL_REPEAT
 uniform vec4 uFieldMapTransform;  // origin (mm), 1 / size (mm)
 uniform float uFieldUvScale;    // mesh uv to scene units
@@ -52,6 +53,16 @@ vec3 evaluateField(vec3 position, vec3 n, vec3 uvTangent, vec2 uvScene, out vec2
         return dot(r, r) > 1e-12 ? r : uvTangent;
     }
     if (k == 7) {
+        // Baked: the map where its texels agree (alignment_field.h kSwipeBakeTrust2 = cos²(2°)),
+        // the exact sum where they do not.
+        if (uFieldBaked != 0) {
+            vec2 c = texture(uFieldMap, (uvScene * uFieldParams.z - uFieldMapTransform.xy) * uFieldMapTransform.zw).rg;
+            float c2 = dot(c, c);
+            if (c2 >= 0.99878203) {
+                rot = c * inversesqrt(c2);
+                return uvTangent;
+            }
+        }
         // Segment directions weighted by (σ² / (σ² + d²))²: one pass, no exp, and no underflow
         // before d reaches 10⁹ σ (alignment_field.cpp).
         vec3 sum = vec3(0.0);

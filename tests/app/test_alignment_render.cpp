@@ -2,6 +2,7 @@
 // (alignment_field.h), whose directions the core tests check against each kind's definition.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -94,7 +95,13 @@ TEST_CASE("GL and CPU renders agree for every alignment field kind", "[gpu][alig
     const CpuShadingData data(coating, referenceTable(coating.grid));
     AlignmentField plain;
     const Image uniform0 = renderField(coating, fieldSettings(plain));
-    for (const auto& [name, f] : everyKind()) {
+    auto kinds = everyKind();
+    // The swipe: the GL renderer bakes it for its sphere mesh; the CPU reference once exact, once
+    // with the same bake (bakeSwipeField), so both paths of evaluateField are compared with GL.
+    for (const auto& [name, f] : everyKind())
+        if (f.kind == FieldKind::Swipe)
+            kinds.emplace_back("swipe, CPU baked", bakeSwipeField(f, makeUvSphere(1.0, 192, 96), 0.005));
+    for (const auto& [name, f] : kinds) {
         const ShadingSettings s = fieldSettings(f);
         const Image glImg = renderField(coating, s);
         std::vector<unsigned char> coverage;
@@ -276,6 +283,24 @@ TEST_CASE("GL readback: each field's direction matches its definition at sample 
                          const double a = degToRad(std::fmod(std::fabs(s), 2.0) == 0.0 ? 50.0 : -20.0);
                          const glm::dvec3 d = glm::normalize(glm::dvec3(1, 1, 0));
                          return std::cos(a) * d + std::sin(a) * glm::cross(n, d);
+                     }});
+    f = {};
+    f.kind = FieldKind::Swipe;
+    f.path = {{-0.8, -0.5, 0.0}, {-0.2, 0.3, 0.0}, {0.4, 0.1, 0.0}, {0.85, 0.6, 0.0}};
+    f.widthMm = 3.0;
+    const AlignmentField swipe = f;
+    // docs/alignment-fields.md: Σ wᵢ sᵢ, wᵢ = (σ² / (σ² + dᵢ²))², σ = widthMm (0.3 units here).
+    cases.push_back({"swipe (baked by the renderer)", f, [swipe](const glm::dvec3& p) {
+                         const double s2 = 0.3 * 0.3;
+                         glm::dvec3 sum(0.0);
+                         for (std::size_t i = 0; i + 1 < swipe.path.size(); ++i) {
+                             const glm::dvec3 a = swipe.path[i], d = swipe.path[i + 1] - a;
+                             const double t = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0, 1.0);
+                             const glm::dvec3 q = a + t * d - p;
+                             const double w = s2 / (s2 + glm::dot(q, q));
+                             sum += w * w * glm::normalize(d);
+                         }
+                         return glm::normalize(glm::dvec3(sum.x, sum.y, 0.0));
                      }});
     f = {};
     f.kind = FieldKind::AngleMap;

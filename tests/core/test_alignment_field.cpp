@@ -2,7 +2,9 @@
 // global rotation, the image maps, continuity, and the alignment.json codec and its errors.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <fstream>
 #include <memory>
 
@@ -322,4 +324,113 @@ TEST_CASE("Bad alignment.json gives one error naming the field", "[alignment]") 
         }
     }
     CHECK_THROWS_AS(loadAlignmentField(dir / "missing.json"), IoError);
+}
+
+namespace {
+
+struct BakeError {
+    double worstDeg = 0.0, meanDeg = 0.0;
+    std::size_t points = 0, fromMap = 0;
+};
+
+// The baked against the exact swipe at points inside the mesh's coating triangles, interpolated as
+// the rasterizer does (affine position, normal, tangent and uv): the angle between the two frames'
+// tangents, in degrees. Every `stride`-th triangle, three points each.
+BakeError bakeError(const AlignmentField& exact, const Mesh& mesh, double metresPerUnit, std::size_t stride,
+                    SwipeBakeSummary* summary = nullptr) {
+    const AlignmentField baked = bakeSwipeField(exact, mesh, metresPerUnit, {}, summary);
+    REQUIRE(baked.directions);
+    const ShadingSettings se = withField(exact, metresPerUnit), sb = withField(baked, metresPerUnit);
+    const double bary[3][3] = {{1.0 / 3, 1.0 / 3, 1.0 / 3}, {0.7, 0.2, 0.1}, {0.05, 0.15, 0.8}};
+    BakeError r;
+    std::vector<std::uint32_t> tris;
+    for (const MeshPart& part : mesh.parts)
+        if (part.material == MeshPart::kCoatingMaterial)
+            tris.insert(tris.end(), mesh.indices.begin() + part.firstIndex,
+                        mesh.indices.begin() + part.firstIndex + part.indexCount);
+    if (mesh.parts.empty()) tris = mesh.indices;
+    for (std::size_t t = 0; t + 2 < tris.size(); t += 3 * stride)
+        for (const auto& b : bary) {
+            glm::dvec3 p(0.0), n(0.0), tu(0.0);
+            glm::dvec2 uv(0.0);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t i = tris[t + k];
+                p += b[k] * glm::dvec3(mesh.positions[i]);
+                n += b[k] * glm::dvec3(mesh.normals[i]);
+                tu += b[k] * glm::dvec3(glm::vec3(mesh.tangents[i]));
+                uv += b[k] * glm::dvec2(mesh.uvs[i]);
+            }
+            const glm::dvec2 uvScene = uv * mesh.uvScale;
+            const ShadingFrame fe = alignmentFrame(p, n, tu, uvScene, se), fb = alignmentFrame(p, n, tu, uvScene, sb);
+            const double e = radToDeg(std::acos(std::clamp(glm::dot(fe.t, fb.t), -1.0, 1.0)));
+            const glm::dvec2 c = sampleDirections(baked, uvScene * metresPerUnit * 1e3);
+            r.fromMap += glm::dot(c, c) >= kSwipeBakeTrust2;
+            r.worstDeg = std::max(r.worstDeg, e);
+            r.meanDeg += e;
+            ++r.points;
+        }
+    r.meanDeg /= std::max<std::size_t>(r.points, 1);
+    return r;
+}
+
+}  // namespace
+
+TEST_CASE("A baked swipe follows the exact swipe at sample points of the mesh", "[alignment]") {
+    // The sphere of the GL tests (5 mm per unit, a 4-point path 0.8 mm wide) and of the benchmark
+    // (1 cm per unit, 16 points, 2 mm wide): uvs are one chart but for the seam and the poles.
+    const Mesh sphere = makeUvSphere(1.0, 192, 96);
+    AlignmentField a;
+    a.kind = FieldKind::Swipe;
+    a.path = {{-1.0, -0.6, 0.9}, {-0.2, 0.1, 1.0}, {0.4, 0.2, 0.95}, {1.0, 0.8, 0.6}};
+    a.widthMm = 0.8;
+    AlignmentField b;
+    b.kind = FieldKind::Swipe;
+    for (int i = 0; i < 16; ++i) b.path.push_back({-1.0 + i / 7.5, 0.4 * std::sin(i * 0.7), 0.9});
+    b.widthMm = 2.0;
+    for (const auto& [name, f, mpu] : {std::tuple{"sphere, 4 points", a, 0.005}, std::tuple{"sphere, 16 points", b, 0.01}}) {
+        SwipeBakeSummary s;
+        const BakeError e = bakeError(f, sphere, mpu, 1, &s);
+        WARN(name << ": map " << s.width << "x" << s.height << ", texel " << s.texelMm << " mm, " << s.texelsExact
+                  << " of " << s.texelsWritten << " texels exact, bake " << s.ms << " ms; " << e.points
+                  << " points, " << e.fromMap << " from the map, worst " << e.worstDeg << " deg, mean " << e.meanDeg);
+        CHECK(s.texelMm == Approx(f.widthMm / 8.0));
+        CHECK(e.fromMap > e.points * 90 / 100);  // the map, not the loop, almost everywhere
+        CHECK(e.worstDeg < 0.5);                 // docs/alignment-fields.md, "Baked swipe"
+    }
+    // The car: box-projected uvs, so opposite sides share uv; where their fields disagree the
+    // texels stay zero and the exact sum is used, so the error stays as small.
+    const Mesh car = makeCarBody();
+    AlignmentField c;
+    c.kind = FieldKind::Swipe;
+    c.path = {{-1.8, 0.6, 0.92}, {-0.5, 0.75, 0.92}, {0.6, 0.7, 0.92}, {1.7, 0.55, 0.9}};
+    c.widthMm = 60.0;
+    SwipeBakeSummary s;
+    const BakeError e = bakeError(c, car, 1.0, 7, &s);
+    WARN("car: map " << s.width << "x" << s.height << ", texel " << s.texelMm << " mm, " << s.texelsExact << " of "
+                     << s.texelsWritten << " texels exact, bake " << s.ms << " ms; " << e.points << " points, "
+                     << e.fromMap << " from the map, worst " << e.worstDeg << " deg, mean " << e.meanDeg);
+    CHECK(e.worstDeg < 0.5);
+}
+
+TEST_CASE("Swipe bake: bad input names what is wrong", "[alignment]") {
+    AlignmentField f;
+    f.kind = FieldKind::Radial;
+    const Mesh sphere = makeUvSphere(1.0, 16, 8);
+    CHECK_THROWS_WITH(bakeSwipeField(f, sphere, 0.01), Catch::Contains("not a swipe"));
+    f.kind = FieldKind::Swipe;
+    f.path = {{0, 0, 1}, {1, 0, 1}};
+    f.widthMm = 2.0;
+    CHECK_THROWS_WITH(bakeSwipeField(f, sphere, -1.0), Catch::Contains("metres per unit"));
+    SwipeBakeOptions o;
+    o.maxSize = 1;
+    CHECK_THROWS_WITH(bakeSwipeField(f, sphere, 0.01, o), Catch::Contains("maxSize"));
+    // The cap: a 2 mm wide swipe over a 63 cm uv range would need 1257 texels; 256 at most.
+    o.maxSize = 256;
+    SwipeBakeSummary s;
+    const AlignmentField b = bakeSwipeField(f, sphere, 0.01, o, &s);
+    CHECK(s.width <= 256);
+    CHECK(s.height <= 256);
+    CHECK(b.directions->width() == s.width);
+    // The baked copy is still a swipe in alignment.json: the map is never written.
+    CHECK(alignmentFieldToJson(b) == alignmentFieldToJson(f));
 }

@@ -89,6 +89,12 @@ struct CoatingRenderer::Impl {
     // that only turns the field or moves the camera uploads nothing).
     GLuint fieldMap = 0;
     std::shared_ptr<const Image> fieldMapSource;
+    // A swipe given without its map is baked here once (bakeSwipeField) for the mesh and scale
+    // it is drawn with; `bakedFrom` is the field it was baked from.
+    Mesh bakeMesh;
+    std::uint64_t meshGeneration = 0, bakedGeneration = 0;
+    std::shared_ptr<const AlignmentField> bakedFrom, baked;
+    double bakedScale = 0.0;
     glm::dvec3 bodyAxis{1.0, 0.0, 0.0};  // bodyLengthAxis of the mesh
     struct Target {
         GLuint fbo = 0, color = 0, depth = 0;
@@ -96,6 +102,10 @@ struct CoatingRenderer::Impl {
         bool rendered = false;
     };
     std::array<Target, CoatingRenderer::kTargets> targets;
+    // Supersampling: drawn at supersample × the size into `large`, then each slot's target is
+    // the box average of supersample² samples (a GL_LINEAR blit at exactly 2:1 averages 2 × 2).
+    int supersample = 1;
+    Target large;
     Program present;
     GLuint presentVao = 0;
     bool floorPerPixelLayers = false;
@@ -606,6 +616,8 @@ struct CoatingRenderer::Impl {
         gl.Uniform3fv(uniform(p, "uFieldPath"), kMaxSwipePoints, path.data());
         const double sigma = f->widthMm / mmPerUnit;
         gl.Uniform1f(uniform(p, "uFieldSigma2"), static_cast<float>(sigma * sigma));
+        gl.Uniform1i(uniform(p, "uFieldBaked"),
+                     f->kind == FieldKind::Swipe && f->directions && f->bakedMetresPerUnit == settings.metresPerUnit);
         gl.Uniform4f(uniform(p, "uFieldMapTransform"), static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
                      static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y));
         gl.Uniform1f(uniform(p, "uFieldUvScale"), static_cast<float>(uvScale));
@@ -614,8 +626,22 @@ struct CoatingRenderer::Impl {
         gl.ActiveTexture(GL_TEXTURE0);
     }
 
+    // An unbaked swipe becomes its baked copy (cached while the field, mesh and scale stay).
+    void bakeSwipe() {
+        const auto& f = settings.field;
+        if (!f || f->kind != FieldKind::Swipe || f->directions || bakeMesh.indices.empty()) return;
+        if (f != bakedFrom || meshGeneration != bakedGeneration || settings.metresPerUnit != bakedScale) {
+            baked = std::make_shared<AlignmentField>(bakeSwipeField(*f, bakeMesh, settings.metresPerUnit));
+            bakedFrom = f;
+            bakedGeneration = meshGeneration;
+            bakedScale = settings.metresPerUnit;
+        }
+        settings.field = baked;
+    }
+
     // Uploads the field's (cos, sin) image as RG32F with bilinear filtering and repeat wrap.
     void uploadFieldMap() {
+        bakeSwipe();
         const AlignmentField* f = settings.field.get();
         const std::shared_ptr<const Image> img = f ? f->directions : nullptr;
         if (!img || img == fieldMapSource) return;
@@ -679,8 +705,24 @@ struct CoatingRenderer::Impl {
             if (slot < 0 || slot >= CoatingRenderer::kTargets) throw Error("render target slot out of range");
             Target& t = targets[static_cast<std::size_t>(slot)];
             if (!ensureFramebuffer(t, w, h)) return false;
-            gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
-            draw(useFloor, 0, 0, w, h);
+            const int ss = useFloor ? 1 : supersample;
+            if (ss > 1 && (ss * w > limits.maxTextureSize || ss * h > limits.maxTextureSize))
+                throw Error("render size " + std::to_string(w) + "x" + std::to_string(h) + " with " +
+                            std::to_string(ss) + "x supersampling exceeds the GL texture size limit");
+            if (ss > 1) {
+                if (!ensureFramebuffer(large, ss * w, ss * h)) return false;
+                gl.BindFramebuffer(GL_FRAMEBUFFER, large.fbo);
+                draw(useFloor, 0, 0, ss * w, ss * h);
+                // Colour and coverage (alpha) averaged in linear light, before any exposure or
+                // tone curve (as an MSAA resolve).
+                gl.BindFramebuffer(GL_READ_FRAMEBUFFER, large.fbo);
+                gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.fbo);
+                gl.BlitFramebuffer(0, 0, ss * w, ss * h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+                checkGl("resolving the supersampled frame");
+            } else {
+                gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+                draw(useFloor, 0, 0, w, h);
+            }
             gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
             t.rendered = true;
             lastError.clear();
@@ -727,11 +769,13 @@ CoatingRenderer::~CoatingRenderer() {
     if (d.vao) d.gl.DeleteVertexArrays(1, &d.vao);
     if (d.vbo) d.gl.DeleteBuffers(1, &d.vbo);
     if (d.ibo) d.gl.DeleteBuffers(1, &d.ibo);
-    for (auto& t : d.targets) {
+    auto deleteTarget = [&](Impl::Target& t) {
         if (t.fbo) d.gl.DeleteFramebuffers(1, &t.fbo);
         if (t.color) d.gl.DeleteTextures(1, &t.color);
         if (t.depth) d.gl.DeleteRenderbuffers(1, &t.depth);
-    }
+    };
+    for (auto& t : d.targets) deleteTarget(t);
+    deleteTarget(d.large);
     if (d.presentVao) d.gl.DeleteVertexArrays(1, &d.presentVao);
     if (d.fieldMap) d.gl.DeleteTextures(1, &d.fieldMap);
 }
@@ -847,6 +891,15 @@ void CoatingRenderer::setMesh(const Mesh& mesh) {
     d.bounds = anicoat::meshBounds(mesh);
     d.uvScale = mesh.uvScale;
     d.bodyAxis = bodyLengthAxis(d.bounds.extent());
+    d.bakeMesh = mesh;
+    ++d.meshGeneration;
+    // A swipe baked for the previous mesh: bake it again from the field it came from.
+    if (d.settings.field && d.settings.field == d.baked) d.settings.field = d.bakedFrom;
+    try {
+        d.uploadFieldMap();
+    } catch (const std::exception& e) {
+        d.lastError = e.what();
+    }
 }
 
 void CoatingRenderer::setSettings(const ShadingSettings& settings) {
@@ -943,6 +996,28 @@ Image CoatingRenderer::readPixels(int slot, std::vector<unsigned char>* coverage
 }
 
 void CoatingRenderer::finish() const { m_impl->gl.Finish(); }
+
+void CoatingRenderer::setSupersample(int factor) {
+    if (factor != 1 && factor != 2) throw ValueError("supersampling factor " + std::to_string(factor) + " must be 1 or 2");
+    m_impl->supersample = factor;
+}
+int CoatingRenderer::supersample() const { return m_impl->supersample; }
+
+Image CoatingRenderer::readAlpha(int slot) const {
+    Impl& d = *m_impl;
+    if (slot < 0 || slot >= kTargets || !d.targets[static_cast<std::size_t>(slot)].rendered) return {};
+    const auto& t = d.targets[static_cast<std::size_t>(slot)];
+    std::vector<float> a(static_cast<std::size_t>(t.w) * t.h);
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+    d.gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    d.gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    d.gl.ReadPixels(0, 0, t.w, t.h, GL_ALPHA, GL_FLOAT, a.data());
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    Image out(t.w, t.h, 1);
+    for (int y = 0; y < t.h; ++y)
+        for (int x = 0; x < t.w; ++x) out.at(x, y, 0) = a[static_cast<std::size_t>(t.h - 1 - y) * t.w + x];
+    return out;
+}
 
 std::size_t CoatingRenderer::gpuBytes(RenderMode mode) const {
     const Impl& d = *m_impl;

@@ -39,6 +39,7 @@ namespace anicoat::detail {
     X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)                           \
     X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)                     \
     X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                       \
+    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                     \
     X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                                   \
     X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                             \
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                   \

@@ -75,6 +75,7 @@ void SceneFile::validate() const {
     if (!std::isfinite(exposureEv)) throw ValueError("scene: exposure.ev must be finite");
     if (width < 1 || height < 1 || width > 16384 || height > 16384)
         throw ValueError("scene: image size must be within 1x1 .. 16384x16384");
+    if (supersample != 1 && supersample != 2) throw ValueError("scene: image.supersample must be 1 or 2");
     settings.validate();
 }
 
@@ -118,7 +119,7 @@ json sceneToJson(const SceneFile& s) {
               {"halfExtent", vec(g.halfExtent)}, {"fadeRadius", g.fadeRadius}}}};
     }
     j["background"] = {{"rgb", vec(s.settings.background)}};
-    j["image"] = {{"width", s.width}, {"height", s.height}};
+    j["image"] = {{"width", s.width}, {"height", s.height}, {"supersample", s.supersample}};
     return j;
 }
 
@@ -216,6 +217,7 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
         const json& img = r.section("image");
         s.width = static_cast<int>(r.number(img, "image", "width"));
         s.height = static_cast<int>(r.number(img, "image", "height"));
+        if (img.contains("supersample")) s.supersample = static_cast<int>(r.number(img, "image", "supersample"));
     }
     try {
         s.validate();
@@ -268,6 +270,7 @@ Image renderSceneFile(const SceneFile& scene, int width, int height, GlGetProcAd
         renderer.setTable(scene.mode, modeTable(coating, scene.mode, params));
     }
     renderer.setMode(scene.mode);
+    renderer.setSupersample(scene.supersample);
     if (!renderer.render(width, height)) throw Error("render failed: " + renderer.lastError());
     return renderer.readPixels();
 }

@@ -37,6 +37,40 @@ void AlignmentPanel::apply(ShadingSettings& settings) {
     }
 }
 
+void AlignmentPanel::setPattern(const std::string& kind, ShadingSettings& settings) {
+    if (kind == "off") {
+        m_enabled = false;
+    } else {
+        m_field.kind = parseFieldKind(kind);
+        m_enabled = true;
+    }
+    apply(settings);
+}
+
+void AlignmentPanel::setParam(const std::string& name, double value, ShadingSettings& settings) {
+    const std::pair<const char*, double*> params[] = {
+        {"rotationDeg", &m_field.rotationDeg},   {"angleDeg", &m_field.angleDeg},
+        {"angle2Deg", &m_field.angle2Deg},       {"periodMm", &m_field.periodMm},
+        {"transitionMm", &m_field.transitionMm}, {"twistDegPerMm", &m_field.twistDegPerMm},
+        {"widthMm", &m_field.widthMm},
+    };
+    for (const auto& [n, v] : params)
+        if (name == n) {
+            const double old = *v;
+            *v = value;
+            try {
+                m_field.validate();
+            } catch (const Error&) {
+                *v = old;
+                throw;
+            }
+            if (m_enabled) apply(settings);
+            return;
+        }
+    throw ValueError("field-set: '" + name +
+                     "' is not one of rotationDeg, angleDeg, angle2Deg, periodMm, transitionMm, twistDegPerMm, widthMm");
+}
+
 bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Camera& camera, float viewX, float viewY,
                           int viewW, int viewH) {
     bool changed = false;

@@ -3,6 +3,7 @@
 // (docs/alignment-fields.md). Drawn from the main panel with one call.
 #pragma once
 
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -29,6 +30,14 @@ public:
     // (viewX, viewY, viewW, viewH): the 3D view's rectangle in window pixels, where picking happens.
     bool draw(ShadingSettings& settings, const Mesh& mesh, const Camera& camera, float viewX, float viewY, int viewW,
               int viewH);
+
+    // The panel's controls for scripts (view_script.h field, field-set, field-save): the pattern
+    // ("off" unticks "use a field"), a parameter by its alignment.json name (rotationDeg,
+    // angleDeg, angle2Deg, periodMm, transitionMm, twistDegPerMm, widthMm), and Save. ValueError
+    // for an unknown kind or name; the field goes into `settings` as the panel's own edits do.
+    void setPattern(const std::string& kind, ShadingSettings& settings);
+    void setParam(const std::string& name, double value, ShadingSettings& settings);
+    void save(const std::filesystem::path& path) const { saveAlignmentField(path, m_field); }
 
     const AlignmentField& field() const { return m_field; }
     bool enabled() const { return m_enabled; }

@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 
@@ -46,6 +48,35 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 
 constexpr std::array<RenderMode, 5> kModes = {RenderMode::Reference, RenderMode::Isotropic, RenderMode::Shift,
                                               RenderMode::Parametric, RenderMode::Weighting};
+
+// The panel's font: DejaVu Sans (Debian's fonts-dejavu-core, as the plots' font_freetype.cpp;
+// $ANICOAT_FONT overrides) with Latin-1, Greek and the few symbols the panel writes (θh, φh, °,
+// ×, ≤, –), since ImGui's built-in font has ASCII only. A missing or unreadable file leaves the
+// built-in font and says so once on stderr.
+constexpr float kPanelFontPx = 15.0f;
+void loadPanelFont() {
+    const char* env = std::getenv("ANICOAT_FONT");
+    const std::string path = env && *env ? env : "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+    static const ImWchar kRanges[] = {
+        0x0020, 0x00FF,  // Basic Latin and Latin-1 (°, ², ·, ×)
+        0x0370, 0x03FF,  // Greek (θ, φ, σ, μ)
+        0x2010, 0x2027,  // dashes, bullet, ellipsis
+        0x2190, 0x2193,  // arrows
+        0x2212, 0x2212, 0x2248, 0x2248, 0x2260, 0x2265,  // −, ≈, ≠, ≤, ≥
+        0,
+    };
+    ImGuiIO& io = ImGui::GetIO();
+    std::error_code ec;
+    ImFont* font = nullptr;
+    if (std::filesystem::is_regular_file(path, ec))
+        font = io.Fonts->AddFontFromFileTTF(path.c_str(), kPanelFontPx, nullptr, kRanges);
+    if (!font) {
+        std::fprintf(stderr, "anicoat-view: font %s not found or unreadable; using ImGui's built-in font (no θ, φ, °)\n",
+                     path.c_str());
+        io.Fonts->Clear();
+        io.Fonts->AddFontDefault();
+    }
+}
 
 std::string g_glfwError;
 void onGlfwError(int code, const char* text) { g_glfwError = "GLFW error " + std::to_string(code) + ": " + text; }
@@ -88,6 +119,10 @@ private:
     void drawHeader();
     void drawHelp();
     void drawLightMarker();
+    // The light's marker in window pixels, and whether the light is nearer to the camera than
+    // the object's centre; none when it is behind the camera or the view is side by side.
+    std::optional<std::pair<ImVec2, bool>> lightMarker() const;
+    void dragLight(double x, double y);
     void drawCellHighlight();
     void writeLayout(const std::string& path);
     // The readout at window pixel (x, y): false when it is outside the view.
@@ -151,6 +186,8 @@ private:
 
     // Mouse drags.
     bool m_dragging = false;
+    bool m_lightDrag = false;   // the light's marker is being dragged
+    bool m_lightHover = false;  // the pointer is over the marker
     bool m_wipeDrag = false;
     double m_lastX = 0.0, m_lastY = 0.0;
     // Params when a slider drag began: the whole drag is one undo step.
@@ -209,6 +246,7 @@ bool ViewerApp::init() {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // never write imgui.ini into the working directory
+    loadPanelFont();
     ImGui::StyleColorsDark();
     ImGui_ImplGlfw_InitForOpenGL(m_window, true);
     ImGui_ImplOpenGL3_Init("#version 330 core");
@@ -420,7 +458,10 @@ void ViewerApp::writeLayout(const std::string& path) {
         std::ofstream out(path);
         out << "{\n  \"window\": [" << winW << ", " << winH << "],\n  \"view\": " << rect(m_layout.view)
             << ",\n  \"panel\": " << rect(m_layout.panel) << ",\n  \"status\": " << rect(m_layout.status)
-            << ",\n  \"header\": " << rect(m_layout.header) << ",\n  \"plots\": " << rect(m_plotsRect) << "\n}\n";
+            << ",\n  \"header\": " << rect(m_layout.header) << ",\n  \"plots\": " << rect(m_plotsRect);
+        if (const auto m = lightMarker())
+            out << ",\n  \"lightMarker\": [" << m->first.x << ", " << m->first.y << "]";
+        out << "\n}\n";
         if (!out) throw IoError(path + ": cannot write the layout file");
     });
 }
@@ -455,10 +496,17 @@ void ViewerApp::handleInput() {
     const bool left = glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS;
     const bool right = glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
                        glfwGetMouseButton(m_window, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS;
+    // Within 10 px of the light's marker: a left press grabs the light.
+    const auto marker = lightMarker();
+    m_lightHover = marker && inView && std::hypot(x - marker->first.x, y - marker->first.y) <= 10.0;
     if (!left && !right) {
         m_dragging = false;
         m_wipeDrag = false;
-    } else if (!m_dragging && !m_wipeDrag && inView) {
+        m_lightDrag = false;
+    } else if (!m_dragging && !m_wipeDrag && !m_lightDrag && inView && left && m_lightHover &&
+               !ImGui::GetIO().KeyCtrl && !ImGui::GetIO().KeyAlt) {
+        m_lightDrag = true;
+    } else if (!m_dragging && !m_wipeDrag && !m_lightDrag && inView) {
         // A press within 6 px of the wipe line moves the line instead of the camera.
         const double lineX = m_layout.view.x + m_session->wipe() * m_layout.view.w;
         if (left && m_session->compare() == CompareMode::Wipe && std::fabs(x - lineX) <= 6.0) {
@@ -470,6 +518,7 @@ void ViewerApp::handleInput() {
         }
     }
     if (m_wipeDrag) m_session->setWipe((x - m_layout.view.x) / std::max(1.0f, m_layout.view.w));
+    if (m_lightDrag) dragLight(x, y);
     if (m_dragging) {
         const double dx = x - m_lastX, dy = y - m_lastY;
         m_lastX = x;
@@ -695,6 +744,18 @@ void ViewerApp::applyAction(const ScriptAction& a) {
     case ScriptVerb::Wipe:
         s.setWipe(a.numbers[0]);
         break;
+    case ScriptVerb::Antialias:
+        s.renderer().setSupersample(a.args[0] == "on" ? 2 : 1);
+        break;
+    case ScriptVerb::Field:
+        attempt(where, [&] { m_alignmentPanel.setPattern(a.args[0], s.settings()); });
+        break;
+    case ScriptVerb::FieldSet:
+        attempt(where, [&] { m_alignmentPanel.setParam(a.args[0], a.numbers[0], s.settings()); });
+        break;
+    case ScriptVerb::FieldSave:
+        attempt(where, [&] { m_alignmentPanel.save(a.args[0]); });
+        break;
     case ScriptVerb::Probe:
         updateView();
         // The centre of window pixel (X, Y), as the pointer over it.
@@ -906,6 +967,11 @@ void ViewerApp::drawPanel() {
         double alo = -180.0, ahi = 180.0;
         if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
             m_dirty = true;
+        bool aa = s.renderer().supersample() > 1;
+        if (ImGui::Checkbox("anti-aliasing (2x2 supersampling)", &aa)) {
+            s.renderer().setSupersample(aa ? 2 : 1);
+            m_dirty = true;
+        }
         double mlo = 1e-3, mhi = 10.0;
         if (ImGui::SliderScalar("metres / unit", ImGuiDataType_Double, &s.settings().metresPerUnit, &mlo, &mhi, "%.3f",
                                 ImGuiSliderFlags_Logarithmic))
@@ -1126,15 +1192,15 @@ void ViewerApp::drawPlots() {
     }
     ImGui::Dummy(ImVec2(full, lineH + 2 + h));
     if (m_hover)
-        ImGui::TextWrapped("pointer: theta_h %.1f, phi_h %.1f, theta_d %.1f deg; B %.4g 1/sr%s (%.2f ms)",
+        ImGui::TextWrapped("pointer: θh %.1f°, φh %.1f°, θd %.1f°; B %.4g 1/sr%s (%.2f ms)",
                     radToDeg(m_hover->angles.theta_h), radToDeg(m_hover->angles.phi_h),
                     radToDeg(m_hover->angles.theta_d), m_hover->brdf, m_hover->lit ? "" : " (unlit)", m_probeMs);
     else if (m_plotCell)
-        ImGui::TextWrapped("cell theta_h %.0f, phi_h %.0f deg: magenta on the object where it is seen",
+        ImGui::TextWrapped("cell θh %.0f°, φh %.0f°: magenta on the object where it is seen",
                            radToDeg(c.grid.theta_h[m_plotCell->first]), radToDeg(c.grid.phi_h[m_plotCell->second]));
     else
         ImGui::TextDisabled("pointer: hover the object for its angles and BRDF, a map cell for where it is seen");
-    ImGui::TextDisabled("rows theta_h from 0 down, columns phi_h 0..360 deg");
+    ImGui::TextDisabled("rows θh from 0° down, columns φh 0°–360°");
     ImGui::TextWrapped("colour %.2f..%.2f (viridis); residual -%.3f..+%.3f (blue: model below), RMSE %.4f", p.lo, p.hi,
                        p.residualMax, p.residualMax, p.rmse);
 
@@ -1144,7 +1210,7 @@ void ViewerApp::drawPlots() {
     dl->AddRect(q, ImVec2(q.x + pw, q.y + ph), ImGui::GetColorU32(ImGuiCol_Border));
     auto px = [&](std::size_t ip) { return q.x + 4 + (pw - 8) * float(ip) / std::max<std::size_t>(p.cols - 1, 1); };
     auto py = [&](double v) { return q.y + ph - 4 - (ph - 8) * float((v - p.lo) / (p.hi - p.lo)); };
-    std::string legend = "profiles at theta_h";
+    std::string legend = "profiles at θh";
     for (std::size_t k = 0; k < p.profileRows.size(); ++k) {
         const std::size_t ih = p.profileRows[k];
         const ImU32 col = toU32(plot::seriesColor(k));
@@ -1155,12 +1221,12 @@ void ViewerApp::drawPlots() {
             for (std::size_t ip = 0; ip < p.cols; ++ip)
                 dl->AddCircleFilled(ImVec2(px(ip), py(p.measured[c.grid.anisoIndex(ih, ip)])), 2.0f, col, 8);
         char deg[16];
-        std::snprintf(deg, sizeof deg, " %.0f", radToDeg(c.grid.theta_h[ih]));
+        std::snprintf(deg, sizeof deg, " %.0f°", radToDeg(c.grid.theta_h[ih]));
         legend += deg;
     }
     ImGui::Dummy(ImVec2(pw, ph));
     ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-    ImGui::TextWrapped("%s deg; lines model, dots measured", legend.c_str());
+    ImGui::TextWrapped("%s; lines model, dots measured", legend.c_str());
     ImGui::PopStyleColor();
     m_plotsRect = {o.x, o.y, full, ImGui::GetCursorScreenPos().y - o.y};
 }
@@ -1280,32 +1346,77 @@ void ViewerApp::drawCellHighlight() {
                                              ImVec2(v.x, v.y), ImVec2(v.x + v.w, v.y + v.h));
 }
 
-// While shift is held (the light drag), a marker where the light is, projected as the renderer
-// projects (vertical field of view, the view's aspect); hollow when it is behind the object's
-// centre as seen from the camera. Not drawn otherwise, so the view shows the render alone.
-void ViewerApp::drawLightMarker() {
-    ViewerSession& s = *m_session;
-    const bool shift = glfwGetKey(m_window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS ||
-                       glfwGetKey(m_window, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
-    if (!shift || !s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return;
+// The light's marker, projected as the renderer projects (vertical field of view, the view's
+// aspect) with the camera of the last render.
+std::optional<std::pair<ImVec2, bool>> ViewerApp::lightMarker() const {
+    ViewerSession& s = *m_session;  // settings() has no const overload
+    if (!s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return std::nullopt;
     const CameraPose& p = s.renderedPose();
     const glm::dvec3 fwd = glm::normalize(p.target - p.eye), right = glm::normalize(glm::cross(fwd, p.up));
     const glm::dvec3 up = glm::cross(right, fwd), d = s.settings().light.position - p.eye;
     const double z = glm::dot(d, fwd);
-    if (z <= 1e-9) return;
+    if (z <= 1e-9) return std::nullopt;
     const Rect& v = m_layout.view;
     const double ty = std::tan(degToRad(p.fovYDeg) * 0.5), tx = ty * v.w / std::max(1.0f, v.h);
     const float px = v.x + float((glm::dot(d, right) / (z * tx) + 1.0) * 0.5 * v.w);
     const float py = v.y + float((1.0 - glm::dot(d, up) / (z * ty)) * 0.5 * v.h);
     const ImVec2 at(std::clamp(px, v.x + 8, v.x + v.w - 8), std::clamp(py, v.y + 8, v.y + v.h - 8));
+    return std::make_pair(at, glm::length(d) <= glm::length(p.target - p.eye));
+}
+
+// Moves the light on its sphere about the camera's target (radius kept) to where the pointer's
+// ray meets it: the near side while the light is in front of the target, the far side while it
+// is behind; a ray that misses the sphere puts the light on its outline nearest the ray.
+void ViewerApp::dragLight(double x, double y) {
+    ViewerSession& s = *m_session;
+    const CameraPose& p = s.renderedPose();
+    const Rect& v = m_layout.view;
+    const glm::dvec3 fwd = glm::normalize(p.target - p.eye), right = glm::normalize(glm::cross(fwd, p.up));
+    const glm::dvec3 up = glm::cross(right, fwd);
+    const double ty = std::tan(degToRad(p.fovYDeg) * 0.5), tx = ty * v.w / std::max(1.0f, v.h);
+    const glm::dvec3 d = glm::normalize(fwd + (2.0 * (x - v.x) / std::max(1.0f, v.w) - 1.0) * tx * right +
+                                        (1.0 - 2.0 * (y - v.y) / std::max(1.0f, v.h)) * ty * up);
+    PointLight& light = s.settings().light;
+    const glm::dvec3 c = p.target, e = p.eye - c;
+    const double R = glm::length(light.position - c);
+    if (!(R > 1e-9)) return;
+    const bool front = glm::dot(light.position - c, e) > 0.0;
+    const double b = glm::dot(d, e), disc = b * b - (glm::dot(e, e) - R * R);
+    glm::dvec3 to;
+    if (disc >= 0.0 && (front ? -b - std::sqrt(disc) : -b + std::sqrt(disc)) > 0.0) {
+        to = p.eye + d * (front ? -b - std::sqrt(disc) : -b + std::sqrt(disc));
+    } else {
+        const glm::dvec3 q = p.eye + d * std::max(0.0, -b);
+        const glm::dvec3 r = q - c;
+        if (glm::dot(r, r) < 1e-18) return;
+        to = c + R * glm::normalize(r);
+    }
+    if (glm::length(to - light.position) > 1e-12) {
+        light.position = to;
+        m_dirty = true;
+    }
+}
+
+// The light's handle: always shown over the view (filled when the light is in front of the
+// object's centre, hollow behind it), larger and ringed white under the pointer and while dragged.
+void ViewerApp::drawLightMarker() {
+    const auto m = lightMarker();
+    if (!m) return;
+    const ImVec2 at = m->first;
+    const bool hot = m_lightHover || m_lightDrag;
+    const float r = hot ? 9.0f : 6.0f;
     ImDrawList* dl = ImGui::GetForegroundDrawList();
-    const bool behind = glm::length(d) > glm::length(p.target - p.eye);
-    dl->AddCircle(at, 7.0f, IM_COL32(0, 0, 0, 255), 16, 3.0f);
-    if (behind)
-        dl->AddCircle(at, 7.0f, IM_COL32(255, 220, 80, 255), 16, 1.5f);
+    const ImU32 yellow = IM_COL32(255, 220, 80, 255);
+    dl->AddCircle(at, r + 1.0f, IM_COL32(0, 0, 0, 255), 20, 3.0f);
+    if (m->second)
+        dl->AddCircleFilled(at, r, yellow, 20);
     else
-        dl->AddCircleFilled(at, 6.0f, IM_COL32(255, 220, 80, 255), 16);
-    dl->AddText(ImVec2(at.x + 10, at.y - 7), IM_COL32(255, 220, 80, 255), "light");
+        dl->AddCircle(at, r, yellow, 20, 2.0f);
+    if (hot) {
+        dl->AddCircle(at, r + 3.0f, IM_COL32(255, 255, 255, 255), 24, 1.5f);
+        ImGui::SetMouseCursor(ImGuiMouseCursor_Hand);
+    }
+    dl->AddText(ImVec2(at.x + r + 5, at.y - 8), yellow, hot ? "light (drag to move)" : "light");
 }
 
 void ViewerApp::drawHelp() {
@@ -1314,11 +1425,11 @@ void ViewerApp::drawHelp() {
     ImGui::Begin("Keys and mouse (F1)", &m_help,
                  ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
     static const char* kRows[][2] = {
-        {"left drag", "orbit the camera"},         {"shift + left drag", "move the light on its sphere"},
+        {"left drag", "orbit the camera"},         {"drag the light's marker", "move the light on its sphere"},
         {"right / middle drag", "pan"},            {"wheel", "zoom"},
         {"F", "frame the object"},                 {"Space", "turntable on / off"},
         {"Ctrl+Z", "undo a model edit"},           {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
-        {"F1, Esc", "this help"},                  {"drop", "a coating folder, a .gltf, a params .json"},
+        {"shift + left drag", "the light, from anywhere"}, {"F1, Esc", "this help"},                  {"drop", "a coating folder, a .gltf, a params .json"},
     };
     if (ImGui::BeginTable("keys", 2)) {
         for (const auto& row : kRows) {

@@ -29,6 +29,8 @@ constexpr VerbInfo kVerbs[] = {
     {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
     {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
     {"probe", ScriptVerb::Probe},       {"wipe", ScriptVerb::Wipe},
+    {"antialias", ScriptVerb::Antialias}, {"field", ScriptVerb::Field},
+    {"field-set", ScriptVerb::FieldSet}, {"field-save", ScriptVerb::FieldSave},
 };
 
 bool parseNumber(const std::string& s, double& out) {
@@ -99,6 +101,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
         case ScriptVerb::LoadParams:
         case ScriptVerb::SaveScene:
         case ScriptVerb::Layout:
+        case ScriptVerb::FieldSave:
             wantArgs(1, 1);
             a.args = {resolve(args[0], baseDir)};
             if (a.verb == ScriptVerb::Screenshot) {
@@ -107,7 +110,7 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             }
             if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
                 fail("window-shot file must end in .png");
-            if ((a.verb == ScriptVerb::SaveScene || a.verb == ScriptVerb::Layout) &&
+            if ((a.verb == ScriptVerb::SaveScene || a.verb == ScriptVerb::Layout || a.verb == ScriptVerb::FieldSave) &&
                 std::filesystem::path(args[0]).extension() != ".json")
                 fail(std::string(scriptVerbName(a.verb)) + " file must end in .json");
             break;
@@ -116,9 +119,25 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.args = {args[0] == "sphere" || args[0] == "car" ? args[0] : resolve(args[0], baseDir)};
             break;
         case ScriptVerb::Mode:
+        case ScriptVerb::Field:
             wantArgs(1, 1);
             a.args = args;
             break;
+        case ScriptVerb::Antialias:
+            wantArgs(1, 1);
+            if (args[0] != "on" && args[0] != "off") fail("antialias takes on or off");
+            a.args = args;
+            break;
+        case ScriptVerb::FieldSet: {
+            wantArgs(1, 1);
+            const auto eq = args[0].find('=');
+            if (eq == std::string::npos || eq == 0 || eq + 1 == args[0].size()) fail("field-set takes NAME=VALUE");
+            a.args = {args[0].substr(0, eq), args[0].substr(eq + 1)};
+            double v = 0.0;
+            if (!parseNumber(a.args[1], v)) fail("'" + a.args[1] + "' is not a finite number");
+            a.numbers.push_back(v);
+            break;
+        }
         case ScriptVerb::Compare:
             wantArgs(1, 2);
             a.args = args;

@@ -534,6 +534,7 @@ SceneFile ViewerSession::sceneFile() const {
     f.tone = toneCurveName(toneCurve);
     f.width = m_renderedCompare == CompareMode::SideBySide ? m_viewW / 2 : m_viewW;
     f.height = m_viewH;
+    f.supersample = m_renderer->supersample();
     return f;
 }
 

@@ -1,6 +1,7 @@
 #include "anicoat/core/shading/alignment_field.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -122,6 +123,29 @@ glm::dvec2 sampleDirections(const AlignmentField& field, const glm::dvec2& uvMm)
     return r;
 }
 
+namespace {
+
+// Segment directions weighted by (σ² / (σ² + d²))², d the distance to the segment and σ = widthMm:
+// near the path the nearest segment dominates (weights fall as d⁻⁴), corners blend over about
+// widthMm, the field is continuous, and the weights stay representable in float (the shader)
+// until d reaches about 10⁹ σ. One pass, no exp. Not projected on the tangent plane.
+glm::dvec3 swipeSum(const AlignmentField& f, const glm::dvec3& position, double sigma) {
+    const double s2 = sigma * sigma;
+    glm::dvec3 sum(0.0);
+    const std::size_t segs = std::min<std::size_t>(f.path.size(), kMaxSwipePoints) - 1;
+    for (std::size_t i = 0; i < segs; ++i) {
+        const glm::dvec3 a = f.path[i], d = f.path[i + 1] - a;
+        const double len2 = std::max(glm::dot(d, d), 1e-30);
+        const double t = std::clamp(glm::dot(position - a, d) / len2, 0.0, 1.0);
+        const glm::dvec3 q = a + t * d - position;
+        const double w = s2 / (s2 + glm::dot(q, q));
+        sum += (w * w / std::sqrt(len2)) * d;
+    }
+    return sum;
+}
+
+}  // namespace
+
 FieldSample evaluateField(const AlignmentField& f, const glm::dvec3& position, const glm::dvec3& normal,
                           const glm::dvec3& uvTangent, const glm::dvec2& uvScene, double metresPerUnit) {
     const glm::dvec3 n = glm::normalize(normal);
@@ -153,21 +177,13 @@ FieldSample evaluateField(const AlignmentField& f, const glm::dvec3& position, c
             return {axisOr(f.direction), degToRad(f.angleDeg + (f.angle2Deg - f.angleDeg) * w)};
         }
         case FieldKind::Swipe: {
-            // Segment directions weighted by (σ² / (σ² + d²))², d the distance to the segment and
-            // σ = widthMm: near the path the nearest segment dominates (weights fall as d⁻⁴),
-            // corners blend over about widthMm, the field is continuous, and the weights stay
-            // representable in float (the shader) until d reaches about 10⁹ σ. One pass, no exp.
-            const double sigma = f.widthMm / mmPerUnit, s2 = sigma * sigma;
-            glm::dvec3 sum(0.0);
-            const std::size_t segs = std::min<std::size_t>(f.path.size(), kMaxSwipePoints) - 1;
-            for (std::size_t i = 0; i < segs; ++i) {
-                const glm::dvec3 a = f.path[i], d = f.path[i + 1] - a;
-                const double len2 = std::max(glm::dot(d, d), 1e-30);
-                const double t = std::clamp(glm::dot(position - a, d) / len2, 0.0, 1.0);
-                const glm::dvec3 q = a + t * d - position;
-                const double w = s2 / (s2 + glm::dot(q, q));
-                sum += (w * w / std::sqrt(len2)) * d;
+            // A baked swipe (bakeSwipeField): the map's direction where its four texels agree
+            // (|bilinear (cos, sin)|² >= kSwipeBakeTrust2), the exact sum elsewhere.
+            if (f.directions && f.bakedMetresPerUnit == metresPerUnit) {
+                const glm::dvec2 c = sampleDirections(f, uvScene * mmPerUnit);
+                if (glm::dot(c, c) >= kSwipeBakeTrust2) return {uvTangent, std::atan2(c.y, c.x)};
             }
+            const glm::dvec3 sum = swipeSum(f, position, f.widthMm / mmPerUnit);
             const glm::dvec3 p = project(sum);
             // Undefined only where the weighted directions cancel (relative to their size).
             return {glm::dot(p, p) > 1e-16 * glm::dot(sum, sum) + 1e-30 ? p : uvTangent, 0.0};
@@ -190,6 +206,143 @@ ShadingFrame alignmentFrame(const glm::dvec3& position, const glm::dvec3& normal
     plain.axis = AnisotropyAxis::UvTangent;
     plain.alignmentDeg = s.alignmentDeg + s.field->rotationDeg + radToDeg(fs.angle);
     return shadingFrame(normal, fs.rawTangent, plain);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Baked swipe
+
+void SwipeBakeOptions::validate() const {
+    if (!(std::isfinite(texelsPerWidth) && texelsPerWidth > 0.0))
+        throw ValueError("swipe bake: texelsPerWidth must be > 0");
+    if (maxSize < 2 || maxSize > 16384) throw ValueError("swipe bake: maxSize must be within 2..16384");
+    if (!(std::isfinite(conflictDeg) && conflictDeg > 0.0)) throw ValueError("swipe bake: conflictDeg must be > 0");
+}
+
+AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, double metresPerUnit,
+                              const SwipeBakeOptions& o, SwipeBakeSummary* summary) {
+    const auto t0 = std::chrono::steady_clock::now();
+    swipe.validate();
+    o.validate();
+    if (swipe.kind != FieldKind::Swipe) throw ValueError("swipe bake: the field is not a swipe");
+    if (!(std::isfinite(metresPerUnit) && metresPerUnit > 0.0)) throw ValueError("swipe bake: metres per unit must be > 0");
+    mesh.validate();
+    if (mesh.uvs.size() != mesh.positions.size() || mesh.tangents.size() != mesh.positions.size())
+        throw ValueError("swipe bake: mesh '" + mesh.name + "' has no uvs or tangents");
+    const double mmPerUnit = metresPerUnit * 1e3, uvMm = mesh.uvScale * mmPerUnit, sigma = swipe.widthMm / mmPerUnit;
+
+    // The coating's triangles (all of them for a mesh without parts).
+    std::vector<std::uint32_t> tris;
+    if (mesh.parts.empty()) {
+        tris = mesh.indices;
+    } else {
+        for (const MeshPart& part : mesh.parts)
+            if (part.material == MeshPart::kCoatingMaterial)
+                tris.insert(tris.end(), mesh.indices.begin() + part.firstIndex,
+                            mesh.indices.begin() + part.firstIndex + part.indexCount);
+    }
+    if (tris.empty()) throw ValueError("swipe bake: mesh '" + mesh.name + "' has no coating triangles");
+    glm::dvec2 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
+    for (const std::uint32_t i : tris) {
+        const glm::dvec2 uv = glm::dvec2(mesh.uvs[i]) * uvMm;
+        lo = glm::min(lo, uv);
+        hi = glm::max(hi, uv);
+    }
+    // One texel of margin on every side, so that GL_REPEAT never pairs opposite edges of the
+    // mesh's uv range; the size cap makes texels larger (less accurate, more exact fallbacks).
+    double texel = swipe.widthMm / o.texelsPerWidth;
+    const glm::dvec2 ext = glm::max(hi - lo, glm::dvec2(1e-9));
+    texel = std::max({texel, ext.x / (o.maxSize - 2), ext.y / (o.maxSize - 2)});
+    const int W = static_cast<int>(std::ceil(ext.x / texel)) + 2, H = static_cast<int>(std::ceil(ext.y / texel)) + 2;
+    AlignmentField out = swipe;
+    out.originMm = lo - glm::dvec2(texel);
+    out.sizeMm = glm::dvec2(W * texel, H * texel);
+    out.bakedMetresPerUnit = metresPerUnit;
+
+    struct Texel {
+        glm::dvec2 c{0.0};
+        double dist = std::numeric_limits<double>::max();
+        bool written = false, conflict = false;
+    };
+    std::vector<Texel> tex(static_cast<std::size_t>(W) * H);
+    const double cosConflict = std::cos(degToRad(o.conflictDeg));
+    constexpr double kReach = 1.4142135623730951;  // √2 texels: the bilinear footprint of a point
+    for (std::size_t t = 0; t + 2 < tris.size(); t += 3) {
+        const std::uint32_t ia = tris[t], ib = tris[t + 1], ic = tris[t + 2];
+        // Texel coordinates of the vertices (texel centres at integer + 0.5).
+        const glm::dvec2 A = (glm::dvec2(mesh.uvs[ia]) * uvMm - out.originMm) / texel,
+                         B = (glm::dvec2(mesh.uvs[ib]) * uvMm - out.originMm) / texel,
+                         C = (glm::dvec2(mesh.uvs[ic]) * uvMm - out.originMm) / texel;
+        const double area = (B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x);
+        if (std::fabs(area) < 1e-12) continue;
+        // Signed distance (texels) of q to each edge, positive inside, and the barycentrics.
+        const glm::dvec2 P[3] = {A, B, C};
+        double elen[3];
+        for (int e = 0; e < 3; ++e) elen[e] = std::max(glm::length(P[(e + 2) % 3] - P[(e + 1) % 3]), 1e-12);
+        const int x0 = std::max(0, static_cast<int>(std::floor(std::min({A.x, B.x, C.x}) - kReach - 0.5))),
+                  x1 = std::min(W - 1, static_cast<int>(std::ceil(std::max({A.x, B.x, C.x}) + kReach - 0.5))),
+                  y0 = std::max(0, static_cast<int>(std::floor(std::min({A.y, B.y, C.y}) - kReach - 0.5))),
+                  y1 = std::min(H - 1, static_cast<int>(std::ceil(std::max({A.y, B.y, C.y}) + kReach - 0.5)));
+        const glm::dvec3 pa(mesh.positions[ia]), pb(mesh.positions[ib]), pc(mesh.positions[ic]);
+        const glm::dvec3 na(mesh.normals[ia]), nb(mesh.normals[ib]), nc(mesh.normals[ic]);
+        const glm::dvec3 ta(glm::vec3(mesh.tangents[ia])), tb(glm::vec3(mesh.tangents[ib])), tc(glm::vec3(mesh.tangents[ic]));
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) {
+                const glm::dvec2 q(x + 0.5, y + 0.5);
+                double b[3], outside = 0.0;
+                for (int e = 0; e < 3; ++e) {
+                    const glm::dvec2 u = P[(e + 1) % 3], v = P[(e + 2) % 3];
+                    const double cr = (v.x - u.x) * (q.y - u.y) - (v.y - u.y) * (q.x - u.x);
+                    b[e] = cr / area;  // barycentric of vertex e
+                    outside = std::max(outside, -b[e] * std::fabs(area) / elen[e]);  // texels beyond edge e
+                }
+                if (outside > kReach) continue;
+                // The surface point of this uv as the rasterizer interpolates it (affine in the
+                // triangle, extrapolated on its plane just outside it).
+                const glm::dvec3 p = b[0] * pa + b[1] * pb + b[2] * pc;
+                const glm::dvec3 n = glm::normalize(b[0] * na + b[1] * nb + b[2] * nc);
+                const glm::dvec3 tu = b[0] * ta + b[1] * tb + b[2] * tc;
+                // shadingFrame's tangent and bitangent (shading.cpp, common_shading.glsl).
+                glm::dvec3 tt = tu - n * glm::dot(n, tu);
+                glm::dvec2 c(0.0);
+                const glm::dvec3 sum = swipeSum(swipe, p, sigma), sp = sum - n * glm::dot(n, sum);
+                if (glm::dot(tt, tt) > 1e-12 && glm::dot(sp, sp) > 1e-16 * glm::dot(sum, sum) + 1e-30) {
+                    tt = glm::normalize(tt);
+                    const glm::dvec3 bt = glm::cross(n, tt);
+                    c = glm::normalize(glm::dvec2(glm::dot(sp, tt), glm::dot(sp, bt)));
+                }
+                Texel& k = tex[static_cast<std::size_t>(y) * W + x];
+                if (k.written) {
+                    const bool zero = glm::dot(c, c) == 0.0 || glm::dot(k.c, k.c) == 0.0;
+                    if (zero || glm::dot(c, k.c) < cosConflict) k.conflict = true;
+                }
+                if (!k.written || outside < k.dist) {
+                    k.c = c;
+                    k.dist = outside;
+                }
+                k.written = true;
+            }
+    }
+    auto img = std::make_shared<Image>(W, H, 2, 0.0f);
+    SwipeBakeSummary sum;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const Texel& k = tex[static_cast<std::size_t>(y) * W + x];
+            if (!k.written) continue;
+            ++sum.texelsWritten;
+            if (k.conflict || glm::dot(k.c, k.c) == 0.0) {
+                ++sum.texelsExact;
+                continue;
+            }
+            img->at(x, y, 0) = static_cast<float>(k.c.x);
+            img->at(x, y, 1) = static_cast<float>(k.c.y);
+        }
+    out.directions = img;
+    sum.width = W;
+    sum.height = H;
+    sum.texelMm = texel;
+    sum.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (summary) *summary = sum;
+    return out;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -82,6 +82,14 @@ public:
     // Renders into own target `slot` at this size. Never throws: returns false and sets
     // lastError() when something is missing or GL reports an error.
     bool render(int width, int height, int slot = 0);
+    // Anti-aliasing of render(): 2 draws at twice the size and resolves each pixel to the mean of
+    // its 2 × 2 samples (colour and coverage, in linear light); 1 (the default) draws at the size.
+    // ValueError for any other factor.
+    void setSupersample(int factor);
+    int supersample() const;
+    // The coverage (alpha) of a slot's last render, 1 channel, rows top to bottom: 0 background,
+    // 1 object, between on silhouettes when supersampled.
+    Image readAlpha(int slot = 0) const;
     // Renders linear radiance straight into `framebuffer` (0: the default one) over the given
     // viewport (the framebuffer should be floating point or sRGB-aware). Never throws.
     bool renderTo(unsigned framebuffer, int x, int y, int width, int height);

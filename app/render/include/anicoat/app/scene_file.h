@@ -31,6 +31,7 @@ struct SceneFile {
     double exposureEv = 0.0;                // display exposure of PNG output
     std::string tone = "srgb";              // tone curve after exposure: clip, aces, agx ("srgb" = clip)
     int width = 512, height = 512;          // the size it was saved at: render's default size
+    int supersample = 1;                    // image.supersample: 2 = the viewer's anti-aliasing (2 × 2 samples)
 
     // ValueError naming the field.
     void validate() const;

@@ -15,6 +15,7 @@
 #include <glm/vec3.hpp>
 
 #include "anicoat/core/dataset/image.h"
+#include "anicoat/core/geometry/mesh.h"
 #include "anicoat/core/shading/shading.h"
 
 namespace anicoat {
@@ -35,6 +36,10 @@ const char* fieldKindName(FieldKind kind);
 FieldKind parseFieldKind(const std::string& name);  // throws ValueError listing the names
 
 inline constexpr int kMaxSwipePoints = 16;  // the GL uniform array holds this many
+// A baked swipe's map is used where the bilinear (cos, sin) has at least this squared length,
+// cos²(2°): its four texels agree to within about 4° (a zero texel, where the bake could not
+// decide, pulls it below). Elsewhere the exact sum is evaluated. The same constant in the GLSL.
+inline constexpr double kSwipeBakeTrust2 = 0.99878202512991221;
 
 struct AlignmentField {
     FieldKind kind = FieldKind::Uniform;
@@ -59,6 +64,9 @@ struct AlignmentField {
     glm::dvec2 originMm{0.0, 0.0};          // uv (mm) of the image's first texel corner
     glm::dvec2 sizeMm{100.0, 100.0};        // uv extent (mm) one repetition of the image covers
     double valueDegrees = std::nan("");     // AngleMap: degrees per stored unit (NaN: 360 for PNG, else 1)
+    // Swipe baked by bakeSwipeField: `directions` then holds the path's directions in uv space
+    // (the mesh's, at this metres-per-unit; NaN: not baked). Never written to alignment.json.
+    double bakedMetresPerUnit = std::nan("");
     // Body: set from the mesh by whoever renders (bodyLengthAxis); the default is scene x.
     glm::dvec3 bodyAxis{1.0, 0.0, 0.0};
 
@@ -90,6 +98,32 @@ FieldSample evaluateField(const AlignmentField& field, const glm::dvec3& positio
 // Bilinear lookup of the (cos, sin) image with repeat wrap, exactly as GL_LINEAR + GL_REPEAT
 // (texel centres at (i + 0.5) / size); uv in mm.
 glm::dvec2 sampleDirections(const AlignmentField& field, const glm::dvec2& uvMm);
+
+// The swipe baked into a direction map in the mesh's uv space, once on the CPU, so that a fragment
+// costs one bilinear fetch instead of a loop over the path (docs/alignment-fields.md, "Baked
+// swipe"). Texel centres hold the exact field of the surface point there, expressed as (cos, sin)
+// of its angle from the uv tangent; each triangle writes the texels within √2 texels of it (the
+// bilinear footprint of any of its points), so a fragment only reads values of its own triangle
+// or its neighbours. Texels where two triangles disagree by more than conflictDeg (overlapping
+// uv charts of different surface parts, a pole of the uv sphere) and undefined points stay zero:
+// evaluateField and the shader evaluate the exact sum there (kSwipeBakeTrust2).
+struct SwipeBakeOptions {
+    double texelsPerWidth = 8.0;  // texel = widthMm / texelsPerWidth (before the size cap)
+    int maxSize = 2048;           // texels per side at most (RG32F: 32 MiB)
+    double conflictDeg = 0.5;
+    void validate() const;
+};
+struct SwipeBakeSummary {
+    int width = 0, height = 0;
+    double texelMm = 0.0;          // the texel's side (the larger of u and v)
+    std::size_t texelsWritten = 0; // texels some triangle wrote
+    std::size_t texelsExact = 0;   // of those, left zero: conflicting or undefined
+    double ms = 0.0;
+};
+// Needs a swipe (validate()) and a mesh with uvs; the coating parts only (MeshPart). Throws
+// ValueError naming the field or the mesh.
+AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, double metresPerUnit,
+                              const SwipeBakeOptions& options = {}, SwipeBakeSummary* summary = nullptr);
 
 // alignment.json. Reading: at most 16 levels of nesting, unknown keys refused, images resolved
 // relative to the JSON's folder; every failure is a FormatError / IoError naming the file and the
