@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <ctime>
 #include <functional>
 #include <vector>
@@ -70,12 +71,31 @@ double medianCpuMs(int repeats, const std::function<void()>& fn) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
     HeadlessContext context;
     ViewerSession s(HeadlessContext::getProcAddress());
     std::printf("GL: %s, %s\n", s.renderer().limits().renderer.c_str(), s.renderer().limits().version.c_str());
     s.setCoating(paperSizedSlices());
     s.setMode(RenderMode::Parametric);
+
+    // Anti-aliasing (2 x 2 supersampling) against none, frame by frame in rounds, at the view's
+    // size in a 1280x800 window (the panel docked at 420 px, the status bar below).
+    {
+        test::WindowTarget window(1280, 800);
+        const auto frame = [&](int factor) {
+            return [&, factor] {
+                s.renderer().setSupersample(factor);
+                s.renderViews(860, 770, false);
+                s.present(window.fbo, 860, 770);
+                s.renderer().finish();
+            };
+        };
+        const auto res = bench::roundsMs(9, {frame(1), frame(2)});
+        bench::report("frame 860x770, 2x2 supersampling", res[1].medianMs, "no anti-aliasing", res[0].medianMs,
+                      res[1].medianRatioToFirst);
+        s.renderer().setSupersample(1);
+    }
+    if (argc > 1 && std::string(argv[1]) == "antialias") return 0;  // that section alone
 
     // Alternating values so that every edit really changes the tables.
     int n = 0;

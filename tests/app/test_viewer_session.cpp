@@ -2,6 +2,7 @@
 // undo, comparison, screenshots, and bad input that leaves the previous state in place.
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 
@@ -406,4 +407,47 @@ TEST_CASE("Viewer session: the angle map behind the plots' highlight agrees with
     // Cached until the next render.
     CHECK(&s.angleMap(1000) == &m);
     CHECK(s.angleMap(1000).width == kViewW);
+}
+
+TEST_CASE("Viewer session: 2x2 supersampling gives silhouettes intermediate coverage, none without it",
+          "[viewer][gpu]") {
+    test::TempDir dir("viewer-ssaa");
+    ViewerSession& s = fixture().session;
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    s.openCoating(dir / "coat");
+    s.setMode(RenderMode::Isotropic);
+    auto edges = [&](int factor, double& ms, std::size_t& object) {
+        s.renderer().setSupersample(factor);
+        REQUIRE(s.renderFrame(kViewW, kViewH));  // warm: tables and shaders
+        const auto t0 = std::chrono::steady_clock::now();
+        REQUIRE(s.renderFrame(kViewW, kViewH));
+        ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const Image a = s.renderer().readAlpha(0);
+        REQUIRE(a.width() == kViewW);
+        REQUIRE(a.height() == kViewH);
+        std::size_t between = 0;
+        object = 0;
+        for (float v : a.values()) {
+            between += v > 0.01f && v < 0.99f;
+            object += v >= 0.99f;
+        }
+        return between;
+    };
+    double msOff = 0.0, msOn = 0.0;
+    std::size_t objOff = 0, objOn = 0;
+    const std::size_t off = edges(1, msOff, objOff), on = edges(2, msOn, objOn);
+    WARN("coverage strictly between 0 and 1: " << off << " pixels without, " << on << " with 2x2 supersampling; "
+                                               << objOff << " / " << objOn << " fully covered; frame " << msOff
+                                               << " / " << msOn << " ms");
+    CHECK(off == 0);
+    // The sphere's outline is about π · 60 px long at this size: most of its pixels are partly covered.
+    CHECK(on > 100);
+    // The resolve keeps the image: the interior is the same object.
+    CHECK(std::fabs(double(objOn) - double(objOff)) < 0.05 * objOff);
+    // The scene file records it, and the command line's renderer uses it.
+    s.saveScene(dir / "scene.json");
+    const SceneFile f = loadSceneFile(dir / "scene.json");
+    CHECK(f.supersample == 2);
+    CHECK_THROWS_AS(s.renderer().setSupersample(3), ValueError);
+    s.renderer().setSupersample(1);
 }

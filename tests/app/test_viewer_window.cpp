@@ -29,6 +29,7 @@
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/plot/plot.h"
 #include "anicoat/core/shading/shading.h"
+#include "anicoat/core/shading/alignment_field.h"
 #include "support/test_coating.h"
 #include "app/x11_keys.h"
 #include "anicoat/view/view_state.h"
@@ -828,4 +829,212 @@ TEST_CASE("anicoat-view: hovering a cell of the slice maps shows on the object w
     CHECK(inRender == 0);
     CHECK(magenta > 50);
     CHECK(magenta < std::size_t(view.w) * view.h / 4);  // a part of the object, not all of it
+}
+
+namespace {
+
+std::vector<double> layoutMarker(const std::filesystem::path& p) {
+    const auto j = nlohmann::json::parse(readText(p));
+    if (!j.contains("lightMarker")) return {};
+    return {j["lightMarker"][0].get<double>(), j["lightMarker"][1].get<double>()};
+}
+
+// A press, a drag in small steps and a release of the left button through real X events.
+bool dragPointer(int x0, int y0, int x1, int y1, bool ctrl) {
+    const std::string& d = display();
+    bool ok = test::movePointer(d, "anicoat-view", x0, y0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));  // a few frames see the hover
+    if (ctrl) ok = ok && test::sendModifier(d, "anicoat-view", "Control_L", true);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ok = ok && test::sendLeftButton(d, "anicoat-view", x0, y0, true, ctrl);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    for (int i = 1; i <= 10 && ok; ++i) {
+        ok = test::movePointer(d, "anicoat-view", x0 + (x1 - x0) * i / 10, y0 + (y1 - y0) * i / 10);
+        std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ok = ok && test::sendLeftButton(d, "anicoat-view", x1, y1, false, ctrl);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (ctrl) ok = ok && test::sendModifier(d, "anicoat-view", "Control_L", false);
+    return ok;
+}
+
+}  // namespace
+
+TEST_CASE("anicoat-view: dragging the light's marker moves the light on its sphere, as the scene file records",
+          "[viewer][gpu][slow]") {
+    test::TempDir dir("viewer-light");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const std::string cmd = viewerCommand(dir,
+                                          "open coat\n"
+                                          "mode isotropic\n"
+                                          "light 1.2 1.0 4\n"
+                                          "wait 2\n"
+                                          "save-scene a.json\n"
+                                          "layout la.json\n"
+                                          "sleep 9\n"
+                                          "save-scene b.json\n"
+                                          "layout lb.json\n"
+                                          "window-shot w.png\n"
+                                          "quit\n",
+                                          "--no-panel", "400x300");
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    REQUIRE(pid > 0);
+    auto waitFor = [&](const char* file) {
+        for (int i = 0; i < 600 && !std::filesystem::exists(dir / file); ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        return std::filesystem::exists(dir / file);
+    };
+    const bool sawA = waitFor("la.json");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    const std::vector<double> m0 = sawA ? layoutMarker(dir / "la.json") : std::vector<double>{};
+    const int tx = m0.empty() ? 0 : int(std::lround(m0[0])) - 70, ty = m0.empty() ? 0 : int(std::lround(m0[1])) + 50;
+    const bool dragged = !m0.empty() && dragPointer(int(std::lround(m0[0])), int(std::lround(m0[1])), tx, ty, false);
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    INFO(readText(dir / "stderr.txt"));
+    REQUIRE(sawA);
+    REQUIRE(m0.size() == 2);
+    REQUIRE(dragged);
+    CHECK(WIFEXITED(raw));
+    CHECK(WEXITSTATUS(raw) == 0);
+    REQUIRE(waitFor("lb.json"));
+    const auto a = nlohmann::json::parse(readText(dir / "a.json")), b = nlohmann::json::parse(readText(dir / "b.json"));
+    auto v3 = [](const nlohmann::json& v) { return glm::dvec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>()); };
+    const glm::dvec3 la = v3(a["lights"][0]["position"]), lb = v3(b["lights"][0]["position"]);
+    const glm::dvec3 c = v3(a["camera"]["target"]);
+    const std::vector<double> m1 = layoutMarker(dir / "lb.json");
+    REQUIRE(m1.size() == 2);
+    const double turn = radToDeg(std::acos(std::clamp(glm::dot(glm::normalize(la - c), glm::normalize(lb - c)), -1.0, 1.0)));
+    INFO("light (" << la.x << ", " << la.y << ", " << la.z << ") -> (" << lb.x << ", " << lb.y << ", " << lb.z
+                   << "), turned " << turn << " deg about the target; marker (" << m0[0] << ", " << m0[1] << ") -> ("
+                   << m1[0] << ", " << m1[1] << "), pointer released at (" << tx << ", " << ty << ")");
+    WARN("light turned " << turn << " deg; marker now " << std::hypot(m1[0] - tx, m1[1] - ty)
+                         << " px from where the pointer was released");
+    CHECK(glm::length(lb - c) == Approx(glm::length(la - c)).epsilon(1e-6));  // on its sphere
+    CHECK(turn > 5.0);
+    // Left and down on the screen: the light went towards the camera's left and down.
+    CHECK(lb.x < la.x);
+    CHECK(lb.y < la.y);
+    // The marker followed the pointer (the release point, within a pixel or two).
+    CHECK(std::hypot(m1[0] - tx, m1[1] - ty) < 2.5);
+}
+
+TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, tune it, save it; "
+          "anicoat render --alignment-field renders the saved file as the viewer showed it",
+          "[viewer][gpu][slow][alignment]") {
+    test::TempDir dir("viewer-field");
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    const std::string cmd = viewerCommand(dir,
+                                          "open coat\n"
+                                          "mode shift\n"
+                                          "field concentric\n"
+                                          "wait 2\n"
+                                          "layout l.json\n"
+                                          "sleep 7\n"
+                                          "field-set rotationDeg=25\n"
+                                          "wait 2\n"
+                                          "screenshot v.exr\n"
+                                          "window-shot w.png\n"
+                                          "field-save f.json\n"
+                                          "save-scene s.json\n"
+                                          "quit\n",
+                                          "", "800x500");
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    REQUIRE(pid > 0);
+    auto waitFor = [&](const char* file) {
+        for (int i = 0; i < 600 && !std::filesystem::exists(dir / file); ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        return std::filesystem::exists(dir / file);
+    };
+    const bool sawLayout = waitFor("l.json");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    nlohmann::json layout;
+    if (sawLayout) layout = nlohmann::json::parse(readText(dir / "l.json"));
+    const auto view = sawLayout ? layout["view"] : nlohmann::json::array({0, 0, 0, 0});
+    const int vx = view[0].get<int>(), vy = view[1].get<int>(), vw = view[2].get<int>(), vh = view[3].get<int>();
+    // From the sphere's middle to a point up and right of it, with ctrl held.
+    const int x0 = vx + vw / 2, y0 = vy + vh / 2, x1 = x0 + vw / 10, y1 = y0 - vh / 10;
+    const bool dragged = sawLayout && dragPointer(x0, y0, x1, y1, true);
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    INFO(readText(dir / "stderr.txt"));
+    REQUIRE(sawLayout);
+    REQUIRE(dragged);
+    CHECK(WIFEXITED(raw));
+    CHECK(WEXITSTATUS(raw) == 0);
+    REQUIRE(waitFor("s.json"));
+
+    // The saved field: the pattern picked, the tuned rotation, the centre where the drag ended
+    // (on the unit sphere, up and right of its middle as seen by the camera).
+    const AlignmentField f = loadAlignmentField(dir / "f.json");
+    const auto scene = nlohmann::json::parse(readText(dir / "s.json"));
+    auto v3 = [](const nlohmann::json& v) { return glm::dvec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>()); };
+    const glm::dvec3 eye = v3(scene["camera"]["eye"]), target = v3(scene["camera"]["target"]),
+                     up = v3(scene["camera"]["up"]);
+    const double fov = scene["camera"]["fovYDeg"].get<double>();
+    const glm::dvec3 fwd = glm::normalize(target - eye), right = glm::normalize(glm::cross(fwd, up)),
+                     camUp = glm::cross(right, fwd);
+    INFO("field " << fieldKindName(f.kind) << ", rotation " << f.rotationDeg << ", centre (" << f.centre.x << ", "
+                  << f.centre.y << ", " << f.centre.z << ")");
+    CHECK(f.kind == FieldKind::Concentric);
+    CHECK(f.rotationDeg == 25.0);
+    CHECK(glm::length(f.centre) == Approx(1.0).margin(5e-3));
+    CHECK(glm::dot(f.centre - target, right) > 0.05);
+    CHECK(glm::dot(f.centre - target, camUp) > 0.05);
+    // The centre is the surface point under the release pixel: its projection is that pixel.
+    {
+        const glm::dvec3 d = f.centre - eye;
+        const double z = glm::dot(d, fwd), ty = std::tan(degToRad(fov) * 0.5), tx = ty * vw / double(vh);
+        const double px = vx + (glm::dot(d, right) / (z * tx) + 1.0) * 0.5 * vw,
+                     py = vy + (1.0 - glm::dot(d, camUp) / (z * ty)) * 0.5 * vh;
+        INFO("centre projects to (" << px << ", " << py << "), released at (" << x1 << ", " << y1 << ")");
+        CHECK(std::hypot(px - (x1 + 0.5), py - (y1 + 0.5)) < 1.5);
+    }
+
+    // The command line with the saved alignment.json, the scene's camera and light, at the view's size.
+    const std::filesystem::path anicoat = std::filesystem::path(ANICOAT_BINARY_DIR) / "app" / "anicoat";
+    const Image v = readImage(dir / "v.exr");
+    auto csv = [](const glm::dvec3& a) {
+        std::ostringstream o;
+        o.precision(17);
+        o << a.x << "," << a.y << "," << a.z;
+        return o.str();
+    };
+    std::ostringstream common;
+    common.precision(17);
+    common << anicoat.string() << " render --coating " << (dir / "coat").string() << " --mode shift --size "
+           << v.width() << "x" << v.height() << " --camera " << csv(eye) << "," << csv(target) << "," << csv(up) << ","
+           << fov << " --light " << csv(v3(scene["lights"][0]["position"])) << ","
+           << scene["lights"][0]["intensity"].get<double>() << " --scale "
+           << scene["alignment"].value("metresPerUnit", 0.01) << " --background " << csv(v3(scene["background"]["rgb"]));
+    const std::string withField = common.str() + " --alignment-field " + (dir / "f.json").string() + " --out " +
+                                  (dir / "r.exr").string() + " > /dev/null 2> " + (dir / "r-err.txt").string();
+    const std::string without = common.str() + " --out " + (dir / "plain.exr").string() + " > /dev/null 2>&1";
+    INFO(withField);
+    REQUIRE(std::system(withField.c_str()) == 0);
+    REQUIRE(std::system(without.c_str()) == 0);
+    const Image r = readImage(dir / "r.exr"), plain = readImage(dir / "plain.exr");
+    REQUIRE(r.sameShape(v));
+    auto relDiff = [](const Image& a, const Image& b) {
+        double num = 0.0, den = 0.0;
+        for (std::size_t i = 0; i < a.values().size(); ++i) {
+            num += std::fabs(a.values()[i] - b.values()[i]);
+            den += std::fabs(b.values()[i]);
+        }
+        return num / std::max(den, 1e-30);
+    };
+    const double same = relDiff(r, v), other = relDiff(plain, v);
+    WARN("anicoat render --alignment-field vs the viewer: " << same << " mean relative difference; without the field "
+                                                           << other);
+    CHECK(same < 1e-3);
+    CHECK(other > 0.05);
 }

@@ -72,4 +72,57 @@ bool movePointer(const std::string& display, const std::string& titlePrefix, int
     return true;
 }
 
+bool sendModifier(const std::string& display, const std::string& titlePrefix, const std::string& key, bool press) {
+    Display* d = XOpenDisplay(display.c_str());
+    if (!d) return false;
+    const Window w = findWindow(d, DefaultRootWindow(d), titlePrefix);
+    const KeySym sym = XStringToKeysym(key.c_str());
+    const KeyCode code = sym == NoSymbol ? 0 : XKeysymToKeycode(d, sym);
+    if (!w || !code) {
+        XCloseDisplay(d);
+        return false;
+    }
+    XKeyEvent e{};
+    e.display = d;
+    e.window = w;
+    e.root = DefaultRootWindow(d);
+    e.time = CurrentTime;
+    e.x = e.y = e.x_root = e.y_root = 1;
+    e.same_screen = True;
+    e.keycode = code;
+    e.state = press ? 0u : ControlMask;
+    e.type = press ? KeyPress : KeyRelease;
+    XSendEvent(d, w, True, press ? KeyPressMask : KeyReleaseMask, reinterpret_cast<XEvent*>(&e));
+    XFlush(d);
+    XCloseDisplay(d);
+    return true;
+}
+
+bool sendLeftButton(const std::string& display, const std::string& titlePrefix, int x, int y, bool press, bool ctrl) {
+    Display* d = XOpenDisplay(display.c_str());
+    if (!d) return false;
+    const Window w = findWindow(d, DefaultRootWindow(d), titlePrefix);
+    if (!w) {
+        XCloseDisplay(d);
+        return false;
+    }
+    XButtonEvent e{};
+    e.display = d;
+    e.window = w;
+    e.root = DefaultRootWindow(d);
+    e.time = CurrentTime;
+    e.x = x;
+    e.y = y;
+    e.x_root = x;
+    e.y_root = y;
+    e.same_screen = True;
+    e.button = Button1;
+    e.state = (ctrl ? ControlMask : 0u) | (press ? 0u : Button1Mask);
+    e.type = press ? ButtonPress : ButtonRelease;
+    XSendEvent(d, w, True, press ? ButtonPressMask : ButtonReleaseMask, reinterpret_cast<XEvent*>(&e));
+    XFlush(d);
+    XCloseDisplay(d);
+    return true;
+}
+
 }  // namespace anicoat::test

@@ -17,4 +17,12 @@ bool sendKeyTap(const std::string& display, const std::string& titlePrefix, cons
 // pointer to (x, y) of it, as a user's hover. False when the display or window is not found.
 bool movePointer(const std::string& display, const std::string& titlePrefix, int x, int y);
 
+// Presses or releases a modifier key ("Control_L", "Shift_L") on that window, leaving it held
+// after a press (a ctrl+drag is a press, button events, a release).
+bool sendModifier(const std::string& display, const std::string& titlePrefix, const std::string& key, bool press);
+
+// Presses or releases the left mouse button at (x, y) of that window (move the pointer there
+// first with movePointer), with Control in the event's state when `ctrl`.
+bool sendLeftButton(const std::string& display, const std::string& titlePrefix, int x, int y, bool press, bool ctrl);
+
 }  // namespace anicoat::test

@@ -1346,14 +1346,24 @@ void ViewerApp::drawCellHighlight() {
                                              ImVec2(v.x, v.y), ImVec2(v.x + v.w, v.y + v.h));
 }
 
-// The light's marker, projected as the renderer projects (vertical field of view, the view's
-// aspect) with the camera of the last render.
+// The light's marker: its direction from the camera's target, drawn on a sphere just around the
+// object (1.15 × half its largest bounding-box extent), so that it is in the view wherever the
+// light is; projected as the renderer projects (vertical field of view, the view's aspect) with
+// the camera of the last render.
+double markerRadius(const Mesh& mesh) {
+    const glm::dvec3 e = meshBounds(mesh).extent();
+    return 1.15 * 0.5 * std::max({e.x, e.y, e.z, 1e-9});
+}
+
 std::optional<std::pair<ImVec2, bool>> ViewerApp::lightMarker() const {
     ViewerSession& s = *m_session;  // settings() has no const overload
     if (!s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return std::nullopt;
     const CameraPose& p = s.renderedPose();
+    const glm::dvec3 toLight = s.settings().light.position - p.target;
+    if (!(glm::length(toLight) > 1e-12)) return std::nullopt;
     const glm::dvec3 fwd = glm::normalize(p.target - p.eye), right = glm::normalize(glm::cross(fwd, p.up));
-    const glm::dvec3 up = glm::cross(right, fwd), d = s.settings().light.position - p.eye;
+    const glm::dvec3 up = glm::cross(right, fwd);
+    const glm::dvec3 d = p.target + markerRadius(s.mesh()) * glm::normalize(toLight) - p.eye;
     const double z = glm::dot(d, fwd);
     if (z <= 1e-9) return std::nullopt;
     const Rect& v = m_layout.view;
@@ -1361,12 +1371,12 @@ std::optional<std::pair<ImVec2, bool>> ViewerApp::lightMarker() const {
     const float px = v.x + float((glm::dot(d, right) / (z * tx) + 1.0) * 0.5 * v.w);
     const float py = v.y + float((1.0 - glm::dot(d, up) / (z * ty)) * 0.5 * v.h);
     const ImVec2 at(std::clamp(px, v.x + 8, v.x + v.w - 8), std::clamp(py, v.y + 8, v.y + v.h - 8));
-    return std::make_pair(at, glm::length(d) <= glm::length(p.target - p.eye));
+    return std::make_pair(at, glm::dot(toLight, p.eye - p.target) > 0.0);
 }
 
-// Moves the light on its sphere about the camera's target (radius kept) to where the pointer's
-// ray meets it: the near side while the light is in front of the target, the far side while it
-// is behind; a ray that misses the sphere puts the light on its outline nearest the ray.
+// Turns the light about the camera's target (its distance kept) towards where the pointer's ray
+// meets the marker's sphere: the near side while the light faces the camera, the far side while
+// it is behind the object; a ray that misses takes the sphere's outline nearest to it.
 void ViewerApp::dragLight(double x, double y) {
     ViewerSession& s = *m_session;
     const CameraPose& p = s.renderedPose();
@@ -1378,19 +1388,14 @@ void ViewerApp::dragLight(double x, double y) {
                                         (1.0 - 2.0 * (y - v.y) / std::max(1.0f, v.h)) * ty * up);
     PointLight& light = s.settings().light;
     const glm::dvec3 c = p.target, e = p.eye - c;
-    const double R = glm::length(light.position - c);
-    if (!(R > 1e-9)) return;
+    const double R = glm::length(light.position - c), Rm = markerRadius(s.mesh());
+    if (!(R > 1e-12)) return;
     const bool front = glm::dot(light.position - c, e) > 0.0;
-    const double b = glm::dot(d, e), disc = b * b - (glm::dot(e, e) - R * R);
-    glm::dvec3 to;
-    if (disc >= 0.0 && (front ? -b - std::sqrt(disc) : -b + std::sqrt(disc)) > 0.0) {
-        to = p.eye + d * (front ? -b - std::sqrt(disc) : -b + std::sqrt(disc));
-    } else {
-        const glm::dvec3 q = p.eye + d * std::max(0.0, -b);
-        const glm::dvec3 r = q - c;
-        if (glm::dot(r, r) < 1e-18) return;
-        to = c + R * glm::normalize(r);
-    }
+    const double b = glm::dot(d, e), disc = b * b - (glm::dot(e, e) - Rm * Rm);
+    const double t = disc >= 0.0 ? (front ? -b - std::sqrt(disc) : -b + std::sqrt(disc)) : -1.0;
+    glm::dvec3 u = t > 0.0 ? p.eye + d * t - c : p.eye + d * std::max(0.0, -b) - c;
+    if (glm::dot(u, u) < 1e-18) return;
+    const glm::dvec3 to = c + R * glm::normalize(u);
     if (glm::length(to - light.position) > 1e-12) {
         light.position = to;
         m_dirty = true;
