@@ -38,7 +38,7 @@ double secondsOf(const std::string& cmd) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
     constexpr int kSize = 1024;
     Coating coating = test::analyticCoating(150, 1.0, 2, AngularGrid::paperDefault());
     coating.full.reset();
@@ -76,11 +76,14 @@ int main() {
     // not baked for this scale (bakedMetresPerUnit NaN) runs the exact loop over the path.
     AlignmentField swipeLoop = swipe, swipeLoop4 = swipe4;
     swipeLoop.directions = swipeLoop4.directions = std::make_shared<Image>(1, 1, 2, 0.0f);
+    // Baked here once, as the renderer would on the first frame (it keeps one bake, and the
+    // rounds alternate between fields).
     SwipeBakeSummary bake;
-    const AlignmentField baked = bakeSwipeField(swipe, makeUvSphere(1.0, 192, 96), base.metresPerUnit, {}, &bake);
+    const Mesh sphere = makeUvSphere(1.0, 192, 96);
+    const AlignmentField swipeBaked = bakeSwipeField(swipe, sphere, base.metresPerUnit, {}, &bake);
+    const AlignmentField swipeBaked4 = bakeSwipeField(swipe4, sphere, base.metresPerUnit);
     std::printf("swipe bake (16 points, %.1f mm wide): %dx%d texels of %.3f mm, %zu of %zu exact, %.0f ms\n",
                 swipe.widthMm, bake.width, bake.height, bake.texelMm, bake.texelsExact, bake.texelsWritten, bake.ms);
-    (void)baked;
     AlignmentField map;
     map.kind = FieldKind::AngleMap;
     Image deg(256, 256, 1);
@@ -91,7 +94,7 @@ int main() {
 
     const std::vector<std::pair<const char*, ShadingSettings>> cases = {
         {"uniform field", with(&uniform)}, {"no field (--alignment)", with(nullptr)}, {"radial", with(&radial)},
-        {"stripes", with(&stripes)},       {"swipe (16 points, baked)", with(&swipe)}, {"swipe (4 points, baked)", with(&swipe4)},
+        {"stripes", with(&stripes)},       {"swipe (16 points, baked)", with(&swipeBaked)}, {"swipe (4 points, baked)", with(&swipeBaked4)},
         {"swipe (16 points, exact loop)", with(&swipeLoop)}, {"swipe (4 points, exact loop)", with(&swipeLoop4)},      {"angle map 256x256", with(&map)}};
     std::vector<std::function<void()>> frames;
     for (const auto& c : cases) {
@@ -108,6 +111,7 @@ int main() {
     for (std::size_t i = 0; i < cases.size(); ++i)
         bench::report(cases[i].first, res[i].medianMs, "uniform field", res[0].medianMs, res[i].medianRatioToFirst);
 
+    if (argc > 1 && std::string(argv[1]) == "fields") return 0;  // the per-fragment section alone
     // The turntable: one process against 24.
     const fs::path dir = fs::temp_directory_path() / ("anicoat-bench-align-" + std::to_string(::getpid()));
     fs::create_directories(dir);

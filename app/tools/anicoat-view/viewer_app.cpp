@@ -1421,7 +1421,10 @@ void ViewerApp::drawLightMarker() {
         dl->AddCircle(at, r + 3.0f, IM_COL32(255, 255, 255, 255), 24, 1.5f);
         ImGui::SetMouseCursor(ImGuiMouseCursor_Hand);
     }
-    dl->AddText(ImVec2(at.x + r + 5, at.y - 8), yellow, hot ? "light (drag to move)" : "light");
+    // A dark copy one pixel down-right keeps the label readable over bright sparkle.
+    const char* label = hot ? "light (drag to move)" : "light";
+    dl->AddText(ImVec2(at.x + r + 6, at.y - 7), IM_COL32(0, 0, 0, 230), label);
+    dl->AddText(ImVec2(at.x + r + 5, at.y - 8), yellow, label);
 }
 
 void ViewerApp::drawHelp() {
