@@ -5,6 +5,7 @@
 
 #include "alignment_panel.h"
 #include "anicoat/core/geometry/mesh.h"
+#include "anicoat/core/util/error.h"
 
 using namespace anicoat;
 
@@ -28,4 +29,22 @@ TEST_CASE("pickSurface finds the nearest surface point under a pixel", "[viewer]
     CHECK(p->y > 0.0);
     // A corner misses.
     CHECK_FALSE(pickSurface(sphere, c, 200, 100, 1.0, 1.0));
+}
+
+TEST_CASE("The alignment panel's script controls set the field as its widgets do", "[viewer][alignment]") {
+    AlignmentPanel panel;
+    ShadingSettings s;
+    panel.setPattern("radial", s);
+    REQUIRE(s.field);
+    CHECK(s.field->kind == FieldKind::Radial);
+    panel.setParam("rotationDeg", 40.0, s);
+    CHECK(s.field->rotationDeg == 40.0);
+    // A bad value or name changes nothing and says what is wrong.
+    CHECK_THROWS_WITH(panel.setParam("widthMm", -1.0, s), Catch::Contains("widthMm"));
+    CHECK(panel.field().widthMm == 20.0);
+    CHECK_THROWS_WITH(panel.setParam("centreX", 1.0, s), Catch::Contains("rotationDeg"));
+    CHECK_THROWS_AS(panel.setPattern("spiral", s), ValueError);
+    CHECK(s.field->kind == FieldKind::Radial);
+    panel.setPattern("off", s);
+    CHECK_FALSE(s.field);
 }

@@ -284,6 +284,26 @@ TEST_CASE("Viewer scripts parse the workbench actions and reject their bad forms
     CHECK_THROWS_AS(parseScript("layout\n", "/b"), FormatError);
 }
 
+TEST_CASE("Viewer scripts parse antialias and the alignment panel's actions", "[viewer]") {
+    CHECK(parseScript("marker off\n", "/b")[0].verb == ScriptVerb::Marker);
+    const auto a = parseScript("antialias on\nfield radial\nfield-set rotationDeg=-12.5\nfield-save f.json\n", "/base");
+    REQUIRE(a.size() == 4);
+    CHECK(a[0].verb == ScriptVerb::Antialias);
+    CHECK(a[0].args[0] == "on");
+    CHECK(a[1].verb == ScriptVerb::Field);
+    CHECK(a[1].args[0] == "radial");
+    CHECK(a[2].verb == ScriptVerb::FieldSet);
+    CHECK(a[2].args[0] == "rotationDeg");
+    CHECK(a[2].numbers[0] == -12.5);
+    CHECK(a[3].verb == ScriptVerb::FieldSave);
+    CHECK(a[3].args[0] == "/base/f.json");
+    CHECK_THROWS_WITH(parseScript("antialias 4\n", "/b", "t.txt"), Catch::Contains("on or off"));
+    CHECK_THROWS_WITH(parseScript("field-set widthMm\n", "/b", "t.txt"), Catch::Contains("NAME=VALUE"));
+    CHECK_THROWS_WITH(parseScript("field-set widthMm=wide\n", "/b", "t.txt"), Catch::Contains("not a finite number"));
+    CHECK_THROWS_WITH(parseScript("field-save f.png\n", "/b", "t.txt"), Catch::Contains(".json"));
+    CHECK_THROWS_AS(parseScript("field\n", "/b"), FormatError);
+}
+
 TEST_CASE("Slice plots: the residual is model minus measured, updated only when the params change", "[viewer]") {
     const Coating c = test::analyticCoating(8);
     REQUIRE(c.anisotropic);

@@ -258,6 +258,7 @@ TEST_CASE("anicoat-view displays what its screenshots hold: exposure, sRGB, spli
     saveCoating(test::analyticCoating(16), dir / "coat");
     const Run r = runViewer(dir,
                             "open coat\n"
+                            "marker off\n"  // the window is compared with the render alone
                             "mode shift\n"
                             "exposure 1.5\n"
                             "screenshot v.png\n"
@@ -364,6 +365,7 @@ TEST_CASE("anicoat-view layout: the panel never covers the view, the object is f
         INFO("window " << size);
         const Run r = runViewer(dir,
                                 "open coat\n"
+                            "marker off\n"  // the window is compared with the render alone
                                 "mode parametric\n"
                                 "screenshot v0.png\n"
                                 "window-shot w0.png\n"
@@ -705,6 +707,7 @@ TEST_CASE("anicoat-view wipe: each mode left and right of the line, as displayed
     saveCoating(test::analyticCoating(16), dir / "coat");
     const Run r = runViewer(dir,
                             "open coat\n"
+                            "marker off\n"  // the window is compared with the render alone
                             "exposure 0\n"
                             "mode shift\n"
                             "screenshot a.exr\n"
@@ -744,6 +747,7 @@ TEST_CASE("anicoat-view false-colour difference: the relative difference on its 
     saveCoating(test::analyticCoating(16), dir / "coat");
     const Run r = runViewer(dir,
                             "open coat\n"
+                            "marker off\n"  // the window is compared with the render alone
                             "mode shift\n"
                             "screenshot a.exr\n"
                             "mode isotropic\n"
@@ -852,7 +856,8 @@ bool dragPointer(int x0, int y0, int x1, int y1, bool ctrl) {
         ok = test::movePointer(d, "anicoat-view", x0 + (x1 - x0) * i / 10, y0 + (y1 - y0) * i / 10);
         std::this_thread::sleep_for(std::chrono::milliseconds(150));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Long enough for a frame on a loaded machine to see the last position with the button down.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     ok = ok && test::sendLeftButton(d, "anicoat-view", x1, y1, false, ctrl);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (ctrl) ok = ok && test::sendModifier(d, "anicoat-view", "Control_L", false);
@@ -872,7 +877,7 @@ TEST_CASE("anicoat-view: dragging the light's marker moves the light on its sphe
                                           "wait 2\n"
                                           "save-scene a.json\n"
                                           "layout la.json\n"
-                                          "sleep 9\n"
+                                          "sleep 10\n"
                                           "save-scene b.json\n"
                                           "layout lb.json\n"
                                           "window-shot w.png\n"
@@ -924,7 +929,7 @@ TEST_CASE("anicoat-view: dragging the light's marker moves the light on its sphe
     CHECK(std::hypot(m1[0] - tx, m1[1] - ty) < 2.5);
 }
 
-TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, tune it, save it; "
+TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, tune it, save it, and "
           "anicoat render --alignment-field renders the saved file as the viewer showed it",
           "[viewer][gpu][slow][alignment]") {
     test::TempDir dir("viewer-field");
@@ -935,7 +940,7 @@ TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, t
                                           "field concentric\n"
                                           "wait 2\n"
                                           "layout l.json\n"
-                                          "sleep 7\n"
+                                          "sleep 10\n"
                                           "field-set rotationDeg=25\n"
                                           "wait 2\n"
                                           "screenshot v.exr\n"

@@ -188,6 +188,7 @@ private:
     bool m_dragging = false;
     bool m_lightDrag = false;   // the light's marker is being dragged
     bool m_lightHover = false;  // the pointer is over the marker
+    bool m_showMarker = true;   // the panel's "light marker" checkbox
     bool m_wipeDrag = false;
     double m_lastX = 0.0, m_lastY = 0.0;
     // Params when a slider drag began: the whole drag is one undo step.
@@ -747,6 +748,9 @@ void ViewerApp::applyAction(const ScriptAction& a) {
     case ScriptVerb::Antialias:
         s.renderer().setSupersample(a.args[0] == "on" ? 2 : 1);
         break;
+    case ScriptVerb::Marker:
+        m_showMarker = a.args[0] == "on";
+        break;
     case ScriptVerb::Field:
         attempt(where, [&] { m_alignmentPanel.setPattern(a.args[0], s.settings()); });
         break;
@@ -967,6 +971,8 @@ void ViewerApp::drawPanel() {
         double alo = -180.0, ahi = 180.0;
         if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
             m_dirty = true;
+        ImGui::Checkbox("light marker", &m_showMarker);
+        ImGui::SameLine();
         bool aa = s.renderer().supersample() > 1;
         if (ImGui::Checkbox("anti-aliasing (2x2 supersampling)", &aa)) {
             s.renderer().setSupersample(aa ? 2 : 1);
@@ -1357,7 +1363,7 @@ double markerRadius(const Mesh& mesh) {
 
 std::optional<std::pair<ImVec2, bool>> ViewerApp::lightMarker() const {
     ViewerSession& s = *m_session;  // settings() has no const overload
-    if (!s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return std::nullopt;
+    if (!m_showMarker || !s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return std::nullopt;
     const CameraPose& p = s.renderedPose();
     const glm::dvec3 toLight = s.settings().light.position - p.target;
     if (!(glm::length(toLight) > 1e-12)) return std::nullopt;

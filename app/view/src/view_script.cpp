@@ -30,6 +30,7 @@ constexpr VerbInfo kVerbs[] = {
     {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
     {"probe", ScriptVerb::Probe},       {"wipe", ScriptVerb::Wipe},
     {"antialias", ScriptVerb::Antialias}, {"field", ScriptVerb::Field},
+    {"marker", ScriptVerb::Marker},
     {"field-set", ScriptVerb::FieldSet}, {"field-save", ScriptVerb::FieldSave},
 };
 
@@ -124,8 +125,9 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.args = args;
             break;
         case ScriptVerb::Antialias:
+        case ScriptVerb::Marker:
             wantArgs(1, 1);
-            if (args[0] != "on" && args[0] != "off") fail("antialias takes on or off");
+            if (args[0] != "on" && args[0] != "off") fail(std::string(scriptVerbName(a.verb)) + " takes on or off");
             a.args = args;
             break;
         case ScriptVerb::FieldSet: {

@@ -37,6 +37,7 @@ enum class ScriptVerb {
     Probe,       // probe X Y FILE.json             the hover readout at window pixel (X, Y), as JSON
     Wipe,        // wipe FRACTION                   the wipe line's position, 0..1 of the view's width
     Antialias,   // antialias on|off                2 × 2 supersampling of the 3D view (the panel's checkbox)
+    Marker,      // marker on|off                   the light's marker over the view (the panel's checkbox)
     Field,       // field KIND|off                  the alignment panel's pattern (alignment_field.h kinds)
     FieldSet,    // field-set NAME=VALUE            a pattern parameter: rotationDeg, angleDeg, widthMm, … (degrees, mm)
     FieldSave,   // field-save FILE.json            the panel's Save: the field as alignment.json
