@@ -82,6 +82,14 @@ public:
     // Renders into own target `slot` at this size. Never throws: returns false and sets
     // lastError() when something is missing or GL reports an error.
     bool render(int width, int height, int slot = 0);
+    // Anti-aliasing of render(): 2 draws at twice the size and resolves each pixel to the mean of
+    // its 2 × 2 samples (colour and coverage, in linear light); 1 (the default) draws at the size.
+    // ValueError for any other factor.
+    void setSupersample(int factor);
+    int supersample() const;
+    // The coverage (alpha) of a slot's last render, 1 channel, rows top to bottom: 0 background,
+    // 1 object, between on silhouettes when supersampled.
+    Image readAlpha(int slot = 0) const;
     // Progressive refinement: renders the current settings and folds the result into `slot` as
     // the running mean of renders 0 … index (index 0 replaces the slot; index k weighs the new
     // render 1 / (k + 1)). With a different light set per call (environmentLightBatches) the
