@@ -8,6 +8,7 @@ add_library(anicoat_core
   src/model/aniso_model.cpp
   src/framework/characteristic.cpp
   src/dataset/coating.cpp
+  src/dataset/provenance.cpp
   src/dataset/compare.cpp
   src/framework/composition.cpp
   src/geometry/car_model.cpp
@@ -15,6 +16,7 @@ add_library(anicoat_core
   src/dataset/dataset.cpp
   src/shading/environment.cpp
   src/util/error.cpp
+  src/util/half.cpp
   src/plot/font_freetype.cpp
   src/geometry/gltf_loader.cpp
   src/geometry/grid.cpp
@@ -26,6 +28,7 @@ add_library(anicoat_core
   src/framework/lowfreq.cpp
   src/util/parallel.cpp
   src/util/parse_number.cpp
+  src/util/parameter_flags.cpp
   src/framework/reconstruct.cpp
   src/framework/render_mode.cpp
   src/plot/plot.cpp

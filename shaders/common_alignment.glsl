@@ -42,6 +42,16 @@ vec3 evaluateField(vec3 position, vec3 n, vec3 uvTangent, vec2 uvScene, out vec2
         return dot(r, r) > 1e-12 ? r : uvTangent;
     }
     if (k == 7) {
+        // Baked: the map where its texels agree (alignment_field.h kSwipeBakeTrust2 = cos²(2°)),
+        // the exact sum where they do not.
+        if (uFieldBaked != 0) {
+            vec2 c = texture(uFieldMap, (uvScene * uFieldParams.z - uFieldMapTransform.xy) * uFieldMapTransform.zw).rg;
+            float c2 = dot(c, c);
+            if (c2 >= 0.99878203) {
+                rot = c * inversesqrt(c2);
+                return uvTangent;
+            }
+        }
         // Segment directions weighted by (σ² / (σ² + d²))²: one pass, no exp, and no underflow
         // before d reaches 10⁹ σ (alignment_field.cpp).
         vec3 sum = vec3(0.0);

@@ -13,6 +13,7 @@ set(ANICOAT_SHADER_FILES
   ${PROJECT_SOURCE_DIR}/shaders/present_display.frag
   ${PROJECT_SOURCE_DIR}/shaders/environment_lighting.glsl
   ${PROJECT_SOURCE_DIR}/shaders/scene_background.frag
+  ${PROJECT_SOURCE_DIR}/shaders/present_accumulate.frag
 )
 # The uniform block of the scene programs, generated from coating_uniforms.h (the C++ struct is
 # the one definition) and embedded with the shaders.

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/characteristic.h"
@@ -32,8 +33,8 @@ using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 void CaptureOptions::validate() const {
-    if (outDir.empty()) throw ValueError("capture: no output folder (--out)");
-    if (port.empty()) throw ValueError("capture: no serial port (--port)");
+    if (outDir.empty()) throw ValueError("capture: no output folder (parameter 'outDir')");
+    if (port.empty()) throw ValueError("capture: no serial port (parameter 'port')");
     if (maxAttempts < 1 || maxMoveTries < 1) throw ValueError("capture: attempts must be at least 1");
     grid.validate();
     client.validate();
@@ -141,6 +142,13 @@ JournalState readJournal(const fs::path& file) {
                 st.entries.push_back(e);
             } else if (ev == "phase2") {
                 st.phiStarIndex = j.at("phi_star_index").get<long>();
+                if (j.contains("phi_star_rule")) {
+                    try {
+                        st.phiStarRule = parseAzimuthRule(j.at("phi_star_rule").get<std::string>());
+                    } catch (const ValueError& e) {
+                        throw FormatError(where + ": " + e.what());
+                    }
+                }
             } else if (ev == "done") {
                 st.done = true;
             }
@@ -194,7 +202,7 @@ private:
             m_lockFd = -1;
             if (err == EWOULDBLOCK)
                 throw IoError("capture folder " + m_o.outDir.string() +
-                              " is in use by another anicoat-capture run (locked); wait for it to end, then --resume");
+                              " is in use by another anicoat-capture run (locked); wait for it to end, then resume it (parameter 'resume')");
             throw IoError("capture folder " + m_o.outDir.string() + ": cannot lock: " + std::strerror(err));
         }
     }
@@ -236,16 +244,21 @@ private:
         std::vector<double> aniso(m_grid.nTheta_h() * m_grid.nPhi_h(), 0.0);
         for (const Acquisition& a : p1.acquisitions)
             for (const SliceCell& c : a.cells) aniso[m_grid.anisoIndex(c.ih, c.j)] = m_done.at(a.key()).value;
-        const std::size_t phiStar = characteristicAzimuthIndex(m_grid, aniso);
+        // A resumed capture whose phase 2 has begun keeps the rule that chose its φ*.
+        const AzimuthRule rule = m_journal.phiStarIndex >= 0 ? m_journal.phiStarRule : m_o.azimuthRule;
+        const std::size_t phiStar = characteristicAzimuthIndex(m_grid, aniso, rule);
         if (m_journal.phiStarIndex >= 0 && static_cast<std::size_t>(m_journal.phiStarIndex) != phiStar)
             throw FormatError("capture folder " + m_o.outDir.string() + ": the journal records phi* index " +
-                              std::to_string(m_journal.phiStarIndex) + " but its phase-1 data give " + std::to_string(phiStar));
+                              std::to_string(m_journal.phiStarIndex) + " but its phase-1 data give " + std::to_string(phiStar) +
+                              " (rule " + azimuthRuleName(rule) + ")");
         if (m_journal.phiStarIndex < 0) {
             detail::appendLineDurable(journalPath(), json{{"event", "phase2"},
                                                           {"phi_star_index", phiStar},
-                                                          {"phi_star_deg", radToDeg(m_grid.phi_h[phiStar])}}
+                                                          {"phi_star_deg", radToDeg(m_grid.phi_h[phiStar])},
+                                                          {"phi_star_rule", azimuthRuleName(rule)}}
                                                          .dump());
             m_journal.phiStarIndex = static_cast<long>(phiStar);
+            m_journal.phiStarRule = rule;
         }
         const PhasePlan p2 = planCharacteristicPhase(m_spec, m_grid, phiStar, p1, m_o.plan);
         requireComplete(p2);
@@ -304,7 +317,7 @@ private:
             // A folder whose journal records no acquisition was never started (or failed before
             // its first acquisition): a fresh run takes it over.
             if (hasAcquisitions())
-                throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; pass --resume to continue it");
+                throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; resume it to continue (parameter 'resume')");
             fs::remove(journalPath(), ec);
             fs::create_directories(m_o.outDir / "frames", ec);
             if (ec) throw IoError("cannot create " + (m_o.outDir / "frames").string() + ": " + ec.message());
@@ -454,7 +467,7 @@ private:
             }
         }
         throw DeviceError(describe(a) + " failed after " + std::to_string(m_o.maxAttempts) + " attempts: " + lastError +
-                          " (the journal is consistent; fix the instrument and run again with --resume)");
+                          " (the journal is consistent; fix the instrument and resume it (parameter 'resume'))");
     }
 
     void finish(const Acquisition& a, const AxisPositions& readBack, const std::vector<Frame>& frames) {
@@ -534,6 +547,7 @@ private:
         c.provenance = {{"source", "anicoat-capture"},
                         {"instrument", m_spec.name},
                         {"phi_star_deg", radToDeg(m_grid.phi_h[phiStar])},
+                        {"phi_star_rule", azimuthRuleName(m_journal.phiStarRule)},
                         {"acquisitions", p1.acquisitions.size() + p2.acquisitions.size()},
                         {"min_light_camera_deg", radToDeg(m_spec.minLightCamera)},
                         {"note", "theta_d = 0 is realised at half the minimum light-camera angle; 'actual' angles record "

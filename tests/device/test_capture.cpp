@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/dataset/dataset.h"
@@ -98,8 +99,12 @@ TEST_CASE("a simulated two-slice capture matches the simulator's ground truth wi
     CHECK(c.grid == g);
     CHECK(c.tileWidthPx == 16);
     CHECK(c.characteristic->phi_h == Approx(g.phi_h[s.phiStarIndex]));
+    // φ* is the default rule (log-median) on the phase-1 values, recorded with its rule.
+    CHECK(s.phiStarIndex == characteristicAzimuthIndex(g, c.anisotropic->values, AzimuthRule::LogMedian));
+    CHECK(c.provenance.at("phi_star_rule") == "log-median");
 
     const JournalState j = readJournal(dir / "run" / kJournalName);
+    CHECK(j.phiStarRule == AzimuthRule::LogMedian);
     REQUIRE(j.entries.size() == s.total);
     std::map<std::string, JournalEntry> byKey;
     for (const auto& e : j.entries) byKey[e.key] = e;
@@ -257,14 +262,19 @@ TEST_CASE("capture folder errors: a second fresh run and a resume without a capt
     std::ofstream(dir / "busy" / kJournalName)
         << "{\"event\":\"acq\",\"key\":\"p1-001\",\"phase\":1,\"file\":\"frames/p1-001.exr\",\"axes_deg\":[0,0,0,0],"
            "\"planned_axes_deg\":[0,0,0,0],\"actual_deg\":[0,0,0,0],\"value\":0.1}\n";
-    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("--resume"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("parameter 'resume'"));
     CHECK_THROWS_WITH(runCapture(spec, captureOptions(dir / "no-such-port", dir / "x")), Catch::Contains("no-such-port"));
     // Garbage mid-journal is an error; a truncated last line is not.
     fs::create_directories(dir / "j");
     std::ofstream(dir / "j" / "a.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":2}\n{\"event\":\"acq\",\"ke";
     const JournalState js = readJournal(dir / "j" / "a.jsonl");
     CHECK(js.phiStarIndex == 2);
+    CHECK(js.phiStarRule == AzimuthRule::LogMean);  // no rule recorded: the paper's, as before
     CHECK(js.ignoredTail > 0);
+    std::ofstream(dir / "j" / "r.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"log-median\"}\n";
+    CHECK(readJournal(dir / "j" / "r.jsonl").phiStarRule == AzimuthRule::LogMedian);
+    std::ofstream(dir / "j" / "q.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"mode\"}\n";
+    CHECK_THROWS_WITH(readJournal(dir / "j" / "q.jsonl"), Catch::Contains("line 1") && Catch::Contains("'mode'"));
     std::ofstream(dir / "j" / "b.jsonl") << "{oops\n{\"event\":\"done\"}\n";
     CHECK_THROWS_WITH(readJournal(dir / "j" / "b.jsonl"), Catch::Contains("line 1"));
     sim.stop();

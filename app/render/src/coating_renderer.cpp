@@ -36,8 +36,12 @@ struct AtlasTexture {
 struct TableTexture {
     GLuint meanTexture = 0;  // 3D RGBA32F, nφh × nθd × nθh: scale × image mean of every cell
     GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
+    // Colour-true gains (RenderTable::channelGain), RGBA32F 2nφh × nθh·nθd: texel 2iφh the
+    // cell's RGB gain, 2iφh + 1 its φh neighbour's; 0 when the table has none.
+    GLuint gainTexture = 0;
     TileSource tiles = TileSource::Characteristic;
     std::size_t bytes = 0;
+    std::vector<glm::vec3> albedo;  // tableAlbedo, for the environment's smooth remainder
 };
 
 struct Program {
@@ -46,7 +50,8 @@ struct Program {
 };
 
 static_assert(kMaxFieldPathPoints == kMaxSwipePoints, "coating_uniforms.h uFieldPath holds the swipe path");
-static_assert(kFootprintGainEntries == FootprintModel::kSteps, "coating_uniforms.h uFootprintGain holds the gain table");
+static_assert(kFootprintEntries == FootprintModel::kSteps, "coating_uniforms.h uFootprint holds the footprint table");
+static_assert(kAlbedoEntries == kAlbedoSamples, "coating_uniforms.h uAlbedo holds tableAlbedo");
 
 // Conversions into the block's std140 types (float, as glUniform*f took them).
 std140::Vec2 vec2(double x, double y) { return {static_cast<float>(x), static_cast<float>(y)}; }
@@ -68,6 +73,7 @@ constexpr SamplerUnit kSamplerUnits[] = {
     {"uAtlas", 0},   {"uTable", 1},  {"uAtlasOdd", 2}, {"uEnvironment", 3}, {"uLights", 4},
     {"uFieldMap", 5},  // its own unit: a sampler2D left on unit 0 would clash with the atlas array there
     {"uMeanTable", 6},  // tile_sampling.h: the mean table (common_tiling.glsl)
+    {"uTableGain", 7},  // colour-true gains (RenderTable::channelGain)
     {"uImage", 0},   {"uOther", 1},  // present_display.frag
 };
 
@@ -91,6 +97,7 @@ struct CoatingRenderer::Impl {
     std::array<Program, kVariants> coating;
     Program floor;
     Program background;  // present_display.vert + scene_background.frag
+    Program accumulateProgram;  // present_display.vert + present_accumulate.frag
     GLuint lightsTexture = 0, environmentTexture = 0;
     GLuint uniformBuffer = 0;  // CoatingUniforms (coating_uniforms.h), binding kCoatingUniformsBinding
     const EnvironmentMap* uploadedEnvironment = nullptr;
@@ -118,6 +125,12 @@ struct CoatingRenderer::Impl {
     // that only turns the field or moves the camera uploads nothing).
     GLuint fieldMap = 0;
     std::shared_ptr<const Image> fieldMapSource;
+    // A swipe given without its map is baked here once (bakeSwipeField) for the mesh and scale
+    // it is drawn with; `bakedFrom` is the field it was baked from.
+    Mesh bakeMesh;
+    std::uint64_t meshGeneration = 0, bakedGeneration = 0;
+    std::shared_ptr<const AlignmentField> bakedFrom, baked;
+    double bakedScale = 0.0;
     glm::dvec3 bodyAxis{1.0, 0.0, 0.0};  // bodyLengthAxis of the mesh
     struct Target {
         GLuint fbo = 0, color = 0, depth = 0;
@@ -125,6 +138,11 @@ struct CoatingRenderer::Impl {
         bool rendered = false;
     };
     std::array<Target, CoatingRenderer::kTargets> targets;
+    // Supersampling: drawn at supersample × the size into `large`, then each slot's target is
+    // the box average of supersample² samples (a GL_LINEAR blit at exactly 2:1 averages 2 × 2).
+    int supersample = 1;
+    Target large;
+    Target scratch;  // accumulate's render before it is folded into a slot
     Program present;
     GLuint presentVao = 0;
     bool floorPerPixelLayers = false;
@@ -261,7 +279,7 @@ struct CoatingRenderer::Impl {
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_FOOTPRINT"},
             {"ANICOAT_ONE_TILE_PER_LAYER", "ANICOAT_TWO_ARRAYS", "ANICOAT_FOOTPRINT"}};
         std::array<Program, kVariants> c;
-        Program f, pr, bg, sm;
+        Program f, pr, bg, sm, acc;
         try {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
@@ -270,6 +288,7 @@ struct CoatingRenderer::Impl {
             pr = link("present_display.vert", "present_display.frag", {},
                       {"uDifference", "uDifferenceScale", "uExposure", "uSrgb", "uToneCurve"});
             bg = link("present_display.vert", "scene_background.frag");
+            acc = link("present_display.vert", "present_accumulate.frag");
         } catch (...) {
             for (Program& p : c) drop(p);
             drop(f);
@@ -283,6 +302,7 @@ struct CoatingRenderer::Impl {
         simple = std::move(sm);
         present = std::move(pr);
         background = std::move(bg);
+        accumulateProgram = std::move(acc);
     }
 
     void drop(Program& p) {
@@ -296,6 +316,7 @@ struct CoatingRenderer::Impl {
         drop(simple);
         drop(present);
         drop(background);
+        drop(accumulateProgram);
     }
 
     // The light list (light.h sceneLights, packLight) as a 2-row RGBA32F texture
@@ -359,6 +380,8 @@ struct CoatingRenderer::Impl {
     void fillSceneUniforms(CoatingUniforms& u, int w, int h, const glm::mat4& vp) const {
         u.uViewProjection = mat4(vp);
         u.uEye = vec3(glm::vec3(settings.camera.eye));
+        u.uLightPos = vec3(glm::vec3(settings.light.position));
+        u.uLightIntensity = static_cast<float>(settings.light.intensity);
         u.uLightCount = lightCount;
         const double r = degToRad(settings.environmentRotationDeg);
         u.uEnvRotation = vec2(std::cos(r), std::sin(r));
@@ -430,8 +453,8 @@ struct CoatingRenderer::Impl {
             gl.GenTextures(1, &t.atlas[a]);
             gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas[a]);
             for (int lv = 0; lv < l.levels(); ++lv)
-                gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGBA16F, l.levelWidth(lv), l.levelHeight(lv), l.layers, 0,
-                              GL_RGBA, GL_FLOAT, nullptr);
+                gl.TexImage3D(GL_TEXTURE_2D_ARRAY, lv, GL_RGB16F, l.levelWidth(lv), l.levelHeight(lv), l.layers, 0,
+                              GL_RGB, GL_HALF_FLOAT, nullptr);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_BASE_LEVEL, 0);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAX_LEVEL, l.levels() - 1);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
@@ -439,7 +462,9 @@ struct CoatingRenderer::Impl {
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
             gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
         }
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        // RGB halves (atlasLevelToRgbHalf, the same rounding as the CPU reference's): 6-byte
+        // texels, so rows of odd width are 2-aligned.
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 2);
         // One tile per layer: entry k is tile k, layer k / arrays of array k % arrays.
         const int entries = l.oneTilePerLayer ? static_cast<int>(tiles.size()) : l.layers;
         for (int k = 0; k < entries; ++k) {
@@ -447,9 +472,10 @@ struct CoatingRenderer::Impl {
             gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.atlas[k % l.arrays]);
             for (int lv = 0; lv < l.levels(); ++lv)
                 gl.TexSubImage3D(GL_TEXTURE_2D_ARRAY, lv, 0, 0, k / l.arrays, l.levelWidth(lv), l.levelHeight(lv), 1,
-                                 GL_RGBA, GL_FLOAT, data.levels[lv].data());
+                                 GL_RGB, GL_HALF_FLOAT, atlasLevelToRgbHalf(data.levels[lv]).data());
         }
-        t.bytes = l.bytesRgba16f();
+        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        t.bytes = l.bytesRgb16f();
         t.means = tileMeans(tiles);
         t.footprint = buildFootprintModel(coating, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
@@ -464,6 +490,7 @@ struct CoatingRenderer::Impl {
     TableTexture uploadTable(const RenderTable& table) {
         TableTexture t;
         t.tiles = table.tiles;
+        t.albedo = tableAlbedo(grid, table, (table.tiles == TileSource::Full ? fullAtlas : charAtlas).means);
         const int w = axes.nPhi_h, h = axes.nTheta_h * axes.nTheta_d;
         std::vector<float> texels(static_cast<std::size_t>(w) * h * 4);
         for (int ih = 0; ih < axes.nTheta_h; ++ih)
@@ -486,6 +513,27 @@ struct CoatingRenderer::Impl {
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         t.bytes = texels.size() * sizeof(float);
+        if (!table.channelGain.empty()) {
+            std::vector<float> gains(static_cast<std::size_t>(2 * w) * h * 4, 1.0f);
+            for (int ih = 0; ih < axes.nTheta_h; ++ih)
+                for (int id = 0; id < axes.nTheta_d; ++id)
+                    for (int ip = 0; ip < axes.nPhi_h; ++ip) {
+                        const std::size_t texel = static_cast<std::size_t>(ih * axes.nTheta_d + id) * 2 * w + 2 * ip;
+                        const int ipNext = (ip + 1) % axes.nPhi_h;
+                        const auto& ga = table.channelGain[grid.fullIndex(ih, id, ip)];
+                        const auto& gb = table.channelGain[grid.fullIndex(ih, id, ipNext)];
+                        for (int c = 0; c < 3; ++c) {
+                            gains[texel * 4 + c] = ga[c];
+                            gains[(texel + 1) * 4 + c] = gb[c];
+                        }
+                    }
+            gl.GenTextures(1, &t.gainTexture);
+            gl.BindTexture(GL_TEXTURE_2D, t.gainTexture);
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, 2 * w, h, 0, GL_RGBA, GL_FLOAT, gains.data());
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+            t.bytes += gains.size() * sizeof(float);
+        }
         // The mean table (tile_sampling.h): its trilinear filtering over (φh, θd, θh) is the
         // eight-corner interpolation of the cells' scaled means in one fetch (φh repeats, θ clamps).
         const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
@@ -496,7 +544,9 @@ struct CoatingRenderer::Impl {
                     const std::size_t a = grid.fullIndex(ih, id, ip);
                     const std::size_t texel = (static_cast<std::size_t>(ih) * axes.nTheta_d + id) * axes.nPhi_h + ip;
                     const glm::vec3 m = table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
-                    for (int c = 0; c < 3; ++c) means[texel * 4 + c] = table.scale[a] * m[c];
+                    for (int c = 0; c < 3; ++c)
+                        means[texel * 4 + c] =
+                            table.scale[a] * (table.channelGain.empty() ? 1.0f : table.channelGain[a][c]) * m[c];
                     means[texel * 4 + 3] = 1.0f;
                 }
         gl.GenTextures(1, &t.meanTexture);
@@ -514,6 +564,7 @@ struct CoatingRenderer::Impl {
 
     static void deleteTable(detail::GlApi& api, TableTexture& t) {
         if (t.meanTexture) api.DeleteTextures(1, &t.meanTexture);
+        if (t.gainTexture) api.DeleteTextures(1, &t.gainTexture);
         if (t.texture) api.DeleteTextures(1, &t.texture);
         t = TableTexture{};
     }
@@ -597,7 +648,7 @@ struct CoatingRenderer::Impl {
             u.uTileScale = static_cast<float>(tileScale * l.tileW / l.layerW);
         } else {
             fillSceneUniforms(u, w, h, vp);
-            fillCoatingUniforms(u, atlas, tileScale);
+            fillCoatingUniforms(u, atlas, table, tileScale);
         }
         uploadUniforms(u);
         if (!useFloor && (settings.backgroundMode != BackgroundMode::Colour || settings.ground.enabled)) drawBackground();
@@ -610,6 +661,8 @@ struct CoatingRenderer::Impl {
         gl.BindTexture(GL_TEXTURE_2D, table.texture);
         gl.ActiveTexture(GL_TEXTURE6);
         gl.BindTexture(GL_TEXTURE_3D, table.meanTexture);
+        gl.ActiveTexture(GL_TEXTURE7);
+        gl.BindTexture(GL_TEXTURE_2D, table.gainTexture);
         gl.ActiveTexture(GL_TEXTURE0);
 
         if (useFloor) {
@@ -634,8 +687,10 @@ struct CoatingRenderer::Impl {
 
     // The coating part of the block: the lookup axes and the atlas (surface_coating.frag), the
     // anisotropy axis, the clear coat, the alignment field and the footprint statistics.
-    void fillCoatingUniforms(CoatingUniforms& u, const AtlasTexture& atlas, double tileScale) const {
+    void fillCoatingUniforms(CoatingUniforms& u, const AtlasTexture& atlas, const TableTexture& table,
+                             double tileScale) const {
         const AtlasLayout& l = atlas.layout;
+        u.uChannelGain = table.gainTexture ? 1 : 0;
         u.uAxisStart = vec3(glm::dvec3(axes.theta_h0, axes.theta_d0, axes.phi_h0));
         u.uAxisStep = vec3(glm::dvec3(axes.dTheta_h, axes.dTheta_d, axes.dPhi_h));
         u.uAxisCount = {axes.nTheta_h, axes.nTheta_d, axes.nPhi_h};
@@ -652,16 +707,31 @@ struct CoatingRenderer::Impl {
         u.uAlignment = vec2(std::cos(a), std::sin(a));
         u.uAxisMode = settings.axis == AnisotropyAxis::WorldDirection ? 1 : 0;
         u.uAxisDirection = vec3(glm::vec3(glm::normalize(settings.axisDirection)));
-        const bool coat = settings.coat.enabled && settings.environment;
+        const bool coat = settings.coat.enabled;
         u.uCoat = coat ? 1 : 0;
         u.uCoatIor = static_cast<float>(settings.coat.ior);
-        u.uCoatLevel =
-            coat ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness)) : 0.0f;
+        u.uCoatRoughness = static_cast<float>(settings.coat.roughness);
+        u.uCoatEnvironment = coat && settings.environment ? 1 : 0;
+        // The environment's smooth remainder (ShadingSettings::lightRemainder).
+        const bool remainder = settings.lightRemainder != ShCoefficients{};
+        u.uRemainder = remainder ? 1 : 0;
+        if (remainder) {
+            for (int k = 0; k < kShRemainderCoefficients; ++k)
+                u.uShRemainder[k] = vec3(glm::dvec3(settings.lightRemainder[k][0], settings.lightRemainder[k][1],
+                                                    settings.lightRemainder[k][2]));
+            for (int k = 0; k < kAlbedoEntries && k < static_cast<int>(table.albedo.size()); ++k) u.uAlbedo[k] = vec3(table.albedo[static_cast<std::size_t>(k)]);
+            u.uCoatRestTransmission = static_cast<float>(1.0 - fresnelHemisphericalMean(settings.coat.ior));
+        }
+        u.uCoatLevel = coat && settings.environment
+                           ? static_cast<float>(coatEnvironmentLevel(*settings.environment, settings.coat.roughness))
+                           : 0.0f;
         fillFieldUniforms(u);
         // tile_sampling.h: stochastic tiling and footprint variance (common_tiling.glsl).
         u.uReliableLod = static_cast<float>(atlas.footprint.reliableLod);
-        for (int i = 0; i < kFootprintGainEntries && i < static_cast<int>(atlas.footprint.gain.size()); ++i)
-            u.uFootprintGain[i] = atlas.footprint.gain[static_cast<std::size_t>(i)];
+        for (int i = 0; i < kFootprintEntries && i < static_cast<int>(atlas.footprint.table.size()); ++i) {
+            const FootprintModel::Entry& e = atlas.footprint.table[static_cast<std::size_t>(i)];
+            u.uFootprint[i] = vec2(e.ramp, e.gain);
+        }
     }
 
     // shaders/common_alignment.glsl: the same quantities evaluateField uses (alignment_field.h).
@@ -686,13 +756,29 @@ struct CoatingRenderer::Impl {
         u.uFieldPathCount = count;
         const double sigma = f->widthMm / mmPerUnit;
         u.uFieldSigma2 = static_cast<float>(sigma * sigma);
+        u.uFieldBaked =
+            f->kind == FieldKind::Swipe && f->directions && f->bakedMetresPerUnit == settings.metresPerUnit ? 1 : 0;
         u.uFieldMapTransform = {static_cast<float>(f->originMm.x), static_cast<float>(f->originMm.y),
                                 static_cast<float>(1.0 / f->sizeMm.x), static_cast<float>(1.0 / f->sizeMm.y)};
         u.uFieldUvScale = static_cast<float>(uvScale);
     }
 
+    // An unbaked swipe becomes its baked copy (cached while the field, mesh and scale stay).
+    void bakeSwipe() {
+        const auto& f = settings.field;
+        if (!f || f->kind != FieldKind::Swipe || f->directions || bakeMesh.indices.empty()) return;
+        if (f != bakedFrom || meshGeneration != bakedGeneration || settings.metresPerUnit != bakedScale) {
+            baked = std::make_shared<AlignmentField>(bakeSwipeField(*f, bakeMesh, settings.metresPerUnit));
+            bakedFrom = f;
+            bakedGeneration = meshGeneration;
+            bakedScale = settings.metresPerUnit;
+        }
+        settings.field = baked;
+    }
+
     // Uploads the field's (cos, sin) image as RG32F with bilinear filtering and repeat wrap.
     void uploadFieldMap() {
+        bakeSwipe();
         const AlignmentField* f = settings.field.get();
         const std::shared_ptr<const Image> img = f ? f->directions : nullptr;
         if (!img || img == fieldMapSource) return;
@@ -745,6 +831,29 @@ struct CoatingRenderer::Impl {
         }
     }
 
+    // Draws into target t (of size w × h): straight, or supersampled through `large` and
+    // resolved into t. Throws; callers catch.
+    void drawResolved(Target& t, bool useFloor, int w, int h) {
+        const int ss = useFloor ? 1 : supersample;
+        if (ss > 1 && (ss * w > limits.maxTextureSize || ss * h > limits.maxTextureSize))
+            throw Error("render size " + std::to_string(w) + "x" + std::to_string(h) + " with " + std::to_string(ss) +
+                        "x supersampling exceeds the GL texture size limit");
+        if (ss > 1) {
+            if (!ensureFramebuffer(large, ss * w, ss * h)) throw Error(lastError);
+            gl.BindFramebuffer(GL_FRAMEBUFFER, large.fbo);
+            draw(useFloor, 0, 0, ss * w, ss * h);
+            // Colour and coverage (alpha) averaged in linear light, before any exposure or tone
+            // curve (as an MSAA resolve).
+            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, large.fbo);
+            gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t.fbo);
+            gl.BlitFramebuffer(0, 0, ss * w, ss * h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+            checkGl("resolving the supersampled frame");
+        } else {
+            gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+            draw(useFloor, 0, 0, w, h);
+        }
+    }
+
     bool renderOwn(bool useFloor, int w, int h, int slot) {
         try {
             if (w <= 0 || h <= 0 || w > limits.maxTextureSize || h > limits.maxTextureSize)
@@ -752,8 +861,7 @@ struct CoatingRenderer::Impl {
             if (slot < 0 || slot >= CoatingRenderer::kTargets) throw Error("render target slot out of range");
             Target& t = targets[static_cast<std::size_t>(slot)];
             if (!ensureFramebuffer(t, w, h)) return false;
-            gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
-            draw(useFloor, 0, 0, w, h);
+            drawResolved(t, useFloor, w, h);
             gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
             t.rendered = true;
             lastError.clear();
@@ -801,11 +909,14 @@ CoatingRenderer::~CoatingRenderer() {
     if (d.vao) d.gl.DeleteVertexArrays(1, &d.vao);
     if (d.vbo) d.gl.DeleteBuffers(1, &d.vbo);
     if (d.ibo) d.gl.DeleteBuffers(1, &d.ibo);
-    for (auto& t : d.targets) {
+    auto deleteTarget = [&](Impl::Target& t) {
         if (t.fbo) d.gl.DeleteFramebuffers(1, &t.fbo);
         if (t.color) d.gl.DeleteTextures(1, &t.color);
         if (t.depth) d.gl.DeleteRenderbuffers(1, &t.depth);
-    }
+    };
+    for (auto& t : d.targets) deleteTarget(t);
+    deleteTarget(d.large);
+    deleteTarget(d.scratch);
     if (d.presentVao) d.gl.DeleteVertexArrays(1, &d.presentVao);
     if (d.fieldMap) d.gl.DeleteTextures(1, &d.fieldMap);
 }
@@ -921,6 +1032,15 @@ void CoatingRenderer::setMesh(const Mesh& mesh) {
     d.bounds = anicoat::meshBounds(mesh);
     d.uvScale = mesh.uvScale;
     d.bodyAxis = bodyLengthAxis(d.bounds.extent());
+    d.bakeMesh = mesh;
+    ++d.meshGeneration;
+    // A swipe baked for the previous mesh: bake it again from the field it came from.
+    if (d.settings.field && d.settings.field == d.baked) d.settings.field = d.bakedFrom;
+    try {
+        d.uploadFieldMap();
+    } catch (const std::exception& e) {
+        d.lastError = e.what();
+    }
 }
 
 void CoatingRenderer::setSettings(const ShadingSettings& settings) {
@@ -937,6 +1057,45 @@ void CoatingRenderer::setSettings(const ShadingSettings& settings) {
 }
 
 bool CoatingRenderer::render(int width, int height, int slot) { return m_impl->renderOwn(false, width, height, slot); }
+
+bool CoatingRenderer::accumulate(int width, int height, int slot, int index) {
+    Impl& d = *m_impl;
+    if (index <= 0) return d.renderOwn(false, width, height, slot);
+    try {
+        if (slot < 0 || slot >= kTargets) throw Error("render target slot out of range");
+        Impl::Target& t = d.targets[static_cast<std::size_t>(slot)];
+        if (!t.rendered || t.w != width || t.h != height) throw Error("accumulate: the slot holds no render of this size");
+        if (width > d.limits.maxTextureSize || height > d.limits.maxTextureSize) throw Error("render size out of range");
+        if (!d.ensureFramebuffer(d.scratch, width, height)) return false;
+        d.drawResolved(d.scratch, false, width, height);  // supersampled like render()
+        // The running mean: new × 1/(k+1) + old × k/(k+1), in the blend stage (alpha too, so
+        // the coverage stays what every render says).
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+        d.gl.Viewport(0, 0, width, height);
+        d.gl.Disable(GL_DEPTH_TEST);
+        d.gl.Enable(GL_BLEND);
+        d.gl.BlendColor(0.0f, 0.0f, 0.0f, 1.0f / static_cast<float>(index + 1));
+        d.gl.BlendFunc(GL_CONSTANT_ALPHA, GL_ONE_MINUS_CONSTANT_ALPHA);
+        d.gl.UseProgram(d.accumulateProgram.id);
+        d.gl.ActiveTexture(GL_TEXTURE0);
+        d.gl.BindTexture(GL_TEXTURE_2D, d.scratch.color);
+        d.gl.Uniform1i(d.uniform(d.accumulateProgram, "uImage"), 0);
+        d.gl.BindVertexArray(d.presentVao);
+        d.gl.DrawArrays(GL_TRIANGLES, 0, 3);
+        d.gl.BindVertexArray(0);
+        d.gl.Disable(GL_BLEND);
+        d.gl.Enable(GL_DEPTH_TEST);
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        d.checkGl("accumulating");
+        d.lastError.clear();
+        return true;
+    } catch (const std::exception& e) {
+        d.gl.Disable(GL_BLEND);
+        d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        d.lastError = e.what();
+        return false;
+    }
+}
 bool CoatingRenderer::renderFloor(int width, int height, bool perPixelLayers) {
     m_impl->floorPerPixelLayers = perPixelLayers;
     return m_impl->renderOwn(true, width, height, 0);
@@ -1015,6 +1174,28 @@ Image CoatingRenderer::readPixels(int slot, std::vector<unsigned char>* coverage
 }
 
 void CoatingRenderer::finish() const { m_impl->gl.Finish(); }
+
+void CoatingRenderer::setSupersample(int factor) {
+    if (factor != 1 && factor != 2) throw ValueError("supersampling factor " + std::to_string(factor) + " must be 1 or 2");
+    m_impl->supersample = factor;
+}
+int CoatingRenderer::supersample() const { return m_impl->supersample; }
+
+Image CoatingRenderer::readAlpha(int slot) const {
+    Impl& d = *m_impl;
+    if (slot < 0 || slot >= kTargets || !d.targets[static_cast<std::size_t>(slot)].rendered) return {};
+    const auto& t = d.targets[static_cast<std::size_t>(slot)];
+    std::vector<float> a(static_cast<std::size_t>(t.w) * t.h);
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+    d.gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    d.gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    d.gl.ReadPixels(0, 0, t.w, t.h, GL_ALPHA, GL_FLOAT, a.data());
+    d.gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    Image out(t.w, t.h, 1);
+    for (int y = 0; y < t.h; ++y)
+        for (int x = 0; x < t.w; ++x) out.at(x, y, 0) = a[static_cast<std::size_t>(t.h - 1 - y) * t.w + x];
+    return out;
+}
 
 std::size_t CoatingRenderer::gpuBytes(RenderMode mode) const {
     const Impl& d = *m_impl;

@@ -19,6 +19,8 @@ namespace anicoat::detail {
     X(PFNGLENABLEPROC, Enable)                                                       \
     X(PFNGLDISABLEPROC, Disable)                                                     \
     X(PFNGLDEPTHFUNCPROC, DepthFunc)                                                 \
+    X(PFNGLBLENDFUNCPROC, BlendFunc)                                                 \
+    X(PFNGLBLENDCOLORPROC, BlendColor)                                               \
     X(PFNGLDEPTHMASKPROC, DepthMask)                                                 \
     X(PFNGLREADPIXELSPROC, ReadPixels)                                               \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                                               \
@@ -39,6 +41,7 @@ namespace anicoat::detail {
     X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)                           \
     X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)                     \
     X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)                       \
+    X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                     \
     X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)                                   \
     X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                             \
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                   \
@@ -61,6 +64,7 @@ namespace anicoat::detail {
     X(PFNGLUNIFORM1FPROC, Uniform1f)                                                 \
     X(PFNGLUNIFORM1FVPROC, Uniform1fv)                                               \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                                                 \
+    X(PFNGLUNIFORM2FVPROC, Uniform2fv)                                               \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                                                 \
     X(PFNGLUNIFORM3FVPROC, Uniform3fv)                                               \
     X(PFNGLUNIFORM4FPROC, Uniform4f)                                                 \

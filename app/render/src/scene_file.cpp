@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/scene.h"
@@ -75,6 +76,7 @@ void SceneFile::validate() const {
     if (!std::isfinite(exposureEv)) throw ValueError("scene: exposure.ev must be finite");
     if (width < 1 || height < 1 || width > 16384 || height > 16384)
         throw ValueError("scene: image size must be within 1x1 .. 16384x16384");
+    if (supersample != 1 && supersample != 2) throw ValueError("scene: image.supersample must be 1 or 2");
     settings.validate();
 }
 
@@ -109,16 +111,14 @@ json sceneToJson(const SceneFile& s) {
             {"rotationDeg", s.settings.environmentRotationDeg},
             {"intensity", s.settings.environmentIntensity},
             {"lights", s.settings.lights.size()},
-            {"background", s.settings.backgroundMode == BackgroundMode::Colour        ? "colour"
-                           : s.settings.backgroundMode == BackgroundMode::Environment ? "env"
-                                                                                      : "blur"},
+            {"background", backgroundModeName(s.settings.backgroundMode)},
             {"coat", {{"on", coat.enabled}, {"ior", coat.ior}, {"roughness", coat.roughness}}},
             {"ground",
              {{"on", g.enabled}, {"albedo", g.albedo}, {"height", g.height}, {"centre", vec(g.centre)},
               {"halfExtent", vec(g.halfExtent)}, {"fadeRadius", g.fadeRadius}}}};
     }
     j["background"] = {{"rgb", vec(s.settings.background)}};
-    j["image"] = {{"width", s.width}, {"height", s.height}};
+    j["image"] = {{"width", s.width}, {"height", s.height}, {"supersample", s.supersample}};
     return j;
 }
 
@@ -187,15 +187,20 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
         s.settings.environmentIntensity = r.number(e, "environment", "intensity");
         const double n = r.number(e, "environment", "lights");
         if (!(n >= 0 && n <= 4096) || n != std::floor(n)) r.fail("environment.lights", "must be an integer in 0..4096");
-        if (n > 0)
+        if (n > 0) {
             s.settings.lights = environmentLights(*s.settings.environment, static_cast<int>(n),
                                                   degToRad(s.settings.environmentRotationDeg),
                                                   s.settings.environmentIntensity);
+            s.settings.lightRemainder =
+                environmentRemainder(*s.settings.environment, s.settings.lights,
+                                     degToRad(s.settings.environmentRotationDeg), s.settings.environmentIntensity);
+        }
         const std::string bg = r.text(e, "environment", "background");
-        if (bg == "colour") s.settings.backgroundMode = BackgroundMode::Colour;
-        else if (bg == "env") s.settings.backgroundMode = BackgroundMode::Environment;
-        else if (bg == "blur") s.settings.backgroundMode = BackgroundMode::Blurred;
-        else r.fail("environment.background", "must be colour, env or blur, not '" + bg + "'");
+        try {
+            s.settings.backgroundMode = parseBackgroundMode(bg);
+        } catch (const ValueError&) {
+            r.fail("environment.background", "must be colour, env or blur, not '" + bg + "'");
+        }
         if (!e.contains("coat") || !e["coat"].is_object()) r.fail("environment.coat", "missing or not an object");
         const json& coat = e["coat"];
         if (!coat.contains("on") || !coat["on"].is_boolean()) r.fail("environment.coat.on", "must be true or false");
@@ -216,6 +221,7 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
         const json& img = r.section("image");
         s.width = static_cast<int>(r.number(img, "image", "width"));
         s.height = static_cast<int>(r.number(img, "image", "height"));
+        if (img.contains("supersample")) s.supersample = static_cast<int>(r.number(img, "image", "supersample"));
     }
     try {
         s.validate();
@@ -268,6 +274,7 @@ Image renderSceneFile(const SceneFile& scene, int width, int height, GlGetProcAd
         renderer.setTable(scene.mode, modeTable(coating, scene.mode, params));
     }
     renderer.setMode(scene.mode);
+    renderer.setSupersample(scene.supersample);
     if (!renderer.render(width, height)) throw Error("render failed: " + renderer.lastError());
     return renderer.readPixels();
 }

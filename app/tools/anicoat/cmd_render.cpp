@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include <CLI/CLI.hpp>
 
 #include "anicoat/app/coating_renderer.h"
 #include "anicoat/app/headless_context.h"
@@ -44,6 +45,7 @@ struct RenderArgs {
     std::string env, background, ground, tonemap, coat = "auto";
     double envRotate = 0.0, envIntensity = 1.0;
     int samples = 64, supersample = 1;
+    bool colourTrue = false;
 };
 
 std::vector<double> parseNumbers(const std::string& text, std::size_t count, const std::string& option) {
@@ -94,6 +96,7 @@ struct Session {
     SceneMesh mesh;
     ShadingSettings settings;
     std::optional<AnisoModelParams> params;
+    bool colourTrue = false;  // shift/parametric tables with colour-true gains
 };
 
 // --background env|blur|R,G,B (linear).
@@ -119,7 +122,7 @@ bool parseOnOff(const std::string& text, const std::string& option) {
 // With --env: the median-cut lights replace the default point light (an explicit --light
 // stays), the background is the blurred environment and the ground is on, unless told
 // otherwise; the coat follows the coating's manifest (auto: on only for data without the
-// top-surface reflection).
+// top-surface reflection, with or without --env: it also gives the point light its highlight).
 void applyEnvironmentArgs(const RenderArgs& a, Session& s) {
     ShadingSettings& st = s.settings;
     if (a.samples < 1 || a.samples > 4096) throw ValueError("--samples must be in 1..4096");
@@ -132,18 +135,19 @@ void applyEnvironmentArgs(const RenderArgs& a, Session& s) {
         st.environmentRotationDeg = a.envRotate;
         st.environmentIntensity = a.envIntensity;
         st.lights = environmentLights(*st.environment, a.samples, degToRad(a.envRotate), a.envIntensity);
+        st.lightRemainder = environmentRemainder(*st.environment, st.lights, degToRad(a.envRotate), a.envIntensity);
         if (a.light.empty()) st.light.intensity = 0.0;
         st.backgroundMode = BackgroundMode::Blurred;
         st.ground = groundUnder(s.mesh.mesh);
-    } else if (a.background == "env" || a.background == "blur" || a.coat == "on") {
-        throw ValueError("--background env/blur and --coat on need --env");
+    } else if (a.background == "env" || a.background == "blur") {
+        throw ValueError("--background env/blur need --env");
     }
     if (!a.background.empty()) parseBackground(a.background, st);
     if (!a.ground.empty()) {
         st.ground = groundUnder(s.mesh.mesh);
         st.ground.enabled = parseOnOff(a.ground, "--ground");
     }
-    if (a.coat == "auto") st.coat.enabled = hasEnv && !s.coating.topSurfaceReflection.value_or(true);
+    if (a.coat == "auto") st.coat.enabled = !s.coating.topSurfaceReflection.value_or(true);
     else st.coat.enabled = parseOnOff(a.coat, "--coat auto|on|off");
 }
 
@@ -186,6 +190,7 @@ void openSession(const RenderArgs& a, Session& s, bool needFull) {
     lo.loadFull = needFull;
     s.coating = loadCoating(a.coating, lo);
     if (!a.params.empty()) s.params = loadParams(a.params);
+    s.colourTrue = a.colourTrue;
     s.mesh = loadSceneMesh(a.mesh);
     applySceneArgs(a, s);
     RendererOptions ro;
@@ -203,7 +208,7 @@ void openSession(const RenderArgs& a, Session& s, bool needFull) {
 
 void useMode(Session& s, RenderMode mode) {
     if (mode != RenderMode::Reference && mode != RenderMode::Isotropic)
-        s.renderer->setTable(mode, modeTable(s.coating, mode, s.params ? &*s.params : nullptr));
+        s.renderer->setTable(mode, modeTable(s.coating, mode, s.params ? &*s.params : nullptr, s.colourTrue));
     s.renderer->setMode(mode);
 }
 
@@ -509,6 +514,9 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--tonemap", a.tonemap, "aces, agx or clip for PNG output (default: aces with --env, else clip)");
     cmd->add_option("--supersample", a.supersample, "K x K supersampling (anti-aliasing), K = 1..4")
         ->capture_default_str();
+    cmd->add_flag("--colour-true", a.colourTrue,
+                  "shift and parametric modes: per-channel gains so each cell's mean colour is the composed colour "
+                  "(docs/framework.md, colour-true shifting)");
 }
 
 }  // namespace

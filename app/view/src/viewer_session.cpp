@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
 
@@ -89,7 +90,7 @@ void ViewerSession::fitParams() {
     fit::FitOptions o;
     o.lobe = m_params.lobe;
     o.symmetric = m_params.symmetric;
-    if (m_params.lobe == LobeType::StudentT) o.nu = m_params.nu;
+    if (m_params.lobe.usesNu()) o.nu = m_params.nu;
     const fit::FitResult r = fit::fitAnisotropicSlice(m_coating->grid, m_coating->anisotropic->values, o);
     setParams(r.params);
     m_lastFitMs = msSince(t0);
@@ -314,7 +315,9 @@ bool ViewerSession::renderSlot(RenderMode mode, int slot, int width, int height)
         m_lastError = e.what();
         return false;
     }
-    const bool ok = m_renderer->render(width, height, slot);
+    const bool accumulate = m_accumulation >= 0 && slot == 0 && m_compare == CompareMode::Off;
+    const bool ok = accumulate ? m_renderer->accumulate(width, height, slot, m_accumulation)
+                               : m_renderer->render(width, height, slot);
     m_renderer->setMode(m_mode);
     if (!ok) m_lastError = m_renderer->lastError();
     return ok;
@@ -534,6 +537,7 @@ SceneFile ViewerSession::sceneFile() const {
     f.tone = toneCurveName(toneCurve);
     f.width = m_renderedCompare == CompareMode::SideBySide ? m_viewW / 2 : m_viewW;
     f.height = m_viewH;
+    f.supersample = m_renderer->supersample();
     return f;
 }
 

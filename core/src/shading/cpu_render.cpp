@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <variant>
 
 #include <glm/geometric.hpp>
 
@@ -28,17 +29,20 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     const int count = m_layout.oneTilePerLayer ? static_cast<int>(tiles.size()) : m_layout.layers;
     for (int l = 0; l < count; ++l) m_layers.push_back(buildAtlasLayer(m_layout, tiles, l, true));
     m_means = tileMeans(tiles);
+    m_albedo = tableAlbedo(coating.grid, table, m_means);
     // The padded atlas stores image levels up to kAtlasMaxLod only (coating_renderer.cpp alike).
     m_footprint = buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
 
-glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) const {
+glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v, double ramp) const {
     // GL_LINEAR at one level: texel centres at (i + 0.5) / size (OpenGL 4.5, Sec. 8.14.2); the
     // one-tile-per-layer atlas wraps (GL_REPEAT), padded cells never reach the layer's edge.
     const int w = m_layout.levelWidth(level), h = m_layout.levelHeight(level);
     const double x = u * w - 0.5, y = v * h - 0.5;
     const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-    const double fx = x - x0, fy = y - y0;
+    // The weights sharpened towards the nearer texel (tile_sampling.h sharpenedWeight; ramp 1
+    // is GL_LINEAR's own).
+    const double fx = sharpenedWeight(x - x0, ramp), fy = sharpenedWeight(y - y0, ramp);
     const auto& data = m_layers[layer].levels[level];
     const bool repeat = m_layout.oneTilePerLayer;
     auto at = [&](int xx, int yy) {
@@ -51,7 +55,7 @@ glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v) co
            (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
 }
 
-glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod) const {
+glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod, double ramp) const {
     const double fx = tile.x - std::floor(tile.x), fy = tile.y - std::floor(tile.y);
     if (m_layout.oneTilePerLayer) {
         // The layer is the tile: trilinear over the whole chain, whose last level is the mean.
@@ -59,8 +63,8 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
         const int l0 = static_cast<int>(std::floor(l));
         const double f = l - l0;
         const int layer = static_cast<int>(image);
-        glm::dvec3 c = bilinear(layer, l0, fx, fy);
-        if (f > 0.0 && l0 + 1 < m_layout.levels()) c = c * (1.0 - f) + bilinear(layer, l0 + 1, fx, fy) * f;
+        glm::dvec3 c = bilinear(layer, l0, fx, fy, ramp);
+        if (f > 0.0 && l0 + 1 < m_layout.levels()) c = c * (1.0 - f) + bilinear(layer, l0 + 1, fx, fy, ramp) * f;
         return c;
     }
     const int perLayer = m_layout.tilesPerLayer();
@@ -72,28 +76,35 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
     const double l = atlasLevel(lod, atlasFadeSpan(m_layout.tileW, m_layout.tileH));
     const int l0 = std::min(static_cast<int>(std::floor(l)), kAtlasMeanLevel);
     const double f = l - l0;
-    glm::dvec3 c = bilinear(layer, l0, u, v);
-    if (f > 0.0 && l0 < kAtlasMeanLevel) c = c * (1.0 - f) + bilinear(layer, l0 + 1, u, v) * f;
+    glm::dvec3 c = bilinear(layer, l0, u, v, ramp);
+    if (f > 0.0 && l0 < kAtlasMeanLevel) c = c * (1.0 - f) + bilinear(layer, l0 + 1, u, v, ramp) * f;
     return c;
 }
 
 glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel,
                                  bool footprintStatistics) const {
     const double lod = mipLevel(texelsPerPixel);
-    // tile_sampling.h: the cell's random offset, the lod capped at the reliable level, and the
-    // deviation from the (interpolated) mean scaled by the footprint gain.
+    // tile_sampling.h: the cell's random offset, the footprint's lod and sharpened weights, and
+    // the blend towards the (interpolated) mean by g ≤ 1.
     const glm::dvec2 at = footprintStatistics ? tile + stochasticTileOffset(tile) : tile;
-    const double sampled = footprintStatistics ? m_footprint.sampledLod(lod) : lod;
+    const FootprintModel::Entry e = footprintStatistics ? m_footprint.at(lod) : FootprintModel::Entry{};
+    const double sampled = footprintStatistics ? double(m_footprint.level(lod)) : lod;
+    const double ramp = footprintStatistics ? magnifiedRamp(e.ramp, texelsPerPixel) : 1.0;
     glm::dvec3 sum(0.0), mean(0.0);
     for (const Corner& c : lookupCorners(m_axes, a.theta_h, a.theta_d, a.phi_h)) {
         if (c.weight <= 0.0) continue;
         const std::size_t iT = m_grid.fullIndex(c.ih, c.id, c.ip);
         const double w = c.weight * static_cast<double>(m_table.scale[iT]);
-        sum += w * sampleTile(m_table.source[iT], at, sampled);
-        mean += w * glm::dvec3(m_means[m_table.source[iT]]);
+        // Colour-true gains per channel (RenderTable::channelGain), as surface_coating.frag.
+        const glm::dvec3 wc = m_table.channelGain.empty()
+                                  ? glm::dvec3(w)
+                                  : w * glm::dvec3(m_table.channelGain[iT][0], m_table.channelGain[iT][1],
+                                                   m_table.channelGain[iT][2]);
+        sum += wc * sampleTile(m_table.source[iT], at, sampled, ramp);
+        mean += wc * glm::dvec3(m_means[m_table.source[iT]]);
     }
     if (!footprintStatistics) return sum;
-    return mean + m_footprint.gainAt(lod) * (sum - mean);
+    return mean + double(e.gain) * (sum - mean);
 }
 
 namespace {
@@ -117,6 +128,18 @@ double smoothstep(double e0, double e1, double x) {
 
 }  // namespace
 
+double ellipsoidShadow(const GroundPlane& g, const glm::dvec3& p, const glm::dvec3& wi) {
+    // In the frame where the ellipsoid is the unit sphere: the ray's closest approach D to the
+    // centre at distance t along it; D − 1 < 0 is a hit. The penumbra widens with t as behind
+    // an area light of angular radius 1 / kGroundShadowSoftness (Quilez's sphere soft shadow).
+    const glm::dvec3 o = (p - g.centre) / g.halfExtent;
+    const glm::dvec3 d = glm::normalize(wi / g.halfExtent);
+    const double b = glm::dot(o, d);
+    if (b >= 0.0) return 1.0;  // the ellipsoid lies behind the ray
+    const double dist = std::sqrt(std::max(glm::dot(o, o) - b * b, 0.0)) - 1.0;
+    return smoothstep(-1.0, 1.0, kGroundShadowSoftness * dist / -b);
+}
+
 glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, const glm::dvec3& position,
                       const glm::dvec3& normal, const glm::dvec3& uvTangent, const glm::dvec2& uvScene,
                       double texelsPerPixel) {
@@ -125,18 +148,38 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, cons
     const double tileScale = s.metresPerUnit / (data.tileSizeMm() * 1e-3);
     const glm::dvec2 tile = uvScene * tileScale;
     const double cosO = glm::dot(wo, f.n);
-    const bool coat = s.coat.enabled && s.environment;
+    const bool coat = s.coat.enabled;
     const double fo = coat ? fresnelDielectric(cosO, s.coat.ior) : 0.0;
     auto transmit = [&](double cosI) { return coat ? (1.0 - fresnelDielectric(cosI, s.coat.ior)) * (1.0 - fo) : 1.0; };
-    glm::dvec3 sum(0.0);
+    glm::dvec3 sum(0.0), coatTop(0.0);  // beneath the coat; the coat's own reflection
     double cosI = 0.0;
     // light.h: the same list, in the same order, as the GL light texture.
     for (const Light& light : sceneLights(s)) {
         const LightSample l = sampleLight(light, position);
         const glm::dvec3 b = shadeLight(data, f, l.direction, wo, tile, texelsPerPixel, s.footprintStatistics, cosI);
+        if (coat && std::holds_alternative<PointLight>(light)) {
+            // The coat's own highlight of the point light (the environment's lights are in the
+            // prefiltered reflection below).
+            const PointLight& pl = std::get<PointLight>(light);
+            const glm::dvec3 toLight = pl.position - position;
+            const double r2 = glm::dot(toLight, toLight);
+            const glm::dvec3 wi = toLight / std::sqrt(r2);
+            const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};
+            const glm::dvec3 woL{glm::dot(wo, f.t), glm::dot(wo, f.b), cosO};
+            if (wiL.z > 0.0)
+                coatTop += glm::dvec3(coatSpecular(wiL, woL, s.coat.ior, s.coat.roughness) * wiL.z * pl.intensity / r2);
+        }
         sum += b * l.irradiance * transmit(cosI);
     }
-    if (coat && cosO > 0.0) {
+    if (cosO > 0.0 && s.lightRemainder != ShCoefficients{}) {
+        // The environment's smooth rest: its irradiance at n × the albedo at this view angle,
+        // through the coat with (1 − F(cosθo)) (1 − F̄), F̄ the coat's mean over the hemisphere.
+        const double t = coat ? (1.0 - fo) * (1.0 - fresnelHemisphericalMean(s.coat.ior)) : 1.0;
+        sum += albedoAt(data.albedo(), cosO) / kPi * shIrradiance(s.lightRemainder, f.n) * t;
+        sum = glm::max(sum, glm::dvec3(0.0));  // the rest may be negative where the lights overshoot
+    }
+    sum += coatTop;
+    if (coat && s.environment && cosO > 0.0) {
         // The mirror direction of the top interface, read from the prefiltered environment.
         const glm::dvec3 r = 2.0 * cosO * f.n - wo;
         const double level = coatEnvironmentLevel(*s.environment, s.coat.roughness);
@@ -167,12 +210,18 @@ glm::dvec3 backgroundRadiance(const ShadingSettings& s, const glm::dvec3& origin
     const double l = glm::length(q);
     const double occ = std::clamp(glm::dot(nq, -q / l) / (l * l), 0.0, 1.0);
     glm::dvec3 e(0.0);
+    // Each light casts the ellipsoid's soft shadow (ellipsoidShadow).
     if (s.light.intensity > 0.0) {
         const glm::dvec3 toLight = s.light.position - p;
         const double r2 = glm::dot(toLight, toLight);
-        e += glm::dvec3(s.light.intensity * std::max(toLight.y, 0.0) / (r2 * std::sqrt(r2)));
+        const double r = std::sqrt(r2);
+        if (toLight.y > 0.0)
+            e += glm::dvec3(s.light.intensity * toLight.y / (r2 * r) * ellipsoidShadow(g, p, toLight / r));
     }
-    for (const DirectionalLight& li : s.lights) e += li.irradiance * std::max(glm::normalize(li.direction).y, 0.0);
+    for (const DirectionalLight& li : s.lights) {
+        const glm::dvec3 wi = glm::normalize(li.direction);
+        if (wi.y > 0.0) e += li.irradiance * (wi.y * ellipsoidShadow(g, p, wi));
+    }
     // Squared: a darker, tighter contact shadow than plain cosine-weighted occlusion.
     const glm::dvec3 ground = e * (g.albedo / kPi) * ((1.0 - occ) * (1.0 - occ));
     return bg * (1.0 - fade) + ground * fade;

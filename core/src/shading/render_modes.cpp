@@ -2,13 +2,15 @@
 
 #include <string>
 
+#include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/shift_table.h"
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/shading/table_builder.h"
 #include "anicoat/core/util/error.h"
 
 namespace anicoat {
 
-RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params) {
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params, bool colourTrue) {
     const AngularGrid& g = coating.grid;
     if (mode != RenderMode::Reference && !coating.characteristic)
         throw ValueError(std::string("mode ") + renderModeName(mode) + " needs the coating's characteristic slice");
@@ -26,7 +28,7 @@ RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelP
             const TableBuilder builder(coating);
             AnisotropySlice slice;
             if (mode == RenderMode::Parametric) {
-                if (!params) throw ValueError("mode parametric needs model params (--params)");
+                if (!params) throw ValueError("mode parametric needs model params (parameter 'params')");
                 slice = builder.modelSlice(*params);
             } else {
                 if (!coating.anisotropic)
@@ -34,7 +36,11 @@ RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelP
                                      " needs the coating's anisotropic slice");
                 slice = builder.ownSlice(coating);
             }
-            return mode == RenderMode::Weighting ? builder.weightingTable(slice) : builder.shiftRenderTable(slice);
+            if (mode == RenderMode::Weighting) return builder.weightingTable(slice);
+            if (!colourTrue) return builder.shiftRenderTable(slice);
+            ShiftTable shift = builder.shiftTable(slice);
+            colourTrueGains(shift, characteristicBrdfRgb(coating));
+            return shiftRenderTable(g, shift.source, shift.scale, shift.channelGain);
         }
     }
     throw ValueError("unknown render mode");

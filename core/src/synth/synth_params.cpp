@@ -2,7 +2,9 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <nlohmann/json.hpp>
 
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/synth/synth.h"
 
@@ -20,20 +22,16 @@ void requireRgb(const glm::dvec3& v, double lo, double hi, const std::string& fi
     for (int c = 0; c < 3; ++c) requireRange(v[c], lo, hi, field + "[" + std::to_string(c) + "]");
 }
 
-const char* kindName(FlakeKind k) {
-    switch (k) {
-        case FlakeKind::Metallic: return "metallic";
-        case FlakeKind::Interference: return "interference";
-        case FlakeKind::Pearl: return "pearl";
-    }
-    return "metallic";
-}
+constexpr auto kFlakeKinds = enumNames<FlakeKind>(
+    "synth parameter 'flakes[].kind'",
+    {{FlakeKind::Metallic, "metallic"}, {FlakeKind::Interference, "interference"}, {FlakeKind::Pearl, "pearl"}});
+static_assert(kFlakeKinds.unique());
+
+std::string kindName(FlakeKind k) { return std::string(kFlakeKinds.name(k)); }
 
 FlakeKind kindFromName(const std::string& s) {
-    if (s == "metallic") return FlakeKind::Metallic;
-    if (s == "interference") return FlakeKind::Interference;
-    if (s == "pearl") return FlakeKind::Pearl;
-    throw ValueError("synth parameter 'flakes[].kind' = '" + s + "' is not one of metallic, interference, pearl");
+    if (const std::optional<FlakeKind> k = kFlakeKinds.find(s)) return *k;
+    throw ValueError("synth parameter 'flakes[].kind' = '" + s + "' is not one of " + kFlakeKinds.list());
 }
 
 nlohmann::json rgbJson(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
@@ -108,6 +106,7 @@ nlohmann::json SynthParams::toJson() const {
     nlohmann::json j;
     j["binderIndex"] = binderIndex;
     j["glossRoughness"] = glossRoughness;
+    j["topReflection"] = topReflection;
     j["surfaceSlopeDeg"] = surfaceSlopeDeg;
     j["binderAbsorption"] = rgbJson(binderAbsorption);
     j["baseColor"] = rgbJson(baseColor);
@@ -144,7 +143,7 @@ nlohmann::json SynthParams::toJson() const {
 
 SynthParams SynthParams::fromJson(const nlohmann::json& j) {
     static const std::set<std::string> known = {
-        "binderIndex", "glossRoughness", "surfaceSlopeDeg", "binderAbsorption", "baseColor", "flakes", "coverage",
+        "binderIndex", "glossRoughness", "topReflection", "surfaceSlopeDeg", "binderAbsorption", "baseColor", "flakes", "coverage",
         "flakeSizeUm", "flakeSizeSpread", "tiltSigmaDeg", "alignedFraction", "alignmentAzimuthDeg", "alignmentConcentration",
         "symmetry", "alignedTiltMeanDeg", "alignedTiltSigmaDeg", "cloudiness", "cloudScaleMm", "flowLines",
         "flowPeriodMm", "flowAzimuthDeg"};
@@ -158,6 +157,10 @@ SynthParams SynthParams::fromJson(const nlohmann::json& j) {
     num("binderIndex", p.binderIndex);
     num("glossRoughness", p.glossRoughness);
     num("surfaceSlopeDeg", p.surfaceSlopeDeg);
+    if (j.contains("topReflection")) {
+        if (!j.at("topReflection").is_boolean()) throw ValueError("synth parameter 'topReflection' must be true or false");
+        p.topReflection = j.at("topReflection").get<bool>();
+    }
     if (j.contains("binderAbsorption")) p.binderAbsorption = rgbFrom(j.at("binderAbsorption"), "binderAbsorption");
     if (j.contains("baseColor")) p.baseColor = rgbFrom(j.at("baseColor"), "baseColor");
     if (j.contains("flakes")) {
@@ -338,6 +341,7 @@ std::vector<PresetEntry> makePresets() {
         v.push_back({{"silver-cloudy", "isotropic silver with clouds and applicator flow lines (low frequencies)", false},
                      p});
     }
+    for (PresetEntry& e : v) e.info.topReflection = e.params.topReflection;
     return v;
 }
 

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "anicoat/core/model/aniso_model.h"
@@ -15,7 +16,7 @@
 namespace anicoat::fit {
 
 struct FitOptions {
-    LobeType lobe = LobeType::Gaussian;
+    LobeType lobe = lobeType<GaussianLobe>();
     bool symmetric = false;
     // Starts run to convergence: the two data-driven guesses, then the structured starts (μφ2 at
     // every grid azimuth, narrow and wide specular lobe, flat and peaked azimuthal widths) that
@@ -38,8 +39,8 @@ struct FitResult {
     FitSummary summary;
     AnisoModelParams firstGuess; // the data-driven first guess (start 0)
     // Standard errors of the winner's parameter block (AnisoParamIndex order, radians and 1/rad),
-    // from the heteroscedasticity-consistent sandwich covariance (JᵀJ)⁺JᵀD(r²)J(JᵀJ)⁺·N/(N − P)
-    // at the solution; and of ρ_ref (0 when fixed).
+    // from the heteroscedasticity-consistent sandwich covariance (JᵀJ)⁺JᵀD(r²/(1 − h)²)J(JᵀJ)⁺ at
+    // the solution (HC3, h the leverage of each cell); and of ρ_ref (0 when fixed).
     AnisoParamBlock standardErrors{};
     double rhoRefStandardError = 0.0;
     std::vector<double> startCosts;  // final cost of every converged start
@@ -71,15 +72,16 @@ double sliceCost(const AnisoModelParams& params, const AngularGrid& grid, const 
 double jacobianMismatch(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options,
                         const AnisoModelParams& at);
 
-// Fits every lobe type with the same options (lobe ignored) and reports which fits best.
+// Fits every lobe type of `lobes` with the same options (lobe ignored) and reports which fits best.
 struct LobeFit {
     LobeType lobe;
     FitResult result;
 };
 struct BestLobeReport {
-    std::vector<LobeFit> fits;  // Gaussian, Cauchy, Student-t
+    std::vector<LobeFit> fits;  // in the order of the list
     std::size_t best = 0;       // index into fits of the lowest remapped RMSE
 };
-BestLobeReport fitBestLobe(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options);
+BestLobeReport fitBestLobe(const AngularGrid& grid, const std::vector<double>& slice, const FitOptions& options,
+                           std::span<const LobeType> lobes = kLobes);
 
 }  // namespace anicoat::fit

@@ -13,7 +13,9 @@
 namespace anicoat {
 
 inline constexpr int kMaxFieldPathPoints = 16;   // alignment_field.h kMaxSwipePoints (static_assert in coating_renderer.cpp)
-inline constexpr int kFootprintGainEntries = 64;  // FootprintModel::kSteps (static_assert in coating_renderer.cpp)
+inline constexpr int kFootprintEntries = 80;      // FootprintModel::table size (static_assert in coating_renderer.cpp)
+inline constexpr int kShRemainderCoefficients = 9;  // ShCoefficients: the order-2 SH of the remainder
+inline constexpr int kAlbedoEntries = 16;          // kAlbedoSamples (static_assert in coating_renderer.cpp)
 
 // std140 member types (OpenGL 4.6 core, Sec. 7.6.2.2): C++ alignment = the std140 base
 // alignment, C++ size >= the std140 size (a vec3 takes 16 bytes here, 12 in the block; the
@@ -101,7 +103,9 @@ struct Traits<Array<T, N>> {
 };
 
 using FieldPath = Array<Vec3, kMaxFieldPathPoints>;
-using FootprintGain = Array<Float, kFootprintGainEntries>;
+using FootprintTable = Array<Vec2, kFootprintEntries>;
+using ShRemainder = Array<Vec3, kShRemainderCoefficients>;
+using AlbedoTable = Array<Vec3, kAlbedoEntries>;
 
 static_assert(sizeof(Vec2) == 8 && alignof(Vec2) == 8);
 static_assert(sizeof(Vec3) == 16 && alignof(Vec3) == 16);
@@ -130,8 +134,17 @@ static_assert(sizeof(Array<float, 4>) == 64 && sizeof(Array<Vec3, 2>) == 32);
     X(Float, uMeanSpan, "atlasFadeSpan")                                                                       \
     X(Float, uTileScale, "tiles per scene unit of uv (bench_floor.frag: of the layer)")                       \
     X(Vec3, uEye, "camera position, scene units")                                                             \
+    X(Vec3, uLightPos, "the point light, also light 0 of uLights when its intensity is > 0")                   \
+    X(Float, uLightIntensity, "the point light's intensity")                                                   \
+    X(Int, uChannelGain, "1: colour-true gains in uTableGain")                                                 \
     X(Int, uCoat, "1: clear coat on (ShadingSettings::coat)")                                                  \
     X(Float, uCoatIor, "clear coat index of refraction")                                                       \
+    X(Float, uCoatRoughness, "GGX alpha of the coat's highlight of the point light")                           \
+    X(Int, uCoatEnvironment, "1: the coat reflects the environment (one is set)")                              \
+    X(Int, uRemainder, "1: add the environment's smooth remainder")                                            \
+    X(ShRemainder, uShRemainder, "environmentRemainder, world frame")                                          \
+    X(AlbedoTable, uAlbedo, "tableAlbedo at cos theta_o = (k + 1/2) / 16")                                     \
+    X(Float, uCoatRestTransmission, "1 - fresnelHemisphericalMean(ior)")                                       \
     X(Float, uCoatLevel, "the prefiltered environment level (coatEnvironmentLevel)")                           \
     X(Vec2, uAlignment, "cos, sin of the alignment angle")                                                     \
     X(Int, uAxisMode, "0 uv tangent, 1 world direction")                                                       \
@@ -151,11 +164,12 @@ static_assert(sizeof(Array<float, 4>) == 64 && sizeof(Array<Vec3, 2>) == 32);
     X(Int, uFieldPathCount, "swipe path points in use")                                                        \
     X(FieldPath, uFieldPath, "swipe path, scene units")                            \
     X(Float, uFieldSigma2, "swipe: (width in scene units)^2")                                                  \
+    X(Int, uFieldBaked, "swipe: 1 when uFieldMap holds the baked path (bakeSwipeField)")                       \
     X(Vec4, uFieldMapTransform, "origin (mm), 1 / size (mm)")                                                  \
     X(Float, uFieldUvScale, "mesh uv to scene units")                                                          \
     /* common_tiling.glsl (tile_sampling.h) */                                                                 \
-    X(Float, uReliableLod, "FootprintModel::reliableLod: the highest lod sampled")                             \
-    X(FootprintGain, uFootprintGain, "FootprintModel::gain at lod k / 4")           \
+    X(Float, uReliableLod, "FootprintModel::reliableLod: the highest level read")                              \
+    X(FootprintTable, uFootprint, "FootprintModel::table: (ramp, gain), 5 per level at lod l + k / 4")         \
     /* scene_background.frag */                                                                                \
     X(Vec3, uForward, "unit view direction")                                                                   \
     X(Vec3, uRightTan, "right x tan(fov_x / 2)")                                                               \

@@ -13,6 +13,7 @@
 #include "anicoat/core/dataset/image.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/shading/render_table.h"
+#include "anicoat/core/util/half.h"
 
 namespace anicoat {
 
@@ -52,6 +53,8 @@ struct AtlasLayout {
     int levelHeight(int level) const { return std::max(1, layerH >> level); }
     // Bytes of one RGBA16F copy with all stored levels, all arrays.
     std::size_t bytesRgba16f() const;
+    // The same as RGB16F (what the renderer uploads: 3/4 of it).
+    std::size_t bytesRgb16f() const;
 };
 
 // One tile per layer when `tiles` ≤ maxArrays × maxLayers (in as few arrays as that needs);
@@ -80,6 +83,16 @@ struct AtlasLayer {
 // With one tile per layer, `layer` is the tile index (its array and layer follow from arrays).
 AtlasLayer buildAtlasLayer(const AtlasLayout& layout, const std::vector<const Image*>& tiles, int layer,
                            bool roundToHalf);
+
+// The half an atlas texel holds: the nearest IEEE half, saturating at ±65504 (a tile brighter
+// than the half range keeps its largest value instead of turning infinite).
+inline Half atlasHalf(float v) {
+    const float a = std::fabs(v);
+    return a >= 65504.0f && std::isfinite(a) ? toHalf(std::copysign(65504.0f, v)) : toHalf(v);
+}
+// One RGBA float level of buildAtlasLayer as RGB halves (atlasHalf), for a GL_RGB16F upload with
+// GL_HALF_FLOAT data: 6 bytes a texel instead of 16 to transfer, 6 instead of 8 to store.
+std::vector<Half> atlasLevelToRgbHalf(const std::vector<float>& rgba);
 
 // The per-image spatial means (RGB), used where a pixel covers more than 2^kAtlasMaxLod texels.
 std::vector<glm::vec3> tileMeans(const std::vector<const Image*>& tiles);

@@ -24,18 +24,20 @@ public:
     // BRDF (1/sr, linear RGB) for the angles at tile coordinate `tile` (in tiles, unwrapped) with
     // a footprint of `texelsPerPixel` level-0 texels.
     // With footprintStatistics (the default, ShadingSettings::footprintStatistics), the tile is
-    // read at its stochastic cell offset and the deviation from the mean gets the footprint
-    // gain (tile_sampling.h); without, the plain repeated tile and mip chain.
+    // read at its stochastic cell offset with the footprint's sharpened weights, lod and gain
+    // (tile_sampling.h); without, the plain repeated tile and mip chain.
     glm::dvec3 brdf(const LookupAngles& angles, const glm::dvec2& tile, double texelsPerPixel,
                     bool footprintStatistics = true) const;
     const FootprintModel& footprintModel() const { return m_footprint; }
 
     double tileSizeMm() const { return m_tileSizeMm; }
     const AtlasLayout& layout() const { return m_layout; }
+    const std::vector<glm::vec3>& albedo() const { return m_albedo; }  // tableAlbedo
 
 private:
-    glm::dvec3 sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod) const;
-    glm::dvec3 bilinear(int layer, int level, double u, double v) const;
+    // `ramp`: the sharpened bilinear weights' ramp in texels (tile_sampling.h; 1 = bilinear).
+    glm::dvec3 sampleTile(std::uint32_t image, const glm::dvec2& tile, double lod, double ramp) const;
+    glm::dvec3 bilinear(int layer, int level, double u, double v, double ramp) const;
 
     UniformAxes m_axes;
     AngularGrid m_grid;
@@ -43,6 +45,7 @@ private:
     AtlasLayout m_layout;
     std::vector<AtlasLayer> m_layers;
     std::vector<glm::vec3> m_means;   // per image (tileMeans)
+    std::vector<glm::vec3> m_albedo;  // tableAlbedo of the table
     FootprintModel m_footprint;
     double m_tileSizeMm = 6.3;
 };
@@ -59,6 +62,10 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& setting
 // environment or its blurred level) and, where enabled, the ground plane with its contact
 // shadow (ShadingSettings::ground), exactly as the GL renderer's background pass.
 glm::dvec3 backgroundRadiance(const ShadingSettings& settings, const glm::dvec3& origin, const glm::dvec3& dir);
+// The visibility in [0, 1] of a light in direction wi (unit) from the ground point p: the cast
+// shadow of the ground's occluder, the object's bounding ellipsoid, soft (Quilez's analytic
+// sphere soft shadow in the ellipsoid's frame, kGroundShadowSoftness); scene_background.frag alike.
+double ellipsoidShadow(const GroundPlane& ground, const glm::dvec3& p, const glm::dvec3& wi);
 
 // Ray-casts the unit sphere at the origin (the parameterization of makeUvSphere) and shades each
 // pixel centre; rows top to bottom, RGB. The footprint comes from the ray differentials of the

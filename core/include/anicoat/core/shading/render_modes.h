@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 #include "anicoat/core/dataset/coating.h"
 #include "anicoat/core/framework/render_mode.h"
 #include "anicoat/core/shading/render_table.h"
@@ -15,8 +17,18 @@ namespace anicoat {
 // buildShiftTable(B_C, B); parametric the same with B_A evaluated from `params` (aniso_model.h).
 // Throws ValueError / FormatError when the coating lacks a slice the mode needs, or
 // parametric is asked without params.
+// With `colourTrue`, shift and parametric tables carry colour-true gains (colourTrueGains).
 struct AnisoModelParams;
-RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr);
+RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelParams* params = nullptr,
+                      bool colourTrue = false);
+// The directional albedo ∫ f(ωi, ωo) cosθi dωi of a table over its tile means, at
+// cosθo = (k + ½) / kAlbedoSamples (k = 0 … kAlbedoSamples − 1), averaged over the view azimuth:
+// what the environment's smooth remainder (ShadingSettings::lightRemainder) is shaded with.
+// `means` per image of the table's source (tileMeans).
+inline constexpr int kAlbedoSamples = 16;
+std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table, const std::vector<glm::vec3>& means);
+// Linear in cosθo between the samples, clamped at the ends (environment_lighting.glsl alike).
+glm::dvec3 albedoAt(const std::vector<glm::vec3>& albedo, double cosTheta_o);
 // Modes a coating can render without params: reference needs the full set; iso, weight and
 // shift need the characteristic slice (weight and shift also the anisotropic slice).
 std::vector<RenderMode> availableModes(const Coating& coating);

@@ -2,6 +2,7 @@
 // (render_modes.h builds them); the GL renderer and the CPU reference read nothing else.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -23,6 +24,9 @@ struct RenderTable {
     TileSource tiles = TileSource::Characteristic;
     std::vector<std::uint32_t> source;  // image index into the full set or characteristic slice
     std::vector<float> scale;
+    // Colour-true shifting (shift_table.h colourTrueGains): an RGB factor per cell on top of
+    // `scale`, so the image's mean colour is the composed colour. Empty: one scalar per cell.
+    std::vector<std::array<float, 3>> channelGain;
     void validate(const AngularGrid& grid, std::size_t imageCount) const;
 };
 
@@ -31,8 +35,10 @@ RenderTable isotropicTable(const AngularGrid& grid);
 // `scale` in fullIndex layout (B/B_C for the weighting baseline).
 RenderTable characteristicScaledTable(const AngularGrid& grid, const std::vector<float>& scale);
 // A shift table: θh source indices (iS, same θd) and scales, both in fullIndex layout.
+// `channelGain` (fullIndex layout or empty) goes into RenderTable::channelGain.
 RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uint16_t>& sourceTheta_h,
-                             const std::vector<float>& scale);
+                             const std::vector<float>& scale,
+                             const std::vector<std::array<float, 3>>& channelGain = {});
 
 
 // The images a table refers to, in order.

@@ -53,6 +53,11 @@ enum class BackgroundMode {
     Blurred,      // the environment at a coarse prefiltered level (kBlurredBackgroundLevel)
 };
 inline constexpr double kBlurredBackgroundLevel = 5.0;
+const char* backgroundModeName(BackgroundMode mode);           // colour, env, blur
+BackgroundMode parseBackgroundMode(const std::string& name);  // throws ValueError listing the names
+// The cast shadow's penumbra: that of an area light of angular radius 1 / 3 (about 18°, a
+// studio softbox seen from the ground).
+inline constexpr double kGroundShadowSoftness = 3.0;
 
 // The display tone curve after exposure (PNG output and the viewer; EXR stays linear): clip
 // (clamp to [0, 1]), ACES (Narkowicz 2015's fit of the ACES RRT + ODT), AgX (Sobotka's AgX base
@@ -66,8 +71,9 @@ glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& linear);
 
 // A ground plane under the object (y = its lowest point) with a soft contact shadow: the
 // ambient occlusion of the object's bounding ellipsoid (the analytic occlusion of a sphere,
-// Quilez 2014, in the ellipsoid's normalized frame); radiance = albedo/π · Σ lights' cosine
-// irradiance · visibility, fading into the background beyond `radius` × the object size.
+// Quilez 2014, in the ellipsoid's normalized frame) and each light's cast shadow of the same
+// ellipsoid (cpu_render.h ellipsoidShadow); radiance = albedo/π · Σ lights' cosine irradiance ·
+// shadow · (1 − occlusion)², fading into the background beyond `radius` × the object size.
 struct GroundPlane {
     bool enabled = false;
     double albedo = 0.15;
@@ -88,6 +94,9 @@ struct ShadingSettings {
     // Environment lighting (environment.h): the directional lights it was cut into, shaded
     // like the point light and added to it; the map itself for the coat and the background.
     std::vector<DirectionalLight> lights;
+    // The environment's low-frequency rest that `lights` miss (environmentRemainder), shaded as
+    // its SH irradiance × the coating's directional albedo at the view angle (tableAlbedo).
+    ShCoefficients lightRemainder{};
     std::shared_ptr<const EnvironmentMap> environment;
     double environmentRotationDeg = 0.0;  // about +y, as the lights were made
     double environmentIntensity = 1.0;

@@ -9,9 +9,10 @@
 #include <vector>
 
 #include <glm/vec3.hpp>
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/core/dataset/coating.h"
+#include "anicoat/core/framework/characteristic.h"
 #include "anicoat/core/geometry/grid.h"
 #include "anicoat/core/geometry/halfdiff.h"
 #include "anicoat/core/dataset/image.h"
@@ -52,6 +53,12 @@ struct SynthParams {
     double surfaceSlopeDeg = 2.5;                 // Rayleigh σ of the tilt of a pixel's mean surface normal
     glm::dvec3 binderAbsorption{0.0, 0.0, 0.0};   // optical depth of the binder layer per channel
     glm::dvec3 baseColor{0.02, 0.02, 0.02};       // diffuse albedo of the black base under the binder
+    // Which form the images take (the manifest's "top_surface_reflection"). true: as measured,
+    // the top interface's GGX reflection plus the layer beneath times the interface's Fresnel
+    // transmission T(θi) T(θo). false, the coat-free form: the layer beneath alone, without the
+    // top reflection and without T(θi) T(θo); the renderer's clear coat (shading.h ClearCoat)
+    // supplies both (docs/renderer.md, "Clear coat").
+    bool topReflection = true;
 
     // Flakes.
     std::vector<FlakeClass> flakes{FlakeClass{}};
@@ -88,6 +95,7 @@ struct SynthPresetInfo {
     std::string name;
     std::string description;
     bool aligned = false;
+    bool topReflection = true;  // SynthParams::topReflection of the preset's parameters
 };
 
 // Built-in coatings: magnetically aligned analogues of the paper's coating1–4 and isotropic ones.
@@ -98,13 +106,21 @@ SynthParams synthPreset(const std::string& name);
 // One tile of simulated coating; deterministic for (params, size, pitch, seed). The tile is
 // periodic: flakes that cross an edge continue on the opposite side, so tiles repeat seamlessly.
 // The flakes are built once in the constructor; the const methods are thread-safe.
+// The model's native pitch is 42 µm (the paper's camera; the binder surface tilts per 42 µm
+// patch); a coarser pixel is the box average of the ⌈pitch / 42 µm⌉² sub-pixels inside it, so
+// that it integrates over the flakes and surface patches it covers.
 class FlakeCoatingModel {
 public:
+    static constexpr double kNativePitchUm = 42.0;
+    static constexpr double kMaxPitchUm = 10000.0;
+    static constexpr double kMaxSubPixels = 16777216.0;  // 4096², the memory of a 4096² tile at 42 µm
+
     FlakeCoatingModel(const SynthParams& p, int widthPx, int heightPx, double pixelPitchUm, std::uint64_t seed);
 
     int width() const { return m_width; }
     int height() const { return m_height; }
     double pixelPitchUm() const { return m_pixelPitchUm; }
+    int subPixels() const { return m_sub; }  // sub-pixels per pixel and axis (1 up to 42 µm)
     const SynthParams& params() const { return m_params; }
     // Number of flakes visible in the tile.
     std::size_t flakeCount() const { return m_flakeCount; }
@@ -122,14 +138,16 @@ public:
 
 private:
     glm::dvec3 evalPrepared(std::size_t pixel, const Prepared& prep) const;
+    glm::dvec3 evalSubPixel(std::size_t subPixel, const Prepared& prep) const;
 
     SynthParams m_params;
     int m_width = 0;
     int m_height = 0;
     double m_pixelPitchUm = 0.0;
+    int m_sub = 1;
     std::size_t m_flakeCount = 0;
 
-    // Per pixel the visible flakes, contiguous: flakes m_pixelStart[p] .. m_pixelStart[p+1]-1.
+    // Per sub-pixel (pixel when m_sub is 1) the visible flakes, contiguous: flakes m_pixelStart[p] .. m_pixelStart[p+1]-1.
     std::vector<std::uint32_t> m_pixelStart;
     std::vector<float> m_normal;        // 3 per flake entry, unit, z > 0
     std::vector<float> m_weight;        // area fraction of the pixel / cos(tilt)
@@ -152,12 +170,14 @@ struct SynthOptions {
     std::uint64_t seed = 1;
     bool full = false;
     AngularGrid grid = AngularGrid::paperDefault();
+    // How φ* is chosen from the anisotropic slice (characteristic.h); LogMean is the paper's rule.
+    AzimuthRule azimuthRule = kDefaultAzimuthRule;
 
     void validate() const;  // ValueError naming the option
 };
 
 // Anisotropic slice (luminance of the mean image at θd = 0, every θh × φh), characteristic
-// slice at φ* = characteristicAzimuthIndex(grid, anisotropic) (from characteristic.h), and the
+// slice at φ* = characteristicAzimuthIndex(grid, anisotropic, azimuthRule), and the
 // full θh×θd×φh set when options.full. provenance records name/params/seed.
 Coating synthesizeCoating(const SynthParams& p, const std::string& name, const SynthOptions& o);
 
