@@ -242,8 +242,8 @@ TEST_CASE("A panel with many tiles in view shows no lattice at the tile period",
     a.theta_h = degToRad(20.0);
     a.phi_h = c.characteristic->phi_h;
     a.theta_d = degToRad(15.0);
-    // 256 × 256 pixels, 16 pixels per tile (4 texels a pixel): 16 × 16 tiles in view.
-    constexpr int kN = 256, kPeriod = 16;
+    // 512 × 512 pixels, 16 pixels per tile (4 texels a pixel): 32 × 32 tiles in view.
+    constexpr int kN = 512, kPeriod = 16;
     auto render = [&](bool method) {
         std::vector<double> y;
         for (int j = 0; j < kN; ++j)
@@ -262,8 +262,10 @@ TEST_CASE("A panel with many tiles in view shows no lattice at the tile period",
                                                              << atPeriod << ", at other offsets up to " << otherwise);
         if (method) {
             // No higher at the period than the largest at non-period offsets (plus the sampling
-            // noise of a correlation over ~60 k pixel pairs, 3 / √60000 ≈ 0.012).
-            CHECK(atPeriod <= otherwise + 0.012);
+            // noise of a correlation over ~250 k pixel pairs, 3 / √250000 ≈ 0.006). At 256² the
+            // noise alone reached the old 0.012 bound on some slices (0.0166 vs 0.0041 + 0.012);
+            // at 512² the same coating gives 0.0043 at the period, 0.0072 elsewhere.
+            CHECK(atPeriod <= otherwise + 0.006);
         } else {
             CHECK(atPeriod > 0.9);  // the plain repeat is the lattice
         }
