@@ -31,14 +31,7 @@ const Coating& goldCoating() {
 }
 
 Image renderGl(const Coating& coating, RenderMode mode, const RenderTable* table, const ShadingSettings& s) {
-    CoatingRenderer& r = gl().renderer;
-    r.setCoating(coating);
-    if (table) r.setTable(mode, *table);
-    r.setMode(mode);
-    r.setMesh(makeUvSphere(1.0, 192, 96));
-    r.setSettings(s);
-    REQUIRE(r.render(kSize, kSize));
-    return r.readPixels();
+    return test::renderGl(coating, mode, s, table, kSize);
 }
 
 // Red chromaticity r = R / (R + G + B) of the RGB summed over the masked pixels.

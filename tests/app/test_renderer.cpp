@@ -19,17 +19,6 @@ namespace {
 
 constexpr int kSize = 128;
 
-Image renderGl(const Coating& coating, RenderMode mode, const ShadingSettings& s, const RenderTable* table = nullptr,
-               int size = kSize) {
-    CoatingRenderer& r = gl().renderer;
-    r.setCoating(coating);
-    if (table) r.setTable(mode, *table);
-    r.setMode(mode);
-    r.setMesh(makeUvSphere(1.0, 192, 96));
-    r.setSettings(s);
-    REQUIRE(r.render(size, size));
-    return r.readPixels();
-}
 
 // Exposure that puts the image's brightest value at 0.9, and the display transform of one value.
 double autoEv(const Image& img) {

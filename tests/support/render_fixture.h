@@ -1,6 +1,8 @@
 // Shared set-up of the GL renderer tests: one headless OSMesa context per test process.
 #pragma once
 
+#include <catch2/catch.hpp>
+
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -9,6 +11,7 @@
 #include "anicoat/app/headless_context.h"
 #include "anicoat/core/shading/cpu_render.h"
 #include "anicoat/core/dataset/image.h"
+#include "anicoat/core/geometry/mesh.h"
 
 namespace anicoat::test {
 
@@ -65,6 +68,20 @@ inline double imageSum(const Image& a) {
     double s = 0.0;
     for (float v : a.values()) s += v;
     return s;
+}
+
+// The GL render of a unit sphere (192 × 96 segments) in `mode`, with `table` replacing the mode's
+// own table when given, read back as a size × size linear image.
+inline Image renderGl(const Coating& coating, RenderMode mode, const ShadingSettings& s,
+                      const RenderTable* table = nullptr, int size = 128) {
+    CoatingRenderer& r = gl().renderer;
+    r.setCoating(coating);
+    if (table) r.setTable(mode, *table);
+    r.setMode(mode);
+    r.setMesh(makeUvSphere(1.0, 192, 96));
+    r.setSettings(s);
+    REQUIRE(r.render(size, size));
+    return r.readPixels();
 }
 
 }  // namespace anicoat::test
