@@ -4,6 +4,13 @@ target_compile_options(anicoat_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-missing-field-initializers)
 if(ANICOAT_WERROR)
   target_compile_options(anicoat_warnings INTERFACE -Werror)
+  # GCC 12 reports -Wrestrict and -Wstringop-overflow on libstdc++'s std::string concatenation
+  # (GCC bugs 105329, 105651) and, with the sanitizers' instrumentation, -Wmaybe-uninitialized
+  # inside std::regex and std::function: false positives in the standard library that stay warnings.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(anicoat_warnings INTERFACE -Wno-error=restrict -Wno-error=stringop-overflow
+      -Wno-error=maybe-uninitialized)
+  endif()
 endif()
 if(ANICOAT_SANITIZE AND ANICOAT_TSAN)
   message(FATAL_ERROR "ANICOAT_SANITIZE (ASan/UBSan) and ANICOAT_TSAN cannot be combined: use two build trees")
@@ -22,7 +29,8 @@ endif()
 # anicoat_test(NAME SOURCES... LIBS lib...) builds one Catch2 executable and registers each of its
 # test cases with ctest (catch_discover_tests), so that `ctest -j` spreads them over the cores.
 # Every case is labelled with its layer (anicoat_core_tests -> core); cases tagged [slow] (large
-# synthetic sets) are labelled `<layer>-slow` instead and left out of the sanitizer builds.
+# synthetic sets) are labelled `<layer>-slow` instead and left out of the sanitizer builds; cases
+# tagged [long] stay in the fast suite and only start first.
 # Labels are regular expressions to ctest: `ctest -L core` runs every core case, `-LE slow` the fast ones.
 include(Catch)
 function(anicoat_test name)
@@ -32,10 +40,15 @@ function(anicoat_test name)
   target_compile_definitions(${name} PRIVATE
     ANICOAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANICOAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   string(REGEX REPLACE "^anicoat_(.*)_tests$" "\\1" layer "${name}")
-  catch_discover_tests(${name} TEST_SPEC "~[slow]" EXTRA_ARGS --warn NoAssertions
+  # COST orders a parallel ctest run (without a previous run's timings, as on a clean clone): the
+  # long cases ([slow], and [long] for fast-suite cases that take tens of seconds) start first so
+  # that they overlap the many short ones instead of running alone at the end.
+  catch_discover_tests(${name} TEST_SPEC "~[slow]~[long]" EXTRA_ARGS --warn NoAssertions
     TEST_LIST ${name}_FAST PROPERTIES LABELS "${layer}")
+  catch_discover_tests(${name} TEST_SPEC "[long]~[slow]" EXTRA_ARGS --warn NoAssertions
+    TEST_LIST ${name}_LONG PROPERTIES LABELS "${layer}" COST 100)
   if(NOT ANICOAT_SANITIZE AND NOT ANICOAT_TSAN)
     catch_discover_tests(${name} TEST_SPEC "[slow]" EXTRA_ARGS --warn NoAssertions
-      TEST_LIST ${name}_SLOW PROPERTIES LABELS "${layer}-slow")
+      TEST_LIST ${name}_SLOW PROPERTIES LABELS "${layer}-slow" COST 1000)
   endif()
 endfunction()

@@ -33,7 +33,7 @@ Run anicoatCmd(const std::string& args, const test::TempDir& dir) { return test:
 
 }  // namespace
 
-TEST_CASE("anicoat render writes PNG, EXR and sweeps, and rejects bad input in one line", "[cli][gpu]") {
+TEST_CASE("anicoat render writes PNG, EXR and sweeps, and rejects bad input in one line", "[cli][gpu][long]") {
     test::TempDir dir("render");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string coat = " --coating " + (dir / "coat").string();
@@ -148,7 +148,7 @@ std::string exe() { return std::string(ANICOAT_BINARY_DIR) + "/app/anicoat"; }
 }  // namespace
 
 TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or option, fast and small",
-          "[cli][hostile]") {
+          "[cli][hostile][long]") {
     namespace fs = std::filesystem;
     const std::vector<HostileCase> cases = {
         {"provenance nested 150,000 arrays deep (info)",

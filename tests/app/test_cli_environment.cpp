@@ -22,7 +22,7 @@ int lines(const std::string& s) {
 
 }  // namespace
 
-TEST_CASE("anicoat render with an environment, and bad environments in one line", "[cli][gpu][environment]") {
+TEST_CASE("anicoat render with an environment, and bad environments in one line", "[cli][gpu][environment][long]") {
     test::TempDir dir("render-env");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string coat = " --coating " + (dir / "coat").string();

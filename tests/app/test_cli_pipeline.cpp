@@ -26,7 +26,7 @@ std::size_t lines(const std::string& s) {
 
 }  // namespace
 
-TEST_CASE("data subcommands chain on the built executable and fail in one line on bad input", "[cli]") {
+TEST_CASE("data subcommands chain on the built executable and fail in one line on bad input", "[cli][long]") {
     test::TempDir dir("pipe");
     const std::string coat = (dir / "coat").string(), rec = (dir / "rec").string();
 

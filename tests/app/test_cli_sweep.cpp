@@ -57,7 +57,7 @@ double psnr(const Image& a, const Image& b) {
 
 }  // namespace
 
-TEST_CASE("Sweep videos have the stated frames, size and duration, and start with the still", "[cli][gpu][video]") {
+TEST_CASE("Sweep videos have the stated frames, size and duration, and start with the still", "[cli][gpu][video][long]") {
     test::TempDir dir("sweep");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string base = "render --coating " + (dir / "coat").string() + " --mode iso --size 96x64 --exposure 0.5";

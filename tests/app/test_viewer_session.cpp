@@ -156,7 +156,7 @@ TEST_CASE("Viewer session: a coating, mesh or params file that fails to load kee
     CHECK(radToDeg(s.params().sigmaPhi2) == Approx(40.0));
 }
 
-TEST_CASE("Viewer session: the anisotropy of another coating drives the shift mode", "[viewer][gpu]") {
+TEST_CASE("Viewer session: the anisotropy of another coating drives the shift mode", "[viewer][gpu][long]") {
     test::TempDir dir("viewer-transfer");
     ViewerSession& s = fixture().session;
     saveCoating(test::analyticCoating(16, 0.0), dir / "iso");
@@ -215,7 +215,7 @@ TEST_CASE("Viewer session: a reduced drag frame is presented scaled up to the wi
     CHECK(window() == full);
 }
 
-TEST_CASE("Viewer session: params come from the coating's file, the demo's params folder, or a fit", "[viewer][gpu]") {
+TEST_CASE("Viewer session: params come from the coating's file, the demo's params folder, or a fit", "[viewer][gpu][long]") {
     test::TempDir dir("viewer-params");
     ViewerSession& s = fixture().session;
     const Coating c = test::analyticCoating(16);

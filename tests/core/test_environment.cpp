@@ -251,7 +251,7 @@ TEST_CASE("The coat reflects a bright patch where the mapping says (CPU)", "[env
     }
 }
 
-TEST_CASE("The manifest says whether the images contain the top-surface reflection", "[environment][dataset]") {
+TEST_CASE("The manifest says whether the images contain the top-surface reflection", "[environment][dataset][long]") {
     const fs::path dir = scratch("coat");
     saveCoating(test::analyticCoating(8, 0.0), dir);
     CHECK_FALSE(loadCoating(dir).topSurfaceReflection.has_value());  // absent: the default (true)

@@ -434,11 +434,14 @@ void requireSameCoating(const fs::path& a, const fs::path& b) {
 
 TEST_CASE("a second --resume on a running capture is refused and the folder stays resumable",
           "[device][capture][hostile]") {
-    Simulator sim(simOptions(31));
+    // The first run talks to an instrument 25 times slower than the others (a whole capture takes
+    // about 40 s), so that it is still going while the second and third start; that it is, is checked.
+    SimOptions slow = simOptions(31);
+    slow.timeScale = 25 * kTimeScale;
+    Simulator sim(slow);
     sim.start();
     test::TempDir dir("lock");
-    // Slower time scale so that the first run is still going when the second one starts.
-    const pid_t first = spawnChild(captureArgs(sim.portPath(), dir / "cap", false, "0.01"), (dir / "a.log").string());
+    const pid_t first = spawnChild(captureArgs(sim.portPath(), dir / "cap", false, "0.05"), (dir / "a.log").string());
     const auto t0 = std::chrono::steady_clock::now();
     while (journaledAcquisitions(dir / "cap") < 3 &&
            std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
@@ -456,14 +459,21 @@ TEST_CASE("a second --resume on a running capture is refused and the folder stay
     CHECK(third == 1);
     CHECK(thirdOut.find("serial port " + sim.portPath() + ": in use") != std::string::npos);
     CHECK_FALSE(fs::exists(dir / "other"));  // a failed start leaves nothing behind
+    // Both refusals happened while the first run held its locks.
+    int firstStatus = 0;
+    REQUIRE(::waitpid(first, &firstStatus, WNOHANG) == 0);
     ::kill(first, SIGKILL);
     waitChild(first);
-    // Still resumable: no acquisition journaled twice, the resume completes.
-    const int resumed = waitChild(spawnChild(captureArgs(sim.portPath(), dir / "cap", true), (dir / "d.log").string()));
+    sim.stop();
+    // Still resumable: no acquisition journaled twice, the resume (on the same instrument at the
+    // usual speed) completes.
+    Simulator fast(simOptions(31));
+    fast.start();
+    const int resumed = waitChild(spawnChild(captureArgs(fast.portPath(), dir / "cap", true), (dir / "d.log").string()));
     INFO(slurp(dir / "d.log"));
     CHECK(resumed == 0);
     CHECK(readJournal(dir / "cap" / kJournalName).entries.size() == 48);
-    sim.stop();
+    fast.stop();
 }
 
 TEST_CASE("a journaled tile cut short with its header intact is re-acquired; the result equals an uninterrupted run",

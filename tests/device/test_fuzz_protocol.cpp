@@ -23,9 +23,11 @@ TEST_CASE("protocol parser survives bounded mutation fuzzing", "[device][fuzz]")
     const auto t0 = std::chrono::steady_clock::now();
     std::size_t iterations = 0, sink = 0, damagedButValid = 0;
     std::uniform_int_distribution<int> op(0, 5), byte(0, 255);
-    // 3 s or 300000 inputs, whichever comes first: bounded for CI.
-    while (iterations < 300000 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 3.0) {
+    // At least 10000 inputs however loaded the machine; then up to 3 s or 300000 inputs, whichever
+    // comes first: bounded for CI.
+    constexpr std::size_t kMinIterations = 10000, kMaxIterations = 300000;
+    const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    while (iterations < kMinIterations || (iterations < kMaxIterations && elapsed() < 3.0)) {
         std::string s = seeds[iterations % seeds.size()];
         const int n = 1 + static_cast<int>(rng() % 4);
         for (int k = 0; k < n && !s.empty(); ++k) {
@@ -57,7 +59,6 @@ TEST_CASE("protocol parser survives bounded mutation fuzzing", "[device][fuzz]")
         ++iterations;
     }
     INFO("iterations " << iterations);
-    CHECK(iterations > 10000);
     CHECK(damagedButValid == 0);
     CHECK(sink > 0);
 }

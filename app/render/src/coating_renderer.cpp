@@ -177,10 +177,10 @@ struct CoatingRenderer::Impl {
         GLint ok = 0;
         gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
         if (!ok) {
-            char log[4096] = {0};
-            gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+            char info[4096] = {0};
+            gl.GetShaderInfoLog(s, sizeof info, nullptr, info);
             gl.DeleteShader(s);
-            throw Error("shader " + name + " (" + src.origin + ") does not compile: " + log);
+            throw Error("shader " + name + " (" + src.origin + ") does not compile: " + info);
         }
         return s;
     }

@@ -3,6 +3,8 @@
 
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <vector>
 
 #include <OpenImageIO/imageio.h>
 #include <Imath/half.h>
@@ -116,8 +118,20 @@ Image readImage(const fs::path& path, const ImageExpectation& expect) {
     const OIIO::ImageSpec& spec = in->spec();
     checkHeader(path, headerOf(spec, sniffImageFormat(path)), expect);
     Image img(spec.width, spec.height, spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data()))
-        throw FormatError(path.string() + ": cannot read pixels: " + in->geterror());
+    const std::size_t count = img.values().size();
+    bool ok = false;
+    if (spec.channelformats.empty() && spec.format != OIIO::TypeDesc::FLOAT &&
+        count <= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+        // The file's own pixel type, converted here: OpenImageIO's converting read_image stages
+        // every image through a 64 MB buffer whatever its size (an mmap per image under ASan).
+        std::vector<unsigned char> native(count * spec.format.size());
+        ok = in->read_image(0, 0, 0, spec.nchannels, spec.format, native.data()) &&
+             OIIO::convert_pixel_values(spec.format, native.data(), OIIO::TypeDesc::FLOAT, img.data(),
+                                        static_cast<int>(count));
+    } else {
+        ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data());
+    }
+    if (!ok) throw FormatError(path.string() + ": cannot read pixels: " + in->geterror());
     in->close();
     return img;
 }
