@@ -3,36 +3,50 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 
 namespace anicoat {
 namespace {
 
-struct VerbInfo {
-    const char* name;
-    ScriptVerb verb;
-};
-constexpr VerbInfo kVerbs[] = {
-    {"open", ScriptVerb::Open},         {"drop", ScriptVerb::Drop},
-    {"mesh", ScriptVerb::Mesh},
-    {"mode", ScriptVerb::Mode},         {"compare", ScriptVerb::Compare},
-    {"light", ScriptVerb::Light},       {"exposure", ScriptVerb::Exposure},
-    {"edit", ScriptVerb::Edit},         {"alignment", ScriptVerb::Alignment},
-    {"source", ScriptVerb::Source},     {"camera", ScriptVerb::Camera},
-    {"undo", ScriptVerb::Undo},         {"reset", ScriptVerb::Reset},
-    {"save-params", ScriptVerb::SaveParams}, {"load-params", ScriptVerb::LoadParams},
-    {"wait", ScriptVerb::Wait},         {"screenshot", ScriptVerb::Screenshot},
-    {"window-shot", ScriptVerb::WindowShot},
-    {"quit", ScriptVerb::Quit},         {"redo", ScriptVerb::Redo},
-    {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
-    {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
-    {"probe", ScriptVerb::Probe},       {"wipe", ScriptVerb::Wipe},
-    {"antialias", ScriptVerb::Antialias}, {"field", ScriptVerb::Field},
-    {"marker", ScriptVerb::Marker},
-    {"field-set", ScriptVerb::FieldSet}, {"field-save", ScriptVerb::FieldSave},
-};
+constexpr auto kVerbs = enumNames<ScriptVerb>(
+    "action", {
+                  {ScriptVerb::Open, "open"},
+                  {ScriptVerb::Drop, "drop"},
+                  {ScriptVerb::Mesh, "mesh"},
+                  {ScriptVerb::Mode, "mode"},
+                  {ScriptVerb::Compare, "compare"},
+                  {ScriptVerb::Light, "light"},
+                  {ScriptVerb::Exposure, "exposure"},
+                  {ScriptVerb::Edit, "edit"},
+                  {ScriptVerb::Alignment, "alignment"},
+                  {ScriptVerb::Source, "source"},
+                  {ScriptVerb::Camera, "camera"},
+                  {ScriptVerb::Undo, "undo"},
+                  {ScriptVerb::Reset, "reset"},
+                  {ScriptVerb::SaveParams, "save-params"},
+                  {ScriptVerb::LoadParams, "load-params"},
+                  {ScriptVerb::Wait, "wait"},
+                  {ScriptVerb::Screenshot, "screenshot"},
+                  {ScriptVerb::WindowShot, "window-shot"},
+                  {ScriptVerb::Quit, "quit"},
+                  {ScriptVerb::Redo, "redo"},
+                  {ScriptVerb::Fit, "fit"},
+                  {ScriptVerb::SaveScene, "save-scene"},
+                  {ScriptVerb::Sleep, "sleep"},
+                  {ScriptVerb::Layout, "layout"},
+                  {ScriptVerb::Probe, "probe"},
+                  {ScriptVerb::Wipe, "wipe"},
+                  {ScriptVerb::Antialias, "antialias"},
+                  {ScriptVerb::Field, "field"},
+                  {ScriptVerb::Marker, "marker"},
+                  {ScriptVerb::FieldSet, "field-set"},
+                  {ScriptVerb::FieldSave, "field-save"},
+              });
+static_assert(kVerbs.unique());
 
 bool parseNumber(const std::string& s, double& out) {
     const char* end = s.data() + s.size();
@@ -47,11 +61,7 @@ std::string resolve(const std::string& p, const std::filesystem::path& baseDir) 
 
 }  // namespace
 
-const char* scriptVerbName(ScriptVerb verb) {
-    for (const auto& v : kVerbs)
-        if (v.verb == verb) return v.name;
-    return "?";
-}
+const char* scriptVerbName(ScriptVerb verb) { return kVerbs.name(verb).data(); }
 
 std::vector<ScriptAction> parseScript(const std::string& text, const std::filesystem::path& baseDir,
                                       const std::string& fileName) {
@@ -71,13 +81,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             throw FormatError(fileName + ":" + std::to_string(lineNo) + ": " + what + " (in '" + lineText + "')");
         };
         ScriptAction a{ScriptVerb::Quit, {}, {}, lineNo, lineText};
-        bool known = false;
-        for (const auto& v : kVerbs)
-            if (w[0] == v.name) {
-                a.verb = v.verb;
-                known = true;
-            }
-        if (!known) fail("unknown action '" + w[0] + "'");
+        if (const std::optional<ScriptVerb> verb = kVerbs.find(w[0]))
+            a.verb = *verb;
+        else
+            fail("unknown action '" + w[0] + "', not one of " + kVerbs.list());
         const std::vector<std::string> args(w.begin() + 1, w.end());
         const auto wantArgs = [&](std::size_t lo, std::size_t hi) {
             if (args.size() < lo || args.size() > hi)

@@ -2,6 +2,7 @@
 
 #include "anicoat/app/scene.h"
 #include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/fit/fit_model.h"
@@ -21,15 +22,17 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 
 }  // namespace
 
-const char* paramsOriginName(ParamsOrigin origin) {
-    switch (origin) {
-    case ParamsOrigin::Defaults: return "defaults";
-    case ParamsOrigin::Loaded: return "loaded";
-    case ParamsOrigin::Fitted: return "fitted";
-    case ParamsOrigin::Edited: return "edited";
-    }
-    return "?";
-}
+namespace {
+
+constexpr auto kParamsOrigins = enumNames<ParamsOrigin>("params origin", {{ParamsOrigin::Defaults, "defaults"},
+                                                                          {ParamsOrigin::Loaded, "loaded"},
+                                                                          {ParamsOrigin::Fitted, "fitted"},
+                                                                          {ParamsOrigin::Edited, "edited"}});
+static_assert(kParamsOrigins.unique());
+
+}  // namespace
+
+const char* paramsOriginName(ParamsOrigin origin) { return kParamsOrigins.name(origin).data(); }
 
 std::filesystem::path findParamsFor(const std::filesystem::path& coatingDir) {
     std::error_code ec;

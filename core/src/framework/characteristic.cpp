@@ -7,6 +7,7 @@
 
 #include "anicoat/core/geometry/angles.h"
 
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 
 namespace anicoat {
@@ -58,13 +59,17 @@ std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std
                                         : columnDistancesToMedian(anisotropic, grid.nTheta_h(), grid.nPhi_h());
 }
 
-AzimuthRule parseAzimuthRule(const std::string& word) {
-    if (word == "log-mean") return AzimuthRule::LogMean;
-    if (word == "log-median") return AzimuthRule::LogMedian;
-    throw ValueError("azimuth rule '" + word + "' is not one of log-mean, log-median");
-}
+namespace {
 
-const char* azimuthRuleName(AzimuthRule rule) { return rule == AzimuthRule::LogMean ? "log-mean" : "log-median"; }
+constexpr auto kAzimuthRules =
+    enumNames<AzimuthRule>("azimuth rule", {{AzimuthRule::LogMean, "log-mean"}, {AzimuthRule::LogMedian, "log-median"}});
+static_assert(kAzimuthRules.unique());
+
+}  // namespace
+
+AzimuthRule parseAzimuthRule(const std::string& word) { return kAzimuthRules.parse(word); }
+
+const char* azimuthRuleName(AzimuthRule rule) { return kAzimuthRules.name(rule).data(); }
 
 namespace {
 

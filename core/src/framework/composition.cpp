@@ -5,6 +5,7 @@
 #include <string>
 
 #include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/geometry/halfdiff.h"
 
@@ -16,13 +17,17 @@ void CompositionOptions::validate() const {
                          " must be finite and in [1, 3]");
 }
 
-CompositionRule parseCompositionRule(const std::string& word) {
-    if (word == "paper") return CompositionRule::Paper;
-    if (word == "internal") return CompositionRule::Internal;
-    throw ValueError("composition '" + word + "' is not one of paper, internal");
-}
+namespace {
 
-const char* compositionName(CompositionRule rule) { return rule == CompositionRule::Paper ? "paper" : "internal"; }
+constexpr auto kCompositionRules =
+    enumNames<CompositionRule>("composition", {{CompositionRule::Paper, "paper"}, {CompositionRule::Internal, "internal"}});
+static_assert(kCompositionRules.unique());
+
+}  // namespace
+
+CompositionRule parseCompositionRule(const std::string& word) { return kCompositionRules.parse(word); }
+
+const char* compositionName(CompositionRule rule) { return kCompositionRules.name(rule).data(); }
 
 namespace {
 

@@ -8,6 +8,7 @@
 #include "anicoat/core/framework/averaging.h"
 #include "anicoat/core/framework/baselines.h"
 #include "anicoat/core/framework/composition.h"
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/framework/lowfreq.h"
 
@@ -33,13 +34,17 @@ ReconstructMethod parseReconstructMethod(const std::string& word) {
     throw ValueError("reconstruction method '" + word + "' is not one of " + renderModeNames(true));
 }
 
-ShiftSearch parseShiftSearch(const std::string& word) {
-    if (word == "nearest") return ShiftSearch::Nearest;
-    if (word == "below") return ShiftSearch::BelowOnly;
-    throw ValueError("shift search '" + word + "' is not one of nearest, below");
-}
+namespace {
 
-const char* searchName(ShiftSearch search) { return search == ShiftSearch::Nearest ? "nearest" : "below"; }
+constexpr auto kShiftSearches =
+    enumNames<ShiftSearch>("shift search", {{ShiftSearch::Nearest, "nearest"}, {ShiftSearch::BelowOnly, "below"}});
+static_assert(kShiftSearches.unique());
+
+}  // namespace
+
+ShiftSearch parseShiftSearch(const std::string& word) { return kShiftSearches.parse(word); }
+
+const char* searchName(ShiftSearch search) { return kShiftSearches.name(search).data(); }
 
 namespace {
 
