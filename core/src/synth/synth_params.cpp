@@ -34,6 +34,16 @@ FlakeKind kindFromName(const std::string& s) {
     throw ValueError("synth parameter 'flakes[].kind' = '" + s + "' is not one of " + kFlakeKinds.list());
 }
 
+constexpr auto kSymmetries = enumNames<AlignmentSymmetry>(
+    "synth parameter 'symmetry'",
+    {{AlignmentSymmetry::OneSided, "one-sided"}, {AlignmentSymmetry::TwoSided, "two-sided"}});
+static_assert(kSymmetries.unique());
+
+AlignmentSymmetry symmetryFromName(const std::string& s) {
+    if (const std::optional<AlignmentSymmetry> v = kSymmetries.find(s)) return *v;
+    throw ValueError("synth parameter 'symmetry' = '" + s + "' is not one of " + kSymmetries.list());
+}
+
 nlohmann::json rgbJson(const glm::dvec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 glm::dvec3 rgbFrom(const nlohmann::json& j, const std::string& field) {
@@ -130,7 +140,7 @@ nlohmann::json SynthParams::toJson() const {
     j["alignedFraction"] = alignedFraction;
     j["alignmentAzimuthDeg"] = alignmentAzimuthDeg;
     j["alignmentConcentration"] = alignmentConcentration;
-    j["symmetry"] = symmetry == AlignmentSymmetry::OneSided ? "one-sided" : "two-sided";
+    j["symmetry"] = std::string(kSymmetries.name(symmetry));
     j["alignedTiltMeanDeg"] = alignedTiltMeanDeg;
     j["alignedTiltSigmaDeg"] = alignedTiltSigmaDeg;
     j["cloudiness"] = cloudiness;
@@ -196,12 +206,9 @@ SynthParams SynthParams::fromJson(const nlohmann::json& j) {
     num("alignmentConcentration", p.alignmentConcentration);
     if (j.contains("symmetry")) {
         const auto& s = j.at("symmetry");
-        if (s == "one-sided")
-            p.symmetry = AlignmentSymmetry::OneSided;
-        else if (s == "two-sided")
-            p.symmetry = AlignmentSymmetry::TwoSided;
-        else
-            throw ValueError("synth parameter 'symmetry' must be \"one-sided\" or \"two-sided\"");
+        if (!s.is_string())
+            throw ValueError("synth parameter 'symmetry' must be a string, one of " + kSymmetries.list());
+        p.symmetry = symmetryFromName(s.get<std::string>());
     }
     num("alignedTiltMeanDeg", p.alignedTiltMeanDeg);
     num("alignedTiltSigmaDeg", p.alignedTiltSigmaDeg);
