@@ -194,50 +194,40 @@ glm::dvec3 classReflectance(const FlakeClass& c, double thicknessNm, double cosT
     return glm::dvec3(0.0);
 }
 
-}  // namespace
 
-// Direction-dependent terms of one (ωi, ωo), shared by all pixels.
-struct FlakeCoatingModel::Prepared {
-    bool valid = false;
-    glm::dvec3 hOut{0.0, 0.0, 1.0};  // half vector outside the binder
-    glm::dvec3 wiOut{0.0, 0.0, 1.0}, woOut{0.0, 0.0, 1.0};  // the directions outside, unit
-    double topScale = 0.0;           // F(ωi·h) G1(ωi) G1(ωo) / (4 cos θi cos θo) of the top interface
-    double alpha2 = 0.0;             // GGX α² of the surface within a pixel
-    glm::dvec3 innerScale{0.0};  // T(θi) T(θo) / n² × binder attenuation
-    glm::vec3 wi{0.f}, wo{0.f}, h{0.f};  // refracted directions and their half vector
-    float cosI = 1.f, cosO = 1.f;
-    float inv4cc = 0.25f;        // 1 / (4 cos θi' cos θo')
-    std::vector<glm::vec3> reflectance;  // per table row at cos θd'
-};
+// ---- the constructor's steps, in the order it takes them ----
 
-FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heightPx, double pixelPitchUm,
-                                     std::uint64_t seed)
-    : m_params(p), m_width(widthPx), m_height(heightPx), m_pixelPitchUm(pixelPitchUm) {
-    p.validate();
+// Sub-pixels per pixel and axis after checking the tile's size and pitch. A pixel coarser than
+// the model's native 42 µm integrates over the flakes and binder patches inside it: the tile is
+// built at a sub-pitch of at most 42 µm and each pixel is the box average of its sub × sub
+// sub-pixels (renderImage, evalPixel, meanRgb).
+int checkedSubPixels(int widthPx, int heightPx, double pixelPitchUm) {
+    constexpr double kNative = FlakeCoatingModel::kNativePitchUm, kMaxPitch = FlakeCoatingModel::kMaxPitchUm;
     if (widthPx <= 0 || heightPx <= 0 || widthPx > 4096 || heightPx > 4096)
         throw ValueError("synthetic tile size " + std::to_string(widthPx) + "x" + std::to_string(heightPx) +
                          " must be between 1 and 4096 pixels");
-    if (!(pixelPitchUm > 0.0) || pixelPitchUm > kMaxPitchUm)
+    if (!(pixelPitchUm > 0.0) || pixelPitchUm > kMaxPitch)
         throw ValueError("synthetic tile pixel pitch " + std::to_string(pixelPitchUm) + " um must be in (0, " +
-                         std::to_string(int(kMaxPitchUm)) + "]");
-    // A pixel coarser than the model's native 42 µm integrates over the flakes and binder
-    // patches inside it: the tile is built at a sub-pitch of at most 42 µm and each pixel is
-    // the box average of its m_sub × m_sub sub-pixels (renderImage, evalPixel, meanRgb).
-    m_sub = pixelPitchUm > kNativePitchUm ? int(std::ceil(pixelPitchUm / kNativePitchUm - 1e-9)) : 1;
-    const int fw = widthPx * m_sub, fh = heightPx * m_sub;
-    const double fpitch = pixelPitchUm / m_sub;
-    if (double(fw) * double(fh) > kMaxSubPixels)
+                         std::to_string(int(kMaxPitch)) + "]");
+    const int sub = pixelPitchUm > kNative ? int(std::ceil(pixelPitchUm / kNative - 1e-9)) : 1;
+    const int fw = widthPx * sub, fh = heightPx * sub;
+    if (double(fw) * double(fh) > FlakeCoatingModel::kMaxSubPixels)
         throw ValueError("synthetic tile " + std::to_string(widthPx) + "x" + std::to_string(heightPx) + " at " +
                          std::to_string(pixelPitchUm) + " um needs " + std::to_string(fw) + "x" + std::to_string(fh) +
-                         " sub-pixels of at most 42 um; at most " + std::to_string(int(kMaxSubPixels)) + " are allowed");
+                         " sub-pixels of at most 42 um; at most " +
+                         std::to_string(int(FlakeCoatingModel::kMaxSubPixels)) + " are allowed");
+    return sub;
+}
 
-    // Reflectance tables: one row per (class, thickness bin).
+// Reflectance tables: one row of kCos columns per (class, thickness bin). Returns each class's
+// first row.
+std::vector<int> buildReflectanceTables(const SynthParams& p, std::vector<glm::vec3>& table, std::size_t& rows) {
     std::vector<int> rowOffset(p.flakes.size(), 0);
     for (std::size_t c = 0; c < p.flakes.size(); ++c) {
-        rowOffset[c] = int(m_tableRows);
-        m_tableRows += std::size_t(binsOf(p.flakes[c]));
+        rowOffset[c] = int(rows);
+        rows += std::size_t(binsOf(p.flakes[c]));
     }
-    m_reflectance.resize(m_tableRows * kCos);
+    table.resize(rows * kCos);
     for (std::size_t c = 0; c < p.flakes.size(); ++c)
         for (int b = 0; b < binsOf(p.flakes[c]); ++b)
             for (int k = 0; k < kCos; ++k) {
@@ -245,30 +235,31 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                 const glm::dvec3 r =
                     classReflectance(p.flakes[c], binThickness(p.flakes[c], b, binsOf(p.flakes[c])), cosTheta,
                                      p.binderIndex);
-                m_reflectance[(rowOffset[c] + b) * kCos + k] = glm::vec3(glm::clamp(r, 0.0, 1.0));
+                table[(rowOffset[c] + b) * kCos + k] = glm::vec3(glm::clamp(r, 0.0, 1.0));
             }
+    return rowOffset;
+}
 
-    Rng rng(seed * 0x2545F4914F6CDD1Dull + 0x5851F42D4C957F2Dull);
-    const double tileW = fw * fpitch, tileH = fh * fpitch;
-    const LowFrequencyField field = makeField(p, tileW * 1e-3, tileH * 1e-3, rng);
-    const double densityMax = 1.0 + p.cloudiness + p.flowLines;
+// A flake group. An isotropic flake comes as an orbit of kOrbit copies with the same size,
+// class and tilt at azimuths 2π j / kOrbit apart, each at its own random position: the
+// orientation distribution of the tile is then exactly kOrbit-fold symmetric (a stratified
+// sample of the isotropic one), so that its mean BRDF is azimuthally flat at the 15° steps of
+// the capture grid already for a few hundred flakes, while every pixel sees random flakes.
+// An aligned flake is a single flake.
+struct Group {
+    double radius;
+    int cls, tableRow;
+    bool aligned;
+    double tilt = 0.0, phi = 0.0;
+};
 
-    // Flake groups. An isotropic flake comes as an orbit of kOrbit copies with the same size,
-    // class and tilt at azimuths 2π j / kOrbit apart, each at its own random position: the
-    // orientation distribution of the tile is then exactly kOrbit-fold symmetric (a stratified
-    // sample of the isotropic one), so that its mean BRDF is azimuthally flat at the 15° steps of
-    // the capture grid already for a few hundred flakes, while every pixel sees random flakes.
-    // An aligned flake is a single flake.
-    struct Group {
-        double radius;
-        int cls, tableRow;
-        bool aligned;
-        double tilt = 0.0, phi = 0.0;
-    };
+// Groups of random size, class, thickness bin and population until the flakes' discs, face-on,
+// cover the tile's area `coverage` times: Σ π r² = C × A.
+std::vector<Group> drawGroups(const SynthParams& p, const std::vector<int>& rowOffset, double tileW, double tileH,
+                              Rng& rng) {
     double weightSum = 0.0;
     for (const auto& c : p.flakes) weightSum += c.weight;
     const double sigmaLog = p.flakeSizeSpread;
-    // Coverage counts the flakes' discs face-on: Σ π r² = C × A.
     const double targetArea = p.coverage * tileW * tileH;
     std::vector<Group> groups;
     double area = 0.0;
@@ -291,12 +282,18 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
         area += kPi * gr.radius * gr.radius * (gr.aligned ? 1.0 : double(kOrbit));
         groups.push_back(gr);
     }
+    return groups;
+}
 
-    // Orientations, stratified: within each population, groups sorted by size take successive
-    // points of the R2 low-discrepancy sequence (Roberts 2018) with a random shift, so that the
-    // tilt and azimuth histograms of every size range are nearly exact.
-    const double g = 1.32471795724474602596;  // plastic number
-    const double a1 = 1.0 / g, a2 = 1.0 / (g * g);
+// The two steps of the R2 low-discrepancy sequence (Roberts 2018): 1/g and 1/g² of the plastic
+// number g.
+constexpr double kPlasticNumber = 1.32471795724474602596;
+constexpr double kR2Step1 = 1.0 / kPlasticNumber, kR2Step2 = 1.0 / (kPlasticNumber * kPlasticNumber);
+
+// Orientations, stratified: within each population, groups sorted by size take successive
+// points of the R2 sequence with a random shift, so that the tilt and azimuth histograms of
+// every size range are nearly exact.
+void orientGroups(const SynthParams& p, std::vector<Group>& groups, Rng& rng) {
     const VonMisesInverse vonMises(p.alignmentConcentration);
     const double phi0 = degToRad(p.alignmentAzimuthDeg);
     for (int population = 0; population < 2; ++population) {
@@ -308,7 +305,7 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
         const double s1 = rng.uniform(), s2 = rng.uniform();
         for (std::size_t n = 0; n < order.size(); ++n) {
             Group& gr = groups[order[n]];
-            const double u1 = frac(s1 + a1 * double(n + 1)), u2 = frac(s2 + a2 * double(n + 1));
+            const double u1 = frac(s1 + kR2Step1 * double(n + 1)), u2 = frac(s2 + kR2Step2 * double(n + 1));
             if (population == 0) {
                 // Rayleigh tilt: the slopes of the flakes are a 2D Gaussian.
                 gr.tilt = degToRad(p.tiltSigmaDeg) * std::sqrt(-2.0 * std::log(1.0 - u2 * (1.0 - 1e-12)));
@@ -327,7 +324,10 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             gr.tilt = std::min(gr.tilt, degToRad(75.0));
         }
     }
+}
 
+// One flake per aligned group, kOrbit per isotropic one (their azimuths 2π j / kOrbit apart).
+std::vector<Flake> expandOrbits(const std::vector<Group>& groups) {
     std::vector<Flake> flakes;
     for (const Group& gr : groups) {
         const int copies = gr.aligned ? 1 : kOrbit;
@@ -341,71 +341,109 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
             flakes.push_back(f);
         }
     }
+    return flakes;
+}
 
-    // Placement: random sequential adsorption of non-overlapping discs (Feder 1980), the largest
-    // first, on the periodic tile. Positions are drawn with the density of the low-frequency field
-    // (rejection sampling), so clouds and flow lines change where flakes lie, not how they are
-    // oriented. A flake that finds no free place in kPlacementTries lies over others.
-    std::stable_sort(flakes.begin(), flakes.end(), [](const Flake& a, const Flake& b) { return a.radius > b.radius; });
-    double rMax = 0.0;
-    for (const Flake& f : flakes) rMax = std::max(rMax, f.radius);
-    const double hashCell = std::max(2.0 * rMax, 1e-3);
-    // Cells at least 2 rMax wide (neighbours are then in the 3 × 3 block); at most 1024 per side,
-    // which only matters without flakes (coverage 0), where rMax is 0.
-    const int hx = std::clamp(int(tileW / hashCell), 1, 1024), hy = std::clamp(int(tileH / hashCell), 1, 1024);
-    const double hcw = tileW / hx, hch = tileH / hy;
-    // Each hash cell keeps its discs inline (x, y, r): the test touches few cache lines.
-    struct Disc {
-        float x, y, r;
-    };
-    std::vector<std::vector<Disc>> hash(std::size_t(hx) * hy);
-    // Neighbours are within a hash cell or two, so one period at most separates the images.
-    auto wrapDelta = [](double d, double period) {
-        if (d > 0.5 * period) return d - period;
-        if (d < -0.5 * period) return d + period;
-        return d;
-    };
-    auto overlaps = [&](double x, double y, double r) {
-        const int cx = std::min(hx - 1, int(x / hcw)), cy = std::min(hy - 1, int(y / hch));
+// The placed discs on the periodic tile, hashed in cells at least 2 rMax wide (neighbours are
+// then in the 3 × 3 block); at most 1024 cells per side, which only matters without flakes
+// (coverage 0), where rMax is 0.
+class DiscHash {
+public:
+    DiscHash(double tileW, double tileH, double rMax) : m_tileW(tileW), m_tileH(tileH) {
+        const double hashCell = std::max(2.0 * rMax, 1e-3);
+        m_hx = std::clamp(int(tileW / hashCell), 1, 1024);
+        m_hy = std::clamp(int(tileH / hashCell), 1, 1024);
+        m_cw = tileW / m_hx;
+        m_ch = tileH / m_hy;
+        m_cells.resize(std::size_t(m_hx) * m_hy);
+    }
+
+    bool overlaps(double x, double y, double r) const {
+        const int cx = std::min(m_hx - 1, int(x / m_cw)), cy = std::min(m_hy - 1, int(y / m_ch));
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
-                const int nx = ((cx + dx) % hx + hx) % hx, ny = ((cy + dy) % hy + hy) % hy;
-                for (const Disc& q : hash[std::size_t(ny) * hx + nx]) {
-                    const double ddx = wrapDelta(x - q.x, tileW), ddy = wrapDelta(y - q.y, tileH);
+                const int nx = ((cx + dx) % m_hx + m_hx) % m_hx, ny = ((cy + dy) % m_hy + m_hy) % m_hy;
+                for (const Disc& q : m_cells[std::size_t(ny) * m_hx + nx]) {
+                    const double ddx = wrapDelta(x - q.x, m_tileW), ddy = wrapDelta(y - q.y, m_tileH);
                     const double rr = r + q.r;
                     if (ddx * ddx + ddy * ddy < rr * rr) return true;
                 }
             }
         return false;
+    }
+
+    void insert(double x, double y, double r) {
+        const int cx = std::min(m_hx - 1, int(x / m_cw)), cy = std::min(m_hy - 1, int(y / m_ch));
+        m_cells[std::size_t(cy) * m_hx + cx].push_back({float(x), float(y), float(r)});
+    }
+
+private:
+    // Each hash cell keeps its discs inline (x, y, r): the test touches few cache lines.
+    struct Disc {
+        float x, y, r;
     };
-    // The density field tabulated at 128 × 128 points over the tile (it varies over millimetres,
-    // a table cell is at most 1/128 of the tile).
-    const bool uniformDensity = p.cloudiness == 0.0 && p.flowLines == 0.0;
-    constexpr int kField = 128;
-    std::vector<double> densityTable;
-    if (!uniformDensity) {
-        densityTable.resize(kField * kField);
+    // Neighbours are within a hash cell or two, so one period at most separates the images.
+    static double wrapDelta(double d, double period) {
+        if (d > 0.5 * period) return d - period;
+        if (d < -0.5 * period) return d + period;
+        return d;
+    }
+
+    double m_tileW, m_tileH;
+    int m_hx = 1, m_hy = 1;
+    double m_cw = 0.0, m_ch = 0.0;
+    std::vector<std::vector<Disc>> m_cells;
+};
+
+// The density field tabulated at 128 × 128 points over the tile (it varies over millimetres,
+// a table cell is at most 1/128 of the tile); empty when the density is uniform.
+class DensityTable {
+public:
+    DensityTable(const SynthParams& p, const LowFrequencyField& field, double tileW, double tileH)
+        : m_tileW(tileW), m_tileH(tileH) {
+        if (p.cloudiness == 0.0 && p.flowLines == 0.0) return;
+        m_table.resize(kField * kField);
         for (int j = 0; j < kField; ++j)
             for (int i = 0; i < kField; ++i)
-                densityTable[std::size_t(j) * kField + i] = field.density((i + 0.5) / kField, (j + 0.5) / kField);
+                m_table[std::size_t(j) * kField + i] = field.density((i + 0.5) / kField, (j + 0.5) / kField);
     }
-    auto densityAt = [&](double x, double y) {
-        const int i = std::min(kField - 1, int(x / tileW * kField)), j = std::min(kField - 1, int(y / tileH * kField));
-        return densityTable[std::size_t(j) * kField + i];
-    };
+    bool uniform() const { return m_table.empty(); }
+    double at(double x, double y) const {
+        const int i = std::min(kField - 1, int(x / m_tileW * kField)), j = std::min(kField - 1, int(y / m_tileH * kField));
+        return m_table[std::size_t(j) * kField + i];
+    }
+
+private:
+    static constexpr int kField = 128;
+    double m_tileW, m_tileH;
+    std::vector<double> m_table;
+};
+
+// Placement: random sequential adsorption of non-overlapping discs (Feder 1980), the largest
+// first, on the periodic tile. Positions are drawn with the density of the low-frequency field
+// (rejection sampling), so clouds and flow lines change where flakes lie, not how they are
+// oriented. A flake that finds no free place in kPlacementTries lies over others.
+void placeFlakes(const SynthParams& p, const LowFrequencyField& field, double tileW, double tileH,
+                 std::vector<Flake>& flakes, Rng& rng) {
+    std::stable_sort(flakes.begin(), flakes.end(), [](const Flake& a, const Flake& b) { return a.radius > b.radius; });
+    double rMax = 0.0;
+    for (const Flake& f : flakes) rMax = std::max(rMax, f.radius);
+    DiscHash placed(tileW, tileH, rMax);
+    const DensityTable density(p, field, tileW, tileH);
+    const double densityMax = 1.0 + p.cloudiness + p.flowLines;
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         Flake& f = flakes[i];
         for (int t = 0; t < kPlacementTries; ++t) {
             double x = rng.uniform() * tileW, y = rng.uniform() * tileH;
-            if (!uniformDensity) {
-                while (rng.uniform() * densityMax > densityAt(x, y)) {
+            if (!density.uniform()) {
+                while (rng.uniform() * densityMax > density.at(x, y)) {
                     x = rng.uniform() * tileW;
                     y = rng.uniform() * tileH;
                 }
             }
             f.x = x;
             f.y = y;
-            if (!overlaps(x, y, f.radius)) break;
+            if (!placed.overlaps(x, y, f.radius)) break;
         }
         if (f.aligned && p.flowLines > 0.0) {
             // Flow lines bend the alignment locally (up to ±0.5 rad at flowLines = 1).
@@ -414,17 +452,28 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                                0.5 * p.flowLines * field.flowWave(f.x / tileW, f.y / tileH);
             f.normal = sphericalDirection(tilt, phi);
         }
-        const int cx = std::min(hx - 1, int(f.x / hcw)), cy = std::min(hy - 1, int(f.y / hch));
-        hash[std::size_t(cy) * hx + cx].push_back({float(f.x), float(f.y), float(f.radius)});
+        placed.insert(f.x, f.y, f.radius);
     }
+}
 
-    // Rasterize the flakes (tilted discs project to ellipses) into an S × S sub-grid per pixel,
-    // in placement order: where discs still overlap, the later one lies above.
-    const int S = std::clamp(int(std::ceil(2.5 * fpitch / p.flakeSizeUm)), 2, 8);
-    const int gw = fw * S, gh = fh * S;
-    const double cell = fpitch / S;
-    std::vector<std::uint32_t> owner(std::size_t(gw) * gh, 0u);  // 0 = base, else flake index + 1
-    std::vector<std::uint32_t> painted(flakes.size() + 1, 0u);    // cells of each flake, hidden ones included
+// The flakes rasterized into an S × S sub-grid per pixel.
+struct FlakeRaster {
+    int S = 2, gw = 0, gh = 0;
+    std::vector<std::uint32_t> owner;    // per sub-cell: 0 = base, else flake index + 1
+    std::vector<std::uint32_t> painted;  // cells of each flake, hidden ones included
+};
+
+// Tilted discs project to ellipses; in placement order, so where discs still overlap, the
+// later one lies above.
+FlakeRaster rasterizeFlakes(const SynthParams& p, const std::vector<Flake>& flakes, int fw, int fh, double fpitch) {
+    FlakeRaster r;
+    r.S = std::clamp(int(std::ceil(2.5 * fpitch / p.flakeSizeUm)), 2, 8);
+    r.gw = fw * r.S;
+    r.gh = fh * r.S;
+    const int gw = r.gw, gh = r.gh;
+    const double cell = fpitch / r.S;
+    r.owner.assign(std::size_t(gw) * gh, 0u);
+    r.painted.assign(flakes.size() + 1, 0u);
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         const Flake& f = flakes[i];
         const double cz = f.normal.z;
@@ -440,109 +489,186 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
                 const double along = (dx * ux + dy * uy) / cz, across = -dx * uy + dy * ux;
                 if (along * along + across * across > r2) continue;
                 const int wx = ((gx % gw) + gw) % gw, wy = ((gy % gh) + gh) % gh;
-                owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
-                ++painted[i + 1];
+                r.owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
+                ++r.painted[i + 1];
                 any = true;
             }
         if (!any) {  // smaller than a sub-cell: it still covers the cell of its centre
             const int wx = std::clamp(int(f.x / cell), 0, gw - 1), wy = std::clamp(int(f.y / cell), 0, gh - 1);
-            owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
-            ++painted[i + 1];
+            r.owner[std::size_t(wy) * gw + wx] = std::uint32_t(i + 1);
+            ++r.painted[i + 1];
         }
     }
-    std::vector<std::uint32_t> visibleCells(flakes.size() + 1, 0u);
-    for (std::uint32_t o : owner) ++visibleCells[o];
+    return r;
+}
 
-    // Per pixel: the visible flakes. Each flake's share of a pixel is its fraction of painted
-    // sub-cells there times its exact projected area π r² cos τ, so that raster steps do not
-    // change how much a flake reflects in total (and the orbits above stay exactly symmetric),
-    // while the parts hidden under a later flake do not reflect.
+// Flakes with at least one visible sub-cell.
+std::size_t countVisibleFlakes(const FlakeRaster& raster, std::size_t nFlakes) {
+    std::vector<std::uint32_t> visibleCells(nFlakes + 1, 0u);
+    for (std::uint32_t o : raster.owner) ++visibleCells[o];
+    return std::size_t(
+        std::count_if(visibleCells.begin() + 1, visibleCells.end(), [](std::uint32_t c) { return c > 0; }));
+}
+
+// The visible flakes of one sub-pixel: their ids (index + 1) and sub-cell counts, in the order
+// first met.
+void flakesInPixel(const FlakeRaster& raster, int px, int py, std::vector<std::uint32_t>& ids,
+                   std::vector<int>& counts) {
+    ids.clear();
+    counts.clear();
+    for (int sy = 0; sy < raster.S; ++sy)
+        for (int sx = 0; sx < raster.S; ++sx) {
+            const std::uint32_t o = raster.owner[std::size_t(py * raster.S + sy) * raster.gw + (px * raster.S + sx)];
+            if (o == 0) continue;
+            auto it = std::find(ids.begin(), ids.end(), o);
+            if (it == ids.end()) {
+                ids.push_back(o);
+                counts.push_back(1);
+            } else {
+                ++counts[std::size_t(it - ids.begin())];
+            }
+        }
+}
+
+// Per sub-pixel the visible flakes, contiguous (FlakeCoatingModel's m_pixelStart .. m_body).
+struct PixelFlakeLists {
+    std::vector<std::uint32_t> start;
+    std::vector<float> normal, weight, kappa, lobeNorm, cosCut;
+    std::vector<std::uint16_t> table;
+    std::vector<float> uncovered;
+    std::vector<glm::vec3> body;
+};
+
+// Each flake's share of a pixel is its fraction of painted sub-cells there times its exact
+// projected area π r² cos τ, so that raster steps do not change how much a flake reflects in
+// total (and the orbits stay exactly symmetric), while the parts hidden under a later flake do
+// not reflect.
+PixelFlakeLists listPixelFlakes(const SynthParams& p, const std::vector<Flake>& flakes, const FlakeRaster& raster,
+                                int fw, int fh, double fpitch) {
     const std::size_t nPixels = std::size_t(fw) * fh;
     const double pixelArea = fpitch * fpitch;
-    m_pixelStart.assign(nPixels + 1, 0u);
-    m_uncovered.assign(nPixels, 0.f);
-    m_body.assign(nPixels, glm::vec3(0.f));
+    PixelFlakeLists out;
+    out.start.assign(nPixels + 1, 0u);
+    out.uncovered.assign(nPixels, 0.f);
+    out.body.assign(nPixels, glm::vec3(0.f));
     std::vector<std::uint32_t> ids;
     std::vector<int> counts;
     std::vector<double> shares;
     for (int py = 0; py < fh; ++py)
         for (int px = 0; px < fw; ++px) {
             const std::size_t pix = std::size_t(py) * fw + px;
-            ids.clear();
-            counts.clear();
-            for (int sy = 0; sy < S; ++sy)
-                for (int sx = 0; sx < S; ++sx) {
-                    const std::uint32_t o = owner[std::size_t(py * S + sy) * gw + (px * S + sx)];
-                    if (o == 0) continue;
-                    auto it = std::find(ids.begin(), ids.end(), o);
-                    if (it == ids.end()) {
-                        ids.push_back(o);
-                        counts.push_back(1);
-                    } else {
-                        ++counts[std::size_t(it - ids.begin())];
-                    }
-                }
+            flakesInPixel(raster, px, py, ids, counts);
             shares.assign(ids.size(), 0.0);
             double covered = 0.0;
             for (std::size_t k = 0; k < ids.size(); ++k) {
                 const Flake& f = flakes[ids[k] - 1];
-                shares[k] = double(counts[k]) / painted[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
+                shares[k] =
+                    double(counts[k]) / raster.painted[ids[k]] * kPi * f.radius * f.radius * f.normal.z / pixelArea;
                 covered += shares[k];
             }
             // Flakes cannot cover more than the whole pixel.
             const double scale = covered > 1.0 ? 1.0 / covered : 1.0;
-            m_uncovered[pix] = float(std::max(0.0, 1.0 - covered * scale));
+            out.uncovered[pix] = float(std::max(0.0, 1.0 - covered * scale));
             for (std::size_t k = 0; k < ids.size(); ++k) {
                 const Flake& f = flakes[ids[k] - 1];
                 const FlakeClass& fc = p.flakes[f.cls];
                 const double share = shares[k] * scale;
                 const double sigma = degToRad(fc.roughnessDeg);
                 const double kappa = 1.0 / (sigma * sigma);
-                m_normal.push_back(float(f.normal.x));
-                m_normal.push_back(float(f.normal.y));
-                m_normal.push_back(float(f.normal.z));
+                out.normal.push_back(float(f.normal.x));
+                out.normal.push_back(float(f.normal.y));
+                out.normal.push_back(float(f.normal.z));
                 // Area fraction over cos(tilt): the flakes' normal distribution is normalized
                 // to their projected area (Walter et al. 2007, Eq. 4).
-                m_weight.push_back(float(share / f.normal.z));
-                m_kappa.push_back(float(kappa));
+                out.weight.push_back(float(share / f.normal.z));
+                out.kappa.push_back(float(kappa));
                 // Spherical Gaussian normalized over the sphere: κ / (2π (1 − e^{−2κ})).
-                m_lobeNorm.push_back(float(kappa / (2.0 * kPi * (1.0 - std::exp(-2.0 * kappa)))));
+                out.lobeNorm.push_back(float(kappa / (2.0 * kPi * (1.0 - std::exp(-2.0 * kappa)))));
                 // e^{−9.2} ≈ 1e-4 of the peak.
-                m_cosCut.push_back(float(1.0 - 9.2 / kappa));
-                m_table.push_back(std::uint16_t(f.tableRow));
-                if (fc.kind == FlakeKind::Pearl) m_body[pix] += glm::vec3(share * kPearlBodyShare * fc.tint);
+                out.cosCut.push_back(float(1.0 - 9.2 / kappa));
+                out.table.push_back(std::uint16_t(f.tableRow));
+                if (fc.kind == FlakeKind::Pearl) out.body[pix] += glm::vec3(share * kPearlBodyShare * fc.tint);
             }
-            m_pixelStart[pix + 1] = std::uint32_t(m_weight.size());
+            out.start[pix + 1] = std::uint32_t(out.weight.size());
         }
-    m_flakeCount =
-        std::size_t(std::count_if(visibleCells.begin() + 1, visibleCells.end(), [](std::uint32_t c) { return c > 0; }));
+    return out;
+}
 
-    // The binder surface over each pixel: a mean normal with a Rayleigh tilt (2D Gaussian slopes,
-    // σ = surfaceSlopeDeg) and uniform azimuth. Like the isotropic flakes, the pixels take orbits of
-    // kOrbit copies at 15° azimuth steps (R2-stratified tilts), dealt out to random pixels, so the
-    // tile's mean gloss stays exactly 24-fold symmetric while neighbouring pixels are independent.
-    // A generator of its own keeps the flakes those of the same seed without this term.
+// The binder surface over each pixel: a mean normal with a Rayleigh tilt (2D Gaussian slopes,
+// σ = surfaceSlopeDeg) and uniform azimuth. Like the isotropic flakes, the pixels take orbits of
+// kOrbit copies at 15° azimuth steps (R2-stratified tilts), dealt out to random pixels, so the
+// tile's mean gloss stays exactly 24-fold symmetric while neighbouring pixels are independent.
+// A generator of its own keeps the flakes those of the same seed without this term.
+std::vector<glm::vec3> surfaceNormals(const SynthParams& p, std::uint64_t seed, std::size_t nPixels) {
     Rng surfaceRng(seed * 0x9E3779B97F4A7C15ull + 0xD1B54A32D192ED03ull);
     const double slopeSigma = degToRad(p.surfaceSlopeDeg);
     auto rayleighTilt = [&](double u) { return slopeSigma * std::sqrt(-2.0 * std::log(1.0 - u * (1.0 - 1e-12))); };
-    m_surfaceNormal.clear();
-    m_surfaceNormal.reserve(nPixels);
+    std::vector<glm::vec3> normals;
+    normals.reserve(nPixels);
     const double t1 = surfaceRng.uniform(), t2 = surfaceRng.uniform();
     for (std::size_t j = 0; j < nPixels / kOrbit; ++j) {
-        const double tilt = rayleighTilt(frac(t2 + a2 * double(j + 1)));
-        const double phi = 2.0 * kPi * frac(t1 + a1 * double(j + 1)) / kOrbit;
+        const double tilt = rayleighTilt(frac(t2 + kR2Step2 * double(j + 1)));
+        const double phi = 2.0 * kPi * frac(t1 + kR2Step1 * double(j + 1)) / kOrbit;
         for (int c = 0; c < kOrbit; ++c)
-            m_surfaceNormal.push_back(glm::vec3(sphericalDirection(tilt, phi + 2.0 * kPi * c / kOrbit)));
+            normals.push_back(glm::vec3(sphericalDirection(tilt, phi + 2.0 * kPi * c / kOrbit)));
     }
     const std::size_t rest = nPixels % kOrbit;  // one partial orbit, evenly spread in azimuth
     const double restTilt = rayleighTilt(surfaceRng.uniform()), restPhi = 2.0 * kPi * surfaceRng.uniform();
     for (std::size_t c = 0; c < rest; ++c)
-        m_surfaceNormal.push_back(
-            glm::vec3(sphericalDirection(restTilt, restPhi + 2.0 * kPi * double(c) / double(rest))));
+        normals.push_back(glm::vec3(sphericalDirection(restTilt, restPhi + 2.0 * kPi * double(c) / double(rest))));
     for (std::size_t i = nPixels; i > 1; --i) {  // Fisher–Yates shuffle over the pixels
         const std::size_t k = std::min(i - 1, std::size_t(surfaceRng.uniform() * double(i)));
-        std::swap(m_surfaceNormal[i - 1], m_surfaceNormal[k]);
+        std::swap(normals[i - 1], normals[k]);
     }
+    return normals;
+}
+}  // namespace
+
+// Direction-dependent terms of one (ωi, ωo), shared by all pixels.
+struct FlakeCoatingModel::Prepared {
+    bool valid = false;
+    glm::dvec3 hOut{0.0, 0.0, 1.0};  // half vector outside the binder
+    glm::dvec3 wiOut{0.0, 0.0, 1.0}, woOut{0.0, 0.0, 1.0};  // the directions outside, unit
+    double topScale = 0.0;           // F(ωi·h) G1(ωi) G1(ωo) / (4 cos θi cos θo) of the top interface
+    double alpha2 = 0.0;             // GGX α² of the surface within a pixel
+    glm::dvec3 innerScale{0.0};  // T(θi) T(θo) / n² × binder attenuation
+    glm::vec3 wi{0.f}, wo{0.f}, h{0.f};  // refracted directions and their half vector
+    float cosI = 1.f, cosO = 1.f;
+    float inv4cc = 0.25f;        // 1 / (4 cos θi' cos θo')
+    std::vector<glm::vec3> reflectance;  // per table row at cos θd'
+};
+
+FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heightPx, double pixelPitchUm,
+                                     std::uint64_t seed)
+    : m_params(p), m_width(widthPx), m_height(heightPx), m_pixelPitchUm(pixelPitchUm) {
+    p.validate();
+    m_sub = checkedSubPixels(widthPx, heightPx, pixelPitchUm);
+    const int fw = widthPx * m_sub, fh = heightPx * m_sub;
+    const double fpitch = pixelPitchUm / m_sub;
+    const std::vector<int> rowOffset = buildReflectanceTables(p, m_reflectance, m_tableRows);
+
+    // One generator for the field, the groups, their orientations and the placement, in that order.
+    Rng rng(seed * 0x2545F4914F6CDD1Dull + 0x5851F42D4C957F2Dull);
+    const double tileW = fw * fpitch, tileH = fh * fpitch;
+    const LowFrequencyField field = makeField(p, tileW * 1e-3, tileH * 1e-3, rng);
+    std::vector<Group> groups = drawGroups(p, rowOffset, tileW, tileH, rng);
+    orientGroups(p, groups, rng);
+    std::vector<Flake> flakes = expandOrbits(groups);
+    placeFlakes(p, field, tileW, tileH, flakes, rng);
+
+    const FlakeRaster raster = rasterizeFlakes(p, flakes, fw, fh, fpitch);
+    m_flakeCount = countVisibleFlakes(raster, flakes.size());
+    PixelFlakeLists lists = listPixelFlakes(p, flakes, raster, fw, fh, fpitch);
+    m_pixelStart = std::move(lists.start);
+    m_normal = std::move(lists.normal);
+    m_weight = std::move(lists.weight);
+    m_kappa = std::move(lists.kappa);
+    m_lobeNorm = std::move(lists.lobeNorm);
+    m_cosCut = std::move(lists.cosCut);
+    m_table = std::move(lists.table);
+    m_uncovered = std::move(lists.uncovered);
+    m_body = std::move(lists.body);
+    m_surfaceNormal = surfaceNormals(p, seed, std::size_t(fw) * fh);
 }
 
 namespace {
