@@ -110,7 +110,21 @@ private:
     void handleShortcut(const KeyPress& k);
     void handleDrops();
     void computeLayout();
+    // The panel: its sections top to bottom, then the splitter along its left edge.
     void drawPanel();
+    void drawErrorLine();
+    void drawCoatingSection();
+    void drawModeSection();
+    void drawCompareControls();
+    void drawAnisotropySource();
+    void drawSceneSection();
+    void drawLightAndImageControls();
+    void drawEnvironmentAndFieldPanels();
+    void drawFilesSection();
+    void drawSplitter(const Rect& panel);
+    // A combo over the render modes (kRenderModes), unavailable ones disabled.
+    template <class F>
+    void modeCombo(const char* label, RenderMode current, F&& onPick);
     void drawModelSection();
     void drawPlots();
     void drawStatusBar();
@@ -833,7 +847,6 @@ void ViewerApp::writeWindowShot(const std::string& path, int width, int height) 
 ImU32 toU32(plot::Rgb c) { return ImGui::GetColorU32(ImVec4(c.r, c.g, c.b, 1.0f)); }
 
 void ViewerApp::drawPanel() {
-    ViewerSession& s = *m_session;
     const Rect& r = m_layout.panel;
     ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(r.w, r.h), ImGuiCond_Always);
@@ -845,152 +858,191 @@ void ViewerApp::drawPanel() {
                      ImGuiWindowFlags_NoBringToFrontOnFocus);
     ImGui::PushItemWidth(-ImGui::GetFontSize() * 8.5f);  // room for the labels on the right
 
-    if (!m_error.empty()) {
-        ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
-        ImGui::TextWrapped("%s", m_error.c_str());
-        ImGui::PopStyleColor();
-        if (ImGui::SmallButton("dismiss")) m_error.clear();
-    }
-
-    // Closed when the viewer starts with a coating: the model and its plots need the room.
-    ImGui::SetNextItemOpen(!s.hasCoating(), ImGuiCond_Once);
-    const std::string coatingLabel = "Coating" + (s.hasCoating() ? ": " + s.coating()->name : std::string()) + "###coating";
-    if (ImGui::CollapsingHeader(coatingLabel.c_str())) {
-        ImGui::InputText("folder", &m_folderField);
-        ImGui::SameLine();
-        if (ImGui::Button("Open") && !m_folderField.empty()) openCoating(m_folderField);
-        if (!m_recent.items().empty() && ImGui::BeginCombo("recent", "open a recent coating")) {
-            std::string chosen;
-            for (const auto& item : m_recent.items())
-                if (ImGui::Selectable(item.c_str())) chosen = item;
-            ImGui::EndCombo();
-            if (!chosen.empty()) openCoating(chosen);
-        }
-        ImGui::TextDisabled("or drop a folder, a .gltf or a params .json");
-        if (s.hasCoating() && ImGui::TreeNode("summary")) {
-            ImGui::TextWrapped("%s", s.coatingSummary().c_str());
-            ImGui::TreePop();
-        }
-        if (ImGui::TreeNode("OpenGL")) {
-            const RendererLimits& l = s.renderer().limits();
-            ImGui::TextWrapped("%s, %s", l.renderer.c_str(), l.version.c_str());
-            ImGui::Text("max array layers %d, max texture size %d", l.maxArrayLayers, l.maxTextureSize);
-            for (const auto& line : s.renderer().shaderLog()) ImGui::TextWrapped("%s", line.c_str());
-            ImGui::TreePop();
-        }
-    }
-
-    if (ImGui::CollapsingHeader("Mode and comparison", ImGuiTreeNodeFlags_DefaultOpen)) {
-        auto modeCombo = [&](const char* label, RenderMode current, auto&& onPick) {
-            if (ImGui::BeginCombo(label, renderModeName(current))) {
-                for (const RenderModeInfo& info : kRenderModes) {  // render_mode.h, the one list
-                    const RenderMode m = info.mode;
-                    ImGui::BeginDisabled(!s.modeAvailable(m));
-                    if (ImGui::Selectable(renderModeName(m), m == current)) onPick(m);
-                    ImGui::EndDisabled();
-                }
-                ImGui::EndCombo();
-            }
-        };
-        modeCombo("mode", s.mode(), [&](RenderMode m) {
-            if (attempt("mode", [&] { s.setMode(m); })) m_dirty = true;
-        });
-        // Off, side by side, difference ×3 grey, relative difference in false colour, wipe.
-        const char* compareNames[] = {"off", "side by side", "difference x3 (grey)", "difference (relative, colour)",
-                                      "wipe"};
-        const bool relative = s.differenceStyle() == ViewerSession::DifferenceStyle::Relative;
-        int cmp = s.compare() == CompareMode::Off          ? 0
-                  : s.compare() == CompareMode::SideBySide ? 1
-                  : s.compare() == CompareMode::Difference ? (relative ? 3 : 2)
-                                                           : 4;
-        if (ImGui::Combo("compare", &cmp, compareNames, 5))
-            if (attempt("compare", [&] {
-                    static constexpr CompareMode kPick[] = {CompareMode::Off, CompareMode::SideBySide, CompareMode::Difference,
-                                                            CompareMode::Difference, CompareMode::Wipe};
-                    s.setDifferenceStyle(cmp == 3 ? ViewerSession::DifferenceStyle::Relative
-                                                  : ViewerSession::DifferenceStyle::Grey3);
-                    s.setCompare(kPick[cmp], s.compareMode());
-                }))
-                m_dirty = true;
-        if (s.compare() != CompareMode::Off)
-            modeCombo("against", s.compareMode(), [&](RenderMode m) {
-                if (attempt("compare", [&] { s.setCompare(s.compare(), m); })) m_dirty = true;
-            });
-        if (s.compare() == CompareMode::Wipe) {
-            float wipe = static_cast<float>(s.wipe());
-            if (ImGui::SliderFloat("wipe", &wipe, 0.0f, 1.0f, "%.2f")) s.setWipe(wipe);
-            ImGui::TextDisabled("or drag the line in the view");
-        }
-
-        // Anisotropy source of the shift and weighting modes (transfer, Filip et al. 2021, Sec. 8.4).
-        const AnisotropySource& src = s.anisotropySource();
-        std::string current = src.kind == AnisotropySource::Kind::Own     ? "own slice"
-                              : src.kind == AnisotropySource::Kind::Model ? "model params"
-                                                                          : "from " + s.sources()[src.coating].name;
-        if (ImGui::BeginCombo("anisotropy", current.c_str())) {
-            std::optional<AnisotropySource> pick;
-            if (ImGui::Selectable("own slice")) pick = AnisotropySource{AnisotropySource::Kind::Own, 0};
-            if (ImGui::Selectable("model params")) pick = AnisotropySource{AnisotropySource::Kind::Model, 0};
-            for (std::size_t i = 0; i < s.sources().size(); ++i) {
-                const std::string label = "from " + s.sources()[i].name + "##" + std::to_string(i);
-                if (ImGui::Selectable(label.c_str())) pick = AnisotropySource{AnisotropySource::Kind::Coating, i};
-            }
-            ImGui::EndCombo();
-            if (pick && attempt("anisotropy source", [&] { s.setAnisotropySource(*pick); })) m_dirty = true;
-        }
-    }
-
+    drawErrorLine();
+    drawCoatingSection();
+    drawModeSection();
+    ViewerSession& s = *m_session;
     if (ImGui::CollapsingHeader("Anisotropy model", ImGuiTreeNodeFlags_DefaultOpen) && s.hasCoating())
         drawModelSection();
     if (ImGui::CollapsingHeader("Slice plots (remapped)", ImGuiTreeNodeFlags_DefaultOpen) && s.hasCoating())
         drawPlots();
+    drawSceneSection();
+    drawEnvironmentAndFieldPanels();
+    drawFilesSection();
+    ImGui::PopItemWidth();
 
-    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
-        const std::string& mesh = s.meshName();
-        if (ImGui::RadioButton("sphere", mesh == "sphere") && mesh != "sphere")
-            if (attempt("mesh sphere", [&] { s.setMesh("sphere"); })) m_dirty = true;
-        ImGui::SameLine();
-        if (ImGui::RadioButton("car", mesh == "car") && mesh != "car")
-            if (attempt("mesh car", [&] { s.setMesh("car"); })) m_dirty = true;
-        ImGui::SameLine();
-        if (ImGui::Button("Frame (F)")) {
-            s.fitCamera();
-            m_dirty = true;
-        }
-        ImGui::InputText("glTF", &m_gltfField);
-        ImGui::SameLine();
-        if (ImGui::Button("Load") && !m_gltfField.empty())
-            if (attempt("mesh " + m_gltfField, [&] { s.setMesh(m_gltfField); })) m_dirty = true;
+    ImGui::End();
+    drawSplitter(r);
+}
 
-        auto& light = s.settings().light;
-        double pos[3] = {light.position.x, light.position.y, light.position.z};
-        if (ImGui::InputScalarN("light xyz", ImGuiDataType_Double, pos, 3, nullptr, nullptr, "%.2f")) {
-            light.position = {pos[0], pos[1], pos[2]};
-            m_dirty = true;
-        }
-        double lo = 0.0, hi = 1000.0;
-        if (ImGui::SliderScalar("intensity", ImGuiDataType_Double, &light.intensity, &lo, &hi, "%.1f",
-                                ImGuiSliderFlags_Logarithmic))
-            m_dirty = true;
-        double ev = s.exposureEv, elo = -10.0, ehi = 10.0;
-        if (ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &ev, &elo, &ehi, "%.2f")) s.setExposure(ev);
-        double alo = -180.0, ahi = 180.0;
-        if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
-            m_dirty = true;
-        ImGui::Checkbox("light marker", &m_showMarker);
-        ImGui::SameLine();
-        bool aa = s.renderer().supersample() > 1;
-        if (ImGui::Checkbox("anti-aliasing (2x2 supersampling)", &aa)) {
-            s.renderer().setSupersample(aa ? 2 : 1);
-            m_dirty = true;
-        }
-        double mlo = 1e-3, mhi = 10.0;
-        if (ImGui::SliderScalar("metres / unit", ImGuiDataType_Double, &s.settings().metresPerUnit, &mlo, &mhi, "%.3f",
-                                ImGuiSliderFlags_Logarithmic))
-            m_dirty = true;
+void ViewerApp::drawErrorLine() {
+    if (m_error.empty()) return;
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+    ImGui::TextWrapped("%s", m_error.c_str());
+    ImGui::PopStyleColor();
+    if (ImGui::SmallButton("dismiss")) m_error.clear();
+}
+
+void ViewerApp::drawCoatingSection() {
+    ViewerSession& s = *m_session;
+    // Closed when the viewer starts with a coating: the model and its plots need the room.
+    ImGui::SetNextItemOpen(!s.hasCoating(), ImGuiCond_Once);
+    const std::string coatingLabel = "Coating" + (s.hasCoating() ? ": " + s.coating()->name : std::string()) + "###coating";
+    if (!ImGui::CollapsingHeader(coatingLabel.c_str())) return;
+    ImGui::InputText("folder", &m_folderField);
+    ImGui::SameLine();
+    if (ImGui::Button("Open") && !m_folderField.empty()) openCoating(m_folderField);
+    if (!m_recent.items().empty() && ImGui::BeginCombo("recent", "open a recent coating")) {
+        std::string chosen;
+        for (const auto& item : m_recent.items())
+            if (ImGui::Selectable(item.c_str())) chosen = item;
+        ImGui::EndCombo();
+        if (!chosen.empty()) openCoating(chosen);
     }
-    // Environment lighting (environment_panel.cpp) and the alignment field (alignment_panel.cpp)
-    // each add one collapsing section here, with one call each, between the scene and the files.
+    ImGui::TextDisabled("or drop a folder, a .gltf or a params .json");
+    if (s.hasCoating() && ImGui::TreeNode("summary")) {
+        ImGui::TextWrapped("%s", s.coatingSummary().c_str());
+        ImGui::TreePop();
+    }
+    if (ImGui::TreeNode("OpenGL")) {
+        const RendererLimits& l = s.renderer().limits();
+        ImGui::TextWrapped("%s, %s", l.renderer.c_str(), l.version.c_str());
+        ImGui::Text("max array layers %d, max texture size %d", l.maxArrayLayers, l.maxTextureSize);
+        for (const auto& line : s.renderer().shaderLog()) ImGui::TextWrapped("%s", line.c_str());
+        ImGui::TreePop();
+    }
+}
+
+template <class F>
+void ViewerApp::modeCombo(const char* label, RenderMode current, F&& onPick) {
+    ViewerSession& s = *m_session;
+    if (ImGui::BeginCombo(label, renderModeName(current))) {
+        for (const RenderModeInfo& info : kRenderModes) {  // render_mode.h, the one list
+            const RenderMode m = info.mode;
+            ImGui::BeginDisabled(!s.modeAvailable(m));
+            if (ImGui::Selectable(renderModeName(m), m == current)) onPick(m);
+            ImGui::EndDisabled();
+        }
+        ImGui::EndCombo();
+    }
+}
+
+void ViewerApp::drawModeSection() {
+    if (!ImGui::CollapsingHeader("Mode and comparison", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    ViewerSession& s = *m_session;
+    modeCombo("mode", s.mode(), [&](RenderMode m) {
+        if (attempt("mode", [&] { s.setMode(m); })) m_dirty = true;
+    });
+    drawCompareControls();
+    drawAnisotropySource();
+}
+
+void ViewerApp::drawCompareControls() {
+    ViewerSession& s = *m_session;
+    // Off, side by side, difference ×3 grey, relative difference in false colour, wipe.
+    const char* compareNames[] = {"off", "side by side", "difference x3 (grey)", "difference (relative, colour)",
+                                  "wipe"};
+    const bool relative = s.differenceStyle() == ViewerSession::DifferenceStyle::Relative;
+    int cmp = s.compare() == CompareMode::Off          ? 0
+              : s.compare() == CompareMode::SideBySide ? 1
+              : s.compare() == CompareMode::Difference ? (relative ? 3 : 2)
+                                                       : 4;
+    if (ImGui::Combo("compare", &cmp, compareNames, 5))
+        if (attempt("compare", [&] {
+                static constexpr CompareMode kPick[] = {CompareMode::Off, CompareMode::SideBySide, CompareMode::Difference,
+                                                        CompareMode::Difference, CompareMode::Wipe};
+                s.setDifferenceStyle(cmp == 3 ? ViewerSession::DifferenceStyle::Relative
+                                              : ViewerSession::DifferenceStyle::Grey3);
+                s.setCompare(kPick[cmp], s.compareMode());
+            }))
+            m_dirty = true;
+    if (s.compare() != CompareMode::Off)
+        modeCombo("against", s.compareMode(), [&](RenderMode m) {
+            if (attempt("compare", [&] { s.setCompare(s.compare(), m); })) m_dirty = true;
+        });
+    if (s.compare() == CompareMode::Wipe) {
+        float wipe = static_cast<float>(s.wipe());
+        if (ImGui::SliderFloat("wipe", &wipe, 0.0f, 1.0f, "%.2f")) s.setWipe(wipe);
+        ImGui::TextDisabled("or drag the line in the view");
+    }
+}
+
+// Anisotropy source of the shift and weighting modes (transfer, Filip et al. 2021, Sec. 8.4).
+void ViewerApp::drawAnisotropySource() {
+    ViewerSession& s = *m_session;
+    const AnisotropySource& src = s.anisotropySource();
+    std::string current = src.kind == AnisotropySource::Kind::Own     ? "own slice"
+                          : src.kind == AnisotropySource::Kind::Model ? "model params"
+                                                                      : "from " + s.sources()[src.coating].name;
+    if (!ImGui::BeginCombo("anisotropy", current.c_str())) return;
+    std::optional<AnisotropySource> pick;
+    if (ImGui::Selectable("own slice")) pick = AnisotropySource{AnisotropySource::Kind::Own, 0};
+    if (ImGui::Selectable("model params")) pick = AnisotropySource{AnisotropySource::Kind::Model, 0};
+    for (std::size_t i = 0; i < s.sources().size(); ++i) {
+        const std::string label = "from " + s.sources()[i].name + "##" + std::to_string(i);
+        if (ImGui::Selectable(label.c_str())) pick = AnisotropySource{AnisotropySource::Kind::Coating, i};
+    }
+    ImGui::EndCombo();
+    if (pick && attempt("anisotropy source", [&] { s.setAnisotropySource(*pick); })) m_dirty = true;
+}
+
+// The mesh (sphere, car, a glTF file) and framing, then the light and image controls.
+void ViewerApp::drawSceneSection() {
+    if (!ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    ViewerSession& s = *m_session;
+    const std::string& mesh = s.meshName();
+    if (ImGui::RadioButton("sphere", mesh == "sphere") && mesh != "sphere")
+        if (attempt("mesh sphere", [&] { s.setMesh("sphere"); })) m_dirty = true;
+    ImGui::SameLine();
+    if (ImGui::RadioButton("car", mesh == "car") && mesh != "car")
+        if (attempt("mesh car", [&] { s.setMesh("car"); })) m_dirty = true;
+    ImGui::SameLine();
+    if (ImGui::Button("Frame (F)")) {
+        s.fitCamera();
+        m_dirty = true;
+    }
+    ImGui::InputText("glTF", &m_gltfField);
+    ImGui::SameLine();
+    if (ImGui::Button("Load") && !m_gltfField.empty())
+        if (attempt("mesh " + m_gltfField, [&] { s.setMesh(m_gltfField); })) m_dirty = true;
+    drawLightAndImageControls();
+}
+
+// Light position and intensity, exposure, alignment, marker, anti-aliasing, scale.
+void ViewerApp::drawLightAndImageControls() {
+    ViewerSession& s = *m_session;
+    auto& light = s.settings().light;
+    double pos[3] = {light.position.x, light.position.y, light.position.z};
+    if (ImGui::InputScalarN("light xyz", ImGuiDataType_Double, pos, 3, nullptr, nullptr, "%.2f")) {
+        light.position = {pos[0], pos[1], pos[2]};
+        m_dirty = true;
+    }
+    double lo = 0.0, hi = 1000.0;
+    if (ImGui::SliderScalar("intensity", ImGuiDataType_Double, &light.intensity, &lo, &hi, "%.1f",
+                            ImGuiSliderFlags_Logarithmic))
+        m_dirty = true;
+    double ev = s.exposureEv, elo = -10.0, ehi = 10.0;
+    if (ImGui::SliderScalar("exposure EV", ImGuiDataType_Double, &ev, &elo, &ehi, "%.2f")) s.setExposure(ev);
+    double alo = -180.0, ahi = 180.0;
+    if (ImGui::SliderScalar("alignment deg", ImGuiDataType_Double, &s.settings().alignmentDeg, &alo, &ahi, "%.1f"))
+        m_dirty = true;
+    ImGui::Checkbox("light marker", &m_showMarker);
+    ImGui::SameLine();
+    bool aa = s.renderer().supersample() > 1;
+    if (ImGui::Checkbox("anti-aliasing (2x2 supersampling)", &aa)) {
+        s.renderer().setSupersample(aa ? 2 : 1);
+        m_dirty = true;
+    }
+    double mlo = 1e-3, mhi = 10.0;
+    if (ImGui::SliderScalar("metres / unit", ImGuiDataType_Double, &s.settings().metresPerUnit, &mlo, &mhi, "%.3f",
+                            ImGuiSliderFlags_Logarithmic))
+        m_dirty = true;
+}
+
+// Environment lighting (environment_panel.cpp) and the alignment field (alignment_panel.cpp)
+// each add one collapsing section here, with one call each, between the scene and the files.
+void ViewerApp::drawEnvironmentAndFieldPanels() {
+    ViewerSession& s = *m_session;
     // Anything that made the frame dirty before here (other than a script's idle frame) changed
     // the image: the environment's refinement starts again.
     if (m_environment.draw(s.settings(), s.mesh(), s.toneCurve, m_dragging || ImGui::IsAnyItemActive(),
@@ -1003,37 +1055,39 @@ void ViewerApp::drawPanel() {
         m_dirty = true;
         m_envRestart = true;  // seen by the environment panel next frame; rendered plainly now
     }
+}
 
-    if (ImGui::CollapsingHeader("Files")) {
-        ImGui::InputText("image", &m_shotField);
-        ImGui::SameLine();
-        if (ImGui::Button("Save##shot") && !m_shotField.empty())
-            if (attempt("screenshot", [&] {
-                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
-                    s.screenshot(m_shotField);
-                }))
-                m_status = "wrote " + m_shotField;
-        ImGui::TextDisabled("the 3D view: .exr linear, .png with exposure and sRGB");
-        ImGui::InputText("scene", &m_sceneField);
-        ImGui::SameLine();
-        if (ImGui::Button("Save##scene") && !m_sceneField.empty())
-            if (attempt("save scene", [&] {
-                    if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
-                    s.saveScene(m_sceneField);
-                }))
-                m_status = "wrote " + m_sceneField + " (anicoat render --scene " + m_sceneField + ")";
-        ImGui::InputText("params", &m_paramsField);
-        if (ImGui::Button("Save params") && !m_paramsField.empty())
-            if (attempt("save params", [&] { s.saveParams(m_paramsField); })) m_status = "saved " + m_paramsField;
-        ImGui::SameLine();
-        if (ImGui::Button("Load params") && !m_paramsField.empty())
-            if (attempt("load params", [&] { s.loadParams(m_paramsField); })) m_dirty = true;
-    }
-    ImGui::PopItemWidth();
+// Screenshot, scene file and params file.
+void ViewerApp::drawFilesSection() {
+    if (!ImGui::CollapsingHeader("Files")) return;
+    ViewerSession& s = *m_session;
+    ImGui::InputText("image", &m_shotField);
+    ImGui::SameLine();
+    if (ImGui::Button("Save##shot") && !m_shotField.empty())
+        if (attempt("screenshot", [&] {
+                if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                s.screenshot(m_shotField);
+            }))
+            m_status = "wrote " + m_shotField;
+    ImGui::TextDisabled("the 3D view: .exr linear, .png with exposure and sRGB");
+    ImGui::InputText("scene", &m_sceneField);
+    ImGui::SameLine();
+    if (ImGui::Button("Save##scene") && !m_sceneField.empty())
+        if (attempt("save scene", [&] {
+                if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                s.saveScene(m_sceneField);
+            }))
+            m_status = "wrote " + m_sceneField + " (anicoat render --scene " + m_sceneField + ")";
+    ImGui::InputText("params", &m_paramsField);
+    if (ImGui::Button("Save params") && !m_paramsField.empty())
+        if (attempt("save params", [&] { s.saveParams(m_paramsField); })) m_status = "saved " + m_paramsField;
+    ImGui::SameLine();
+    if (ImGui::Button("Load params") && !m_paramsField.empty())
+        if (attempt("load params", [&] { s.loadParams(m_paramsField); })) m_dirty = true;
+}
 
-    ImGui::End();
-
-    // The splitter: a strip along the panel's left edge; dragging it moves the edge.
+// The splitter: a strip along the panel's left edge; dragging it moves the edge.
+void ViewerApp::drawSplitter(const Rect& r) {
     ImGui::SetNextWindowPos(ImVec2(r.x, r.y), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(6.0f, r.h), ImGuiCond_Always);
     ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
