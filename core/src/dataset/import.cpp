@@ -140,6 +140,166 @@ std::vector<double> axisFrom(const std::set<long long>& keys) {
     return v;
 }
 
+// ---- importCoating's steps, in the order it takes them ----
+
+double wrapDeg360(double deg) { return std::fmod(std::fmod(deg, 360.0) + 360.0, 360.0); }
+
+// The grid the entries' angles span (each axis the sorted distinct values, to 0.001°); one
+// fixed φd.
+AngularGrid gridOfEntries(const std::vector<Entry>& entries, const ImportOptions& o) {
+    std::set<long long> thK, tdK, phK, pdK;
+    for (const Entry& e : entries) {
+        if (e.th < 0 || e.th >= 90 || e.td < 0 || e.td >= 90)
+            throw FormatError(e.origin + " (" + e.file.string() + "): theta_h and theta_d must lie in [0, 90) deg");
+        thK.insert(key(e.th));
+        tdK.insert(key(e.td));
+        phK.insert(key(wrapDeg360(e.ph)));
+        pdK.insert(key(e.pd));
+    }
+    if (pdK.size() != 1)
+        throw FormatError(o.imagesDir.string() + ": images use " + std::to_string(pdK.size()) +
+                          " different phi_d values; a coating has one fixed phi_d");
+    AngularGrid g;
+    g.theta_h = axisFrom(thK);
+    g.theta_d = axisFrom(tdK);
+    g.phi_h = axisFrom(phK);
+    g.phi_d = degToRad(double(*pdK.begin()) / 1000.0);
+    return g;
+}
+
+// One image, cropped, linearized and scaled. The header is read first: size, crop and the
+// pixel cap are checked before any pixel is decoded.
+Image readTile(const Entry& e, const ImportOptions& o) {
+    if (!fs::is_regular_file(e.file)) throw IoError(e.file.string() + ": missing (named by " + e.origin + ")");
+    const ImageHeader hdr = readImageHeader(e.file);
+    if (hdr.format == ImageFormat::Unknown)
+        throw FormatError(e.file.string() + ": is not an image anicoat knows by its content (EXR, HDR, PNG, JPEG, "
+                          "TIFF, BMP)");
+    if (hdr.channels < 3 && hdr.channels != 1)
+        throw FormatError(e.file.string() + ": has " + std::to_string(hdr.channels) + " channels; need gray or RGB");
+    long long x0 = 0, y0 = 0, w = hdr.width, h = hdr.height;
+    if (o.crop) {
+        x0 = (*o.crop)[0];
+        y0 = (*o.crop)[1];
+        w = (*o.crop)[2];
+        h = (*o.crop)[3];
+        // 64-bit sums: 2147483000 + 1000 must not wrap to a negative int and pass.
+        if (x0 + w > hdr.width || y0 + h > hdr.height)
+            throw FormatError(e.file.string() + ": the crop " + std::to_string(w) + "x" + std::to_string(h) + "+" +
+                              std::to_string(x0) + "+" + std::to_string(y0) + " does not fit the " +
+                              std::to_string(hdr.width) + "x" + std::to_string(hdr.height) + " image");
+    }
+    const Image src = readImage(e.file);
+    Image img(static_cast<int>(w), static_cast<int>(h), 3);
+    // By content, not by extension: integer pixels (PNG, JPEG, 8/16-bit TIFF) are display
+    // (sRGB) encoded, floating-point pixels (EXR, HDR, float TIFF) are linear.
+    const bool ldr = !hdr.floatingPoint && o.decodeSrgb;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int ch = 0; ch < 3; ++ch) {
+                double v = src.at(static_cast<int>(x0 + x), static_cast<int>(y0 + y), src.channels() == 1 ? 0 : ch);
+                if (!std::isfinite(v) || v < 0.0)
+                    throw FormatError(e.file.string() + ": pixel (" + std::to_string(x0 + x) + ", " +
+                                      std::to_string(y0 + y) + ") is negative, NaN or infinite");
+                if (ldr) v = srgbDecode(v);
+                img.at(x, y, ch) = static_cast<float>(v * o.scale);
+            }
+    return img;
+}
+
+// Every image (in parallel); all must have the first one's size.
+std::vector<Image> readTiles(const std::vector<Entry>& entries, const ImportOptions& o) {
+    std::vector<Image> images(entries.size());
+    parallelFor(entries.size(), [&](std::size_t i) { images[i] = readTile(entries[i], o); }, 2);
+    const int w = images.front().width(), h = images.front().height();
+    for (std::size_t i = 0; i < images.size(); ++i)
+        if (images[i].width() != w || images[i].height() != h)
+            throw FormatError(entries[i].file.string() + ": is " + std::to_string(images[i].width()) + "x" +
+                              std::to_string(images[i].height()) + ", the first image " + entries.front().file.string() +
+                              " is " + std::to_string(w) + "x" + std::to_string(h));
+    return images;
+}
+
+// Every image's cell on the grid (AngularGrid::fullIndex -> entry); a cell given twice is an error.
+std::map<std::size_t, std::size_t> placeOnGrid(const std::vector<Entry>& entries, const AngularGrid& g) {
+    auto indexOf = [&](const std::vector<double>& axis, double deg) {
+        return static_cast<std::size_t>(AngularGrid::findIndex(axis, degToRad(double(key(deg)) / 1000.0), 1e-9));
+    };
+    std::map<std::size_t, std::size_t> byCell;
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+        const Entry& e = entries[i];
+        const std::size_t cell =
+            g.fullIndex(indexOf(g.theta_h, e.th), indexOf(g.theta_d, e.td), indexOf(g.phi_h, wrapDeg360(e.ph)));
+        if (byCell.count(cell))
+            throw FormatError(e.origin + " (" + e.file.string() + "): gives the same angles as " +
+                              entries[byCell[cell]].origin + " (" + entries[byCell[cell]].file.string() + ")");
+        byCell[cell] = i;
+    }
+    return byCell;
+}
+
+// The anisotropic slice when every θh × φh cell at θd = 0 is there: each image's mean luminance.
+std::optional<AnisotropicSlice> anisotropicSliceOf(const AngularGrid& g, const std::vector<Image>& images,
+                                                   std::map<std::size_t, std::size_t>& byCell) {
+    bool complete = true;
+    for (std::size_t ih = 0; ih < g.nTheta_h() && complete; ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
+            if (!byCell.count(g.fullIndex(ih, 0, ip))) {
+                complete = false;
+                break;
+            }
+    complete = complete && g.theta_d.front() == 0.0;
+    if (!complete) return std::nullopt;
+    AnisotropicSlice an;
+    an.values.resize(g.nTheta_h() * g.nPhi_h());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
+            an.values[g.anisoIndex(ih, ip)] = meanLuminance(images[byCell[g.fullIndex(ih, 0, ip)]]);
+    return an;
+}
+
+// The characteristic azimuth: the one azimuth whose θh × θd set is complete, or, with a full
+// set and an anisotropic slice, the one `rule` picks; none otherwise.
+std::optional<std::size_t> characteristicAzimuthOf(const AngularGrid& g, const std::map<std::size_t, std::size_t>& byCell,
+                                                   bool fullSet, const std::optional<AnisotropicSlice>& anisotropic,
+                                                   AzimuthRule rule) {
+    std::vector<std::size_t> completePhi;
+    for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+        bool ok = true;
+        for (std::size_t ih = 0; ih < g.nTheta_h() && ok; ++ih)
+            for (std::size_t id = 0; id < g.nTheta_d() && ok; ++id) ok = byCell.count(g.fullIndex(ih, id, ip)) > 0;
+        if (ok) completePhi.push_back(ip);
+    }
+    if (completePhi.size() == 1) return completePhi.front();
+    if (fullSet && anisotropic) return characteristicAzimuthIndex(g, anisotropic->values, rule);
+    return std::nullopt;
+}
+
+// Images left over (neither slice nor a full set) would be silently dropped: refuse.
+void refuseLeftoverImages(const Coating& c, const std::vector<Entry>& entries,
+                          const std::map<std::size_t, std::size_t>& byCell, std::optional<std::size_t> charPhi) {
+    const AngularGrid& g = c.grid;
+    for (auto& [cell, i] : byCell) {
+        const std::size_t ip = cell % g.nPhi_h();
+        const std::size_t id = (cell / g.nPhi_h()) % g.nTheta_d();
+        const bool inAniso = c.anisotropic && id == 0;
+        const bool inChar = charPhi && ip == *charPhi;
+        if (!inAniso && !inChar)
+            throw FormatError(entries[i].origin + " (" + entries[i].file.string() +
+                              "): belongs to no complete slice (the other images of its azimuth are missing)");
+    }
+}
+
+std::string describeImport(const Coating& c, std::size_t images) {
+    const AngularGrid& g = c.grid;
+    std::ostringstream d;
+    d << images << " images on a " << g.nTheta_h() << " x " << g.nTheta_d() << " x " << g.nPhi_h()
+      << " grid (phi_d " << radToDeg(g.phi_d) << " deg), tiles " << c.tileWidthPx << "x" << c.tileHeightPx
+      << "; slices: " << (c.characteristic ? "characteristic " : "") << (c.anisotropic ? "anisotropic " : "")
+      << (c.full ? "full" : "");
+    return d.str();
+}
+
 }  // namespace
 
 void ImportOptions::validate() const {
@@ -177,120 +337,20 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
     o.validate();
     const std::vector<Entry> entries = o.anglesCsv ? entriesFromCsv(o) : entriesFromNames(o);
     if (entries.empty()) throw FormatError(o.imagesDir.string() + ": no images to import");
-
-    std::set<long long> thK, tdK, phK, pdK;
-    for (const Entry& e : entries) {
-        if (e.th < 0 || e.th >= 90 || e.td < 0 || e.td >= 90)
-            throw FormatError(e.origin + " (" + e.file.string() + "): theta_h and theta_d must lie in [0, 90) deg");
-        thK.insert(key(e.th));
-        tdK.insert(key(e.td));
-        phK.insert(key(std::fmod(std::fmod(e.ph, 360.0) + 360.0, 360.0)));
-        pdK.insert(key(e.pd));
-    }
-    if (pdK.size() != 1)
-        throw FormatError(o.imagesDir.string() + ": images use " + std::to_string(pdK.size()) +
-                          " different phi_d values; a coating has one fixed phi_d");
     Coating c;
     c.name = o.name.empty() ? o.imagesDir.filename().string() : o.name;
-    c.grid.theta_h = axisFrom(thK);
-    c.grid.theta_d = axisFrom(tdK);
-    c.grid.phi_h = axisFrom(phK);
-    c.grid.phi_d = degToRad(double(*pdK.begin()) / 1000.0);
+    c.grid = gridOfEntries(entries, o);
     c.grid.validate();
     const AngularGrid& g = c.grid;
     c.pixelPitchUm = o.pixelPitchUm;
 
-    // Read every image (in parallel), crop, linearize, scale.
-    std::vector<Image> images(entries.size());
-    parallelFor(entries.size(), [&](std::size_t i) {
-        const Entry& e = entries[i];
-        if (!fs::is_regular_file(e.file)) throw IoError(e.file.string() + ": missing (named by " + e.origin + ")");
-        // Header first: size, crop and the pixel cap are checked before any pixel is decoded.
-        const ImageHeader hdr = readImageHeader(e.file);
-        if (hdr.format == ImageFormat::Unknown)
-            throw FormatError(e.file.string() + ": is not an image anicoat knows by its content (EXR, HDR, PNG, JPEG, "
-                              "TIFF, BMP)");
-        if (hdr.channels < 3 && hdr.channels != 1)
-            throw FormatError(e.file.string() + ": has " + std::to_string(hdr.channels) + " channels; need gray or RGB");
-        long long x0 = 0, y0 = 0, w = hdr.width, h = hdr.height;
-        if (o.crop) {
-            x0 = (*o.crop)[0];
-            y0 = (*o.crop)[1];
-            w = (*o.crop)[2];
-            h = (*o.crop)[3];
-            // 64-bit sums: 2147483000 + 1000 must not wrap to a negative int and pass.
-            if (x0 + w > hdr.width || y0 + h > hdr.height)
-                throw FormatError(e.file.string() + ": the crop " + std::to_string(w) + "x" + std::to_string(h) + "+" +
-                                  std::to_string(x0) + "+" + std::to_string(y0) + " does not fit the " +
-                                  std::to_string(hdr.width) + "x" + std::to_string(hdr.height) + " image");
-        }
-        const Image src = readImage(e.file);
-        Image img(static_cast<int>(w), static_cast<int>(h), 3);
-        // By content, not by extension: integer pixels (PNG, JPEG, 8/16-bit TIFF) are display
-        // (sRGB) encoded, floating-point pixels (EXR, HDR, float TIFF) are linear.
-        const bool ldr = !hdr.floatingPoint && o.decodeSrgb;
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                for (int ch = 0; ch < 3; ++ch) {
-                    double v = src.at(static_cast<int>(x0 + x), static_cast<int>(y0 + y), src.channels() == 1 ? 0 : ch);
-                    if (!std::isfinite(v) || v < 0.0)
-                        throw FormatError(e.file.string() + ": pixel (" + std::to_string(x0 + x) + ", " +
-                                          std::to_string(y0 + y) + ") is negative, NaN or infinite");
-                    if (ldr) v = srgbDecode(v);
-                    img.at(x, y, ch) = static_cast<float>(v * o.scale);
-                }
-        images[i] = std::move(img);
-    }, 2);
+    const std::vector<Image> images = readTiles(entries, o);
     c.tileWidthPx = images.front().width();
     c.tileHeightPx = images.front().height();
-    for (std::size_t i = 0; i < images.size(); ++i)
-        if (images[i].width() != c.tileWidthPx || images[i].height() != c.tileHeightPx)
-            throw FormatError(entries[i].file.string() + ": is " + std::to_string(images[i].width()) + "x" +
-                              std::to_string(images[i].height()) + ", the first image " + entries.front().file.string() +
-                              " is " + std::to_string(c.tileWidthPx) + "x" + std::to_string(c.tileHeightPx));
-
-    // Place every image on the grid; a cell given twice is an error.
-    auto indexOf = [&](const std::vector<double>& axis, double deg) {
-        return static_cast<std::size_t>(AngularGrid::findIndex(axis, degToRad(double(key(deg)) / 1000.0), 1e-9));
-    };
-    std::map<std::size_t, std::size_t> byCell;  // fullIndex -> entry
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-        const Entry& e = entries[i];
-        const std::size_t cell = g.fullIndex(indexOf(g.theta_h, e.th), indexOf(g.theta_d, e.td),
-                                             indexOf(g.phi_h, std::fmod(std::fmod(e.ph, 360.0) + 360.0, 360.0)));
-        if (byCell.count(cell))
-            throw FormatError(e.origin + " (" + e.file.string() + "): gives the same angles as " +
-                              entries[byCell[cell]].origin + " (" + entries[byCell[cell]].file.string() + ")");
-        byCell[cell] = i;
-    }
+    std::map<std::size_t, std::size_t> byCell = placeOnGrid(entries, g);
     const bool fullSet = byCell.size() == g.nTheta_h() * g.nTheta_d() * g.nPhi_h();
-    bool anisoComplete = true;
-    for (std::size_t ih = 0; ih < g.nTheta_h() && anisoComplete; ++ih)
-        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
-            if (!byCell.count(g.fullIndex(ih, 0, ip))) {
-                anisoComplete = false;
-                break;
-            }
-    anisoComplete = anisoComplete && g.theta_d.front() == 0.0;
-    if (anisoComplete) {
-        AnisotropicSlice an;
-        an.values.resize(g.nTheta_h() * g.nPhi_h());
-        for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
-            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
-                an.values[g.anisoIndex(ih, ip)] = meanLuminance(images[byCell[g.fullIndex(ih, 0, ip)]]);
-        c.anisotropic = std::move(an);
-    }
-    // Azimuths whose θh × θd set is complete.
-    std::vector<std::size_t> completePhi;
-    for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
-        bool ok = true;
-        for (std::size_t ih = 0; ih < g.nTheta_h() && ok; ++ih)
-            for (std::size_t id = 0; id < g.nTheta_d() && ok; ++id) ok = byCell.count(g.fullIndex(ih, id, ip)) > 0;
-        if (ok) completePhi.push_back(ip);
-    }
-    std::optional<std::size_t> charPhi;
-    if (completePhi.size() == 1) charPhi = completePhi.front();
-    else if (fullSet && c.anisotropic) charPhi = characteristicAzimuthIndex(g, c.anisotropic->values, o.azimuthRule);
+    c.anisotropic = anisotropicSliceOf(g, images, byCell);
+    const std::optional<std::size_t> charPhi = characteristicAzimuthOf(g, byCell, fullSet, c.anisotropic, o.azimuthRule);
     if (charPhi) {
         CharacteristicSlice ch;
         ch.phi_h = g.phi_h[*charPhi];
@@ -309,21 +369,7 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
         throw FormatError(o.imagesDir.string() + ": the " + std::to_string(entries.size()) +
                           " images form neither a characteristic slice (all theta_h x theta_d at one phi_h) nor an "
                           "anisotropic slice (all theta_h x phi_h at theta_d = 0)");
-    // Images left over (neither slice nor a full set) would be silently dropped: refuse.
-    if (!fullSet) {
-        std::size_t used = 0;
-        for (auto& [cell, i] : byCell) {
-            const std::size_t ip = cell % g.nPhi_h();
-            const std::size_t id = (cell / g.nPhi_h()) % g.nTheta_d();
-            const bool inAniso = c.anisotropic && id == 0;
-            const bool inChar = charPhi && ip == *charPhi;
-            if (inAniso || inChar) ++used;
-            else
-                throw FormatError(entries[i].origin + " (" + entries[i].file.string() +
-                                  "): belongs to no complete slice (the other images of its azimuth are missing)");
-        }
-        (void)used;
-    }
+    if (!fullSet) refuseLeftoverImages(c, entries, byCell, charPhi);
     c.provenance = {{"imported_from", fs::absolute(o.imagesDir).string()},
                     {"images", entries.size()},
                     {"scale", o.scale},
@@ -334,12 +380,7 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
         summary->characteristic = c.characteristic.has_value();
         summary->anisotropic = c.anisotropic.has_value();
         summary->full = c.full.has_value();
-        std::ostringstream d;
-        d << entries.size() << " images on a " << g.nTheta_h() << " x " << g.nTheta_d() << " x " << g.nPhi_h()
-          << " grid (phi_d " << radToDeg(g.phi_d) << " deg), tiles " << c.tileWidthPx << "x" << c.tileHeightPx
-          << "; slices: " << (c.characteristic ? "characteristic " : "") << (c.anisotropic ? "anisotropic " : "")
-          << (c.full ? "full" : "");
-        summary->description = d.str();
+        summary->description = describeImport(c, entries.size());
     }
     return c;
 }
