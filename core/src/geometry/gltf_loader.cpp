@@ -219,23 +219,28 @@ void precheckGltfJson(const std::filesystem::path& path, const std::string& file
     checkJsonDepth(text, file + ": glTF", kMaxJsonDepth);
 }
 
-}  // namespace
+// ---- loadGltf's steps, in the order it takes them ----
 
-Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options) {
-    const std::string file = path.string();
+std::string lowerExtension(const std::filesystem::path& path) {
+    std::string e = path.extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
+    return e;
+}
+
+// Size limits and the JSON precheck, before tinygltf sees the file.
+void checkGltfFile(const std::filesystem::path& path, const std::string& file) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw IoError(file + ": no such file");
     const auto size = std::filesystem::file_size(path, ec);
     if (ec) throw IoError(file + ": cannot read its size");
     if (size > kMaxFileBytes) throw FormatError(file + ": larger than 1 GiB");
     if (size < 4) throw FormatError(file + ": too short to be glTF");
+    precheckGltfJson(path, file, lowerExtension(path) == ".glb");
+}
 
-    {
-        std::string e = path.extension().string();
-        std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-        precheckGltfJson(path, file, e == ".glb");
-    }
-
+// The file through tinygltf, confined to its folder (FsContext), images skipped.
+tinygltf::Model parseGltf(const std::filesystem::path& path, const std::string& file) {
+    std::error_code ec;
     FsContext ctx{std::filesystem::weakly_canonical(std::filesystem::absolute(path).parent_path(), ec)};
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(&skipImage, nullptr);
@@ -243,8 +248,7 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    const std::string ext = lowerExtension(path);
     try {
         ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, file)
                            : loader.LoadASCIIFromFile(&model, &err, &warn, file);
@@ -256,198 +260,279 @@ Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options)
         std::replace(err.begin(), err.end(), '\n', ';');
         throw FormatError(file + ": not valid glTF (" + (err.empty() ? std::string("unknown error") : err) + ")");
     }
+    return model;
+}
 
-    const Reader reader(model, file);
-    const bool sceneUnitUvs = model.asset.generator.rfind("anicoat", 0) == 0;
-    Mesh out;
-    out.name = path.stem().string();
+bool isPaintName(std::string n) {
+    std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return n.rfind("paint", 0) == 0 || n.rfind("coating", 0) == 0 || n.rfind("body", 0) == 0;
+}
 
-    // Materials: primitives whose material is named like the paint ("paint", "coating", "body",
-    // case-insensitive) or that have none get the coating; the others a simple material from
-    // their metallic-roughness factors. A file without any paint-named material is coating
-    // everywhere (it says nothing about which surfaces are paint).
-    auto isPaintName = [](std::string n) {
-        std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-        return n.rfind("paint", 0) == 0 || n.rfind("coating", 0) == 0 || n.rfind("body", 0) == 0;
-    };
+// Materials: primitives whose material is named like the paint ("paint", "coating", "body",
+// case-insensitive) or that have none get the coating; the others a simple material from
+// their metallic-roughness factors (appended to out.materials). A file without any
+// paint-named material is coating everywhere (it says nothing about which surfaces are paint).
+// Returns the mesh material of each file material.
+std::vector<int> readMaterials(const tinygltf::Model& model, const Reader& reader, Mesh& out) {
     bool anyPaint = false;
     for (const auto& mat : model.materials) anyPaint = anyPaint || isPaintName(mat.name);
     std::vector<int> materialOf(model.materials.size(), MeshPart::kCoatingMaterial);
-    std::vector<int> partMaterials;  // per primitive added
-    if (anyPaint)
-        for (std::size_t i = 0; i < model.materials.size(); ++i) {
-            const auto& mat = model.materials[i];
-            if (isPaintName(mat.name)) continue;
-            const auto& pbr = mat.pbrMetallicRoughness;
-            SimpleMaterial sm;
-            sm.name = mat.name;
-            if (pbr.baseColorFactor.size() >= 3)
-                sm.baseColor = glm::clamp(glm::vec3(static_cast<float>(pbr.baseColorFactor[0]),
-                                                    static_cast<float>(pbr.baseColorFactor[1]),
-                                                    static_cast<float>(pbr.baseColorFactor[2])),
-                                          0.0f, 1.0f);
-            sm.metallic = std::clamp(static_cast<float>(pbr.metallicFactor), 0.0f, 1.0f);
-            sm.roughness = std::clamp(static_cast<float>(pbr.roughnessFactor), 0.0f, 1.0f);
-            if (!std::isfinite(sm.metallic) || !std::isfinite(sm.roughness) || !std::isfinite(sm.baseColor.x) ||
-                !std::isfinite(sm.baseColor.y) || !std::isfinite(sm.baseColor.z))
-                reader.fail("material '" + mat.name + "' has a non-finite factor");
-            materialOf[i] = static_cast<int>(out.materials.size());
-            out.materials.push_back(sm);
-        }
-    std::vector<std::uint32_t> primitiveIndexEnd;
-    // POSITION accessors used by more than one primitive (saveGltf's parts share one).
-    std::map<int, int> positionUses;
-    for (const auto& mesh : model.meshes)
-        for (const auto& prim : mesh.primitives)
-            if (const auto it = prim.attributes.find("POSITION"); it != prim.attributes.end()) ++positionUses[it->second];
+    if (!anyPaint) return materialOf;
+    for (std::size_t i = 0; i < model.materials.size(); ++i) {
+        const auto& mat = model.materials[i];
+        if (isPaintName(mat.name)) continue;
+        const auto& pbr = mat.pbrMetallicRoughness;
+        SimpleMaterial sm;
+        sm.name = mat.name;
+        if (pbr.baseColorFactor.size() >= 3)
+            sm.baseColor = glm::clamp(glm::vec3(static_cast<float>(pbr.baseColorFactor[0]),
+                                                static_cast<float>(pbr.baseColorFactor[1]),
+                                                static_cast<float>(pbr.baseColorFactor[2])),
+                                      0.0f, 1.0f);
+        sm.metallic = std::clamp(static_cast<float>(pbr.metallicFactor), 0.0f, 1.0f);
+        sm.roughness = std::clamp(static_cast<float>(pbr.roughnessFactor), 0.0f, 1.0f);
+        if (!std::isfinite(sm.metallic) || !std::isfinite(sm.roughness) || !std::isfinite(sm.baseColor.x) ||
+            !std::isfinite(sm.baseColor.y) || !std::isfinite(sm.baseColor.z))
+            reader.fail("material '" + mat.name + "' has a non-finite factor");
+        materialOf[i] = static_cast<int>(out.materials.size());
+        out.materials.push_back(sm);
+    }
+    return materialOf;
+}
 
-    auto addPrimitive = [&](const tinygltf::Primitive& prim, const glm::dmat4& m) {
-        if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) return;  // points and lines carry no surface
-        const auto pos = prim.attributes.find("POSITION");
-        if (pos == prim.attributes.end()) reader.fail("a primitive has no POSITION");
-        Mesh p;
-        const auto positions = reader.readFloats(pos->second, 3, "POSITION");
-        const std::size_t n = positions.size() / 3;
-        if (out.positions.size() + n > options.maxVertices)
-            reader.fail("more than " + std::to_string(options.maxVertices) + " vertices");
-        const glm::dmat3 nm = glm::inverseTranspose(glm::dmat3(m));
-        for (std::size_t i = 0; i < n; ++i)
-            p.positions.emplace_back(glm::dvec3(m * glm::dvec4(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0)));
-        if (prim.indices >= 0) {
-            p.indices = reader.readIndices(prim.indices, n);
-        } else {
-            for (std::size_t i = 0; i < n; ++i) p.indices.push_back(static_cast<std::uint32_t>(i));
-        }
-        p.indices.resize(p.indices.size() / 3 * 3);
-        if (out.indices.size() + p.indices.size() > options.maxIndices)
-            reader.fail("more than " + std::to_string(options.maxIndices) + " indices");
-        if (p.indices.empty()) return;
-        auto attr = [&](const char* name, int comps) -> std::vector<float> {
-            const auto it = prim.attributes.find(name);
-            if (it == prim.attributes.end()) return {};
-            auto v = reader.readFloats(it->second, comps, name);
-            if (v.size() / comps != n) reader.fail(std::string(name) + " count differs from POSITION");
-            return v;
-        };
-        const auto normals = attr("NORMAL", 3);
-        const auto uvs = attr("TEXCOORD_0", 2);
-        const auto tangents = attr("TANGENT", 4);
-        if (!normals.empty()) {
-            for (std::size_t i = 0; i < n; ++i) {
-                glm::dvec3 v = nm * glm::dvec3(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
-                const double len = glm::length(v);
-                p.normals.emplace_back(len > 1e-20 ? v / len : glm::dvec3(0, 1, 0));
-            }
-        } else {
-            generateNormals(p);
-        }
-        if (!uvs.empty()) {
-            for (std::size_t i = 0; i < n; ++i) p.uvs.emplace_back(uvs[2 * i], uvs[2 * i + 1]);
-        }
-        // Bring this primitive's uvs to scene units so that one scale serves the whole mesh;
-        // files written by anicoat (saveGltf) already hold scene units.
-        if (!sceneUnitUvs && !uvs.empty()) {
-            const float k = static_cast<float>(estimateUvScale(p));
-            for (auto& uv : p.uvs) uv *= k;
-        }
-        if (uvs.empty()) {
-            // No uvs: per-face box projection in scene units (mesh.h boxProjectUvs); it splits
-            // vertices where the projection axis changes and makes its own tangents (a file's
-            // tangents belong to uvs it does not have).
-            boxProjectUvs(p);
-            if (out.positions.size() + p.positions.size() > options.maxVertices)
-                reader.fail("more than " + std::to_string(options.maxVertices) + " vertices");
-        } else if (!tangents.empty()) {
-            for (std::size_t i = 0; i < n; ++i) {
-                glm::dvec3 t = glm::dmat3(m) * glm::dvec3(tangents[4 * i], tangents[4 * i + 1], tangents[4 * i + 2]);
-                const double len = glm::length(t);
-                t = len > 1e-20 ? t / len : glm::dvec3(1, 0, 0);
-                p.tangents.emplace_back(glm::vec3(t), tangents[4 * i + 3] < 0.0f ? -1.0f : 1.0f);
-            }
-        } else {
-            generateTangents(p);
-        }
-        // Only the vertices this primitive uses where primitives share one vertex accessor
-        // (saveGltf's parts do), which would otherwise be appended once per primitive.
-        if (positionUses[pos->second] > 1) {
-            std::vector<std::uint32_t> remap(p.positions.size(), UINT32_MAX);
-            Mesh c;
-            for (auto& i : p.indices) {
-                if (remap[i] == UINT32_MAX) {
-                    remap[i] = static_cast<std::uint32_t>(c.positions.size());
-                    c.positions.push_back(p.positions[i]);
-                    c.normals.push_back(p.normals[i]);
-                    c.uvs.push_back(p.uvs[i]);
-                    c.tangents.push_back(p.tangents[i]);
-                }
-                i = remap[i];
-            }
-            p.positions = std::move(c.positions);
-            p.normals = std::move(c.normals);
-            p.uvs = std::move(c.uvs);
-            p.tangents = std::move(c.tangents);
-        }
-        const auto offset = static_cast<std::uint32_t>(out.positions.size());
-        out.positions.insert(out.positions.end(), p.positions.begin(), p.positions.end());
-        out.normals.insert(out.normals.end(), p.normals.begin(), p.normals.end());
-        out.uvs.insert(out.uvs.end(), p.uvs.begin(), p.uvs.end());
-        out.tangents.insert(out.tangents.end(), p.tangents.begin(), p.tangents.end());
-        for (auto i : p.indices) out.indices.push_back(i + offset);
-        partMaterials.push_back(prim.material >= 0 && static_cast<std::size_t>(prim.material) < materialOf.size()
-                                    ? materialOf[static_cast<std::size_t>(prim.material)]
-                                    : MeshPart::kCoatingMaterial);
-        primitiveIndexEnd.push_back(static_cast<std::uint32_t>(out.indices.size()));
+// Appends the triangle primitives of the scene's nodes to one mesh, each in world space, and
+// remembers where each ends and its material (for the parts).
+class PrimitiveAppender {
+public:
+    PrimitiveAppender(const tinygltf::Model& model, const Reader& reader, const GltfLoadOptions& options, Mesh& out)
+        : m_reader(reader), m_options(options), m_out(out) {
+        m_sceneUnitUvs = model.asset.generator.rfind("anicoat", 0) == 0;
+        m_materialOf = readMaterials(model, reader, out);
+        // POSITION accessors used by more than one primitive (saveGltf's parts share one).
+        for (const auto& mesh : model.meshes)
+            for (const auto& prim : mesh.primitives)
+                if (const auto it = prim.attributes.find("POSITION"); it != prim.attributes.end())
+                    ++m_positionUses[it->second];
+    }
+
+    void add(const tinygltf::Primitive& prim, const glm::dmat4& m);
+    // Consecutive primitives of one material form one part (none when every part is paint).
+    void groupParts() const;
+
+private:
+    Mesh readGeometry(const tinygltf::Primitive& prim, int positionAccessor, const glm::dmat4& m) const;
+    void readSurfaceFrame(const tinygltf::Primitive& prim, const glm::dmat4& m, Mesh& p) const;
+    void append(const Mesh& p, const tinygltf::Primitive& prim);
+
+    const Reader& m_reader;
+    const GltfLoadOptions& m_options;
+    Mesh& m_out;
+    bool m_sceneUnitUvs = false;
+    std::vector<int> m_materialOf;
+    std::map<int, int> m_positionUses;
+    std::vector<int> m_partMaterials;  // per primitive added
+    std::vector<std::uint32_t> m_primitiveIndexEnd;
+};
+
+// Positions (transformed by m) and triangle indices of one primitive.
+Mesh PrimitiveAppender::readGeometry(const tinygltf::Primitive& prim, int positionAccessor, const glm::dmat4& m) const {
+    Mesh p;
+    const auto positions = m_reader.readFloats(positionAccessor, 3, "POSITION");
+    const std::size_t n = positions.size() / 3;
+    if (m_out.positions.size() + n > m_options.maxVertices)
+        m_reader.fail("more than " + std::to_string(m_options.maxVertices) + " vertices");
+    for (std::size_t i = 0; i < n; ++i)
+        p.positions.emplace_back(glm::dvec3(m * glm::dvec4(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0)));
+    if (prim.indices >= 0) {
+        p.indices = m_reader.readIndices(prim.indices, n);
+    } else {
+        for (std::size_t i = 0; i < n; ++i) p.indices.push_back(static_cast<std::uint32_t>(i));
+    }
+    p.indices.resize(p.indices.size() / 3 * 3);
+    if (m_out.indices.size() + p.indices.size() > m_options.maxIndices)
+        m_reader.fail("more than " + std::to_string(m_options.maxIndices) + " indices");
+    return p;
+}
+
+// Normals, uvs (in scene units) and tangents: the file's where it has them, else made.
+void PrimitiveAppender::readSurfaceFrame(const tinygltf::Primitive& prim, const glm::dmat4& m, Mesh& p) const {
+    const std::size_t n = p.positions.size();
+    auto attr = [&](const char* name, int comps) -> std::vector<float> {
+        const auto it = prim.attributes.find(name);
+        if (it == prim.attributes.end()) return {};
+        auto v = m_reader.readFloats(it->second, comps, name);
+        if (v.size() / comps != n) m_reader.fail(std::string(name) + " count differs from POSITION");
+        return v;
     };
-
-    std::set<int> visiting;
-    std::function<void(int, const glm::dmat4&, int)> visit = [&](int index, const glm::dmat4& parent, int depth) {
-        if (index < 0 || static_cast<std::size_t>(index) >= model.nodes.size())
-            reader.fail("node " + std::to_string(index) + " does not exist");
-        if (depth > kMaxNodeDepth) reader.fail("the node hierarchy is deeper than 64");
-        if (!visiting.insert(index).second) reader.fail("the node hierarchy has a cycle at node " + std::to_string(index));
-        const tinygltf::Node& node = model.nodes[static_cast<std::size_t>(index)];
-        const glm::dmat4 m = parent * nodeMatrix(node);
-        if (node.mesh >= 0) {
-            if (static_cast<std::size_t>(node.mesh) >= model.meshes.size())
-                reader.fail("node " + std::to_string(index) + " refers to a missing mesh");
-            for (const auto& prim : model.meshes[static_cast<std::size_t>(node.mesh)].primitives) addPrimitive(prim, m);
+    const auto normals = attr("NORMAL", 3);
+    const auto uvs = attr("TEXCOORD_0", 2);
+    const auto tangents = attr("TANGENT", 4);
+    const glm::dmat3 nm = glm::inverseTranspose(glm::dmat3(m));
+    if (!normals.empty()) {
+        for (std::size_t i = 0; i < n; ++i) {
+            glm::dvec3 v = nm * glm::dvec3(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
+            const double len = glm::length(v);
+            p.normals.emplace_back(len > 1e-20 ? v / len : glm::dvec3(0, 1, 0));
         }
-        for (int child : node.children) visit(child, m, depth + 1);
-        visiting.erase(index);
-    };
+    } else {
+        generateNormals(p);
+    }
+    if (!uvs.empty()) {
+        for (std::size_t i = 0; i < n; ++i) p.uvs.emplace_back(uvs[2 * i], uvs[2 * i + 1]);
+    }
+    // Bring this primitive's uvs to scene units so that one scale serves the whole mesh;
+    // files written by anicoat (saveGltf) already hold scene units.
+    if (!m_sceneUnitUvs && !uvs.empty()) {
+        const float k = static_cast<float>(estimateUvScale(p));
+        for (auto& uv : p.uvs) uv *= k;
+    }
+    if (uvs.empty()) {
+        // No uvs: per-face box projection in scene units (mesh.h boxProjectUvs); it splits
+        // vertices where the projection axis changes and makes its own tangents (a file's
+        // tangents belong to uvs it does not have).
+        boxProjectUvs(p);
+        if (m_out.positions.size() + p.positions.size() > m_options.maxVertices)
+            m_reader.fail("more than " + std::to_string(m_options.maxVertices) + " vertices");
+    } else if (!tangents.empty()) {
+        for (std::size_t i = 0; i < n; ++i) {
+            glm::dvec3 t = glm::dmat3(m) * glm::dvec3(tangents[4 * i], tangents[4 * i + 1], tangents[4 * i + 2]);
+            const double len = glm::length(t);
+            t = len > 1e-20 ? t / len : glm::dvec3(1, 0, 0);
+            p.tangents.emplace_back(glm::vec3(t), tangents[4 * i + 3] < 0.0f ? -1.0f : 1.0f);
+        }
+    } else {
+        generateTangents(p);
+    }
+}
 
+// Only the vertices the indices use, renumbered in first-use order.
+void keepUsedVertices(Mesh& p) {
+    std::vector<std::uint32_t> remap(p.positions.size(), UINT32_MAX);
+    Mesh c;
+    for (auto& i : p.indices) {
+        if (remap[i] == UINT32_MAX) {
+            remap[i] = static_cast<std::uint32_t>(c.positions.size());
+            c.positions.push_back(p.positions[i]);
+            c.normals.push_back(p.normals[i]);
+            c.uvs.push_back(p.uvs[i]);
+            c.tangents.push_back(p.tangents[i]);
+        }
+        i = remap[i];
+    }
+    p.positions = std::move(c.positions);
+    p.normals = std::move(c.normals);
+    p.uvs = std::move(c.uvs);
+    p.tangents = std::move(c.tangents);
+}
+
+void PrimitiveAppender::add(const tinygltf::Primitive& prim, const glm::dmat4& m) {
+    if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) return;  // points and lines carry no surface
+    const auto pos = prim.attributes.find("POSITION");
+    if (pos == prim.attributes.end()) m_reader.fail("a primitive has no POSITION");
+    Mesh p = readGeometry(prim, pos->second, m);
+    if (p.indices.empty()) return;
+    readSurfaceFrame(prim, m, p);
+    // Only the vertices this primitive uses where primitives share one vertex accessor
+    // (saveGltf's parts do), which would otherwise be appended once per primitive.
+    if (m_positionUses[pos->second] > 1) keepUsedVertices(p);
+    append(p, prim);
+}
+
+void PrimitiveAppender::append(const Mesh& p, const tinygltf::Primitive& prim) {
+    const auto offset = static_cast<std::uint32_t>(m_out.positions.size());
+    m_out.positions.insert(m_out.positions.end(), p.positions.begin(), p.positions.end());
+    m_out.normals.insert(m_out.normals.end(), p.normals.begin(), p.normals.end());
+    m_out.uvs.insert(m_out.uvs.end(), p.uvs.begin(), p.uvs.end());
+    m_out.tangents.insert(m_out.tangents.end(), p.tangents.begin(), p.tangents.end());
+    for (auto i : p.indices) m_out.indices.push_back(i + offset);
+    m_partMaterials.push_back(prim.material >= 0 && static_cast<std::size_t>(prim.material) < m_materialOf.size()
+                                  ? m_materialOf[static_cast<std::size_t>(prim.material)]
+                                  : MeshPart::kCoatingMaterial);
+    m_primitiveIndexEnd.push_back(static_cast<std::uint32_t>(m_out.indices.size()));
+}
+
+void PrimitiveAppender::groupParts() const {
+    if (m_out.materials.empty()) return;
+    std::uint32_t begin = 0;
+    for (std::size_t k = 0; k < m_partMaterials.size(); ++k) {
+        const std::uint32_t end = m_primitiveIndexEnd[k];
+        if (end == begin) continue;
+        const int mat = m_partMaterials[k];
+        if (!m_out.parts.empty() && m_out.parts.back().material == mat) {
+            m_out.parts.back().indexCount += end - begin;
+        } else {
+            m_out.parts.push_back({begin, end - begin, mat,
+                                   mat == MeshPart::kCoatingMaterial ? "paint" : m_out.materials[static_cast<std::size_t>(mat)].name});
+        }
+        begin = end;
+    }
+}
+
+// The default scene's root nodes (scene 0 when the default is missing); without scenes, every
+// node that is no other node's child.
+std::vector<int> rootNodes(const tinygltf::Model& model) {
     std::vector<int> roots;
     if (!model.scenes.empty()) {
         const int s = model.defaultScene >= 0 && static_cast<std::size_t>(model.defaultScene) < model.scenes.size()
                           ? model.defaultScene
                           : 0;
-        roots = model.scenes[static_cast<std::size_t>(s)].nodes;
-    } else {
-        std::vector<bool> isChild(model.nodes.size(), false);
-        for (const auto& n : model.nodes)
-            for (int c : n.children)
-                if (c >= 0 && static_cast<std::size_t>(c) < isChild.size()) isChild[static_cast<std::size_t>(c)] = true;
-        for (std::size_t i = 0; i < model.nodes.size(); ++i)
-            if (!isChild[i]) roots.push_back(static_cast<int>(i));
+        return model.scenes[static_cast<std::size_t>(s)].nodes;
     }
-    for (int r : roots) visit(r, glm::dmat4(1.0), 0);
-    if (out.indices.empty()) reader.fail("no triangles in the scene");
-    if (!out.materials.empty()) {
-        // Consecutive primitives of one material form one part.
-        std::uint32_t begin = 0;
-        for (std::size_t k = 0; k < partMaterials.size(); ++k) {
-            const std::uint32_t end = primitiveIndexEnd[k];
-            if (end == begin) continue;
-            const int mat = partMaterials[k];
-            if (!out.parts.empty() && out.parts.back().material == mat) {
-                out.parts.back().indexCount += end - begin;
-            } else {
-                out.parts.push_back({begin, end - begin, mat,
-                                     mat == MeshPart::kCoatingMaterial ? "paint" : out.materials[static_cast<std::size_t>(mat)].name});
-            }
-            begin = end;
+    std::vector<bool> isChild(model.nodes.size(), false);
+    for (const auto& n : model.nodes)
+        for (int c : n.children)
+            if (c >= 0 && static_cast<std::size_t>(c) < isChild.size()) isChild[static_cast<std::size_t>(c)] = true;
+    for (std::size_t i = 0; i < model.nodes.size(); ++i)
+        if (!isChild[i]) roots.push_back(static_cast<int>(i));
+    return roots;
+}
+
+// Walks the node hierarchy from `index` depth first, adding each node's primitives with its
+// world matrix; a missing node or mesh, a cycle or a hierarchy deeper than 64 is an error.
+class NodeVisitor {
+public:
+    NodeVisitor(const tinygltf::Model& model, const Reader& reader, PrimitiveAppender& appender)
+        : m_model(model), m_reader(reader), m_appender(appender) {}
+
+    void visit(int index, const glm::dmat4& parent, int depth) {
+        if (index < 0 || static_cast<std::size_t>(index) >= m_model.nodes.size())
+            m_reader.fail("node " + std::to_string(index) + " does not exist");
+        if (depth > kMaxNodeDepth) m_reader.fail("the node hierarchy is deeper than 64");
+        if (!m_visiting.insert(index).second)
+            m_reader.fail("the node hierarchy has a cycle at node " + std::to_string(index));
+        const tinygltf::Node& node = m_model.nodes[static_cast<std::size_t>(index)];
+        const glm::dmat4 m = parent * nodeMatrix(node);
+        if (node.mesh >= 0) {
+            if (static_cast<std::size_t>(node.mesh) >= m_model.meshes.size())
+                m_reader.fail("node " + std::to_string(index) + " refers to a missing mesh");
+            for (const auto& prim : m_model.meshes[static_cast<std::size_t>(node.mesh)].primitives)
+                m_appender.add(prim, m);
         }
+        for (int child : node.children) visit(child, m, depth + 1);
+        m_visiting.erase(index);
     }
+
+private:
+    const tinygltf::Model& m_model;
+    const Reader& m_reader;
+    PrimitiveAppender& m_appender;
+    std::set<int> m_visiting;
+};
+
+}  // namespace
+
+Mesh loadGltf(const std::filesystem::path& path, const GltfLoadOptions& options) {
+    const std::string file = path.string();
+    checkGltfFile(path, file);
+    const tinygltf::Model model = parseGltf(path, file);
+    const Reader reader(model, file);
+    Mesh out;
+    out.name = path.stem().string();
+    PrimitiveAppender appender(model, reader, options, out);
+    NodeVisitor nodes(model, reader, appender);
+    for (int r : rootNodes(model)) nodes.visit(r, glm::dmat4(1.0), 0);
+    if (out.indices.empty()) reader.fail("no triangles in the scene");
+    appender.groupParts();
     out.uvScale = 1.0;
     out.validate();
     return out;
