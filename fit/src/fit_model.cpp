@@ -700,40 +700,31 @@ struct AziShape {
     std::size_t widthIndex = 0;
 };
 
-// Candidate starts, every combination of:
-//   the specular lobe: σθ1 at the two guesses and at 2°, 4°, 8°, 15°, 25°; σφ1 at the guess or flat;
-//   the azimuthal lobe: peaked, at every grid azimuth (its elevation where the column rises most
-//     above the decline guess), σφ2 at the guess or 60°; or flat (a ring about the normal) at every
-//     row up to 60°, σθ2 at the floor, 6°, 12° and 20°. On isotropic coatings the best fits are
-//     two concentric isotropic lobes, one of them this ring;
-//   the decline rate w: the guess, −3, −8 and −25 per rad (a steep decline can stand in for a
-//     narrow specular peak).
-// The amplitudes of each are solved linearly; candidates sorted by that cost.
-std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& prep, const FitOptions& options,
-                                      const AnisoModelParams& g0, const AnisoModelParams& g1, std::size_t& screened) {
-    const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h(), n = nT * nP;
-    const std::vector<double>& y = prep.remapped;
-    const double flat = kAnisoBounds[kSigmaPhi1].upper;
-    const double sigmaTheta2Floor = prep.bounds.lower[kSigmaTheta2];
-    const double sigmaPhiFloor = 1.0 / std::sqrt(prep.bounds.upper[kSigmaPhi2]);
+// The model's lobe (options.lobe) over every cell of the slice, amplitude 1.
+std::vector<double> lobeValues(const Prepared& prep, const FitOptions& options, double sigmaTheta, double muTheta,
+                               double muPhi, double sigmaPhi) {
+    const std::size_t n = prep.cells.theta.size();
+    std::vector<double> v(n);
+    const double kappa = 1.0 / (sigmaPhi * sigmaPhi);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double u = (prep.cells.theta[k] - muTheta) / sigmaTheta;
+        const double d = wrappedAzimuthDelta(prep.cells.phi[k], muPhi, options.symmetric);
+        v[k] = options.lobe.profile().value(u * u + d * d * kappa, options.nu);
+    }
+    return v;
+}
 
-    auto lobeValues = [&](double sigmaTheta, double muTheta, double muPhi, double sigmaPhi) {
-        std::vector<double> v(n);
-        const double kappa = 1.0 / (sigmaPhi * sigmaPhi);
-        for (std::size_t k = 0; k < n; ++k) {
-            const double u = (prep.cells.theta[k] - muTheta) / sigmaTheta;
-            const double d = wrappedAzimuthDelta(prep.cells.phi[k], muPhi, options.symmetric);
-            v[k] = options.lobe.profile().value(u * u + d * d * kappa, options.nu);
-        }
-        return v;
-    };
-    auto dot = [n](const std::vector<double>& a, const std::vector<double>& b) {
-        double sum = 0.0;
-        for (std::size_t k = 0; k < n; ++k) sum += a[k] * b[k];
-        return sum;
-    };
+double dotCells(const std::vector<double>& a, const std::vector<double>& b) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) sum += a[k] * b[k];
+    return sum;
+}
 
-    std::vector<std::pair<double, double>> specs;  // (σθ1, σφ1)
+// The specular shapes (σθ1, σφ1): σθ1 at the two guesses and at 2°, 4°, 8°, 15°, 25°, σφ1 at
+// the guess or flat; duplicates dropped.
+std::vector<std::pair<double, double>> specularShapes(const AnisoModelParams& g0, const AnisoModelParams& g1,
+                                                      double sigmaPhiFloor, double flat) {
+    std::vector<std::pair<double, double>> specs;
     // A guessed width beyond 1000° is flat already (variation < 2% of the amplitude): one shape.
     const auto orFlat = [flat](double sigma) { return sigma > degToRad(1000.0) ? flat : sigma; };
     for (double sphi : {orFlat(std::max(g0.sigmaPhi1, sigmaPhiFloor)), flat})
@@ -744,9 +735,16 @@ std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& p
             for (const auto& o : specs) dup = dup || (std::abs(o.first - st) < 1e-9 && std::abs(o.second - sphi) < 1e-9);
             if (!dup) specs.emplace_back(st, sphi);
         }
-    std::vector<std::vector<double>> specV;
-    for (const auto& sp : specs) specV.push_back(lobeValues(sp.first, 0.0, g0.muPhi1, sp.second));
+    return specs;
+}
 
+// The azimuthal shapes: peaked at every grid azimuth (at the elevation where the column rises
+// most above the decline guess), σφ2 at the guess or 60°; then flat at every row up to 60°, σθ2
+// at the floor, 6°, 12° and 20°.
+std::vector<AziShape> azimuthalShapes(const AngularGrid& grid, const Prepared& prep, const AnisoModelParams& g0,
+                                      double sigmaPhiFloor, double sigmaTheta2Floor, double flat) {
+    const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h();
+    const std::vector<double>& y = prep.remapped;
     std::vector<AziShape> azis;
     const std::size_t iStart = nT > 2 ? 1 : 0;
     for (std::size_t j = 0; j < nP; ++j) {
@@ -786,45 +784,50 @@ std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& p
             azis.push_back(a);
         }
     }
-    std::vector<std::vector<double>> aziV;
-    for (const AziShape& a : azis)
-        aziV.push_back(lobeValues(a.params.sigmaTheta2, a.params.muTheta2, a.params.muPhi2, a.params.sigmaPhi2));
+    return azis;
+}
 
+// The decline rates w: the guess, −3, −8 and −25 per rad, those within 0.5 of one taken dropped.
+std::vector<double> declineRates(const AnisoModelParams& g0) {
     std::vector<double> rates;
     for (double w : {g0.w, -3.0, -8.0, -25.0}) {
         bool dup = false;
         for (double o : rates) dup = dup || std::abs(o - w) < 0.5;
         if (!dup) rates.push_back(w);
     }
-    std::vector<std::vector<double>> decV;
-    for (double w : rates) {
-        std::vector<double> v(n);
-        for (std::size_t k = 0; k < n; ++k) v[k] = std::exp(w * prep.cells.theta[k]);
-        decV.push_back(std::move(v));
-    }
+    return rates;
+}
 
-    const double yy = dot(y, y);
+// Every (specular, azimuthal, decline) combination with its amplitudes solved linearly
+// (non-negative least squares on the three basis functions' Gram matrix), sorted by cost.
+std::vector<Candidate> solveCandidates(const Prepared& prep, const std::vector<std::pair<double, double>>& specs,
+                                       const std::vector<AziShape>& azis, const std::vector<double>& rates,
+                                       const std::vector<std::vector<double>>& specV,
+                                       const std::vector<std::vector<double>>& aziV,
+                                       const std::vector<std::vector<double>>& decV) {
+    const std::vector<double>& y = prep.remapped;
+    const double yy = dotCells(y, y);
     const std::size_t nS = specs.size(), nA = azis.size(), nD = rates.size();
     std::vector<double> sy(nS), ss(nS), ay(nA), aa(nA), dy(nD), dd(nD), sd(nS * nD), ad(nA * nD);
     for (std::size_t s = 0; s < nS; ++s) {
-        sy[s] = dot(specV[s], y);
-        ss[s] = dot(specV[s], specV[s]);
-        for (std::size_t d = 0; d < nD; ++d) sd[s * nD + d] = dot(specV[s], decV[d]);
+        sy[s] = dotCells(specV[s], y);
+        ss[s] = dotCells(specV[s], specV[s]);
+        for (std::size_t d = 0; d < nD; ++d) sd[s * nD + d] = dotCells(specV[s], decV[d]);
     }
     for (std::size_t a = 0; a < nA; ++a) {
-        ay[a] = dot(aziV[a], y);
-        aa[a] = dot(aziV[a], aziV[a]);
-        for (std::size_t d = 0; d < nD; ++d) ad[a * nD + d] = dot(aziV[a], decV[d]);
+        ay[a] = dotCells(aziV[a], y);
+        aa[a] = dotCells(aziV[a], aziV[a]);
+        for (std::size_t d = 0; d < nD; ++d) ad[a * nD + d] = dotCells(aziV[a], decV[d]);
     }
     for (std::size_t d = 0; d < nD; ++d) {
-        dy[d] = dot(decV[d], y);
-        dd[d] = dot(decV[d], decV[d]);
+        dy[d] = dotCells(decV[d], y);
+        dd[d] = dotCells(decV[d], decV[d]);
     }
     std::vector<Candidate> out;
     out.reserve(nS * nA * nD);
     for (std::size_t s = 0; s < nS; ++s)
         for (std::size_t a = 0; a < nA; ++a) {
-            const double sa = dot(specV[s], aziV[a]);
+            const double sa = dotCells(specV[s], aziV[a]);
             for (std::size_t d = 0; d < nD; ++d) {
                 const double sdv = sd[s * nD + d], adv = ad[a * nD + d];
                 const std::array<std::array<double, 3>, 3> G = {{{ss[s], sa, sdv}, {sa, aa[a], adv}, {sdv, adv, dd[d]}}};
@@ -845,16 +848,21 @@ std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& p
                 out.push_back(c);
             }
         }
-    screened = out.size();
     std::stable_sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+    return out;
+}
 
-    // Distinct starts. First the best of each family: specular lobe narrow (σθ1 ≤ 6°) or wide,
-    // azimuthal lobe peaked or flat in φh, narrow (σθ2 ≤ 6°) or wide in θh, families in order of
-    // their best cost; the screened cost alone would fill the starts with one family (on
-    // isotropic coatings it ranks the ring combinations close together, and the converged best
-    // is then often in the family ranked third or fourth). Then the rest, best first. A candidate
-    // is skipped when one already taken differs from it only by one grid step of the azimuthal
-    // lobe's centre (the same basin, one cell over) or by the decline rate alone.
+// Distinct starts. First the best of each family: specular lobe narrow (σθ1 ≤ 6°) or wide,
+// azimuthal lobe peaked or flat in φh, narrow (σθ2 ≤ 6°) or wide in θh, families in order of
+// their best cost; the screened cost alone would fill the starts with one family (on
+// isotropic coatings it ranks the ring combinations close together, and the converged best
+// is then often in the family ranked third or fourth). Then the rest, best first. A candidate
+// is skipped when one already taken differs from it only by one grid step of the azimuthal
+// lobe's centre (the same basin, one cell over) or by the decline rate alone.
+std::vector<Candidate> pickDistinctStarts(const AngularGrid& grid, const std::vector<Candidate>& sorted,
+                                          const std::vector<std::pair<double, double>>& specs,
+                                          const std::vector<AziShape>& azis) {
+    const std::size_t nT = grid.nTheta_h(), nP = grid.nPhi_h();
     auto near = [&](const Candidate& a, const Candidate& b) {
         if (a.spec != b.spec) return false;
         const AziShape &x = azis[a.azi], &z = azis[b.azi];
@@ -871,19 +879,55 @@ std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& p
     };
     std::vector<Candidate> picked;
     std::array<bool, 8> seen{};
-    for (const Candidate& c : out) {  // `out` is sorted: the first of a family is its best
+    for (const Candidate& c : sorted) {  // sorted: the first of a family is its best
         const int f = family(c);
         if (seen[std::size_t(f)]) continue;
         seen[std::size_t(f)] = true;
         picked.push_back(c);
     }
-    for (const Candidate& c : out) {
+    for (const Candidate& c : sorted) {
         if (picked.size() >= 64) break;
         bool skip = false;
         for (const Candidate& p : picked) skip = skip || near(c, p);
         if (!skip) picked.push_back(c);
     }
     return picked;
+}
+
+// Candidate starts, every combination of:
+//   the specular lobe: σθ1 at the two guesses and at 2°, 4°, 8°, 15°, 25°; σφ1 at the guess or flat;
+//   the azimuthal lobe: peaked, at every grid azimuth (its elevation where the column rises most
+//     above the decline guess), σφ2 at the guess or 60°; or flat (a ring about the normal) at every
+//     row up to 60°, σθ2 at the floor, 6°, 12° and 20°. On isotropic coatings the best fits are
+//     two concentric isotropic lobes, one of them this ring;
+//   the decline rate w: the guess, −3, −8 and −25 per rad (a steep decline can stand in for a
+//     narrow specular peak).
+// The amplitudes of each are solved linearly; candidates sorted by that cost.
+std::vector<Candidate> screenedStarts(const AngularGrid& grid, const Prepared& prep, const FitOptions& options,
+                                      const AnisoModelParams& g0, const AnisoModelParams& g1, std::size_t& screened) {
+    const double flat = kAnisoBounds[kSigmaPhi1].upper;
+    const double sigmaTheta2Floor = prep.bounds.lower[kSigmaTheta2];
+    const double sigmaPhiFloor = 1.0 / std::sqrt(prep.bounds.upper[kSigmaPhi2]);
+
+    const std::vector<std::pair<double, double>> specs = specularShapes(g0, g1, sigmaPhiFloor, flat);  // (σθ1, σφ1)
+    std::vector<std::vector<double>> specV;
+    for (const auto& sp : specs) specV.push_back(lobeValues(prep, options, sp.first, 0.0, g0.muPhi1, sp.second));
+    const std::vector<AziShape> azis = azimuthalShapes(grid, prep, g0, sigmaPhiFloor, sigmaTheta2Floor, flat);
+    std::vector<std::vector<double>> aziV;
+    for (const AziShape& a : azis)
+        aziV.push_back(
+            lobeValues(prep, options, a.params.sigmaTheta2, a.params.muTheta2, a.params.muPhi2, a.params.sigmaPhi2));
+    const std::vector<double> rates = declineRates(g0);
+    std::vector<std::vector<double>> decV;
+    for (double w : rates) {
+        std::vector<double> v(prep.cells.theta.size());
+        for (std::size_t k = 0; k < v.size(); ++k) v[k] = std::exp(w * prep.cells.theta[k]);
+        decV.push_back(std::move(v));
+    }
+
+    const std::vector<Candidate> sorted = solveCandidates(prep, specs, azis, rates, specV, aziV, decV);
+    screened = sorted.size();
+    return pickDistinctStarts(grid, sorted, specs, azis);
 }
 
 }  // namespace
