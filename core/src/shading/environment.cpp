@@ -239,48 +239,117 @@ std::shared_ptr<const EnvironmentMap> loadEnvironment(const std::string& spec) {
 
 namespace {
 
+// The map level the median cut works on (at most 512 texels wide) and per texel its solid
+// angle (exact for the row's band) and energy (luminance × solid angle), which the cut balances.
+struct CutTexels {
+    const Image* im = nullptr;
+    int w = 0, h = 0;
+    double dPhi = 0.0;
+    std::vector<double> rowOmega, rowSin, energy;
+
+    double at(int x, int y) const { return energy[static_cast<std::size_t>(y) * w + x]; }
+    double regionEnergy(int x0, int y0, int x1, int y1) const {
+        double e = 0.0;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) e += at(x, y);
+        return e;
+    }
+};
+
+CutTexels cutTexels(const EnvironmentMap& env) {
+    int level = 0;
+    while (level + 1 < env.levelCount() && env.levels[static_cast<std::size_t>(level)].width() > 512) ++level;
+    CutTexels t;
+    t.im = &env.levels[static_cast<std::size_t>(level)];
+    const Image& im = *t.im;
+    const int w = im.width(), h = im.height();
+    t.w = w;
+    t.h = h;
+    t.dPhi = 2.0 * kPi / w;
+    t.rowOmega.resize(static_cast<std::size_t>(h));
+    t.rowSin.resize(static_cast<std::size_t>(h));
+    for (int y = 0; y < h; ++y) {
+        t.rowOmega[y] = t.dPhi * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
+        t.rowSin[y] = std::sin(kPi * (y + 0.5) / h);
+    }
+    t.energy.resize(static_cast<std::size_t>(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            t.energy[static_cast<std::size_t>(y) * w + x] =
+                luminance709(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)) * t.rowOmega[y];
+    return t;
+}
+
+struct CutRegion {
+    int x0, y0, x1, y1;
+    double e;
+    int order;
+    int group = -1;
+};
+
+// Where a region of more than one texel is cut: along its longer side (in angle), where the
+// cumulative energy along that side first reaches half (at least one texel on each side).
+// Returns the two halves, energy and creation order not yet set.
+std::pair<CutRegion, CutRegion> splitRegion(const CutTexels& t, const CutRegion& r) {
+    const int rw = r.x1 - r.x0, rh = r.y1 - r.y0;
+    const double midSin = t.rowSin[static_cast<std::size_t>((r.y0 + r.y1) / 2)];
+    const bool alongX = rh == 1 || (rw > 1 && rw * t.dPhi * midSin >= rh * (kPi / t.h));
+    const int n = alongX ? rw : rh;
+    std::vector<double> line(static_cast<std::size_t>(n), 0.0);
+    for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) line[static_cast<std::size_t>(alongX ? x - r.x0 : y - r.y0)] += t.at(x, y);
+    double total = 0.0;
+    for (double v : line) total += v;
+    int cut = n / 2;
+    if (total > 0.0) {
+        double acc = 0.0;
+        cut = 1;
+        for (int i = 0; i < n - 1; ++i) {
+            acc += line[static_cast<std::size_t>(i)];
+            cut = i + 1;
+            if (acc >= 0.5 * total) break;
+        }
+    }
+    cut = std::clamp(cut, 1, n - 1);
+    CutRegion a = r, b = r;
+    if (alongX) a.x1 = b.x0 = r.x0 + cut;
+    else a.y1 = b.y0 = r.y0 + cut;
+    return {a, b};
+}
+
+// A region's light: its radiance × solid angle summed, from its energy centroid (a black
+// region from its geometric centre).
+DirectionalLight regionLight(const CutTexels& t, const CutRegion& r, double rotationRad, double intensity) {
+    const Image& im = *t.im;
+    glm::dvec3 sum(0.0), centroid(0.0), plain(0.0);
+    for (int y = r.y0; y < r.y1; ++y)
+        for (int x = r.x0; x < r.x1; ++x) {
+            const glm::dvec3 d = envUvToDirection({(x + 0.5) / t.w, (y + 0.5) / t.h});
+            const double om = t.rowOmega[static_cast<std::size_t>(y)];
+            sum += glm::dvec3(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)) * om;
+            centroid += d * t.at(x, y);
+            plain += d * om;
+        }
+    const glm::dvec3 c = glm::length(centroid) > 1e-300 ? centroid : plain;
+    const glm::dvec3 dir = glm::length(c) > 1e-300 ? glm::normalize(c) : glm::dvec3(0, 1, 0);
+    return {envToWorld(dir, rotationRad), sum * intensity};
+}
+
 // The median cut into `count` lights; with `groups`, each light's index among the regions of the
 // cut into `coarse` lights that it refines.
 std::vector<DirectionalLight> medianCut(const EnvironmentMap& env, int count, double rotationRad, double intensity,
                                         int coarse, std::vector<int>* groups) {
     if (count < 1) throw ValueError("environment lights: the count must be >= 1");
     if (!(intensity >= 0.0) || !std::isfinite(intensity)) throw ValueError("environment intensity must be >= 0");
-    int level = 0;
-    while (level + 1 < env.levelCount() && env.levels[static_cast<std::size_t>(level)].width() > 512) ++level;
-    const Image& im = env.levels[static_cast<std::size_t>(level)];
-    const int w = im.width(), h = im.height();
-    const double dPhi = 2.0 * kPi / w;
-    // Per texel: solid angle (exact for the row's band), radiance × solid angle, and the energy
-    // (luminance × solid angle) that the cut balances.
-    std::vector<double> rowOmega(static_cast<std::size_t>(h)), rowSin(static_cast<std::size_t>(h));
-    for (int y = 0; y < h; ++y) {
-        rowOmega[y] = dPhi * (std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h));
-        rowSin[y] = std::sin(kPi * (y + 0.5) / h);
-    }
-    std::vector<double> energy(static_cast<std::size_t>(w) * h);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            energy[static_cast<std::size_t>(y) * w + x] =
-                luminance709(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)) * rowOmega[y];
-    struct Region {
-        int x0, y0, x1, y1;
-        double e;
-        int order;
-        int group = -1;
-    };
-    auto regionEnergy = [&](int x0, int y0, int x1, int y1) {
-        double e = 0.0;
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) e += energy[static_cast<std::size_t>(y) * w + x];
-        return e;
-    };
+    const CutTexels t = cutTexels(env);
+    using Region = CutRegion;
     // Highest energy first; ties (a black or constant map) by creation order, so the result
     // never depends on the heap's internals.
     auto cmp = [](const Region& a, const Region& b) { return a.e != b.e ? a.e < b.e : a.order > b.order; };
     std::priority_queue<Region, std::vector<Region>, decltype(cmp)> open(cmp);
     std::vector<Region> done;
     int order = 0;
-    open.push({0, 0, w, h, regionEnergy(0, 0, w, h), order++});
+    open.push({0, 0, t.w, t.h, t.regionEnergy(0, 0, t.w, t.h), order++});
     bool grouped = false;
     auto assignGroups = [&] {
         // The regions of the coarse cut, numbered in creation order as environmentLights does.
@@ -303,38 +372,12 @@ std::vector<DirectionalLight> medianCut(const EnvironmentMap& env, int count, do
         if (open.empty() || static_cast<int>(open.size() + done.size()) >= count) break;
         const Region r = open.top();
         open.pop();
-        const int rw = r.x1 - r.x0, rh = r.y1 - r.y0;
-        if (rw == 1 && rh == 1) {
+        if (r.x1 - r.x0 == 1 && r.y1 - r.y0 == 1) {
             done.push_back(r);
             continue;
         }
-        const double midSin = rowSin[static_cast<std::size_t>((r.y0 + r.y1) / 2)];
-        const bool alongX = rh == 1 || (rw > 1 && rw * dPhi * midSin >= rh * (kPi / h));
-        // Cumulative energy along the split axis; cut where it first reaches half (at least
-        // one texel on each side).
-        const int n = alongX ? rw : rh;
-        std::vector<double> line(static_cast<std::size_t>(n), 0.0);
-        for (int y = r.y0; y < r.y1; ++y)
-            for (int x = r.x0; x < r.x1; ++x)
-                line[static_cast<std::size_t>(alongX ? x - r.x0 : y - r.y0)] +=
-                    energy[static_cast<std::size_t>(y) * w + x];
-        double total = 0.0;
-        for (double v : line) total += v;
-        int cut = n / 2;
-        if (total > 0.0) {
-            double acc = 0.0;
-            cut = 1;
-            for (int i = 0; i < n - 1; ++i) {
-                acc += line[static_cast<std::size_t>(i)];
-                cut = i + 1;
-                if (acc >= 0.5 * total) break;
-            }
-        }
-        cut = std::clamp(cut, 1, n - 1);
-        Region a = r, b = r;
-        if (alongX) a.x1 = b.x0 = r.x0 + cut;
-        else a.y1 = b.y0 = r.y0 + cut;
-        a.e = regionEnergy(a.x0, a.y0, a.x1, a.y1);
+        auto [a, b] = splitRegion(t, r);
+        a.e = t.regionEnergy(a.x0, a.y0, a.x1, a.y1);
         b.e = r.e - a.e;
         a.order = order++;
         b.order = order++;
@@ -353,21 +396,7 @@ std::vector<DirectionalLight> medianCut(const EnvironmentMap& env, int count, do
     }
     std::vector<DirectionalLight> lights;
     lights.reserve(done.size());
-    for (const Region& r : done) {
-        glm::dvec3 sum(0.0), centroid(0.0), plain(0.0);
-        for (int y = r.y0; y < r.y1; ++y)
-            for (int x = r.x0; x < r.x1; ++x) {
-                const glm::dvec3 d = envUvToDirection({(x + 0.5) / w, (y + 0.5) / h});
-                const double om = rowOmega[static_cast<std::size_t>(y)];
-                sum += glm::dvec3(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)) * om;
-                centroid += d * energy[static_cast<std::size_t>(y) * w + x];
-                plain += d * om;
-            }
-        // The energy centroid; a black region takes its geometric centre.
-        const glm::dvec3 c = glm::length(centroid) > 1e-300 ? centroid : plain;
-        const glm::dvec3 dir = glm::length(c) > 1e-300 ? glm::normalize(c) : glm::dvec3(0, 1, 0);
-        lights.push_back({envToWorld(dir, rotationRad), sum * intensity});
-    }
+    for (const Region& r : done) lights.push_back(regionLight(t, r, rotationRad, intensity));
     return lights;
 }
 
