@@ -71,6 +71,24 @@ TEST_CASE("Viewer scripts parse every action and resolve paths against the scrip
     CHECK(actions[20].verb == ScriptVerb::Quit);
 }
 
+TEST_CASE("An unknown script action is named on one line with every action the scripts know", "[viewer]") {
+    try {
+        parseScript("fly away\n", "/b", "s.txt");
+        FAIL("accepted an unknown action");
+    } catch (const FormatError& e) {
+        const std::string msg = e.what();
+        CHECK(msg.find('\n') == std::string::npos);
+        CHECK(msg.find("s.txt:1: unknown action 'fly', not one of open, drop, mesh, mode, compare,") != std::string::npos);
+        CHECK(msg.find("marker, field-set, field-save (in 'fly away')") != std::string::npos);
+    }
+    // Each verb's name is the word that parses to it.
+    for (const char* line : {"undo", "reset", "redo", "fit", "quit"}) {
+        const std::vector<ScriptAction> a = parseScript(std::string(line) + "\n", "/b");
+        REQUIRE(a.size() == 1);
+        CHECK(std::string(scriptVerbName(a[0].verb)) == line);
+    }
+}
+
 TEST_CASE("Viewer scripts reject bad lines naming the file and line", "[viewer]") {
     const auto fails = [](const std::string& line, const std::string& what) {
         try {
