@@ -19,6 +19,7 @@
 #include "anicoat/core/dataset/dataset.h"
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/shading/environment.h"
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/plot/plot.h"
@@ -254,9 +255,18 @@ RenderMode defaultMode(const Coating& c) {
     return RenderMode::Isotropic;
 }
 
+// What a sweep turns: the camera about the target, the alignment, the light, the environment.
+enum class SweepTarget { Orbit, Alignment, Light, EnvRotate };
+constexpr auto kSweepTargets = enumNames<SweepTarget>("--sweep", {{SweepTarget::Orbit, "orbit"},
+                                                                  {SweepTarget::Alignment, "alignment"},
+                                                                  {SweepTarget::Light, "light"},
+                                                                  {SweepTarget::EnvRotate, "env-rotate"}});
+static_assert(kSweepTargets.unique());
+
 // --sweep orbit|alignment|light|env-rotate FROM:TO:STEP (or WHAT:FROM:TO:STEP).
 struct Sweep {
-    std::string what;
+    SweepTarget what = SweepTarget::Orbit;
+    std::string word;  // what's name, as given
     double from = 0, to = 0, step = 0;
     int frames = 0;
 };
@@ -268,13 +278,12 @@ Sweep parseSweep(const std::string& text) {
     const auto colon = t.find(':');
     if (colon == std::string::npos) throw ValueError("--sweep must be orbit|alignment|light|env-rotate FROM:TO:STEP");
     Sweep sw;
-    sw.what = t.substr(0, colon);
+    sw.word = t.substr(0, colon);
     std::string range = t.substr(colon + 1);
     for (auto& c : range)
         if (c == ':') c = ',';
-    if (sw.what != "alignment" && sw.what != "light" && sw.what != "orbit" && sw.what != "env-rotate")
-        throw ValueError("--sweep must be orbit, alignment, light or env-rotate, got '" + sw.what + "'");
-    const auto r = parseNumbers(range, 3, "--sweep " + sw.what + " FROM:TO:STEP");
+    sw.what = kSweepTargets.parse(sw.word);  // "--sweep 'spin' is not one of orbit, alignment, light, env-rotate"
+    const auto r = parseNumbers(range, 3, "--sweep " + sw.word + " FROM:TO:STEP");
     sw.from = r[0], sw.to = r[1], sw.step = r[2];
     if (sw.step == 0.0 || (sw.to - sw.from) / sw.step < 0.0) throw ValueError("--sweep: STEP must move FROM towards TO");
     const double n = std::floor((sw.to - sw.from) / sw.step + 1e-9) + 1;
@@ -293,15 +302,18 @@ ShadingSettings sweepFrame(const ShadingSettings& base, const Sweep& sw, int i) 
         const double an = degToRad(v);
         return c + glm::dvec3(std::cos(an) * p.x + std::sin(an) * p.z, p.y, -std::sin(an) * p.x + std::cos(an) * p.z);
     };
-    if (sw.what == "alignment") s.alignmentDeg = v;
-    else if (sw.what == "light") s.light.position = turn(base.light.position);
-    else if (sw.what == "orbit") s.camera.eye = turn(base.camera.eye);
-    else if (sw.what == "env-rotate") {
-        // The environment's lights were cut at base's rotation: turn each back into the map's
-        // frame and out again at this frame's rotation (exact, whatever the convention).
-        s.environmentRotationDeg = v;
-        const double from = degToRad(base.environmentRotationDeg), to = degToRad(v);
-        for (DirectionalLight& l : s.lights) l.direction = envToWorld(envToLocal(l.direction, from), to);
+    switch (sw.what) {
+        case SweepTarget::Alignment: s.alignmentDeg = v; break;
+        case SweepTarget::Light: s.light.position = turn(base.light.position); break;
+        case SweepTarget::Orbit: s.camera.eye = turn(base.camera.eye); break;
+        case SweepTarget::EnvRotate: {
+            // The environment's lights were cut at base's rotation: turn each back into the map's
+            // frame and out again at this frame's rotation (exact, whatever the convention).
+            s.environmentRotationDeg = v;
+            const double from = degToRad(base.environmentRotationDeg), to = degToRad(v);
+            for (DirectionalLight& l : s.lights) l.direction = envToWorld(envToLocal(l.direction, from), to);
+            break;
+        }
     }
     return s;
 }
@@ -363,7 +375,7 @@ void runRender(const RenderArgs& a) {
         return;
     }
     const Sweep sw = parseSweep(a.sweep);
-    if (sw.what == "env-rotate" && !s.settings.environment) throw ValueError("--sweep env-rotate needs --env");
+    if (sw.what == SweepTarget::EnvRotate && !s.settings.environment) throw ValueError("--sweep env-rotate needs --env");
     const SequenceFormat format = sequenceFormat(out);
     const ShadingSettings base = s.settings;
     // One exposure for the whole sequence: --exposure, else the darkest of the frames' automatic
@@ -404,7 +416,7 @@ void runRender(const RenderArgs& a) {
         for (int i = 0; i < sw.frames; ++i) emit(held[static_cast<std::size_t>(i)], i);
     }
     if (video) video->finish();
-    std::cout << sw.frames << " frames (" << sw.what << " " << sw.from << " to " << sw.to << ") ";
+    std::cout << sw.frames << " frames (" << sw.word << " " << sw.from << " to " << sw.to << ") ";
     if (format == SequenceFormat::Png)
         std::cout << pngFrameName(out, 0).string() << " … " << pngFrameName(out, sw.frames - 1).string();
     else
