@@ -142,6 +142,11 @@ private:
     void writeProbe(const std::string& path, double x, double y);
     void stepScript();
     void applyAction(const ScriptAction& a);
+    // The script actions with more than one form (applyAction runs them inside attempt()).
+    void applyCompareAction(const ScriptAction& a);
+    void applyLightAction(const ScriptAction& a);
+    void applySourceAction(const ScriptAction& a);
+    void applyCameraAction(const ScriptAction& a);
     void updateView();
     bool ensureFullFrame();  // re-renders at the window's size when the last frame was reduced
     void writeWindowShot(const std::string& path, int width, int height);
@@ -656,27 +661,10 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         attempt(where, [&] { s.setMode(parseRenderMode(a.args[0])); });
         break;
     case ScriptVerb::Compare:
-        attempt(where, [&] {
-            if (a.args[0] == "off")
-                s.setCompare(CompareMode::Off, s.compareMode());
-            else {
-                s.setDifferenceStyle(a.args[0] == "relative" ? ViewerSession::DifferenceStyle::Relative
-                                                              : ViewerSession::DifferenceStyle::Grey3);
-                s.setCompare(a.args[0] == "side"   ? CompareMode::SideBySide
-                             : a.args[0] == "wipe" ? CompareMode::Wipe
-                                                   : CompareMode::Difference,
-                             parseRenderMode(a.args[1]));
-            }
-        });
+        attempt(where, [&] { applyCompareAction(a); });
         break;
     case ScriptVerb::Light:
-        attempt(where, [&] {
-            PointLight l = s.settings().light;
-            l.position = {a.numbers[0], a.numbers[1], a.numbers[2]};
-            if (a.numbers.size() == 4) l.intensity = a.numbers[3];
-            l.validate();
-            s.settings().light = l;
-        });
+        attempt(where, [&] { applyLightAction(a); });
         break;
     case ScriptVerb::Exposure:
         s.setExposure(a.numbers[0]);
@@ -688,24 +676,10 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         s.settings().alignmentDeg = a.numbers[0];
         break;
     case ScriptVerb::Source:
-        attempt(where, [&] {
-            AnisotropySource src;
-            if (a.args[0] == "own") {
-                src.kind = AnisotropySource::Kind::Own;
-            } else if (a.args[0] == "model") {
-                src.kind = AnisotropySource::Kind::Model;
-            } else {
-                src.kind = AnisotropySource::Kind::Coating;
-                src.coating = static_cast<std::size_t>(a.numbers[0]) - 1;
-            }
-            s.setAnisotropySource(src);
-        });
+        attempt(where, [&] { applySourceAction(a); });
         break;
     case ScriptVerb::Camera:
-        if (a.args[0] == "orbit") s.camera().orbit(a.numbers[0], a.numbers[1]);
-        if (a.args[0] == "zoom") s.camera().zoom(a.numbers[0]);
-        if (a.args[0] == "pan") s.camera().pan(a.numbers[0], a.numbers[1]);
-        if (a.args[0] == "fit") s.fitCamera();
+        applyCameraAction(a);
         break;
     case ScriptVerb::Undo:
         attempt(where, [&] {
@@ -783,6 +757,54 @@ void ViewerApp::applyAction(const ScriptAction& a) {
         break;
     }
     m_dirty = true;
+}
+
+// compare off | side MODE | diff MODE | relative MODE | wipe MODE (view_script.cpp checked the form).
+void ViewerApp::applyCompareAction(const ScriptAction& a) {
+    ViewerSession& s = *m_session;
+    if (a.args[0] == "off") {
+        s.setCompare(CompareMode::Off, s.compareMode());
+        return;
+    }
+    s.setDifferenceStyle(a.args[0] == "relative" ? ViewerSession::DifferenceStyle::Relative
+                                                  : ViewerSession::DifferenceStyle::Grey3);
+    s.setCompare(a.args[0] == "side"   ? CompareMode::SideBySide
+                 : a.args[0] == "wipe" ? CompareMode::Wipe
+                                       : CompareMode::Difference,
+                 parseRenderMode(a.args[1]));
+}
+
+// light X Y Z [INTENSITY]: the point light, checked before it replaces the scene's.
+void ViewerApp::applyLightAction(const ScriptAction& a) {
+    ViewerSession& s = *m_session;
+    PointLight l = s.settings().light;
+    l.position = {a.numbers[0], a.numbers[1], a.numbers[2]};
+    if (a.numbers.size() == 4) l.intensity = a.numbers[3];
+    l.validate();
+    s.settings().light = l;
+}
+
+// source own | model | INDEX (1-based among the open coatings).
+void ViewerApp::applySourceAction(const ScriptAction& a) {
+    AnisotropySource src;
+    if (a.args[0] == "own") {
+        src.kind = AnisotropySource::Kind::Own;
+    } else if (a.args[0] == "model") {
+        src.kind = AnisotropySource::Kind::Model;
+    } else {
+        src.kind = AnisotropySource::Kind::Coating;
+        src.coating = static_cast<std::size_t>(a.numbers[0]) - 1;
+    }
+    m_session->setAnisotropySource(src);
+}
+
+// camera orbit DYAW DPITCH | zoom FACTOR | pan DX DY | fit.
+void ViewerApp::applyCameraAction(const ScriptAction& a) {
+    ViewerSession& s = *m_session;
+    if (a.args[0] == "orbit") s.camera().orbit(a.numbers[0], a.numbers[1]);
+    if (a.args[0] == "zoom") s.camera().zoom(a.numbers[0]);
+    if (a.args[0] == "pan") s.camera().pan(a.numbers[0], a.numbers[1]);
+    if (a.args[0] == "fit") s.fitCamera();
 }
 
 void ViewerApp::updateView() {
