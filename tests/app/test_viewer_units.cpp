@@ -87,6 +87,12 @@ TEST_CASE("An unknown script action is named on one line with every action the s
         REQUIRE(a.size() == 1);
         CHECK(std::string(scriptVerbName(a[0].verb)) == line);
     }
+    // The first words of compare and camera, one table each.
+    CHECK(findCompareForm("relative") == CompareForm::Relative);
+    CHECK(findCompareForm("diff") == CompareForm::Difference);
+    CHECK(!findCompareForm("difference"));
+    CHECK(findCameraMove("pan") == CameraMove::Pan);
+    CHECK(!findCameraMove("spin"));
 }
 
 TEST_CASE("Viewer scripts reject bad lines naming the file and line", "[viewer]") {

@@ -762,16 +762,22 @@ void ViewerApp::applyAction(const ScriptAction& a) {
 // compare off | side MODE | diff MODE | relative MODE | wipe MODE (view_script.cpp checked the form).
 void ViewerApp::applyCompareAction(const ScriptAction& a) {
     ViewerSession& s = *m_session;
-    if (a.args[0] == "off") {
+    const CompareForm form = findCompareForm(a.args[0]).value();
+    if (form == CompareForm::Off) {
         s.setCompare(CompareMode::Off, s.compareMode());
         return;
     }
-    s.setDifferenceStyle(a.args[0] == "relative" ? ViewerSession::DifferenceStyle::Relative
-                                                  : ViewerSession::DifferenceStyle::Grey3);
-    s.setCompare(a.args[0] == "side"   ? CompareMode::SideBySide
-                 : a.args[0] == "wipe" ? CompareMode::Wipe
-                                       : CompareMode::Difference,
-                 parseRenderMode(a.args[1]));
+    s.setDifferenceStyle(form == CompareForm::Relative ? ViewerSession::DifferenceStyle::Relative
+                                                       : ViewerSession::DifferenceStyle::Grey3);
+    CompareMode mode = CompareMode::Difference;
+    switch (form) {
+        case CompareForm::Side: mode = CompareMode::SideBySide; break;
+        case CompareForm::Wipe: mode = CompareMode::Wipe; break;
+        case CompareForm::Off:
+        case CompareForm::Difference:
+        case CompareForm::Relative: break;
+    }
+    s.setCompare(mode, parseRenderMode(a.args[1]));
 }
 
 // light X Y Z [INTENSITY]: the point light, checked before it replaces the scene's.
@@ -801,10 +807,12 @@ void ViewerApp::applySourceAction(const ScriptAction& a) {
 // camera orbit DYAW DPITCH | zoom FACTOR | pan DX DY | fit.
 void ViewerApp::applyCameraAction(const ScriptAction& a) {
     ViewerSession& s = *m_session;
-    if (a.args[0] == "orbit") s.camera().orbit(a.numbers[0], a.numbers[1]);
-    if (a.args[0] == "zoom") s.camera().zoom(a.numbers[0]);
-    if (a.args[0] == "pan") s.camera().pan(a.numbers[0], a.numbers[1]);
-    if (a.args[0] == "fit") s.fitCamera();
+    switch (findCameraMove(a.args[0]).value()) {
+        case CameraMove::Orbit: s.camera().orbit(a.numbers[0], a.numbers[1]); break;
+        case CameraMove::Zoom: s.camera().zoom(a.numbers[0]); break;
+        case CameraMove::Pan: s.camera().pan(a.numbers[0], a.numbers[1]); break;
+        case CameraMove::Fit: s.fitCamera(); break;
+    }
 }
 
 void ViewerApp::updateView() {

@@ -48,6 +48,17 @@ constexpr auto kVerbs = enumNames<ScriptVerb>(
               });
 static_assert(kVerbs.unique());
 
+constexpr auto kCompareForms = enumNames<CompareForm>("compare form", {{CompareForm::Off, "off"},
+                                                                       {CompareForm::Side, "side"},
+                                                                       {CompareForm::Difference, "diff"},
+                                                                       {CompareForm::Relative, "relative"},
+                                                                       {CompareForm::Wipe, "wipe"}});
+static_assert(kCompareForms.unique());
+constexpr auto kCameraMoves = enumNames<CameraMove>(
+    "camera move",
+    {{CameraMove::Orbit, "orbit"}, {CameraMove::Zoom, "zoom"}, {CameraMove::Pan, "pan"}, {CameraMove::Fit, "fit"}});
+static_assert(kCameraMoves.unique());
+
 bool parseNumber(const std::string& s, double& out) {
     const char* end = s.data() + s.size();
     auto [ptr, ec] = std::from_chars(s.data(), end, out);
@@ -62,6 +73,8 @@ std::string resolve(const std::string& p, const std::filesystem::path& baseDir) 
 }  // namespace
 
 const char* scriptVerbName(ScriptVerb verb) { return kVerbs.name(verb).data(); }
+std::optional<CompareForm> findCompareForm(const std::string& word) { return kCompareForms.find(word); }
+std::optional<CameraMove> findCameraMove(const std::string& word) { return kCameraMoves.find(word); }
 
 std::vector<ScriptAction> parseScript(const std::string& text, const std::filesystem::path& baseDir,
                                       const std::string& fileName) {
@@ -147,17 +160,18 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.numbers.push_back(v);
             break;
         }
-        case ScriptVerb::Compare:
+        case ScriptVerb::Compare: {
             wantArgs(1, 2);
             a.args = args;
-            if (args[0] == "off") {
+            const std::optional<CompareForm> form = kCompareForms.find(args[0]);
+            if (!form) fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
+            if (*form == CompareForm::Off) {
                 if (args.size() != 1) fail("'compare off' takes no mode");
-            } else if (args[0] == "side" || args[0] == "diff" || args[0] == "relative" || args[0] == "wipe") {
-                if (args.size() != 2) fail("'compare " + args[0] + "' needs a mode");
-            } else {
-                fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
+            } else if (args.size() != 2) {
+                fail("'compare " + args[0] + "' needs a mode");
             }
             break;
+        }
         case ScriptVerb::Light:
             wantArgs(3, 4);
             numbers(0);
@@ -195,21 +209,21 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
                     fail("source takes own, model or a 1-based coating index");
             }
             break;
-        case ScriptVerb::Camera:
+        case ScriptVerb::Camera: {
             if (args.empty()) fail("camera takes orbit DYAW DPITCH, zoom FACTOR, pan DX DY or fit");
             a.args = {args[0]};
-            if (args[0] == "orbit" || args[0] == "pan") {
-                wantArgs(3, 3);
-            } else if (args[0] == "zoom") {
-                wantArgs(2, 2);
-            } else if (args[0] == "fit") {
-                wantArgs(1, 1);
-            } else {
-                fail("camera takes orbit, zoom, pan or fit");
+            const std::optional<CameraMove> move = kCameraMoves.find(args[0]);
+            if (!move) fail("camera takes orbit, zoom, pan or fit");
+            switch (*move) {
+                case CameraMove::Orbit:
+                case CameraMove::Pan: wantArgs(3, 3); break;
+                case CameraMove::Zoom: wantArgs(2, 2); break;
+                case CameraMove::Fit: wantArgs(1, 1); break;
             }
             numbers(1);
-            if (args[0] == "zoom" && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
+            if (*move == CameraMove::Zoom && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
             break;
+        }
         case ScriptVerb::Probe:
             wantArgs(3, 3);
             for (std::size_t i = 0; i < 2; ++i) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,12 @@ enum class ScriptVerb {
     FieldSet,    // field-set NAME=VALUE            a pattern parameter: rotationDeg, angleDeg, widthMm, … (degrees, mm)
     FieldSave,   // field-save FILE.json            the panel's Save: the field as alignment.json
 };
+
+// The forms of `compare` and of `camera`, by their first word (view_script.cpp names them).
+enum class CompareForm { Off, Side, Difference, Relative, Wipe };  // off, side, diff, relative, wipe
+enum class CameraMove { Orbit, Zoom, Pan, Fit };                   // orbit, zoom, pan, fit
+std::optional<CompareForm> findCompareForm(const std::string& word);
+std::optional<CameraMove> findCameraMove(const std::string& word);
 
 struct ScriptAction {
     ScriptVerb verb;
