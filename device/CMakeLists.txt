@@ -12,6 +12,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS instruments/defau
 add_library(anicoat_device
   src/capture.cpp
   src/file_util.cpp
+  src/gonio_kinematics.cpp
   src/hdr.cpp
   src/instrument.cpp
   src/instrument_client.cpp

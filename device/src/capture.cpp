@@ -42,7 +42,11 @@ void CaptureOptions::validate() const {
 
 namespace {
 
-json degArray(const AxisPositions& a) { return json{radToDeg(a[0]), radToDeg(a[1]), radToDeg(a[2]), radToDeg(a[3])}; }
+json degArray(const AxisPositions& a) {
+    json out = json::array();
+    for (double v : a) out.push_back(radToDeg(v));
+    return out;
+}
 json hdJson(const HalfDiff& h) {
     return json{radToDeg(h.theta_h), radToDeg(h.phi_h), radToDeg(h.theta_d), radToDeg(h.phi_d)};
 }
@@ -53,10 +57,12 @@ double numberFrom(const json& v, const std::string& where, const std::string& na
     return v.get<double>();
 }
 
-AxisPositions axesFrom(const json& j, const std::string& where) {
-    if (!j.is_array() || j.size() != kAxisCount) throw FormatError(where + ": expected 4 axis positions");
-    AxisPositions a{};
-    for (std::size_t k = 0; k < kAxisCount; ++k) a[k] = degToRad(numberFrom(j[k], where, "axis " + std::to_string(k)));
+// Positions of every axis; how many the instrument has is checked against its spec on resume.
+AxisPositions axesFrom(const json& j, const std::string& where, const char* field) {
+    if (!j.is_array() || j.empty() || j.size() > kMaxAxes)
+        throw FormatError(where + ": '" + field + "' must list 1 to " + std::to_string(kMaxAxes) + " axis positions");
+    AxisPositions a(j.size());
+    for (std::size_t k = 0; k < j.size(); ++k) a[k] = degToRad(numberFrom(j[k], where, "axis " + std::to_string(k)));
     return a;
 }
 
@@ -130,8 +136,10 @@ JournalState readJournal(const fs::path& file) {
                 e.key = j.at("key").get<std::string>();
                 e.phase = j.at("phase").get<int>();
                 e.file = j.at("file").get<std::string>();
-                e.axes = axesFrom(j.at("axes_deg"), where);
-                e.planned = axesFrom(j.at("planned_axes_deg"), where);
+                e.axes = axesFrom(j.at("axes_deg"), where, "axes_deg");
+                e.planned = axesFrom(j.at("planned_axes_deg"), where, "planned_axes_deg");
+                if (e.planned.size() != e.axes.size())
+                    throw FormatError(where + ": 'planned_axes_deg' and 'axes_deg' list different numbers of axes");
                 const auto& a = j.at("actual_deg");
                 e.actual = {degToRad(a.at(0).get<double>()), degToRad(a.at(1).get<double>()), degToRad(a.at(2).get<double>()),
                             degToRad(a.at(3).get<double>())};
@@ -302,6 +310,11 @@ private:
             }
             // Every journaled tile is read in full: a tile cut short by a power cut can keep an
             // intact header. An unreadable one is dropped from the journal and acquired again.
+            for (const JournalEntry& e : m_journal.entries)
+                if (e.axes.size() != m_spec.axisCount())
+                    throw FormatError("capture journal " + journalPath().string() + ": acquisition " + e.key + " records " +
+                                      std::to_string(e.axes.size()) + " axis positions, instrument '" + m_spec.name +
+                                      "' has " + std::to_string(m_spec.axisCount()) + " axes");
             std::set<std::string> bad;
             for (const JournalEntry& e : m_journal.entries) {
                 if (!tileIsReadable(m_o.outDir / e.file)) {
@@ -415,17 +428,17 @@ private:
 
     AxisPositions moveVerified(const Acquisition& a) {
         const AxisPositions& target = a.geometry.axes;
-        AxisPositions got{};
+        AxisPositions got;
         for (int t = 1; t <= m_o.maxMoveTries; ++t) {
             got = m_client->moveAndWait(target);
             if (m_client->withinTolerance(got, target)) return got;
         }
         std::size_t worst = 0;
-        for (std::size_t k = 1; k < kAxisCount; ++k)
+        for (std::size_t k = 1; k < got.size(); ++k)
             if (std::abs(got[k] - target[k]) > std::abs(got[worst] - target[worst])) worst = k;
         char b[200];
         std::snprintf(b, sizeof b, ": %s stopped at %.3f deg instead of %.3f deg after %d moves (tolerance %.3f deg)",
-                      kAxisNames[worst], radToDeg(got[worst]), radToDeg(target[worst]), m_o.maxMoveTries,
+                      m_spec.axes[worst].name.c_str(), radToDeg(got[worst]), radToDeg(target[worst]), m_o.maxMoveTries,
                       radToDeg(m_spec.positionTolerance));
         throw PositionError("instrument on " + m_o.port + ": " + describe(a) + b);
     }
@@ -471,7 +484,7 @@ private:
     }
 
     void finish(const Acquisition& a, const AxisPositions& readBack, const std::vector<Frame>& frames) {
-        const DirectionPair dirs = forwardKinematics(readBack);
+        const DirectionPair dirs = forwardKinematics(m_spec, readBack);
         const HalfDiff actual = actualAngles(dirs, a.geometry.nominal);
         const HdrResult hdr = mergeBracket(frames, m_spec.camera, dirs.wi.z);
         const std::string file = "frames/" + a.key() + ".exr";

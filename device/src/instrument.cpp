@@ -9,6 +9,7 @@
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/util/json_limits.h"
+#include "anicoat/device/kinematics.h"
 
 namespace anicoat::device {
 
@@ -17,23 +18,27 @@ extern const char* const kDefaultInstrumentJson;  // generated from instruments/
 }
 
 AxisPositions InstrumentSpec::home() const {
-    AxisPositions p{};
-    for (std::size_t i = 0; i < kAxisCount; ++i) p[i] = axes[i].home;
+    AxisPositions p(axes.size());
+    for (std::size_t i = 0; i < axes.size(); ++i) p[i] = axes[i].home;
     return p;
 }
 
 void InstrumentSpec::validate() const {
-    for (std::size_t i = 0; i < kAxisCount; ++i) {
+    if (!kinematics) throw ValueError("instrument '" + name + "': no kinematics");
+    if (axes.size() != kinematics->axisCount())
+        throw ValueError("instrument '" + name + "': " + std::to_string(axes.size()) + " axes, its kinematics '" +
+                         std::string(kinematics->kind()) + "' has " + std::to_string(kinematics->axisCount()));
+    for (std::size_t i = 0; i < axes.size(); ++i) {
         const AxisSpec& a = axes[i];
-        const std::string n = "instrument '" + name + "': axis " + kAxisNames[i];
+        const std::string n = "instrument '" + name + "': axis " + std::string(kinematics->axisNames()[i]);
         if (!(a.min < a.max)) throw ValueError(n + ": min_deg must be below max_deg");
         if (a.home < a.min || a.home > a.max) throw ValueError(n + ": home_deg is outside its limits");
         if (!(a.speed > 0.0)) throw ValueError(n + ": speed_deg_s must be positive");
         if (!(a.accel > 0.0)) throw ValueError(n + ": accel_deg_s2 must be positive");
         if (!(a.settleS >= 0.0)) throw ValueError(n + ": settle_s must not be negative");
     }
-    if (axes[0].min < 0.0 || axes[0].max >= degToRad(90.0) || axes[2].min < 0.0 || axes[2].max >= degToRad(90.0))
-        throw ValueError("instrument '" + name + "': elevations (zenith angles) must lie in [0°, 90°)");
+    if (const std::string problem = kinematics->checkAxes(axes); !problem.empty())
+        throw ValueError("instrument '" + name + "': " + problem);
     if (!(minLightCamera >= 0.0 && minLightCamera < degToRad(90.0)))
         throw ValueError("instrument '" + name + "': min_light_camera_deg must be in [0, 90)");
     if (!(positionTolerance > 0.0)) throw ValueError("instrument '" + name + "': position_tolerance_deg must be positive");
@@ -95,17 +100,35 @@ InstrumentSpec parseInstrument(const nlohmann::json& j, const std::string& origi
         s.usbProductId = hexId(j["usb"], "product_id", origin + " usb");
     }
     s.baud = j.value("baud", 115200);
+    std::string kind(kDefaultKinematicsKind);
+    if (j.contains("kinematics")) {
+        if (!j["kinematics"].is_string())
+            throw FormatError(origin + ": field 'kinematics' must be a string, is " + std::string(j["kinematics"].type_name()));
+        kind = j["kinematics"].get<std::string>();
+    }
+    s.kinematics = findKinematics(kind);
+    if (!s.kinematics) {
+        std::string known;
+        for (const std::string& k : kinematicsKinds()) known += (known.empty() ? "" : ", ") + k;
+        throw FormatError(origin + ": field 'kinematics' = '" + kind + "' is not a known kinematics (known: " + known + ")");
+    }
+    const auto names = s.kinematics->axisNames();
+    const std::size_t n = names.size();
     s.minLightCamera = degToRad(number(j, "min_light_camera_deg", origin));
     s.positionTolerance = degToRad(j.value("position_tolerance_deg", 0.05));
-    if (!j.contains("axes") || !j["axes"].is_array() || j["axes"].size() != kAxisCount)
-        throw FormatError(origin + ": 'axes' must list exactly 4 axes: light_elevation, light_azimuth, camera_elevation, turntable");
-    for (std::size_t i = 0; i < kAxisCount; ++i) {
+    if (!j.contains("axes") || !j["axes"].is_array() || j["axes"].size() != n) {
+        std::string list;
+        for (std::string_view name : names) list += (list.empty() ? "" : ", ") + std::string(name);
+        throw FormatError(origin + ": 'axes' must list exactly " + std::to_string(n) + " axes: " + list);
+    }
+    s.axes.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
         const auto& a = j["axes"][i];
         const std::string where = origin + " axis " + std::to_string(i);
-        if (a.value("name", std::string()) != kAxisNames[i])
-            throw FormatError(where + ": expected name '" + kAxisNames[i] + "'");
+        const std::string name(names[i]);
+        if (!a.is_object() || a.value("name", std::string()) != name) throw FormatError(where + ": expected name '" + name + "'");
         AxisSpec& ax = s.axes[i];
-        ax.name = kAxisNames[i];
+        ax.name = name;
         ax.min = degToRad(number(a, "min_deg", where));
         ax.max = degToRad(number(a, "max_deg", where));
         ax.home = degToRad(number(a, "home_deg", where));
@@ -151,8 +174,10 @@ double axisTravelS(const AxisSpec& axis, double distance) {
 }
 
 double moveTimeS(const InstrumentSpec& spec, const AxisPositions& from, const AxisPositions& to) {
+    ANICOAT_CHECK(from.size() == spec.axes.size() && to.size() == spec.axes.size(),
+                  "axis positions do not match the instrument's axes");
     double t = 0.0;
-    for (std::size_t i = 0; i < kAxisCount; ++i) {
+    for (std::size_t i = 0; i < spec.axes.size(); ++i) {
         const double d = to[i] - from[i];
         // 1e-9 rad: below any encoder step, so the axis does not move and does not settle.
         if (std::abs(d) > 1e-9) t = std::max(t, axisTravelS(spec.axes[i], d) + spec.axes[i].settleS);

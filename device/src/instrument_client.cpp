@@ -129,15 +129,19 @@ StatusReport InstrumentClient::status() {
 
 PositionReport InstrumentClient::position() {
     const auto a = request("POS");
-    if (a.size() != 6) throw DeviceError("instrument on " + portName() + ": POS reply has " + std::to_string(a.size()) + " fields, expected 6");
+    const std::size_t n = m_spec.axisCount();  // the positions, then the state and the homed flag
+    if (a.size() != n + 2)
+        throw DeviceError("instrument on " + portName() + ": POS reply has " + std::to_string(a.size()) + " fields, expected " +
+                          std::to_string(n + 2));
     PositionReport p;
-    for (std::size_t k = 0; k < kAxisCount; ++k) {
+    p.axes = AxisPositions(n);
+    for (std::size_t k = 0; k < n; ++k) {
         double d = 0;
         if (!parseDouble(a[k], d)) throw DeviceError("instrument on " + portName() + ": POS reply has a bad number '" + a[k] + "'");
         p.axes[k] = degToRad(d);
     }
-    p.moving = a[4] != "IDLE";
-    p.homed = a[5] == "1";
+    p.moving = a[n] != "IDLE";
+    p.homed = a[n + 1] == "1";
     return p;
 }
 
@@ -186,7 +190,8 @@ AxisPositions InstrumentClient::moveAndWait(const AxisPositions& target) {
 }
 
 bool InstrumentClient::withinTolerance(const AxisPositions& readBack, const AxisPositions& target) const {
-    for (std::size_t k = 0; k < kAxisCount; ++k)
+    if (readBack.size() != target.size()) return false;
+    for (std::size_t k = 0; k < target.size(); ++k)
         if (std::abs(readBack[k] - target[k]) > m_spec.positionTolerance) return false;
     return true;
 }

@@ -1,24 +1,19 @@
 #include "anicoat/device/kinematics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 
 #include <glm/geometric.hpp>
 
 #include "anicoat/core/geometry/angles.h"
+#include "anicoat/core/util/error.h"
+#include "anicoat/device/gonio_kinematics.h"
 
 namespace anicoat::device {
 
 namespace {
-
-void polar(const glm::dvec3& v, double& theta, double& phi) {
-    const double rxy = std::hypot(v.x, v.y);
-    theta = std::atan2(rxy, v.z);
-    phi = rxy > 1e-12 ? std::atan2(v.y, v.x) : 0.0;
-}
-
-// Wraps to (−π, π], the range of the azimuthal axes.
-double wrapSigned(double a) { return azimuthDifference(a, 0.0); }
 
 std::string deg(double rad) {
     char b[32];
@@ -26,41 +21,68 @@ std::string deg(double rad) {
     return b;
 }
 
+// The known arrangements: the built-in ones, then those registered at run time.
+struct Registry {
+    std::mutex mutex;
+    std::vector<std::shared_ptr<const Kinematics>> list{std::make_shared<FourAxisGonio>()};
+};
+
+Registry& registry() {
+    static Registry r;
+    return r;
+}
+
 }  // namespace
 
-DirectionPair forwardKinematics(const AxisPositions& axes) {
-    const double tau = axes[3];
-    const glm::dvec3 lightInst = sphericalDirection(axes[0], axes[1]);
-    const glm::dvec3 cameraInst = sphericalDirection(axes[2], 0.0);
-    DirectionPair p;
-    p.wi = rotateZ(lightInst, -tau);
-    p.wo = rotateZ(cameraInst, -tau);
-    return p;
+std::shared_ptr<const Kinematics> findKinematics(std::string_view kind) {
+    Registry& r = registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    for (const auto& k : r.list)
+        if (k->kind() == kind) return k;
+    return nullptr;
+}
+
+std::vector<std::string> kinematicsKinds() {
+    Registry& r = registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    std::vector<std::string> kinds;
+    for (const auto& k : r.list) kinds.emplace_back(k->kind());
+    return kinds;
+}
+
+void registerKinematics(std::shared_ptr<const Kinematics> kinematics) {
+    ANICOAT_CHECK(kinematics != nullptr, "registerKinematics: null kinematics");
+    const std::string kind(kinematics->kind());
+    if (kind.empty()) throw ValueError("kinematics: the kind must not be empty");
+    if (kinematics->axisCount() < 1 || kinematics->axisCount() > kMaxAxes)
+        throw ValueError("kinematics '" + kind + "': " + std::to_string(kinematics->axisCount()) + " axes, expected 1 to " +
+                         std::to_string(kMaxAxes));
+    Registry& r = registry();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    for (const auto& k : r.list)
+        if (k->kind() == kind) throw ValueError("kinematics '" + kind + "' is already known");
+    r.list.push_back(std::move(kinematics));
+}
+
+DirectionPair forwardKinematics(const InstrumentSpec& spec, const AxisPositions& axes) {
+    ANICOAT_CHECK(spec.kinematics && axes.size() == spec.axisCount(), "axis positions do not match the instrument's axes");
+    return spec.kinematics->forward(axes);
 }
 
 std::optional<AxisPositions> inverseKinematics(const InstrumentSpec& spec, const DirectionPair& dirs, std::string* why) {
-    double theta_i, phi_i, theta_o, phi_o;
-    polar(dirs.wi, theta_i, phi_i);
-    polar(dirs.wo, theta_o, phi_o);
-    AxisPositions ax{};
-    // The camera arm lies at instrument azimuth 0: the turntable brings ωo's azimuth there.
-    // With the camera at the pole any τ works; 0 keeps the turntable still.
-    const double tau = theta_o > 1e-12 ? wrapSigned(-phi_o) : 0.0;
-    ax[2] = theta_o;
-    ax[3] = tau;
-    ax[0] = theta_i;
-    ax[1] = theta_i > 1e-12 ? wrapSigned(phi_i + tau) : spec.axes[1].home;
-    if (ax[1] > spec.axes[1].max && ax[1] - 2 * kPi >= spec.axes[1].min) ax[1] -= 2 * kPi;
-    if (ax[1] < spec.axes[1].min && ax[1] + 2 * kPi <= spec.axes[1].max) ax[1] += 2 * kPi;
-    for (std::size_t i = 0; i < kAxisCount; ++i) {
+    ANICOAT_CHECK(spec.kinematics != nullptr, "instrument without kinematics");
+    std::optional<AxisPositions> ax = spec.kinematics->inverse(dirs, spec.axes, why);
+    if (!ax) return std::nullopt;
+    ANICOAT_CHECK(ax->size() == spec.axisCount(), "inverse kinematics returned the wrong number of axes");
+    for (std::size_t i = 0; i < ax->size(); ++i) {
+        double& v = (*ax)[i];
+        const AxisSpec& a = spec.axes[i];
         // 1e-9 rad of slack: grid values converted from degrees land exactly on a limit.
-        if (ax[i] < spec.axes[i].min - 1e-9 || ax[i] > spec.axes[i].max + 1e-9) {
-            if (why)
-                *why = std::string(kAxisNames[i]) + " " + deg(ax[i]) + " is outside [" + deg(spec.axes[i].min) + ", " +
-                       deg(spec.axes[i].max) + "]";
+        if (v < a.min - 1e-9 || v > a.max + 1e-9) {
+            if (why) *why = a.name + " " + deg(v) + " is outside [" + deg(a.min) + ", " + deg(a.max) + "]";
             return std::nullopt;
         }
-        ax[i] = std::clamp(ax[i], spec.axes[i].min, spec.axes[i].max);
+        v = std::clamp(v, a.min, a.max);
     }
     const double sep = angleBetween(glm::normalize(dirs.wi), glm::normalize(dirs.wo));
     if (sep < spec.minLightCamera - 1e-9) {
@@ -101,7 +123,7 @@ RealisedGeometry realise(const InstrumentSpec& spec, const HalfDiff& nominal) {
     }
     g.axes = *ax;
     g.reachable = true;
-    g.dirs = forwardKinematics(g.axes);
+    g.dirs = forwardKinematics(spec, g.axes);
     g.actual = actualAngles(g.dirs, nominal);
     return g;
 }

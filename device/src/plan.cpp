@@ -162,6 +162,8 @@ void buildPhase(const InstrumentSpec& spec, PhasePlan& plan, const std::vector<s
                          " can be planned (reduce the grid's theta_h/theta_d/phi_h counts)");
     std::vector<Acquisition> raster;
     plan.cellCount = cells.size();
+    plan.axisNames.clear();
+    for (const AxisSpec& axis : spec.axes) plan.axisNames.push_back(axis.name);
     // Chord length <= angle, so two directions within tol differ by <= tol in every coordinate.
     const double cellSize = std::max(options.mergeTolerance, 1e-9);
     auto cellOf = [&](const glm::dvec3& v) {
@@ -332,8 +334,11 @@ std::string cellsText(const std::vector<SliceCell>& cells) {
 void writePlanCsv(const std::filesystem::path& path, const std::vector<const PhasePlan*>& phases) {
     std::ostringstream o;
     o << "order,key,phase,kind,cells,nominal_theta_h_deg,nominal_phi_h_deg,nominal_theta_d_deg,nominal_phi_d_deg,"
-         "actual_theta_h_deg,actual_phi_h_deg,actual_theta_d_deg,actual_phi_d_deg,wi_x,wi_y,wi_z,wo_x,wo_y,wo_z,"
-         "light_elevation_deg,light_azimuth_deg,camera_elevation_deg,turntable_deg,bracket_ms\n";
+         "actual_theta_h_deg,actual_phi_h_deg,actual_theta_d_deg,actual_phi_d_deg,wi_x,wi_y,wi_z,wo_x,wo_y,wo_z,";
+    ANICOAT_CHECK(!phases.empty(), "writePlanCsv: no phase");
+    for (const PhasePlan* p : phases) ANICOAT_CHECK(p->axisNames == phases.front()->axisNames, "phases of different instruments");
+    for (const std::string& name : phases.front()->axisNames) o << name << "_deg,";
+    o << "bracket_ms\n";
     std::size_t order = 0;
     for (const PhasePlan* p : phases)
         for (const Acquisition& a : p->acquisitions) {
@@ -353,6 +358,11 @@ void writePlanCsv(const std::filesystem::path& path, const std::vector<const Pha
 }
 
 nlohmann::json planToJson(const std::vector<const PhasePlan*>& phases) {
+    auto axesDeg = [](const AxisPositions& axes) {
+        nlohmann::json a = nlohmann::json::array();
+        for (double v : axes) a.push_back(radToDeg(v));
+        return a;
+    };
     nlohmann::json out = nlohmann::json::array();
     for (const PhasePlan* p : phases) {
         nlohmann::json ph;
@@ -381,7 +391,7 @@ nlohmann::json planToJson(const std::vector<const PhasePlan*>& phases) {
                            {"actual_deg", deg4(g.actual)},
                            {"wi", {g.dirs.wi.x, g.dirs.wi.y, g.dirs.wi.z}},
                            {"wo", {g.dirs.wo.x, g.dirs.wo.y, g.dirs.wo.z}},
-                           {"axes_deg", {radToDeg(g.axes[0]), radToDeg(g.axes[1]), radToDeg(g.axes[2]), radToDeg(g.axes[3])}},
+                           {"axes_deg", axesDeg(g.axes)},
                            {"bracket_ms", a.bracketMs}});
         }
         ph["acquisitions"] = acq;

@@ -33,6 +33,9 @@ void SimFaults::validate() const {
 void SimOptions::validate() const {
     spec.validate();
     faults.validate();
+    if (faults.unreachableAxis >= spec.axisCount())
+        throw ValueError("simulator: fault axis " + std::to_string(faults.unreachableAxis) + " is outside the instrument's " +
+                         std::to_string(spec.axisCount()) + " axes");
     if (!(timeScale > 0.0 && timeScale <= 100.0)) throw ValueError("simulator: time scale must be in (0, 100]");
     if (width < 1 || height < 1 || width > 4096 || height > 4096) throw ValueError("simulator: tile size must be 1..4096");
     if (!(repeatabilityDeg >= 0.0)) throw ValueError("simulator: repeatability must not be negative");
@@ -95,8 +98,8 @@ struct Simulator::State {
     bool moving() const { return elapsedModelS() < moveDurationS; }
     AxisPositions current() const {
         const double t = elapsedModelS();
-        AxisPositions p{};
-        for (std::size_t k = 0; k < kAxisCount; ++k) p[k] = axisPositionAt(opt.spec.axes[k], from[k], to[k], t);
+        AxisPositions p(from.size());
+        for (std::size_t k = 0; k < p.size(); ++k) p[k] = axisPositionAt(opt.spec.axes[k], from[k], to[k], t);
         return p;
     }
     void startMove(const AxisPositions& target) {
@@ -163,7 +166,7 @@ struct Simulator::State {
         AxisPositions p = target;
         std::mt19937_64 rng(hashString(key, opt.seed));
         std::uniform_real_distribution<double> u(-1.0, 1.0);
-        for (std::size_t k = 0; k < kAxisCount; ++k)
+        for (std::size_t k = 0; k < p.size(); ++k)
             p[k] = std::clamp(p[k] + degToRad(opt.repeatabilityDeg) * u(rng), opt.spec.axes[k].min, opt.spec.axes[k].max);
         return p;
     }
@@ -183,7 +186,7 @@ struct Simulator::State {
         auto it = renderCache.find(key);
         if (it != renderCache.end()) return it->second;
         if (renderCache.size() > 64) renderCache.clear();
-        const DirectionPair d = forwardKinematics(p);
+        const DirectionPair d = forwardKinematics(opt.spec, p);
         Image img = scene(d.wi, d.wo);
         ANICOAT_CHECK(img.width() == opt.width && img.height() == opt.height && img.channels() == 3,
                       "simulator scene returned a tile of the wrong size");
@@ -225,17 +228,18 @@ struct Simulator::State {
             return ok();
         }
         if (w == "MOVE") {
-            if (m.args.size() != kAxisCount) return err("ARG", "MOVE_needs_4_positions");
+            const std::size_t n = opt.spec.axisCount();
+            if (m.args.size() != n) return err("ARG", "MOVE_needs_" + std::to_string(n) + "_positions");
             if (!homed) return err("NOTHOMED");
             if (moving()) return err("BUSY");
-            AxisPositions target{};
+            AxisPositions target(n);
             std::string key;
-            for (std::size_t k = 0; k < kAxisCount; ++k) {
+            for (std::size_t k = 0; k < n; ++k) {
+                const AxisSpec& axis = opt.spec.axes[k];
                 double d = 0;
-                if (!parseDouble(m.args[k], d)) return err("ARG", "bad_number_for_" + std::string(kAxisNames[k]));
+                if (!parseDouble(m.args[k], d)) return err("ARG", "bad_number_for_" + axis.name);
                 target[k] = degToRad(d);
-                if (target[k] < opt.spec.axes[k].min - 1e-9 || target[k] > opt.spec.axes[k].max + 1e-9)
-                    return err("LIMIT", kAxisNames[k]);
+                if (target[k] < axis.min - 1e-9 || target[k] > axis.max + 1e-9) return err("LIMIT", axis.name);
                 key += m.args[k] + " ";
             }
             bump(&SimCounters::moves);
@@ -248,9 +252,10 @@ struct Simulator::State {
                 unreachableTarget = key;
             AxisPositions realised = jitter(target, key);
             if (!unreachableTarget.empty() && key == unreachableTarget) {
-                const AxisSpec& az = opt.spec.axes[1];
+                const std::size_t k = opt.faults.unreachableAxis;
+                const AxisSpec& axis = opt.spec.axes[k];
                 const double shortfall = degToRad(opt.faults.unreachableShortfallDeg);
-                realised[1] = realised[1] - shortfall >= az.min ? realised[1] - shortfall : realised[1] + shortfall;
+                realised[k] = realised[k] - shortfall >= axis.min ? realised[k] - shortfall : realised[k] + shortfall;
             }
             homing = false;
             startMove(realised);
@@ -278,7 +283,7 @@ struct Simulator::State {
             const double full = opt.spec.camera.fullScaleDn();
             f.samples.resize(static_cast<std::size_t>(f.width) * f.height * 3);
             const Image& brdf = render(p);
-            const double cosTheta_i = std::max(0.0, forwardKinematics(p).wi.z);
+            const double cosTheta_i = std::max(0.0, forwardKinematics(opt.spec, p).wi.z);
             // Noise depends only on the position and exposure, so that a repeated acquisition
             // returns the same frame (what makes resumed and uninterrupted captures comparable).
             std::mt19937_64 rng(hashString(posKey(p) + "|" + m.args[0], opt.seed));
@@ -421,7 +426,7 @@ SimCounters Simulator::counters() const {
 }
 
 Image Simulator::groundTruth(const AxisPositions& axes) const {
-    const DirectionPair d = forwardKinematics(axes);
+    const DirectionPair d = forwardKinematics(m_state->opt.spec, axes);
     return groundTruthAt(d);
 }
 

@@ -5,6 +5,7 @@ anicoat_test(anicoat_device_tests
   test_fuzz_protocol.cpp
   test_hdr.cpp
   test_capture.cpp
+  test_second_instrument.cpp
   LIBS anicoat_device
 )
 # The kill-and-resume test runs the real executable as a child process.

@@ -208,8 +208,8 @@ TEST_CASE("capture completes with 5% dropped replies, 2% corrupted lines, a stal
     std::set<std::string> keys;
     for (const auto& e : j.entries) {
         CHECK(keys.insert(e.key).second);
-        for (std::size_t a = 0; a < kAxisCount; ++a) CHECK(std::abs(e.axes[a] - e.planned[a]) <= spec.positionTolerance);
-        const DirectionPair d = forwardKinematics(e.axes);
+        for (std::size_t a = 0; a < spec.axisCount(); ++a) CHECK(std::abs(e.axes[a] - e.planned[a]) <= spec.positionTolerance);
+        const DirectionPair d = forwardKinematics(spec, e.axes);
         const DirectionPair r = fromHalfDiff(e.actual);
         CHECK(angleBetween(d.wi, r.wi) < 1e-6);
         CHECK(angleBetween(d.wo, r.wo) < 1e-6);

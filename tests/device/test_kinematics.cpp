@@ -31,7 +31,7 @@ TEST_CASE("inverse and forward kinematics agree with the core half/difference ge
             continue;
         }
         ++reachable;
-        const DirectionPair back = forwardKinematics(*ax);
+        const DirectionPair back = forwardKinematics(spec, *ax);
         CHECK(angleBetween(back.wi, d.wi) < 1e-9);
         CHECK(angleBetween(back.wo, d.wo) < 1e-9);
         const HalfDiff r = toHalfDiff(back.wi, back.wo);
@@ -40,7 +40,7 @@ TEST_CASE("inverse and forward kinematics agree with the core half/difference ge
         CHECK(std::abs(azimuthDifference(r.phi_h, hd.phi_h)) < 1e-8);
         CHECK(std::abs(azimuthDifference(r.phi_d, hd.phi_d)) < 1e-8);
         // The camera arm stays in the instrument's x-z plane.
-        for (std::size_t a = 0; a < kAxisCount; ++a) CHECK((*ax)[a] >= spec.axes[a].min - 1e-12);
+        for (std::size_t a = 0; a < spec.axisCount(); ++a) CHECK((*ax)[a] >= spec.axes[a].min - 1e-12);
     }
     CHECK(reachable > 1500);
 }

@@ -45,7 +45,7 @@ TEST_CASE("paper plan: 432 values + 90 images merge to 504 acquisitions, ordered
     // Every acquisition's axes realise its recorded actual angles, within the arms' limits.
     for (const PhasePlan* p : {&p1, &p2})
         for (const auto& a : p->acquisitions) {
-            const DirectionPair d = forwardKinematics(a.geometry.axes);
+            const DirectionPair d = forwardKinematics(spec, a.geometry.axes);
             CHECK(angleBetween(d.wi, a.geometry.dirs.wi) < 1e-12);
             CHECK(angleBetween(d.wi, d.wo) >= spec.minLightCamera - 1e-6);
             const double th = a.geometry.nominal.theta_d;
@@ -58,8 +58,8 @@ TEST_CASE("motion ordering is a permutation and beats the raster order on random
     std::mt19937_64 rng(3);
     std::vector<AxisPositions> pts;
     for (int k = 0; k < 150; ++k) {
-        AxisPositions p{};
-        for (std::size_t a = 0; a < kAxisCount; ++a)
+        AxisPositions p(spec.axisCount());
+        for (std::size_t a = 0; a < spec.axisCount(); ++a)
             p[a] = spec.axes[a].min + (spec.axes[a].max - spec.axes[a].min) * double(rng() % 1000) / 1000.0;
         pts.push_back(p);
     }

@@ -1,35 +1,22 @@
-// The instrument description: a four-axis gonioreflectometer (light elevation and azimuth,
-// camera elevation, sample turntable; Filip et al. 2021, Sec. 4) read from a JSON file, with the
-// motion-time model the planner and the simulator share.
+// The instrument description read from a JSON file: its kinematics (the axis arrangement, chosen
+// by the file's "kinematics" field; the four-axis gonioreflectometer of Filip et al. 2021, Sec. 4
+// when absent), the axes' limits and motion, the camera, and the motion-time model the planner and
+// the simulator share.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "anicoat/device/axes.h"
+
 namespace anicoat::device {
 
-// Axis order everywhere (protocol, plans, journals).
-enum class Axis { LightElevation = 0, LightAzimuth = 1, CameraElevation = 2, Turntable = 3 };
-inline constexpr std::size_t kAxisCount = 4;
-inline constexpr std::array<const char*, kAxisCount> kAxisNames = {"light_elevation", "light_azimuth",
-                                                                   "camera_elevation", "turntable"};
-
-// Axis positions in radians, indexed by Axis. Elevations are zenith angles from the sample normal.
-using AxisPositions = std::array<double, kAxisCount>;
-
-struct AxisSpec {
-    std::string name;
-    double min = 0.0, max = 0.0;  // radians
-    double home = 0.0;            // radians
-    double speed = 1.0;           // rad/s
-    double accel = 1.0;           // rad/s²
-    double settleS = 0.0;         // seconds of ringing after the axis stops
-};
+class Kinematics;
 
 struct CameraSpec {
     int bits = 12;
@@ -49,10 +36,13 @@ struct InstrumentSpec {
     int baud = 115200;
     double minLightCamera = 0.0;       // radians: the arms can't come closer than this
     double positionTolerance = 0.0;    // radians: a read-back position further away fails
-    std::array<AxisSpec, kAxisCount> axes;
+    // The axis arrangement; `axes` lists its axes in its order (kinematics->axisNames()).
+    std::shared_ptr<const Kinematics> kinematics;
+    std::vector<AxisSpec> axes;
     CameraSpec camera;
     nlohmann::json source;             // the JSON it was read from (recorded in provenance)
 
+    std::size_t axisCount() const { return axes.size(); }
     AxisPositions home() const;
     // Throws ValueError naming the field when something is out of range.
     void validate() const;

@@ -53,6 +53,7 @@ struct PhasePlan {
     // Cells served by an earlier phase's acquisition (its key), not measured again.
     std::vector<std::pair<SliceCell, std::string>> reused;
     std::vector<UnreachableCell> unreachable;
+    std::vector<std::string> axisNames;     // the instrument's axes, in the order of `axes` below
     AxisPositions start{}, end{};
     double motionS = 0.0;        // estimated, in execution order
     double rasterMotionS = 0.0;  // estimated, in nominal (raster) order
@@ -98,7 +99,7 @@ std::string explainCounts(const AngularGrid& grid, const PhasePlan& phase1, cons
 std::string explainDurations(const PhasePlan& phase1, const PhasePlan& phase2);
 
 // The readable plan: one row per acquisition with nominal and actual angles (degrees), the two
-// directions and the axis positions (degrees).
+// directions and the axis positions (degrees, one column per axis of the instrument).
 void writePlanCsv(const std::filesystem::path& path, const std::vector<const PhasePlan*>& phases);
 nlohmann::json planToJson(const std::vector<const PhasePlan*>& phases);
 

@@ -1,6 +1,6 @@
-// A simulated gonioreflectometer behind a pseudo-terminal: it speaks the line protocol, moves its
-// axes with the instrument's motion model (time-scalable), reads positions back, and returns
-// bracketed 12-bit exposures of a scene rendered at the true geometry, with noise, clipping and
+// A simulated instrument (of any kinematics; the four-axis gonioreflectometer by default) behind a
+// pseudo-terminal: it speaks the line protocol, moves its axes with the instrument's motion model
+// (time-scalable), reads positions back, and returns bracketed 12-bit exposures of a scene rendered at the true geometry, with noise, clipping and
 // injectable faults.
 #pragma once
 
@@ -24,7 +24,8 @@ struct SimFaults {
     double stallMs = 0.0;         // ... for this long (real milliseconds), losing what arrives
     long resetAtRequest = -1;     // the controller reboots at this request: homing, frames lost
     long unreachableMove = -1;    // this MOVE (1-based) and every later MOVE to the same target
-    double unreachableShortfallDeg = 1.5;  // ... stop this far short on the light azimuth
+    double unreachableShortfallDeg = 1.5;  // ... stop this far short on this axis
+    std::size_t unreachableAxis = 1;       // (1: the four-axis gonio's light azimuth)
     std::uint64_t seed = 7;
     void validate() const;
 };

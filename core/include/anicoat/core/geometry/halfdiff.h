@@ -20,6 +20,11 @@ struct DirectionPair {
     glm::dvec3 wo{0.0, 0.0, 1.0};
 };
 
+// Distance from the pole axis (the xy length of a unit vector, θ for small θ) below which an
+// azimuth is rounding noise: kinematics leave the azimuth free there (0, or an axis at home).
+// 1e-12 rad is far below any encoder step and far above double rounding of unit vectors (1e-16).
+inline constexpr double kPoleEpsilon = 1e-12;
+
 // (ωi, ωo) -> (θh, φh, θd, φd). half = normalize(ωi + ωo), diff = Ry(−θh)·Rz(−φh)·ωi.
 // At the poles the azimuth is undefined and returned as 0 (φh when θh = 0, φd when θd = 0).
 // Directions need not be normalized; they must not be opposite (ωi + ωo = 0).
