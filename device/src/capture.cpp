@@ -19,6 +19,7 @@
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/framework/characteristic.h"
 #include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/grid_json.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/util/json_limits.h"
@@ -64,40 +65,6 @@ AxisPositions axesFrom(const json& j, const std::string& where, const char* fiel
     AxisPositions a(j.size());
     for (std::size_t k = 0; k < j.size(); ++k) a[k] = degToRad(numberFrom(j[k], where, "axis " + std::to_string(k)));
     return a;
-}
-
-json gridJson(const AngularGrid& g) {
-    auto deg = [](const std::vector<double>& v) {
-        json a = json::array();
-        for (double x : v) a.push_back(radToDeg(x));
-        return a;
-    };
-    return {{"theta_h_deg", deg(g.theta_h)}, {"theta_d_deg", deg(g.theta_d)}, {"phi_h_deg", deg(g.phi_h)}, {"phi_d_deg", radToDeg(g.phi_d)}};
-}
-
-AngularGrid gridFrom(const json& j, const std::string& where) {
-    AngularGrid g;
-    auto rad = [&](const char* key) {
-        std::vector<double> v;
-        if (!j.is_object() || !j.contains(key) || !j[key].is_array()) throw FormatError(where + ": grid lacks '" + key + "'");
-        if (j[key].size() > kMaxAxisSamples)
-            throw FormatError(where + ": grid." + key + " has " + std::to_string(j[key].size()) + " values, at most " +
-                              std::to_string(kMaxAxisSamples));
-        for (std::size_t i = 0; i < j[key].size(); ++i)
-            v.push_back(degToRad(numberFrom(j[key][i], where, std::string("grid.") + key + "[" + std::to_string(i) + "]")));
-        return v;
-    };
-    g.theta_h = rad("theta_h_deg");
-    g.theta_d = rad("theta_d_deg");
-    g.phi_h = rad("phi_h_deg");
-    if (!j.contains("phi_d_deg")) throw FormatError(where + ": grid lacks 'phi_d_deg'");
-    g.phi_d = degToRad(numberFrom(j["phi_d_deg"], where, "grid.phi_d_deg"));
-    try {
-        g.validate();
-    } catch (const ValueError& e) {
-        throw FormatError(where + ": " + e.what());
-    }
-    return g;
 }
 
 }  // namespace
@@ -298,7 +265,12 @@ private:
                 throw IoError("capture folder " + m_o.outDir.string() + ": no " + kCaptureManifest + " to resume from");
             const json j = readJsonFile(manifest);  // depth- and size-bounded
             if (!j.is_object() || !j.contains("grid")) throw FormatError(manifest.string() + ": field 'grid' is missing");
-            m_grid = gridFrom(j["grid"], manifest.string());
+            try {
+                m_grid = gridFromJson(j["grid"], "grid");
+                m_grid.validate();
+            } catch (const Error& e) {
+                throw FormatError(manifest.string() + ": " + e.what());
+            }
             m_name = j.contains("name") && j["name"].is_string() ? j["name"].get<std::string>() : m_o.name;
             if (j.contains("instrument") && j["instrument"] != m_spec.source)
                 throw ValueError("capture folder " + m_o.outDir.string() + " was started with a different instrument description");
@@ -336,7 +308,7 @@ private:
             if (ec) throw IoError("cannot create " + (m_o.outDir / "frames").string() + ": " + ec.message());
             m_grid = m_o.grid;
             m_name = m_o.name;
-            json j{{"format", 1}, {"name", m_name}, {"grid", gridJson(m_grid)}, {"instrument", m_spec.source}};
+            json j{{"format", 1}, {"name", m_name}, {"grid", gridToJson(m_grid)}, {"instrument", m_spec.source}};
             detail::writeFileAtomic(manifest, j.dump(2) + "\n");
         }
         fs::create_directories(m_o.outDir / "frames", ec);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -15,6 +16,7 @@
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/atomic_file.h"
 #include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/grid_json.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/util/json_limits.h"
@@ -323,6 +325,26 @@ TEST_CASE("saving refuses to replace a folder that is not a coating", "[dataset]
     std::ofstream(tmp / "precious/thesis.txt") << "keep me";
     CHECK_THROWS_WITH(saveCoating(smallCoating(false), tmp / "precious"), Catch::Contains("not a coating"));
     CHECK(fs::exists(tmp / "precious/thesis.txt"));
+}
+
+TEST_CASE("grid JSON codec: grids in degrees round-trip exactly, bad fields are named", "[dataset][bad]") {
+    for (const AngularGrid& g : {AngularGrid::paperDefault(), AngularGrid::uniformDeg(6, 15.0, 3, 30.0, 6, 60.0, 90.0),
+                                 AngularGrid::uniformDeg(7, 0.5, 4, 0.25, 720, 0.5, 37.5)}) {
+        const nlohmann::json j = gridToJson(g);
+        CHECK(gridFromJson(nlohmann::json::parse(j.dump())) == g);
+        CHECK(j["phi_d_deg"].get<double>() == radToDeg(g.phi_d));
+    }
+    CHECK(gridToJson(AngularGrid::uniformDeg(3, 5.0, 2, 30.0, 4, 90.0, 90.0))["theta_h_deg"][1] == 5.0);  // not 5.000000000000001
+    nlohmann::json j = gridToJson(AngularGrid::paperDefault());
+    j["theta_d_deg"][2] = "30";
+    CHECK_THROWS_WITH(gridFromJson(j, "grid"), Catch::Contains("field 'grid.theta_d_deg[2]' must be a number, is string"));
+    j = gridToJson(AngularGrid::paperDefault());
+    j.erase("phi_h_deg");
+    CHECK_THROWS_WITH(gridFromJson(j, "grid"), Catch::Contains("field 'grid.phi_h_deg' is missing"));
+    j = gridToJson(AngularGrid::paperDefault());
+    j["phi_d_deg"] = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH(gridFromJson(j, "grid"), Catch::Contains("field 'grid.phi_d_deg' must be finite"));
+    CHECK_THROWS_WITH(gridFromJson(nlohmann::json::array(), "grid"), Catch::Contains("field 'grid' must be an object"));
 }
 
 TEST_CASE("describeCoating lists the slices", "[dataset]") {

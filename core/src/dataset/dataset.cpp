@@ -1,4 +1,5 @@
 #include "anicoat/core/dataset/dataset.h"
+#include "anicoat/core/dataset/grid_json.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -113,6 +114,26 @@ std::vector<double> degAxis(const json& obj, const char* key, const std::string&
     return v;
 }
 
+}  // namespace
+
+json gridToJson(const AngularGrid& g) {
+    return {{"theta_h_deg", degArray(g.theta_h)},
+            {"theta_d_deg", degArray(g.theta_d)},
+            {"phi_h_deg", degArray(g.phi_h)},
+            {"phi_d_deg", cleanDeg(g.phi_d)}};
+}
+
+AngularGrid gridFromJson(const json& j, const std::string& where) {
+    AngularGrid g;  // each reader checks that j is an object first
+    g.theta_h = degAxis(j, "theta_h_deg", where);
+    g.theta_d = degAxis(j, "theta_d_deg", where);
+    g.phi_h = degAxis(j, "phi_h_deg", where);
+    g.phi_d = degToRad(numberAt(j, "phi_d_deg", where));
+    return g;
+}
+
+namespace {
+
 class Reader {
 public:
     Reader(const fs::path& dir, const LoadOptions& options) : m_dir(dir), m_options(options) {}
@@ -209,11 +230,7 @@ bool Reader::parseManifest(Coating& c, json& m) {
             return false;
         }
         c.name = m.contains("name") ? stringAt(m, "name", "") : std::string();
-        const json& g = field(m, "grid", "");
-        c.grid.theta_h = degAxis(g, "theta_h_deg", "grid");
-        c.grid.theta_d = degAxis(g, "theta_d_deg", "grid");
-        c.grid.phi_h = degAxis(g, "phi_h_deg", "grid");
-        c.grid.phi_d = degToRad(numberAt(g, "phi_d_deg", "grid"));
+        c.grid = gridFromJson(field(m, "grid", ""), "grid");
         const json& t = field(m, "tile", "");
         c.tileWidthPx = m_tileW = static_cast<int>(integerAt(t, "width_px", "tile", 1, kMaxTileSidePx));
         c.tileHeightPx = m_tileH = static_cast<int>(integerAt(t, "height_px", "tile", 1, kMaxTileSidePx));
@@ -613,10 +630,7 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
         m["format"] = kFormatTag;
         m["format_version"] = kDatasetFormatVersion;
         m["name"] = coating.name;
-        m["grid"] = {{"theta_h_deg", degArray(g.theta_h)},
-                     {"theta_d_deg", degArray(g.theta_d)},
-                     {"phi_h_deg", degArray(g.phi_h)},
-                     {"phi_d_deg", cleanDeg(g.phi_d)}};
+        m["grid"] = gridToJson(g);
         m["tile"] = {{"width_px", coating.tileWidthPx},
                      {"height_px", coating.tileHeightPx},
                      {"pixel_pitch_um", coating.pixelPitchUm}};
