@@ -43,17 +43,28 @@ FullSet referenceIsotropicBaseline(const Coating& coating) {
     return replicate(g, sub);
 }
 
+std::vector<float> weightingScale(const AngularGrid& g, const std::vector<double>& bc, const std::vector<double>& b) {
+    ANICOAT_CHECK(bc.size() == g.nTheta_h() * g.nTheta_d() && b.size() == bc.size() * g.nPhi_h(),
+                  "weightingScale: B_C or B disagrees with the grid");
+    std::vector<float> scale(b.size(), 0.0f);
+    for (std::size_t cell = 0; cell < b.size(); ++cell) {
+        const double c = bc[cell / g.nPhi_h()];  // fullIndex / nφh = charIndex
+        // Filip et al. 2021, Sec. 6, step 3 applied to texels (Fig. 12 right): S_C · B / B_C.
+        scale[cell] = c > 0.0 ? static_cast<float>(b[cell] / c) : 0.0f;
+    }
+    return scale;
+}
+
 FullSet weightingBaseline(const Coating& coating, const std::vector<double>& b) {
     const std::vector<double> bc = characteristicBrdf(coating);
     const AngularGrid& g = coating.grid;
     checkBrdfValues(b, g.nTheta_h() * g.nTheta_d() * g.nPhi_h(), "composed BRDF B");
+    const std::vector<float> scale = weightingScale(g, bc, b);
     FullSet out;
     out.images.resize(b.size());
     parallelFor(b.size(), [&](std::size_t cell) {
-        const std::size_t ci = cell / g.nPhi_h();
-        const Image& src = coating.characteristic->images[ci];
-        // Filip et al. 2021, Sec. 6, step 3 applied to texels (Fig. 12 right): S_C · B / B_C.
-        const float w = bc[ci] > 0.0 ? static_cast<float>(b[cell] / bc[ci]) : 0.0f;
+        const Image& src = coating.characteristic->images[cell / g.nPhi_h()];
+        const float w = scale[cell];
         Image dst(src.width(), src.height(), src.channels());
         const std::size_t n = src.values().size();
         for (std::size_t k = 0; k < n; ++k) dst.data()[k] = w * src.data()[k];

@@ -1,6 +1,7 @@
 #include "anicoat/core/shading/table_builder.h"
 
 #include "anicoat/core/framework/averaging.h"
+#include "anicoat/core/framework/baselines.h"
 #include "anicoat/core/framework/composition.h"
 #include "anicoat/core/model/aniso_model.h"
 #include "anicoat/core/util/error.h"
@@ -38,14 +39,7 @@ ShiftTable TableBuilder::shiftTable(const AnisotropySlice& slice) const {
 }
 
 std::vector<float> TableBuilder::weightingScale(const AnisotropySlice& slice) const {
-    const std::vector<double> b = compose(slice);
-    std::vector<float> scale(b.size(), 0.0f);
-    const std::size_t nPhi = m_grid.nPhi_h();
-    for (std::size_t i = 0; i < b.size(); ++i) {
-        const double bc = m_bc[i / nPhi];  // fullIndex / nφh = charIndex
-        scale[i] = bc > 0.0 ? static_cast<float>(b[i] / bc) : 0.0f;
-    }
-    return scale;
+    return anicoat::weightingScale(m_grid, m_bc, compose(slice));
 }
 
 RenderTable TableBuilder::shiftRenderTable(const AnisotropySlice& slice) const {

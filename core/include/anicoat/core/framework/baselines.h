@@ -19,6 +19,11 @@ FullSet isotropicBaseline(const Coating& coating);
 std::size_t referenceIsotropicIndex(const Coating& coating);
 FullSet referenceIsotropicBaseline(const Coating& coating);
 
+// The weighting baseline's scale of each cell, s = B(iT, θd, φh) / B_C(iT, θd) (fullIndex layout;
+// 0 where B_C = 0), with `bc` the characteristic BRDF (charIndex layout) and `b` the composed one:
+// the one definition that weightingBaseline and the render tables (TableBuilder) use.
+std::vector<float> weightingScale(const AngularGrid& grid, const std::vector<double>& bc, const std::vector<double>& b);
+
 // Anisotropic weighting of images: image (iT, θd, φh) = S_C(iT, θd) · B(iT, θd, φh) / B_C(iT, θd)
 // with `b` the composed BRDF (fullIndex layout). A zero B_C cell gives a black image.
 // Throws ValueError when `b` disagrees with the grid or holds NaN, infinite or negative values.
