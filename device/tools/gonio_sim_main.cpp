@@ -1,4 +1,4 @@
-// anicoat-gonio-sim: a simulated gonioreflectometer on a pseudo-terminal. Prints the port path
+// anicoat-gonio-sim: a simulated instrument (any kinematics) on a pseudo-terminal. Prints the port path
 // on the first line of stdout and serves until SIGINT or SIGTERM.
 #include <csignal>
 #include <cstdio>
@@ -14,7 +14,8 @@ void onSignal(int) { g_stop = true; }
 
 int main(int argc, char** argv) {
     using namespace anicoat::device;
-    CLI::App app{"anicoat-gonio-sim: simulated four-axis gonioreflectometer on a pseudo-terminal"};
+    CLI::App app{"anicoat-gonio-sim: a simulated instrument (by default the four-axis gonioreflectometer) on a "
+                 "pseudo-terminal"};
     std::string instrument;
     SimOptions o;
     int tile = 16;
