@@ -55,8 +55,8 @@ void registerKinematics(std::shared_ptr<const Kinematics> kinematics) {
     const std::string kind(kinematics->kind());
     if (kind.empty()) throw ValueError("kinematics: the kind must not be empty");
     if (kinematics->axisCount() < 1 || kinematics->axisCount() > kMaxAxes)
-        throw ValueError("kinematics '" + kind + "': " + std::to_string(kinematics->axisCount()) + " axes, expected 1 to " +
-                         std::to_string(kMaxAxes));
+        throw ValueError("kinematics '" + kind + "': " + std::to_string(kinematics->axisCount()) +
+                         " axes, expected 1 to " + std::to_string(kMaxAxes));
     Registry& r = registry();
     std::lock_guard<std::mutex> lock(r.mutex);
     for (const auto& k : r.list)
@@ -65,11 +65,13 @@ void registerKinematics(std::shared_ptr<const Kinematics> kinematics) {
 }
 
 DirectionPair forwardKinematics(const InstrumentSpec& spec, const AxisPositions& axes) {
-    ANICOAT_CHECK(spec.kinematics && axes.size() == spec.axisCount(), "axis positions do not match the instrument's axes");
+    ANICOAT_CHECK(spec.kinematics && axes.size() == spec.axisCount(),
+                  "axis positions do not match the instrument's axes");
     return spec.kinematics->forward(axes);
 }
 
-std::optional<AxisPositions> inverseKinematics(const InstrumentSpec& spec, const DirectionPair& dirs, std::string* why) {
+std::optional<AxisPositions> inverseKinematics(const InstrumentSpec& spec, const DirectionPair& dirs,
+                                               std::string* why) {
     ANICOAT_CHECK(spec.kinematics != nullptr, "instrument without kinematics");
     std::optional<AxisPositions> ax = spec.kinematics->inverse(dirs, spec.axes, why);
     if (!ax) return std::nullopt;

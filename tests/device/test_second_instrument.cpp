@@ -48,7 +48,8 @@ public:
         auto arm = [&](const glm::dvec3& d, std::size_t zenith) {
             const double rxy = std::hypot(d.x, d.y);
             p[zenith] = std::atan2(rxy, d.z);
-            p[zenith + 1] = rxy > kPoleEpsilon ? azimuthDifference(std::atan2(d.y, d.x) + rho, 0.0) : axes[zenith + 1].home;
+            p[zenith + 1] =
+                rxy > kPoleEpsilon ? azimuthDifference(std::atan2(d.y, d.x) + rho, 0.0) : axes[zenith + 1].home;
         };
         arm(dirs.wo, 0);
         arm(dirs.wi, 2);
@@ -66,8 +67,9 @@ nlohmann::json twoArmJson() {
     j["name"] = "two-arm test instrument";
     j["kinematics"] = "test-two-arm";
     auto axis = [](const char* name, double lo, double hi, double home, double speed) {
-        return nlohmann::json{{"name", name},      {"min_deg", lo},        {"max_deg", hi},   {"home_deg", home},
-                              {"speed_deg_s", speed}, {"accel_deg_s2", 2 * speed}, {"settle_s", 0.5}};
+        return nlohmann::json{{"name", name},     {"min_deg", lo},        {"max_deg", hi},
+                              {"home_deg", home}, {"speed_deg_s", speed}, {"accel_deg_s2", 2 * speed},
+                              {"settle_s", 0.5}};
     };
     j["axes"] = {axis("camera_zenith", 0, 85, 30, 6), axis("camera_azimuth", -180, 180, 0, 12),
                  axis("light_zenith", 0, 85, 30, 8), axis("light_azimuth", -180, 180, 0, 12),
@@ -77,7 +79,8 @@ nlohmann::json twoArmJson() {
 
 }  // namespace
 
-TEST_CASE("second kinematics: the instrument file's field picks it, an unknown one is one line", "[device][kinematics]") {
+TEST_CASE("second kinematics: the instrument file's field picks it, an unknown one is one line",
+          "[device][kinematics]") {
     test::TempDir dir("kin");
     auto write = [&](const nlohmann::json& j) {
         std::ofstream(dir / "two-arm.json") << j.dump(2);
@@ -112,7 +115,8 @@ TEST_CASE("second kinematics: the instrument file's field picks it, an unknown o
     std::uniform_real_distribution<double> u(0.0, 1.0);
     int reachable = 0;
     for (int k = 0; k < 500; ++k) {
-        const HalfDiff hd{degToRad(70.0 * u(rng)), degToRad(360.0 * u(rng)), degToRad(4.0 + 40.0 * u(rng)), degToRad(360.0 * u(rng))};
+        const HalfDiff hd{degToRad(70.0 * u(rng)), degToRad(360.0 * u(rng)), degToRad(4.0 + 40.0 * u(rng)),
+                          degToRad(360.0 * u(rng))};
         const DirectionPair d = fromHalfDiff(hd);
         const auto ax = inverseKinematics(spec, d);
         if (!ax) continue;

@@ -75,8 +75,8 @@ HalfDiff actualAngles(const DirectionPair& dirs, const HalfDiff& nominal);
 // A nominal geometry and what the instrument does with it.
 struct RealisedGeometry {
     HalfDiff nominal;
-    HalfDiff actual;        // toHalfDiff of the realised directions
-    DirectionPair dirs;     // realised sample-frame directions (wi light, wo camera)
+    HalfDiff actual;     // toHalfDiff of the realised directions
+    DirectionPair dirs;  // realised sample-frame directions (wi light, wo camera)
     AxisPositions axes{};
     bool reachable = false;
     bool adjusted = false;  // θd was raised to the smallest reachable separation
