@@ -91,6 +91,11 @@ TEST_CASE("second kinematics: the instrument file's field picks it, an unknown o
     CHECK_THROWS_WITH(loadInstrument(write(j)), Catch::Contains("two-arm.json") && Catch::Contains("'kinematics'") &&
                                                     Catch::Contains("no-such-arrangement") &&
                                                     Catch::Contains("four-axis-gonio"));
+    try {
+        loadInstrument(write(j));
+    } catch (const FormatError& e) {
+        CHECK(std::string(e.what()).find('\n') == std::string::npos);  // one line
+    }
     j["kinematics"] = 5;
     CHECK_THROWS_WITH(loadInstrument(write(j)), Catch::Contains("two-arm.json") && Catch::Contains("'kinematics'"));
     registerOnce();
@@ -193,5 +198,30 @@ TEST_CASE("second kinematics: plans and runs a short simulated capture through t
     }
     INFO("worst relative error of the anisotropic values above 0.01 1/sr: " << worstRel);
     CHECK(worstRel < 0.02);
+
+    // A journal whose positions do not fit the instrument is refused on resume, naming the journal.
+    std::ifstream in(o.outDir / kJournalName);
+    std::string text, line;
+    bool edited = false;
+    while (std::getline(in, line)) {
+        nlohmann::json e = nlohmann::json::parse(line);
+        if (!edited && e.value("event", "") == "acq") {
+            e["axes_deg"].erase(4);
+            e["planned_axes_deg"].erase(4);
+            edited = true;
+        }
+        text += e.dump() + "\n";
+    }
+    in.close();
+    REQUIRE(edited);
+    std::ofstream(o.outDir / kJournalName) << text;
+    o.resume = true;
+    CHECK_THROWS_WITH(runCapture(spec, o), Catch::Contains("journal.jsonl") &&
+                                               Catch::Contains("records 4 axis positions") &&
+                                               Catch::Contains("has 5 axes"));
+    std::ofstream(dir / "bad.jsonl")
+        << "{\"event\":\"acq\",\"key\":\"p1-0001\",\"phase\":1,\"file\":\"f.exr\",\"axes_deg\":[],"
+           "\"planned_axes_deg\":[],\"actual_deg\":[0,0,0,0],\"value\":0.1}\n";
+    CHECK_THROWS_WITH(readJournal(dir / "bad.jsonl"), Catch::Contains("line 1") && Catch::Contains("'axes_deg'"));
     sim.stop();
 }
