@@ -347,11 +347,19 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
     // (rejection sampling), so clouds and flow lines change where flakes lie, not how they are
     // oriented. A flake that finds no free place in kPlacementTries lies over others.
     std::stable_sort(flakes.begin(), flakes.end(), [](const Flake& a, const Flake& b) { return a.radius > b.radius; });
-    double rMax = 0.0;
-    for (const Flake& f : flakes) rMax = std::max(rMax, f.radius);
-    const double hashCell = std::max(2.0 * rMax, 1e-3);
-    // Cells at least 2 rMax wide (neighbours are then in the 3 × 3 block); at most 1024 per side,
-    // which only matters without flakes (coverage 0), where rMax is 0.
+    double rMax = 0.0, rSum = 0.0;
+    for (const Flake& f : flakes) {
+        rMax = std::max(rMax, f.radius);
+        rSum += f.radius;
+    }
+    // Cells about four mean radii wide: a disc of radius r can only overlap discs whose centres
+    // lie within r + rMax, so a query scans the cells of that square and nothing else. With cells
+    // of 2 rMax (and the 3 × 3 block) a query of a typical flake scanned several times the area
+    // it needs; the lognormal sizes put rMax at up to e^{3σ} times the median. The predicate is
+    // the same either way (any overlapping disc is found), so the placement is too.
+    const double rMean = flakes.empty() ? 0.0 : rSum / double(flakes.size());
+    const double hashCell = std::max(4.0 * rMean, 1e-3);
+    // At most 1024 cells per side, which only matters without flakes (coverage 0).
     const int hx = std::clamp(int(tileW / hashCell), 1, 1024), hy = std::clamp(int(tileH / hashCell), 1, 1024);
     const double hcw = tileW / hx, hch = tileH / hy;
     // Each hash cell keeps its discs inline (x, y, r): the test touches few cache lines.
@@ -359,23 +367,49 @@ FlakeCoatingModel::FlakeCoatingModel(const SynthParams& p, int widthPx, int heig
         float x, y, r;
     };
     std::vector<std::vector<Disc>> hash(std::size_t(hx) * hy);
-    // Neighbours are within a hash cell or two, so one period at most separates the images.
+    // Candidates lie within r + rMax ≤ 2 rMax; a tile is many flakes wide, so one period at
+    // most separates a disc from the nearest image of another.
     auto wrapDelta = [](double d, double period) {
         if (d > 0.5 * period) return d - period;
         if (d < -0.5 * period) return d + period;
         return d;
     };
+    // The cells [c − reach, c + reach] along one axis, wrapped; the whole axis once where the
+    // reach spans it.
+    auto cellSpan = [](double pos, double reachLen, double cellLen, int count, int& first, int& n) {
+        first = int(std::floor((pos - reachLen) / cellLen));
+        n = int(std::floor((pos + reachLen) / cellLen)) - first + 1;
+        if (n >= count) {
+            first = 0;
+            n = count;
+        }
+    };
+    auto overlapsIn = [&](int cx, int cy, double x, double y, double r) {
+        for (const Disc& q : hash[std::size_t(cy) * hx + cx]) {
+            const double ddx = wrapDelta(x - q.x, tileW), ddy = wrapDelta(y - q.y, tileH);
+            const double rr = r + q.r;
+            if (ddx * ddx + ddy * ddy < rr * rr) return true;
+        }
+        return false;
+    };
     auto overlaps = [&](double x, double y, double r) {
-        const int cx = std::min(hx - 1, int(x / hcw)), cy = std::min(hy - 1, int(y / hch));
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                const int nx = ((cx + dx) % hx + hx) % hx, ny = ((cy + dy) % hy + hy) % hy;
-                for (const Disc& q : hash[std::size_t(ny) * hx + nx]) {
-                    const double ddx = wrapDelta(x - q.x, tileW), ddy = wrapDelta(y - q.y, tileH);
-                    const double rr = r + q.r;
-                    if (ddx * ddx + ddy * ddy < rr * rr) return true;
-                }
+        // The query's own cell first: in a dense layer most tries land on a disc there, and the
+        // answer is the same whichever cell finds it.
+        const int ox = std::min(hx - 1, int(x / hcw)), oy = std::min(hy - 1, int(y / hch));
+        if (overlapsIn(ox, oy, x, y, r)) return true;
+        // A hundredth of a cell more: the stored centres are floats and cell indices of wrapped
+        // positions may round across a boundary.
+        const double reach = r + rMax + 0.01 * std::min(hcw, hch);
+        int fx0, nx, fy0, ny;
+        cellSpan(x, reach, hcw, hx, fx0, nx);
+        cellSpan(y, reach, hch, hy, fy0, ny);
+        for (int j = 0; j < ny; ++j) {
+            const int cy = ((fy0 + j) % hy + hy) % hy;
+            for (int i = 0; i < nx; ++i) {
+                const int cx = ((fx0 + i) % hx + hx) % hx;
+                if ((cx != ox || cy != oy) && overlapsIn(cx, cy, x, y, r)) return true;
             }
+        }
         return false;
     };
     // The density field tabulated at 128 × 128 points over the tile (it varies over millimetres,
