@@ -363,6 +363,39 @@ std::vector<float> areaResample(const std::vector<float>& src, int w, int h, int
     return out;
 }
 
+// Periodic box averages of a w × h RGBA tile onto dw × dh texels: texel x averages the `box`
+// source texels starting at round((x + ½) w / dw − box / 2), wrapped (separable, rows then
+// columns, in double).
+std::vector<float> periodicBoxLevel(const std::vector<float>& src, int w, int h, int dw, int dh, int box) {
+    auto start = [box](int x, int n, int m) {
+        return static_cast<int>(std::lround((x + 0.5) * n / m - 0.5 * box));
+    };
+    std::vector<double> rows(static_cast<std::size_t>(dw) * h * 4, 0.0);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < dw; ++x) {
+            const int s0 = start(x, w, dw);
+            double* dst = &rows[(static_cast<std::size_t>(y) * dw + x) * 4];
+            for (int k = 0; k < box; ++k) {
+                const int i = ((s0 + k) % w + w) % w;
+                for (int c = 0; c < 4; ++c) dst[c] += src[(static_cast<std::size_t>(y) * w + i) * 4 + c];
+            }
+        }
+    std::vector<float> out(static_cast<std::size_t>(dw) * dh * 4, 0.0f);
+    const double norm = 1.0 / (static_cast<double>(box) * box);
+    for (int y = 0; y < dh; ++y) {
+        const int s0 = start(y, h, dh);
+        for (int x = 0; x < dw; ++x) {
+            double acc[4] = {0.0, 0.0, 0.0, 0.0};
+            for (int k = 0; k < box; ++k) {
+                const int j = ((s0 + k) % h + h) % h;
+                for (int c = 0; c < 4; ++c) acc[c] += rows[(static_cast<std::size_t>(j) * dw + x) * 4 + c];
+            }
+            for (int c = 0; c < 4; ++c) out[(static_cast<std::size_t>(y) * dw + x) * 4 + c] = static_cast<float>(acc[c] * norm);
+        }
+    }
+    return out;
+}
+
 AtlasLayer buildSingleTileLayer(const AtlasLayout& layout, const Image& img, bool roundHalf) {
     ANICOAT_CHECK(img.width() == layout.tileW && img.height() == layout.tileH, "atlas: tile size differs");
     AtlasLayer out;
@@ -376,11 +409,21 @@ AtlasLayer buildSingleTileLayer(const AtlasLayout& layout, const Image& img, boo
             for (int i = 0; i < 3; ++i) dst[i] = img.at(x, y, ch >= 3 ? i : 0);
             dst[3] = 1.0f;
         }
-    // Each level from the unrounded one above, all rounded at the end to what the GPU stores.
-    for (int lv = 1; lv < layout.levels(); ++lv)
+    // Each level from level 0, all rounded at the end to what the GPU stores. A texel of level
+    // ℓ must be what a pixel of 2^ℓ texels sees, the box average of 2^ℓ × 2^ℓ texels: the tile
+    // sampling (tile_sampling.h) reads its spread from these levels. For a tile whose size is
+    // not a power of two, cascaded area averages are not that: at 75 → 37 texels, half of a
+    // level's texels are a [¼ ½ ¼] filter of the level above, and the blur compounds (a 150 px
+    // tile lost 17 % of the spread at level 2, 25 % at level 3). So a level with at least 8
+    // texels a side holds periodic 2^ℓ boxes centred on its texels (a power-of-two tile gets
+    // exactly the cascade's boxes); the smaller levels, which only fade to the mean, are the
+    // exact area average of level 0, the last one the tile's mean.
+    for (int lv = 1; lv < layout.levels(); ++lv) {
+        const int w = layout.levelWidth(lv), h = layout.levelHeight(lv);
         out.levels[static_cast<std::size_t>(lv)] =
-            areaResample(out.levels[static_cast<std::size_t>(lv - 1)], layout.levelWidth(lv - 1),
-                         layout.levelHeight(lv - 1), layout.levelWidth(lv), layout.levelHeight(lv));
+            std::min(w, h) >= 8 ? periodicBoxLevel(l0, layout.tileW, layout.tileH, w, h, 1 << lv)
+                                : areaResample(l0, layout.tileW, layout.tileH, w, h);
+    }
     if (roundHalf)
         for (auto& level : out.levels)
             for (float& v : level) v = toHalfPrecision(v);

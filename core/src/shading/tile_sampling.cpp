@@ -157,19 +157,18 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
         return total;
     };
     constexpr int kBisections = 12;
-    FootprintModel::Entry topEntry;
-    double topVariance = 0.0;  // of the sample at the reliable level before its gain
+    // Beyond the reliable level its texels are read, with the same schedule: the ramp widens
+    // until bilinear weights, then the blend towards the mean. Bilinear weights average four
+    // texels of that level, which takes out part of their skewness as a box of the footprint
+    // would (nearest texels scaled towards the mean kept all of it: at 6.7 mm the p99 of
+    // aligned-silver's sparse glints stood 4.8 sd above the mean against 2.1 in the simulator).
+    const double topBilinear = sampledVariance(top, 1.0);
     for (int row = 0; row < FootprintModel::kLevels; ++row)
         for (int k = 0; k < FootprintModel::kPerLevel; ++k) {
             const double lod = row + double(k) / (FootprintModel::kPerLevel - 1), t = target(lod);
             FootprintModel::Entry& e = m.table[static_cast<std::size_t>(row * FootprintModel::kPerLevel + k)];
-            if (row >= top && !(row == top && k == 0)) {
-                // Beyond the reliable level: its sample, blended towards the mean.
-                e = topEntry;
-                e.gain = topVariance > 0.0 ? static_cast<float>(std::min(1.0, std::sqrt(t / topVariance))) : 1.0f;
-                continue;
-            }
-            const double bilinear = sampledVariance(row, 1.0);
+            const int level = std::min(row, top);
+            const double bilinear = row >= top ? topBilinear : sampledVariance(level, 1.0);
             if (bilinear >= t) {
                 // Bilinear weights have spread enough (or too much): blend towards the mean.
                 e.ramp = 1.0f;
@@ -180,13 +179,9 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
                 double lo = 0.0, hi = 1.0;
                 for (int it = 0; it < kBisections; ++it) {
                     const double r = 0.5 * (lo + hi);
-                    (sampledVariance(row, r) >= t ? lo : hi) = r;
+                    (sampledVariance(level, r) >= t ? lo : hi) = r;
                 }
                 e.ramp = static_cast<float>(0.5 * (lo + hi));
-            }
-            if (row == top) {
-                topEntry = e;
-                topVariance = sampledVariance(row, e.ramp);
             }
         }
     return m;
