@@ -30,6 +30,17 @@ vec3 environmentRadiance(vec3 worldDir, float level) {
     return uEnvIntensity * textureLod(uEnvironment, envDirectionToUv(envToLocal(worldDir)), level).rgb;
 }
 
+// shIrradiance (environment.cpp) of the smooth remainder uShRemainder at unit normal n (world):
+// the order-2 SH convolved with the clamped cosine (Ramamoorthi & Hanrahan 2001, Eq. 13).
+vec3 remainderIrradiance(vec3 n) {
+    return 3.14159265 * 0.282095 * uShRemainder[0] +
+           2.0943951 * 0.488603 * (uShRemainder[1] * n.y + uShRemainder[2] * n.z + uShRemainder[3] * n.x) +
+           0.78539816 * (1.092548 * (uShRemainder[4] * n.x * n.y + uShRemainder[5] * n.y * n.z +
+                                     uShRemainder[7] * n.x * n.z) +
+                         0.315392 * uShRemainder[6] * (3.0 * n.z * n.z - 1.0) +
+                         0.546274 * uShRemainder[8] * (n.x * n.x - n.y * n.y));
+}
+
 // fresnelDielectric: unpolarized, outside index 1, inside eta.
 float fresnelDielectric(float cosI, float eta) {
     cosI = clamp(cosI, 0.0, 1.0);

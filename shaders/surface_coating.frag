@@ -158,13 +158,7 @@ void main() {
     }
     if (uRemainder == 1 && woL.z > 0.0) {
         // shIrradiance × albedoAt / π (cpu_render.cpp shadePoint), through the coat.
-        vec3 n = frame[2];
-        vec3 e = 3.14159265 * 0.282095 * uShRemainder[0] +
-                 2.0943951 * 0.488603 * (uShRemainder[1] * n.y + uShRemainder[2] * n.z + uShRemainder[3] * n.x) +
-                 0.78539816 * (1.092548 * (uShRemainder[4] * n.x * n.y + uShRemainder[5] * n.y * n.z +
-                                           uShRemainder[7] * n.x * n.z) +
-                               0.315392 * uShRemainder[6] * (3.0 * n.z * n.z - 1.0) +
-                               0.546274 * uShRemainder[8] * (n.x * n.x - n.y * n.y));
+        vec3 e = remainderIrradiance(frame[2]);
         float x = clamp(woL.z * 16.0 - 0.5, 0.0, 15.0);
         int i = min(int(x), 14);
         vec3 albedo = mix(uAlbedo[i], uAlbedo[i + 1], x - float(i));

@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <algorithm>
+#include <functional>
 
 #include <glm/geometric.hpp>
 
@@ -294,4 +296,100 @@ TEST_CASE("Accumulating the refinement batches gives the render with all their l
     // A slot of another size cannot be accumulated into.
     CHECK_FALSE(r.accumulate(kSize / 2, kSize, 0, 1));
     CHECK(r.lastError().find("accumulate") != std::string::npos);
+}
+
+namespace {
+
+// The car's triangles of the simple materials whose names pass `keep`, as a mesh of its own
+// (same vertices): its coverage is those parts' pixels.
+Mesh partsOf(const Mesh& car, const std::function<bool(const std::string&)>& keep) {
+    Mesh m = car;
+    m.indices.clear();
+    m.parts.clear();
+    for (const MeshPart& part : car.parts) {
+        if (part.material == MeshPart::kCoatingMaterial ||
+            !keep(car.materials[static_cast<std::size_t>(part.material)].name))
+            continue;
+        MeshPart p = part;
+        p.firstIndex = static_cast<std::uint32_t>(m.indices.size());
+        m.indices.insert(m.indices.end(), car.indices.begin() + part.firstIndex,
+                         car.indices.begin() + part.firstIndex + part.indexCount);
+        m.parts.push_back(p);
+    }
+    return m;
+}
+
+// The median luminance of the pixels in `mask`: how the part reads, whatever a few highlights do.
+double medianLuminance(const Image& img, const std::vector<unsigned char>& mask) {
+    std::vector<double> y;
+    for (int yy = 0; yy < img.height(); ++yy)
+        for (int x = 0; x < img.width(); ++x)
+            if (mask[static_cast<std::size_t>(yy) * img.width() + x])
+                y.push_back(luminance709(img.at(x, yy, 0), img.at(x, yy, 1), img.at(x, yy, 2)));
+    if (y.empty()) return 0.0;
+    std::nth_element(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(y.size() / 2), y.end());
+    return y[y.size() / 2];
+}
+
+}  // namespace
+
+TEST_CASE("The car's glass, chrome, lights and tyres reflect the environment, GL as the CPU reference", "[gpu][environment]") {
+    const Coating coating = analyticCoating();
+    const SceneMesh car = loadSceneMesh("car");
+    ShadingSettings s = defaultSettings(car);
+    s.metresPerUnit = 0.02;
+    s.light.intensity = 0.0;
+    s.environment = studioEnvironment();
+    s.environmentRotationDeg = 30.0;
+    s.lights = environmentLights(*s.environment, 16, degToRad(30.0), 1.0);
+    s.lightRemainder = environmentRemainder(*s.environment, s.lights, degToRad(30.0), 1.0);
+    s.backgroundMode = BackgroundMode::Colour;
+    s.background = glm::dvec3(0.0);
+    CoatingRenderer& r = gl().renderer;
+    r.setCoating(coating);
+    r.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Shift));
+    r.setMode(RenderMode::Shift);
+    const CpuShadingData data(coating, modeTable(coating, RenderMode::Shift));
+    auto both = [&](const Mesh& mesh, const ShadingSettings& settings, std::vector<unsigned char>& mask) {
+        r.setMesh(mesh);
+        r.setSettings(settings);
+        REQUIRE(r.render(kSize, kSize));
+        const Image glImg = r.readPixels();
+        std::vector<unsigned char> coverage;
+        const Image cpu = renderMeshCpu(data, settings, mesh, kSize, kSize, &coverage);
+        mask = interior(coverage, kSize, kSize);
+        return std::pair<Image, Image>(glImg, cpu);
+    };
+    // Every part that is not paint: GL and the CPU reference within 1 % (as the whole car).
+    std::vector<unsigned char> mask;
+    const Mesh nonPaint = partsOf(car.mesh, [](const std::string&) { return true; });
+    REQUIRE(!nonPaint.indices.empty());
+    const auto [glAll, cpuAll] = both(nonPaint, s, mask);
+    const double d = meanRelativeDifference(glAll, cpuAll, &mask);
+    WARN("GL vs CPU, the car's non-paint parts under the studio with the remainder: " << d);
+    CHECK(imageSum(cpuAll) > 0.1);
+    CHECK(d < 0.01);
+    // The glass under the bright studio: a dielectric mirror reflects F0 = 4 % of the map
+    // head-on and more towards grazing, so its median pixel must be a visible share of the map's
+    // mean radiance (3 %; the glass sees the darker half of the studio too). Lit by the 16 lights
+    // alone (the shading before, kept where there is no map) the median pixel is only its dark
+    // base colour's diffuse light, 1.5 % of the map's mean, and a near-mirror lobe shows a light
+    // only where one of the 16 points falls in it: with the map the median must be at least
+    // twice that.
+    const Mesh glass = partsOf(car.mesh, [](const std::string& n) { return n == "glass"; });
+    REQUIRE(!glass.indices.empty());
+    const auto [glGlass, cpuGlass] = both(glass, s, mask);
+    const glm::dvec3 mapMeanRgb = s.environment->radiance({0, 1, 0}, s.environment->levelCount() - 1.0);
+    const double mapMean = luminance709(mapMeanRgb.x, mapMeanRgb.y, mapMeanRgb.z);
+    const double withMap = medianLuminance(glGlass, mask), withMapCpu = medianLuminance(cpuGlass, mask);
+    ShadingSettings lightsOnly = s;
+    lightsOnly.environment = nullptr;
+    lightsOnly.lightRemainder = {};
+    const auto [glOld, cpuOld] = both(glass, lightsOnly, mask);
+    const double without = medianLuminance(glOld, mask);
+    WARN("glass median luminance under the studio: " << withMap << " (CPU " << withMapCpu << "), lights only "
+                                                      << without << ", the map's mean " << mapMean);
+    CHECK(withMap > 0.03 * mapMean);
+    CHECK(withMap > 2.0 * without);
+    CHECK(std::fabs(withMap / withMapCpu - 1.0) < 0.01);
 }

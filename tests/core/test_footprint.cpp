@@ -172,6 +172,11 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
             for (double thetaHDeg : {5.0, 30.0})
                 geometries.push_back({degToRad(thetaHDeg), configs.back().coating.characteristic->phi_h,
                                       degToRad(15.0), grid.phi_d});
+            // Where both rules pick the same φ* (silver-fine: 240°) the tile is the same.
+            if (configs.size() == 2 && geometries[0].phi_h == geometries[2].phi_h) {
+                configs.pop_back();
+                geometries.resize(2);
+            }
         }
         const auto fine = simulateFine(params, geometries, kFinePx, kSeeds);
         for (std::size_t ci = 0; ci < configs.size(); ++ci) {
@@ -256,7 +261,7 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
             }
         }
     }
-    CHECK(cases == 32);
+    CHECK(cases == 24);  // aligned-silver at two φ*, silver-fine at one; 2 geometries, 4 footprints
     WARN("method against the simulator at F: largest mean deviation " << worstMean << ", sd " << worstSd << ", p99 "
                                                                        << worstP99 << "; plain lookup sd off by at least "
                                                                        << plainSdOff);

@@ -12,6 +12,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "anicoat/app/coating_uniforms.h"
+#include "anicoat/core/shading/simple_material.h"
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/shading/light.h"
 #include "anicoat/core/geometry/angles.h"
@@ -284,7 +285,7 @@ struct CoatingRenderer::Impl {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
             f = link("surface_coating.vert", "bench_floor.frag", {}, {"uLayers", "uPerPixelLayers"});
-            sm = link("surface_coating.vert", "surface_simple.frag", {}, {"uBaseColor", "uMetallic", "uRoughness"});
+            sm = link("surface_coating.vert", "surface_simple.frag", {}, {"uBaseColor", "uMetallic", "uRoughness", "uEnvLevel"});
             pr = link("present_display.vert", "present_display.frag", {},
                       {"uDifference", "uDifferenceScale", "uExposure", "uSrgb", "uToneCurve"});
             bg = link("present_display.vert", "scene_background.frag");
@@ -813,6 +814,11 @@ struct CoatingRenderer::Impl {
             gl.Uniform3f(uniform(p, "uBaseColor"), m.baseColor.x, m.baseColor.y, m.baseColor.z);
             gl.Uniform1f(uniform(p, "uMetallic"), m.metallic);
             gl.Uniform1f(uniform(p, "uRoughness"), m.roughness);
+            // shadeSimpleMaterial: the environment map's reflection at the material's width.
+            gl.Uniform1f(uniform(p, "uEnvLevel"),
+                         settings.environment
+                             ? static_cast<float>(coatEnvironmentLevel(*settings.environment, simpleMaterialAlpha(m)))
+                             : -1.0f);
             gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(part.indexCount), GL_UNSIGNED_INT,
                             reinterpret_cast<void*>(std::size_t{part.firstIndex} * sizeof(std::uint32_t)));
         }

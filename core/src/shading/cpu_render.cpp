@@ -189,6 +189,46 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& s, cons
     return sum;
 }
 
+glm::dvec3 shadeSimpleMaterial(const SimpleMaterial& m, const ShadingSettings& s, const glm::dvec3& position,
+                               const glm::dvec3& normal) {
+    const glm::dvec3 n = glm::normalize(normal), wo = glm::normalize(s.camera.eye - position);
+    // The point light: the whole BRDF · cosθi · I / r².
+    const glm::dvec3 toLight = s.light.position - position;
+    const double r2 = glm::dot(toLight, toLight);
+    const glm::dvec3 wi = toLight / std::sqrt(r2);
+    glm::dvec3 c = simpleMaterialBrdf(m, n, wi, wo) * (std::max(glm::dot(n, wi), 0.0) * s.light.intensity / r2);
+    // The environment's directional lights, as for the coating. Under the environment map they
+    // add the diffuse term only: the specular lobe is the prefiltered reflection below, as the
+    // clear coat's is (shadePoint), so that a near-mirror (glass, chrome) reflects the whole
+    // map and not 16 points of it. Without a map the lights are all there is: the whole BRDF.
+    const bool env = static_cast<bool>(s.environment);
+    glm::dvec3 diffuse(0.0);
+    for (const DirectionalLight& l : s.lights) {
+        const glm::dvec3 li = glm::normalize(l.direction);
+        diffuse += (env ? simpleMaterialDiffuse(m, n, li, wo) : simpleMaterialBrdf(m, n, li, wo)) * l.irradiance *
+                   std::max(glm::dot(n, li), 0.0);
+    }
+    const double cosO = glm::dot(n, wo);
+    if (env && cosO > 0.0) {
+        if (s.lightRemainder != ShCoefficients{}) {
+            // The smooth rest of the map through the diffuse term (its albedo: the base colour
+            // less what the specular lobe takes, 1 − split-sum of a dielectric).
+            SimpleMaterial dielectric = m;
+            dielectric.metallic = 0.0f;
+            const glm::dvec3 albedo = glm::dvec3(m.baseColor) * (1.0 - double(m.metallic)) *
+                                      (glm::dvec3(1.0) - simpleMaterialEnvironmentSpecular(dielectric, cosO));
+            diffuse = glm::max(diffuse + albedo / kPi * shIrradiance(s.lightRemainder, n), glm::dvec3(0.0));
+        }
+        // The mirror direction read from the prefiltered map at the lobe's width, weighted by
+        // the lobe's directional albedo (split sum).
+        const glm::dvec3 r = 2.0 * cosO * n - wo;
+        const double level = coatEnvironmentLevel(*s.environment, simpleMaterialAlpha(m));
+        c += simpleMaterialEnvironmentSpecular(m, cosO) * s.environmentIntensity *
+             s.environment->radiance(envToLocal(r, degToRad(s.environmentRotationDeg)), level);
+    }
+    return c + diffuse;
+}
+
 glm::dvec3 backgroundRadiance(const ShadingSettings& s, const glm::dvec3& origin, const glm::dvec3& dir) {
     glm::dvec3 bg = s.background;
     if (s.backgroundMode != BackgroundMode::Colour && s.environment) {
@@ -388,18 +428,7 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings,
                                       glm::dvec3(glm::vec3(mesh.tangents[i2])) * w.z;
                 const int material = triMaterial[t / 3];
                 if (material != MeshPart::kCoatingMaterial) {
-                    // A simple material (surface_simple.frag): its BRDF · cosθi · I / r².
-                    const glm::dvec3 nu = glm::normalize(nn);
-                    const glm::dvec3 toLight = s.light.position - p;
-                    const double r2 = glm::dot(toLight, toLight);
-                    const glm::dvec3 wi = toLight / std::sqrt(r2), wo = glm::normalize(s.camera.eye - p);
-                    const SimpleMaterial& m = mesh.materials[static_cast<std::size_t>(material)];
-                    c = simpleMaterialBrdf(m, nu, wi, wo) * (std::max(glm::dot(nu, wi), 0.0) * s.light.intensity / r2);
-                    // The environment's directional lights, as for the coating (surface_simple.frag).
-                    for (const DirectionalLight& l : s.lights) {
-                        const glm::dvec3 li = glm::normalize(l.direction);
-                        c += simpleMaterialBrdf(m, nu, li, wo) * l.irradiance * std::max(glm::dot(nu, li), 0.0);
-                    }
+                    c = shadeSimpleMaterial(mesh.materials[static_cast<std::size_t>(material)], s, p, nn);
                     if (coverage) (*coverage)[k] = 1;
                     out.at(x, y, 0) = static_cast<float>(c.x);
                     out.at(x, y, 1) = static_cast<float>(c.y);

@@ -29,4 +29,28 @@ glm::dvec3 simpleMaterialBrdf(const SimpleMaterial& m, const glm::dvec3& n, cons
     return dielectric * (1.0 - k) + metal * k;
 }
 
+glm::dvec3 simpleMaterialDiffuse(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi, const glm::dvec3& wo) {
+    const double nl = glm::dot(n, wi), nv = glm::dot(n, wo);
+    if (nl <= 0.0 || nv <= 0.0) return glm::dvec3(0.0);
+    const glm::dvec3 h = glm::normalize(wi + wo);
+    const double vh = std::max(glm::dot(wo, h), 0.0);
+    const double fDielectric = 0.04 + 0.96 * std::pow(1.0 - vh, 5.0);
+    return glm::dvec3(m.baseColor) * ((1.0 - fDielectric) / kPi * (1.0 - m.metallic));
+}
+
+glm::dvec3 simpleMaterialEnvironmentSpecular(const SimpleMaterial& m, double cosO) {
+    // Karis 2014, EnvBRDFApprox: c0 = (−1, −0.0275, −0.572, 0.022), c1 = (1, 0.0425, 1.04, −0.04).
+    const double r = m.roughness, nv = std::clamp(cosO, 0.0, 1.0);
+    const double rx = -r + 1.0, ry = -0.0275 * r + 0.0425, rz = -0.572 * r + 1.04, rw = 0.022 * r - 0.04;
+    const double a004 = std::min(rx * rx, std::exp2(-9.28 * nv)) * rx + ry;
+    const double a = -1.04 * a004 + rz, b = 1.04 * a004 + rw;
+    const glm::dvec3 f0 = glm::dvec3(0.04) * (1.0 - m.metallic) + glm::dvec3(m.baseColor) * double(m.metallic);
+    return f0 * a + glm::dvec3(b);
+}
+
+double simpleMaterialAlpha(const SimpleMaterial& m) {
+    const double r = std::max(static_cast<double>(m.roughness), 0.03);
+    return r * r;
+}
+
 }  // namespace anicoat

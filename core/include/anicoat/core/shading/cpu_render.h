@@ -58,6 +58,15 @@ glm::dvec3 shadePoint(const CpuShadingData& data, const ShadingSettings& setting
                       const glm::dvec3& normal, const glm::dvec3& uvTangent, const glm::dvec2& uvScene,
                       double texelsPerPixel);
 
+// Shades a point of a part that is not the coating (tyres, rims, glass, lights, underbody:
+// mesh.h SimpleMaterial), as surface_simple.frag: the point light through the whole BRDF; under
+// an environment map its directional lights through the diffuse term, the smooth remainder
+// through the diffuse albedo, and the Fresnel-weighted reflection of the map, prefiltered at
+// the material's roughness (split sum, simple_material.h); without one the lights through the
+// whole BRDF.
+glm::dvec3 shadeSimpleMaterial(const SimpleMaterial& material, const ShadingSettings& settings,
+                               const glm::dvec3& position, const glm::dvec3& normal);
+
 // What a ray from `origin` along `dir` (unit) sees where no object is: the background (colour,
 // environment or its blurred level) and, where enabled, the ground plane with its contact
 // shadow (ShadingSettings::ground), exactly as the GL renderer's background pass.
