@@ -167,3 +167,41 @@ TEST_CASE("The atlas packs a full paper set into 2048 layers with wrapped paddin
     CHECK(atlasLevel(20.0, span) == kAtlasMeanLevel);
     CHECK(atlasFadeSpan(8, 8) == 1.0);
 }
+
+TEST_CASE("Mip levels of a non-power-of-two tile are box pixels of 2^L texels", "[shading]") {
+    // White noise on a 150 px tile: a box of 2^L × 2^L independent texels has 1/4^L of the
+    // texel variance, which is what the tile sampling reads a level's spread as (tile_sampling.h).
+    // Cascaded area averages (75 → 37 → 18) blurred it away: 0.67× that at level 2, 0.53× at 3.
+    constexpr int kTile = 150;
+    Image img(kTile, kTile, 3);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (float& v : img.values()) v = u(rng);
+    const AtlasLayout layout = makeAtlasLayout(1, kTile, kTile, 1, 1 << 15, 1);
+    REQUIRE(layout.oneTilePerLayer);
+    const AtlasLayer layer = buildAtlasLayer(layout, {&img}, 0, false);
+    auto moments = [&](int level) {
+        const auto& d = layer.levels[static_cast<std::size_t>(level)];
+        double s = 0.0, s2 = 0.0;
+        const std::size_t n = d.size() / 4;
+        for (std::size_t i = 0; i < n; ++i) {
+            s += d[4 * i];
+            s2 += double(d[4 * i]) * d[4 * i];
+        }
+        return std::pair<double, double>(s / n, s2 / n - (s / n) * (s / n));
+    };
+    const auto [mean0, var0] = moments(0);
+    for (int level = 1; level <= 4; ++level) {
+        const auto [mean, var] = moments(level);
+        const double n = double(layout.levelWidth(level)) * layout.levelHeight(level);
+        const double expected = var0 / std::pow(4.0, level);
+        INFO("level " << level << " (" << layout.levelWidth(level) << " texels a side): variance " << var << ", 4^-L × "
+                      << "level 0 " << expected);
+        // The variance of n box means, each of 4^L values: relative standard error √(2 / n)
+        // (normal means); three of them, at least 5 % (level 1: n = 5625).
+        CHECK(std::fabs(var / expected - 1.0) < std::max(0.05, 3.0 * std::sqrt(2.0 / n)));
+        CHECK(std::fabs(mean - mean0) < 3.0 * std::sqrt(expected / n) + 1e-6);
+    }
+    // The last level is the tile's mean exactly (float sums).
+    CHECK(std::fabs(layer.levels.back()[0] - mean0) < 1e-5);
+}
