@@ -232,6 +232,48 @@ int main(int argc, char** argv) {
                     drag[0].medianMs, drag[1].medianMs, 1.0 / drag[1].medianRatioToFirst);
     }
 
+    // The car's non-paint parts alone (glass, rims, lamps, tyres, trim) under the studio, 16
+    // lights and the remainder: with the map's prefiltered reflection (shadeSimpleMaterial) against
+    // the same lights without the map (the lights through the whole BRDF, as before), and the
+    // whole car under the map, in the same rounds at 1024².
+    {
+        const SceneMesh car = loadSceneMesh("car");
+        Mesh parts = car.mesh;
+        parts.indices.clear();
+        parts.parts.clear();
+        for (const MeshPart& part : car.mesh.parts) {
+            if (part.material == MeshPart::kCoatingMaterial) continue;
+            MeshPart q = part;
+            q.firstIndex = static_cast<std::uint32_t>(parts.indices.size());
+            parts.indices.insert(parts.indices.end(), car.mesh.indices.begin() + part.firstIndex,
+                                 car.mesh.indices.begin() + part.firstIndex + part.indexCount);
+            parts.parts.push_back(q);
+        }
+        r.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Shift));
+        r.setMode(RenderMode::Shift);
+        ShadingSettings env = defaultSettings(car);
+        env.light.intensity = 0.0;
+        env.environment = studioEnvironment();
+        env.lights = environmentLights(*env.environment, 16, 0.0, 1.0);
+        env.lightRemainder = environmentRemainder(*env.environment, env.lights, 0.0, 1.0);
+        ShadingSettings lightsOnly = env;
+        lightsOnly.environment = nullptr;
+        lightsOnly.lightRemainder = {};
+        const auto frame = [&r](const Mesh& m, const ShadingSettings& st) {
+            return [&r, &m, st] {
+                r.setMesh(m);
+                r.setSettings(st);
+                r.render(kSize, kSize);
+                r.finish();
+            };
+        };
+        const auto res = bench::roundsMs(9, {frame(parts, env), frame(parts, lightsOnly), frame(car.mesh, env)});
+        std::printf("car's non-paint parts %dx%d under the studio (16 lights + remainder): with the map's reflection "
+                    "%.1f ms, lights only %.1f ms, ratio %.2f; the whole car under the map %.1f ms (medians of rounds)\n",
+                    kSize, kSize, res[0].medianMs, res[1].medianMs, 1.0 / res[1].medianRatioToFirst, res[2].medianMs);
+        r.setMesh(sphere.mesh);
+    }
+
     if (!environmentOnly) benchFootprintAndCar(r, coating, kSize);
 
     // The padded-cell layout, which the reference mode takes only where the layer limit is below
