@@ -344,13 +344,17 @@ std::vector<Flake> expandOrbits(const std::vector<Group>& groups) {
     return flakes;
 }
 
-// The placed discs on the periodic tile, hashed in cells at least 2 rMax wide (neighbours are
-// then in the 3 × 3 block); at most 1024 cells per side, which only matters without flakes
-// (coverage 0), where rMax is 0.
+// The placed discs on the periodic tile, hashed in cells about four mean radii wide: a disc of
+// radius r can only overlap discs whose centres lie within r + rMax, so a query scans the cells
+// of that square and nothing else. With cells of 2 rMax (and the 3 × 3 block) a query of a
+// typical flake scanned several times the area it needs; the lognormal sizes put rMax at up to
+// e^{3σ} times the median. The predicate is the same either way (any overlapping disc is found),
+// so the placement is too. At most 1024 cells per side, which only matters without flakes
+// (coverage 0).
 class DiscHash {
 public:
-    DiscHash(double tileW, double tileH, double rMax) : m_tileW(tileW), m_tileH(tileH) {
-        const double hashCell = std::max(2.0 * rMax, 1e-3);
+    DiscHash(double tileW, double tileH, double rMax, double rMean) : m_tileW(tileW), m_tileH(tileH), m_rMax(rMax) {
+        const double hashCell = std::max(4.0 * rMean, 1e-3);
         m_hx = std::clamp(int(tileW / hashCell), 1, 1024);
         m_hy = std::clamp(int(tileH / hashCell), 1, 1024);
         m_cw = tileW / m_hx;
@@ -359,16 +363,23 @@ public:
     }
 
     bool overlaps(double x, double y, double r) const {
-        const int cx = std::min(m_hx - 1, int(x / m_cw)), cy = std::min(m_hy - 1, int(y / m_ch));
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                const int nx = ((cx + dx) % m_hx + m_hx) % m_hx, ny = ((cy + dy) % m_hy + m_hy) % m_hy;
-                for (const Disc& q : m_cells[std::size_t(ny) * m_hx + nx]) {
-                    const double ddx = wrapDelta(x - q.x, m_tileW), ddy = wrapDelta(y - q.y, m_tileH);
-                    const double rr = r + q.r;
-                    if (ddx * ddx + ddy * ddy < rr * rr) return true;
-                }
+        // The query's own cell first: in a dense layer most tries land on a disc there, and the
+        // answer is the same whichever cell finds it.
+        const int ox = std::min(m_hx - 1, int(x / m_cw)), oy = std::min(m_hy - 1, int(y / m_ch));
+        if (overlapsIn(ox, oy, x, y, r)) return true;
+        // A hundredth of a cell more: the stored centres are floats and cell indices of wrapped
+        // positions may round across a boundary.
+        const double reach = r + m_rMax + 0.01 * std::min(m_cw, m_ch);
+        int fx0, nx, fy0, ny;
+        cellSpan(x, reach, m_cw, m_hx, fx0, nx);
+        cellSpan(y, reach, m_ch, m_hy, fy0, ny);
+        for (int j = 0; j < ny; ++j) {
+            const int cy = ((fy0 + j) % m_hy + m_hy) % m_hy;
+            for (int i = 0; i < nx; ++i) {
+                const int cx = ((fx0 + i) % m_hx + m_hx) % m_hx;
+                if ((cx != ox || cy != oy) && overlapsIn(cx, cy, x, y, r)) return true;
             }
+        }
         return false;
     }
 
@@ -382,14 +393,33 @@ private:
     struct Disc {
         float x, y, r;
     };
-    // Neighbours are within a hash cell or two, so one period at most separates the images.
+    // Candidates lie within r + rMax ≤ 2 rMax; a tile is many flakes wide, so one period at
+    // most separates a disc from the nearest image of another.
     static double wrapDelta(double d, double period) {
         if (d > 0.5 * period) return d - period;
         if (d < -0.5 * period) return d + period;
         return d;
     }
+    // The cells [c − reach, c + reach] along one axis, wrapped; the whole axis once where the
+    // reach spans it.
+    static void cellSpan(double pos, double reachLen, double cellLen, int count, int& first, int& n) {
+        first = int(std::floor((pos - reachLen) / cellLen));
+        n = int(std::floor((pos + reachLen) / cellLen)) - first + 1;
+        if (n >= count) {
+            first = 0;
+            n = count;
+        }
+    }
+    bool overlapsIn(int cx, int cy, double x, double y, double r) const {
+        for (const Disc& q : m_cells[std::size_t(cy) * m_hx + cx]) {
+            const double ddx = wrapDelta(x - q.x, m_tileW), ddy = wrapDelta(y - q.y, m_tileH);
+            const double rr = r + q.r;
+            if (ddx * ddx + ddy * ddy < rr * rr) return true;
+        }
+        return false;
+    }
 
-    double m_tileW, m_tileH;
+    double m_tileW, m_tileH, m_rMax;
     int m_hx = 1, m_hy = 1;
     double m_cw = 0.0, m_ch = 0.0;
     std::vector<std::vector<Disc>> m_cells;
@@ -426,9 +456,13 @@ private:
 void placeFlakes(const SynthParams& p, const LowFrequencyField& field, double tileW, double tileH,
                  std::vector<Flake>& flakes, Rng& rng) {
     std::stable_sort(flakes.begin(), flakes.end(), [](const Flake& a, const Flake& b) { return a.radius > b.radius; });
-    double rMax = 0.0;
-    for (const Flake& f : flakes) rMax = std::max(rMax, f.radius);
-    DiscHash placed(tileW, tileH, rMax);
+    double rMax = 0.0, rSum = 0.0;
+    for (const Flake& f : flakes) {
+        rMax = std::max(rMax, f.radius);
+        rSum += f.radius;
+    }
+    const double rMean = flakes.empty() ? 0.0 : rSum / double(flakes.size());
+    DiscHash placed(tileW, tileH, rMax, rMean);
     const DensityTable density(p, field, tileW, tileH);
     const double densityMax = 1.0 + p.cloudiness + p.flowLines;
     for (std::size_t i = 0; i < flakes.size(); ++i) {
