@@ -3,36 +3,61 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
+#include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 
 namespace anicoat {
 namespace {
 
-struct VerbInfo {
-    const char* name;
-    ScriptVerb verb;
-};
-constexpr VerbInfo kVerbs[] = {
-    {"open", ScriptVerb::Open},         {"drop", ScriptVerb::Drop},
-    {"mesh", ScriptVerb::Mesh},
-    {"mode", ScriptVerb::Mode},         {"compare", ScriptVerb::Compare},
-    {"light", ScriptVerb::Light},       {"exposure", ScriptVerb::Exposure},
-    {"edit", ScriptVerb::Edit},         {"alignment", ScriptVerb::Alignment},
-    {"source", ScriptVerb::Source},     {"camera", ScriptVerb::Camera},
-    {"undo", ScriptVerb::Undo},         {"reset", ScriptVerb::Reset},
-    {"save-params", ScriptVerb::SaveParams}, {"load-params", ScriptVerb::LoadParams},
-    {"wait", ScriptVerb::Wait},         {"screenshot", ScriptVerb::Screenshot},
-    {"window-shot", ScriptVerb::WindowShot},
-    {"quit", ScriptVerb::Quit},         {"redo", ScriptVerb::Redo},
-    {"fit", ScriptVerb::Fit},           {"save-scene", ScriptVerb::SaveScene},
-    {"sleep", ScriptVerb::Sleep},       {"layout", ScriptVerb::Layout},
-    {"probe", ScriptVerb::Probe},       {"wipe", ScriptVerb::Wipe},
-    {"antialias", ScriptVerb::Antialias}, {"field", ScriptVerb::Field},
-    {"marker", ScriptVerb::Marker},
-    {"field-set", ScriptVerb::FieldSet}, {"field-save", ScriptVerb::FieldSave},
-};
+constexpr auto kVerbs = enumNames<ScriptVerb>(
+    "action", {
+                  {ScriptVerb::Open, "open"},
+                  {ScriptVerb::Drop, "drop"},
+                  {ScriptVerb::Mesh, "mesh"},
+                  {ScriptVerb::Mode, "mode"},
+                  {ScriptVerb::Compare, "compare"},
+                  {ScriptVerb::Light, "light"},
+                  {ScriptVerb::Exposure, "exposure"},
+                  {ScriptVerb::Edit, "edit"},
+                  {ScriptVerb::Alignment, "alignment"},
+                  {ScriptVerb::Source, "source"},
+                  {ScriptVerb::Camera, "camera"},
+                  {ScriptVerb::Undo, "undo"},
+                  {ScriptVerb::Reset, "reset"},
+                  {ScriptVerb::SaveParams, "save-params"},
+                  {ScriptVerb::LoadParams, "load-params"},
+                  {ScriptVerb::Wait, "wait"},
+                  {ScriptVerb::Screenshot, "screenshot"},
+                  {ScriptVerb::WindowShot, "window-shot"},
+                  {ScriptVerb::Quit, "quit"},
+                  {ScriptVerb::Redo, "redo"},
+                  {ScriptVerb::Fit, "fit"},
+                  {ScriptVerb::SaveScene, "save-scene"},
+                  {ScriptVerb::Sleep, "sleep"},
+                  {ScriptVerb::Layout, "layout"},
+                  {ScriptVerb::Probe, "probe"},
+                  {ScriptVerb::Wipe, "wipe"},
+                  {ScriptVerb::Antialias, "antialias"},
+                  {ScriptVerb::Field, "field"},
+                  {ScriptVerb::Marker, "marker"},
+                  {ScriptVerb::FieldSet, "field-set"},
+                  {ScriptVerb::FieldSave, "field-save"},
+              });
+static_assert(kVerbs.unique());
+
+constexpr auto kCompareForms = enumNames<CompareForm>("compare form", {{CompareForm::Off, "off"},
+                                                                       {CompareForm::Side, "side"},
+                                                                       {CompareForm::Difference, "diff"},
+                                                                       {CompareForm::Relative, "relative"},
+                                                                       {CompareForm::Wipe, "wipe"}});
+static_assert(kCompareForms.unique());
+constexpr auto kCameraMoves = enumNames<CameraMove>(
+    "camera move",
+    {{CameraMove::Orbit, "orbit"}, {CameraMove::Zoom, "zoom"}, {CameraMove::Pan, "pan"}, {CameraMove::Fit, "fit"}});
+static_assert(kCameraMoves.unique());
 
 bool parseNumber(const std::string& s, double& out) {
     const char* end = s.data() + s.size();
@@ -47,11 +72,9 @@ std::string resolve(const std::string& p, const std::filesystem::path& baseDir) 
 
 }  // namespace
 
-const char* scriptVerbName(ScriptVerb verb) {
-    for (const auto& v : kVerbs)
-        if (v.verb == verb) return v.name;
-    return "?";
-}
+const char* scriptVerbName(ScriptVerb verb) { return kVerbs.name(verb).data(); }
+std::optional<CompareForm> findCompareForm(const std::string& word) { return kCompareForms.find(word); }
+std::optional<CameraMove> findCameraMove(const std::string& word) { return kCameraMoves.find(word); }
 
 std::vector<ScriptAction> parseScript(const std::string& text, const std::filesystem::path& baseDir,
                                       const std::string& fileName) {
@@ -71,13 +94,10 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             throw FormatError(fileName + ":" + std::to_string(lineNo) + ": " + what + " (in '" + lineText + "')");
         };
         ScriptAction a{ScriptVerb::Quit, {}, {}, lineNo, lineText};
-        bool known = false;
-        for (const auto& v : kVerbs)
-            if (w[0] == v.name) {
-                a.verb = v.verb;
-                known = true;
-            }
-        if (!known) fail("unknown action '" + w[0] + "'");
+        if (const std::optional<ScriptVerb> verb = kVerbs.find(w[0]))
+            a.verb = *verb;
+        else
+            fail("unknown action '" + w[0] + "', not one of " + kVerbs.list());
         const std::vector<std::string> args(w.begin() + 1, w.end());
         const auto wantArgs = [&](std::size_t lo, std::size_t hi) {
             if (args.size() < lo || args.size() > hi)
@@ -140,17 +160,18 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             a.numbers.push_back(v);
             break;
         }
-        case ScriptVerb::Compare:
+        case ScriptVerb::Compare: {
             wantArgs(1, 2);
             a.args = args;
-            if (args[0] == "off") {
+            const std::optional<CompareForm> form = kCompareForms.find(args[0]);
+            if (!form) fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
+            if (*form == CompareForm::Off) {
                 if (args.size() != 1) fail("'compare off' takes no mode");
-            } else if (args[0] == "side" || args[0] == "diff" || args[0] == "relative" || args[0] == "wipe") {
-                if (args.size() != 2) fail("'compare " + args[0] + "' needs a mode");
-            } else {
-                fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
+            } else if (args.size() != 2) {
+                fail("'compare " + args[0] + "' needs a mode");
             }
             break;
+        }
         case ScriptVerb::Light:
             wantArgs(3, 4);
             numbers(0);
@@ -188,21 +209,21 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
                     fail("source takes own, model or a 1-based coating index");
             }
             break;
-        case ScriptVerb::Camera:
+        case ScriptVerb::Camera: {
             if (args.empty()) fail("camera takes orbit DYAW DPITCH, zoom FACTOR, pan DX DY or fit");
             a.args = {args[0]};
-            if (args[0] == "orbit" || args[0] == "pan") {
-                wantArgs(3, 3);
-            } else if (args[0] == "zoom") {
-                wantArgs(2, 2);
-            } else if (args[0] == "fit") {
-                wantArgs(1, 1);
-            } else {
-                fail("camera takes orbit, zoom, pan or fit");
+            const std::optional<CameraMove> move = kCameraMoves.find(args[0]);
+            if (!move) fail("camera takes orbit, zoom, pan or fit");
+            switch (*move) {
+                case CameraMove::Orbit:
+                case CameraMove::Pan: wantArgs(3, 3); break;
+                case CameraMove::Zoom: wantArgs(2, 2); break;
+                case CameraMove::Fit: wantArgs(1, 1); break;
             }
             numbers(1);
-            if (args[0] == "zoom" && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
+            if (*move == CameraMove::Zoom && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
             break;
+        }
         case ScriptVerb::Probe:
             wantArgs(3, 3);
             for (std::size_t i = 0; i < 2; ++i) {
