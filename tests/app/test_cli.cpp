@@ -329,7 +329,7 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
         for (const std::string& s : hc.mustName) CHECK(r.output.find(s) != std::string::npos);
         CHECK(r.output.find("internal error") == std::string::npos);
         CHECK(r.wallS < 30.0);
-        CHECK(r.peakRssMb < 500.0);
+        CHECK(r.peakRssMb < test::kHostilePeakRssMb);
         worstS = std::max(worstS, r.wallS);
         worstMb = std::max(worstMb, r.peakRssMb);
         std::printf("hostile: %-60s exit %d  %.2f s  %.0f MB\n", hc.name.c_str(), r.status, r.wallS, r.peakRssMb);
@@ -347,7 +347,7 @@ TEST_CASE("validate lists a deep-nested or mistyped manifest in its problem line
     CHECK(r.status == 1);
     CHECK(r.output.find("coating.json") != std::string::npos);
     CHECK(r.output.find("nests deeper") != std::string::npos);
-    CHECK(r.peakRssMb < 500.0);
+    CHECK(r.peakRssMb < test::kHostilePeakRssMb);
 }
 
 TEST_CASE("render refuses a glTF nested 30,000 levels deep in one line", "[cli][hostile][gpu]") {
@@ -364,5 +364,5 @@ TEST_CASE("render refuses a glTF nested 30,000 levels deep in one line", "[cli][
     CHECK(test::outputLines(r.output).size() == 1);
     CHECK(r.output.find("deep.gltf") != std::string::npos);
     CHECK(r.output.find("nests deeper") != std::string::npos);
-    CHECK(r.peakRssMb < 500.0);
+    CHECK(r.peakRssMb < test::kHostilePeakRssMb);
 }

@@ -585,7 +585,7 @@ TEST_CASE("anicoat-capture plan: a dense grid plans in bounded memory, an oversi
     INFO(ok.output.substr(0, 2000));
     CHECK(ok.status == 0);
     CHECK(ok.wallS < 30.0);
-    CHECK(ok.peakRssMb < 500.0);
+    CHECK(ok.peakRssMb < test::kHostilePeakRssMb);
     CHECK(fs::exists(dir / "plan.csv"));
     for (const auto& f : fs::directory_iterator(dir.path()))
         CHECK(f.path().filename().string().find(".tmp-") == std::string::npos);
@@ -597,7 +597,7 @@ TEST_CASE("anicoat-capture plan: a dense grid plans in bounded memory, an oversi
         CHECK(bad.status == 1);
         CHECK(test::outputLines(bad.output).size() == 1);
         CHECK(bad.output.find("--phi-h") != std::string::npos);
-        CHECK(bad.peakRssMb < 500.0);
+        CHECK(bad.peakRssMb < test::kHostilePeakRssMb);
     }
     const test::LimitedRun typo =
         test::runLimited({ANICOAT_CAPTURE_EXE, "plan", "--theta-h", "18:5x"}, (dir / "c.log").string(), 30.0);

@@ -18,6 +18,16 @@
 
 namespace anicoat::test {
 
+// The memory bound of a run on hostile input. Under AddressSanitizer freed memory stays resident
+// in its quarantine (256 MB by default) and every allocation carries redzones, so the bound grows by
+// the quarantine there; a decoder that believed a hostile header (14000 x 14000 RGB floats: 2.2 GB)
+// is far beyond either.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr double kHostilePeakRssMb = 500.0 + 256.0;
+#else
+inline constexpr double kHostilePeakRssMb = 500.0;
+#endif
+
 struct LimitedRun {
     int status = -1;          // exit status; -signal when killed by a signal; -1000 on timeout
     std::string output;       // stdout and stderr together

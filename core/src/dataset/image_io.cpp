@@ -120,14 +120,19 @@ Image readImage(const fs::path& path, const ImageExpectation& expect) {
     Image img(spec.width, spec.height, spec.nchannels);
     const std::size_t count = img.values().size();
     bool ok = false;
-    if (spec.channelformats.empty() && spec.format != OIIO::TypeDesc::FLOAT &&
+    if (spec.tile_width == 0 && spec.channelformats.empty() && !spec.deep &&
         count <= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
-        // The file's own pixel type, converted here: OpenImageIO's converting read_image stages
-        // every image through a 64 MB buffer whatever its size (an mmap per image under ASan).
-        std::vector<unsigned char> native(count * spec.format.size());
-        ok = in->read_image(0, 0, 0, spec.nchannels, spec.format, native.data()) &&
-             OIIO::convert_pixel_values(spec.format, native.data(), OIIO::TypeDesc::FLOAT, img.data(),
-                                        static_cast<int>(count));
+        // Scanlines in the file's own pixel type, converted here: OpenImageIO's read_image stages
+        // every image through a 64 MB buffer whatever its size (under ASan a fresh mapping per image).
+        const int y0 = spec.y, y1 = spec.y + spec.height;
+        if (spec.format == OIIO::TypeDesc::FLOAT) {
+            ok = in->read_native_scanlines(0, 0, y0, y1, spec.z, 0, spec.nchannels, img.data());
+        } else {
+            std::vector<unsigned char> native(count * spec.format.size());
+            ok = in->read_native_scanlines(0, 0, y0, y1, spec.z, 0, spec.nchannels, native.data()) &&
+                 OIIO::convert_pixel_values(spec.format, native.data(), OIIO::TypeDesc::FLOAT, img.data(),
+                                            static_cast<int>(count));
+        }
     } else {
         ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data());
     }
