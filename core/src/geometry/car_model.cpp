@@ -203,9 +203,13 @@ struct Assembly {
 // The boundaries then follow the regions' smooth curves within a few millimetres, not the cells.
 std::vector<int> cutAlongRegions(Mesh& body) {
     std::vector<int> label(body.indices.size() / 3, -1);  // -1: no region yet
-    auto addVertex = [&](const glm::dvec3& p) {
+    auto onSurface = [](const glm::dvec3& p) {
         glm::dvec3 q = p;
         for (int it = 0; it < 2; ++it) q -= fieldGradient(q) * bodyField(q);
+        return q;
+    };
+    auto addVertex = [&](const glm::dvec3& p) {
+        const glm::dvec3 q = onSurface(p);
         body.positions.emplace_back(q);
         body.normals.emplace_back(fieldGradient(q));
         return static_cast<std::uint32_t>(body.positions.size() - 1);
@@ -222,9 +226,23 @@ std::vector<int> cutAlongRegions(Mesh& body) {
             const auto key = std::minmax(a, b);
             const auto it = split.find(key);
             if (it != split.end()) return it->second;
-            const double t = std::clamp(f[key.first] / (f[key.first] - f[key.second]), 0.05, 0.95);
-            const glm::dvec3 p = glm::mix(glm::dvec3(body.positions[key.first]), glm::dvec3(body.positions[key.second]), t);
-            const std::uint32_t id = addVertex(p);
+            // The region's zero on the surface between the two ends, found by bisection of the
+            // function at the edge's points pulled onto the surface (with the field's normal
+            // there): the function is not linear along the chord (on the sill and the arch lips
+            // it is a height or a depth on a surface that turns within a cell), and a linear
+            // crossing leaves each boundary vertex off the curve by a different amount, a comb.
+            const glm::dvec3 pa(body.positions[key.first]), pb(body.positions[key.second]);
+            const bool aIn = f[key.first] > 0.0;
+            double t0 = 0.0, t1 = 1.0;
+            for (int step = 0; step < 24; ++step) {
+                const double tm = 0.5 * (t0 + t1);
+                const glm::dvec3 q = onSurface(glm::mix(pa, pb, tm));
+                double fm = region.inside(q, fieldGradient(q));
+                if (fm == 0.0) fm = -1e-12;
+                ((fm > 0.0) == aIn ? t0 : t1) = tm;
+            }
+            const double t = std::clamp(0.5 * (t0 + t1), 0.05, 0.95);
+            const std::uint32_t id = addVertex(glm::mix(pa, pb, t));
             split.emplace(key, id);
             return id;
         };
@@ -278,16 +296,40 @@ std::vector<int> cutAlongRegions(Mesh& body) {
 // sign change, joining the four cubes around it, oriented from inside to outside. About two
 // triangles per surface cell (marching tetrahedra give five to ten), closed where the field's
 // features are wider than a cell.
-void polygonizeBody(const glm::dvec3& h, Assembly& out) {
+//
+// The grid is rectilinear with a spacing that varies smoothly along x and z: `fine` about the
+// wheel arches' front and rear lips (along x) and the body's sides, where the lips roll in
+// (along z), `h` elsewhere. On a uniform grid of 6 × 4.6 cm the rolled lip (a turn of about 90°
+// within a few centimetres) fell inside one cell, and the cube vertices along it alternated
+// between the side and the arch: a torn, ragged lip. With about 2.3 cm across and 2.7 cm along
+// it spans several cells and its edge is a smooth curve; the rest of the grid is coarser along
+// the car, which keeps the vertex count.
+std::vector<double> gridLine(double lo, double hi, double h, double fine, double (*refine)(double)) {
+    std::vector<double> x{lo};
+    while (x.back() < hi) x.push_back(x.back() + h + (fine - h) * refine(x.back()));
+    return x;
+}
+double bump(double x, double centre, double halfWidth) {
+    return smoothstep(halfWidth + 0.06, halfWidth, std::fabs(x - centre));
+}
+double refineAlongX(double x) {
+    const double a = std::fabs(std::fabs(x) - kAxleX);  // distance from the axle along the car
+    return bump(a, kArchRadius + 0.04, 0.06);
+}
+double refineAcross(double z) { return bump(std::fabs(z), kHalfWidth - 0.06, 0.05); }
+double noRefine(double) { return 0.0; }
+
+void polygonizeBody(const glm::dvec3& h, const glm::dvec3& fine, Assembly& out) {
     const glm::dvec3 lo{-kHalfLength - 0.08, kBottom - 0.06, -kHalfWidth - 0.06};
     const glm::dvec3 hi{kHalfLength + 0.08, kRoof + 0.06, kHalfWidth + 0.06};
-    const int nx = static_cast<int>(std::ceil((hi.x - lo.x) / h.x)), ny = static_cast<int>(std::ceil((hi.y - lo.y) / h.y)),
-              nz = static_cast<int>(std::ceil((hi.z - lo.z) / h.z));
+    const std::vector<double> gx = gridLine(lo.x, hi.x, h.x, fine.x, refineAlongX),
+                              gy = gridLine(lo.y, hi.y, h.y, fine.y, noRefine), gz = gridLine(lo.z, hi.z, h.z, fine.z, refineAcross);
+    const int nx = static_cast<int>(gx.size()) - 1, ny = static_cast<int>(gy.size()) - 1, nz = static_cast<int>(gz.size()) - 1;
     auto vid = [&](int i, int j, int k) {
         return (static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i;
     };
     auto cid = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * ny + j) * nx + i; };
-    auto at = [&](int i, int j, int k) { return lo + glm::dvec3(i, j, k) * h; };
+    auto at = [&](int i, int j, int k) { return glm::dvec3(gx[i], gy[j], gz[k]); };
     std::vector<float> f(static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1));
     for (int k = 0; k <= nz; ++k)
         for (int j = 0; j <= ny; ++j)
@@ -325,7 +367,7 @@ void polygonizeBody(const glm::dvec3& h, Assembly& out) {
                 for (int it = 0; it < 2; ++it) {
                     const glm::dvec3 g = fieldGradient(q);
                     q -= g * bodyField(q);
-                    q = glm::clamp(q, p[0] + 0.05 * h, p[7] - 0.05 * h);
+                    q = glm::clamp(q, p[0] + 0.05 * (p[7] - p[0]), p[7] - 0.05 * (p[7] - p[0]));
                 }
                 cubeVertex[cid(i, j, k)] = static_cast<std::int32_t>(body.positions.size());
                 body.positions.emplace_back(q);
@@ -418,11 +460,13 @@ Mesh lathe(const std::vector<glm::dvec2>& loop, int segments, const glm::dvec3& 
 Mesh makeCarBody(double cellSize) {
     if (!(cellSize >= 0.005 && cellSize <= 0.1)) throw ValueError("car cell size must be in [0.005, 0.1] m");
     Assembly as;
-    // Cells longer along the car (1.7 × cellSize) and across it (1.3 ×) than in height (0.86 ×):
+    // Cells longer along the car (2 × cellSize) and across it (1.3 ×) than in height (0.86 ×):
     // the character lines run lengthwise at constant height (shoulder, belt, sill), the bonnet,
     // roof and boot curve gently across, so the long surfaces need fewer triangles than the
-    // lines need samples in height.
-    polygonizeBody(glm::dvec3(1.7 * cellSize, 0.86 * cellSize, 1.3 * cellSize), as);
+    // lines need samples in height. About the arch lips 0.77 × along the car and 0.65 × across
+    // (polygonizeBody's refined bands).
+    polygonizeBody(glm::dvec3(2.0 * cellSize, 0.86 * cellSize, 1.3 * cellSize),
+                   glm::dvec3(0.77 * cellSize, 0.86 * cellSize, 0.65 * cellSize), as);
     // Wheels: a tyre (rounded rectangle profile, r 0.215 to 0.33) and a rim inside it with five
     // spokes standing out of a dished face, each a closed surface of revolution.
     const double R = kWheelRadius, W = kTyreHalfWidth;
