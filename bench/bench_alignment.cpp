@@ -93,9 +93,15 @@ int main(int argc, char** argv) {
     map.sizeMm = {20.0, 20.0};
 
     const std::vector<std::pair<const char*, ShadingSettings>> cases = {
-        {"uniform field", with(&uniform)}, {"no field (--alignment)", with(nullptr)}, {"radial", with(&radial)},
-        {"stripes", with(&stripes)},       {"swipe (16 points, baked)", with(&swipeBaked)}, {"swipe (4 points, baked)", with(&swipeBaked4)},
-        {"swipe (16 points, exact loop)", with(&swipeLoop)}, {"swipe (4 points, exact loop)", with(&swipeLoop4)},      {"angle map 256x256", with(&map)}};
+        {"uniform field", with(&uniform)},
+        {"no field (--alignment)", with(nullptr)},
+        {"radial", with(&radial)},
+        {"stripes", with(&stripes)},
+        {"swipe (16 points, baked)", with(&swipeBaked)},
+        {"swipe (4 points, baked)", with(&swipeBaked4)},
+        {"swipe (16 points, exact loop)", with(&swipeLoop)},
+        {"swipe (4 points, exact loop)", with(&swipeLoop4)},
+        {"angle map 256x256", with(&map)}};
     std::vector<std::function<void()>> frames;
     for (const auto& c : cases) {
         const ShadingSettings s = c.second;
@@ -117,8 +123,8 @@ int main(int argc, char** argv) {
     fs::create_directories(dir);
     saveCoating(coating, dir / "coat");
     const std::string exe = std::string(ANICOAT_BINARY_DIR) + "/app/anicoat";
-    const std::string common = exe + " render --coating " + (dir / "coat").string() +
-                               " --mode shift --mesh car --size 640x480 --exposure 0";
+    const std::string common =
+        exe + " render --coating " + (dir / "coat").string() + " --mode shift --mesh car --size 640x480 --exposure 0";
     double sweepPng = 1e30, sweepWebm = 1e30, singles = 1e30;
     for (int round = 0; round < 2; ++round) {
         sweepPng = std::min(sweepPng, secondsOf(common + " --sweep orbit:0:345:15 --out " +
@@ -128,8 +134,8 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         for (int i = 0; i < 24; ++i) {
             // The camera of sweep frame i: the default car eye turned about the vertical.
-            secondsOf(common + " --sweep orbit:" + std::to_string(15 * i) + ":" + std::to_string(15 * i) + ":15 --out " +
-                      (dir / ("single" + std::to_string(i) + ".png")).string() + " > /dev/null");
+            secondsOf(common + " --sweep orbit:" + std::to_string(15 * i) + ":" + std::to_string(15 * i) +
+                      ":15 --out " + (dir / ("single" + std::to_string(i) + ".png")).string() + " > /dev/null");
         }
         singles = std::min(singles, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }

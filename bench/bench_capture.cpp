@@ -36,8 +36,8 @@ int main() {
     });
     bench::report("plan+order paper grid (432+72 acq.)", planMs, "raster plan (IK + merge)", floorMs);
     const double om = p1.motionS + p2.motionS, rm = r1.motionS + r2.motionS;
-    std::printf("estimated motion: ordered %.0f s, raster %.0f s, ratio %.3f; with exposures %.0f s vs %.0f s\n", om, rm,
-                om / rm, om + p1.exposureS + p2.exposureS, rm + r1.exposureS + r2.exposureS);
+    std::printf("estimated motion: ordered %.0f s, raster %.0f s, ratio %.3f; with exposures %.0f s vs %.0f s\n", om,
+                rm, om / rm, om + p1.exposureS + p2.exposureS, rm + r1.exposureS + r2.exposureS);
 
     // Nearest neighbour alone (no improvement budget) against NN + 2-opt + or-opt.
     std::vector<AxisPositions> pts;
@@ -58,9 +58,11 @@ int main() {
     co.timeScale = so.timeScale;
     InstrumentClient client(openSerialTransport(sim.portPath(), spec.baud), spec, co);
     const int n = 200;
-    const double linkMs = bench::medianMs(5, [&] {
-        for (int k = 0; k < n; ++k) client.status();
-    }) / n;
+    const double linkMs = bench::medianMs(5,
+                                          [&] {
+                                              for (int k = 0; k < n; ++k) client.status();
+                                          }) /
+                          n;
 
     const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
     ::grantpt(master);
@@ -82,18 +84,20 @@ int main() {
         }
     });
     const std::string line = encodeLine({1, "STATUS", {}});
-    const double echoMs = bench::medianMs(5, [&] {
-        char buf[256];
-        for (int k = 0; k < n; ++k) {
-            if (::write(slave, line.data(), line.size()) < 0) std::abort();
-            std::size_t got = 0;
-            while (got < line.size()) {
-                const ssize_t r = ::read(slave, buf, sizeof buf);
-                if (r <= 0) std::abort();
-                got += static_cast<std::size_t>(r);
-            }
-        }
-    }) / n;
+    const double echoMs = bench::medianMs(5,
+                                          [&] {
+                                              char buf[256];
+                                              for (int k = 0; k < n; ++k) {
+                                                  if (::write(slave, line.data(), line.size()) < 0) std::abort();
+                                                  std::size_t got = 0;
+                                                  while (got < line.size()) {
+                                                      const ssize_t r = ::read(slave, buf, sizeof buf);
+                                                      if (r <= 0) std::abort();
+                                                      got += static_cast<std::size_t>(r);
+                                                  }
+                                              }
+                                          }) /
+                          n;
     stop = true;
     echo.join();
     ::close(slave);

@@ -35,9 +35,13 @@ int main() {
     const int repeats = 21;
 
     // Floor: one cost evaluation.
-    const double evalMs = bench::medianMs(repeats, [&] {
-        for (int d = 0; d < kDraws; ++d) sink = sink + fit::sliceCost(truths[std::size_t(d)], grid, slices[std::size_t(d)]);
-    }) / kDraws;
+    const double evalMs =
+        bench::medianMs(repeats,
+                        [&] {
+                            for (int d = 0; d < kDraws; ++d)
+                                sink = sink + fit::sliceCost(truths[std::size_t(d)], grid, slices[std::size_t(d)]);
+                        }) /
+        kDraws;
 
     // A single converged start: the data-driven guess, ρ_ref fitted (what every start of the
     // complete fit is).
@@ -46,9 +50,14 @@ int main() {
     int itSingle = 0;
     for (int d = 0; d < kDraws; ++d)
         itSingle += fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], single).summary.iterations;
-    const double singleMs = bench::medianMs(repeats, [&] {
-        for (int d = 0; d < kDraws; ++d) sink = sink + fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], single).summary.cost;
-    }) / kDraws;
+    const double singleMs =
+        bench::medianMs(repeats,
+                        [&] {
+                            for (int d = 0; d < kDraws; ++d)
+                                sink =
+                                    sink + fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], single).summary.cost;
+                        }) /
+        kDraws;
 
     // The complete robust fit with the defaults of `anicoat fit` (ρ_ref fitted, 8 converged starts
     // plus the structured restarts), on the model draws and on the preset slices.
@@ -59,34 +68,49 @@ int main() {
         itMulti += r.totalIterations;
         startsMulti += r.summary.starts;
     }
-    const double multiMs = bench::medianMs(9, [&] {
-        for (int d = 0; d < kDraws; ++d) sink = sink + fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], multi).summary.cost;
-    }) / kDraws;
+    const double multiMs =
+        bench::medianMs(9,
+                        [&] {
+                            for (int d = 0; d < kDraws; ++d)
+                                sink =
+                                    sink + fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], multi).summary.cost;
+                        }) /
+        kDraws;
     // The same with the true ρ_ref fixed, as the older benchmark ran its 8-start fit.
-    const double multiFixedMs = bench::medianMs(9, [&] {
-        for (int d = 0; d < kDraws; ++d) {
-            fit::FitOptions o;
-            o.rhoRef = truths[std::size_t(d)].rhoRef;
-            sink = sink + fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], o).summary.cost;
-        }
-    }) / kDraws;
+    const double multiFixedMs =
+        bench::medianMs(9,
+                        [&] {
+                            for (int d = 0; d < kDraws; ++d) {
+                                fit::FitOptions o;
+                                o.rhoRef = truths[std::size_t(d)].rhoRef;
+                                sink = sink + fit::fitAnisotropicSlice(grid, slices[std::size_t(d)], o).summary.cost;
+                            }
+                        }) /
+        kDraws;
     int itPresets = 0;
-    for (const Coating& c : presets) itPresets += fit::fitAnisotropicSlice(c.grid, c.anisotropic->values, multi).totalIterations;
-    const double presetMs = bench::medianMs(5, [&] {
-        for (const Coating& c : presets)
-            sink = sink + fit::fitAnisotropicSlice(c.grid, c.anisotropic->values, multi).summary.cost;
-    }) / double(presets.size());
+    for (const Coating& c : presets)
+        itPresets += fit::fitAnisotropicSlice(c.grid, c.anisotropic->values, multi).totalIterations;
+    const double presetMs =
+        bench::medianMs(5,
+                        [&] {
+                            for (const Coating& c : presets)
+                                sink =
+                                    sink + fit::fitAnisotropicSlice(c.grid, c.anisotropic->values, multi).summary.cost;
+                        }) /
+        double(presets.size());
 
-    const double bestMs = bench::medianMs(3, [&] { sink = sink + double(fit::fitBestLobe(grid, slices[0], multi).best); });
+    const double bestMs =
+        bench::medianMs(3, [&] { sink = sink + double(fit::fitBestLobe(grid, slices[0], multi).best); });
 
     const double sliceMs = bench::medianMs(201, [&] { sink = sink + evaluateSlice(truths[0], grid)[7]; });
 
     std::printf("paper grid %zu x %zu, %d model draws with 2%% noise and 4 preset slices (48 px), medians\n",
                 grid.nTheta_h(), grid.nPhi_h(), kDraws);
-    std::printf("cost evaluation: %.4f ms; mean iterations: single start %.1f, complete fit (all %.1f starts) %.1f on "
-                "the draws, %.1f on the presets\n",
-                evalMs, double(itSingle) / kDraws, double(startsMulti) / kDraws, double(itMulti) / kDraws,
-                double(itPresets) / double(presets.size()));
+    std::printf(
+        "cost evaluation: %.4f ms; mean iterations: single start %.1f, complete fit (all %.1f starts) %.1f on "
+        "the draws, %.1f on the presets\n",
+        evalMs, double(itSingle) / kDraws, double(startsMulti) / kDraws, double(itMulti) / kDraws,
+        double(itPresets) / double(presets.size()));
     bench::report("single converged start", singleMs, "cost eval x iterations", evalMs * itSingle / kDraws);
     bench::report("complete robust fit, model draws", multiMs, "cost eval x iterations", evalMs * itMulti / kDraws);
     bench::report("complete robust fit, draws, true rho_ref", multiFixedMs, "cost eval", evalMs);

@@ -111,27 +111,28 @@ int main() {
     std::vector<HalfTile> halfSet;
     FullSet reusedFromHalf = materializeShift(s, t);
     // Round by round (one call of each per round), so that load changes hit all alike.
-    const std::vector<bench::RoundResult> paths = bench::roundsMs(9, {
-        [&] {
-            const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, paperRule));
-            materializeShiftInto(s, tp, reused);
-        },
-        [&] {
-            ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
-            colourTrueGains(tn, bcRgb);
-            materializeShiftInto(s, tn, reused);
-        },
-        [&] {
-            ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
-            colourTrueGains(tn, bcRgb);
-            materializeShiftInto(halfSlice, tn, reusedFromHalf);
-        },
-        [&] {
-            ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
-            colourTrueGains(tn, bcRgb);
-            materializeShiftInto(halfSlice, tn, halfSet);
-        },
-    });
+    const std::vector<bench::RoundResult> paths = bench::roundsMs(
+        9, {
+               [&] {
+                   const ShiftTable tp = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, paperRule));
+                   materializeShiftInto(s, tp, reused);
+               },
+               [&] {
+                   ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+                   colourTrueGains(tn, bcRgb);
+                   materializeShiftInto(s, tn, reused);
+               },
+               [&] {
+                   ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+                   colourTrueGains(tn, bcRgb);
+                   materializeShiftInto(halfSlice, tn, reusedFromHalf);
+               },
+               [&] {
+                   ShiftTable tn = buildShiftTable(g, bc, composeBrdf(g, bc, ba, phiStar, internal));
+                   colourTrueGains(tn, bcRgb);
+                   materializeShiftInto(halfSlice, tn, halfSet);
+               },
+           });
     const double internalComposeMs = bench::medianMs(200, [&] { b = composeBrdf(g, bc, ba, phiStar, internal); });
     ShiftTable tc = buildShiftTable(g, bc, b);
     const double gainsMs = bench::medianMs(200, [&] { colourTrueGains(tc, bcRgb); });
@@ -155,11 +156,12 @@ int main() {
     bench::report("colourTrueGains (2160 cells)", gainsMs, "one pass over 2160 cells", passMs);
     bench::report("materializeShift colour-true (new set)", colourNewMs, "scaled copy into new buffers", freshMs);
     bench::report("materializeShift colour-true (new set)", colourNewMs, "scaled copy, same bytes, 1 thread", copyMs);
-    bench::report("table + materializeShiftInto, paper", paths[0].medianMs, "scaled copy, same bytes, 1 thread", copyMs);
+    bench::report("table + materializeShiftInto, paper", paths[0].medianMs, "scaled copy, same bytes, 1 thread",
+                  copyMs);
     bench::report("table + materializeShiftInto, internal+colour", paths[1].medianMs, "paper path, same rounds",
                   paths[0].medianMs, paths[1].medianRatioToFirst);
-    bench::report("table + materializeShiftInto, internal+colour", paths[1].medianMs, "scaled copy, same bytes, 1 thread",
-                  copyMs);
+    bench::report("table + materializeShiftInto, internal+colour", paths[1].medianMs,
+                  "scaled copy, same bytes, 1 thread", copyMs);
     std::printf("  internal composition + colour-true within 1.2x of the paper's path (median round ratio %.2f): %s\n",
                 paths[1].medianRatioToFirst, paths[1].medianRatioToFirst <= 1.2 ? "yes" : "NO");
     const char* halfNames[] = {"half tiles -> float set, internal+colour", "half tiles -> half set, internal+colour"};

@@ -25,17 +25,14 @@ namespace {
 void reportAgainstFloors(const char* name, CoatingRenderer& r, int size) {
     const auto frame = [&r, size](bool floor, bool perPixelLayers) {
         return [&r, size, floor, perPixelLayers] {
-            if (floor)
-                r.renderFloor(size, size, perPixelLayers);
-            else
-                r.render(size, size);
+            if (floor) r.renderFloor(size, size, perPixelLayers);
+            else r.render(size, size);
             r.finish();
         };
     };
     const auto res = bench::roundsMs(9, {frame(false, false), frame(true, false), frame(true, true)});
     bench::report(name, res[0].medianMs, "8-fetch array shader", res[1].medianMs, 1.0 / res[1].medianRatioToFirst);
-    bench::report("", res[0].medianMs, "8 fetches, per-pixel layers", res[2].medianMs,
-                  1.0 / res[2].medianRatioToFirst);
+    bench::report("", res[0].medianMs, "8 fetches, per-pixel layers", res[2].medianMs, 1.0 / res[2].medianRatioToFirst);
 }
 
 // The footprint-statistics sampling (tile_sampling.h: stochastic cell offsets, capped lod, the
@@ -98,10 +95,11 @@ void benchFootprintAndCar(CoatingRenderer& r, const Coating& coating, int size) 
                                            small.render(64, 64);
                                            small.finish();
                                        }});
-    std::printf("car (%zu vertices, %zu triangles): %.1f ms a %dx%d frame; at 64x64 %.2f ms, a 12-triangle mesh %.2f ms: "
-                "geometry share %.1f %%\n",
-                car.mesh.vertexCount(), car.mesh.triangleCount(), g[0].medianMs, size, size, g[1].medianMs, g[2].medianMs,
-                100.0 * (g[1].medianRatioToFirst - g[2].medianRatioToFirst));
+    std::printf(
+        "car (%zu vertices, %zu triangles): %.1f ms a %dx%d frame; at 64x64 %.2f ms, a 12-triangle mesh %.2f ms: "
+        "geometry share %.1f %%\n",
+        car.mesh.vertexCount(), car.mesh.triangleCount(), g[0].medianMs, size, size, g[1].medianMs, g[2].medianMs,
+        100.0 * (g[1].medianRatioToFirst - g[2].medianRatioToFirst));
 }
 
 }  // namespace
@@ -124,12 +122,13 @@ int main(int argc, char** argv) {
     std::printf("GL: %s, %s; max layers %d, max size %d\n", r.limits().renderer.c_str(), r.limits().version.c_str(),
                 r.limits().maxArrayLayers, r.limits().maxTextureSize);
     const UploadSummary up = r.setCoating(coating);
-    std::printf("upload (both atlases): %.0f ms, %.1f MiB; full atlas %d array(s) of %d layers of %dx%d (%d tiles/layer), "
-                "characteristic %d array(s) of %d layers of %dx%d, mip levels %d and %d\n",
-                up.uploadMs, up.gpuBytes / 1048576.0, up.fullLayout.arrays, up.fullLayout.layers, up.fullLayout.layerW,
-                up.fullLayout.layerH, up.fullLayout.tilesPerLayer(), up.characteristicLayout.arrays,
-                up.characteristicLayout.layers, up.characteristicLayout.layerW, up.characteristicLayout.layerH,
-                up.fullLayout.levels(), up.characteristicLayout.levels());
+    std::printf(
+        "upload (both atlases): %.0f ms, %.1f MiB; full atlas %d array(s) of %d layers of %dx%d (%d tiles/layer), "
+        "characteristic %d array(s) of %d layers of %dx%d, mip levels %d and %d\n",
+        up.uploadMs, up.gpuBytes / 1048576.0, up.fullLayout.arrays, up.fullLayout.layers, up.fullLayout.layerW,
+        up.fullLayout.layerH, up.fullLayout.tilesPerLayer(), up.characteristicLayout.arrays,
+        up.characteristicLayout.layers, up.characteristicLayout.layerW, up.characteristicLayout.layerH,
+        up.fullLayout.levels(), up.characteristicLayout.levels());
 
     if (onlyFootprint) {
         benchFootprintAndCar(r, coating, kSize);
@@ -199,16 +198,18 @@ int main(int argc, char** argv) {
         }
         const auto res = bench::roundsMs(5, {frame(env), frame(point)});
         const double pointMs = res[1].medianMs, envMs = res[0].medianMs;
-        std::printf("render shift, environment 16 lights %dx%d: %.1f ms; point light %.1f ms; env / (16 x point) = "
-                    "%.3f (median of rounds)\n",
-                    kSize, kSize, envMs, pointMs, 1.0 / (16.0 * res[1].medianRatioToFirst));
+        std::printf(
+            "render shift, environment 16 lights %dx%d: %.1f ms; point light %.1f ms; env / (16 x point) = "
+            "%.3f (median of rounds)\n",
+            kSize, kSize, envMs, pointMs, 1.0 / (16.0 * res[1].medianRatioToFirst));
         // The coat's extra time as a fraction of the point-light frame, against one of the
         // floor's eight fetches as the same fraction: per-round ratios, robust to load changes.
         const auto coat = bench::roundsMs(9, {frame(point), frame(coated), floorFrame});
         const double coatExtra = coat[1].medianRatioToFirst - 1.0, oneFetch = coat[2].medianRatioToFirst / 8.0;
-        std::printf("clear coat: point light %.1f ms, + coat %.1f ms: +%.3f of the frame; one fetch of the 8-fetch "
-                    "floor (%.1f ms / 8): %.3f of the frame; coat / one fetch = %.2f (medians of rounds)\n",
-                    coat[0].medianMs, coat[1].medianMs, coatExtra, coat[2].medianMs, oneFetch, coatExtra / oneFetch);
+        std::printf(
+            "clear coat: point light %.1f ms, + coat %.1f ms: +%.3f of the frame; one fetch of the 8-fetch "
+            "floor (%.1f ms / 8): %.3f of the frame; coat / one fetch = %.2f (medians of rounds)\n",
+            coat[0].medianMs, coat[1].medianMs, coatExtra, coat[2].medianMs, oneFetch, coatExtra / oneFetch);
         // The viewer's first frame after a camera move: a drag renders a reduced view (about a
         // quarter of the 1280 × 800 window's side, docs/viewer.md) with EnvironmentPanel's 4
         // moving lights, the coat and the blurred background, against today's point-light drag
@@ -227,9 +228,11 @@ int main(int argc, char** argv) {
             };
         };
         const auto drag = bench::roundsMs(9, {small(moving), small(point)});
-        std::printf("drag frame 320x200: environment (1 light + remainder, coat, blurred background, ground) %.2f ms; point light "
-                    "%.2f ms; ratio %.2f\n",
-                    drag[0].medianMs, drag[1].medianMs, 1.0 / drag[1].medianRatioToFirst);
+        std::printf(
+            "drag frame 320x200: environment (1 light + remainder, coat, blurred background, ground) %.2f ms; point "
+            "light "
+            "%.2f ms; ratio %.2f\n",
+            drag[0].medianMs, drag[1].medianMs, 1.0 / drag[1].medianRatioToFirst);
     }
 
     // The car's non-paint parts alone (glass, rims, lamps, tyres, trim) under the studio, 16
@@ -268,9 +271,10 @@ int main(int argc, char** argv) {
             };
         };
         const auto res = bench::roundsMs(9, {frame(parts, env), frame(parts, lightsOnly), frame(car.mesh, env)});
-        std::printf("car's non-paint parts %dx%d under the studio (16 lights + remainder): with the map's reflection "
-                    "%.1f ms, lights only %.1f ms, ratio %.2f; the whole car under the map %.1f ms (medians of rounds)\n",
-                    kSize, kSize, res[0].medianMs, res[1].medianMs, 1.0 / res[1].medianRatioToFirst, res[2].medianMs);
+        std::printf(
+            "car's non-paint parts %dx%d under the studio (16 lights + remainder): with the map's reflection "
+            "%.1f ms, lights only %.1f ms, ratio %.2f; the whole car under the map %.1f ms (medians of rounds)\n",
+            kSize, kSize, res[0].medianMs, res[1].medianMs, 1.0 / res[1].medianRatioToFirst, res[2].medianMs);
         r.setMesh(sphere.mesh);
     }
 

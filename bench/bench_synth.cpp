@@ -35,7 +35,7 @@ int main() {
                 workerCount());
     const AngularGrid g = AngularGrid::paperDefault();
     const std::size_t nSlices = g.nTheta_h() * g.nTheta_d() + g.nTheta_h() * g.nPhi_h();  // 90 + 432
-    const std::size_t nFull = g.nTheta_h() * g.nTheta_d() * g.nPhi_h();                  // 2160
+    const std::size_t nFull = g.nTheta_h() * g.nTheta_d() * g.nPhi_h();                   // 2160
     const double floorSlices = fillFloorMs(nSlices, size, 5);
     const double floorFull = fillFloorMs(nFull, size, 3);
 

@@ -61,4 +61,3 @@ inline void report(const char* name, double ms, const char* floorName, double fl
 }
 
 }  // namespace anicoat::bench
-

@@ -40,9 +40,9 @@ Coating paperSizedSlices() {
     an.values.resize(g.nTheta_h() * g.nPhi_h());
     for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih) {
         for (std::size_t id = 0; id < g.nTheta_d(); ++id)
-            ch.images[g.charIndex(ih, id)] = test::analyticTile(
-                150, test::analyticBrdf(g.theta_h[ih], g.theta_d[id], g.phi_h[phiStar], 1.0),
-                static_cast<std::uint32_t>(g.charIndex(ih, id)));
+            ch.images[g.charIndex(ih, id)] =
+                test::analyticTile(150, test::analyticBrdf(g.theta_h[ih], g.theta_d[id], g.phi_h[phiStar], 1.0),
+                                   static_cast<std::uint32_t>(g.charIndex(ih, id)));
         for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip)
             an.values[g.anisoIndex(ih, ip)] = test::analyticBrdf(g.theta_h[ih], 0.0, g.phi_h[ip], 1.0);
     }
@@ -229,13 +229,15 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < std::size(variants); ++i) {
             char name[128];
             std::snprintf(name, sizeof name, "env drag %dx%d: %s", dw, dh, variants[i].name);
-            bench::report(name, r[i + 1].medianMs, "point-light drag frame", r[0].medianMs, r[i + 1].medianRatioToFirst);
+            bench::report(name, r[i + 1].medianMs, "point-light drag frame", r[0].medianMs,
+                          r[i + 1].medianRatioToFirst);
         }
         ShadingSettings batch = envScene(16, true, true, true);
         batch.lights = environmentLightBatches(*env, 16, 1024, 0.0, 1.0)[1];
         batch.lightRemainder = environmentRemainder(*env, batch.lights, 0.0, 1.0);
         frameOf(batch, 1280, 800, false, 0)();  // the running mean's first render, at this size
-        const auto full = bench::roundsMs(5, {frameOf(point, 1280, 800, false, -1), frameOf(batch, 1280, 800, false, 1)});
+        const auto full =
+            bench::roundsMs(5, {frameOf(point, 1280, 800, false, -1), frameOf(batch, 1280, 800, false, 1)});
         bench::report("env refinement step 1280x800 (16 lights, accumulated)", full[1].medianMs,
                       "point-light frame 1280x800", full[0].medianMs, full[1].medianRatioToFirst);
         s.setAccumulation(-1);

@@ -54,7 +54,8 @@ json hdJson(const HalfDiff& h) {
 
 // A number read from a capture file; the error names the file and the field.
 double numberFrom(const json& v, const std::string& where, const std::string& name) {
-    if (!v.is_number() || !std::isfinite(v.get<double>())) throw FormatError(where + ": " + jsonTypeMessage(name, "a finite number", v));
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw FormatError(where + ": " + jsonTypeMessage(name, "a finite number", v));
     return v.get<double>();
 }
 
@@ -108,8 +109,8 @@ JournalState readJournal(const fs::path& file) {
                 if (e.planned.size() != e.axes.size())
                     throw FormatError(where + ": 'planned_axes_deg' and 'axes_deg' list different numbers of axes");
                 const auto& a = j.at("actual_deg");
-                e.actual = {degToRad(a.at(0).get<double>()), degToRad(a.at(1).get<double>()), degToRad(a.at(2).get<double>()),
-                            degToRad(a.at(3).get<double>())};
+                e.actual = {degToRad(a.at(0).get<double>()), degToRad(a.at(1).get<double>()),
+                            degToRad(a.at(2).get<double>()), degToRad(a.at(3).get<double>())};
                 e.value = numberFrom(j.at("value"), where, "value");
                 auto it = seen.find(e.key);
                 if (it != seen.end()) throw FormatError(where + ": acquisition " + e.key + " is journaled twice");
@@ -170,14 +171,16 @@ private:
             m_createdDir = true;
         }
         m_lockFd = ::open(m_o.outDir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-        if (m_lockFd < 0) throw IoError("capture folder " + m_o.outDir.string() + ": cannot open: " + std::strerror(errno));
+        if (m_lockFd < 0)
+            throw IoError("capture folder " + m_o.outDir.string() + ": cannot open: " + std::strerror(errno));
         if (::flock(m_lockFd, LOCK_EX | LOCK_NB) != 0) {
             const int err = errno;
             ::close(m_lockFd);
             m_lockFd = -1;
             if (err == EWOULDBLOCK)
                 throw IoError("capture folder " + m_o.outDir.string() +
-                              " is in use by another anicoat-capture run (locked); wait for it to end, then resume it (parameter 'resume')");
+                              " is in use by another anicoat-capture run (locked); wait for it to end, then resume it "
+                              "(parameter 'resume')");
             throw IoError("capture folder " + m_o.outDir.string() + ": cannot lock: " + std::strerror(err));
         }
     }
@@ -196,7 +199,7 @@ private:
         std::error_code ec;
         for (const char* f : {kCaptureManifest, kJournalName, "plan-phase1.csv", "plan-phase2.csv"})
             fs::remove(m_o.outDir / f, ec);
-        fs::remove(m_o.outDir / "frames", ec);  // only when empty
+        fs::remove(m_o.outDir / "frames", ec);         // only when empty
         if (m_createdDir) fs::remove(m_o.outDir, ec);  // only when empty
     }
 
@@ -224,8 +227,8 @@ private:
         const std::size_t phiStar = characteristicAzimuthIndex(m_grid, aniso, rule);
         if (m_journal.phiStarIndex >= 0 && static_cast<std::size_t>(m_journal.phiStarIndex) != phiStar)
             throw FormatError("capture folder " + m_o.outDir.string() + ": the journal records phi* index " +
-                              std::to_string(m_journal.phiStarIndex) + " but its phase-1 data give " + std::to_string(phiStar) +
-                              " (rule " + azimuthRuleName(rule) + ")");
+                              std::to_string(m_journal.phiStarIndex) + " but its phase-1 data give " +
+                              std::to_string(phiStar) + " (rule " + azimuthRuleName(rule) + ")");
         if (m_journal.phiStarIndex < 0) {
             detail::appendLineDurable(journalPath(), json{{"event", "phase2"},
                                                           {"phi_star_index", phiStar},
@@ -264,7 +267,8 @@ private:
             if (!fs::is_regular_file(manifest, ec))
                 throw IoError("capture folder " + m_o.outDir.string() + ": no " + kCaptureManifest + " to resume from");
             const json j = readJsonFile(manifest);  // depth- and size-bounded
-            if (!j.is_object() || !j.contains("grid")) throw FormatError(manifest.string() + ": field 'grid' is missing");
+            if (!j.is_object() || !j.contains("grid"))
+                throw FormatError(manifest.string() + ": field 'grid' is missing");
             try {
                 m_grid = gridFromJson(j["grid"], "grid");
                 m_grid.validate();
@@ -273,7 +277,8 @@ private:
             }
             m_name = j.contains("name") && j["name"].is_string() ? j["name"].get<std::string>() : m_o.name;
             if (j.contains("instrument") && j["instrument"] != m_spec.source)
-                throw ValueError("capture folder " + m_o.outDir.string() + " was started with a different instrument description");
+                throw ValueError("capture folder " + m_o.outDir.string() +
+                                 " was started with a different instrument description");
             // Cut a truncated last journal line so that appends start on a fresh line.
             m_journal = readJournal(journalPath());
             if (m_journal.ignoredTail > 0) {
@@ -284,9 +289,9 @@ private:
             // intact header. An unreadable one is dropped from the journal and acquired again.
             for (const JournalEntry& e : m_journal.entries)
                 if (e.axes.size() != m_spec.axisCount())
-                    throw FormatError("capture journal " + journalPath().string() + ": acquisition " + e.key + " records " +
-                                      std::to_string(e.axes.size()) + " axis positions, instrument '" + m_spec.name +
-                                      "' has " + std::to_string(m_spec.axisCount()) + " axes");
+                    throw FormatError("capture journal " + journalPath().string() + ": acquisition " + e.key +
+                                      " records " + std::to_string(e.axes.size()) + " axis positions, instrument '" +
+                                      m_spec.name + "' has " + std::to_string(m_spec.axisCount()) + " axes");
             std::set<std::string> bad;
             for (const JournalEntry& e : m_journal.entries) {
                 if (!tileIsReadable(m_o.outDir / e.file)) {
@@ -302,7 +307,8 @@ private:
             // A folder whose journal records no acquisition was never started (or failed before
             // its first acquisition): a fresh run takes it over.
             if (hasAcquisitions())
-                throw ValueError("capture folder " + m_o.outDir.string() + " already holds a capture; resume it to continue (parameter 'resume')");
+                throw ValueError("capture folder " + m_o.outDir.string() +
+                                 " already holds a capture; resume it to continue (parameter 'resume')");
             fs::remove(journalPath(), ec);
             fs::create_directories(m_o.outDir / "frames", ec);
             if (ec) throw IoError("cannot create " + (m_o.outDir / "frames").string() + ": " + ec.message());
@@ -342,8 +348,7 @@ private:
                 const json j = parseJsonBounded(line, "line");
                 drop = j.is_object() && j.value("event", std::string()) == "acq" && j.contains("key") &&
                        j["key"].is_string() && keys.count(j["key"].get<std::string>());
-            } catch (const Error&) {
-            }
+            } catch (const Error&) {}
             if (!drop) kept += line + "\n";
         }
         detail::writeFileAtomic(journalPath(), kept);
@@ -373,8 +378,9 @@ private:
     void requireComplete(const PhasePlan& p) const {
         if (p.unreachable.empty()) return;
         const auto& u = p.unreachable.front();
-        throw ValueError("capture plan: " + std::string(sliceName(u.cell.slice)) + " cell (" + std::to_string(u.cell.ih) + ", " +
-                         std::to_string(u.cell.j) + ") is unreachable on instrument '" + m_spec.name + "': " + u.why + " (" +
+        throw ValueError("capture plan: " + std::string(sliceName(u.cell.slice)) + " cell (" +
+                         std::to_string(u.cell.ih) + ", " + std::to_string(u.cell.j) +
+                         ") is unreachable on instrument '" + m_spec.name + "': " + u.why + " (" +
                          std::to_string(p.unreachable.size()) + " cells in all)");
     }
 
@@ -535,8 +541,9 @@ private:
                         {"phi_star_rule", azimuthRuleName(m_journal.phiStarRule)},
                         {"acquisitions", p1.acquisitions.size() + p2.acquisitions.size()},
                         {"min_light_camera_deg", radToDeg(m_spec.minLightCamera)},
-                        {"note", "theta_d = 0 is realised at half the minimum light-camera angle; 'actual' angles record "
-                                 "the verified geometry of every value and image"}};
+                        {"note",
+                         "theta_d = 0 is realised at half the minimum light-camera angle; 'actual' angles record "
+                         "the verified geometry of every value and image"}};
         return c;
     }
 

@@ -13,7 +13,9 @@ namespace anicoat::device::detail {
 
 void syncDirectory(const std::filesystem::path& dir) { anicoat::syncDirectory(dir); }
 
-void writeFileAtomic(const std::filesystem::path& path, const std::string& text) { anicoat::writeFileAtomic(path, text); }
+void writeFileAtomic(const std::filesystem::path& path, const std::string& text) {
+    anicoat::writeFileAtomic(path, text);
+}
 
 void appendLineDurable(const std::filesystem::path& path, const std::string& line) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
@@ -30,7 +32,8 @@ void appendLineDurable(const std::filesystem::path& path, const std::string& lin
         }
         done += static_cast<std::size_t>(n);
     }
-    if (::fsync(fd) != 0 || ::close(fd) != 0) throw IoError("cannot flush " + path.string() + ": " + std::strerror(errno));
+    if (::fsync(fd) != 0 || ::close(fd) != 0)
+        throw IoError("cannot flush " + path.string() + ": " + std::strerror(errno));
 }
 
 }  // namespace anicoat::device::detail

@@ -41,9 +41,11 @@ void InstrumentSpec::validate() const {
         throw ValueError("instrument '" + name + "': " + problem);
     if (!(minLightCamera >= 0.0 && minLightCamera < degToRad(90.0)))
         throw ValueError("instrument '" + name + "': min_light_camera_deg must be in [0, 90)");
-    if (!(positionTolerance > 0.0)) throw ValueError("instrument '" + name + "': position_tolerance_deg must be positive");
+    if (!(positionTolerance > 0.0))
+        throw ValueError("instrument '" + name + "': position_tolerance_deg must be positive");
     if (camera.bits < 8 || camera.bits > 16) throw ValueError("instrument '" + name + "': camera.bits must be 8..16");
-    if (!(camera.dnPerRadianceMs > 0.0)) throw ValueError("instrument '" + name + "': camera.dn_per_radiance_ms must be positive");
+    if (!(camera.dnPerRadianceMs > 0.0))
+        throw ValueError("instrument '" + name + "': camera.dn_per_radiance_ms must be positive");
     if (!(camera.blackLevelDn >= 0.0 && camera.blackLevelDn < camera.fullScaleDn() / 2))
         throw ValueError("instrument '" + name + "': camera.black_level_dn is out of range");
     if (!(camera.saturationFraction > 0.5 && camera.saturationFraction <= 1.0))
@@ -74,7 +76,8 @@ std::uint16_t hexId(const nlohmann::json& j, const char* key, const std::string&
     } catch (const std::exception&) {
         used = 0;
     }
-    if (used != s.size() || s.empty() || v > 0xFFFF) throw FormatError(where + ": '" + key + "' is not a 16-bit hex id: " + s);
+    if (used != s.size() || s.empty() || v > 0xFFFF)
+        throw FormatError(where + ": '" + key + "' is not a 16-bit hex id: " + s);
     return static_cast<std::uint16_t>(v);
 }
 
@@ -103,14 +106,16 @@ InstrumentSpec parseInstrument(const nlohmann::json& j, const std::string& origi
     std::string kind(kDefaultKinematicsKind);
     if (j.contains("kinematics")) {
         if (!j["kinematics"].is_string())
-            throw FormatError(origin + ": field 'kinematics' must be a string, is " + std::string(j["kinematics"].type_name()));
+            throw FormatError(origin + ": field 'kinematics' must be a string, is " +
+                              std::string(j["kinematics"].type_name()));
         kind = j["kinematics"].get<std::string>();
     }
     s.kinematics = findKinematics(kind);
     if (!s.kinematics) {
         std::string known;
         for (const std::string& k : kinematicsKinds()) known += (known.empty() ? "" : ", ") + k;
-        throw FormatError(origin + ": field 'kinematics' = '" + kind + "' is not a known kinematics (known: " + known + ")");
+        throw FormatError(origin + ": field 'kinematics' = '" + kind + "' is not a known kinematics (known: " + known +
+                          ")");
     }
     const auto names = s.kinematics->axisNames();
     const std::size_t n = names.size();
@@ -126,7 +131,8 @@ InstrumentSpec parseInstrument(const nlohmann::json& j, const std::string& origi
         const auto& a = j["axes"][i];
         const std::string where = origin + " axis " + std::to_string(i);
         const std::string name(names[i]);
-        if (!a.is_object() || a.value("name", std::string()) != name) throw FormatError(where + ": expected name '" + name + "'");
+        if (!a.is_object() || a.value("name", std::string()) != name)
+            throw FormatError(where + ": expected name '" + name + "'");
         AxisSpec& ax = s.axes[i];
         ax.name = name;
         ax.min = degToRad(number(a, "min_deg", where));

@@ -30,7 +30,8 @@ InstrumentClient::InstrumentClient(std::unique_ptr<LineTransport> transport, Ins
     m_options.validate();
     // Start at a different sequence number in every process, so that a request of a new client
     // never matches the instrument's cached last request of a killed one.
-    const auto seed = static_cast<std::uint64_t>(Clock::now().time_since_epoch().count()) ^ (std::uint64_t(::getpid()) << 32);
+    const auto seed =
+        static_cast<std::uint64_t>(Clock::now().time_since_epoch().count()) ^ (std::uint64_t(::getpid()) << 32);
     m_seq = static_cast<std::uint32_t>(seed % 60000) + 1;
     m_transport->discardInput();
 }
@@ -93,8 +94,8 @@ std::vector<std::string> InstrumentClient::request(const std::string& word, cons
         backoff = std::min(backoff * 2, m_options.backoffMax);
     }
     throw DeviceError("instrument on " + portName() + ": no valid reply to '" + word + "' after " +
-                      std::to_string(m_options.maxTries) + " tries (" + std::to_string(m_stats.timeouts) + " timeouts, " +
-                      std::to_string(m_stats.corruptLines) + " damaged lines so far)");
+                      std::to_string(m_options.maxTries) + " tries (" + std::to_string(m_stats.timeouts) +
+                      " timeouts, " + std::to_string(m_stats.corruptLines) + " damaged lines so far)");
 }
 
 std::string InstrumentClient::identify() {
@@ -131,13 +132,14 @@ PositionReport InstrumentClient::position() {
     const auto a = request("POS");
     const std::size_t n = m_spec.axisCount();  // the positions, then the state and the homed flag
     if (a.size() != n + 2)
-        throw DeviceError("instrument on " + portName() + ": POS reply has " + std::to_string(a.size()) + " fields, expected " +
-                          std::to_string(n + 2));
+        throw DeviceError("instrument on " + portName() + ": POS reply has " + std::to_string(a.size()) +
+                          " fields, expected " + std::to_string(n + 2));
     PositionReport p;
     p.axes = AxisPositions(n);
     for (std::size_t k = 0; k < n; ++k) {
         double d = 0;
-        if (!parseDouble(a[k], d)) throw DeviceError("instrument on " + portName() + ": POS reply has a bad number '" + a[k] + "'");
+        if (!parseDouble(a[k], d))
+            throw DeviceError("instrument on " + portName() + ": POS reply has a bad number '" + a[k] + "'");
         p.axes[k] = degToRad(d);
     }
     p.moving = a[n] != "IDLE";
@@ -235,8 +237,8 @@ Frame InstrumentClient::expose(double exposureMs) {
             f.samples.push_back(static_cast<std::uint16_t>(bytes[q] | (bytes[q + 1] << 8)));
     }
     if (f.samples.size() != expected)
-        throw DeviceError("instrument on " + portName() + ": frame " + a[0] + " has " + std::to_string(f.samples.size()) +
-                          " samples, expected " + std::to_string(expected));
+        throw DeviceError("instrument on " + portName() + ": frame " + a[0] + " has " +
+                          std::to_string(f.samples.size()) + " samples, expected " + std::to_string(expected));
     return f;
 }
 

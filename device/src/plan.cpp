@@ -137,13 +137,14 @@ std::vector<std::size_t> orderForMotion(const InstrumentSpec& spec, const AxisPo
         std::vector<double> cost(m * m, 0.0);
         for (std::size_t a = 0; a < m; ++a)
             for (std::size_t b = a + 1; b < m; ++b) cost[a * m + b] = cost[b * m + a] = moveTimeS(spec, pos(a), pos(b));
-        return orderWith(m, [&](std::size_t a, std::size_t b) { return cost[a * m + b]; }, budgetS, true);
+        return orderWith(
+            m, [&](std::size_t a, std::size_t b) { return cost[a * m + b]; }, budgetS, true);
     }
     // Larger plans compute move times on the fly (O(n) memory instead of the n x n matrix:
     // 12,960 points would need 1.3 GB) and start 2-opt from the raster order instead of the
     // quadratic nearest-neighbour tour, so that the budget bounds the time.
-    return orderWith(m, [&](std::size_t a, std::size_t b) { return moveTimeS(spec, pos(a), pos(b)); }, budgetS,
-                     false);
+    return orderWith(
+        m, [&](std::size_t a, std::size_t b) { return moveTimeS(spec, pos(a), pos(b)); }, budgetS, false);
 }
 
 namespace {
@@ -288,17 +289,22 @@ std::string explainCounts(const AngularGrid& grid, const PhasePlan& p1, const Ph
     std::ostringstream o;
     const std::size_t na = grid.nTheta_h() * grid.nPhi_h(), nc = grid.nTheta_h() * grid.nTheta_d();
     const std::size_t acq = p1.acquisitions.size() + p2.acquisitions.size();
-    o << "slices: anisotropic " << grid.nTheta_h() << " x " << grid.nPhi_h() << " = " << na << " BRDF values, characteristic "
-      << grid.nTheta_h() << " x " << grid.nTheta_d() << " = " << nc << " HDR images, " << na + nc << " cells\n";
+    o << "slices: anisotropic " << grid.nTheta_h() << " x " << grid.nPhi_h() << " = " << na
+      << " BRDF values, characteristic " << grid.nTheta_h() << " x " << grid.nTheta_d() << " = " << nc
+      << " HDR images, " << na + nc << " cells\n";
     o << "merged: " << p2.reused.size() << " characteristic cells share the geometry of an anisotropic acquisition "
       << "(theta_d = 0 at phi* ), " << p1.mergedWithinPhase + p2.mergedWithinPhase
-      << " cells share a geometry inside their phase; unreachable: " << p1.unreachable.size() + p2.unreachable.size() << "\n";
+      << " cells share a geometry inside their phase; unreachable: " << p1.unreachable.size() + p2.unreachable.size()
+      << "\n";
     o << "acquisitions: " << p1.acquisitions.size() << " values (phase 1) + " << p2.acquisitions.size()
       << " images (phase 2) = " << acq << "\n";
-    o << "paper (Filip et al. 2021, Sec. 6): 432 + 90 = 522 cells reported as 507 images (417 values + 90 images), i.e. 15 "
-         "shared; on its 18 x 24 / 18 x 5 grid the theta_d = 0 column at phi* shares 18 geometries with the anisotropic "
+    o << "paper (Filip et al. 2021, Sec. 6): 432 + 90 = 522 cells reported as 507 images (417 values + 90 images), "
+         "i.e. 15 "
+         "shared; on its 18 x 24 / 18 x 5 grid the theta_d = 0 column at phi* shares 18 geometries with the "
+         "anisotropic "
          "slice (522 - 18 = 504), and at theta_h = 0 the 24 azimuths of the anisotropic slice coincide only while "
-         "theta_d = 0 is exact; this instrument realises theta_d = 0 at the minimum light-camera separation, so they are "
+         "theta_d = 0 is exact; this instrument realises theta_d = 0 at the minimum light-camera separation, so they "
+         "are "
          "distinct measurements here.\n";
     return o.str();
 }
@@ -336,19 +342,21 @@ void writePlanCsv(const std::filesystem::path& path, const std::vector<const Pha
     o << "order,key,phase,kind,cells,nominal_theta_h_deg,nominal_phi_h_deg,nominal_theta_d_deg,nominal_phi_d_deg,"
          "actual_theta_h_deg,actual_phi_h_deg,actual_theta_d_deg,actual_phi_d_deg,wi_x,wi_y,wi_z,wo_x,wo_y,wo_z,";
     ANICOAT_CHECK(!phases.empty(), "writePlanCsv: no phase");
-    for (const PhasePlan* p : phases) ANICOAT_CHECK(p->axisNames == phases.front()->axisNames, "phases of different instruments");
+    for (const PhasePlan* p : phases)
+        ANICOAT_CHECK(p->axisNames == phases.front()->axisNames, "phases of different instruments");
     for (const std::string& name : phases.front()->axisNames) o << name << "_deg,";
     o << "bracket_ms\n";
     std::size_t order = 0;
     for (const PhasePlan* p : phases)
         for (const Acquisition& a : p->acquisitions) {
             const auto& g = a.geometry;
-            o << ++order << ',' << a.key() << ',' << a.phase << ',' << (a.kind == AcquisitionKind::Value ? "value" : "image")
-              << ',' << cellsText(a.cells);
+            o << ++order << ',' << a.key() << ',' << a.phase << ','
+              << (a.kind == AcquisitionKind::Value ? "value" : "image") << ',' << cellsText(a.cells);
             for (double v : {g.nominal.theta_h, g.nominal.phi_h, g.nominal.theta_d, g.nominal.phi_d, g.actual.theta_h,
                              g.actual.phi_h, g.actual.theta_d, g.actual.phi_d})
                 o << ',' << fmt(radToDeg(v));
-            for (double v : {g.dirs.wi.x, g.dirs.wi.y, g.dirs.wi.z, g.dirs.wo.x, g.dirs.wo.y, g.dirs.wo.z}) o << ',' << fmt(v);
+            for (double v : {g.dirs.wi.x, g.dirs.wi.y, g.dirs.wi.z, g.dirs.wo.x, g.dirs.wo.y, g.dirs.wo.z})
+                o << ',' << fmt(v);
             for (double v : g.axes) o << ',' << fmt(radToDeg(v));
             o << ',';
             for (std::size_t k = 0; k < a.bracketMs.size(); ++k) o << (k ? " " : "") << a.bracketMs[k];

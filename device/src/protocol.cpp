@@ -27,7 +27,9 @@ std::uint16_t crc16(std::string_view bytes) {
     std::uint16_t crc = 0xFFFF;
     for (unsigned char b : bytes) {
         crc ^= static_cast<std::uint16_t>(b) << 8;
-        for (int k = 0; k < 8; ++k) crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021) : static_cast<std::uint16_t>(crc << 1);
+        for (int k = 0; k < 8; ++k)
+            crc =
+                (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021) : static_cast<std::uint16_t>(crc << 1);
     }
     return crc;
 }
@@ -133,7 +135,8 @@ std::string encodeLine(const Message& m) {
     for (const auto& a : m.args) {
         ANICOAT_CHECK(!a.empty(), "empty protocol argument");
         for (char c : a)
-            ANICOAT_CHECK(c > 0x20 && c <= 0x7E && c != '*', "protocol argument with a space, '*' or control character");
+            ANICOAT_CHECK(c > 0x20 && c <= 0x7E && c != '*',
+                          "protocol argument with a space, '*' or control character");
         body += ' ';
         body += a;
     }
@@ -220,7 +223,8 @@ bool base64Decode(std::string_view t, std::vector<std::uint8_t>& out) noexcept {
                     if (v[k] < 0) return false;
                 }
             }
-            const std::uint32_t x = (std::uint32_t(v[0]) << 18) | (std::uint32_t(v[1]) << 12) | (std::uint32_t(v[2]) << 6) | std::uint32_t(v[3]);
+            const std::uint32_t x = (std::uint32_t(v[0]) << 18) | (std::uint32_t(v[1]) << 12) |
+                                    (std::uint32_t(v[2]) << 6) | std::uint32_t(v[3]);
             out.push_back(static_cast<std::uint8_t>(x >> 16));
             if (pad < 2) out.push_back(static_cast<std::uint8_t>(x >> 8));
             if (pad < 1) out.push_back(static_cast<std::uint8_t>(x));

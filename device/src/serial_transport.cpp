@@ -50,10 +50,8 @@ public:
 
     void discardInput() override {
         char buf[4096];
-        while (readSome(buf, sizeof buf, 0) > 0) {
-        }
-        while (m_lines.next()) {
-        }
+        while (readSome(buf, sizeof buf, 0) > 0) {}
+        while (m_lines.next()) {}
         m_lines = LineAssembler{};
     }
 
@@ -77,7 +75,8 @@ public:
         // 1 s: a line of at most 4 kB takes 0.36 s at 115200 baud.
         const sp_return r = sp_blocking_write(m_port, line.data(), line.size(), 1000);
         if (r < 0) throw DeviceError(spError("write failed", m_name));
-        if (static_cast<std::size_t>(r) != line.size()) throw DeviceError("serial port " + m_name + ": write timed out");
+        if (static_cast<std::size_t>(r) != line.size())
+            throw DeviceError("serial port " + m_name + ": write timed out");
     }
 
 protected:
@@ -159,7 +158,8 @@ speed_t termiosSpeed(int baud) {
 void lockPort(int fd, const std::string& port) {
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
         if (errno == EWOULDBLOCK)
-            throw DeviceError("serial port " + port + ": in use by another program (locked); only one capture per port");
+            throw DeviceError("serial port " + port +
+                              ": in use by another program (locked); only one capture per port");
         throw DeviceError("serial port " + port + ": cannot lock: " + std::strerror(errno));
     }
     ::ioctl(fd, TIOCEXCL);  // best effort: not every driver supports it

@@ -34,10 +34,11 @@ void SimOptions::validate() const {
     spec.validate();
     faults.validate();
     if (faults.unreachableAxis >= spec.axisCount())
-        throw ValueError("simulator: fault axis " + std::to_string(faults.unreachableAxis) + " is outside the instrument's " +
-                         std::to_string(spec.axisCount()) + " axes");
+        throw ValueError("simulator: fault axis " + std::to_string(faults.unreachableAxis) +
+                         " is outside the instrument's " + std::to_string(spec.axisCount()) + " axes");
     if (!(timeScale > 0.0 && timeScale <= 100.0)) throw ValueError("simulator: time scale must be in (0, 100]");
-    if (width < 1 || height < 1 || width > 4096 || height > 4096) throw ValueError("simulator: tile size must be 1..4096");
+    if (width < 1 || height < 1 || width > 4096 || height > 4096)
+        throw ValueError("simulator: tile size must be 1..4096");
     if (!(repeatabilityDeg >= 0.0)) throw ValueError("simulator: repeatability must not be negative");
     if (!(readNoiseDn >= 0.0) || !(electronsPerDn > 0.0)) throw ValueError("simulator: bad noise parameters");
 }
@@ -167,7 +168,8 @@ struct Simulator::State {
         std::mt19937_64 rng(hashString(key, opt.seed));
         std::uniform_real_distribution<double> u(-1.0, 1.0);
         for (std::size_t k = 0; k < p.size(); ++k)
-            p[k] = std::clamp(p[k] + degToRad(opt.repeatabilityDeg) * u(rng), opt.spec.axes[k].min, opt.spec.axes[k].max);
+            p[k] =
+                std::clamp(p[k] + degToRad(opt.repeatabilityDeg) * u(rng), opt.spec.axes[k].min, opt.spec.axes[k].max);
         return p;
     }
 
@@ -204,8 +206,9 @@ struct Simulator::State {
         if (w == "ID") return ok({"anicoat-gonio-sim", "1.0", "serial=SIM" + std::to_string(opt.seed)});
         if (w == "STATUS") {
             const char* st = moving() ? (homing ? "HOMING" : "MOVING") : "IDLE";
-            return ok({"boot=" + std::to_string(boot), std::string("state=") + st, std::string("homed=") + (homed ? "1" : "0"),
-                       std::string("light=") + (light ? "1" : "0"), "frames=" + std::to_string(frames.size())});
+            return ok({"boot=" + std::to_string(boot), std::string("state=") + st,
+                       std::string("homed=") + (homed ? "1" : "0"), std::string("light=") + (light ? "1" : "0"),
+                       "frames=" + std::to_string(frames.size())});
         }
         if (w == "POS") {
             const AxisPositions p = current();
@@ -270,11 +273,13 @@ struct Simulator::State {
         }
         if (w == "EXPOSE") {
             double ms = 0;
-            if (m.args.size() != 1 || !parseDouble(m.args[0], ms) || !(ms > 0.0 && ms <= 1e5)) return err("ARG", "exposure_ms");
+            if (m.args.size() != 1 || !parseDouble(m.args[0], ms) || !(ms > 0.0 && ms <= 1e5))
+                return err("ARG", "exposure_ms");
             if (!homed) return err("NOTHOMED");
             if (moving()) return err("BUSY");
             bump(&SimCounters::exposures);
-            std::this_thread::sleep_for(std::chrono::duration<double>((ms + opt.spec.camera.readoutMs) * 1e-3 * opt.timeScale));
+            std::this_thread::sleep_for(
+                std::chrono::duration<double>((ms + opt.spec.camera.readoutMs) * 1e-3 * opt.timeScale));
             const AxisPositions p = current();
             StoredFrame f;
             f.width = opt.width;
@@ -289,7 +294,8 @@ struct Simulator::State {
             std::mt19937_64 rng(hashString(posKey(p) + "|" + m.args[0], opt.seed));
             std::normal_distribution<double> n01(0.0, 1.0);
             for (std::size_t k = 0; k < f.samples.size(); ++k) {
-                const double signal = light ? brdf.values()[k] * cosTheta_i * opt.spec.camera.dnPerRadianceMs * ms : 0.0;
+                const double signal =
+                    light ? brdf.values()[k] * cosTheta_i * opt.spec.camera.dnPerRadianceMs * ms : 0.0;
                 const double sd = std::sqrt(signal / opt.electronsPerDn + opt.readNoiseDn * opt.readNoiseDn);
                 const double dn = opt.spec.camera.blackLevelDn + signal + sd * n01(rng);
                 f.samples[k] = static_cast<std::uint16_t>(std::clamp(std::round(dn), 0.0, full));
@@ -303,7 +309,8 @@ struct Simulator::State {
         }
         if (w == "READ") {
             std::uint64_t id = 0, k = 0;
-            if (m.args.size() != 2 || !parseUnsigned(m.args[0], id) || !parseUnsigned(m.args[1], k)) return err("ARG", "READ_frame_chunk");
+            if (m.args.size() != 2 || !parseUnsigned(m.args[0], id) || !parseUnsigned(m.args[1], k))
+                return err("ARG", "READ_frame_chunk");
             auto it = frames.find(id);
             if (it == frames.end()) return err("NOFRAME");
             const auto& s = it->second.samples;
@@ -360,8 +367,9 @@ Simulator::Simulator(SimOptions options) : m_state(std::make_unique<State>()) {
     options.validate();
     State& s = *m_state;
     s.opt = std::move(options);
-    s.scene = s.opt.scene ? s.opt.scene
-                          : makeSynthScene(s.opt.preset, s.opt.width, s.opt.height, s.opt.spec.camera.pixelPitchUm, s.opt.seed);
+    s.scene = s.opt.scene
+                  ? s.opt.scene
+                  : makeSynthScene(s.opt.preset, s.opt.width, s.opt.height, s.opt.spec.camera.pixelPitchUm, s.opt.seed);
     s.faultRng.seed(s.opt.faults.seed);
     s.from = s.to = s.opt.spec.home();
     s.master = ::posix_openpt(O_RDWR | O_NOCTTY);

@@ -26,7 +26,8 @@ UsbScan findUsbDevices(std::uint16_t vendorId, std::uint16_t productId) {
         libusb_device_descriptor d{};
         if (libusb_get_device_descriptor(list[k], &d) != LIBUSB_SUCCESS) continue;
         if (d.idVendor == vendorId && d.idProduct == productId)
-            scan.matches.push_back({libusb_get_bus_number(list[k]), libusb_get_device_address(list[k]), d.idVendor, d.idProduct});
+            scan.matches.push_back(
+                {libusb_get_bus_number(list[k]), libusb_get_device_address(list[k]), d.idVendor, d.idProduct});
     }
     libusb_free_device_list(list, 1);
     libusb_exit(ctx);

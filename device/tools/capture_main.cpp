@@ -50,8 +50,9 @@ void progressBar(const CaptureProgress& p, bool tty) {
     std::string bar(static_cast<std::size_t>(filled), '=');
     if (filled < width) bar += '>';
     bar.resize(width, ' ');
-    std::fprintf(stderr, "%s[%s] %zu/%zu %3.0f%%  phase %d  %s  elapsed %s  ETA %s%s", tty ? "\r" : "", bar.c_str(), p.done,
-                 p.total, 100.0 * f, p.phase, p.key.c_str(), hms(p.elapsedS).c_str(), hms(p.etaS).c_str(), tty ? "" : "\n");
+    std::fprintf(stderr, "%s[%s] %zu/%zu %3.0f%%  phase %d  %s  elapsed %s  ETA %s%s", tty ? "\r" : "", bar.c_str(),
+                 p.done, p.total, 100.0 * f, p.phase, p.key.c_str(), hms(p.elapsedS).c_str(), hms(p.etaS).c_str(),
+                 tty ? "" : "\n");
     std::fflush(stderr);
 }
 
@@ -62,7 +63,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     int rc = 0;
     std::string instrument;
-    app.add_option("--instrument", instrument, "instrument JSON (default: the built-in device/instruments/default.json)");
+    app.add_option("--instrument", instrument,
+                   "instrument JSON (default: the built-in device/instruments/default.json)");
 
     auto* ports = app.add_subcommand("ports", "list serial ports with USB ids and USB devices matching the instrument");
     ports->callback([&] {
@@ -82,8 +84,8 @@ int main(int argc, char** argv) {
         if (!usb.available) {
             std::cout << "usb: not available (" << usb.note << ")\n";
         } else {
-            std::cout << "usb: " << usb.deviceCount << " devices, " << usb.matches.size() << " match " << hex4(spec.usbVendorId)
-                      << ":" << hex4(spec.usbProductId) << " (" << spec.name << ")\n";
+            std::cout << "usb: " << usb.deviceCount << " devices, " << usb.matches.size() << " match "
+                      << hex4(spec.usbVendorId) << ":" << hex4(spec.usbProductId) << " (" << spec.name << ")\n";
             for (const auto& m : usb.matches) std::cout << "  bus " << m.bus << " address " << m.address << "\n";
         }
     });
@@ -103,7 +105,8 @@ int main(int argc, char** argv) {
         const InstrumentSpec spec = tools::instrumentFrom(instrument);
         const AngularGrid grid = planGrid.grid();
         const long k = AngularGrid::findIndex(grid.phi_h, degToRad(phiStarDeg), 1e-6);
-        if (k < 0) throw ValueError("--phi-star-deg " + std::to_string(phiStarDeg) + " is not one of the grid's phi_h values");
+        if (k < 0)
+            throw ValueError("--phi-star-deg " + std::to_string(phiStarDeg) + " is not one of the grid's phi_h values");
         PlanOptions po;
         po.optimiseOrder = !raster;
         const PhasePlan p1 = planAnisotropicPhase(spec, grid, spec.home(), po);
@@ -117,7 +120,8 @@ int main(int argc, char** argv) {
         std::cout << "ordering took " << p1.planningMs + p2.planningMs << " ms\n";
         for (const PhasePlan* p : {&p1, &p2})
             for (const auto& u : p->unreachable)
-                std::cout << "unreachable: " << sliceName(u.cell.slice) << " (" << u.cell.ih << ", " << u.cell.j << "): " << u.why << "\n";
+                std::cout << "unreachable: " << sliceName(u.cell.slice) << " (" << u.cell.ih << ", " << u.cell.j
+                          << "): " << u.why << "\n";
         if (!planOut.empty()) {
             if (planOut.size() > 5 && planOut.substr(planOut.size() - 5) == ".json") {
                 writeFileAtomic(planOut, planToJson({&p1, &p2}).dump(1) + "\n");
@@ -144,9 +148,11 @@ int main(int argc, char** argv) {
     run->add_option("--out", outDir, "capture folder")->required();
     run->add_flag("--resume", co.resume, "continue the capture in --out where it stopped");
     run->add_option("--name", co.name, "coating name")->capture_default_str();
-    run->add_option("--time-scale", co.client.timeScale, "the instrument's time scale (the simulator's --time-scale)")->capture_default_str();
+    run->add_option("--time-scale", co.client.timeScale, "the instrument's time scale (the simulator's --time-scale)")
+        ->capture_default_str();
     run->add_option("--reply-timeout-ms", replyMs, "wait for a reply before retransmitting, ms")->capture_default_str();
-    run->add_option("--tries", co.client.maxTries, "transmissions of one request before giving up")->capture_default_str();
+    run->add_option("--tries", co.client.maxTries, "transmissions of one request before giving up")
+        ->capture_default_str();
     run->add_flag("--no-progress", noProgress, "do not print the progress bar");
     run->callback([&] {
         const InstrumentSpec spec = tools::instrumentFrom(instrument);
@@ -174,7 +180,8 @@ int main(int argc, char** argv) {
         if (::isatty(2)) std::fprintf(stderr, "\n");
         // The libraries name their parameters; the user typed flags.
         std::cerr << "anicoat-capture: "
-                  << anicoat::renameParameters(e.what(), {{"outDir", "--out"}, {"port", "--port"}, {"resume", "--resume"}})
+                  << anicoat::renameParameters(e.what(),
+                                               {{"outDir", "--out"}, {"port", "--port"}, {"resume", "--resume"}})
                   << "\n";
         return 1;
     } catch (const std::filesystem::filesystem_error& e) {

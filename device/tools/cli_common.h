@@ -41,9 +41,12 @@ struct GridOptions {
     std::string theta_h = "18:5", theta_d = "5:15", phi_h = "24:15";
     double phi_dDeg = 90.0;
     void add(CLI::App& app) {
-        app.add_option("--theta-h", theta_h, "theta_h samples as COUNT:STEP_DEG from 0 (paper: 18:5)")->capture_default_str();
-        app.add_option("--theta-d", theta_d, "theta_d samples as COUNT:STEP_DEG from 0 (paper: 5:15)")->capture_default_str();
-        app.add_option("--phi-h", phi_h, "phi_h samples as COUNT:STEP_DEG from 0 (paper: 24:15)")->capture_default_str();
+        app.add_option("--theta-h", theta_h, "theta_h samples as COUNT:STEP_DEG from 0 (paper: 18:5)")
+            ->capture_default_str();
+        app.add_option("--theta-d", theta_d, "theta_d samples as COUNT:STEP_DEG from 0 (paper: 5:15)")
+            ->capture_default_str();
+        app.add_option("--phi-h", phi_h, "phi_h samples as COUNT:STEP_DEG from 0 (paper: 24:15)")
+            ->capture_default_str();
         app.add_option("--phi-d", phi_dDeg, "fixed phi_d in degrees (paper: 90)")->capture_default_str();
     }
     AngularGrid grid() const {

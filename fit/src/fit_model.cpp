@@ -363,7 +363,8 @@ StartOutcome solveFrom(const Prepared& prep, const FitOptions& options, Internal
     problem.AddResidualBlock(cost, nullptr, out.q.data(), &out.ref);
     for (std::size_t i = 0; i < kAnisoParamCount; ++i) {
         if (i == kMuPhi1 || i == kMuPhi2) continue;  // periodic, wrapped afterwards
-        if (std::isfinite(prep.bounds.lower[i])) problem.SetParameterLowerBound(out.q.data(), int(i), prep.bounds.lower[i]);
+        if (std::isfinite(prep.bounds.lower[i]))
+            problem.SetParameterLowerBound(out.q.data(), int(i), prep.bounds.lower[i]);
         problem.SetParameterUpperBound(out.q.data(), int(i), prep.bounds.upper[i]);
     }
     if (!prep.fitRef) problem.SetParameterBlockConstant(&out.ref);
@@ -492,7 +493,11 @@ void guessDecline(const GuessContext& x, AnisoModelParams& g) {
     for (std::size_t i = iDecline; i < nT; ++i)
         if (rowMin[i] > 0.02 * maxRowMin && rowMin[i] > 1e-6) {
             const double t = grid.theta_h[i], y = std::log(rowMin[i]);
-            sx += t; sy += y; sxx += t * t; sxy += t * y; ++cnt;
+            sx += t;
+            sy += y;
+            sxx += t * t;
+            sxy += t * y;
+            ++cnt;
         }
     if (cnt >= 2 && sxx * cnt - sx * sx > 1e-12) {
         g.w = (cnt * sxy - sx * sy) / (cnt * sxx - sx * sx);
@@ -695,8 +700,8 @@ struct Candidate {
 // One azimuthal-lobe shape of the screening, with where it sits (for the distinctness rule).
 struct AziShape {
     AnisoModelParams params;
-    bool flat = false;       // flat in φh: a ring about the normal
-    std::size_t cell = 0;    // the grid column (peaked) or row (flat) it is centred on
+    bool flat = false;     // flat in φh: a ring about the normal
+    std::size_t cell = 0;  // the grid column (peaked) or row (flat) it is centred on
     std::size_t widthIndex = 0;
 };
 
@@ -732,7 +737,8 @@ std::vector<std::pair<double, double>> specularShapes(const AnisoModelParams& g0
                           degToRad(25.0)}) {
             st = std::clamp(st, kAnisoBounds[kSigmaTheta1].lower, kAnisoBounds[kSigmaTheta1].upper);
             bool dup = false;
-            for (const auto& o : specs) dup = dup || (std::abs(o.first - st) < 1e-9 && std::abs(o.second - sphi) < 1e-9);
+            for (const auto& o : specs)
+                dup = dup || (std::abs(o.first - st) < 1e-9 && std::abs(o.second - sphi) < 1e-9);
             if (!dup) specs.emplace_back(st, sphi);
         }
     return specs;
@@ -830,7 +836,8 @@ std::vector<Candidate> solveCandidates(const Prepared& prep, const std::vector<s
             const double sa = dotCells(specV[s], aziV[a]);
             for (std::size_t d = 0; d < nD; ++d) {
                 const double sdv = sd[s * nD + d], adv = ad[a * nD + d];
-                const std::array<std::array<double, 3>, 3> G = {{{ss[s], sa, sdv}, {sa, aa[a], adv}, {sdv, adv, dd[d]}}};
+                const std::array<std::array<double, 3>, 3> G = {
+                    {{ss[s], sa, sdv}, {sa, aa[a], adv}, {sdv, adv, dd[d]}}};
                 std::array<double, 3> x{};
                 Candidate c;
                 c.cost = nnls3(G, {sy[s], ay[a], dy[d]}, yy, x);
@@ -1078,9 +1085,8 @@ FitResult fitAnisotropicSlice(const AngularGrid& grid, const std::vector<double>
             again.push_back(rc);
         }
         std::vector<StartOutcome> more(again.size());
-        parallelFor(again.size(), [&](std::size_t i) {
-            more[i] = solveFrom(prep, options, again[i], b.ref, options.maxIterations);
-        });
+        parallelFor(again.size(),
+                    [&](std::size_t i) { more[i] = solveFrom(prep, options, again[i], b.ref, options.maxIterations); });
         const int before = bestIndex;
         for (const StartOutcome& m : more) {
             outcomes.push_back(m);
@@ -1119,7 +1125,8 @@ double jacobianMismatch(const AngularGrid& grid, const std::vector<double>& slic
     for (std::size_t k = 0; k < n; ++k) {
         cmp(ra[k], rb[k]);
         cmp(ka[k], kb[k]);
-        for (std::size_t i = 0; i < kAnisoParamCount; ++i) cmp(ja[k * kAnisoParamCount + i], jb[k * kAnisoParamCount + i]);
+        for (std::size_t i = 0; i < kAnisoParamCount; ++i)
+            cmp(ja[k * kAnisoParamCount + i], jb[k * kAnisoParamCount + i]);
     }
     return worst;
 }

@@ -14,10 +14,10 @@
 namespace anicoat::test {
 
 struct BrowserResult {
-    bool ran = false;          // chromium started and printed the DOM
+    bool ran = false;  // chromium started and printed the DOM
     int images = 0, videos = 0, broken = 0;
-    std::string brokenList;    // the broken elements' sources
-    std::string consoleErrors; // console lines at error level, and failed resource loads
+    std::string brokenList;     // the broken elements' sources
+    std::string consoleErrors;  // console lines at error level, and failed resource loads
     std::string log;
 };
 
@@ -90,10 +90,11 @@ window.anicoatErrors = [];
     const fs::path check = dir / ".anicoat-browser-check.html";
     std::ofstream(check) << html;
 
-    const std::string common = "chromium --headless --disable-gpu --no-sandbox --mute-audio --hide-scrollbars "
-                               "--allow-file-access-from-files --autoplay-policy=no-user-gesture-required "
-                               "--virtual-time-budget=20000 --user-data-dir=" +
-                               (dir / ".chromium-profile").string() + " ";
+    const std::string common =
+        "chromium --headless --disable-gpu --no-sandbox --mute-audio --hide-scrollbars "
+        "--allow-file-access-from-files --autoplay-policy=no-user-gesture-required "
+        "--virtual-time-budget=20000 --user-data-dir=" +
+        (dir / ".chromium-profile").string() + " ";
     BrowserResult r;
     r.log = runShell("timeout 180 " + common + "--enable-logging=stderr --v=0 --dump-dom file://" + check.string());
     const std::regex re("ANICOAT-CHECK images=(\\d+) videos=(\\d+) broken=(\\d+) list=(.*?) errors=(.*?) END");

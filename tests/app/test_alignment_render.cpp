@@ -111,8 +111,8 @@ TEST_CASE("GL and CPU renders agree for every alignment field kind", "[gpu][alig
         const double change = meanRelativeDifference(glImg, uniform0, &mask);
         WARN("field " << name << ": GL vs CPU " << d << ", against the plain uv tangent " << change);
         CHECK(imageSum(cpu) > 1.0);
-        CHECK(d < 0.01);        // the GL/CPU tolerance of the plain renderer
-        CHECK(change > 0.02);   // the field does change the image
+        CHECK(d < 0.01);       // the GL/CPU tolerance of the plain renderer
+        CHECK(change > 0.02);  // the field does change the image
     }
 }
 
@@ -324,15 +324,15 @@ TEST_CASE("GL readback: each field's direction matches its definition at sample 
         for (int py = 6; py < H - 6; py += 6)
             for (int px = 6; px < W - 6; px += 6) {
                 // The pixel centre's ray onto z = 0.
-                const glm::dvec3 d = glm::normalize(glm::dvec3((2.0 * (px + 0.5) / W - 1.0) * ty,
-                                                               (1.0 - 2.0 * (py + 0.5) / H) * ty, -1.0));
+                const glm::dvec3 d = glm::normalize(
+                    glm::dvec3((2.0 * (px + 0.5) / W - 1.0) * ty, (1.0 - 2.0 * (py + 0.5) / H) * ty, -1.0));
                 const glm::dvec3 p = base.camera.eye + d * (-base.camera.eye.z / d.z);
                 if (std::fabs(p.x) > 0.95 || std::fabs(p.y) > 0.95) continue;
-                if (glm::length(p - c0) < 0.05) continue;                        // the undefined centre
+                if (glm::length(p - c0) < 0.05) continue;  // the undefined centre
                 if (k.name == "stripes" && std::fabs(std::remainder(p.y * 10.0, 4.0)) < 0.3) continue;  // boundaries
                 const glm::dvec3 wi = glm::normalize(base.light.position - p), wo = glm::normalize(base.camera.eye - p);
                 const glm::dvec3 h = glm::normalize(wi + wo);
-                if (std::hypot(h.x, h.y) < 0.05) continue;                       // φh ill-defined near θh = 0
+                if (std::hypot(h.x, h.y) < 0.05) continue;  // φh ill-defined near θh = 0
                 const glm::dvec3 t = k.t(p), b = glm::cross(n, t);
                 const double want = std::atan2(glm::dot(h, b), glm::dot(h, t));
                 const double bl = img.at(px, py, 2);

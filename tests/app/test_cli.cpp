@@ -50,9 +50,8 @@ TEST_CASE("anicoat render writes PNG, EXR and sweeps, and rejects bad input in o
     const Image exr = readImage(dir / "b.exr");
     CHECK(meanLuminance(exr) > 0.0);
 
-    r = anicoatCmd("render" + coat + " --mode iso --size 32x32 --sweep alignment:0:90:45 --out " +
-                       (dir / "s.png").string(),
-                   dir);
+    r = anicoatCmd(
+        "render" + coat + " --mode iso --size 32x32 --sweep alignment:0:90:45 --out " + (dir / "s.png").string(), dir);
     REQUIRE(r.status == 0);
     for (const char* f : {"s_0000.png", "s_0001.png", "s_0002.png"}) CHECK(std::filesystem::exists(dir / f));
     CHECK_FALSE(std::filesystem::exists(dir / "s_0003.png"));
@@ -66,8 +65,7 @@ TEST_CASE("anicoat render writes PNG, EXR and sweeps, and rejects bad input in o
 
     // Bad input: exit status 1 and a message naming the problem.
     std::ofstream(dir / "broken.gltf") << "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [";
-    r = anicoatCmd("render" + coat + " --mesh " + (dir / "broken.gltf").string() + " --out " +
-                       (dir / "c.png").string(),
+    r = anicoatCmd("render" + coat + " --mesh " + (dir / "broken.gltf").string() + " --out " + (dir / "c.png").string(),
                    dir);
     CHECK(r.status == 1);
     CHECK(r.output.find("broken.gltf") != std::string::npos);
@@ -117,7 +115,7 @@ namespace {
 struct HostileCase {
     std::string name;
     std::function<std::vector<std::string>(const test::TempDir&)> setup;  // returns the arguments
-    std::vector<std::string> mustName;                                      // substrings of the line
+    std::vector<std::string> mustName;                                    // substrings of the line
 };
 
 std::string readText(const std::filesystem::path& p) {
@@ -237,15 +235,15 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
          [](const test::TempDir& d) {
              fs::create_directories(d / "imgs");
              writeExr(d / "imgs" / "th00_td00_ph000.exr", Image(8, 8, 3));
-             return std::vector<std::string>{exe(), "import", (d / "imgs").string(), "--out", (d / "o").string(),
-                                             "--crop", "2147483000,0,1000,4"};
+             return std::vector<std::string>{
+                 exe(), "import", (d / "imgs").string(), "--out", (d / "o").string(), "--crop", "2147483000,0,1000,4"};
          },
          {"--crop"}},
         {"import --crop a,b,c,d",
          [](const test::TempDir& d) {
              fs::create_directories(d / "imgs");
              writeExr(d / "imgs" / "th00_td00_ph000.exr", Image(8, 8, 3));
-             return std::vector<std::string>{exe(), "import", (d / "imgs").string(), "--out", (d / "o").string(),
+             return std::vector<std::string>{exe(),    "import", (d / "imgs").string(), "--out", (d / "o").string(),
                                              "--crop", "a,b,c,d"};
          },
          {"--crop X", "'a' is not an integer"}},
@@ -254,8 +252,13 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
              fs::create_directories(d / "imgs");
              writeExr(d / "secret.exr", Image(8, 8, 3));
              writeText(d / "a.csv", "file,theta_h_deg,theta_d_deg,phi_h_deg\n../secret.exr,0,0,0\n");
-             return std::vector<std::string>{exe(), "import", (d / "imgs").string(), "--out", (d / "o").string(),
-                                             "--angles", (d / "a.csv").string()};
+             return std::vector<std::string>{exe(),
+                                             "import",
+                                             (d / "imgs").string(),
+                                             "--out",
+                                             (d / "o").string(),
+                                             "--angles",
+                                             (d / "a.csv").string()};
          },
          {"a.csv line 2", "../secret.exr", "outside the image folder"}},
         {"import CSV naming an absolute path",
@@ -264,8 +267,13 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
              writeExr(d / "secret.exr", Image(8, 8, 3));
              writeText(d / "a.csv",
                        "file,theta_h_deg,theta_d_deg,phi_h_deg\n" + (d / "secret.exr").string() + ",0,0,0\n");
-             return std::vector<std::string>{exe(), "import", (d / "imgs").string(), "--out", (d / "o").string(),
-                                             "--angles", (d / "a.csv").string()};
+             return std::vector<std::string>{exe(),
+                                             "import",
+                                             (d / "imgs").string(),
+                                             "--out",
+                                             (d / "o").string(),
+                                             "--angles",
+                                             (d / "a.csv").string()};
          },
          {"a.csv line 2", "outside the image folder"}},
         {"import of an EXR whose header claims 14000 x 14000 pixels",
@@ -280,22 +288,32 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
              fs::create_directories(d / "imgs");
              writeExr(d / "imgs" / "a.exr", Image(8, 8, 3));
              writeText(d / "a.csv", "file,theta_h_deg,theta_d_deg,phi_h_deg\r\na.exr,5abc,0,0\r\n");
-             return std::vector<std::string>{exe(), "import", (d / "imgs").string(), "--out", (d / "o").string(),
-                                             "--angles", (d / "a.csv").string()};
+             return std::vector<std::string>{exe(),
+                                             "import",
+                                             (d / "imgs").string(),
+                                             "--out",
+                                             (d / "o").string(),
+                                             "--angles",
+                                             (d / "a.csv").string()};
          },
          {"a.csv line 2 theta_h_deg", "'5abc' is not a number"}},
         {"slice --grid 899999:0.0001,24:15",
          [](const test::TempDir& d) {
              saveParams(d / "p.json", AnisoModelParams{});
-             return std::vector<std::string>{exe(), "slice", (d / "p.json").string(), "--out", (d / "s.csv").string(),
-                                             "--grid", "899999:0.0001,24:15"};
+             return std::vector<std::string>{exe(),
+                                             "slice",
+                                             (d / "p.json").string(),
+                                             "--out",
+                                             (d / "s.csv").string(),
+                                             "--grid",
+                                             "899999:0.0001,24:15"};
          },
          {"--grid", "at most 1024"}},
         {"synth --out below a regular file (an unwritable folder)",
          [](const test::TempDir& d) {
              writeText(d / "file", "x");
-             return std::vector<std::string>{exe(), "synth", "aligned-gold", "--size", "8", "--out",
-                                             (d / "file" / "sub").string()};
+             return std::vector<std::string>{
+                 exe(), "synth", "aligned-gold", "--size", "8", "--out", (d / "file" / "sub").string()};
          },
          {"file"}},
         {"synth --params nested 100,000 objects deep",
@@ -304,8 +322,15 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
              for (int i = 0; i < 100000; ++i) j += "{\"a\":";
              j += "1" + std::string(100000, '}');
              writeText(d / "deep.json", j);
-             return std::vector<std::string>{exe(), "synth", "aligned-gold", "--size", "8", "--out",
-                                             (d / "o").string(), "--params", (d / "deep.json").string()};
+             return std::vector<std::string>{exe(),
+                                             "synth",
+                                             "aligned-gold",
+                                             "--size",
+                                             "8",
+                                             "--out",
+                                             (d / "o").string(),
+                                             "--params",
+                                             (d / "deep.json").string()};
          },
          {"deep.json", "nests deeper"}},
         {"slice with params nested 100,000 arrays deep",
@@ -322,8 +347,8 @@ TEST_CASE("hostile inputs: each exits 1 with one line naming the file, field or 
         const std::vector<std::string> args = hc.setup(d);
         const test::LimitedRun r = test::runLimited(args, (d / "log.txt").string(), 30.0);
         const auto lines = test::outputLines(r.output);
-        INFO(hc.name << "\n  status " << r.status << ", " << r.wallS << " s, peak " << r.peakRssMb << " MB\n  output: "
-                     << r.output);
+        INFO(hc.name << "\n  status " << r.status << ", " << r.wallS << " s, peak " << r.peakRssMb
+                     << " MB\n  output: " << r.output);
         CHECK(r.status == 1);
         CHECK(lines.size() == 1);
         for (const std::string& s : hc.mustName) CHECK(r.output.find(s) != std::string::npos);
@@ -341,8 +366,7 @@ TEST_CASE("validate lists a deep-nested or mistyped manifest in its problem line
     test::TempDir d("hostile-validate");
     const std::filesystem::path c = goodCoating(d);
     patchManifest(c, "\"provenance\":", "\"provenance\": " + test::deepJsonArray(150000) + ", \"p2\":");
-    const test::LimitedRun r =
-        test::runLimited({exe(), "validate", c.string()}, (d / "log.txt").string(), 30.0);
+    const test::LimitedRun r = test::runLimited({exe(), "validate", c.string()}, (d / "log.txt").string(), 30.0);
     INFO(r.output);
     CHECK(r.status == 1);
     CHECK(r.output.find("coating.json") != std::string::npos);
@@ -354,9 +378,9 @@ TEST_CASE("render refuses a glTF nested 30,000 levels deep in one line", "[cli][
     test::TempDir d("hostile-gltf");
     const std::filesystem::path c = goodCoating(d);
     writeText(d / "deep.gltf", "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + test::deepJsonArray(30000) + "}");
-    const test::LimitedRun r = test::runLimited(
-        {exe(), "render", "--coating", c.string(), "--mesh", (d / "deep.gltf").string(), "--out", (d / "x.png").string()},
-        (d / "log.txt").string(), 30.0);
+    const test::LimitedRun r = test::runLimited({exe(), "render", "--coating", c.string(), "--mesh",
+                                                 (d / "deep.gltf").string(), "--out", (d / "x.png").string()},
+                                                (d / "log.txt").string(), 30.0);
     std::printf("hostile: render with a glTF 30,000 levels deep: exit %d  %.2f s  %.0f MB\n", r.status, r.wallS,
                 r.peakRssMb);
     INFO(r.output);

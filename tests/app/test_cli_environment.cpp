@@ -27,8 +27,10 @@ TEST_CASE("anicoat render with an environment, and bad environments in one line"
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string coat = " --coating " + (dir / "coat").string();
 
-    test::CommandRun r = test::runAnicoat("render" + coat + " --env studio --coat on --samples 8 --size 64x48 "
-                                          "--supersample 2 --tonemap agx --out " + (dir / "a.png").string(),
+    test::CommandRun r = test::runAnicoat("render" + coat +
+                                              " --env studio --coat on --samples 8 --size 64x48 "
+                                              "--supersample 2 --tonemap agx --out " +
+                                              (dir / "a.png").string(),
                                           dir);
     INFO(r.output);
     REQUIRE(r.status == 0);
@@ -39,8 +41,10 @@ TEST_CASE("anicoat render with an environment, and bad environments in one line"
     // The blurred studio fills the background: no black corner.
     CHECK(png.at(0, 0, 1) > 0.05f);
 
-    r = test::runAnicoat("figure" + coat + " --env studio --samples 4 --background 0.2,0.2,0.2 --ground off --size 32x32 "
-                         "--exposure 0 --tonemap clip --out " + (dir / "fig.png").string(),
+    r = test::runAnicoat("figure" + coat +
+                             " --env studio --samples 4 --background 0.2,0.2,0.2 --ground off --size 32x32 "
+                             "--exposure 0 --tonemap clip --out " +
+                             (dir / "fig.png").string(),
                          dir);
     REQUIRE(r.status == 0);
     // The colour background 0.2 (linear) at 0 EV, clipped: sRGB 0.484 (the first panel's

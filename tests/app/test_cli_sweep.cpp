@@ -33,9 +33,10 @@ std::string shell(const std::string& cmd) {
 
 // ffprobe's counted frames, size and duration (the container's).
 std::map<std::string, std::string> probe(const std::filesystem::path& video) {
-    std::istringstream in(shell("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                                "stream=nb_read_frames,width,height -show_entries format=duration -of default=nw=1 " +
-                                video.string()));
+    std::istringstream in(
+        shell("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+              "stream=nb_read_frames,width,height -show_entries format=duration -of default=nw=1 " +
+              video.string()));
     std::map<std::string, std::string> m;
     std::string line;
     while (std::getline(in, line)) {
@@ -57,7 +58,8 @@ double psnr(const Image& a, const Image& b) {
 
 }  // namespace
 
-TEST_CASE("Sweep videos have the stated frames, size and duration, and start with the still", "[cli][gpu][video][long]") {
+TEST_CASE("Sweep videos have the stated frames, size and duration, and start with the still",
+          "[cli][gpu][video][long]") {
     test::TempDir dir("sweep");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string base = "render --coating " + (dir / "coat").string() + " --mode iso --size 96x64 --exposure 0.5";
@@ -92,7 +94,8 @@ TEST_CASE("Sweep videos have the stated frames, size and duration, and start wit
         CHECK(std::stod(p.at("duration")) == Approx(0.7).margin(0.02));
         r = test::runAnicoat(base + " --out " + (dir / "still0.png").string(), dir);
         REQUIRE(r.status == 0);
-        shell("ffmpeg -loglevel error -y -i " + (dir / "o.webm").string() + " -frames:v 1 " + (dir / "w0.png").string());
+        shell("ffmpeg -loglevel error -y -i " + (dir / "o.webm").string() + " -frames:v 1 " +
+              (dir / "w0.png").string());
         const double db = psnr(readImage(dir / "w0.png"), readImage(dir / "still0.png"));
         WARN("webm first frame vs still: PSNR " << db << " dB");
         CHECK(db > 35.0);
@@ -121,9 +124,9 @@ TEST_CASE("Sweep videos have the stated frames, size and duration, and start wit
         const std::string env = " --env studio --samples 8 --tonemap clip";
         r = test::runAnicoat(base + env + " --env-rotate 30 --out " + (dir / "env0.png").string(), dir);
         REQUIRE(r.status == 0);
-        r = test::runAnicoat(base + env + " --env-rotate 30 --sweep env-rotate:30:210:90 --out " +
-                                 (dir / "env/f_%04d.png").string(),
-                             dir);
+        r = test::runAnicoat(
+            base + env + " --env-rotate 30 --sweep env-rotate:30:210:90 --out " + (dir / "env/f_%04d.png").string(),
+            dir);
         INFO(r.output);
         REQUIRE(r.status == 0);
         const Image e0 = readImage(dir / "env0.png"), f0 = readImage(dir / "env/f_0000.png");
@@ -152,22 +155,24 @@ TEST_CASE("Sweep videos have the stated frames, size and duration, and start wit
     }
 }
 
-TEST_CASE("anicoat render and figure read --alignment-field; bad fields fail naming the field", "[cli][gpu][alignment]") {
+TEST_CASE("anicoat render and figure read --alignment-field; bad fields fail naming the field",
+          "[cli][gpu][alignment]") {
     test::TempDir dir("fieldcli");
     saveCoating(test::analyticCoating(16), dir / "coat");
     // Reference mode: the isotropic one would not see the direction at all.
-    const std::string base = "render --coating " + (dir / "coat").string() + " --mode reference --size 64x64 --exposure 0";
+    const std::string base =
+        "render --coating " + (dir / "coat").string() + " --mode reference --size 64x64 --exposure 0";
     std::ofstream(dir / "u.json") << R"({"kind": "uniform", "angleDeg": 30})";
     std::ofstream(dir / "r.json") << R"({"kind": "radial", "centre": [0, 0.1, 1]})";
     test::CommandRun r = test::runAnicoat(base + " --alignment 30 --out " + (dir / "a.png").string(), dir);
     REQUIRE(r.status == 0);
-    r = test::runAnicoat(base + " --alignment-field " + (dir / "u.json").string() + " --out " + (dir / "u.png").string(),
-                         dir);
+    r = test::runAnicoat(
+        base + " --alignment-field " + (dir / "u.json").string() + " --out " + (dir / "u.png").string(), dir);
     INFO(r.output);
     REQUIRE(r.status == 0);
     CHECK(readImage(dir / "u.png") == readImage(dir / "a.png"));  // a uniform field is --alignment
-    r = test::runAnicoat(base + " --alignment-field " + (dir / "r.json").string() + " --out " + (dir / "r.png").string(),
-                         dir);
+    r = test::runAnicoat(
+        base + " --alignment-field " + (dir / "r.json").string() + " --out " + (dir / "r.png").string(), dir);
     REQUIRE(r.status == 0);
     CHECK_FALSE(readImage(dir / "r.png") == readImage(dir / "a.png"));
     r = test::runAnicoat("figure --coating " + (dir / "coat").string() + " --size 48x48 --alignment-field " +
@@ -177,16 +182,14 @@ TEST_CASE("anicoat render and figure read --alignment-field; bad fields fail nam
     CHECK(r.status == 0);
 
     std::ofstream(dir / "bad.json") << R"({"kind": "swirl", "twistDegPerMm": "fast"})";
-    r = test::runAnicoat(base + " --alignment-field " + (dir / "bad.json").string() + " --out " +
-                             (dir / "b.png").string(),
-                         dir);
+    r = test::runAnicoat(
+        base + " --alignment-field " + (dir / "bad.json").string() + " --out " + (dir / "b.png").string(), dir);
     CHECK(r.status == 1);
     CHECK(r.output.find("bad.json: twistDegPerMm: must be a number") != std::string::npos);
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
     std::ofstream(dir / "img.json") << R"({"kind": "angle-map", "image": "missing.png"})";
-    r = test::runAnicoat(base + " --alignment-field " + (dir / "img.json").string() + " --out " +
-                             (dir / "b.png").string(),
-                         dir);
+    r = test::runAnicoat(
+        base + " --alignment-field " + (dir / "img.json").string() + " --out " + (dir / "b.png").string(), dir);
     CHECK(r.status == 1);
     CHECK(r.output.find("img.json: image: ") != std::string::npos);
     CHECK(r.output.find("missing.png") != std::string::npos);

@@ -112,9 +112,10 @@ TEST_CASE("the GL render of the gold highlight has the reference's colour with c
         for (int x = 0; x < kSize; ++x) mask[y * kSize + x] = luminance(ref, x, y) >= cut;
     const double rRef = redChromaticity(ref, mask), rPlain = redChromaticity(plain, mask),
                  rColour = redChromaticity(colour, mask), rWeight = redChromaticity(weight, mask);
-    std::printf("GL gold highlight red chromaticity: reference %.4f, shift %.4f, colour-true shift %.4f, weighting "
-                "%.4f\n",
-                rRef, rPlain, rColour, rWeight);
+    std::printf(
+        "GL gold highlight red chromaticity: reference %.4f, shift %.4f, colour-true shift %.4f, weighting "
+        "%.4f\n",
+        rRef, rPlain, rColour, rWeight);
     // Colour-true: the composed colour, which is the weighting baseline's (its images are the
     // own characteristic images); without the gains the shift is far whiter.
     CHECK(std::abs(rColour - rWeight) < 0.005);

@@ -35,8 +35,10 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
     // One aligned coating: slices, three Fig. 14 layouts (sphere, car, bonnet close-up), the fit;
     // one isotropic target: transfer pair and the two alignments.
     CHECK(files.size() >= 7);
-    CHECK(std::any_of(files.begin(), files.end(), [](const std::string& f) { return f.find("fig14-bonnet") != std::string::npos; }));
-    CHECK(std::any_of(files.begin(), files.end(), [](const std::string& f) { return f.find("fig14-car") != std::string::npos; }));
+    CHECK(std::any_of(files.begin(), files.end(),
+                      [](const std::string& f) { return f.find("fig14-bonnet") != std::string::npos; }));
+    CHECK(std::any_of(files.begin(), files.end(),
+                      [](const std::string& f) { return f.find("fig14-car") != std::string::npos; }));
     for (const std::string& f : files) {
         INFO(f);
         REQUIRE(fs::is_regular_file(out / f));
@@ -45,7 +47,8 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
         CHECK(image.height() > 50);
         // Not a blank picture: some pixels differ from the first one.
         bool varied = false;
-        for (std::size_t i = 0; i < image.values().size() && !varied; ++i) varied = image.values()[i] != image.values()[0];
+        for (std::size_t i = 0; i < image.values().size() && !varied; ++i)
+            varied = image.values()[i] != image.values()[0];
         CHECK(varied);
     }
     // The videos: per aligned coating a turntable and an alignment sweep, the transfer's before/after.
@@ -64,8 +67,8 @@ TEST_CASE("anicoat demo runs end to end and its report shows every figure it lis
     CHECK(b.broken == 0);
     INFO(b.brokenList);
     CHECK(b.consoleErrors.empty());
-    if (const char* keep = std::getenv("ANICOAT_KEEP_DEMO")) fs::copy(out, keep, fs::copy_options::recursive |
-                                                                               fs::copy_options::overwrite_existing);
+    if (const char* keep = std::getenv("ANICOAT_KEEP_DEMO"))
+        fs::copy(out, keep, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
     // The validation tables are there, with numbers.
     CHECK(html.find("Reconstruction against the full reference") != std::string::npos);
     CHECK(html.find("psychophysical") != std::string::npos);

@@ -260,7 +260,8 @@ TEST_CASE("GL and CPU agree with the smooth remainder and the coat's point-light
     ShadingSettings point = testSettings(0.004);  // the point light alone, coat on, no environment
     point.coat.enabled = true;
     point.coat.roughness = 0.1;
-    for (const auto& [what, st] : {std::pair{"16 lights + remainder, coat", s}, std::pair{"point light + coat", point}}) {
+    for (const auto& [what, st] :
+         {std::pair{"16 lights + remainder, coat", s}, std::pair{"point light + coat", point}}) {
         const Image glImg = renderSphereGl(coating, RenderMode::Reference, st);
         std::vector<unsigned char> coverage;
         const Image cpu = renderSphereCpu(data, st, kSize, kSize, &coverage);
@@ -333,7 +334,8 @@ double medianLuminance(const Image& img, const std::vector<unsigned char>& mask)
 
 }  // namespace
 
-TEST_CASE("The car's glass, chrome, lights and tyres reflect the environment, GL as the CPU reference", "[gpu][environment]") {
+TEST_CASE("The car's glass, chrome, lights and tyres reflect the environment, GL as the CPU reference",
+          "[gpu][environment]") {
     const Coating coating = analyticCoating();
     const SceneMesh car = loadSceneMesh("car");
     ShadingSettings s = defaultSettings(car);
@@ -388,7 +390,7 @@ TEST_CASE("The car's glass, chrome, lights and tyres reflect the environment, GL
     const auto [glOld, cpuOld] = both(glass, lightsOnly, mask);
     const double without = medianLuminance(glOld, mask);
     WARN("glass median luminance under the studio: " << withMap << " (CPU " << withMapCpu << "), lights only "
-                                                      << without << ", the map's mean " << mapMean);
+                                                     << without << ", the map's mean " << mapMean);
     CHECK(withMap > 0.03 * mapMean);
     CHECK(withMap > 2.0 * without);
     CHECK(std::fabs(withMap / withMapCpu - 1.0) < 0.01);

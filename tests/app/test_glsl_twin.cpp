@@ -81,8 +81,8 @@ TEST_CASE("the generated uniform block has the C++ layout as GL reports it", "[g
     const ShaderSource block = lib.load(kCoatingUniformsShader);
     CHECK(block.origin.find("embedded") == 0);
     // A program that only declares the block: std140 members are active whether used or not.
-    const std::string frag = std::string("#version 330 core\n") + block.text +
-                             "out vec4 c;\nvoid main() { c = vec4(uEye, 1.0); }\n";
+    const std::string frag =
+        std::string("#version 330 core\n") + block.text + "out vec4 c;\nvoid main() { c = vec4(uEye, 1.0); }\n";
     const GLuint p = linkProgram(kFullScreenVert, frag);
     const GLuint index = gl.GetUniformBlockIndex(p, kCoatingUniformsBlock);
     REQUIRE(index != GL_INVALID_INDEX);
@@ -247,8 +247,8 @@ void main() {
         const int idx = segmentIndex(sh, 1) * 10000 + segmentIndex(sd, 0) * 100 + segmentIndex(sp, 1);
         for (int c = 0; c < 3; ++c) {
             if (std::fabs(out[0][k * 4 + c] - cpu[c]) > 1e-5)
-                std::printf("pair %d: wi (%g %g %g) wo (%g %g %g) component %d GLSL %.9g C++ %.9g\n", k, a.x, a.y, a.z, b.x,
-                            b.y, b.z, c, out[0][k * 4 + c], cpu[c]);
+                std::printf("pair %d: wi (%g %g %g) wo (%g %g %g) component %d GLSL %.9g C++ %.9g\n", k, a.x, a.y, a.z,
+                            b.x, b.y, b.z, c, out[0][k * 4 + c], cpu[c]);
             maxAngle = std::max(maxAngle, double(std::fabs(out[0][k * 4 + c] - cpu[c])));
             maxAngleDouble = std::max(maxAngleDouble, std::fabs(out[0][k * 4 + c] - ref[c]));
             maxSegment = std::max(maxSegment, double(std::fabs(out[1][k * 4 + c] - sh[c])));
@@ -258,10 +258,10 @@ void main() {
         maxWeight = std::max(maxWeight, double(std::fabs(out[1][k * 4 + 3] - w)));
         if (int(out[2][k * 4 + 3]) != idx) ++indexMismatches;
     }
-    WARN("half/difference twin on " << kN << " pairs: max |GLSL - C++ float| angles " << maxAngle
-                                    << " rad, segments " << maxSegment << ", corner weight " << maxWeight
-                                    << ", index mismatches " << indexMismatches
-                                    << "; max |GLSL - C++ double| angles " << maxAngleDouble << " rad");
+    WARN("half/difference twin on " << kN << " pairs: max |GLSL - C++ float| angles " << maxAngle << " rad, segments "
+                                    << maxSegment << ", corner weight " << maxWeight << ", index mismatches "
+                                    << indexMismatches << "; max |GLSL - C++ double| angles " << maxAngleDouble
+                                    << " rad");
     CHECK(maxAngle <= 1e-5);
     CHECK(maxSegment <= 1e-5);
     CHECK(maxWeight <= 1e-5);

@@ -19,7 +19,6 @@ namespace {
 
 constexpr int kSize = 128;
 
-
 // Exposure that puts the image's brightest value at 0.9, and the display transform of one value.
 double autoEv(const Image& img) {
     float m = 0.0f;
@@ -41,27 +40,27 @@ TEST_CASE("GL and CPU renders of the sphere agree", "[gpu]") {
     // With the footprint statistics (stochastic tiling + variance gain, the default) and with
     // the plain repeated lookup.
     for (bool footprint : {true, false})
-    for (double metresPerUnit : {0.004, 0.05}) {
-        ShadingSettings s = testSettings(metresPerUnit);
-        s.footprintStatistics = footprint;
-        for (RenderMode mode : {RenderMode::Reference, RenderMode::Isotropic}) {
-            const Image glImg = renderGl(coating, mode, s);
-            const CpuShadingData data(coating, mode == RenderMode::Reference ? referenceTable(coating.grid)
-                                                                           : isotropicTable(coating.grid));
-            std::vector<unsigned char> coverage;
-            const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
-            const auto mask = interior(coverage, kSize, kSize);
-            const double d = meanRelativeDifference(glImg, cpu, &mask);
-            INFO("mode " << renderModeName(mode) << ", metres/unit " << metresPerUnit << ": mean relative difference "
-                         << d);
-            WARN("GL vs CPU " << renderModeName(mode) << " at " << metresPerUnit << " m/unit"
-                              << (footprint ? "" : ", plain lookup") << ": " << d);
-            CHECK(imageSum(cpu) > 1.0);
-            // 1%: the tolerance of issue 6. What remains is float vs double shading, llvmpipe's
-            // 2×2-quad derivatives against the ray differentials, and the tessellated sphere.
-            CHECK(d < 0.01);
+        for (double metresPerUnit : {0.004, 0.05}) {
+            ShadingSettings s = testSettings(metresPerUnit);
+            s.footprintStatistics = footprint;
+            for (RenderMode mode : {RenderMode::Reference, RenderMode::Isotropic}) {
+                const Image glImg = renderGl(coating, mode, s);
+                const CpuShadingData data(coating, mode == RenderMode::Reference ? referenceTable(coating.grid)
+                                                                                 : isotropicTable(coating.grid));
+                std::vector<unsigned char> coverage;
+                const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
+                const auto mask = interior(coverage, kSize, kSize);
+                const double d = meanRelativeDifference(glImg, cpu, &mask);
+                INFO("mode " << renderModeName(mode) << ", metres/unit " << metresPerUnit
+                             << ": mean relative difference " << d);
+                WARN("GL vs CPU " << renderModeName(mode) << " at " << metresPerUnit << " m/unit"
+                                  << (footprint ? "" : ", plain lookup") << ": " << d);
+                CHECK(imageSum(cpu) > 1.0);
+                // 1%: the tolerance of issue 6. What remains is float vs double shading, llvmpipe's
+                // 2×2-quad derivatives against the ray differentials, and the tessellated sphere.
+                CHECK(d < 0.01);
+            }
         }
-    }
 }
 
 TEST_CASE("GL renders of a sparkling coating are never negative at any footprint", "[gpu]") {
@@ -72,32 +71,32 @@ TEST_CASE("GL renders of a sparkling coating are never negative at any footprint
     o.sizePx = 32;
     const Coating coating = synthesizeCoating(synthPreset("aligned-silver"), "aligned-silver", o);
     for (bool footprint : {true, false})
-    for (double metresPerUnit : {0.002, 0.01, 0.05, 0.2}) {
-        ShadingSettings s = testSettings(metresPerUnit);
-        s.footprintStatistics = footprint;
-        const Image glImg = renderGl(coating, RenderMode::Isotropic, s);
-        float minV = 0.0f;
-        for (float v : glImg.values()) minV = std::min(minV, v);
-        const CpuShadingData data(coating, isotropicTable(coating.grid));
-        std::vector<unsigned char> coverage;
-        const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
-        float minCpu = 0.0f;
-        for (float v : cpu.values()) minCpu = std::min(minCpu, v);
-        const auto mask = interior(coverage, kSize, kSize);
-        const double d = meanRelativeDifference(glImg, cpu, &mask);
-        WARN("aligned-silver, 32 px tiles, " << metresPerUnit << " m/unit" << (footprint ? "" : ", plain lookup")
-                                             << ": smallest value GL " << minV << ", CPU "
-                                             << minCpu << "; GL vs CPU " << d);
-        CHECK(minV >= 0.0f);
-        CHECK(minCpu >= 0.0f);
-        // 3 %: sparkle makes every pixel's difference count. The plain lookup measures 1.1–1.6 %
-        // on the same close-up scenes; the footprint statistics read one level, ⌊lod⌋, and the
-        // lod comes from llvmpipe's per-quad derivatives in GL and from per-pixel ray
-        // differentials on the CPU, so near an integer lod some pixels read neighbouring
-        // levels (1.4 % and 2.3 % at 2 mm and 1 cm a unit; 0.9 % further out; the smooth
-        // analytic coating above 0.3 %).
-        CHECK(d < 0.03);
-    }
+        for (double metresPerUnit : {0.002, 0.01, 0.05, 0.2}) {
+            ShadingSettings s = testSettings(metresPerUnit);
+            s.footprintStatistics = footprint;
+            const Image glImg = renderGl(coating, RenderMode::Isotropic, s);
+            float minV = 0.0f;
+            for (float v : glImg.values()) minV = std::min(minV, v);
+            const CpuShadingData data(coating, isotropicTable(coating.grid));
+            std::vector<unsigned char> coverage;
+            const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
+            float minCpu = 0.0f;
+            for (float v : cpu.values()) minCpu = std::min(minCpu, v);
+            const auto mask = interior(coverage, kSize, kSize);
+            const double d = meanRelativeDifference(glImg, cpu, &mask);
+            WARN("aligned-silver, 32 px tiles, " << metresPerUnit << " m/unit" << (footprint ? "" : ", plain lookup")
+                                                 << ": smallest value GL " << minV << ", CPU " << minCpu
+                                                 << "; GL vs CPU " << d);
+            CHECK(minV >= 0.0f);
+            CHECK(minCpu >= 0.0f);
+            // 3 %: sparkle makes every pixel's difference count. The plain lookup measures 1.1–1.6 %
+            // on the same close-up scenes; the footprint statistics read one level, ⌊lod⌋, and the
+            // lod comes from llvmpipe's per-quad derivatives in GL and from per-pixel ray
+            // differentials on the CPU, so near an integer lod some pixels read neighbouring
+            // levels (1.4 % and 2.3 % at 2 mm and 1 cm a unit; 0.9 % further out; the smooth
+            // analytic coating above 0.3 %).
+            CHECK(d < 0.03);
+        }
 }
 
 TEST_CASE("GL and CPU agree on every atlas layout the layer limit leads to", "[gpu]") {
@@ -199,8 +198,8 @@ TEST_CASE("Rotating the alignment by 360 degrees gives the same image", "[gpu]")
     const Image c = renderGl(coating, RenderMode::Reference, s);
     const double same = meanRelativeDifference(b, a), other = meanRelativeDifference(c, a);
     INFO("360° apart: " << same << ", 45° apart: " << other);
-    CHECK(same < 1e-4);  // float rounding of cos/sin of 380° only
-    CHECK(other > 0.01); // the alignment does change the anisotropic image
+    CHECK(same < 1e-4);   // float rounding of cos/sin of 380° only
+    CHECK(other > 0.01);  // the alignment does change the anisotropic image
 }
 
 TEST_CASE("The table-driven shift mode matches rendering the materialized shifted images", "[gpu]") {
@@ -234,8 +233,7 @@ TEST_CASE("The table-driven shift mode matches rendering the materialized shifte
 
     // The framework's own table and materialization (shift_table.h).
     const std::vector<double> bc = characteristicBrdf(coating);
-    const std::vector<double> b =
-        composeBrdf(g, bc, anisotropicBrdf(coating), characteristicPhiIndex(coating));
+    const std::vector<double> b = composeBrdf(g, bc, anisotropicBrdf(coating), characteristicPhiIndex(coating));
     const ShiftTable framework = buildShiftTable(g, bc, b);
     Coating shifted = coating;
     shifted.full = materializeShift(*coating.characteristic, framework);

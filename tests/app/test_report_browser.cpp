@@ -20,10 +20,10 @@ namespace fs = std::filesystem;
 TEST_CASE("A report's images and videos load in headless Chromium; broken ones are caught", "[browser][slow]") {
     test::TempDir dir("browser");
     saveCoating(test::analyticCoating(16), dir / "coat");
-    const test::CommandRun r = test::runAnicoat("render --coating " + (dir / "coat").string() +
-                                                    " --mode iso --size 96x64 --sweep orbit:0:90:15 --out " +
-                                                    (dir / "rep/v.webm").string(),
-                                                dir);
+    const test::CommandRun r =
+        test::runAnicoat("render --coating " + (dir / "coat").string() +
+                             " --mode iso --size 96x64 --sweep orbit:0:90:15 --out " + (dir / "rep/v.webm").string(),
+                         dir);
     INFO(r.output);
     REQUIRE(r.status == 0);
     plot::HeatMap h;

@@ -59,7 +59,8 @@ Image render(ViewerSession& s) {
 double maxAbsDiff(const Image& a, const Image& b) {
     REQUIRE(a.sameShape(b));
     double m = 0.0;
-    for (std::size_t i = 0; i < a.values().size(); ++i) m = std::max(m, double(std::fabs(a.values()[i] - b.values()[i])));
+    for (std::size_t i = 0; i < a.values().size(); ++i)
+        m = std::max(m, double(std::fabs(a.values()[i] - b.values()[i])));
     return m;
 }
 
@@ -200,7 +201,9 @@ TEST_CASE("Viewer session: a reduced drag frame is presented scaled up to the wi
     const auto scaled = window();
     // The scaled-up frame fills the whole window like the full one: same background in the
     // corners, the lit sphere in the centre, and close on average (it is a blurrier copy).
-    const auto at = [&](const std::vector<unsigned char>& p, int x, int y, int c) { return p[(y * kWinW + x) * 4 + c]; };
+    const auto at = [&](const std::vector<unsigned char>& p, int x, int y, int c) {
+        return p[(y * kWinW + x) * 4 + c];
+    };
     for (int c = 0; c < 3; ++c) {
         CHECK(at(scaled, 1, 1, c) == at(full, 1, 1, c));
         CHECK(at(scaled, kWinW - 2, kWinH - 2, c) == at(full, kWinW - 2, kWinH - 2, c));
@@ -215,7 +218,8 @@ TEST_CASE("Viewer session: a reduced drag frame is presented scaled up to the wi
     CHECK(window() == full);
 }
 
-TEST_CASE("Viewer session: params come from the coating's file, the demo's params folder, or a fit", "[viewer][gpu][long]") {
+TEST_CASE("Viewer session: params come from the coating's file, the demo's params folder, or a fit",
+          "[viewer][gpu][long]") {
     test::TempDir dir("viewer-params");
     ViewerSession& s = fixture().session;
     const Coating c = test::analyticCoating(16);
@@ -343,7 +347,8 @@ TEST_CASE("Viewer session: the scene file holds what was rendered and reads back
         for (auto it = b.begin(); it != b.end(); ++it) {
             INFO(it.key());
             REQUIRE(a.contains(it.key()));
-            if (it->is_number()) CHECK(a[it.key()].get<double>() == Approx(it->get<double>()).epsilon(1e-12).margin(1e-300));
+            if (it->is_number())
+                CHECK(a[it.key()].get<double>() == Approx(it->get<double>()).epsilon(1e-12).margin(1e-300));
             else CHECK(a[it.key()] == *it);
         }
     }
@@ -401,7 +406,8 @@ TEST_CASE("Viewer session: the angle map behind the plots' highlight agrees with
             ++compared;
             INFO("pixel " << x << ", " << y);
             CHECK(th == Approx(p.angles.theta_h).margin(degToRad(1.0)));
-            const double dphi = std::remainder(m.phi_h[static_cast<std::size_t>(y) * kViewW + x] - p.angles.phi_h, 2.0 * kPi);
+            const double dphi =
+                std::remainder(m.phi_h[static_cast<std::size_t>(y) * kViewW + x] - p.angles.phi_h, 2.0 * kPi);
             CHECK(std::fabs(dphi) < degToRad(2.0));
         }
     CHECK(compared > 40);
@@ -411,7 +417,8 @@ TEST_CASE("Viewer session: the angle map behind the plots' highlight agrees with
     CHECK(s.angleMap(1000).width == kViewW);
 }
 
-TEST_CASE("Viewer session: progressive refinement accumulates light batches into the full render", "[viewer][gpu][environment]") {
+TEST_CASE("Viewer session: progressive refinement accumulates light batches into the full render",
+          "[viewer][gpu][environment]") {
     ViewerSession& s = fixture().session;
     s.setCoating(test::analyticCoating(16));
     s.setMode(RenderMode::Reference);
@@ -466,8 +473,8 @@ TEST_CASE("Viewer session: 2x2 supersampling gives silhouettes intermediate cove
     std::size_t objOff = 0, objOn = 0;
     const std::size_t off = edges(1, msOff, objOff), on = edges(2, msOn, objOn);
     WARN("coverage strictly between 0 and 1: " << off << " pixels without, " << on << " with 2x2 supersampling; "
-                                               << objOff << " / " << objOn << " fully covered; frame " << msOff
-                                               << " / " << msOn << " ms");
+                                               << objOff << " / " << objOn << " fully covered; frame " << msOff << " / "
+                                               << msOn << " ms");
     CHECK(off == 0);
     // The sphere's outline is about π · 60 px long at this size: most of its pixels are partly covered.
     CHECK(on > 100);

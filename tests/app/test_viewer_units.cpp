@@ -78,7 +78,8 @@ TEST_CASE("An unknown script action is named on one line with every action the s
     } catch (const FormatError& e) {
         const std::string msg = e.what();
         CHECK(msg.find('\n') == std::string::npos);
-        CHECK(msg.find("s.txt:1: unknown action 'fly', not one of open, drop, mesh, mode, compare,") != std::string::npos);
+        CHECK(msg.find("s.txt:1: unknown action 'fly', not one of open, drop, mesh, mode, compare,") !=
+              std::string::npos);
         CHECK(msg.find("marker, field-set, field-save (in 'fly away')") != std::string::npos);
     }
     // Each verb's name is the word that parses to it.
@@ -226,7 +227,8 @@ TEST_CASE("Edit pipeline: an edit changes the parametric table, the model at phi
     const Coating iso = test::analyticCoating(8, 0.0);
     const AnisotropySlice moved = EditPipeline::transferredSlice(iso, c);
     const auto wt = p.weightingScale(moved);
-    for (std::size_t ip = 0; ip < c.grid.nPhi_h(); ++ip) CHECK(wt[c.grid.fullIndex(2, 0, ip)] == Approx(1.0f).epsilon(1e-6));
+    for (std::size_t ip = 0; ip < c.grid.nPhi_h(); ++ip)
+        CHECK(wt[c.grid.fullIndex(2, 0, ip)] == Approx(1.0f).epsilon(1e-6));
     Coating noSlice = c;
     noSlice.anisotropic.reset();
     CHECK_THROWS_AS(EditPipeline::transferredSlice(noSlice, c), ValueError);

@@ -121,9 +121,9 @@ std::string viewerCommand(const test::TempDir& dir, const std::string& script, c
     // detect_leaks=0: under the sanitizer build, LeakSanitizer would turn allocations that Mesa
     // and X keep until exit into a failing status; the viewer's own memory is covered by the
     // in-process session tests.
-    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 DISPLAY=" + display() + " " + kViewer.string() + " --no-recent --size " + size + " " +
-                            extraArgs + " --script " + (dir / "script.txt").string() + " 2> " +
-                            (dir / "stderr.txt").string();
+    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 DISPLAY=" + display() + " " + kViewer.string() +
+                            " --no-recent --size " + size + " " + extraArgs + " --script " +
+                            (dir / "script.txt").string() + " 2> " + (dir / "stderr.txt").string();
     return cmd;
 }
 
@@ -141,7 +141,7 @@ std::vector<unsigned char> backgroundMask(const Image& img) {
 struct Change {
     std::size_t backgroundChanged = 0;  // background pixels (of a) that differ in b
     std::size_t objectPixels = 0;
-    std::size_t objectChanged = 0;      // object pixels whose value changed by more than 1e-6
+    std::size_t objectChanged = 0;  // object pixels whose value changed by more than 1e-6
 };
 
 Change compare(const Image& a, const Image& b) {
@@ -164,12 +164,14 @@ Change compare(const Image& a, const Image& b) {
 
 }  // namespace
 
-TEST_CASE("anicoat-view script: light, edit and alignment change the object and only the object", "[viewer][gpu][slow]") {
+TEST_CASE("anicoat-view script: light, edit and alignment change the object and only the object",
+          "[viewer][gpu][slow]") {
     test::TempDir dir("viewer-window");
     saveCoating(test::analyticCoating(32), dir / "coat");
     std::filesystem::create_directories(dir / "broken");
     std::ofstream(dir / "broken" / "coating.json") << "{ \"version\": 1, \"grid\": ";
-    std::ofstream(dir / "bad.gltf") << "{ \"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {\"primitives\": [ {\"attributes\": {\"POSITION\": 7}} ]} ] }";
+    std::ofstream(dir / "bad.gltf") << "{ \"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {\"primitives\": [ "
+                                       "{\"attributes\": {\"POSITION\": 7}} ]} ] }";
 
     const Run r = runViewer(dir,
                             "# the window test of docs/viewer.md\n"
@@ -242,8 +244,8 @@ TEST_CASE("anicoat-view reports a bad script and a bad coating, and opens a drop
     // a coating dropped on the window afterwards opens and renders; an unknown file is refused.
     saveCoating(test::analyticCoating(16), dir / "coat");
     std::ofstream(dir / "notes.txt") << "not a coating";
-    const Run missing = runViewer(dir, "drop notes.txt\ndrop coat\nscreenshot d.exr\nquit\n",
-                                  (dir / "no-such-coating").string());
+    const Run missing =
+        runViewer(dir, "drop notes.txt\ndrop coat\nscreenshot d.exr\nquit\n", (dir / "no-such-coating").string());
     INFO(missing.stderrText);
     CHECK(missing.status == 1);
     CHECK(missing.stderrText.find("no-such-coating") != std::string::npos);
@@ -273,8 +275,8 @@ TEST_CASE("anicoat-view displays what its screenshots hold: exposure, sRGB, spli
                             "--no-panel");
     INFO(r.stderrText);
     CHECK(r.status == 0);
-    for (const auto& [view, window] : {std::pair{"v.png", "w.png"}, std::pair{"vs.png", "ws.png"},
-                                       std::pair{"vd.png", "wd.png"}}) {
+    for (const auto& [view, window] :
+         {std::pair{"v.png", "w.png"}, std::pair{"vs.png", "ws.png"}, std::pair{"vd.png", "wd.png"}}) {
         INFO(view << " vs " << window);
         const Image v = readImage(dir / view), w = readImage(dir / window);
         REQUIRE(v.sameShape(w));
@@ -365,7 +367,7 @@ TEST_CASE("anicoat-view layout: the panel never covers the view, the object is f
         INFO("window " << size);
         const Run r = runViewer(dir,
                                 "open coat\n"
-                            "marker off\n"  // the window is compared with the render alone
+                                "marker off\n"  // the window is compared with the render alone
                                 "mode parametric\n"
                                 "screenshot v0.png\n"
                                 "window-shot w0.png\n"
@@ -486,8 +488,7 @@ TEST_CASE("anicoat-view: Ctrl+Z sent as one fast key event undoes, Ctrl+Shift+Z 
     REQUIRE(e.sameShape(eh));
     std::size_t covered = 0;
     for (int y = 0; y < e.height(); ++y)
-        for (int x = 0; x < e.width(); ++x)
-            covered += std::fabs(e.at(x, y, 0) - eh.at(x, y, 0)) > 4.0f / 255;
+        for (int x = 0; x < e.width(); ++x) covered += std::fabs(e.at(x, y, 0) - eh.at(x, y, 0)) > 4.0f / 255;
     INFO(covered << " pixels differ under the help overlay");
     CHECK(covered > 2000);
     // Space: the turntable turns the object; the background stays but for a few silhouette
@@ -537,8 +538,8 @@ TEST_CASE("anicoat-view: Fit changes the parametric render and the plots, toward
         l0 += std::fabs(lg(p0.values()[i]) - lg(m.values()[i]));
         l1 += std::fabs(lg(p1.values()[i]) - lg(m.values()[i]));
     }
-    INFO("sum |parametric - shift|: edited " << d0 << ", fitted " << d1 << "; of the logs: edited " << l0
-                                             << ", fitted " << l1);
+    INFO("sum |parametric - shift|: edited " << d0 << ", fitted " << d1 << "; of the logs: edited " << l0 << ", fitted "
+                                             << l1);
     // In the log domain the fit works in, the fitted model renders closer to the measured slice.
     // (In linear RGB it need not: the edit here dimmed the highlight, and a dimmer highlight can
     // be nearer in absolute terms.)
@@ -650,7 +651,9 @@ TEST_CASE("anicoat-view hover readout: the angles and BRDF of the CPU geometry a
     INFO(r.stderrText);
     REQUIRE(r.status == 0);
     const auto scene = readJson(dir / "scene.json");
-    auto vec3 = [&](const nlohmann::json& a) { return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
+    auto vec3 = [&](const nlohmann::json& a) {
+        return glm::dvec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+    };
     ShadingSettings s;
     s.camera = {vec3(scene["camera"]["eye"]), vec3(scene["camera"]["target"]), vec3(scene["camera"]["up"]),
                 scene["camera"]["fovYDeg"].get<double>()};
@@ -660,8 +663,8 @@ TEST_CASE("anicoat-view hover readout: the angles and BRDF of the CPU geometry a
     CHECK(s.alignmentDeg == 20.0);
     const AnisoModelParams params = paramsFromJson(scene["mode"]["model"]);
     const AngularGrid& g = coat.grid;
-    const std::vector<double> b = composeBrdf(g, characteristicBrdf(coat), evaluateSlice(params, g),
-                                              characteristicPhiIndex(coat));
+    const std::vector<double> b =
+        composeBrdf(g, characteristicBrdf(coat), evaluateSlice(params, g), characteristicPhiIndex(coat));
     const int W = 400, H = 300;
     for (std::size_t i = 0; i < pixels.size(); ++i) {
         const auto p = readJson(dir / numbered('p', static_cast<int>(i), ".json"));
@@ -672,7 +675,8 @@ TEST_CASE("anicoat-view hover readout: the angles and BRDF of the CPU geometry a
         const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
         const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up)), up = glm::cross(right, fwd);
         const double ty = std::tan(degToRad(s.camera.fovYDeg) / 2), tx = ty * W / H;
-        const double x = (2.0 * (pixels[i].first + 0.5) / W - 1.0) * tx, y = (1.0 - 2.0 * (pixels[i].second + 0.5) / H) * ty;
+        const double x = (2.0 * (pixels[i].first + 0.5) / W - 1.0) * tx,
+                     y = (1.0 - 2.0 * (pixels[i].second + 0.5) / H) * ty;
         const glm::dvec3 d = glm::normalize(fwd + x * right + y * up), o = s.camera.eye;
         const double bq = glm::dot(o, d), disc = bq * bq - (glm::dot(o, o) - 1.0);
         REQUIRE(disc > 0.0);
@@ -776,14 +780,17 @@ TEST_CASE("anicoat-view false-colour difference: the relative difference on its 
     std::size_t nonZero = 0, differing = 0;
     for (int y = 0; y < self.height(); ++y)
         for (int x = 0; x < self.width(); ++x) {
-            nonZero += std::fabs(self.at(x, y, 0) - zero.r) > 0.5f / 255 || std::fabs(self.at(x, y, 1) - zero.g) > 0.5f / 255;
-            differing += std::fabs(d.at(x, y, 0) - zero.r) > 0.5f / 255 || std::fabs(d.at(x, y, 1) - zero.g) > 0.5f / 255;
+            nonZero +=
+                std::fabs(self.at(x, y, 0) - zero.r) > 0.5f / 255 || std::fabs(self.at(x, y, 1) - zero.g) > 0.5f / 255;
+            differing +=
+                std::fabs(d.at(x, y, 0) - zero.r) > 0.5f / 255 || std::fabs(d.at(x, y, 1) - zero.g) > 0.5f / 255;
         }
     CHECK(nonZero == 0);
     CHECK(differing > 1000);
 }
 
-TEST_CASE("anicoat-view: hovering a cell of the slice maps shows on the object where it is seen", "[viewer][gpu][slow]") {
+TEST_CASE("anicoat-view: hovering a cell of the slice maps shows on the object where it is seen",
+          "[viewer][gpu][slow]") {
     test::TempDir dir("viewer-cell");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string cmd = viewerCommand(dir,
@@ -911,12 +918,15 @@ TEST_CASE("anicoat-view: dragging the light's marker moves the light on its sphe
     CHECK(WEXITSTATUS(raw) == 0);
     REQUIRE(waitFor("lb.json"));
     const auto a = nlohmann::json::parse(readText(dir / "a.json")), b = nlohmann::json::parse(readText(dir / "b.json"));
-    auto v3 = [](const nlohmann::json& v) { return glm::dvec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>()); };
+    auto v3 = [](const nlohmann::json& v) {
+        return glm::dvec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+    };
     const glm::dvec3 la = v3(a["lights"][0]["position"]), lb = v3(b["lights"][0]["position"]);
     const glm::dvec3 c = v3(a["camera"]["target"]);
     const std::vector<double> m1 = layoutMarker(dir / "lb.json");
     REQUIRE(m1.size() == 2);
-    const double turn = radToDeg(std::acos(std::clamp(glm::dot(glm::normalize(la - c), glm::normalize(lb - c)), -1.0, 1.0)));
+    const double turn =
+        radToDeg(std::acos(std::clamp(glm::dot(glm::normalize(la - c), glm::normalize(lb - c)), -1.0, 1.0)));
     INFO("light (" << la.x << ", " << la.y << ", " << la.z << ") -> (" << lb.x << ", " << lb.y << ", " << lb.z
                    << "), turned " << turn << " deg about the target; marker (" << m0[0] << ", " << m0[1] << ") -> ("
                    << m1[0] << ", " << m1[1] << "), pointer released at (" << tx << ", " << ty << ")");
@@ -931,9 +941,10 @@ TEST_CASE("anicoat-view: dragging the light's marker moves the light on its sphe
     CHECK(std::hypot(m1[0] - tx, m1[1] - ty) < 2.5);
 }
 
-TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, tune it, save it, and "
-          "anicoat render --alignment-field renders the saved file as the viewer showed it",
-          "[viewer][gpu][slow][alignment]") {
+TEST_CASE(
+    "anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, tune it, save it, and "
+    "anicoat render --alignment-field renders the saved file as the viewer showed it",
+    "[viewer][gpu][slow][alignment]") {
     test::TempDir dir("viewer-field");
     saveCoating(test::analyticCoating(16), dir / "coat");
     const std::string cmd = viewerCommand(dir,
@@ -984,7 +995,9 @@ TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, t
     // (on the unit sphere, up and right of its middle as seen by the camera).
     const AlignmentField f = loadAlignmentField(dir / "f.json");
     const auto scene = nlohmann::json::parse(readText(dir / "s.json"));
-    auto v3 = [](const nlohmann::json& v) { return glm::dvec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>()); };
+    auto v3 = [](const nlohmann::json& v) {
+        return glm::dvec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+    };
     const glm::dvec3 eye = v3(scene["camera"]["eye"]), target = v3(scene["camera"]["target"]),
                      up = v3(scene["camera"]["up"]);
     const double fov = scene["camera"]["fovYDeg"].get<double>();
@@ -1022,7 +1035,8 @@ TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, t
            << v.width() << "x" << v.height() << " --camera " << csv(eye) << "," << csv(target) << "," << csv(up) << ","
            << fov << " --light " << csv(v3(scene["lights"][0]["position"])) << ","
            << scene["lights"][0]["intensity"].get<double>() << " --scale "
-           << scene["alignment"].value("metresPerUnit", 0.01) << " --background " << csv(v3(scene["background"]["rgb"]));
+           << scene["alignment"].value("metresPerUnit", 0.01) << " --background "
+           << csv(v3(scene["background"]["rgb"]));
     const std::string withField = common.str() + " --alignment-field " + (dir / "f.json").string() + " --out " +
                                   (dir / "r.exr").string() + " > /dev/null 2> " + (dir / "r-err.txt").string();
     const std::string without = common.str() + " --out " + (dir / "plain.exr").string() + " > /dev/null 2>&1";
@@ -1041,7 +1055,7 @@ TEST_CASE("anicoat-view alignment panel: pick a pattern, ctrl+drag its centre, t
     };
     const double same = relDiff(r, v), other = relDiff(plain, v);
     WARN("anicoat render --alignment-field vs the viewer: " << same << " mean relative difference; without the field "
-                                                           << other);
+                                                            << other);
     CHECK(same < 1e-3);
     CHECK(other > 0.05);
 }

@@ -52,8 +52,8 @@ glm::dvec3 rotateAbout(const glm::dvec3& v, const glm::dvec3& n, double angle) {
 }
 
 void requireDir(const glm::dvec3& got, const glm::dvec3& want, double tol = 1e-9) {
-    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", "
-                 << want.z << ")");
+    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z
+                 << ")");
     REQUIRE(glm::length(got - want) < tol);
 }
 
@@ -388,12 +388,13 @@ TEST_CASE("A baked swipe follows the exact swipe at sample points of the mesh", 
     b.kind = FieldKind::Swipe;
     for (int i = 0; i < 16; ++i) b.path.push_back({-1.0 + i / 7.5, 0.4 * std::sin(i * 0.7), 0.9});
     b.widthMm = 2.0;
-    for (const auto& [name, f, mpu] : {std::tuple{"sphere, 4 points", a, 0.005}, std::tuple{"sphere, 16 points", b, 0.01}}) {
+    for (const auto& [name, f, mpu] :
+         {std::tuple{"sphere, 4 points", a, 0.005}, std::tuple{"sphere, 16 points", b, 0.01}}) {
         SwipeBakeSummary s;
         const BakeError e = bakeError(f, sphere, mpu, 1, &s);
         WARN(name << ": map " << s.width << "x" << s.height << ", texel " << s.texelMm << " mm, " << s.texelsExact
-                  << " of " << s.texelsWritten << " texels exact, bake " << s.ms << " ms; " << e.points
-                  << " points, " << e.fromMap << " from the map, worst " << e.worstDeg << " deg, mean " << e.meanDeg);
+                  << " of " << s.texelsWritten << " texels exact, bake " << s.ms << " ms; " << e.points << " points, "
+                  << e.fromMap << " from the map, worst " << e.worstDeg << " deg, mean " << e.meanDeg);
         CHECK(s.texelMm == Approx(f.widthMm / 8.0));
         CHECK(e.fromMap > e.points * 90 / 100);  // the map, not the loop, almost everywhere
         CHECK(e.worstDeg < 0.5);                 // docs/alignment-fields.md, "Baked swipe"

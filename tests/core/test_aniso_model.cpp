@@ -215,9 +215,7 @@ TEST_CASE("a bad params file is rejected with a message naming the field", "[ani
     rejects(j, "rhoRef");
 
     test::TempDir dir("badparams");
-    {
-        std::ofstream(dir / "broken.json") << "{ \"version\": 1, ";
-    }
+    { std::ofstream(dir / "broken.json") << "{ \"version\": 1, "; }
     CHECK_THROWS_AS(loadParams(dir / "broken.json"), FormatError);
     CHECK_THROWS_WITH(loadParams(dir / "broken.json"), Contains("broken.json"));
     CHECK_THROWS_AS(loadParams(dir / "missing.json"), IoError);

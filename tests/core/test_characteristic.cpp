@@ -22,10 +22,7 @@ TEST_CASE("the log distance keeps the specular peak from deciding alone", "[char
     // although columns 0 and 2 match the mean much better on every other row.
     const AngularGrid g = AngularGrid::uniformDeg(4, 5, 1, 15, 3, 120, 90);
     std::vector<double> v = {
-        1000.0, 1200.0, 1000.0,
-        0.10,   0.40,   0.20,
-        0.10,   0.40,   0.20,
-        0.10,   0.40,   0.20,
+        1000.0, 1200.0, 1000.0, 0.10, 0.40, 0.20, 0.10, 0.40, 0.20, 0.10, 0.40, 0.20,
     };
     const auto d = columnDistancesToMean(v, 4, 3);
     CHECK(d[2] < d[1]);
@@ -51,15 +48,13 @@ TEST_CASE("characteristic azimuth rejects bad tables", "[characteristic]") {
     CHECK_THROWS_WITH(characteristicAzimuthIndex(g, {1.0, -2.0, 3.0, 4.0}), Catch::Contains("negative"));
 }
 
-TEST_CASE("the log-median rule picks the plateau column, the log-mean rule the highlight's flank",
-          "[characteristic]") {
+TEST_CASE("the log-median rule picks the plateau column, the log-mean rule the highlight's flank", "[characteristic]") {
     // 2 rows x 8 columns: a highlight of 100 on column 1 with flanks of 10 on columns 0 and 2, a
     // plateau of 1 elsewhere. The mean column sits between flank and plateau; the median is the
     // plateau.
     const AngularGrid g = AngularGrid::uniformDeg(2, 5, 1, 15, 8, 45, 90);
     std::vector<double> v = {
-        10.0, 100.0, 10.0, 1.0, 1.0, 1.0, 1.0, 1.0,
-        10.0, 100.0, 10.0, 1.0, 1.0, 1.0, 1.0, 1.0,
+        10.0, 100.0, 10.0, 1.0, 1.0, 1.0, 1.0, 1.0, 10.0, 100.0, 10.0, 1.0, 1.0, 1.0, 1.0, 1.0,
     };
     CHECK(characteristicAzimuthIndex(g, v, AzimuthRule::LogMean) == 0);
     CHECK(characteristicAzimuthIndex(g, v, AzimuthRule::LogMedian) == 3);

@@ -48,7 +48,8 @@ Coating smallCoating(bool withFull = true) {
     std::mt19937 rng(42);
     CharacteristicSlice ch;
     ch.phi_h = degToRad(90.0);
-    for (std::size_t i = 0; i < c.grid.nTheta_h() * c.grid.nTheta_d(); ++i) ch.images.push_back(randomImage(8, 6, rng, 3.0f));
+    for (std::size_t i = 0; i < c.grid.nTheta_h() * c.grid.nTheta_d(); ++i)
+        ch.images.push_back(randomImage(8, 6, rng, 3.0f));
     c.characteristic = ch;
     AnisotropicSlice an;
     std::uniform_real_distribution<double> u(0.01, 5.0);
@@ -334,10 +335,12 @@ TEST_CASE("grid JSON codec: grids in degrees round-trip exactly, bad fields are 
         CHECK(gridFromJson(nlohmann::json::parse(j.dump())) == g);
         CHECK(j["phi_d_deg"].get<double>() == radToDeg(g.phi_d));
     }
-    CHECK(gridToJson(AngularGrid::uniformDeg(3, 5.0, 2, 30.0, 4, 90.0, 90.0))["theta_h_deg"][1] == 5.0);  // not 5.000000000000001
+    CHECK(gridToJson(AngularGrid::uniformDeg(3, 5.0, 2, 30.0, 4, 90.0, 90.0))["theta_h_deg"][1] ==
+          5.0);  // not 5.000000000000001
     nlohmann::json j = gridToJson(AngularGrid::paperDefault());
     j["theta_d_deg"][2] = "30";
-    CHECK_THROWS_WITH(gridFromJson(j, "grid"), Catch::Contains("field 'grid.theta_d_deg[2]' must be a number, is string"));
+    CHECK_THROWS_WITH(gridFromJson(j, "grid"),
+                      Catch::Contains("field 'grid.theta_d_deg[2]' must be a number, is string"));
     j = gridToJson(AngularGrid::paperDefault());
     j.erase("phi_h_deg");
     CHECK_THROWS_WITH(gridFromJson(j, "grid"), Catch::Contains("field 'grid.phi_h_deg' is missing"));
@@ -408,8 +411,7 @@ namespace {
     };
     try {
         saveCoating(c, dir, o);
-    } catch (...) {
-    }
+    } catch (...) {}
     ::_exit(3);
 }();
 
@@ -426,8 +428,11 @@ TEST_CASE("a kill at each step of the coating swap leaves the old or the new coa
     };
     // With RENAME_EXCHANGE the destination is always valid; the two-rename fallback leaves the
     // old version aside between its renames, which the next save moves back.
-    const Step steps[] = {{"exchange", false, "first"}, {"exchanged", false, "second"}, {"aside", true, "first"},
-                          {"place", true, ""},          {"placed", true, "second"}};
+    const Step steps[] = {{"exchange", false, "first"},
+                          {"exchanged", false, "second"},
+                          {"aside", true, "first"},
+                          {"place", true, ""},
+                          {"placed", true, "second"}};
     for (const Step& s : steps) {
         INFO("killed at " << s.name << (s.twoRenames ? " (two renames)" : " (exchange)"));
         test::TempDir tmp("swap");
@@ -480,7 +485,7 @@ TEST_CASE("hostile manifests: deep nesting, huge grids and tiles, mistyped field
         return issues.front().message;
     };
     CHECK_THAT(firstProblem(withManifest("\"provenance\":", "\"provenance\": " + std::string(150000, '[') +
-                                                                 std::string(150000, ']') + ", \"p\":")),
+                                                                std::string(150000, ']') + ", \"p\":")),
                Catch::Contains("coating.json") && Catch::Contains("nests deeper than 64"));
     CHECK_THAT(firstProblem(withManifest("\"width_px\": 8", "\"width_px\": 3000000000")),
                Catch::Contains("tile.width_px") && Catch::Contains("outside [1, 8192]"));
@@ -509,14 +514,17 @@ TEST_CASE("strict numbers, bounded JSON and the atomic write", "[dataset][hostil
     CHECK_THROWS_WITH(parseDoubleStrict("nan", "v"), Catch::Contains("finite"));
     CHECK_THROWS_WITH(parseDoubleStrict("1e999", "v"), Catch::Contains("finite"));
     CHECK(parseIntegerStrict("42\r", "n", 0, 100) == 42);
-    CHECK_THROWS_WITH(parseIntegerStrict("3000000000", "width", 1, 2147483647), Catch::Contains("width") && Catch::Contains("outside"));
+    CHECK_THROWS_WITH(parseIntegerStrict("3000000000", "width", 1, 2147483647),
+                      Catch::Contains("width") && Catch::Contains("outside"));
     CHECK_THROWS_WITH(parseIntegerStrict("4.5", "n"), Catch::Contains("not an integer"));
     CHECK_THROWS_WITH(parseIntegerStrict("99999999999999999999999", "n"), Catch::Contains("outside"));
 
     CHECK_NOTHROW(checkJsonDepth("[[[\"[[[[[[\"]]]", "x", 3));
-    CHECK_THROWS_WITH(checkJsonDepth("[[[[]]]]", "file.json", 3), Catch::Contains("file.json") && Catch::Contains("deeper than 3"));
+    CHECK_THROWS_WITH(checkJsonDepth("[[[[]]]]", "file.json", 3),
+                      Catch::Contains("file.json") && Catch::Contains("deeper than 3"));
     CHECK(parseJsonBounded("{\"a\": [1, 2]}", "x")["a"][1] == 2);
-    CHECK_THROWS_WITH(parseJsonBounded("{\"a\": ", "p.json"), Catch::Contains("p.json") && Catch::Contains("not valid JSON"));
+    CHECK_THROWS_WITH(parseJsonBounded("{\"a\": ", "p.json"),
+                      Catch::Contains("p.json") && Catch::Contains("not valid JSON"));
 
     test::TempDir tmp("atomic");
     writeFileAtomic(tmp / "a.txt", "one");
@@ -527,10 +535,11 @@ TEST_CASE("strict numbers, bounded JSON and the atomic write", "[dataset][hostil
     CHECK(text == "two");
     CHECK(entriesOf(tmp.path()) == std::vector<std::string>{"a.txt"});
     // A failing writer leaves no temporary behind, and the old file stays.
-    CHECK_THROWS_WITH(writeFileAtomicWith(tmp / "a.txt", [](const fs::path& t) {
-                          std::ofstream(t) << "partial";
-                          throw IoError("injected");
-                      }),
+    CHECK_THROWS_WITH(writeFileAtomicWith(tmp / "a.txt",
+                                          [](const fs::path& t) {
+                                              std::ofstream(t) << "partial";
+                                              throw IoError("injected");
+                                          }),
                       Catch::Contains("injected"));
     CHECK(entriesOf(tmp.path()) == std::vector<std::string>{"a.txt"});
     CHECK_THROWS_AS(writeFileAtomic(tmp / "no-such-folder" / "b.txt", "x"), IoError);

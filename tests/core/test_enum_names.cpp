@@ -42,11 +42,11 @@ TEST_CASE("enum names: round trip, listing and a message naming the bad word", "
     CHECK_THROWS_AS(kFruits.name(static_cast<Fruit>(7)), InvariantError);
 }
 
-TEST_CASE("the rules' and searches' names round-trip and a bad one is named with the accepted ones",
-          "[util][enum]") {
+TEST_CASE("the rules' and searches' names round-trip and a bad one is named with the accepted ones", "[util][enum]") {
     for (CompositionRule r : {CompositionRule::Paper, CompositionRule::Internal})
         CHECK(parseCompositionRule(compositionName(r)) == r);
-    for (AzimuthRule r : {AzimuthRule::LogMean, AzimuthRule::LogMedian}) CHECK(parseAzimuthRule(azimuthRuleName(r)) == r);
+    for (AzimuthRule r : {AzimuthRule::LogMean, AzimuthRule::LogMedian})
+        CHECK(parseAzimuthRule(azimuthRuleName(r)) == r);
     for (ShiftSearch r : {ShiftSearch::Nearest, ShiftSearch::BelowOnly}) CHECK(parseShiftSearch(searchName(r)) == r);
     CHECK(std::string(compositionName(CompositionRule::Internal)) == "internal");
     CHECK(std::string(azimuthRuleName(AzimuthRule::LogMean)) == "log-mean");

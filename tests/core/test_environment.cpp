@@ -352,9 +352,11 @@ TEST_CASE("The coat-free form is written to and read from the manifest", "[envir
     REQUIRE(c.topSurfaceReflection.has_value());
     CHECK_FALSE(*c.topSurfaceReflection);
     CHECK_FALSE(SynthParams::fromJson(p.toJson()).topReflection);
-    CHECK(messageOf([] { SynthParams::fromJson(nlohmann::json{{"topReflection", 1}}); }).find("topReflection") !=
-          std::string::npos);
-    for (const SynthPresetInfo& info : synthPresets()) CHECK(info.topReflection == synthPreset(info.name).topReflection);
+    CHECK(messageOf([] {
+              SynthParams::fromJson(nlohmann::json{{"topReflection", 1}});
+          }).find("topReflection") != std::string::npos);
+    for (const SynthPresetInfo& info : synthPresets())
+        CHECK(info.topReflection == synthPreset(info.name).topReflection);
     fs::remove_all(dir);
 }
 
@@ -386,7 +388,8 @@ TEST_CASE("The smooth remainder brings few lights closer to the converged render
             const glm::dvec3 d = envUvToDirection({(x + 0.5) / 256, (y + 0.5) / 128});
             const double sun = glm::dot(d, glm::normalize(glm::dvec3(0.6, 0.5, 0.4))) > 0.995 ? 400.0 : 0.0;
             for (int c = 0; c < 3; ++c)
-                sky.at(x, y, c) = static_cast<float>(0.2 + 0.8 * std::max(d.y, 0.0) + 0.3 * (c == 2) * std::max(d.y, 0.0) + sun);
+                sky.at(x, y, c) =
+                    static_cast<float>(0.2 + 0.8 * std::max(d.y, 0.0) + 0.3 * (c == 2) * std::max(d.y, 0.0) + sun);
         }
     for (const auto& env : {studioEnvironment(), makeEnvironment(sky, "sky")}) {
         ShadingSettings s = sphereScene();

@@ -71,8 +71,8 @@ Stats rendered(const CpuShadingData& d, const LookupAngles& a, double k, int til
 
 // The simulator's luminance at 42 µm on `seeds` periodic tiles of n × n pixels (seeds other than
 // the rendered tile's), one image per geometry: [geometry][seed], row-major.
-std::vector<std::vector<std::vector<double>>> simulateFine(const SynthParams& p, const std::vector<HalfDiff>& geometries,
-                                                           int n, int seeds) {
+std::vector<std::vector<std::vector<double>>> simulateFine(const SynthParams& p,
+                                                           const std::vector<HalfDiff>& geometries, int n, int seeds) {
     std::vector<std::vector<std::vector<double>>> y(geometries.size(),
                                                     std::vector<std::vector<double>>(static_cast<std::size_t>(seeds)));
     parallelFor(static_cast<std::size_t>(seeds), [&](std::size_t t) {
@@ -82,7 +82,8 @@ std::vector<std::vector<std::vector<double>>> simulateFine(const SynthParams& p,
             auto& v = y[g][t];
             v.reserve(static_cast<std::size_t>(n) * n);
             for (int yy = 0; yy < n; ++yy)
-                for (int x = 0; x < n; ++x) v.push_back(luminance709(img.at(x, yy, 0), img.at(x, yy, 1), img.at(x, yy, 2)));
+                for (int x = 0; x < n; ++x)
+                    v.push_back(luminance709(img.at(x, yy, 0), img.at(x, yy, 1), img.at(x, yy, 2)));
         }
     });
     return y;
@@ -136,7 +137,8 @@ TEST_CASE("The simulator at pitch k × 42 µm is the box average of its 42 µm p
     CHECK(worst <= 1e-5 * scale);  // float sums in another order
 }
 
-TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at pixel pitch F", "[shading][footprint][slow]") {
+TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at pixel pitch F",
+          "[shading][footprint][slow]") {
     // The project's tile size (150 px, 6.3 mm: what a synthesized or measured coating has).
     constexpr int kTilePx = 150;
     // Footprints 42 µm, 168 µm, 672 µm and 6.72 mm (160 texels: beyond the 6.3 mm tile and the
@@ -170,8 +172,8 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
             // Near-specular (θh 5°) and off-specular (θh 30°), θd 15°, at the slice's azimuth:
             // grid angles, so one image is read (angular interpolation is another matter).
             for (double thetaHDeg : {5.0, 30.0})
-                geometries.push_back({degToRad(thetaHDeg), configs.back().coating.characteristic->phi_h,
-                                      degToRad(15.0), grid.phi_d});
+                geometries.push_back(
+                    {degToRad(thetaHDeg), configs.back().coating.characteristic->phi_h, degToRad(15.0), grid.phi_d});
             // Where both rules pick the same φ* (silver-fine: 240°) the tile is the same.
             if (configs.size() == 2 && geometries[0].phi_h == geometries[2].phi_h) {
                 configs.pop_back();
@@ -191,7 +193,8 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
                 a.phi_h = hd.phi_h;
                 a.theta_d = hd.theta_d;
                 const double thetaHDeg = radToDeg(hd.theta_h);
-                const Image& img = c.characteristic->images[grid.charIndex(static_cast<std::size_t>(std::lround(thetaHDeg / 5.0)), 1)];
+                const Image& img =
+                    c.characteristic->images[grid.charIndex(static_cast<std::size_t>(std::lround(thetaHDeg / 5.0)), 1)];
                 double tileSd = 0.0;
                 {
                     std::vector<double> v;
@@ -212,8 +215,8 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
                     const double levelKurtosis = stats(boxed(sim, kFinePx, std::min(k, 1 << level))).kurtosis;
                     // Mean: within three standard errors of the difference (the tile's mean from
                     // its 22 500 texels, the simulator's, the renderer's 4096 samples) plus 3 %.
-                    const double seMean = std::sqrt(tileSd * tileSd / (kTilePx * kTilePx) + ref.sd * ref.sd / double(ref.n) +
-                                                    on.sd * on.sd / double(on.n));
+                    const double seMean = std::sqrt(tileSd * tileSd / (kTilePx * kTilePx) +
+                                                    ref.sd * ref.sd / double(ref.n) + on.sd * on.sd / double(on.n));
                     const bool meanOk = std::fabs(on.mean - ref.mean) < 3.0 * seMean + 0.03 * ref.mean;
                     // Spread: sd within three relative standard errors (the simulator's pixels,
                     // the renderer's samples, the tile's values) plus 10 % for the model (ramp and
@@ -229,9 +232,12 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
                     // binomial's normal form (0.8 expected above the p99), and the paper rule's
                     // θh 30° tile holds a 700 µm patch brighter than any of 10 800 simulated ones:
                     // 1.02× the simulator's largest at 672 µm, 1.02× its 3-SE quantile at 6.72 mm.
-                    const double seP = std::sqrt(0.99 * 0.01 * (1.0 / double(ref.n) + 1.0 / double(on.n) + 1.0 / tileValues));
-                    const double p99Lo = 0.90 * ref.quantile(0.99 - 3.0 * seP), p99Hi = 1.10 * ref.quantile(0.99 + 3.0 * seP);
-                    INFO(preset << " φ* " << radToDeg(hd.phi_h) << "° θh " << thetaHDeg << "°, F " << k * kPitchUm << " µm");
+                    const double seP =
+                        std::sqrt(0.99 * 0.01 * (1.0 / double(ref.n) + 1.0 / double(on.n) + 1.0 / tileValues));
+                    const double p99Lo = 0.90 * ref.quantile(0.99 - 3.0 * seP),
+                                 p99Hi = 1.10 * ref.quantile(0.99 + 3.0 * seP);
+                    INFO(preset << " φ* " << radToDeg(hd.phi_h) << "° θh " << thetaHDeg << "°, F " << k * kPitchUm
+                                << " µm");
                     WARN(preset << " φ* " << radToDeg(hd.phi_h) << "° θh " << thetaHDeg << "° F " << k * kPitchUm
                                 << " µm | simulator at F: mean " << ref.mean << " sd " << ref.sd << " p99 " << ref.p99
                                 << " (" << ref.n << " px, kurtosis " << ref.kurtosis << ") | method " << on.mean << " "
@@ -262,9 +268,9 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
         }
     }
     CHECK(cases == 24);  // aligned-silver at two φ*, silver-fine at one; 2 geometries, 4 footprints
-    WARN("method against the simulator at F: largest mean deviation " << worstMean << ", sd " << worstSd << ", p99 "
-                                                                       << worstP99 << "; plain lookup sd off by at least "
-                                                                       << plainSdOff);
+    WARN("method against the simulator at F: largest mean deviation "
+         << worstMean << ", sd " << worstSd << ", p99 " << worstP99 << "; plain lookup sd off by at least "
+         << plainSdOff);
 }
 
 TEST_CASE("Footprint sampling is never negative and keeps the mean", "[shading][footprint]") {
@@ -327,7 +333,8 @@ double autocorrelation(const std::vector<double>& img, int n, int dx, int dy) {
     int count = 0;
     for (int y = 0; y + dy < n; ++y)
         for (int x = 0; x + dx < n; ++x) {
-            c += (img[static_cast<std::size_t>(y) * n + x] - mean) * (img[static_cast<std::size_t>(y + dy) * n + x + dx] - mean);
+            c += (img[static_cast<std::size_t>(y) * n + x] - mean) *
+                 (img[static_cast<std::size_t>(y + dy) * n + x + dx] - mean);
             ++count;
         }
     return c / count / var;

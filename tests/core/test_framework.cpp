@@ -45,7 +45,8 @@ Coating tinyCoating() {
     a.values.resize(c.grid.nTheta_h() * c.grid.nPhi_h());
     const double mod[3] = {2.5, 1.0, 0.5};  // φh 0 brighter, φh 240 dimmer than φ*
     for (std::size_t ih = 0; ih < 4; ++ih)
-        for (std::size_t ip = 0; ip < 3; ++ip) a.values[c.grid.anisoIndex(ih, ip)] = bc[c.grid.charIndex(ih, 0)] * mod[ip];
+        for (std::size_t ip = 0; ip < 3; ++ip)
+            a.values[c.grid.anisoIndex(ih, ip)] = bc[c.grid.charIndex(ih, 0)] * mod[ip];
     c.anisotropic = a;
     return c;
 }

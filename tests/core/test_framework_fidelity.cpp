@@ -50,7 +50,8 @@ const Coating& synthCoating(const std::string& name, int sizePx, std::uint64_t s
     return it->second;
 }
 
-const char* const kAligned[] = {"aligned-silver", "aligned-gold", "aligned-bronze-coarse", "aligned-violet-interference"};
+const char* const kAligned[] = {"aligned-silver", "aligned-gold", "aligned-bronze-coarse",
+                                "aligned-violet-interference"};
 
 // Mean relative BRDF error per θd of a composed B against reference luminances (fullIndex), with
 // compare.h's guard (1e-6 × the brightest reference).
@@ -156,12 +157,14 @@ TEST_CASE("the shift table file equals the in-memory table", "[framework][table]
     // A damaged file names the line.
     {
         std::ofstream bad(dir / "bad.csv");
-        bad << "cell,theta_h_index,theta_d_index,phi_h_index,source_theta_h_index,gain,capped,guarded\n0,0,0,0,x,1,0,0\n";
+        bad << "cell,theta_h_index,theta_d_index,phi_h_index,source_theta_h_index,gain,capped,guarded\n0,0,0,0,x,1,0,"
+               "0\n";
     }
     CHECK_THROWS_WITH(loadShiftTableCsv(dir / "bad.csv", c.grid), Catch::Contains("line 2"));
 }
 
-TEST_CASE("the phi* override (--phi-star) moves the exactly reproduced column to the chosen azimuth", "[framework][phistar]") {
+TEST_CASE("the phi* override (--phi-star) moves the exactly reproduced column to the chosen azimuth",
+          "[framework][phistar]") {
     const Coating& c = synthCoating("aligned-gold", 24, 7, false);
     const AngularGrid& g = c.grid;
     const std::size_t recorded = characteristicPhiIndex(c);
@@ -292,45 +295,44 @@ TEST_CASE("presets: the internal composition holds across theta_d; sparkle no wo
     // The characteristic slice at the paper's φ* (a highlight flank, where the paper's
     // composition errs most) and at the default log-median φ* (a plateau azimuth).
     for (AzimuthRule rule : {AzimuthRule::LogMean, AzimuthRule::LogMedian}) {
-    std::printf("aligned presets, 32 px, seed 7, %s phi*: mean rel. BRDF error of shift at theta_d 0/15/30/45/60, "
-                "typical fidelity factor, fidelity in band\n",
-                azimuthRuleName(rule));
-    for (const char* name : kAligned) {
-        const Coating& c = synthCoating(name, 32, 7, true, rule);
-        const AngularGrid& g = c.grid;
-        std::vector<double> err[2];
-        double factor[2], band[2], low[2] = {0.0, 0.0};
-        for (int v = 0; v < 2; ++v) {
-            ReconstructOptions o;
-            o.composition.rule = v == 0 ? CompositionRule::Paper : CompositionRule::Internal;
-            const Coating rec = reconstructCoating(c, o);
-            const ComparisonReport rep = compareSets(g, *rec.full, *c.full);
-            err[v].assign(g.nTheta_d(), 0.0);
-            for (const ImageComparison& m : rep.images)
-                err[v][m.id] += m.relativeBrdfError / double(g.nTheta_h() * g.nPhi_h());
-            for (std::size_t id = 0; id < g.nTheta_d(); ++id)
-                if (radToDeg(g.theta_d[id]) < 45.0 - 1e-9) low[v] += err[v][id];
-            factor[v] = rep.overall.typicalFidelityFactor;
-            band[v] = rep.overall.fractionFidelityInBand;
+        std::printf(
+            "aligned presets, 32 px, seed 7, %s phi*: mean rel. BRDF error of shift at theta_d 0/15/30/45/60, "
+            "typical fidelity factor, fidelity in band\n",
+            azimuthRuleName(rule));
+        for (const char* name : kAligned) {
+            const Coating& c = synthCoating(name, 32, 7, true, rule);
+            const AngularGrid& g = c.grid;
+            std::vector<double> err[2];
+            double factor[2], band[2], low[2] = {0.0, 0.0};
+            for (int v = 0; v < 2; ++v) {
+                ReconstructOptions o;
+                o.composition.rule = v == 0 ? CompositionRule::Paper : CompositionRule::Internal;
+                const Coating rec = reconstructCoating(c, o);
+                const ComparisonReport rep = compareSets(g, *rec.full, *c.full);
+                err[v].assign(g.nTheta_d(), 0.0);
+                for (const ImageComparison& m : rep.images)
+                    err[v][m.id] += m.relativeBrdfError / double(g.nTheta_h() * g.nPhi_h());
+                for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+                    if (radToDeg(g.theta_d[id]) < 45.0 - 1e-9) low[v] += err[v][id];
+                factor[v] = rep.overall.typicalFidelityFactor;
+                band[v] = rep.overall.fractionFidelityInBand;
+            }
+            std::printf(" %s (phi* %.0f deg)\n", name, radToDeg(c.characteristic->phi_h));
+            printRow("paper", err[0]);
+            printRow("internal", err[1]);
+            std::printf("  typical fidelity factor paper %.2f internal %.2f, in band %.0f %% / %.0f %%\n", factor[0],
+                        factor[1], 100 * band[0], 100 * band[1]);
+            INFO(name << ", " << azimuthRuleName(rule) << " phi*");
+            for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
+                INFO("theta_d index " << id);
+                if (radToDeg(g.theta_d[id]) >= 45.0 - 1e-9) CHECK(err[1][id] <= 0.5 * err[0][id]);
+                else if (rule == AzimuthRule::LogMean) CHECK(err[1][id] <= err[0][id] + 1e-9);
+            }
+            // At the log-median φ* one θd ≤ 30° cell is worse (aligned-bronze-coarse θd 15°: 0.029
+            // against 0.026); over θd ≤ 30° the internal rule is lower on every preset.
+            CHECK(low[1] <= low[0]);
+            CHECK(factor[1] <= factor[0] * 1.02);
         }
-        std::printf(" %s (phi* %.0f deg)\n", name, radToDeg(c.characteristic->phi_h));
-        printRow("paper", err[0]);
-        printRow("internal", err[1]);
-        std::printf("  typical fidelity factor paper %.2f internal %.2f, in band %.0f %% / %.0f %%\n", factor[0],
-                    factor[1], 100 * band[0], 100 * band[1]);
-        INFO(name << ", " << azimuthRuleName(rule) << " phi*");
-        for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
-            INFO("theta_d index " << id);
-            if (radToDeg(g.theta_d[id]) >= 45.0 - 1e-9)
-                CHECK(err[1][id] <= 0.5 * err[0][id]);
-            else if (rule == AzimuthRule::LogMean)
-                CHECK(err[1][id] <= err[0][id] + 1e-9);
-        }
-        // At the log-median φ* one θd ≤ 30° cell is worse (aligned-bronze-coarse θd 15°: 0.029
-        // against 0.026); over θd ≤ 30° the internal rule is lower on every preset.
-        CHECK(low[1] <= low[0]);
-        CHECK(factor[1] <= factor[0] * 1.02);
-    }
     }
 }
 
@@ -352,17 +354,17 @@ TEST_CASE("presets: colour-true shifting keeps the highlight's colour", "[framew
                 if (th < 15.0 - 1e-9 || th > 35.0 + 1e-9) continue;
                 for (std::size_t id = 0; id < g.nTheta_d(); ++id)
                     for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
-                    const double ph = radToDeg(g.phi_h[ip]);
-                    if (ph < 60.0 - 1e-9 || ph > 120.0 + 1e-9) continue;
-                    const std::size_t i = g.fullIndex(ih, id, ip);
-                    const auto& a = rgb[i];
-                    const auto& b = refRgb[i];
-                    const double sa = a[0] + a[1] + a[2], sb = b[0] + b[1] + b[2];
-                    e += std::hypot(a[0] / sa - b[0] / sb, a[1] / sa - b[1] / sb);
-                    rr += a[0] / sa;
-                    rf += b[0] / sb;
-                    ++n;
-                }
+                        const double ph = radToDeg(g.phi_h[ip]);
+                        if (ph < 60.0 - 1e-9 || ph > 120.0 + 1e-9) continue;
+                        const std::size_t i = g.fullIndex(ih, id, ip);
+                        const auto& a = rgb[i];
+                        const auto& b = refRgb[i];
+                        const double sa = a[0] + a[1] + a[2], sb = b[0] + b[1] + b[2];
+                        e += std::hypot(a[0] / sa - b[0] / sb, a[1] / sa - b[1] / sb);
+                        rr += a[0] / sa;
+                        rf += b[0] / sb;
+                        ++n;
+                    }
             }
             *redRec = rr / n;
             *redRef = rf / n;
@@ -375,9 +377,10 @@ TEST_CASE("presets: colour-true shifting keeps the highlight's colour", "[framew
             o.colourTrue = v == 1;
             errs[v] = chromaError(reconstructCoating(c, o), &reds[v], &redRef);
         }
-        std::printf("%s highlight chromaticity error: shift %.4f, colour-true shift %.4f, weighting %.4f; red r "
-                    "%.3f / %.3f / %.3f, reference %.3f\n",
-                    name, errs[0], errs[1], errs[2], reds[0], reds[1], reds[2], redRef);
+        std::printf(
+            "%s highlight chromaticity error: shift %.4f, colour-true shift %.4f, weighting %.4f; red r "
+            "%.3f / %.3f / %.3f, reference %.3f\n",
+            name, errs[0], errs[1], errs[2], reds[0], reds[1], reds[2], redRef);
         INFO(name);
         CHECK(errs[1] <= errs[2] + 1e-4);
         CHECK(errs[1] < errs[0]);
@@ -398,8 +401,9 @@ TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper'
     double rankLog = 0.0, rankRel = 0.0, errLog = 0.0, errRel = 0.0, errBest = 0.0;
     double intLog = 0.0, intMed = 0.0, intBest = 0.0, intWorst = 0.0, paperWorst = 0.0;
     int n = 0;
-    std::printf("phi* sensitivity (paper composition): preset size seed | best | log-mean rule deg, rank, error | "
-                "log-median rule deg, rank, error\n");
+    std::printf(
+        "phi* sensitivity (paper composition): preset size seed | best | log-mean rule deg, rank, error | "
+        "log-median rule deg, rank, error\n");
     for (const char* name : kAligned)
         for (int size : {24, 32})
             for (std::uint64_t seed : {7u, 11u, 13u}) {
@@ -421,7 +425,8 @@ TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper'
                 const std::size_t kr = characteristicAzimuthIndex(g, ba, AzimuthRule::LogMedian);
                 const double best = *std::min_element(err.begin(), err.end());
                 std::printf("  %-28s %2d %2d | %.3f | %5.0f %2ld %.3f | %5.0f %2ld %.3f\n", name, size, int(seed), best,
-                            radToDeg(g.phi_h[kl]), long(rank(kl)), err[kl], radToDeg(g.phi_h[kr]), long(rank(kr)), err[kr]);
+                            radToDeg(g.phi_h[kl]), long(rank(kl)), err[kl], radToDeg(g.phi_h[kr]), long(rank(kr)),
+                            err[kr]);
                 rankLog += double(rank(kl));
                 rankRel += double(rank(kr));
                 errLog += err[kl];
@@ -436,9 +441,10 @@ TEST_CASE("presets: the log-median phi* rule picks a better phi* than the paper'
             }
     std::printf("  mean over %d: best %.3f; log-mean rank %.1f error %.3f; log-median rank %.1f error %.3f\n", n,
                 errBest / n, rankLog / n, errLog / n, rankRel / n, errRel / n);
-    std::printf("  worst candidate %.3f; internal composition: best %.3f, worst %.3f, log-mean rule %.3f, log-median "
-                "rule %.3f\n",
-                paperWorst / n, intBest / n, intWorst / n, intLog / n, intMed / n);
+    std::printf(
+        "  worst candidate %.3f; internal composition: best %.3f, worst %.3f, log-mean rule %.3f, log-median "
+        "rule %.3f\n",
+        paperWorst / n, intBest / n, intWorst / n, intLog / n, intMed / n);
     CHECK(errRel < 0.5 * errLog);
     CHECK(rankRel < rankLog);
 }
@@ -466,8 +472,9 @@ TEST_CASE("grids agree within the format's 1e-6 deg, and the composition guard i
 TEST_CASE("presets: the composition rules on every preset (the default's evidence)", "[framework][presets][slow]") {
     // Every preset, 32 px, seed 7, the default φ* rule: overall and per-θd error of the shift,
     // typical fidelity factor and share in band, paper against internal composition.
-    std::printf("composition rules, 32 px, seed 7: preset | rel. error paper / internal | theta_d 45-60 paper / "
-                "internal | theta_d <= 30 paper / internal | typical fidelity factor paper / internal | in band\n");
+    std::printf(
+        "composition rules, 32 px, seed 7: preset | rel. error paper / internal | theta_d 45-60 paper / "
+        "internal | theta_d <= 30 paper / internal | typical fidelity factor paper / internal | in band\n");
     double worstIsoFactorRatio = 0.0;
     for (const SynthPresetInfo& p : synthPresets()) {
         const Coating& c = synthCoating(p.name, 32, 7, true);
@@ -479,7 +486,8 @@ TEST_CASE("presets: the composition rules on every preset (the default's evidenc
             const Coating rec = reconstructCoating(c, o);
             const ComparisonReport rep = compareSets(g, *rec.full, *c.full);
             std::vector<double> e(g.nTheta_d(), 0.0);
-            for (const ImageComparison& m : rep.images) e[m.id] += m.relativeBrdfError / double(g.nTheta_h() * g.nPhi_h());
+            for (const ImageComparison& m : rep.images)
+                e[m.id] += m.relativeBrdfError / double(g.nTheta_h() * g.nPhi_h());
             overall[v] = mean(e);
             high[v] = low[v] = 0.0;
             int nh = 0, nl = 0;
@@ -491,9 +499,9 @@ TEST_CASE("presets: the composition rules on every preset (the default's evidenc
             factor[v] = rep.overall.typicalFidelityFactor;
             band[v] = rep.overall.fractionFidelityInBand;
         }
-        std::printf("  %-28s | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | %.0f / %.0f %%\n", p.name.c_str(),
-                    overall[0], overall[1], high[0], high[1], low[0], low[1], factor[0], factor[1], 100 * band[0],
-                    100 * band[1]);
+        std::printf("  %-28s | %.3f / %.3f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | %.0f / %.0f %%\n",
+                    p.name.c_str(), overall[0], overall[1], high[0], high[1], low[0], low[1], factor[0], factor[1],
+                    100 * band[0], 100 * band[1]);
         INFO(p.name);
         if (p.aligned) {
             CHECK(high[1] <= 0.5 * high[0]);

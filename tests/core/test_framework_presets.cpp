@@ -80,15 +80,17 @@ TEST_CASE("presets: shifting reproduces the characteristic slice exactly at phi*
         double worstPhiStar = 0.0, worstRetro = 0.0;
         for (std::size_t ih = 0; ih < c.grid.nTheta_h(); ++ih) {
             for (std::size_t id = 0; id < c.grid.nTheta_d(); ++id)
-                worstPhiStar = std::max(worstPhiStar, std::abs(b[c.grid.fullIndex(ih, id, ip)] - bc[c.grid.charIndex(ih, id)]));
+                worstPhiStar =
+                    std::max(worstPhiStar, std::abs(b[c.grid.fullIndex(ih, id, ip)] - bc[c.grid.charIndex(ih, id)]));
             for (std::size_t k = 0; k < c.grid.nPhi_h(); ++k) {
                 const double a = ba[c.grid.anisoIndex(ih, k)];
                 worstRetro = std::max(worstRetro, std::abs(b[c.grid.fullIndex(ih, 0, k)] - a) / a);
             }
         }
-        std::printf("phi* %-28s exact images %zu of %zu, max |B - B_C| at phi* %.3g, max rel. |B - B_A| at "
-                    "theta_d 0 %.3g\n",
-                    p.name.c_str(), exact, c.grid.nTheta_h() * c.grid.nTheta_d(), worstPhiStar, worstRetro);
+        std::printf(
+            "phi* %-28s exact images %zu of %zu, max |B - B_C| at phi* %.3g, max rel. |B - B_A| at "
+            "theta_d 0 %.3g\n",
+            p.name.c_str(), exact, c.grid.nTheta_h() * c.grid.nTheta_d(), worstPhiStar, worstRetro);
         INFO(p.name);
         CHECK(exact == c.grid.nTheta_h() * c.grid.nTheta_d());
         CHECK(worstPhiStar == 0.0);
@@ -139,9 +141,10 @@ TEST_CASE("presets: an isotropic coating passes through nearly unchanged", "[fra
             }
             const double shareOwn = cells ? double(same) / double(cells) : 0.0;
             relDiff = cells ? relDiff / double(cells) : 0.0;
-            std::printf("isotropic %-20s %2zu of %zu rows isotropic; tolerance %.2f: own image in %.3f of their cells "
-                        "(max |s-1| %.3f), rel. BRDF change %.4f\n",
-                        p.name.c_str(), isoRows, g.nTheta_h(), tol, shareOwn, maxDev, relDiff);
+            std::printf(
+                "isotropic %-20s %2zu of %zu rows isotropic; tolerance %.2f: own image in %.3f of their cells "
+                "(max |s-1| %.3f), rel. BRDF change %.4f\n",
+                p.name.c_str(), isoRows, g.nTheta_h(), tol, shareOwn, maxDev, relDiff);
             INFO(p.name << " tolerance " << tol);
             CHECK(isoRows >= 1);
             CHECK(relDiff < 0.1);
@@ -155,66 +158,67 @@ TEST_CASE("presets: an isotropic coating passes through nearly unchanged", "[fra
 
 TEST_CASE("presets: on aligned coatings shift against both baselines", "[framework][presets][slow]") {
     for (AzimuthRule rule : {AzimuthRule::LogMean, AzimuthRule::LogMedian})
-    for (const SynthPresetInfo& p : synthPresets()) {
-        if (!p.aligned) continue;
-        const Coating& c = presetCoating(p.name, true, rule);
-        const MethodResult shift = run(c, ReconstructMethod::Shift);
-        const MethodResult below = run(c, ReconstructMethod::Shift, ShiftSearch::BelowOnly);
-        const MethodResult weight = run(c, RenderMode::Weighting);
-        const MethodResult iso = run(c, ReconstructMethod::Isotropic);
-        const CompareOptions& co = shift.report.options;
-        auto inBand = [&](double f) { return std::isfinite(f) && f >= co.fidelityLow && f <= co.fidelityHigh; };
-        // Images where the weighting baseline's sparkle is too weak (the paper's failure case,
-        // Fig. 12 right: dark off-specular images brightened without their sparkle) or too strong.
-        std::size_t weak = 0, weakShiftIn = 0, weakShiftCloser = 0, strong = 0, strongShiftIn = 0,
-                    strongShiftCloser = 0;
-        for (std::size_t i = 0; i < shift.report.images.size(); ++i) {
-            const double fw = weight.report.images[i].sparkleFidelity;
-            const double fs = shift.report.images[i].sparkleFidelity;
-            if (!std::isfinite(fw) || inBand(fw) || !std::isfinite(fs)) continue;
-            const bool closer = std::abs(std::log(std::max(fs, 1e-12))) < std::abs(std::log(std::max(fw, 1e-12)));
-            if (fw < co.fidelityLow) {
-                ++weak;
-                weakShiftIn += inBand(fs);
-                weakShiftCloser += closer;
-            } else {
-                ++strong;
-                strongShiftIn += inBand(fs);
-                strongShiftCloser += closer;
+        for (const SynthPresetInfo& p : synthPresets()) {
+            if (!p.aligned) continue;
+            const Coating& c = presetCoating(p.name, true, rule);
+            const MethodResult shift = run(c, ReconstructMethod::Shift);
+            const MethodResult below = run(c, ReconstructMethod::Shift, ShiftSearch::BelowOnly);
+            const MethodResult weight = run(c, RenderMode::Weighting);
+            const MethodResult iso = run(c, ReconstructMethod::Isotropic);
+            const CompareOptions& co = shift.report.options;
+            auto inBand = [&](double f) { return std::isfinite(f) && f >= co.fidelityLow && f <= co.fidelityHigh; };
+            // Images where the weighting baseline's sparkle is too weak (the paper's failure case,
+            // Fig. 12 right: dark off-specular images brightened without their sparkle) or too strong.
+            std::size_t weak = 0, weakShiftIn = 0, weakShiftCloser = 0, strong = 0, strongShiftIn = 0,
+                        strongShiftCloser = 0;
+            for (std::size_t i = 0; i < shift.report.images.size(); ++i) {
+                const double fw = weight.report.images[i].sparkleFidelity;
+                const double fs = shift.report.images[i].sparkleFidelity;
+                if (!std::isfinite(fw) || inBand(fw) || !std::isfinite(fs)) continue;
+                const bool closer = std::abs(std::log(std::max(fs, 1e-12))) < std::abs(std::log(std::max(fw, 1e-12)));
+                if (fw < co.fidelityLow) {
+                    ++weak;
+                    weakShiftIn += inBand(fs);
+                    weakShiftCloser += closer;
+                } else {
+                    ++strong;
+                    strongShiftIn += inBand(fs);
+                    strongShiftCloser += closer;
+                }
             }
+            auto pct = [](std::size_t a, std::size_t b) { return b ? 100.0 * double(a) / double(b) : 0.0; };
+            const auto& S = shift.report.overall;
+            const auto& B = below.report.overall;
+            const auto& W = weight.report.overall;
+            const auto& I = iso.report.overall;
+            std::printf(
+                "%s phi* %3.0f deg, aligned %-27s rel. BRDF error shift %.4f below %.4f weight %.4f iso %.4f | RMSE "
+                "shift %.4g below "
+                "%.4g weight %.4g iso %.4g | fidelity in band shift %.0f%% below %.0f%% weight %.0f%% iso %.0f%%, "
+                "typically off shift %.2fx below %.2fx weight %.2fx iso %.2fx | weight too weak in %zu images: "
+                "shift in band %.0f%%, closer %.0f%%; weight too strong in %zu: shift in band %.0f%%, closer "
+                "%.0f%% | capped %zu\n",
+                azimuthRuleName(rule), radToDeg(c.characteristic->phi_h), p.name.c_str(), S.meanRelativeBrdfError,
+                B.meanRelativeBrdfError, W.meanRelativeBrdfError, I.meanRelativeBrdfError, S.meanRmse, B.meanRmse,
+                W.meanRmse, I.meanRmse, 100 * S.fractionFidelityInBand, 100 * B.fractionFidelityInBand,
+                100 * W.fractionFidelityInBand, 100 * I.fractionFidelityInBand, S.typicalFidelityFactor,
+                B.typicalFidelityFactor, W.typicalFidelityFactor, I.typicalFidelityFactor, weak, pct(weakShiftIn, weak),
+                pct(weakShiftCloser, weak), strong, pct(strongShiftIn, strong), pct(strongShiftCloser, strong),
+                shift.summary.cappedCells);
+            INFO(p.name << ", " << azimuthRuleName(rule));
+            // BRDF: the shift's images have the composed BRDF exactly (s·B_C(iS) = B) except in
+            // capped cells, as the weighting's do, so the two tie; both beat the isotropic baseline.
+            CHECK(S.meanRelativeBrdfError < I.meanRelativeBrdfError);
+            CHECK(S.meanRelativeBrdfError <= W.meanRelativeBrdfError + 1e-6);
+            // Pixels: shift has a lower RMSE than weighting; at the paper's φ* (a highlight flank)
+            // also than the isotropic baseline. At the log-median φ* (a plateau azimuth, which most
+            // azimuths resemble) the isotropic baseline's RMSE is 3–11 % lower than the shift's
+            // (docs/framework.md, Results): pixel RMSE is dominated by glints no method predicts.
+            CHECK(S.meanRmse < W.meanRmse);
+            if (rule == AzimuthRule::LogMean) CHECK(S.meanRmse < I.meanRmse);
+            // Sparkle where weighting brightens dark images without their sparkle: shift is closer.
+            CHECK(weakShiftCloser * 2 > weak);
         }
-        auto pct = [](std::size_t a, std::size_t b) { return b ? 100.0 * double(a) / double(b) : 0.0; };
-        const auto& S = shift.report.overall;
-        const auto& B = below.report.overall;
-        const auto& W = weight.report.overall;
-        const auto& I = iso.report.overall;
-        std::printf("%s phi* %3.0f deg, aligned %-27s rel. BRDF error shift %.4f below %.4f weight %.4f iso %.4f | RMSE shift %.4g below "
-                    "%.4g weight %.4g iso %.4g | fidelity in band shift %.0f%% below %.0f%% weight %.0f%% iso %.0f%%, "
-                    "typically off shift %.2fx below %.2fx weight %.2fx iso %.2fx | weight too weak in %zu images: "
-                    "shift in band %.0f%%, closer %.0f%%; weight too strong in %zu: shift in band %.0f%%, closer "
-                    "%.0f%% | capped %zu\n",
-                    azimuthRuleName(rule), radToDeg(c.characteristic->phi_h), p.name.c_str(), S.meanRelativeBrdfError,
-                    B.meanRelativeBrdfError, W.meanRelativeBrdfError,
-                    I.meanRelativeBrdfError, S.meanRmse, B.meanRmse, W.meanRmse, I.meanRmse,
-                    100 * S.fractionFidelityInBand, 100 * B.fractionFidelityInBand, 100 * W.fractionFidelityInBand,
-                    100 * I.fractionFidelityInBand, S.typicalFidelityFactor, B.typicalFidelityFactor,
-                    W.typicalFidelityFactor, I.typicalFidelityFactor, weak, pct(weakShiftIn, weak),
-                    pct(weakShiftCloser, weak), strong, pct(strongShiftIn, strong), pct(strongShiftCloser, strong),
-                    shift.summary.cappedCells);
-        INFO(p.name << ", " << azimuthRuleName(rule));
-        // BRDF: the shift's images have the composed BRDF exactly (s·B_C(iS) = B) except in
-        // capped cells, as the weighting's do, so the two tie; both beat the isotropic baseline.
-        CHECK(S.meanRelativeBrdfError < I.meanRelativeBrdfError);
-        CHECK(S.meanRelativeBrdfError <= W.meanRelativeBrdfError + 1e-6);
-        // Pixels: shift has a lower RMSE than weighting; at the paper's φ* (a highlight flank)
-        // also than the isotropic baseline. At the log-median φ* (a plateau azimuth, which most
-        // azimuths resemble) the isotropic baseline's RMSE is 3–11 % lower than the shift's
-        // (docs/framework.md, Results): pixel RMSE is dominated by glints no method predicts.
-        CHECK(S.meanRmse < W.meanRmse);
-        if (rule == AzimuthRule::LogMean) CHECK(S.meanRmse < I.meanRmse);
-        // Sparkle where weighting brightens dark images without their sparkle: shift is closer.
-        CHECK(weakShiftCloser * 2 > weak);
-    }
 }
 
 TEST_CASE("presets: low-frequency removal takes the clouds out of a cloudy coating", "[framework][presets][lowfreq]") {
@@ -242,9 +246,10 @@ TEST_CASE("presets: low-frequency removal takes the clouds out of a cloudy coati
         const Image& q = plain.characteristic->images[i];
         plainLow += bandEnergy(q, 0.0, k) / (meanLuminance(q) * meanLuminance(q));
     }
-    std::printf("lowfreq silver-cloudy 64 px, K = %d: relative energy at k <= %d %.4g -> %.4g (silver-fine %.4g), "
-                "at k > %d %.4g -> %.4g, worst mean change %.2g\n",
-                k, k, lowBefore, lowAfter, plainLow, 4 * k, highBefore, highAfter, worstMean);
+    std::printf(
+        "lowfreq silver-cloudy 64 px, K = %d: relative energy at k <= %d %.4g -> %.4g (silver-fine %.4g), "
+        "at k > %d %.4g -> %.4g, worst mean change %.2g\n",
+        k, k, lowBefore, lowAfter, plainLow, 4 * k, highBefore, highAfter, worstMean);
     CHECK(worstMean < 1e-4);
     CHECK(lowAfter < 0.2 * lowBefore);
     // The sparkle band loses some energy where the removal drives dark pixels below zero and

@@ -42,8 +42,7 @@ Image speckle(int n, unsigned seed) {
 
 }  // namespace
 
-TEST_CASE("low-frequency removal takes out the lowest frequencies and keeps mean and detail",
-          "[framework][lowfreq]") {
+TEST_CASE("low-frequency removal takes out the lowest frequencies and keeps mean and detail", "[framework][lowfreq]") {
     const int n = 32;
     Image im = cosineTile(n, 2.0, 0.5, 1, 0.3, 8);
     const double lowBefore = bandEnergy(im, 0.0, 2.0), highBefore = bandEnergy(im, 2.0, 1e9);

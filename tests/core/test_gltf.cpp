@@ -46,8 +46,12 @@ json triangleGltf() {
     j["buffers"] = json::array({{{"byteLength", 44}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
     j["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
                                     {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 6}}});
-    j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
-                                   {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
+    j["accessors"] = json::array({{{"bufferView", 0},
+                                   {"componentType", 5126},
+                                   {"count", 3},
+                                   {"type", "VEC3"},
+                                   {"min", {0, 0, 0}},
+                                   {"max", {1, 1, 0}}},
                                   {{"bufferView", 1}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}}});
     return j;
 }
@@ -118,11 +122,16 @@ TEST_CASE("A box without TEXCOORD_0 gets non-zero uv area on every face", "[gltf
     std::memcpy(bin.data(), pos, 96);
     std::memcpy(bin.data() + 96, idx, 72);
     json j = triangleGltf();
-    j["buffers"] = json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+    j["buffers"] =
+        json::array({{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
     j["bufferViews"] = json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 96}},
                                     {{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 72}}});
-    j["accessors"] = json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 8}, {"type", "VEC3"},
-                                   {"min", {0, 0, 0}}, {"max", {1, 1, 1}}},
+    j["accessors"] = json::array({{{"bufferView", 0},
+                                   {"componentType", 5126},
+                                   {"count", 8},
+                                   {"type", "VEC3"},
+                                   {"min", {0, 0, 0}},
+                                   {"max", {1, 1, 1}}},
                                   {{"bufferView", 1}, {"componentType", 5123}, {"count", 36}, {"type", "SCALAR"}}});
     const Mesh m = loadGltf(write(dir, "cube.gltf", j.dump()));
     REQUIRE(m.triangleCount() == 12);
@@ -205,9 +214,10 @@ TEST_CASE("Broken and hostile glTF files give clear errors", "[gltf]") {
 TEST_CASE("glTF nested 30,000 levels deep is refused before tinygltf parses it", "[gltf][hostile]") {
     test::TempDir dir("gltf-deep");
     // 60 kB: {"asset":{"version":"2.0"},"extras":[[[...]]]}
-    const std::string deep = "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + std::string(30000, '[') +
-                             std::string(30000, ']') + "}";
-    CHECK_THROWS_WITH(loadGltf(write(dir, "deep.gltf", deep)), Catch::Contains("deep.gltf") && Catch::Contains("nests deeper"));
+    const std::string deep =
+        "{\"asset\":{\"version\":\"2.0\"},\"extras\":" + std::string(30000, '[') + std::string(30000, ']') + "}";
+    CHECK_THROWS_WITH(loadGltf(write(dir, "deep.gltf", deep)),
+                      Catch::Contains("deep.gltf") && Catch::Contains("nests deeper"));
     // The same JSON as the chunk of a binary glTF (glTF 2.0 Sec. 4.4: 12-byte header, chunk
     // length and type, then the JSON).
     std::string glb = "glTF";
@@ -217,7 +227,8 @@ TEST_CASE("glTF nested 30,000 levels deep is refused before tinygltf parses it",
     u32(static_cast<std::uint32_t>(deep.size()));
     glb += "JSON";
     glb += deep;
-    CHECK_THROWS_WITH(loadGltf(write(dir, "deep.glb", glb)), Catch::Contains("deep.glb") && Catch::Contains("nests deeper"));
+    CHECK_THROWS_WITH(loadGltf(write(dir, "deep.glb", glb)),
+                      Catch::Contains("deep.glb") && Catch::Contains("nests deeper"));
     // A strings with brackets inside does not count as nesting.
     json j = triangleGltf();
     j["asset"]["generator"] = std::string(1000, '[');

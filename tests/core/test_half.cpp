@@ -73,9 +73,10 @@ TEST_CASE("float to half rounds to nearest even as Imath does, relative error at
         }
     }
     INFO(checked << " floats, worst relative error of normal values " << worstRel);
-    std::printf("half: %zu floats checked against Imath, %zu identical; worst relative rounding error of normal "
-                "values %.6g (bound 2^-11 = %.6g)\n",
-                checked, same, worstRel, std::ldexp(1.0, -11));
+    std::printf(
+        "half: %zu floats checked against Imath, %zu identical; worst relative rounding error of normal "
+        "values %.6g (bound 2^-11 = %.6g)\n",
+        checked, same, worstRel, std::ldexp(1.0, -11));
     CHECK(same == checked);
     CHECK(worstRel <= std::ldexp(1.0, -11));
     CHECK(worstRel > std::ldexp(1.0, -12));  // the bound is reached, not loose
@@ -84,7 +85,7 @@ TEST_CASE("float to half rounds to nearest even as Imath does, relative error at
     CHECK(toHalf(65520.0f).bits == 0x7c00u);
     CHECK(toHalf(-1e9f).bits == 0xfc00u);
     CHECK(toHalf(0x1p-24f).bits == 0x0001u);
-    CHECK(toHalf(0x1p-25f).bits == 0x0000u);                      // a tie, to even
+    CHECK(toHalf(0x1p-25f).bits == 0x0000u);  // a tie, to even
     CHECK(toHalf(std::nextafter(0x1p-25f, 1.0f)).bits == 0x0001u);
     CHECK(std::isnan(toFloat(toHalf(std::numeric_limits<float>::quiet_NaN()))));
     CHECK(std::isinf(toFloat(toHalf(std::numeric_limits<float>::infinity()))));
@@ -97,7 +98,8 @@ TEST_CASE("the bulk conversions (F16C where the CPU has it) equal the scalar one
     for (std::size_t i = 0; i < in.size(); ++i) in[i].bits = static_cast<std::uint16_t>(i * 40503u);
     auto same = [](float a, float b) { return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, 4) == 0; };
     auto sameHalf = [](Half a, Half b) {
-        const bool nanA = (a.bits & 0x7c00u) == 0x7c00u && (a.bits & 0x03ffu), nanB = (b.bits & 0x7c00u) == 0x7c00u && (b.bits & 0x03ffu);
+        const bool nanA = (a.bits & 0x7c00u) == 0x7c00u && (a.bits & 0x03ffu),
+                   nanB = (b.bits & 0x7c00u) == 0x7c00u && (b.bits & 0x03ffu);
         return (nanA && nanB) || a.bits == b.bits;
     };
     std::size_t bad = 0;
@@ -114,7 +116,8 @@ TEST_CASE("the bulk conversions (F16C where the CPU has it) equal the scalar one
         for (std::size_t i = 0; i < in.size(); ++i) {
             bad += !sameHalf(out[i], toHalf(k * toFloat(in[i]))) || !same(outF[i], k * toFloat(in[i]));
             if (i < rgb.size())
-                bad += !sameHalf(rgb[i], toHalf(kc[i % 3] * toFloat(in[i]))) || !same(rgbF[i], kc[i % 3] * toFloat(in[i]));
+                bad +=
+                    !sameHalf(rgb[i], toHalf(kc[i % 3] * toFloat(in[i]))) || !same(rgbF[i], kc[i % 3] * toFloat(in[i]));
         }
     }
     // float -> half over a spread of bit patterns (normal, subnormal, overflow, NaN, both signs).

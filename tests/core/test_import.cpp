@@ -24,8 +24,9 @@ void writeTwoSliceCapture(const fs::path& dir, bool withNames, std::ofstream* cs
             for (double ph : phs) {
                 if (td > 0 && ph != 90) continue;
                 char name[64];
-                std::snprintf(name, sizeof name, withNames ? "th%02.0f_td%02.0f_ph%03.0f.exr" : "img_%02.0f_%02.0f_%03.0f.exr",
-                              th, td, ph);
+                std::snprintf(name, sizeof name,
+                              withNames ? "th%02.0f_td%02.0f_ph%03.0f.exr" : "img_%02.0f_%02.0f_%03.0f.exr", th, td,
+                              ph);
                 writeExr(dir / name, Image(6, 4, 3, float(1.0 + th + td / 100.0 + ph / 1000.0)), PixelStorage::Float);
                 if (csv) *csv << name << "," << th << "," << td << "," << ph << "\n";
             }
@@ -102,7 +103,8 @@ TEST_CASE("import errors name the file and the problem", "[import][bad]") {
     }
     SECTION("an image that belongs to no complete slice") {
         writeExr(tmp / "raw/th10_td30_ph180.exr", Image(6, 4, 3, 1.0f));
-        CHECK_THROWS_WITH(importCoating(o), Catch::Contains("th10_td30_ph180.exr") && Catch::Contains("no complete slice"));
+        CHECK_THROWS_WITH(importCoating(o),
+                          Catch::Contains("th10_td30_ph180.exr") && Catch::Contains("no complete slice"));
     }
     SECTION("a negative value") {
         Image bad(6, 4, 3, 1.0f);
@@ -122,7 +124,8 @@ TEST_CASE("import errors name the file and the problem", "[import][bad]") {
     }
 }
 
-TEST_CASE("import decides sRGB by content: a PNG named .exr is decoded, an EXR named .png is not", "[import][hostile]") {
+TEST_CASE("import decides sRGB by content: a PNG named .exr is decoded, an EXR named .png is not",
+          "[import][hostile]") {
     test::TempDir tmp("imp-sniff");
     fs::create_directories(tmp / "a");
     fs::create_directories(tmp / "b");
@@ -158,10 +161,12 @@ TEST_CASE("import: crop bounds in 64 bits, CSV confined to the image folder, str
     CHECK_THROWS_WITH(importCoating(o), Catch::Contains("does not fit the 8x8 image"));
     o.crop.reset();
     writeExr(tmp / "outside.exr", Image(8, 8, 3, 0.5f));
-    for (const std::string& name : {std::string("../outside.exr"), (tmp / "outside.exr").string(), std::string("./../raw/../../outside.exr")}) {
+    for (const std::string& name :
+         {std::string("../outside.exr"), (tmp / "outside.exr").string(), std::string("./../raw/../../outside.exr")}) {
         std::ofstream(tmp / "a.csv") << "file,theta_h_deg,theta_d_deg,phi_h_deg\n" << name << ",0,0,0\n";
         o.anglesCsv = tmp / "a.csv";
-        CHECK_THROWS_WITH(importCoating(o), Catch::Contains("a.csv line 2") && Catch::Contains("outside the image folder"));
+        CHECK_THROWS_WITH(importCoating(o),
+                          Catch::Contains("a.csv line 2") && Catch::Contains("outside the image folder"));
     }
     fs::create_symlink(tmp / "outside.exr", tmp / "raw" / "link.exr");
     std::ofstream(tmp / "a.csv") << "file,theta_h_deg,theta_d_deg,phi_h_deg\nlink.exr,0,0,0\n";

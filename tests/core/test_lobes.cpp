@@ -95,8 +95,7 @@ TEST_CASE("lobe names come from the list: parser, aliases, messages", "[aniso_mo
     CHECK(lobeTypeFromName("cauchy-squared", test::TestLobes::kTypes) == lobeType<test::CauchySquaredLobe>());
 }
 
-TEST_CASE("a lobe defined outside the library evaluates Eq. (1) and survives the params file",
-          "[aniso_model][lobes]") {
+TEST_CASE("a lobe defined outside the library evaluates Eq. (1) and survives the params file", "[aniso_model][lobes]") {
     const LobeType lobe = lobeType<test::CauchySquaredLobe>();
     const AnisoModelParams p = sampleParams(lobe);
     // Eq. (1) written out with the squared Cauchy profile.
@@ -116,5 +115,6 @@ TEST_CASE("a lobe defined outside the library evaluates Eq. (1) and survives the
     const AnisoModelParams back = loadParams(dir / "p.json", test::TestLobes::kTypes);
     CHECK(back == p);
     CHECK(paramsToJson(p).at("lobe") == "cauchy-squared");
-    CHECK_THROWS_WITH(loadParams(dir / "p.json"), Contains("p.json") && Contains("'lobe'") && Contains("cauchy-squared"));
+    CHECK_THROWS_WITH(loadParams(dir / "p.json"),
+                      Contains("p.json") && Contains("'lobe'") && Contains("cauchy-squared"));
 }

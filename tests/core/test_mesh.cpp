@@ -52,7 +52,8 @@ TEST_CASE("The UV sphere has unit normals, tangents along phi and arc-length uvs
     CHECK(estimateUvScale(s) == Approx(std::sqrt(2.0 / kPi)).epsilon(0.03));
     // Outward winding: the face normal agrees with the vertex normal.
     const auto i0 = s.indices[300], i1 = s.indices[301], i2 = s.indices[302];
-    CHECK(glm::dot(glm::cross(s.positions[i1] - s.positions[i0], s.positions[i2] - s.positions[i0]), s.normals[i0]) > 0);
+    CHECK(glm::dot(glm::cross(s.positions[i1] - s.positions[i0], s.positions[i2] - s.positions[i0]), s.normals[i0]) >
+          0);
 }
 
 TEST_CASE("Generated tangents follow the uv gradient and normals the faces", "[mesh]") {
@@ -80,16 +81,17 @@ TEST_CASE("Generated tangents follow the uv gradient and normals the faces", "[m
 namespace {
 
 struct TriangleStats {
-    double minArea = 1e30;    // m²
-    int flipped = 0;          // face normal against the mean of its vertex normals
-    int badTangents = 0;      // not unit, or not orthogonal to the normal
+    double minArea = 1e30;  // m²
+    int flipped = 0;        // face normal against the mean of its vertex normals
+    int badTangents = 0;    // not unit, or not orthogonal to the normal
 };
 
 TriangleStats triangleStats(const Mesh& m, std::uint32_t first, std::uint32_t count) {
     TriangleStats s;
     for (std::size_t t = first; t < first + count; t += 3) {
         const auto i0 = m.indices[t], i1 = m.indices[t + 1], i2 = m.indices[t + 2];
-        const glm::dvec3 f = glm::cross(glm::dvec3(m.positions[i1] - m.positions[i0]), glm::dvec3(m.positions[i2] - m.positions[i0]));
+        const glm::dvec3 f =
+            glm::cross(glm::dvec3(m.positions[i1] - m.positions[i0]), glm::dvec3(m.positions[i2] - m.positions[i0]));
         s.minArea = std::min(s.minArea, 0.5 * glm::length(f));
         const glm::dvec3 nn = glm::dvec3(m.normals[i0] + m.normals[i1] + m.normals[i2]);
         if (glm::dot(f, nn) <= 0.0) ++s.flipped;
@@ -108,7 +110,9 @@ Mesh partMesh(const Mesh& m, const std::string& name) {
     out.indices.clear();
     out.parts.clear();
     for (const auto& p : m.parts)
-        if (p.name == name) out.indices.insert(out.indices.end(), m.indices.begin() + p.firstIndex, m.indices.begin() + p.firstIndex + p.indexCount);
+        if (p.name == name)
+            out.indices.insert(out.indices.end(), m.indices.begin() + p.firstIndex,
+                               m.indices.begin() + p.firstIndex + p.indexCount);
     return out;
 }
 
@@ -125,7 +129,8 @@ TEST_CASE("The car is closed, car sized, on the ground, with its parts and sound
     // Every part named, with its material; the paint is the coating.
     std::map<std::string, int> parts;
     for (const auto& p : car.parts) parts[p.name] = p.material;
-    for (const char* n : {"paint", "glass", "tyre", "rim", "headlight", "taillight", "trim"}) CHECK(parts.count(n) == 1);
+    for (const char* n : {"paint", "glass", "tyre", "rim", "headlight", "taillight", "trim"})
+        CHECK(parts.count(n) == 1);
     CHECK(parts["paint"] == MeshPart::kCoatingMaterial);
     // The body shell (paint, glass, lights, trim together) is closed, and so is every wheel
     // part; no degenerate or flipped triangles; unit tangents orthogonal to the normals.
@@ -133,7 +138,8 @@ TEST_CASE("The car is closed, car sized, on the ground, with its parts and sound
     shell.indices.clear();
     for (const auto& p : car.parts)
         if (p.name != "tyre" && p.name != "rim")
-            shell.indices.insert(shell.indices.end(), car.indices.begin() + p.firstIndex, car.indices.begin() + p.firstIndex + p.indexCount);
+            shell.indices.insert(shell.indices.end(), car.indices.begin() + p.firstIndex,
+                                 car.indices.begin() + p.firstIndex + p.indexCount);
     CHECK(closedSurface(shell));
     CHECK(closedSurface(partMesh(car, "tyre")));
     CHECK(closedSurface(partMesh(car, "rim")));
@@ -149,7 +155,7 @@ TEST_CASE("The car is closed, car sized, on the ground, with its parts and sound
     for (std::size_t t = 0; t < car.indices.size(); t += 3) {
         const auto i0 = car.indices[t], i1 = car.indices[t + 1], i2 = car.indices[t + 2];
         const double a3 = 0.5 * glm::length(glm::cross(glm::dvec3(car.positions[i1] - car.positions[i0]),
-                                                         glm::dvec3(car.positions[i2] - car.positions[i0])));
+                                                       glm::dvec3(car.positions[i2] - car.positions[i0])));
         const glm::dvec2 d1 = car.uvs[i1] - car.uvs[i0], d2 = car.uvs[i2] - car.uvs[i0];
         const double auv = 0.5 * std::fabs(d1.x * d2.y - d2.x * d1.y);
         minRatio = std::min(minRatio, auv / a3);
@@ -189,8 +195,10 @@ TEST_CASE("Box projection gives every face of a box non-zero uv area", "[mesh]")
     // projection gives two of its faces zero uv area.
     Mesh cube;
     cube.name = "cube";
-    for (int k = 0; k < 8; ++k) cube.positions.emplace_back(k & 1 ? 1.0f : 0.0f, k & 2 ? 1.0f : 0.0f, k & 4 ? 1.0f : 0.0f);
-    cube.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+    for (int k = 0; k < 8; ++k)
+        cube.positions.emplace_back(k & 1 ? 1.0f : 0.0f, k & 2 ? 1.0f : 0.0f, k & 4 ? 1.0f : 0.0f);
+    cube.indices = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                    2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
     generateNormals(cube);
     boxProjectUvs(cube);
     REQUIRE_NOTHROW(cube.validate());

@@ -108,8 +108,8 @@ TEST_CASE("composeGrid never leaves an empty margin for a long title", "[plot]")
 TEST_CASE("labelPanel writes a label into the image, colorScale draws its ramp", "[plot]") {
     Image img(200, 100, 3, 0.5f);
     labelPanel(img, "(a) reference");
-    CHECK(img.at(1, 1, 0) < 0.2f);            // the dark box
-    CHECK(img.at(150, 80, 0) == 0.5f);         // the rest untouched
+    CHECK(img.at(1, 1, 0) < 0.2f);      // the dark box
+    CHECK(img.at(150, 80, 0) == 0.5f);  // the rest untouched
     const Image s = colorScale(400, ColorMap::Viridis, 0.0, 0.25, "scale");
     CHECK(s.width() == 400);
     const Rgb lo = mapColor(ColorMap::Viridis, 0.0);
@@ -178,8 +178,8 @@ TEST_CASE("a chart draws points where the data are and leaves non-positive value
     const Image im = renderLineChart(c, 200, 160);
     auto red = [&](int x, int y) { return near(at(im, x, y), 1.f, 0.f, 0.f); };
     // Plot frame: x0 = 64, x1 = width − 16, y0 = 8, y1 = height − 40 (see renderLineChart).
-    CHECK(red(64, 119));   // (0, 0) at the bottom left
-    CHECK(red(183, 8));    // (10, 10) at the top right
+    CHECK(red(64, 119));  // (0, 0) at the bottom left
+    CHECK(red(183, 8));   // (10, 10) at the top right
     CHECK_FALSE(red(120, 60));
 
     LineChart logc;

@@ -40,10 +40,8 @@ TEST_CASE("every render mode is named, parsed and tabled through the one list", 
         CHECK(parseRenderMode(std::string(m.name)) == m.mode);
         if (!m.alias.empty()) CHECK(parseRenderMode(std::string(m.alias)) == m.mode);
         // The reconstruction methods are exactly the modes marked so.
-        if (m.reconstructs)
-            CHECK(parseReconstructMethod(std::string(m.name)) == m.mode);
-        else
-            CHECK_THROWS_WITH(parseReconstructMethod(std::string(m.name)), Catch::Contains("shift, iso, weight"));
+        if (m.reconstructs) CHECK(parseReconstructMethod(std::string(m.name)) == m.mode);
+        else CHECK_THROWS_WITH(parseReconstructMethod(std::string(m.name)), Catch::Contains("shift, iso, weight"));
         // Every mode has a table for a coating with both slices and the full set (parametric
         // with params), and names what it lacks otherwise.
         const AnisoModelParams params;
@@ -52,7 +50,8 @@ TEST_CASE("every render mode is named, parsed and tabled through the one list", 
         Coating bare = coating;
         bare.full.reset();
         bare.characteristic.reset();
-        CHECK_THROWS_WITH(modeTable(bare, m.mode, &params), Catch::Contains(std::string("mode ") + std::string(m.name)));
+        CHECK_THROWS_WITH(modeTable(bare, m.mode, &params),
+                          Catch::Contains(std::string("mode ") + std::string(m.name)));
     }
     CHECK(renderModeNames() == "reference, shift, iso, weight, parametric");
     CHECK(renderModeNames(true) == "shift, iso, weight");
@@ -98,7 +97,8 @@ TEST_CASE("lights: one list, packed for the GL texture and sampled by the CPU re
 
 TEST_CASE("a light kind added as the recipe says goes through the sampling and the packing", "[shading][light]") {
     using TestLight = std::variant<PointLight, DirectionalLight, testlights::GreyDirectionalLight>;
-    const std::vector<TestLight> lights = {PointLight{{0.0, 0.0, 2.0}, 4.0}, DirectionalLight{{0.0, 0.0, 2.0}, {1.0, 1.0, 1.0}},
+    const std::vector<TestLight> lights = {PointLight{{0.0, 0.0, 2.0}, 4.0},
+                                           DirectionalLight{{0.0, 0.0, 2.0}, {1.0, 1.0, 1.0}},
                                            testlights::GreyDirectionalLight{{0.0, 0.0, 2.0}, 1.0}};
     const glm::dvec3 p(0.0);
     // All three deliver irradiance 1 from +z at the origin, and the new kind packs as a

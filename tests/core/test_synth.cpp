@@ -134,7 +134,8 @@ TEST_CASE("synth optics: Fresnel, thin film and colour reference values", "[synt
 
 TEST_CASE("synth optics: interference colour changes with angle (goniochromatism)", "[synth]") {
     auto rgb = [](double cosTheta) {
-        return synth::spectrumToRgb([&](double l) { return synth::thinFilmReflectance(cosTheta, 1.5, 2.6, 260.0, 1.58, l); });
+        return synth::spectrumToRgb(
+            [&](double l) { return synth::thinFilmReflectance(cosTheta, 1.5, 2.6, 260.0, 1.58, l); });
     };
     const glm::dvec3 face = rgb(1.0), flop = rgb(std::cos(degToRad(40.0)));
     // Chromaticity (r, g, b) / sum must move noticeably between face and flop.
@@ -368,7 +369,8 @@ TEST_CASE("synth non-uniformity: clouds and flow lines add low spatial frequenci
         Image acc(n, n, 3);
         for (double th : {10.0, 20.0, 30.0})
             for (int k = 0; k < 8; ++k) {
-                const Image im = m.renderImage(HalfDiff{degToRad(th), degToRad(45.0 * k), degToRad(15.0), degToRad(90.0)});
+                const Image im =
+                    m.renderImage(HalfDiff{degToRad(th), degToRad(45.0 * k), degToRad(15.0), degToRad(90.0)});
                 for (std::size_t i = 0; i < im.values().size(); ++i) acc.values()[i] += im.values()[i];
             }
         std::vector<double> blocks;
@@ -401,7 +403,8 @@ TEST_CASE("synth anisotropy: aligned presets peak at the alignment azimuth", "[s
             const double th = radToDeg(g.theta_h[ih]);
             if (th < 15.0 - 1e-9 || th > 45.0 + 1e-9) continue;
             const AzimuthStats s = azimuthStats(c, ih);
-            const double off = std::abs(radToDeg(azimuthDifference(g.phi_h[s.argmax], degToRad(p.alignmentAzimuthDeg))));
+            const double off =
+                std::abs(radToDeg(azimuthDifference(g.phi_h[s.argmax], degToRad(p.alignmentAzimuthDeg))));
             INFO(info.name << " theta_h " << th << ": peak at " << radToDeg(g.phi_h[s.argmax]) << " deg, peak/mean "
                            << s.peak / s.mean);
             CHECK(off <= 15.0 + 1e-9);

@@ -208,7 +208,8 @@ TEST_CASE("capture completes with 5% dropped replies, 2% corrupted lines, a stal
     std::set<std::string> keys;
     for (const auto& e : j.entries) {
         CHECK(keys.insert(e.key).second);
-        for (std::size_t a = 0; a < spec.axisCount(); ++a) CHECK(std::abs(e.axes[a] - e.planned[a]) <= spec.positionTolerance);
+        for (std::size_t a = 0; a < spec.axisCount(); ++a)
+            CHECK(std::abs(e.axes[a] - e.planned[a]) <= spec.positionTolerance);
         const DirectionPair d = forwardKinematics(spec, e.axes);
         const DirectionPair r = fromHalfDiff(e.actual);
         CHECK(angleBetween(d.wi, r.wi) < 1e-6);
@@ -262,8 +263,10 @@ TEST_CASE("capture folder errors: a second fresh run and a resume without a capt
     std::ofstream(dir / "busy" / kJournalName)
         << "{\"event\":\"acq\",\"key\":\"p1-001\",\"phase\":1,\"file\":\"frames/p1-001.exr\",\"axes_deg\":[0,0,0,0],"
            "\"planned_axes_deg\":[0,0,0,0],\"actual_deg\":[0,0,0,0],\"value\":0.1}\n";
-    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")), Catch::Contains("parameter 'resume'"));
-    CHECK_THROWS_WITH(runCapture(spec, captureOptions(dir / "no-such-port", dir / "x")), Catch::Contains("no-such-port"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions(sim.portPath(), dir / "busy")),
+                      Catch::Contains("parameter 'resume'"));
+    CHECK_THROWS_WITH(runCapture(spec, captureOptions(dir / "no-such-port", dir / "x")),
+                      Catch::Contains("no-such-port"));
     // Garbage mid-journal is an error; a truncated last line is not.
     fs::create_directories(dir / "j");
     std::ofstream(dir / "j" / "a.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":2}\n{\"event\":\"acq\",\"ke";
@@ -271,7 +274,8 @@ TEST_CASE("capture folder errors: a second fresh run and a resume without a capt
     CHECK(js.phiStarIndex == 2);
     CHECK(js.phiStarRule == AzimuthRule::LogMean);  // no rule recorded: the paper's, as before
     CHECK(js.ignoredTail > 0);
-    std::ofstream(dir / "j" / "r.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"log-median\"}\n";
+    std::ofstream(dir / "j" / "r.jsonl")
+        << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"log-median\"}\n";
     CHECK(readJournal(dir / "j" / "r.jsonl").phiStarRule == AzimuthRule::LogMedian);
     std::ofstream(dir / "j" / "q.jsonl") << "{\"event\":\"phase2\",\"phi_star_index\":3,\"phi_star_rule\":\"mode\"}\n";
     CHECK_THROWS_WITH(readJournal(dir / "j" / "q.jsonl"), Catch::Contains("line 1") && Catch::Contains("'mode'"));
@@ -322,9 +326,23 @@ TEST_CASE("killing the capture process at random points and resuming equals an u
     test::TempDir dir("kill");
     const InstrumentSpec spec = defaultInstrument();
     auto args = [&](const fs::path& out, bool resume) {
-        std::vector<std::string> a{ANICOAT_CAPTURE_EXE, "run",       "--port",        sim.portPath(), "--out", out.string(),
-                                   "--theta-h",         "6:15",      "--theta-d",     "3:30",         "--phi-h", "6:60",
-                                   "--time-scale",      "0.002",     "--reply-timeout-ms", "60",      "--no-progress"};
+        std::vector<std::string> a{ANICOAT_CAPTURE_EXE,
+                                   "run",
+                                   "--port",
+                                   sim.portPath(),
+                                   "--out",
+                                   out.string(),
+                                   "--theta-h",
+                                   "6:15",
+                                   "--theta-d",
+                                   "3:30",
+                                   "--phi-h",
+                                   "6:60",
+                                   "--time-scale",
+                                   "0.002",
+                                   "--reply-timeout-ms",
+                                   "60",
+                                   "--no-progress"};
         if (resume) a.push_back("--resume");
         return a;
     };
@@ -399,9 +417,10 @@ int waitChild(pid_t pid) {
 
 std::vector<std::string> captureArgs(const std::string& port, const fs::path& out, bool resume,
                                      const std::string& timeScale = "0.002") {
-    std::vector<std::string> a{ANICOAT_CAPTURE_EXE, "run",        "--port",  port,     "--out",        out.string(),
-                               "--theta-h",         "6:15",       "--theta-d", "3:30", "--phi-h",      "6:60",
-                               "--time-scale",      timeScale,    "--reply-timeout-ms", "60", "--no-progress"};
+    std::vector<std::string> a{
+        ANICOAT_CAPTURE_EXE, "run",  "--port",  port,   "--out",        out.string(), "--theta-h",          "6:15",
+        "--theta-d",         "3:30", "--phi-h", "6:60", "--time-scale", timeScale,    "--reply-timeout-ms", "60",
+        "--no-progress"};
     if (resume) a.push_back("--resume");
     return a;
 }
@@ -443,8 +462,7 @@ TEST_CASE("a second --resume on a running capture is refused and the folder stay
     test::TempDir dir("lock");
     const pid_t first = spawnChild(captureArgs(sim.portPath(), dir / "cap", false, "0.05"), (dir / "a.log").string());
     const auto t0 = std::chrono::steady_clock::now();
-    while (journaledAcquisitions(dir / "cap") < 3 &&
-           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    while (journaledAcquisitions(dir / "cap") < 3 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     REQUIRE(journaledAcquisitions(dir / "cap") >= 3);
     const int second = waitChild(spawnChild(captureArgs(sim.portPath(), dir / "cap", true), (dir / "b.log").string()));
@@ -453,7 +471,8 @@ TEST_CASE("a second --resume on a running capture is refused and the folder stay
     CHECK(second == 1);
     CHECK(secondOut.find("in use by another anicoat-capture run") != std::string::npos);
     // A second capture into another folder on the same port is refused by the port lock.
-    const int third = waitChild(spawnChild(captureArgs(sim.portPath(), dir / "other", false), (dir / "c.log").string()));
+    const int third =
+        waitChild(spawnChild(captureArgs(sim.portPath(), dir / "other", false), (dir / "c.log").string()));
     const std::string thirdOut = slurp(dir / "c.log");
     INFO(thirdOut);
     CHECK(third == 1);
@@ -469,7 +488,8 @@ TEST_CASE("a second --resume on a running capture is refused and the folder stay
     // usual speed) completes.
     Simulator fast(simOptions(31));
     fast.start();
-    const int resumed = waitChild(spawnChild(captureArgs(fast.portPath(), dir / "cap", true), (dir / "d.log").string()));
+    const int resumed =
+        waitChild(spawnChild(captureArgs(fast.portPath(), dir / "cap", true), (dir / "d.log").string()));
     INFO(slurp(dir / "d.log"));
     CHECK(resumed == 0);
     CHECK(readJournal(dir / "cap" / kJournalName).entries.size() == 48);
@@ -578,9 +598,9 @@ TEST_CASE("capture paths: bad ports, a mistyped capture.json and a start that fa
 TEST_CASE("anicoat-capture plan: a dense grid plans in bounded memory, an oversized one is refused in one line",
           "[device][hostile]") {
     test::TempDir dir("plan");
-    const test::LimitedRun ok = test::runLimited(
-        {ANICOAT_CAPTURE_EXE, "plan", "--phi-h", "720:0.5", "--out", (dir / "plan.csv").string()},
-        (dir / "a.log").string(), 60.0);
+    const test::LimitedRun ok =
+        test::runLimited({ANICOAT_CAPTURE_EXE, "plan", "--phi-h", "720:0.5", "--out", (dir / "plan.csv").string()},
+                         (dir / "a.log").string(), 60.0);
     std::printf("plan --phi-h 720:0.5: exit %d, %.2f s, peak %.0f MB\n", ok.status, ok.wallS, ok.peakRssMb);
     INFO(ok.output.substr(0, 2000));
     CHECK(ok.status == 0);
@@ -592,7 +612,8 @@ TEST_CASE("anicoat-capture plan: a dense grid plans in bounded memory, an oversi
     for (const std::string& axis : {std::string("3600:0.1"), std::string("900000:0.0001")}) {
         const test::LimitedRun bad =
             test::runLimited({ANICOAT_CAPTURE_EXE, "plan", "--phi-h", axis}, (dir / "b.log").string(), 30.0);
-        std::printf("plan --phi-h %s: exit %d, %.2f s, peak %.0f MB\n", axis.c_str(), bad.status, bad.wallS, bad.peakRssMb);
+        std::printf("plan --phi-h %s: exit %d, %.2f s, peak %.0f MB\n", axis.c_str(), bad.status, bad.wallS,
+                    bad.peakRssMb);
         INFO(bad.output);
         CHECK(bad.status == 1);
         CHECK(test::outputLines(bad.output).size() == 1);

@@ -20,7 +20,8 @@ TEST_CASE("inverse and forward kinematics agree with the core half/difference ge
     std::uniform_real_distribution<double> u(0.0, 1.0);
     int reachable = 0;
     for (int k = 0; k < 2000; ++k) {
-        const HalfDiff hd{degToRad(80.0 * u(rng)), degToRad(360.0 * u(rng)), degToRad(4.0 + 56.0 * u(rng)), degToRad(360.0 * u(rng))};
+        const HalfDiff hd{degToRad(80.0 * u(rng)), degToRad(360.0 * u(rng)), degToRad(4.0 + 56.0 * u(rng)),
+                          degToRad(360.0 * u(rng))};
         const DirectionPair d = fromHalfDiff(hd);
         std::string why;
         const auto ax = inverseKinematics(spec, d, &why);

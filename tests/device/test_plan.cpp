@@ -13,7 +13,8 @@
 using namespace anicoat;
 using namespace anicoat::device;
 
-TEST_CASE("paper plan: 432 values + 90 images merge to 504 acquisitions, ordered faster than raster", "[device][plan]") {
+TEST_CASE("paper plan: 432 values + 90 images merge to 504 acquisitions, ordered faster than raster",
+          "[device][plan]") {
     const InstrumentSpec spec = defaultInstrument();
     const AngularGrid grid = AngularGrid::paperDefault();
     const auto t0 = std::chrono::steady_clock::now();

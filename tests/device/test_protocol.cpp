@@ -45,11 +45,13 @@ TEST_CASE("protocol lines round-trip and damaged lines are rejected", "[device][
     CHECK(parseLine("1 ID*ZZZZ").status == ParseStatus::NoChecksum);
     CHECK(parseLine(std::string(5000, 'A')).status == ParseStatus::TooLong);
     CHECK(parseLine(std::string("1 ID\x01*0000")).status == ParseStatus::BadCharacter);
-    auto withCrc = [](const std::string& b) { return b + "*" + [&] {
-        char h[8];
-        std::snprintf(h, sizeof h, "%04X", crc16(b));
-        return std::string(h);
-    }(); };
+    auto withCrc = [](const std::string& b) {
+        return b + "*" + [&] {
+            char h[8];
+            std::snprintf(h, sizeof h, "%04X", crc16(b));
+            return std::string(h);
+        }();
+    };
     CHECK(parseLine(withCrc("99999 ID")).status == ParseStatus::BadSequence);
     CHECK(parseLine(withCrc("x ID")).status == ParseStatus::BadSequence);
     CHECK(parseLine(withCrc("1 id")).status == ParseStatus::NoWord);
@@ -112,7 +114,8 @@ TEST_CASE("port discovery enumerates or says why not", "[device][ports]") {
     const UsbScan usb = findUsbDevices(0x0403, 0x6001);
     CHECK((usb.available || !usb.note.empty()));
     if (usb.available) CHECK(usb.matches.size() <= usb.deviceCount);
-    CHECK_THROWS_WITH(openSerialTransport("/dev/anicoat-no-such-port", 115200), Catch::Contains("/dev/anicoat-no-such-port"));
+    CHECK_THROWS_WITH(openSerialTransport("/dev/anicoat-no-such-port", 115200),
+                      Catch::Contains("/dev/anicoat-no-such-port"));
 }
 
 namespace {

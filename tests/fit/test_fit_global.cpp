@@ -53,8 +53,7 @@ double denseSearch(const AngularGrid& grid, const std::vector<double>& slice, co
     parallelFor(from.size(), [&](std::size_t s) {
         try {
             cost[s] = fitFromStart(grid, slice, o, from[s]).summary.cost;
-        } catch (const FitError&) {
-        }
+        } catch (const FitError&) {}
     });
     return *std::min_element(cost.begin(), cost.end());
 }

@@ -70,10 +70,11 @@ RecoveryCount recoverDraws(int draws, LobeType lobe, bool symmetric, std::uint64
             std::printf("draw %d not recovered: cost %.5g vs truth %.5g\n", d, r.summary.cost, trueCost);
         }
     }
-    std::printf("%-9s sym=%d: %d/%d recovered (%d with all params within 2 sigma, %d at the noise floor; "
-                "%d/%d single params within 2 sigma), worst cost/true cost %.6f, slowest fit %.1f ms\n",
-                lobeTypeName(lobe), int(symmetric), count.recovered, draws, count.within2Sigma, count.atNoiseFloor,
-                count.paramsWithin2Sigma, draws * int(kAnisoParamCount), count.worstCostRatio, count.maxMs);
+    std::printf(
+        "%-9s sym=%d: %d/%d recovered (%d with all params within 2 sigma, %d at the noise floor; "
+        "%d/%d single params within 2 sigma), worst cost/true cost %.6f, slowest fit %.1f ms\n",
+        lobeTypeName(lobe), int(symmetric), count.recovered, draws, count.within2Sigma, count.atNoiseFloor,
+        count.paramsWithin2Sigma, draws * int(kAnisoParamCount), count.worstCostRatio, count.maxMs);
     return count;
 }
 
@@ -135,9 +136,11 @@ TEST_CASE("the fit summary is complete and the fitted slice matches the data", "
     // Linear RMSE relative to the slice's mean brightness: a few percent.
     double mean = 0;
     for (double v : slice) mean += v / double(slice.size());
-    std::printf("fitted rho_ref %.5g +- %.2g (truth 0.02, slice minimum %.5g): RMSE remapped %.4f, linear %.4g 1/sr (mean %.4g)\n",
-                r.params.rhoRef, r.rhoRefStandardError, defaultRhoRef(slice), r.summary.rmseRemapped,
-                r.summary.rmseLinear, mean);
+    std::printf(
+        "fitted rho_ref %.5g +- %.2g (truth 0.02, slice minimum %.5g): RMSE remapped %.4f, linear %.4g 1/sr (mean "
+        "%.4g)\n",
+        r.params.rhoRef, r.rhoRefStandardError, defaultRhoRef(slice), r.summary.rmseRemapped, r.summary.rmseLinear,
+        mean);
     CHECK(r.summary.rmseLinear < 0.1 * mean);
     CHECK_NOTHROW(r.params.validate());
     // The fit figure renders (heat maps and profiles) at its fixed layout.
@@ -228,9 +231,10 @@ TEST_CASE("fit reaches the noise floor on 20 of 20 model draws without the true 
             CHECK(again.summary.cost == r.summary.cost);
         }
     }
-    std::printf("without the true rho_ref: %d/%d at <= 1.05x the noise floor (worst %.4f); %d/%d draws with all 12 "
-                "parameters within 2 SE; per parameter:",
-                atFloor, kDraws, worst, allWithin, kDraws);
+    std::printf(
+        "without the true rho_ref: %d/%d at <= 1.05x the noise floor (worst %.4f); %d/%d draws with all 12 "
+        "parameters within 2 SE; per parameter:",
+        atFloor, kDraws, worst, allWithin, kDraws);
     for (std::size_t i = 0; i <= kAnisoParamCount; ++i)
         std::printf(" %s %d", i < kAnisoParamCount ? kAnisoBounds[i].name : "rhoRef", within[i]);
     std::printf("; worst rho_ref error %.2f SE\n", worstRef);
@@ -303,7 +307,8 @@ TEST_CASE("a lobe defined outside the library is fitted and picked by the best-l
     CHECK(r.summary.cost <= 1.05 * floorCost);
     const BestLobeReport rep = fitBestLobe(grid, slice, FitOptions{}, test::TestLobes::kTypes);
     REQUIRE(rep.fits.size() == test::TestLobes::kCount);
-    for (const auto& f : rep.fits) std::printf("  lobe %-15s RMSE remapped %.5f\n", f.lobe.name(), f.result.summary.rmseRemapped);
+    for (const auto& f : rep.fits)
+        std::printf("  lobe %-15s RMSE remapped %.5f\n", f.lobe.name(), f.result.summary.rmseRemapped);
     CHECK(rep.fits[rep.best].lobe == lobe);
 }
 

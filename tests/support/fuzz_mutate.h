@@ -12,8 +12,9 @@
 namespace anicoat::test {
 
 inline std::string mutate(std::string s, const std::vector<std::string>& seeds, std::mt19937_64& rng) {
-    static const char* const kTokens[] = {"[",  "{",        "]",     "}",     ",",    "\"",   "-1",  "1e308", "nan",
-                                          "0.5abc", "3000000000", "null", "\"x\"", "\r",  "../", "/",   "\\u0000", "99999"};
+    static const char* const kTokens[] = {"[",     "{",     "]",   "}",      ",",          "\"",
+                                          "-1",    "1e308", "nan", "0.5abc", "3000000000", "null",
+                                          "\"x\"", "\r",    "../", "/",      "\\u0000",    "99999"};
     const int n = 1 + static_cast<int>(rng() % 6);
     for (int k = 0; k < n; ++k) {
         if (s.empty()) s = "x";

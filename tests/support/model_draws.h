@@ -25,7 +25,8 @@ inline double normal(std::mt19937_64& rng) {
 // A draw inside the documented bounds, from the part of them where every lobe shows on the
 // paper's 5° × 15° grid: a lobe narrower than a cell or lower than the noise is not identifiable
 // by any fit, and its parameters would be judged by the noise-floor criterion alone.
-inline AnisoModelParams drawParams(std::mt19937_64& rng, LobeType lobe = lobeType<GaussianLobe>(), bool symmetric = false) {
+inline AnisoModelParams drawParams(std::mt19937_64& rng, LobeType lobe = lobeType<GaussianLobe>(),
+                                   bool symmetric = false) {
     AnisoModelParams p;
     p.lobe = lobe;
     p.symmetric = symmetric;

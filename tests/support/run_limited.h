@@ -29,8 +29,8 @@ inline constexpr double kHostilePeakRssMb = 500.0;
 #endif
 
 struct LimitedRun {
-    int status = -1;          // exit status; -signal when killed by a signal; -1000 on timeout
-    std::string output;       // stdout and stderr together
+    int status = -1;     // exit status; -signal when killed by a signal; -1000 on timeout
+    std::string output;  // stdout and stderr together
     double wallS = 0.0;
     // The child's peak resident set size from wait4's ru_maxrss. An upper bound: Linux carries the
     // resident size of the forked copy of this (test) process over exec into the figure, so

@@ -30,13 +30,13 @@ struct AtlasTexture {
     std::array<GLuint, 2> atlas{0, 0};
     AtlasLayout layout;
     std::size_t bytes = 0;
-    std::vector<glm::vec3> means;   // per image (tileMeans), for the mean tables
-    FootprintModel footprint;       // tile_sampling.h, the same as CpuShadingData's
+    std::vector<glm::vec3> means;  // per image (tileMeans), for the mean tables
+    FootprintModel footprint;      // tile_sampling.h, the same as CpuShadingData's
 };
 
 struct TableTexture {
     GLuint meanTexture = 0;  // 3D RGBA32F, nφh × nθd × nθh: scale × image mean of every cell
-    GLuint texture = 0;  // RGBA32F: image and scale of a cell and of its φh neighbour
+    GLuint texture = 0;      // RGBA32F: image and scale of a cell and of its φh neighbour
     // Colour-true gains (RenderTable::channelGain), RGBA32F 2nφh × nθh·nθd: texel 2iφh the
     // cell's RGB gain, 2iφh + 1 its φh neighbour's; 0 when the table has none.
     GLuint gainTexture = 0;
@@ -71,11 +71,11 @@ struct SamplerUnit {
     int unit;
 };
 constexpr SamplerUnit kSamplerUnits[] = {
-    {"uAtlas", 0},   {"uTable", 1},  {"uAtlasOdd", 2}, {"uEnvironment", 3}, {"uLights", 4},
-    {"uFieldMap", 5},  // its own unit: a sampler2D left on unit 0 would clash with the atlas array there
-    {"uMeanTable", 6},  // tile_sampling.h: the mean table (common_tiling.glsl)
-    {"uTableGain", 7},  // colour-true gains (RenderTable::channelGain)
-    {"uImage", 0},   {"uOther", 1},  // present_display.frag
+    {"uAtlas", 0},     {"uTable", 1},    {"uAtlasOdd", 2}, {"uEnvironment", 3},
+    {"uLights", 4},    {"uFieldMap", 5},  // its own unit: a sampler2D left on unit 0 would clash with the atlas array there
+    {"uMeanTable", 6},                    // tile_sampling.h: the mean table (common_tiling.glsl)
+    {"uTableGain", 7},                    // colour-true gains (RenderTable::channelGain)
+    {"uImage", 0},     {"uOther", 1},  // present_display.frag
 };
 
 }  // namespace
@@ -97,7 +97,7 @@ struct CoatingRenderer::Impl {
     static constexpr int kVariants = 2 * kLayouts;
     std::array<Program, kVariants> coating;
     Program floor;
-    Program background;  // present_display.vert + scene_background.frag
+    Program background;         // present_display.vert + scene_background.frag
     Program accumulateProgram;  // present_display.vert + present_accumulate.frag
     GLuint lightsTexture = 0, environmentTexture = 0;
     GLuint uniformBuffer = 0;  // CoatingUniforms (coating_uniforms.h), binding kCoatingUniformsBinding
@@ -108,7 +108,7 @@ struct CoatingRenderer::Impl {
     Program simple;  // surface_simple.frag: the mesh's non-coating parts (mesh.h MeshPart)
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei indexCount = 0;
-    std::vector<MeshPart> parts;            // never empty once a mesh is set
+    std::vector<MeshPart> parts;  // never empty once a mesh is set
     std::vector<SimpleMaterial> materials;
     Bounds bounds;
     double uvScale = 1.0;
@@ -285,7 +285,8 @@ struct CoatingRenderer::Impl {
             for (int v = 0; v < kVariants; ++v)
                 c[v] = link("surface_coating.vert", "surface_coating.frag", kDefines[v]);
             f = link("surface_coating.vert", "bench_floor.frag", {}, {"uLayers", "uPerPixelLayers"});
-            sm = link("surface_coating.vert", "surface_simple.frag", {}, {"uBaseColor", "uMetallic", "uRoughness", "uEnvLevel"});
+            sm = link("surface_coating.vert", "surface_simple.frag", {},
+                      {"uBaseColor", "uMetallic", "uRoughness", "uEnvLevel"});
             pr = link("present_display.vert", "present_display.frag", {},
                       {"uDifference", "uDifferenceScale", "uExposure", "uSrgb", "uToneCurve"});
             bg = link("present_display.vert", "scene_background.frag");
@@ -358,7 +359,8 @@ struct CoatingRenderer::Impl {
                 std::vector<float> rgba(im.pixelCount() * 4, 1.0f);
                 for (std::size_t i = 0; i < im.pixelCount(); ++i)
                     for (int c = 0; c < 3; ++c) rgba[i * 4 + c] = im.values()[i * 3 + c];
-                gl.TexImage2D(GL_TEXTURE_2D, lv, GL_RGBA32F, im.width(), im.height(), 0, GL_RGBA, GL_FLOAT, rgba.data());
+                gl.TexImage2D(GL_TEXTURE_2D, lv, GL_RGBA32F, im.width(), im.height(), 0, GL_RGBA, GL_FLOAT,
+                              rgba.data());
             }
             gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, env->levelCount() - 1);
         } else {
@@ -433,13 +435,14 @@ struct CoatingRenderer::Impl {
         const GLenum e = gl.GetError();
         if (e != GL_NO_ERROR) {
             // Drain the queue so the next check starts clean.
-            while (gl.GetError() != GL_NO_ERROR) {
-            }
-            throw Error(std::string("OpenGL error 0x") + [&] {
-                char b[16];
-                std::snprintf(b, sizeof b, "%04x", e);
-                return std::string(b);
-            }() + " during " + what);
+            while (gl.GetError() != GL_NO_ERROR) {}
+            throw Error(std::string("OpenGL error 0x") +
+                        [&] {
+                            char b[16];
+                            std::snprintf(b, sizeof b, "%04x", e);
+                            return std::string(b);
+                        }() +
+                        " during " + what);
         }
     }
 
@@ -544,7 +547,8 @@ struct CoatingRenderer::Impl {
                 for (int ip = 0; ip < axes.nPhi_h; ++ip) {
                     const std::size_t a = grid.fullIndex(ih, id, ip);
                     const std::size_t texel = (static_cast<std::size_t>(ih) * axes.nTheta_d + id) * axes.nPhi_h + ip;
-                    const glm::vec3 m = table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
+                    const glm::vec3 m =
+                        table.source[a] < atlas.means.size() ? atlas.means[table.source[a]] : glm::vec3(0.0f);
                     for (int c = 0; c < 3; ++c)
                         means[texel * 4 + c] =
                             table.scale[a] * (table.channelGain.empty() ? 1.0f : table.channelGain[a][c]) * m[c];
@@ -623,7 +627,8 @@ struct CoatingRenderer::Impl {
         const TableTexture& table = it->second;
         const AtlasTexture& atlas = table.tiles == TileSource::Full ? fullAtlas : charAtlas;
         if (!atlas.atlas[0]) throw Error("the mode's tiles are not uploaded");
-        Program& p = useFloor ? floor : coating[static_cast<std::size_t>(variantOf(atlas.layout, settings.footprintStatistics))];
+        Program& p =
+            useFloor ? floor : coating[static_cast<std::size_t>(variantOf(atlas.layout, settings.footprintStatistics))];
 
         gl.Viewport(x, y, w, h);
         gl.Enable(GL_DEPTH_TEST);
@@ -652,7 +657,8 @@ struct CoatingRenderer::Impl {
             fillCoatingUniforms(u, atlas, table, tileScale);
         }
         uploadUniforms(u);
-        if (!useFloor && (settings.backgroundMode != BackgroundMode::Colour || settings.ground.enabled)) drawBackground();
+        if (!useFloor && (settings.backgroundMode != BackgroundMode::Colour || settings.ground.enabled))
+            drawBackground();
         gl.UseProgram(p.id);
         gl.ActiveTexture(GL_TEXTURE0);
         gl.BindTexture(GL_TEXTURE_2D_ARRAY, atlas.atlas[0]);
@@ -720,7 +726,8 @@ struct CoatingRenderer::Impl {
             for (int k = 0; k < kShRemainderCoefficients; ++k)
                 u.uShRemainder[k] = vec3(glm::dvec3(settings.lightRemainder[k][0], settings.lightRemainder[k][1],
                                                     settings.lightRemainder[k][2]));
-            for (int k = 0; k < kAlbedoEntries && k < static_cast<int>(table.albedo.size()); ++k) u.uAlbedo[k] = vec3(table.albedo[static_cast<std::size_t>(k)]);
+            for (int k = 0; k < kAlbedoEntries && k < static_cast<int>(table.albedo.size()); ++k)
+                u.uAlbedo[k] = vec3(table.albedo[static_cast<std::size_t>(k)]);
             u.uCoatRestTransmission = static_cast<float>(1.0 - fresnelHemisphericalMean(settings.coat.ior));
         }
         u.uCoatLevel = coat && settings.environment
@@ -885,8 +892,7 @@ CoatingRenderer::CoatingRenderer(GlGetProcAddress getProcAddress, RendererOption
     Impl& d = *m_impl;
     d.options = std::move(options);
     detail::loadGlApi(d.gl, getProcAddress);
-    while (d.gl.GetError() != GL_NO_ERROR) {
-    }
+    while (d.gl.GetError() != GL_NO_ERROR) {}
     d.gl.GetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &d.limits.maxArrayLayers);
     d.gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &d.limits.maxTextureSize);
     auto str = [&](GLenum e) {
@@ -948,8 +954,8 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
             charAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
                                       coating.tileHeightPx, atlasArrays(TileSource::Characteristic, coating.grid));
         if (coating.full && d.options.uploadFullSet)
-            fullAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Full), coating.tileWidthPx, coating.tileHeightPx,
-                                      atlasArrays(TileSource::Full, coating.grid));
+            fullAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Full), coating.tileWidthPx,
+                                      coating.tileHeightPx, atlasArrays(TileSource::Full, coating.grid));
         d.checkGl("uploading the coating");
     } catch (...) {
         d.freeAtlas(charAtlas);
@@ -981,8 +987,9 @@ void CoatingRenderer::setTable(RenderMode mode, const RenderTable& table) {
     Impl& d = *m_impl;
     if (!d.hasCoating) throw ValueError("setTable: no coating uploaded");
     const AtlasTexture& atlas = table.tiles == TileSource::Full ? d.fullAtlas : d.charAtlas;
-    if (!atlas.atlas[0]) throw ValueError(std::string("setTable: the coating has no ") +
-                                       (table.tiles == TileSource::Full ? "full set" : "characteristic slice"));
+    if (!atlas.atlas[0])
+        throw ValueError(std::string("setTable: the coating has no ") +
+                         (table.tiles == TileSource::Full ? "full set" : "characteristic slice"));
     table.validate(d.grid, atlas.layout.tiles);
     if (atlas.layout.arrays == 2 && !alternatesAlongPhi(table, d.grid))
         throw ValueError(std::string("setTable: the table for mode ") + renderModeName(mode) +
@@ -1070,8 +1077,10 @@ bool CoatingRenderer::accumulate(int width, int height, int slot, int index) {
     try {
         if (slot < 0 || slot >= kTargets) throw Error("render target slot out of range");
         Impl::Target& t = d.targets[static_cast<std::size_t>(slot)];
-        if (!t.rendered || t.w != width || t.h != height) throw Error("accumulate: the slot holds no render of this size");
-        if (width > d.limits.maxTextureSize || height > d.limits.maxTextureSize) throw Error("render size out of range");
+        if (!t.rendered || t.w != width || t.h != height)
+            throw Error("accumulate: the slot holds no render of this size");
+        if (width > d.limits.maxTextureSize || height > d.limits.maxTextureSize)
+            throw Error("render size out of range");
         if (!d.ensureFramebuffer(d.scratch, width, height)) return false;
         d.drawResolved(d.scratch, false, width, height);  // supersampled like render()
         // The running mean: new × 1/(k+1) + old × k/(k+1), in the blend stage (alpha too, so
@@ -1182,7 +1191,8 @@ Image CoatingRenderer::readPixels(int slot, std::vector<unsigned char>* coverage
 void CoatingRenderer::finish() const { m_impl->gl.Finish(); }
 
 void CoatingRenderer::setSupersample(int factor) {
-    if (factor != 1 && factor != 2) throw ValueError("supersampling factor " + std::to_string(factor) + " must be 1 or 2");
+    if (factor != 1 && factor != 2)
+        throw ValueError("supersampling factor " + std::to_string(factor) + " must be 1 or 2");
     m_impl->supersample = factor;
 }
 int CoatingRenderer::supersample() const { return m_impl->supersample; }

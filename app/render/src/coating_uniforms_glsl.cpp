@@ -5,13 +5,13 @@
 namespace anicoat {
 
 const UniformMember* coatingUniformMembers(std::size_t& count) {
-#define ANICOAT_UNIFORM_ROW(type, name, comment)                                                            \
-    UniformMember{#name,                                                                                    \
-                  std140::Traits<std140::type>::kGlsl,                                                      \
-                  std140::Traits<std140::type>::kCount,                                                     \
-                  offsetof(CoatingUniforms, name),                                                          \
-                  std140::Traits<std140::type>::kSize,                                                      \
-                  std140::Traits<std140::type>::kAlign,                                                     \
+#define ANICOAT_UNIFORM_ROW(type, name, comment)        \
+    UniformMember{#name,                                \
+                  std140::Traits<std140::type>::kGlsl,  \
+                  std140::Traits<std140::type>::kCount, \
+                  offsetof(CoatingUniforms, name),      \
+                  std140::Traits<std140::type>::kSize,  \
+                  std140::Traits<std140::type>::kAlign, \
                   comment},
     static const UniformMember kMembers[] = {ANICOAT_COATING_UNIFORMS(ANICOAT_UNIFORM_ROW)};
 #undef ANICOAT_UNIFORM_ROW
@@ -23,7 +23,8 @@ std::string coatingUniformsGlsl() {
     std::string out =
         "// Generated from app/render/include/anicoat/app/coating_uniforms.h at build time: do not edit.\n"
         "// The members are those of the C++ struct CoatingUniforms, padded to its offsets.\n"
-        "layout(std140) uniform " + std::string(kCoatingUniformsBlock) + " {\n";
+        "layout(std140) uniform " +
+        std::string(kCoatingUniformsBlock) + " {\n";
     std::size_t count = 0;
     const UniformMember* m = coatingUniformMembers(count);
     std::size_t cursor = 0;  // the std140 offset after the previous member
@@ -38,8 +39,8 @@ std::string coatingUniformsGlsl() {
             out += line;
         }
         if (m[i].arrayCount > 0)
-            std::snprintf(line, sizeof line, "    %s %s[%d];  // +%zu: %s\n", m[i].glslType, m[i].name,
-                          m[i].arrayCount, m[i].offset, m[i].comment);
+            std::snprintf(line, sizeof line, "    %s %s[%d];  // +%zu: %s\n", m[i].glslType, m[i].name, m[i].arrayCount,
+                          m[i].offset, m[i].comment);
         else
             std::snprintf(line, sizeof line, "    %s %s;  // +%zu: %s\n", m[i].glslType, m[i].name, m[i].offset,
                           m[i].comment);

@@ -8,8 +8,8 @@ namespace anicoat::detail {
 
 void loadGlApi(GlApi& api, GlGetProcAddress getProcAddress) {
     if (!getProcAddress) throw Error("OpenGL: no getProcAddress function given");
-#define ANICOAT_GL_LOAD(type, name)                                                             \
-    api.name = reinterpret_cast<type>(getProcAddress("gl" #name));                              \
+#define ANICOAT_GL_LOAD(type, name)                                \
+    api.name = reinterpret_cast<type>(getProcAddress("gl" #name)); \
     if (!api.name) throw Error("OpenGL: the context does not provide gl" #name " (need OpenGL 3.3 core)");
     ANICOAT_GL_FUNCTIONS(ANICOAT_GL_LOAD)
 #undef ANICOAT_GL_LOAD

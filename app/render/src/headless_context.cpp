@@ -39,8 +39,6 @@ void HeadlessContext::makeCurrent() {
         throw Error("OSMesa: could not make the context current");
 }
 
-GlGetProcAddress HeadlessContext::getProcAddress() {
-    return reinterpret_cast<GlGetProcAddress>(&OSMesaGetProcAddress);
-}
+GlGetProcAddress HeadlessContext::getProcAddress() { return reinterpret_cast<GlGetProcAddress>(&OSMesaGetProcAddress); }
 
 }  // namespace anicoat

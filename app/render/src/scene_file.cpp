@@ -94,10 +94,8 @@ json sceneToJson(const SceneFile& s) {
     if (s.model) mode["model"] = paramsToJson(*s.model);
     j["mode"] = mode;
     json align = {{"deg", s.settings.alignmentDeg}, {"metresPerUnit", s.settings.metresPerUnit}};
-    if (s.settings.axis == AnisotropyAxis::UvTangent)
-        align["axis"] = "uv";
-    else
-        align["axis"] = vec(s.settings.axisDirection);
+    if (s.settings.axis == AnisotropyAxis::UvTangent) align["axis"] = "uv";
+    else align["axis"] = vec(s.settings.axisDirection);
     if (s.settings.field) align["field"] = json::parse(alignmentFieldToJson(*s.settings.field));
     j["alignment"] = align;
     j["exposure"] = {{"ev", s.exposureEv}, {"tone", s.tone}};
@@ -106,16 +104,19 @@ json sceneToJson(const SceneFile& s) {
         // the same map, count, rotation and intensity give the same lights (environment.h).
         const GroundPlane& g = s.settings.ground;
         const ClearCoat& coat = s.settings.coat;
-        j["environment"] = {
-            {"name", env->name},
-            {"rotationDeg", s.settings.environmentRotationDeg},
-            {"intensity", s.settings.environmentIntensity},
-            {"lights", s.settings.lights.size()},
-            {"background", backgroundModeName(s.settings.backgroundMode)},
-            {"coat", {{"on", coat.enabled}, {"ior", coat.ior}, {"roughness", coat.roughness}}},
-            {"ground",
-             {{"on", g.enabled}, {"albedo", g.albedo}, {"height", g.height}, {"centre", vec(g.centre)},
-              {"halfExtent", vec(g.halfExtent)}, {"fadeRadius", g.fadeRadius}}}};
+        j["environment"] = {{"name", env->name},
+                            {"rotationDeg", s.settings.environmentRotationDeg},
+                            {"intensity", s.settings.environmentIntensity},
+                            {"lights", s.settings.lights.size()},
+                            {"background", backgroundModeName(s.settings.backgroundMode)},
+                            {"coat", {{"on", coat.enabled}, {"ior", coat.ior}, {"roughness", coat.roughness}}},
+                            {"ground",
+                             {{"on", g.enabled},
+                              {"albedo", g.albedo},
+                              {"height", g.height},
+                              {"centre", vec(g.centre)},
+                              {"halfExtent", vec(g.halfExtent)},
+                              {"fadeRadius", g.fadeRadius}}}};
     }
     j["background"] = {{"rgb", vec(s.settings.background)}};
     j["image"] = {{"width", s.width}, {"height", s.height}, {"supersample", s.supersample}};
@@ -188,9 +189,9 @@ SceneFile sceneFromJson(const json& j, const fs::path& baseDir, const std::strin
         const double n = r.number(e, "environment", "lights");
         if (!(n >= 0 && n <= 4096) || n != std::floor(n)) r.fail("environment.lights", "must be an integer in 0..4096");
         if (n > 0) {
-            s.settings.lights = environmentLights(*s.settings.environment, static_cast<int>(n),
-                                                  degToRad(s.settings.environmentRotationDeg),
-                                                  s.settings.environmentIntensity);
+            s.settings.lights =
+                environmentLights(*s.settings.environment, static_cast<int>(n),
+                                  degToRad(s.settings.environmentRotationDeg), s.settings.environmentIntensity);
             s.settings.lightRemainder =
                 environmentRemainder(*s.settings.environment, s.settings.lights,
                                      degToRad(s.settings.environmentRotationDeg), s.settings.environmentIntensity);

@@ -15,8 +15,7 @@
 
 namespace anicoat {
 
-std::optional<glm::dvec3> pickSurface(const Mesh& mesh, const Camera& c, int width, int height, double px,
-                                      double py) {
+std::optional<glm::dvec3> pickSurface(const Mesh& mesh, const Camera& c, int width, int height, double px, double py) {
     if (width <= 0 || height <= 0) return std::nullopt;
     const Ray ray = viewRay(c, width, height, px, py);
     const std::optional<MeshHit> hit = nearestHit(mesh, ray);
@@ -67,8 +66,9 @@ void AlignmentPanel::setParam(const std::string& name, double value, ShadingSett
             if (m_enabled) apply(settings);
             return;
         }
-    throw ValueError("field-set: '" + name +
-                     "' is not one of rotationDeg, angleDeg, angle2Deg, periodMm, transitionMm, twistDegPerMm, widthMm");
+    throw ValueError(
+        "field-set: '" + name +
+        "' is not one of rotationDeg, angleDeg, angle2Deg, periodMm, transitionMm, twistDegPerMm, widthMm");
 }
 
 bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Camera& camera, float viewX, float viewY,
@@ -116,8 +116,8 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
             changed = true;
         }
     }
-    const bool hasCentre = k == FieldKind::Radial || k == FieldKind::Concentric || k == FieldKind::Swirl ||
-                           k == FieldKind::Stripes;
+    const bool hasCentre =
+        k == FieldKind::Radial || k == FieldKind::Concentric || k == FieldKind::Swirl || k == FieldKind::Stripes;
     if (hasCentre) {
         double c[3] = {m_field.centre.x, m_field.centre.y, m_field.centre.z};
         if (ImGui::InputScalarN("centre", ImGuiDataType_Double, c, 3, nullptr, nullptr, "%.3f")) {
@@ -141,9 +141,9 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
         if (ImGui::Button("Load image")) {
             try {
                 const Image img = readImage(m_image);
-                m_field.directions = std::make_shared<Image>(
-                    k == FieldKind::AngleMap ? decodeAngleMap(img, 360.0, m_image)
-                                             : decodeDirectionMap(img, true, m_image));
+                m_field.directions =
+                    std::make_shared<Image>(k == FieldKind::AngleMap ? decodeAngleMap(img, 360.0, m_image)
+                                                                     : decodeDirectionMap(img, true, m_image));
                 m_field.image = m_image;
                 changed = true;
                 m_message.clear();
@@ -206,8 +206,7 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
     if (changed && !(k == FieldKind::Swipe && m_field.path.size() < 2) &&
         !((k == FieldKind::AngleMap || k == FieldKind::DirectionMap) && !m_field.directions))
         apply(settings);
-    else if (changed && !m_enabled)
-        apply(settings);
+    else if (changed && !m_enabled) apply(settings);
     return changed;
 }
 

@@ -15,7 +15,8 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
     bool changed = false;
     const std::vector<std::string> names = environmentNames();
     if (ImGui::CollapsingHeader("Environment", ImGuiTreeNodeFlags_DefaultOpen)) {
-        const char* current = m_choice == 0 ? "off (point light)" : names[static_cast<std::size_t>(m_choice - 1)].c_str();
+        const char* current =
+            m_choice == 0 ? "off (point light)" : names[static_cast<std::size_t>(m_choice - 1)].c_str();
         if (ImGui::BeginCombo("environment", current)) {
             for (int i = 0; i <= static_cast<int>(names.size()); ++i) {
                 const char* label = i == 0 ? "off (point light)" : names[static_cast<std::size_t>(i - 1)].c_str();
@@ -33,15 +34,16 @@ bool EnvironmentPanel::draw(ShadingSettings& s, const Mesh& mesh, ToneCurve& ton
         }
         if (m_env) {
             changed |= ImGui::SliderFloat("rotation deg", &m_rotationDeg, -180.0f, 180.0f, "%.1f");
-            changed |= ImGui::SliderFloat("env intensity", &m_intensity, 0.01f, 100.0f, "%.2f",
-                                          ImGuiSliderFlags_Logarithmic);
+            changed |=
+                ImGui::SliderFloat("env intensity", &m_intensity, 0.01f, 100.0f, "%.2f", ImGuiSliderFlags_Logarithmic);
             const char* backgrounds[] = {"colour", "environment", "blurred"};
             changed |= ImGui::Combo("background", &m_background, backgrounds, 3);
             changed |= ImGui::Checkbox("ground", &m_ground);
             ImGui::SameLine();
             changed |= ImGui::Checkbox("clear coat", &m_coat);
             changed |= ImGui::SliderInt("lights", &m_lights, 1, 1024, "%d", ImGuiSliderFlags_Logarithmic);
-            ImGui::TextDisabled("alt+drag: turn the environment; %d lights + the smooth rest while moving", kMovingLights);
+            ImGui::TextDisabled("alt+drag: turn the environment; %d lights + the smooth rest while moving",
+                                kMovingLights);
             if (!m_batches.empty())
                 ImGui::TextDisabled("refined: %d of %d batches of %d lights", std::max(m_next, 0),
                                     static_cast<int>(m_batches.size()), std::min(kBatchLights, m_lights));

@@ -40,16 +40,16 @@ private:
     float m_rotationDeg = 0.0f, m_intensity = 1.0f;
     int m_background = 2;  // BackgroundMode
     bool m_ground = true, m_coat = false;
-    int m_tone = 1;        // ToneCurve
+    int m_tone = 1;  // ToneCurve
     int m_lights = 64;
     std::vector<std::vector<DirectionalLight>> m_batches;  // environmentLightBatches
     std::vector<ShCoefficients> m_batchRemainders;
     std::vector<DirectionalLight> m_moving;
-    ShCoefficients m_envSh{};  // environmentSh of the map as set
-    bool m_pending = false;    // batches remain to be rendered
+    ShCoefficients m_envSh{};      // environmentSh of the map as set
+    bool m_pending = false;        // batches remain to be rendered
     bool m_showingMoving = false;  // the last render was the moving frame
-    int m_batchLights = 0;  // the count the batches were cut for
-    int m_next = 0;         // the next batch to render
+    int m_batchLights = 0;         // the count the batches were cut for
+    int m_next = 0;                // the next batch to render
     int m_accumulation = -1;
     double m_pointIntensity = -1.0;  // the point light's intensity before the environment took over
     bool m_applied = false;

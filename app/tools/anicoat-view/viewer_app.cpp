@@ -46,7 +46,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-
 // The panel's font: DejaVu Sans (Debian's fonts-dejavu-core, as the plots' font_freetype.cpp;
 // $ANICOAT_FONT overrides) with Latin-1, Greek and the few symbols the panel writes (θh, φh, °,
 // ×, ≤, –), since ImGui's built-in font has ASCII only. A missing or unreadable file leaves the
@@ -56,10 +55,10 @@ void loadPanelFont() {
     const char* env = std::getenv("ANICOAT_FONT");
     const std::string path = env && *env ? env : "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
     static const ImWchar kRanges[] = {
-        0x0020, 0x00FF,  // Basic Latin and Latin-1 (°, ², ·, ×)
-        0x0370, 0x03FF,  // Greek (θ, φ, σ, μ)
-        0x2010, 0x2027,  // dashes, bullet, ellipsis
-        0x2190, 0x2193,  // arrows
+        0x0020, 0x00FF,                                  // Basic Latin and Latin-1 (°, ², ·, ×)
+        0x0370, 0x03FF,                                  // Greek (θ, φ, σ, μ)
+        0x2010, 0x2027,                                  // dashes, bullet, ellipsis
+        0x2190, 0x2193,                                  // arrows
         0x2212, 0x2212, 0x2248, 0x2248, 0x2260, 0x2265,  // −, ≈, ≠, ≤, ≥
         0,
     };
@@ -69,7 +68,8 @@ void loadPanelFont() {
     if (std::filesystem::is_regular_file(path, ec))
         font = io.Fonts->AddFontFromFileTTF(path.c_str(), kPanelFontPx, nullptr, kRanges);
     if (!font) {
-        std::fprintf(stderr, "anicoat-view: font %s not found or unreadable; using ImGui's built-in font (no θ, φ, °)\n",
+        std::fprintf(stderr,
+                     "anicoat-view: font %s not found or unreadable; using ImGui's built-in font (no θ, φ, °)\n",
                      path.c_str());
         io.Fonts->Clear();
         io.Fonts->AddFontDefault();
@@ -161,27 +161,27 @@ private:
     bool m_imgui = false;
     std::unique_ptr<ViewerSession> m_session;
     InteractiveResolution m_interactive;
-    bool m_reduced = false;      // the last frame was rendered below the window's size
+    bool m_reduced = false;  // the last frame was rendered below the window's size
     EnvironmentPanel m_environment;
-    bool m_dirty = true;         // re-render the scene (exposure is applied when presenting)
-    bool m_idleFrame = false;    // m_dirty only for a script's waiting frame
-    bool m_envRestart = false;   // the image changed after the environment panel had planned
+    bool m_dirty = true;           // re-render the scene (exposure is applied when presenting)
+    bool m_idleFrame = false;      // m_dirty only for a script's waiting frame
+    bool m_envRestart = false;     // the image changed after the environment panel had planned
     int m_viewW = 0, m_viewH = 0;  // the view's rectangle in framebuffer pixels
     Layout m_layout;
-    float m_panelW = 420.0f;       // preferred panel width (the splitter moves it)
-    Rect m_plotsRect;              // where the plots were drawn (layout files, tests)
-    std::deque<KeyPress> m_keys;   // key presses since the last frame (a fast tap is never lost)
+    float m_panelW = 420.0f;      // preferred panel width (the splitter moves it)
+    Rect m_plotsRect;             // where the plots were drawn (layout files, tests)
+    std::deque<KeyPress> m_keys;  // key presses since the last frame (a fast tap is never lost)
     bool m_turntable = false;
     bool m_help = false;
     Clock::time_point m_lastFrame = Clock::now();
     SlicePlotCache m_plots;
-    std::string m_layoutShot;      // write the layout file at the end of this frame
+    std::string m_layoutShot;  // write the layout file at the end of this frame
     std::string m_sceneField = "scene.json";
     Clock::time_point m_sleepUntil{};
-    std::optional<ProbeResult> m_hover;  // under the pointer, when it is over the object
+    std::optional<ProbeResult> m_hover;                             // under the pointer, when it is over the object
     std::optional<std::pair<std::size_t, std::size_t>> m_plotCell;  // (θh, φh) cell under the pointer on a map
-    unsigned m_overlayTex = 0;           // where that cell is seen on the object (RGBA8)
-    std::string m_overlayKey;            // what the overlay texture holds now
+    unsigned m_overlayTex = 0;                                      // where that cell is seen on the object (RGBA8)
+    std::string m_overlayKey;                                       // what the overlay texture holds now
     double m_probeMs = 0.0;
 
     std::string m_error;
@@ -213,10 +213,10 @@ private:
     // Params when a slider drag began: the whole drag is one undo step.
     std::optional<AnisoModelParams> m_dragStart;
 
-    double m_frameMs = 0.0;      // last whole frame, UI included
-    double m_otherMs = 0.0;      // of the last frame that rendered the view: all but the render
+    double m_frameMs = 0.0;  // last whole frame, UI included
+    double m_otherMs = 0.0;  // of the last frame that rendered the view: all but the render
     bool m_renderedThisFrame = false;
-    double m_viewMs = 0.0;       // last scene update: tables + render
+    double m_viewMs = 0.0;  // last scene update: tables + render
 };
 
 template <class F>
@@ -235,7 +235,8 @@ bool ViewerApp::attempt(const std::string& what, F&& f) {
 bool ViewerApp::init() {
     glfwSetErrorCallback(onGlfwError);
     if (!glfwInit()) {
-        std::fprintf(stderr, "anicoat-view: cannot initialise GLFW (%s); is a display available?\n", g_glfwError.c_str());
+        std::fprintf(stderr, "anicoat-view: cannot initialise GLFW (%s); is a display available?\n",
+                     g_glfwError.c_str());
         return false;
     }
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -354,8 +355,7 @@ void ViewerApp::frame() {
     // Idle interactive sessions sleep until an event instead of spinning the two cores.
     if (!m_options.script && !m_dirty && !m_dragging && !m_turntable && !m_environment.refining())
         glfwWaitEventsTimeout(0.25);
-    else
-        glfwPollEvents();
+    else glfwPollEvents();
     const auto t0 = Clock::now();  // the readout is the frame's work, not the wait for events
     const double dt = std::chrono::duration<double>(t0 - m_lastFrame).count();
     m_lastFrame = t0;
@@ -459,8 +459,8 @@ void ViewerApp::writeProbe(const std::string& path, double x, double y) {
                       "  \"phiHDeg\": %.17g,\n  \"thetaDDeg\": %.17g,\n  \"cell\": [%zu, %zu, %zu],\n"
                       "  \"brdf\": %.17g\n}\n",
                       inView ? "true" : "false", r.hit ? "true" : "false", r.lit ? "true" : "false",
-                      radToDeg(r.angles.theta_h), radToDeg(r.angles.phi_h), radToDeg(r.angles.theta_d), r.ih, r.id, r.ip,
-                      r.brdf);
+                      radToDeg(r.angles.theta_h), radToDeg(r.angles.phi_h), radToDeg(r.angles.theta_d), r.ih, r.id,
+                      r.ip, r.brdf);
         out << buf;
         if (!out) throw IoError(path + ": cannot write the probe file");
     });
@@ -479,8 +479,7 @@ void ViewerApp::writeLayout(const std::string& path) {
         out << "{\n  \"window\": [" << winW << ", " << winH << "],\n  \"view\": " << rect(m_layout.view)
             << ",\n  \"panel\": " << rect(m_layout.panel) << ",\n  \"status\": " << rect(m_layout.status)
             << ",\n  \"header\": " << rect(m_layout.header) << ",\n  \"plots\": " << rect(m_plotsRect);
-        if (const auto m = lightMarker())
-            out << ",\n  \"lightMarker\": [" << m->first.x << ", " << m->first.y << "]";
+        if (const auto m = lightMarker()) out << ",\n  \"lightMarker\": [" << m->first.x << ", " << m->first.y << "]";
         out << "\n}\n";
         if (!out) throw IoError(path + ": cannot write the layout file");
     });
@@ -594,22 +593,17 @@ void ViewerApp::handleShortcut(const KeyPress& k) {
     }
     if (ctrl || k.mods & GLFW_MOD_ALT) return;
     switch (k.key) {
-    case GLFW_KEY_F:
-        m_session->fitCamera();
-        m_dirty = true;
-        break;
-    case GLFW_KEY_SPACE:
-        m_turntable = !m_turntable;
-        m_status = m_turntable ? "turntable on (Space stops it)" : "turntable off";
-        break;
-    case GLFW_KEY_F1:
-        m_help = !m_help;
-        break;
-    case GLFW_KEY_ESCAPE:
-        m_help = false;
-        break;
-    default:
-        break;
+        case GLFW_KEY_F:
+            m_session->fitCamera();
+            m_dirty = true;
+            break;
+        case GLFW_KEY_SPACE:
+            m_turntable = !m_turntable;
+            m_status = m_turntable ? "turntable on (Space stops it)" : "turntable off";
+            break;
+        case GLFW_KEY_F1: m_help = !m_help; break;
+        case GLFW_KEY_ESCAPE: m_help = false; break;
+        default: break;
     }
 }
 
@@ -644,117 +638,73 @@ void ViewerApp::applyAction(const ScriptAction& a) {
     const std::string where = m_options.script->string() + ":" + std::to_string(a.line) + ": " + a.text;
     ViewerSession& s = *m_session;
     switch (a.verb) {
-    case ScriptVerb::Open:
-        if (attempt(where, [&] { s.openCoating(a.args[0]); })) {
-            m_recent.add(a.args[0]);
-            m_folderField = a.args[0];
-        }
-        break;
-    case ScriptVerb::Drop:
-        m_drops.push_back(a.args[0]);
-        handleDrops();
-        break;
-    case ScriptVerb::Mesh:
-        attempt(where, [&] { s.setMesh(a.args[0]); });
-        break;
-    case ScriptVerb::Mode:
-        attempt(where, [&] { s.setMode(parseRenderMode(a.args[0])); });
-        break;
-    case ScriptVerb::Compare:
-        attempt(where, [&] { applyCompareAction(a); });
-        break;
-    case ScriptVerb::Light:
-        attempt(where, [&] { applyLightAction(a); });
-        break;
-    case ScriptVerb::Exposure:
-        s.setExposure(a.numbers[0]);
-        break;
-    case ScriptVerb::Edit:
-        attempt(where, [&] { s.editParam(a.args[0], a.args[1]); });
-        break;
-    case ScriptVerb::Alignment:
-        s.settings().alignmentDeg = a.numbers[0];
-        break;
-    case ScriptVerb::Source:
-        attempt(where, [&] { applySourceAction(a); });
-        break;
-    case ScriptVerb::Camera:
-        applyCameraAction(a);
-        break;
-    case ScriptVerb::Undo:
-        attempt(where, [&] {
-            if (!s.undo()) throw ValueError("nothing to undo");
-        });
-        break;
-    case ScriptVerb::Reset:
-        attempt(where, [&] { s.resetParams(); });
-        break;
-    case ScriptVerb::SaveParams:
-        attempt(where, [&] { s.saveParams(a.args[0]); });
-        break;
-    case ScriptVerb::LoadParams:
-        attempt(where, [&] { s.loadParams(a.args[0]); });
-        break;
-    case ScriptVerb::Wait:
-        m_waitFrames = static_cast<long>(a.numbers[0]);
-        break;
-    case ScriptVerb::Screenshot:
-        updateView();
-        attempt(where, [&] {
-            if (!s.lastError().empty()) throw Error("the view did not render: " + s.lastError());
-            s.screenshot(a.args[0]);
-        });
-        break;
-    case ScriptVerb::WindowShot:
-        m_windowShot = a.args[0];
-        break;
-    case ScriptVerb::Quit:
-        m_quit = true;
-        break;
-    case ScriptVerb::Redo:
-        attempt(where, [&] {
-            if (!s.redo()) throw ValueError("nothing to redo");
-        });
-        break;
-    case ScriptVerb::Fit:
-        attempt(where, [&] { s.fitParams(); });
-        break;
-    case ScriptVerb::SaveScene:
-        updateView();
-        attempt(where, [&] {
-            if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
-            s.saveScene(a.args[0]);
-        });
-        break;
-    case ScriptVerb::Sleep:
-        m_sleepUntil = Clock::now() + std::chrono::milliseconds(static_cast<long>(a.numbers[0] * 1000.0));
-        break;
-    case ScriptVerb::Layout:
-        m_layoutShot = a.args[0];
-        break;
-    case ScriptVerb::Wipe:
-        s.setWipe(a.numbers[0]);
-        break;
-    case ScriptVerb::Antialias:
-        s.renderer().setSupersample(a.args[0] == "on" ? 2 : 1);
-        break;
-    case ScriptVerb::Marker:
-        m_showMarker = a.args[0] == "on";
-        break;
-    case ScriptVerb::Field:
-        attempt(where, [&] { m_alignmentPanel.setPattern(a.args[0], s.settings()); });
-        break;
-    case ScriptVerb::FieldSet:
-        attempt(where, [&] { m_alignmentPanel.setParam(a.args[0], a.numbers[0], s.settings()); });
-        break;
-    case ScriptVerb::FieldSave:
-        attempt(where, [&] { m_alignmentPanel.save(a.args[0]); });
-        break;
-    case ScriptVerb::Probe:
-        updateView();
-        // The centre of window pixel (X, Y), as the pointer over it.
-        if (ensureFullFrame()) writeProbe(a.args[0], a.numbers[0] + 0.5, a.numbers[1] + 0.5);
-        break;
+        case ScriptVerb::Open:
+            if (attempt(where, [&] { s.openCoating(a.args[0]); })) {
+                m_recent.add(a.args[0]);
+                m_folderField = a.args[0];
+            }
+            break;
+        case ScriptVerb::Drop:
+            m_drops.push_back(a.args[0]);
+            handleDrops();
+            break;
+        case ScriptVerb::Mesh: attempt(where, [&] { s.setMesh(a.args[0]); }); break;
+        case ScriptVerb::Mode: attempt(where, [&] { s.setMode(parseRenderMode(a.args[0])); }); break;
+        case ScriptVerb::Compare: attempt(where, [&] { applyCompareAction(a); }); break;
+        case ScriptVerb::Light: attempt(where, [&] { applyLightAction(a); }); break;
+        case ScriptVerb::Exposure: s.setExposure(a.numbers[0]); break;
+        case ScriptVerb::Edit: attempt(where, [&] { s.editParam(a.args[0], a.args[1]); }); break;
+        case ScriptVerb::Alignment: s.settings().alignmentDeg = a.numbers[0]; break;
+        case ScriptVerb::Source: attempt(where, [&] { applySourceAction(a); }); break;
+        case ScriptVerb::Camera: applyCameraAction(a); break;
+        case ScriptVerb::Undo:
+            attempt(where, [&] {
+                if (!s.undo()) throw ValueError("nothing to undo");
+            });
+            break;
+        case ScriptVerb::Reset: attempt(where, [&] { s.resetParams(); }); break;
+        case ScriptVerb::SaveParams: attempt(where, [&] { s.saveParams(a.args[0]); }); break;
+        case ScriptVerb::LoadParams: attempt(where, [&] { s.loadParams(a.args[0]); }); break;
+        case ScriptVerb::Wait: m_waitFrames = static_cast<long>(a.numbers[0]); break;
+        case ScriptVerb::Screenshot:
+            updateView();
+            attempt(where, [&] {
+                if (!s.lastError().empty()) throw Error("the view did not render: " + s.lastError());
+                s.screenshot(a.args[0]);
+            });
+            break;
+        case ScriptVerb::WindowShot: m_windowShot = a.args[0]; break;
+        case ScriptVerb::Quit: m_quit = true; break;
+        case ScriptVerb::Redo:
+            attempt(where, [&] {
+                if (!s.redo()) throw ValueError("nothing to redo");
+            });
+            break;
+        case ScriptVerb::Fit: attempt(where, [&] { s.fitParams(); }); break;
+        case ScriptVerb::SaveScene:
+            updateView();
+            attempt(where, [&] {
+                if (!ensureFullFrame()) throw Error("the view did not render: " + s.lastError());
+                s.saveScene(a.args[0]);
+            });
+            break;
+        case ScriptVerb::Sleep:
+            m_sleepUntil = Clock::now() + std::chrono::milliseconds(static_cast<long>(a.numbers[0] * 1000.0));
+            break;
+        case ScriptVerb::Layout: m_layoutShot = a.args[0]; break;
+        case ScriptVerb::Wipe: s.setWipe(a.numbers[0]); break;
+        case ScriptVerb::Antialias: s.renderer().setSupersample(a.args[0] == "on" ? 2 : 1); break;
+        case ScriptVerb::Marker: m_showMarker = a.args[0] == "on"; break;
+        case ScriptVerb::Field: attempt(where, [&] { m_alignmentPanel.setPattern(a.args[0], s.settings()); }); break;
+        case ScriptVerb::FieldSet:
+            attempt(where, [&] { m_alignmentPanel.setParam(a.args[0], a.numbers[0], s.settings()); });
+            break;
+        case ScriptVerb::FieldSave: attempt(where, [&] { m_alignmentPanel.save(a.args[0]); }); break;
+        case ScriptVerb::Probe:
+            updateView();
+            // The centre of window pixel (X, Y), as the pointer over it.
+            if (ensureFullFrame()) writeProbe(a.args[0], a.numbers[0] + 0.5, a.numbers[1] + 0.5);
+            break;
     }
     m_dirty = true;
 }
@@ -917,7 +867,8 @@ void ViewerApp::drawCoatingSection() {
     ViewerSession& s = *m_session;
     // Closed when the viewer starts with a coating: the model and its plots need the room.
     ImGui::SetNextItemOpen(!s.hasCoating(), ImGuiCond_Once);
-    const std::string coatingLabel = "Coating" + (s.hasCoating() ? ": " + s.coating()->name : std::string()) + "###coating";
+    const std::string coatingLabel =
+        "Coating" + (s.hasCoating() ? ": " + s.coating()->name : std::string()) + "###coating";
     if (!ImGui::CollapsingHeader(coatingLabel.c_str())) return;
     ImGui::InputText("folder", &m_folderField);
     ImGui::SameLine();
@@ -979,8 +930,9 @@ void ViewerApp::drawCompareControls() {
                                                        : 4;
     if (ImGui::Combo("compare", &cmp, compareNames, 5))
         if (attempt("compare", [&] {
-                static constexpr CompareMode kPick[] = {CompareMode::Off, CompareMode::SideBySide, CompareMode::Difference,
-                                                        CompareMode::Difference, CompareMode::Wipe};
+                static constexpr CompareMode kPick[] = {CompareMode::Off, CompareMode::SideBySide,
+                                                        CompareMode::Difference, CompareMode::Difference,
+                                                        CompareMode::Wipe};
                 s.setDifferenceStyle(cmp == 3 ? ViewerSession::DifferenceStyle::Relative
                                               : ViewerSession::DifferenceStyle::Grey3);
                 s.setCompare(kPick[cmp], s.compareMode());
@@ -1172,8 +1124,7 @@ void ViewerApp::drawModelSection() {
     ImGui::EndDisabled();
 
     const bool used = s.modelInUse();
-    if (!used)
-        ImGui::TextDisabled("%s mode does not use the model: choose parametric", renderModeName(s.mode()));
+    if (!used) ImGui::TextDisabled("%s mode does not use the model: choose parametric", renderModeName(s.mode()));
     ImGui::BeginDisabled(!used);
     bool changed = false, committed = false;
     // The lobe list of the params file and the CLI (lobes.h).
@@ -1260,9 +1211,9 @@ void ViewerApp::drawPlots() {
         for (std::size_t ih = 0; ih < p.rows; ++ih)
             for (std::size_t ip = 0; ip < p.cols; ++ip) {
                 const double v = (*maps[m])[c.grid.anisoIndex(ih, ip)];
-                const plot::Rgb col =
-                    m < 2 ? plot::mapColor(plot::ColorMap::Viridis, (v - p.lo) / (p.hi - p.lo))
-                          : plot::mapColor(plot::ColorMap::Diverging, p.residualMax > 0 ? 0.5 + 0.5 * v / p.residualMax : 0.5);
+                const plot::Rgb col = m < 2 ? plot::mapColor(plot::ColorMap::Viridis, (v - p.lo) / (p.hi - p.lo))
+                                            : plot::mapColor(plot::ColorMap::Diverging,
+                                                             p.residualMax > 0 ? 0.5 + 0.5 * v / p.residualMax : 0.5);
                 dl->AddRectFilled(ImVec2(x0 + ip * cw, y0 + ih * ch), ImVec2(x0 + (ip + 1) * cw, y0 + (ih + 1) * ch),
                                   toU32(col));
             }
@@ -1279,8 +1230,10 @@ void ViewerApp::drawPlots() {
     }
     if (m_plotCell)
         for (int m = 0; m < 3; ++m) {
-            const float x0 = o.x + m * (w + gap) + m_plotCell->second * cw, y0 = o.y + lineH + 2 + m_plotCell->first * ch;
-            dl->AddRect(ImVec2(x0 - 1, y0 - 1), ImVec2(x0 + cw + 1, y0 + ch + 1), IM_COL32(255, 0, 255, 255), 0, 0, 2.0f);
+            const float x0 = o.x + m * (w + gap) + m_plotCell->second * cw,
+                        y0 = o.y + lineH + 2 + m_plotCell->first * ch;
+            dl->AddRect(ImVec2(x0 - 1, y0 - 1), ImVec2(x0 + cw + 1, y0 + ch + 1), IM_COL32(255, 0, 255, 255), 0, 0,
+                        2.0f);
         }
     if (m_hover) {
         // The pointer's (θh, φh) on each map: where on the slice that pixel's light comes from.
@@ -1301,13 +1254,12 @@ void ViewerApp::drawPlots() {
     ImGui::Dummy(ImVec2(full, lineH + 2 + h));
     if (m_hover)
         ImGui::TextWrapped("pointer: θh %.1f°, φh %.1f°, θd %.1f°; B %.4g 1/sr%s (%.2f ms)",
-                    radToDeg(m_hover->angles.theta_h), radToDeg(m_hover->angles.phi_h),
-                    radToDeg(m_hover->angles.theta_d), m_hover->brdf, m_hover->lit ? "" : " (unlit)", m_probeMs);
+                           radToDeg(m_hover->angles.theta_h), radToDeg(m_hover->angles.phi_h),
+                           radToDeg(m_hover->angles.theta_d), m_hover->brdf, m_hover->lit ? "" : " (unlit)", m_probeMs);
     else if (m_plotCell)
         ImGui::TextWrapped("cell θh %.0f°, φh %.0f°: magenta on the object where it is seen",
                            radToDeg(c.grid.theta_h[m_plotCell->first]), radToDeg(c.grid.phi_h[m_plotCell->second]));
-    else
-        ImGui::TextDisabled("pointer: hover the object for its angles and BRDF, a map cell for where it is seen");
+    else ImGui::TextDisabled("pointer: hover the object for its angles and BRDF, a map cell for where it is seen");
     ImGui::TextDisabled("rows θh from 0° down, columns φh 0°–360°");
     ImGui::TextWrapped("colour %.2f..%.2f (viridis); residual -%.3f..+%.3f (blue: model below), RMSE %.4f", p.lo, p.hi,
                        p.residualMax, p.residualMax, p.rmse);
@@ -1351,10 +1303,8 @@ void ViewerApp::drawStatusBar() {
     ImGui::Text("frame %5.1f ms  view %5.1f ms (tables %.2f, render %.1f)", m_frameMs, m_viewMs,
                 s.frameTimes().tablesMs, s.frameTimes().renderMs);
     ImGui::SameLine();
-    if (m_reduced)
-        ImGui::TextDisabled("| drag: %d%% resolution", int(m_interactive.scale * 100 + 0.5));
-    else
-        ImGui::TextDisabled("| full resolution");
+    if (m_reduced) ImGui::TextDisabled("| drag: %d%% resolution", int(m_interactive.scale * 100 + 0.5));
+    else ImGui::TextDisabled("| full resolution");
     ImGui::SameLine();
     ImGui::TextDisabled("| F1 help%s", m_turntable ? " | turntable" : "");
     if (!m_status.empty()) {
@@ -1382,16 +1332,18 @@ void ViewerApp::drawHeader() {
         label(r.x, half, std::string(renderModeName(s.mode())) + " - " + name);
         label(r.x + half, r.w - half, std::string(renderModeName(s.compareMode())) + " - " + name);
         // A filled rectangle, not a line: an antialiased line end would reach into the view.
-        dl->AddRectFilled(ImVec2(r.x + half - 1, r.y), ImVec2(r.x + half, r.y + r.h), ImGui::GetColorU32(ImGuiCol_Border));
+        dl->AddRectFilled(ImVec2(r.x + half - 1, r.y), ImVec2(r.x + half, r.y + r.h),
+                          ImGui::GetColorU32(ImGuiCol_Border));
     } else if (s.compare() == CompareMode::Wipe) {
         const float split = std::floor(float(s.wipe()) * r.w);
         label(r.x, split, std::string(renderModeName(s.mode())) + " - " + name + " <");
         label(r.x + split, r.w - split, "> " + std::string(renderModeName(s.compareMode())) + " - " + name);
-        dl->AddRectFilled(ImVec2(r.x + split - 1, r.y), ImVec2(r.x + split + 1, r.y + r.h), IM_COL32(255, 255, 255, 200));
+        dl->AddRectFilled(ImVec2(r.x + split - 1, r.y), ImVec2(r.x + split + 1, r.y + r.h),
+                          IM_COL32(255, 255, 255, 200));
     } else if (s.differenceStyle() == ViewerSession::DifferenceStyle::Relative) {
         // The legend: the colour bar of the stated scale, with its ends labelled.
-        const std::string text = std::string("|Y(") + renderModeName(s.mode()) + ") - Y(" + renderModeName(s.compareMode()) +
-                                 ")| / max, luminance - " + name + "   0%";
+        const std::string text = std::string("|Y(") + renderModeName(s.mode()) + ") - Y(" +
+                                 renderModeName(s.compareMode()) + ")| / max, luminance - " + name + "   0%";
         const ImVec2 size = ImGui::CalcTextSize(text.c_str());
         const float barW = std::min(160.0f, std::max(40.0f, r.w - size.x - 80.0f));
         float x0 = r.x + std::max(4.0f, 0.5f * (r.w - size.x - barW - 60.0f));
@@ -1405,8 +1357,9 @@ void ViewerApp::drawHeader() {
         std::snprintf(top, sizeof top, ">=%.0f%%", 100.0 * kRelativeDifferenceScale);
         dl->AddText(ImVec2(x0 + barW + 6.0f, ty), ImGui::GetColorU32(ImGuiCol_Text), top);
     } else {
-        label(r.x, r.w, std::string("|") + renderModeName(s.mode()) + " - " + renderModeName(s.compareMode()) +
-                            "| x 3, linear RGB, shown with the view's exposure - " + name);
+        label(r.x, r.w,
+              std::string("|") + renderModeName(s.mode()) + " - " + renderModeName(s.compareMode()) +
+                  "| x 3, linear RGB, shown with the view's exposure - " + name);
     }
 }
 
@@ -1465,7 +1418,8 @@ double markerRadius(const Mesh& mesh) {
 
 std::optional<std::pair<ImVec2, bool>> ViewerApp::lightMarker() const {
     ViewerSession& s = *m_session;  // settings() has no const overload
-    if (!m_showMarker || !s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0) return std::nullopt;
+    if (!m_showMarker || !s.hasCoating() || s.compare() == CompareMode::SideBySide || s.viewWidth() == 0)
+        return std::nullopt;
     const CameraPose& p = s.renderedPose();
     const glm::dvec3 toLight = s.settings().light.position - p.target;
     if (!(glm::length(toLight) > 1e-12)) return std::nullopt;
@@ -1521,10 +1475,8 @@ void ViewerApp::drawLightMarker() {
     ImDrawList* dl = ImGui::GetForegroundDrawList();
     const ImU32 yellow = IM_COL32(255, 220, 80, 255);
     dl->AddCircle(at, r + 1.0f, IM_COL32(0, 0, 0, 255), 20, 3.0f);
-    if (m->second)
-        dl->AddCircleFilled(at, r, yellow, 20);
-    else
-        dl->AddCircle(at, r, yellow, 20, 2.0f);
+    if (m->second) dl->AddCircleFilled(at, r, yellow, 20);
+    else dl->AddCircle(at, r, yellow, 20, 2.0f);
     if (hot) {
         dl->AddCircle(at, r + 3.0f, IM_COL32(255, 255, 255, 255), 24, 1.5f);
         ImGui::SetMouseCursor(ImGuiMouseCursor_Hand);
@@ -1541,11 +1493,17 @@ void ViewerApp::drawHelp() {
     ImGui::Begin("Keys and mouse (F1)", &m_help,
                  ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
     static const char* kRows[][2] = {
-        {"left drag", "orbit the camera"},         {"drag the light's marker", "move the light on its sphere"},
-        {"right / middle drag", "pan"},            {"wheel", "zoom"},
-        {"F", "frame the object"},                 {"Space", "turntable on / off"},
-        {"Ctrl+Z", "undo a model edit"},           {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
-        {"shift + left drag", "the light, from anywhere"}, {"F1, Esc", "this help"},                  {"drop", "a coating folder, a .gltf, a params .json"},
+        {"left drag", "orbit the camera"},
+        {"drag the light's marker", "move the light on its sphere"},
+        {"right / middle drag", "pan"},
+        {"wheel", "zoom"},
+        {"F", "frame the object"},
+        {"Space", "turntable on / off"},
+        {"Ctrl+Z", "undo a model edit"},
+        {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
+        {"shift + left drag", "the light, from anywhere"},
+        {"F1, Esc", "this help"},
+        {"drop", "a coating folder, a .gltf, a params .json"},
     };
     if (ImGui::BeginTable("keys", 2)) {
         for (const auto& row : kRows) {

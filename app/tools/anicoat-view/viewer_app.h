@@ -14,12 +14,12 @@ struct ViewerOptions {
     std::optional<std::filesystem::path> params;  // model params for the first coating
     std::optional<std::filesystem::path> script;  // replay, then quit at its end
     std::string mesh = "sphere";
-    std::string mode;                             // empty: the coating's default
+    std::string mode;  // empty: the coating's default
     int width = 1280;
     int height = 800;
-    bool hidePanel = false;                       // --no-panel (screenshots never show it)
-    bool persistRecent = true;                    // keep the recent list in the user's config
-    void validate() const;                        // ValueError naming the option
+    bool hidePanel = false;     // --no-panel (screenshots never show it)
+    bool persistRecent = true;  // keep the recent list in the user's config
+    void validate() const;      // ValueError naming the option
 };
 
 // Runs the window until it is closed or the script quits. Returns the process exit status:

@@ -55,7 +55,8 @@ plot::LineChart azimuthCandidatesChart(const AngularGrid& g, const std::vector<d
         const double top = std::max(*std::max_element(d.begin(), d.end()), 1e-300);
         const std::size_t pick = characteristicAzimuthIndex(g, ba, rule);
         plot::Series s;
-        s.label = std::string(azimuthRuleName(rule)) + " (min " + std::to_string(int(std::lround(radToDeg(g.phi_h[pick])))) + "°)";
+        s.label = std::string(azimuthRuleName(rule)) + " (min " +
+                  std::to_string(int(std::lround(radToDeg(g.phi_h[pick])))) + "°)";
         s.color = plot::seriesColor(colour++);
         s.style = plot::SeriesStyle::LineAndPoints;
         for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
@@ -191,7 +192,7 @@ const char* const kVideoSize = "320x240";
 // The demo's step lists. The loops of Demo::run iterate them and plannedSteps counts from them,
 // so the progress line's "[i/N]" follows any change; run() checks the count at the end.
 constexpr std::array<const char*, 3> kMethods = {"shift", "iso", "weight"};  // reconstruct + compare each
-constexpr std::array<const char*, 2> kAlignments = {"0", "90"};               // sphere renders, transfer renders
+constexpr std::array<const char*, 2> kAlignments = {"0", "90"};              // sphere renders, transfer renders
 constexpr std::array<const char*, 4> kSphereModes = {"reference", "iso", "shift", "parametric"};
 
 // Fig. 14 on the sphere, the whole car on its default framing, and a close-up of the bonnet
@@ -316,12 +317,15 @@ void Demo::run() {
     for (const std::string& name : m_aligned) alignedCoating(name);
     // Transfer of anisotropy (Fig. 17) and two alignments (Fig. 18).
     if (!m_iso.empty()) {
-        m_report.section("Transfer of anisotropy from " + m_first + " to isotropic coatings",
-                         "Each isotropic coating keeps its own characteristic slice; its anisotropic slice takes the "
-                         "azimuthal modulation of " + m_first + " relative to that coating's characteristic azimuth "
-                         "(anicoat transfer), then the framework reconstructs and the renderer shows it (cf. paper "
-                         "Fig. 17). Below each pair: the transferred coating at two anisotropy alignments 90° apart "
-                         "(cf. Fig. 18).");
+        m_report.section(
+            "Transfer of anisotropy from " + m_first + " to isotropic coatings",
+            "Each isotropic coating keeps its own characteristic slice; its anisotropic slice takes the "
+            "azimuthal modulation of " +
+                m_first +
+                " relative to that coating's characteristic azimuth "
+                "(anicoat transfer), then the framework reconstructs and the renderer shows it (cf. paper "
+                "Fig. 17). Below each pair: the transferred coating at two anisotropy alignments 90° apart "
+                "(cf. Fig. 18).");
     }
     for (const std::string& name : m_iso) transferTo(name);
     environmentScenes();
@@ -363,11 +367,13 @@ void Demo::startReport() {
                      "Every figure below was produced by the <code>anicoat</code> command shown under it "
                      "(<i>reproduce</i>), run from the folder that holds this report's parent. The coatings are "
                      "anicoat's physically based synthetic effect coatings (binder with Fresnel interface over flakes; "
-                     "docs/synthetic-coatings.md), simulated at " + m_size + " × " + m_size + " px tiles of 42 µm on the "
-                     "paper's grid (θh 0–85° step 5°, θd 0–60° step 15°, φh 0–345° step 15°, φd 90°). For each "
-                     "magnetically aligned coating the full 2160-image reference set is simulated as ground truth, "
-                     "and the framework of Filip et al. 2021 rebuilds it from only the two capture slices "
-                     "(507 images).");
+                     "docs/synthetic-coatings.md), simulated at " +
+                         m_size + " × " + m_size +
+                         " px tiles of 42 µm on the "
+                         "paper's grid (θh 0–85° step 5°, θd 0–60° step 15°, φh 0–345° step 15°, φd 90°). For each "
+                         "magnetically aligned coating the full 2160-image reference set is simulated as ground truth, "
+                         "and the framework of Filip et al. 2021 rebuilds it from only the two capture slices "
+                         "(507 images).");
 }
 
 // One aligned coating: its slices, the reconstructions against the full reference, the
@@ -380,12 +386,12 @@ void Demo::alignedCoating(const std::string& name) {
     // Parametric model.
     const std::string params = p("params/" + name + ".json");
     const std::string fitPng = "figures/" + name + "-fit.png";
-    record(step(name + ": fit the parametric model", {"fit", coat, "--out", params, "--lobe", "best", "--plot",
-                                                      p(fitPng)}));
+    record(step(name + ": fit the parametric model",
+                {"fit", coat, "--out", params, "--lobe", "best", "--plot", p(fitPng)}));
     const std::string fitCommand = m_allCommands.back();
     const std::string recParam = p("recon/" + name + "-parametric");
-    record(step(name + ": reconstruct (parametric)", {"reconstruct", coat, "--out", recParam, "--method", "shift",
-                                                     "--anisotropy", params}));
+    record(step(name + ": reconstruct (parametric)",
+                {"reconstruct", coat, "--out", recParam, "--method", "shift", "--anisotropy", params}));
     record(step(name + ": compare parametric with the reference",
                 {"compare", recParam, coat, "--out", p("compare/" + name + "-parametric"), "--no-diff-images"}));
     cmp["parametric"] = readJson(m_dir / "compare" / (name + "-parametric") / "compare.json");
@@ -393,7 +399,8 @@ void Demo::alignedCoating(const std::string& name) {
     fig14Figures(name, coat, params);
     motionVideos(name, coat);
     if (name == m_first) fieldFigures(coat, name);
-    m_report.figure({fitPng, "Parametric fit of " + name,
+    m_report.figure({fitPng,
+                     "Parametric fit of " + name,
                      "(a) Measured and (b) fitted anisotropic slices (remapped), (c) the residual, and the azimuthal "
                      "profiles (d) remapped and (e) as BRDF, with the measured points as dots (cf. paper Fig. 15).",
                      {fitCommand}});
@@ -402,12 +409,13 @@ void Demo::alignedCoating(const std::string& name) {
 
 // The simulated full reference and slices, and Fig. 10.
 void Demo::plotSlices(const std::string& name, const std::string& coat) {
-    record(step(name + ": simulate full reference + slices", {"synth", name, "--out", coat, "--full", "--size", m_size,
-                                                               "--seed", m_seed}));
+    record(step(name + ": simulate full reference + slices",
+                {"synth", name, "--out", coat, "--full", "--size", m_size, "--seed", m_seed}));
     const std::string slicesPng = "figures/" + name + "-slices.png";
     record(step(name + ": plot the captured slices", {"plot-slices", coat, "--out", p(slicesPng)}));
     m_report.section("Captured slices: " + name, "");
-    m_report.figure({slicesPng, "Captured slices of " + name,
+    m_report.figure({slicesPng,
+                     "Captured slices of " + name,
                      "(a) The characteristic slice B_C(θh, θd) at φ*; (b) the anisotropic slice B_A(θh, φh) at "
                      "θd = 0; (c) its azimuthal profiles; (d) each φh's distance as the characteristic azimuth "
                      "under the paper's log-mean rule and the log-median rule (docs/framework.md). Note the "
@@ -452,18 +460,28 @@ void Demo::fig14Figures(const std::string& name, const std::string& coat, const 
     m_report.section("Reference, isotropic, shift and parametric renders: " + name, "");
     for (const Fig14View& v : fig14Views()) {
         const std::string figPng = "figures/" + name + "-fig14-" + v.label + ".png";
-        std::vector<std::string> args{"figure", "--coating", coat, "--params", params, "--mesh", v.mesh, "--size",
-                                      std::to_string(m_a.renderSize / 4 * 3) + "x" +
-                                          std::to_string(m_a.renderSize / 4 * 3),
-                                      "--out", p(figPng)};
+        std::vector<std::string> args{
+            "figure",
+            "--coating",
+            coat,
+            "--params",
+            params,
+            "--mesh",
+            v.mesh,
+            "--size",
+            std::to_string(m_a.renderSize / 4 * 3) + "x" + std::to_string(m_a.renderSize / 4 * 3),
+            "--out",
+            p(figPng)};
         args.insert(args.end(), v.extra.begin(), v.extra.end());
         record(step(name + ": Fig. 14 on the " + v.label, args));
-        m_report.figure({figPng, name + " on the " + std::string(v.label == std::string("bonnet") ? "car's bonnet, close up" : v.label),
-                         "(a) full reference set, (b) isotropic characteristic slice, (c) shift reconstruction from "
-                         "the two slices, (d) the same with the parametric model of the anisotropic slice; insets: "
-                         "|difference from the reference| in luminance over the reference's highlight level, in false "
-                         "colour with its scale below (cf. paper Fig. 14).",
-                         {lastCommand()}});
+        m_report.figure(
+            {figPng,
+             name + " on the " + std::string(v.label == std::string("bonnet") ? "car's bonnet, close up" : v.label),
+             "(a) full reference set, (b) isotropic characteristic slice, (c) shift reconstruction from "
+             "the two slices, (d) the same with the parametric model of the anisotropic slice; insets: "
+             "|difference from the reference| in luminance over the reference's highlight level, in false "
+             "colour with its scale below (cf. paper Fig. 14).",
+             {lastCommand()}});
     }
 }
 
@@ -471,15 +489,15 @@ void Demo::fig14Figures(const std::string& name, const std::string& coat, const 
 // with object, light and camera fixed. Small frames, one exposure per video.
 void Demo::motionVideos(const std::string& name, const std::string& coat) {
     const std::string turn = "videos/" + name + "-turntable.webm", sweep = "videos/" + name + "-alignment.webm";
-    const StepRecord& t = step(name + ": turntable video", {"render", "--coating", coat, "--mode", "shift",
-                                                           "--mesh", "car", "--size", kVideoSize, "--env", "studio", "--samples", "16",
-                                                           "--sweep", "orbit:0:345:15", "--out", p(turn)});
+    const StepRecord& t = step(name + ": turntable video",
+                               {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size", kVideoSize,
+                                "--env", "studio", "--samples", "16", "--sweep", "orbit:0:345:15", "--out", p(turn)});
     record(t);
     const std::string turnCmd = DemoRunner::commandLine(t.args);
-    const StepRecord& a = step(name + ": alignment sweep video",
-                               {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
-                                kVideoSize, "--env", "studio", "--samples", "16", "--sweep",
-                                "alignment:0:345:15", "--out", p(sweep)});
+    const StepRecord& a =
+        step(name + ": alignment sweep video",
+             {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size", kVideoSize, "--env", "studio",
+              "--samples", "16", "--sweep", "alignment:0:345:15", "--out", p(sweep)});
     record(a);
     m_report.videos({{turn, sweep},
                      {"(a) turntable", "(b) alignment 0° → 345°"},
@@ -497,8 +515,9 @@ void Demo::sphereRenders(const std::string& name, const std::string& coat, const
         std::map<std::string, Image> img;
         for (const char* mode : kSphereModes) {
             const std::string exr = p("renders/" + name + "-" + mode + "-a" + alignment + ".exr");
-            std::vector<std::string> args = {"render", "--coating", coat, "--mode", mode, "--mesh", "sphere",
-                                             "--alignment", alignment, "--size", m_rsize, "--out", exr};
+            std::vector<std::string> args = {"render", "--coating",   coat,      "--mode", mode,    "--mesh",
+                                             "sphere", "--alignment", alignment, "--size", m_rsize, "--out",
+                                             exr};
             if (std::string(mode) == "parametric") {
                 args.push_back("--params");
                 args.push_back(params);
@@ -511,12 +530,11 @@ void Demo::sphereRenders(const std::string& name, const std::string& coat, const
             pooledDist[mode] += 0.5 * pooledDeltaE76(img[mode], img["reference"]);
         }
     }
-    m_psycho.rows.push_back({name, fmt(pooledDist["iso"], 2), fmt(pooledDist["shift"], 2),
-                             fmt(pooledDist["parametric"], 2),
-                             fmt(relativeScore(pooledDist["shift"], pooledDist["iso"]), 2),
-                             fmt(relativeScore(pooledDist["parametric"], pooledDist["iso"]), 2),
-                             fmt(relativeScore(dist["shift"], dist["iso"]), 2),
-                             fmt(relativeScore(dist["parametric"], dist["iso"]), 2)});
+    m_psycho.rows.push_back(
+        {name, fmt(pooledDist["iso"], 2), fmt(pooledDist["shift"], 2), fmt(pooledDist["parametric"], 2),
+         fmt(relativeScore(pooledDist["shift"], pooledDist["iso"]), 2),
+         fmt(relativeScore(pooledDist["parametric"], pooledDist["iso"]), 2),
+         fmt(relativeScore(dist["shift"], dist["iso"]), 2), fmt(relativeScore(dist["parametric"], dist["iso"]), 2)});
 }
 
 void Demo::fieldFigures(const std::string& coat, const std::string& name) {
@@ -538,11 +556,11 @@ void Demo::fieldFigures(const std::string& coat, const std::string& name) {
         const fs::path json = m_dir / "fields" / (tag + ".json");
         saveAlignmentField(json, field);
         const std::string exr = p("renders/" + name + "-field-" + tag + ".exr");
-        const StepRecord& r = step(name + ": render the " + tag + " field",
-                                   {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
-                                    std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize * 3 / 4),
-                                    "--env", "studio", "--samples", "16", "--alignment-field", json.string(),
-                                    "--out", exr});
+        const StepRecord& r =
+            step(name + ": render the " + tag + " field",
+                 {"render", "--coating", coat, "--mode", "shift", "--mesh", "car", "--size",
+                  std::to_string(m_a.renderSize) + "x" + std::to_string(m_a.renderSize * 3 / 4), "--env", "studio",
+                  "--samples", "16", "--alignment-field", json.string(), "--out", exr});
         record(r);
         cmds.push_back(DemoRunner::commandLine(r.args));
         exrs.push_back(exr);
@@ -571,14 +589,15 @@ void Demo::transferTo(const std::string& name) {
     rec(step(name + ": transfer the anisotropy of " + m_first,
              {"transfer", "--anisotropy", p("coatings/" + m_first), "--to", coat, "--out", out}));
     const std::string before = p("renders/" + name + "-before.exr"), after = p("renders/" + name + "-after.exr");
-    rec(step(name + ": render before", {"render", "--coating", coat, "--mode", "iso", "--mesh", "car", "--size", m_rsize,
-                                        "--out", before}));
-    rec(step(name + ": render after", {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--size", m_rsize,
-                                       "--out", after}));
+    rec(step(name + ": render before",
+             {"render", "--coating", coat, "--mode", "iso", "--mesh", "car", "--size", m_rsize, "--out", before}));
+    rec(step(name + ": render after",
+             {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--size", m_rsize, "--out", after}));
     const std::string pair = "figures/" + name + "-transfer.png";
     composeRenders({before, after}, {"(a) original isotropic", "(b) with the anisotropy of " + m_first},
                    "Transfer to " + name, m_dir / pair);
-    m_report.figure({pair, "Transfer to " + name, "(a) the isotropic coating, (b) with the transferred anisotropy; both with the same exposure.",
+    m_report.figure({pair, "Transfer to " + name,
+                     "(a) the isotropic coating, (b) with the transferred anisotropy; both with the same exposure.",
                      cmds});
     std::vector<std::string> cmds2;
     std::vector<fs::path> al;
@@ -604,14 +623,14 @@ void Demo::transferTo(const std::string& name) {
 // The same turntable before and after the transfer.
 void Demo::transferTurntables(const std::string& name, const std::string& coat, const std::string& out) {
     const std::string vb = "videos/" + name + "-before.webm", va = "videos/" + name + "-after.webm";
-    const StepRecord& b = step(name + ": turntable before", {"render", "--coating", coat, "--mode", "iso",
-                                                            "--mesh", "car", "--size", kVideoSize, "--env", "studio", "--samples", "16",
-                                                            "--sweep", "orbit:0:345:15", "--out", p(vb)});
+    const StepRecord& b = step(name + ": turntable before",
+                               {"render", "--coating", coat, "--mode", "iso", "--mesh", "car", "--size", kVideoSize,
+                                "--env", "studio", "--samples", "16", "--sweep", "orbit:0:345:15", "--out", p(vb)});
     record(b);
     const std::string bCmd = DemoRunner::commandLine(b.args);
-    const StepRecord& a = step(name + ": turntable after", {"render", "--coating", out, "--mode", "shift",
-                                                           "--mesh", "car", "--size", kVideoSize, "--env", "studio", "--samples", "16",
-                                                           "--sweep", "orbit:0:345:15", "--out", p(va)});
+    const StepRecord& a = step(name + ": turntable after",
+                               {"render", "--coating", out, "--mode", "shift", "--mesh", "car", "--size", kVideoSize,
+                                "--env", "studio", "--samples", "16", "--sweep", "orbit:0:345:15", "--out", p(va)});
     record(a);
     m_report.videos({{vb, va},
                      {"(a) before: " + name, "(b) after: with the anisotropy of " + m_first},
@@ -632,9 +651,10 @@ void Demo::environmentScenes() {
     for (const auto& [mesh, env] : scenes) {
         const std::string png = "figures/" + m_first + "-env-" + mesh + "-" + env + ".png";
         record(step(m_first + ": " + mesh + " in the " + env + " environment",
-                    {"render", "--coating", coat, "--mode", "shift", "--mesh", mesh, "--env", env, "--env-rotate",
-                     "30", "--size", m_rsize, "--supersample", "2", "--out", p(png)}));
-        m_report.figure({png, m_first + " on the " + std::string(mesh) + ", " + env + " environment",
+                    {"render", "--coating", coat, "--mode", "shift", "--mesh", mesh, "--env", env, "--env-rotate", "30",
+                     "--size", m_rsize, "--supersample", "2", "--out", p(png)}));
+        m_report.figure({png,
+                         m_first + " on the " + std::string(mesh) + ", " + env + " environment",
                          "64 median-cut lights of the environment through the shift tables, blurred environment "
                          "background, ground with contact shadow, ACES tone curve; no added clear coat (the "
                          "simulated images contain their top-surface reflection).",
@@ -646,9 +666,9 @@ void Demo::environmentScenes() {
 // report and checks that every figure it lists exists.
 void Demo::finishReport(std::chrono::steady_clock::time_point t0) {
     // A step added without its place in plannedSteps shows as a wrong "[i/N]"; fail here instead.
-    ANICOAT_CHECK(m_runner->steps().size() == m_planned,
-                  "demo: " + std::to_string(m_runner->steps().size()) + " steps run, " + std::to_string(m_planned) +
-                      " planned (plannedSteps)");
+    ANICOAT_CHECK(m_runner->steps().size() == m_planned, "demo: " + std::to_string(m_runner->steps().size()) +
+                                                             " steps run, " + std::to_string(m_planned) +
+                                                             " planned (plannedSteps)");
     m_report.section("Validation figures", "");
     m_report.table(m_validation);
     m_report.table(m_psycho);
@@ -668,7 +688,8 @@ void Demo::finishReport(std::chrono::steady_clock::time_point t0) {
     // Every figure the index lists must exist: a report never points at a missing image.
     for (const std::string& f : m_report.figureFiles())
         if (!fs::is_regular_file(m_dir / f)) throw Error("demo: figure " + (m_dir / f).string() + " was not written");
-    std::cout << "anicoat demo: done in " << fmt(wall, 1) << " s; open " << (m_dir / "index.html").string() << std::endl;
+    std::cout << "anicoat demo: done in " << fmt(wall, 1) << " s; open " << (m_dir / "index.html").string()
+              << std::endl;
 }
 
 fs::path selfExecutable() {
@@ -682,7 +703,8 @@ fs::path selfExecutable() {
 
 void addDemoCommands(CLI::App& app, int& rc) {
     auto ps = std::make_shared<std::pair<std::string, std::string>>();
-    CLI::App* plotCmd = app.add_subcommand("plot-slices", "Plot a coating's characteristic and anisotropic slices (paper Fig. 10) as PNG");
+    CLI::App* plotCmd = app.add_subcommand(
+        "plot-slices", "Plot a coating's characteristic and anisotropic slices (paper Fig. 10) as PNG");
     plotCmd->add_option("COATING", ps->first, "Coating folder")->required();
     plotCmd->add_option("--out", ps->second, "PNG to write")->required();
     plotCmd->callback([ps, &rc] {
@@ -695,7 +717,8 @@ void addDemoCommands(CLI::App& app, int& rc) {
 
     auto a = std::make_shared<DemoArgs>();
     CLI::App* demo = app.add_subcommand(
-        "demo", "The main job: simulate the embedded coatings, reconstruct, fit, render, transfer, and write an HTML report");
+        "demo",
+        "The main job: simulate the embedded coatings, reconstruct, fit, render, transfer, and write an HTML report");
     demo->add_option("--out", a->out, "Report folder (index.html and everything it shows)")->capture_default_str();
     demo->add_option("--size", a->size, "Tile size in pixels of the simulated coatings (the paper's is 150)")
         ->capture_default_str()

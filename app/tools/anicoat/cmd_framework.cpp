@@ -58,10 +58,11 @@ Coating applyAnisotropySource(const Coating& target, const fs::path& source) {
 }
 
 void printAggregate(const char* what, const ComparisonAggregate& a) {
-    std::printf("%-14s %5zu images  RMSE %.4g  rel. BRDF error mean %.4f max %.4f  sparkle fidelity median %.3f "
-                "(in band %.0f%%, typically off by %.2fx)\n",
-                what, a.images, a.meanRmse, a.meanRelativeBrdfError, a.maxRelativeBrdfError, a.medianSparkleFidelity,
-                100.0 * a.fractionFidelityInBand, a.typicalFidelityFactor);
+    std::printf(
+        "%-14s %5zu images  RMSE %.4g  rel. BRDF error mean %.4f max %.4f  sparkle fidelity median %.3f "
+        "(in band %.0f%%, typically off by %.2fx)\n",
+        what, a.images, a.meanRmse, a.meanRelativeBrdfError, a.maxRelativeBrdfError, a.medianSparkleFidelity,
+        100.0 * a.fractionFidelityInBand, a.typicalFidelityFactor);
 }
 
 }  // namespace
@@ -69,39 +70,49 @@ void printAggregate(const char* what, const ComparisonAggregate& a) {
 void addFrameworkCommands(CLI::App& app, int& rc) {
     auto r = std::make_shared<ReconstructArgs>();
     CLI::App* rec = app.add_subcommand(
-        "reconstruct", "Rebuild the full theta_h x theta_d x phi_h image set from the characteristic and anisotropic "
-                       "slices");
+        "reconstruct",
+        "Rebuild the full theta_h x theta_d x phi_h image set from the characteristic and anisotropic "
+        "slices");
     rec->add_option("DIR", r->in, "Coating folder with a characteristic and an anisotropic slice")->required();
     rec->add_option("--out", r->out, "Coating folder to write (slices plus the reconstructed full set)")->required();
-    rec->add_option("--method", r->method, "shift (the paper's method), weight (image weighting baseline) or iso "
-                                           "(isotropic baseline)")
+    rec->add_option("--method", r->method,
+                    "shift (the paper's method), weight (image weighting baseline) or iso "
+                    "(isotropic baseline)")
         ->capture_default_str();
-    rec->add_option("--search", r->search, "Shift source search: nearest (all theta_h) or below (the pseudocode's "
-                                           "literal i_S < i_T)")
+    rec->add_option("--search", r->search,
+                    "Shift source search: nearest (all theta_h) or below (the pseudocode's "
+                    "literal i_S < i_T)")
         ->capture_default_str();
     rec->add_option("--max-gain", r->maxGain, "Largest scale for cells no source is bright enough for")
         ->capture_default_str();
     rec->add_option("--own-gain-tolerance", r->ownTolerance,
                     "Keep a target's own image when it needs at most this gain (1 = the paper's rule)")
         ->capture_default_str();
-    rec->add_option("--anisotropy", r->anisotropy, "Take the anisotropic slice from another coating folder or from a "
-                                                   "parametric-model params file (anicoat fit)");
-    rec->add_option("--lowfreq-cutoff", r->lowFreq, "Remove spatial frequencies up to K cycles per tile from the "
-                                                    "characteristic tiles first (0 = off)")
+    rec->add_option("--anisotropy", r->anisotropy,
+                    "Take the anisotropic slice from another coating folder or from a "
+                    "parametric-model params file (anicoat fit)");
+    rec->add_option("--lowfreq-cutoff", r->lowFreq,
+                    "Remove spatial frequencies up to K cycles per tile from the "
+                    "characteristic tiles first (0 = off)")
         ->capture_default_str();
-    rec->add_option("--table-out", r->tableOut, "Write the shift table as CSV (cell, indices, source theta_h index, "
-                                                "gain, capped, guarded; gain_r/g/b with --colour-true)");
-    rec->add_option("--phi-star", r->phiStar, "Use this phi_h (deg, a grid value) as phi* instead of the azimuth "
-                                              "recorded with the characteristic slice");
-    rec->add_option("--composition", r->composition, "BRDF composition: paper (Fig. 11) or internal (azimuthal "
-                                                     "ratio at the internal half vector under the binder)")
+    rec->add_option("--table-out", r->tableOut,
+                    "Write the shift table as CSV (cell, indices, source theta_h index, "
+                    "gain, capped, guarded; gain_r/g/b with --colour-true)");
+    rec->add_option("--phi-star", r->phiStar,
+                    "Use this phi_h (deg, a grid value) as phi* instead of the azimuth "
+                    "recorded with the characteristic slice");
+    rec->add_option("--composition", r->composition,
+                    "BRDF composition: paper (Fig. 11) or internal (azimuthal "
+                    "ratio at the internal half vector under the binder)")
         ->capture_default_str();
     rec->add_option("--binder-index", r->binderIndex, "internal composition: refractive index of the binder (1 = none)")
         ->capture_default_str();
-    rec->add_flag("--no-floor", r->noFloor, "internal composition: keep the azimuth-independent floor inside the "
-                                            "azimuthal ratio");
-    rec->add_flag("--colour-true", r->colourTrue, "shift: per-channel gains so each image's mean colour is the "
-                                                  "composed colour");
+    rec->add_flag("--no-floor", r->noFloor,
+                  "internal composition: keep the azimuth-independent floor inside the "
+                  "azimuthal ratio");
+    rec->add_flag("--colour-true", r->colourTrue,
+                  "shift: per-channel gains so each image's mean colour is the "
+                  "composed colour");
     rec->callback([r, &rc] {
         ReconstructOptions o;
         o.method = parseReconstructMethod(r->method);
@@ -130,12 +141,14 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         if (o.method == ReconstructMethod::Shift)
             std::printf(" (%s search; %zu cells without a bright enough source, %zu limited to gain %.3g)",
                         searchName(o.shift.search), s.cappedCells, s.gainLimitedCells, o.shift.maxGain);
-        std::printf(", phi* = %.6g deg, %s composition\n", out.provenance["reconstruction"]["phi_star_deg"].get<double>(),
+        std::printf(", phi* = %.6g deg, %s composition\n",
+                    out.provenance["reconstruction"]["phi_star_deg"].get<double>(),
                     compositionName(o.composition.rule));
         if (s.guardedRows > 0)
-            std::fprintf(stderr, "warning: %zu theta_h row(s) have B_A(theta_h, phi*) below the composition guard (%.3g x the "
-                        "slice maximum); their ratios were limited\n",
-                        s.guardedRows, kCompositionRelativeFloor);
+            std::fprintf(stderr,
+                         "warning: %zu theta_h row(s) have B_A(theta_h, phi*) below the composition guard (%.3g x the "
+                         "slice maximum); their ratios were limited\n",
+                         s.guardedRows, kCompositionRelativeFloor);
         if (!r->tableOut.empty()) {
             saveShiftTableCsv(s.table, r->tableOut);
             std::printf("wrote %s\n", r->tableOut.c_str());
@@ -163,7 +176,8 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         const Coating b = loadCoating(c->reference);
         if (!a.full) throw FormatError(c->recon + ": the coating has no full set to compare");
         if (!b.full) throw FormatError(c->reference + ": the coating has no full reference set");
-        if (!gridsAgree(a.grid, b.grid)) throw FormatError(c->recon + " and " + c->reference + ": the angular grids disagree (beyond 1e-6 deg)");
+        if (!gridsAgree(a.grid, b.grid))
+            throw FormatError(c->recon + " and " + c->reference + ": the angular grids disagree (beyond 1e-6 deg)");
         if (a.tileWidthPx != b.tileWidthPx || a.tileHeightPx != b.tileHeightPx)
             throw FormatError(c->recon + " and " + c->reference + ": the tile sizes disagree");
         const ComparisonReport rep = compareSets(a.grid, *a.full, *b.full, o);

@@ -227,7 +227,7 @@ void addSlice(CLI::App& app, int& rc) {
             std::vector<double> logV;
             for (double x : v) logV.push_back(std::log10(std::max(x, 1e-6)));
             plot::savePng(a->plotFile, plot::renderHeatMap(plot::anisoSliceHeatMap(g, std::move(logV),
-                                                                                    "model slice, log10 BRDF", "log10"),
+                                                                                   "model slice, log10 BRDF", "log10"),
                                                            640, 420));
             std::printf("figure:    %s\n", a->plotFile.c_str());
         }
@@ -237,7 +237,8 @@ void addSlice(CLI::App& app, int& rc) {
 
 void addTransfer(CLI::App& app, int& rc) {
     auto a = std::make_shared<TransferArgs>();
-    CLI::App* cmd = app.add_subcommand("transfer", "Transfer anisotropy from a coating or params to an isotropic coating");
+    CLI::App* cmd =
+        app.add_subcommand("transfer", "Transfer anisotropy from a coating or params to an isotropic coating");
     cmd->add_option("--anisotropy", a->source, "Source: a coating folder (its anisotropic slice) or a params file")
         ->required();
     cmd->add_option("--to", a->target, "Target coating folder (its characteristic slice is used)")->required();

@@ -217,8 +217,7 @@ void useMode(Session& s, RenderMode mode) {
 // their samples).
 Image renderOnce(Session& s, int w, int h, int supersample = 1, std::vector<unsigned char>* coverage = nullptr) {
     s.renderer->setSettings(s.settings);
-    if (!s.renderer->render(w * supersample, h * supersample))
-        throw Error("render failed: " + s.renderer->lastError());
+    if (!s.renderer->render(w * supersample, h * supersample)) throw Error("render failed: " + s.renderer->lastError());
     std::vector<unsigned char> full;
     const Image img = s.renderer->readPixels(0, coverage ? &full : nullptr);
     if (coverage) {
@@ -285,7 +284,8 @@ Sweep parseSweep(const std::string& text) {
     sw.what = kSweepTargets.parse(sw.word);  // "--sweep 'spin' is not one of orbit, alignment, light, env-rotate"
     const auto r = parseNumbers(range, 3, "--sweep " + sw.word + " FROM:TO:STEP");
     sw.from = r[0], sw.to = r[1], sw.step = r[2];
-    if (sw.step == 0.0 || (sw.to - sw.from) / sw.step < 0.0) throw ValueError("--sweep: STEP must move FROM towards TO");
+    if (sw.step == 0.0 || (sw.to - sw.from) / sw.step < 0.0)
+        throw ValueError("--sweep: STEP must move FROM towards TO");
     const double n = std::floor((sw.to - sw.from) / sw.step + 1e-9) + 1;
     if (n > 10000) throw ValueError("--sweep: more than 10000 frames");
     sw.frames = static_cast<int>(n);
@@ -366,8 +366,8 @@ void runRender(const RenderArgs& a) {
         const Image img = renderOnce(s, w, h, a.supersample, &coverage);
         const double ev = std::isnan(a.exposure) ? exposureFor(s, img, coverage) : a.exposure;
         writeImage(out, img, ev, curve);
-        std::cout << out.string() << ": " << renderModeName(mode) << ", " << w << "x" << h << ", exposure "
-                  << ev << " EV";
+        std::cout << out.string() << ": " << renderModeName(mode) << ", " << w << "x" << h << ", exposure " << ev
+                  << " EV";
         if (s.settings.environment)
             std::cout << ", environment " << s.settings.environment->name << " (" << s.settings.lights.size()
                       << " lights), coat " << (s.settings.coat.enabled ? "on" : "off") << ", " << toneCurveName(curve);
@@ -375,7 +375,8 @@ void runRender(const RenderArgs& a) {
         return;
     }
     const Sweep sw = parseSweep(a.sweep);
-    if (sw.what == SweepTarget::EnvRotate && !s.settings.environment) throw ValueError("--sweep env-rotate needs --env");
+    if (sw.what == SweepTarget::EnvRotate && !s.settings.environment)
+        throw ValueError("--sweep env-rotate needs --env");
     const SequenceFormat format = sequenceFormat(out);
     const ShadingSettings base = s.settings;
     // One exposure for the whole sequence: --exposure, else the darkest of the frames' automatic
@@ -419,8 +420,7 @@ void runRender(const RenderArgs& a) {
     std::cout << sw.frames << " frames (" << sw.word << " " << sw.from << " to " << sw.to << ") ";
     if (format == SequenceFormat::Png)
         std::cout << pngFrameName(out, 0).string() << " … " << pngFrameName(out, sw.frames - 1).string();
-    else
-        std::cout << out.string() << " at " << a.fps << " fps" << (a.lossless ? " (lossless)" : "");
+    else std::cout << out.string() << " at " << a.fps << " fps" << (a.lossless ? " (lossless)" : "");
     std::cout << ", exposure " << ev << " EV\n";
 }
 
@@ -468,7 +468,8 @@ void runFigure(const RenderArgs& a) {
                     double d = 0.0;
                     for (int yy = 0; yy < 3; ++yy)
                         for (int xx = 0; xx < 3; ++xx)
-                            d += std::fabs(lum(panels[k], 3 * x + xx, 3 * y + yy) - lum(panels[0], 3 * x + xx, 3 * y + yy));
+                            d += std::fabs(lum(panels[k], 3 * x + xx, 3 * y + yy) -
+                                           lum(panels[0], 3 * x + xx, 3 * y + yy));
                     const plot::Rgb c = plot::mapColor(plot::ColorMap::Viridis, d / 9.0 / highlight / kDiffMax);
                     const bool border = x == 0 || y == 0 || x == iw - 1 || y == ih - 1;
                     const float rgb[3] = {c.r, c.g, c.b};
@@ -497,10 +498,12 @@ void addSceneOptions(CLI::App* cmd, RenderArgs& a) {
     cmd->add_option("--camera", a.camera,
                     "eye,target,up,fov: 3+3+3 coordinates and the vertical fov in degrees (default frames the mesh)");
     cmd->add_option("--light", a.light, "x,y,z,intensity of the point light (radiance = BRDF cos I / r^2)");
-    cmd->add_option("--alignment", a.alignment, "Rotation of the anisotropy axis about the normal, degrees (car default 90: across its length)")
+    cmd->add_option("--alignment", a.alignment,
+                    "Rotation of the anisotropy axis about the normal, degrees (car default 90: across its length)")
         ->each([&a](const std::string&) { a.alignmentSet = true; });
-    cmd->add_option("--axis", a.axis, "Anisotropy axis: uv (mesh tangent) or a world direction x,y,z projected on "
-                                      "the surface (default: sphere uv, car across its length)");
+    cmd->add_option("--axis", a.axis,
+                    "Anisotropy axis: uv (mesh tangent) or a world direction x,y,z projected on "
+                    "the surface (default: sphere uv, car across its length)");
     cmd->add_option("--alignment-field", a.alignmentField,
                     "alignment.json: a flake-alignment field over the surface (docs/alignment-fields.md); "
                     "--alignment turns it");
@@ -539,19 +542,21 @@ void addRenderCommands(CLI::App& app, int& rc) {
     addSceneOptions(render, *a);
     render->add_option("--mode", a->mode,
                        renderModeNames() + " (default: reference when the full set exists, else shift)");
-    render->add_option("--scene", a->scene, "Scene JSON saved by anicoat-view: coating, mesh, camera, light, mode, "
-                                            "alignment, exposure (other scene options are ignored; --size, --out and "
-                                            "--exposure apply)");
+    render->add_option("--scene", a->scene,
+                       "Scene JSON saved by anicoat-view: coating, mesh, camera, light, mode, "
+                       "alignment, exposure (other scene options are ignored; --size, --out and "
+                       "--exposure apply)");
     render->add_option("--out", a->out, "Output .exr (linear HDR) or .png (exposure + sRGB)")->capture_default_str();
-    render->add_option_function<std::vector<std::string>>(
-               "--sweep",
-               [a](const std::vector<std::string>& v) {
-                   a->sweep.clear();
-                   for (const auto& x : v) a->sweep += (a->sweep.empty() ? "" : ":") + x;
-               },
-                       "orbit|alignment|light|env-rotate FROM:TO:STEP in degrees (orbit: camera, light: light azimuth "
-                       "about the vertical through the target); --out a .mp4, .webm, .webp video or PNG frames "
-                       "(DIR/frame_%04d.png, or NAME.png for NAME_0000.png …)")
+    render
+        ->add_option_function<std::vector<std::string>>(
+            "--sweep",
+            [a](const std::vector<std::string>& v) {
+                a->sweep.clear();
+                for (const auto& x : v) a->sweep += (a->sweep.empty() ? "" : ":") + x;
+            },
+            "orbit|alignment|light|env-rotate FROM:TO:STEP in degrees (orbit: camera, light: light azimuth "
+            "about the vertical through the target); --out a .mp4, .webm, .webp video or PNG frames "
+            "(DIR/frame_%04d.png, or NAME.png for NAME_0000.png …)")
         ->expected(1, 2);
     render->add_option("--fps", a->fps, "Frames per second of a sweep video")->capture_default_str();
     render->add_flag("--lossless", a->lossless, "Lossless video encoding (frames decode to the PNGs exactly)");

@@ -71,8 +71,7 @@ void addSynthCommands(CLI::App& app, int& rc) {
         if (a->list) {
             for (const SynthPresetInfo& p : synthPresets())
                 std::cout << std::left << std::setw(30) << p.name << (p.aligned ? "aligned    " : "isotropic  ")
-                          << (p.topReflection ? "coat-included  " : "coat-free      ")
-                          << p.description << "\n";
+                          << (p.topReflection ? "coat-included  " : "coat-free      ") << p.description << "\n";
             rc = 0;
             return;
         }
@@ -91,8 +90,8 @@ void addSynthCommands(CLI::App& app, int& rc) {
         if (!a->paramsFile.empty()) c.provenance["paramsFile"] = a->paramsFile;
         saveCoating(c, a->out);
         std::cout << a->out << ": " << a->preset << ", " << o.sizePx << "x" << o.sizePx << " px, characteristic phi_h "
-                  << c.provenance["characteristicPhiHDeg"].get<double>() << " deg"
-                  << (o.full ? ", full set" : "") << "\n";
+                  << c.provenance["characteristicPhiHDeg"].get<double>() << " deg" << (o.full ? ", full set" : "")
+                  << "\n";
         rc = 0;
     });
 }

@@ -9,12 +9,12 @@ class App;
 
 namespace anicoat::cli {
 
-void addDatasetCommands(CLI::App& app, int& rc);  // info, validate
-void addSynthCommands(CLI::App& app, int& rc);    // synth
-void addImportCommands(CLI::App& app, int& rc);   // import
+void addDatasetCommands(CLI::App& app, int& rc);    // info, validate
+void addSynthCommands(CLI::App& app, int& rc);      // synth
+void addImportCommands(CLI::App& app, int& rc);     // import
 void addFrameworkCommands(CLI::App& app, int& rc);  // reconstruct, compare
-void addModelCommands(CLI::App& app, int& rc);    // fit, edit, slice, transfer
-void addRenderCommands(CLI::App& app, int& rc);   // render, figure
-void addDemoCommands(CLI::App& app, int& rc);     // demo, plot-slices
+void addModelCommands(CLI::App& app, int& rc);      // fit, edit, slice, transfer
+void addRenderCommands(CLI::App& app, int& rc);     // render, figure
+void addDemoCommands(CLI::App& app, int& rc);       // demo, plot-slices
 
 }  // namespace anicoat::cli

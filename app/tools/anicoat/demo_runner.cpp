@@ -18,7 +18,9 @@ namespace anicoat::cli {
 namespace fs = std::filesystem;
 
 DemoRunner::DemoRunner(fs::path executable, fs::path logFile, std::size_t plannedSteps)
-    : m_exe(std::move(executable)), m_log(std::move(logFile)), m_planned(plannedSteps),
+    : m_exe(std::move(executable)),
+      m_log(std::move(logFile)),
+      m_planned(plannedSteps),
       m_start(std::chrono::steady_clock::now()) {
     std::ofstream(m_log, std::ios::trunc) << "anicoat demo log\n";
 }
@@ -33,9 +35,7 @@ std::string DemoRunner::commandLine(const std::vector<std::string>& args) {
     return s;
 }
 
-void DemoRunner::note(const std::string& text) const {
-    std::cout << "        " << text << std::endl;
-}
+void DemoRunner::note(const std::string& text) const { std::cout << "        " << text << std::endl; }
 
 const StepRecord& DemoRunner::run(const std::string& label, const std::vector<std::string>& args) {
     const std::size_t index = m_steps.size() + 1;
@@ -44,7 +44,8 @@ const StepRecord& DemoRunner::run(const std::string& label, const std::vector<st
     if (index > 1 && m_planned >= index) {
         const double perStep = elapsed / double(index - 1);
         char buf[64];
-        std::snprintf(buf, sizeof buf, "  (elapsed %.0f s, ETA %.0f s)", elapsed, perStep * double(m_planned - index + 1));
+        std::snprintf(buf, sizeof buf, "  (elapsed %.0f s, ETA %.0f s)", elapsed,
+                      perStep * double(m_planned - index + 1));
         eta = buf;
     }
     std::cout << "[" << index << "/" << std::max(m_planned, index) << "] " << label << eta << std::endl;
@@ -70,8 +71,7 @@ const StepRecord& DemoRunner::run(const std::string& label, const std::vector<st
     posix_spawn_file_actions_destroy(&actions);
     if (err != 0) throw IoError(m_exe.string() + ": cannot start the step '" + label + "'");
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0) {
-    }
+    while (waitpid(pid, &status, 0) < 0) {}
     StepRecord rec{label, args, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::string tail;
@@ -79,7 +79,8 @@ const StepRecord& DemoRunner::run(const std::string& label, const std::vector<st
         std::string line, last;
         std::vector<std::string> lines;
         while (std::getline(in, line)) lines.push_back(line);
-        for (std::size_t i = lines.size() > 6 ? lines.size() - 6 : 0; i < lines.size(); ++i) tail += "\n    " + lines[i];
+        for (std::size_t i = lines.size() > 6 ? lines.size() - 6 : 0; i < lines.size(); ++i)
+            tail += "\n    " + lines[i];
         throw Error("demo step '" + label + "' failed (" + commandLine(args) + "); see " + m_log.string() + ":" + tail);
     }
     m_steps.push_back(rec);

@@ -16,11 +16,11 @@ std::string HtmlReport::escape(const std::string& s) {
     std::string o;
     for (char c : s) {
         switch (c) {
-        case '&': o += "&amp;"; break;
-        case '<': o += "&lt;"; break;
-        case '>': o += "&gt;"; break;
-        case '"': o += "&quot;"; break;
-        default: o += c;
+            case '&': o += "&amp;"; break;
+            case '<': o += "&lt;"; break;
+            case '>': o += "&gt;"; break;
+            case '"': o += "&quot;"; break;
+            default: o += c;
         }
     }
     return o;
@@ -91,7 +91,8 @@ void HtmlReport::write(const fs::path& dir) const {
         std::ostringstream out;
         out << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" << escape(m_title)
             << "</title>\n<style>\n"
-               "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222;background:#fafafa}\n"
+               "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 "
+               "1em;color:#222;background:#fafafa}\n"
                "figure{margin:1.5em 0;padding:.5em;background:#fff;border:1px solid #ddd}\n"
                "figure img{max-width:100%;image-rendering:auto}\n"
                "figcaption{font-size:.9em;margin-top:.4em}\n"
@@ -104,7 +105,9 @@ void HtmlReport::write(const fs::path& dir) const {
                "pre{background:#f0f0f0;padding:.5em;overflow-x:auto;font-size:.8em}\n"
                ".note{font-size:.85em;color:#444}\n"
                "</style></head><body>\n<h1>"
-            << escape(m_title) << "</h1>\n<ol>\n" << m_toc << "</ol>\n" << m_body << "</body></html>\n";
+            << escape(m_title) << "</h1>\n<ol>\n"
+            << m_toc << "</ol>\n"
+            << m_body << "</body></html>\n";
         writeFileAtomic(path, out.str());
     }
 }

@@ -9,7 +9,7 @@
 namespace anicoat::cli {
 
 struct ReportFigure {
-    std::string file;      // relative to the report folder
+    std::string file;  // relative to the report folder
     std::string title;
     std::string caption;
     std::vector<std::string> commands;  // shell lines that reproduce it

@@ -85,9 +85,11 @@ VideoWriter::VideoWriter(const fs::path& out, SequenceFormat format, int width, 
     m_log = out.string() + ".ffmpeg.log";
     char fps[32];
     std::snprintf(fps, sizeof fps, "%g", o.fps);
-    std::vector<std::string> args = {"ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-y",
-                                     "-f", "rawvideo", "-pix_fmt", "rgb24", "-s",
-                                     std::to_string(width) + "x" + std::to_string(height), "-r", fps, "-i", "-"};
+    std::vector<std::string> args = {
+        "ffmpeg",   "-nostdin", "-hide_banner", "-loglevel",
+        "error",    "-y",       "-f",           "rawvideo",
+        "-pix_fmt", "rgb24",    "-s",           std::to_string(width) + "x" + std::to_string(height),
+        "-r",       fps,        "-i",           "-"};
     auto add = [&](std::initializer_list<const char*> a) {
         for (const char* s : a) args.emplace_back(s);
     };

@@ -139,12 +139,13 @@ AngleMap angleMap(const Mesh& mesh, const ShadingSettings& s, int width, int hei
                 depth[at] = z;
                 const glm::dvec3 pos = w0 * glm::dvec3(mesh.positions[i[0]]) + w1 * glm::dvec3(mesh.positions[i[1]]) +
                                        w2 * glm::dvec3(mesh.positions[i[2]]);
-                const glm::dvec3 n = glm::normalize(w0 * glm::dvec3(mesh.normals[i[0]]) +
-                                                    w1 * glm::dvec3(mesh.normals[i[1]]) +
-                                                    w2 * glm::dvec3(mesh.normals[i[2]]));
-                const glm::dvec3 t = tangents ? w0 * glm::dvec3(mesh.tangents[i[0]]) + w1 * glm::dvec3(mesh.tangents[i[1]]) +
-                                                    w2 * glm::dvec3(mesh.tangents[i[2]])
-                                              : glm::dvec3(1.0, 0.0, 0.0);
+                const glm::dvec3 n =
+                    glm::normalize(w0 * glm::dvec3(mesh.normals[i[0]]) + w1 * glm::dvec3(mesh.normals[i[1]]) +
+                                   w2 * glm::dvec3(mesh.normals[i[2]]));
+                const glm::dvec3 t = tangents
+                                         ? w0 * glm::dvec3(mesh.tangents[i[0]]) + w1 * glm::dvec3(mesh.tangents[i[1]]) +
+                                               w2 * glm::dvec3(mesh.tangents[i[2]])
+                                         : glm::dvec3(1.0, 0.0, 0.0);
                 const ShadingFrame f = shadingFrame(n, t, s);
                 const glm::dvec3 wi = glm::normalize(s.light.position - pos), wo = glm::normalize(c.eye - pos);
                 const glm::dvec3 wiL{glm::dot(wi, f.t), glm::dot(wi, f.b), glm::dot(wi, f.n)};

@@ -19,8 +19,9 @@ std::vector<std::size_t> profileRowsOf(std::size_t rows, std::size_t count) {
 bool SlicePlotCache::update(const AngularGrid& grid, const std::vector<double>* measured,
                             const AnisoModelParams& params) {
     const std::size_t rows = grid.nTheta_h(), cols = grid.nPhi_h();
-    const bool measuredChanged = !m_valid || measured != m_measured || (measured && measured->size() != m_measuredSize) ||
-                                 params.rhoRef != m_params.rhoRef || rows != m_plots.rows || cols != m_plots.cols;
+    const bool measuredChanged = !m_valid || measured != m_measured ||
+                                 (measured && measured->size() != m_measuredSize) || params.rhoRef != m_params.rhoRef ||
+                                 rows != m_plots.rows || cols != m_plots.cols;
     if (m_valid && !measuredChanged && params == m_params) return false;
     SlicePlots& p = m_plots;
     p.rows = rows;

@@ -58,8 +58,7 @@ void ScaledDisplay::upload(const std::vector<unsigned char>& rgba, int width, in
     // The texture's rows bottom first, as GL reads them; the caller's rows are top first.
     std::vector<unsigned char> flipped(rgba.size());
     const std::size_t row = static_cast<std::size_t>(width) * 4;
-    for (int y = 0; y < height; ++y)
-        std::copy_n(rgba.data() + (height - 1 - y) * row, row, flipped.data() + y * row);
+    for (int y = 0; y < height; ++y) std::copy_n(rgba.data() + (height - 1 - y) * row, row, flipped.data() + y * row);
     a.BindTexture(GL_TEXTURE_2D, m_color);
     a.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
     a.BindTexture(GL_TEXTURE_2D, 0);

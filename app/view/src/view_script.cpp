@@ -12,40 +12,39 @@
 namespace anicoat {
 namespace {
 
-constexpr auto kVerbs = enumNames<ScriptVerb>(
-    "action", {
-                  {ScriptVerb::Open, "open"},
-                  {ScriptVerb::Drop, "drop"},
-                  {ScriptVerb::Mesh, "mesh"},
-                  {ScriptVerb::Mode, "mode"},
-                  {ScriptVerb::Compare, "compare"},
-                  {ScriptVerb::Light, "light"},
-                  {ScriptVerb::Exposure, "exposure"},
-                  {ScriptVerb::Edit, "edit"},
-                  {ScriptVerb::Alignment, "alignment"},
-                  {ScriptVerb::Source, "source"},
-                  {ScriptVerb::Camera, "camera"},
-                  {ScriptVerb::Undo, "undo"},
-                  {ScriptVerb::Reset, "reset"},
-                  {ScriptVerb::SaveParams, "save-params"},
-                  {ScriptVerb::LoadParams, "load-params"},
-                  {ScriptVerb::Wait, "wait"},
-                  {ScriptVerb::Screenshot, "screenshot"},
-                  {ScriptVerb::WindowShot, "window-shot"},
-                  {ScriptVerb::Quit, "quit"},
-                  {ScriptVerb::Redo, "redo"},
-                  {ScriptVerb::Fit, "fit"},
-                  {ScriptVerb::SaveScene, "save-scene"},
-                  {ScriptVerb::Sleep, "sleep"},
-                  {ScriptVerb::Layout, "layout"},
-                  {ScriptVerb::Probe, "probe"},
-                  {ScriptVerb::Wipe, "wipe"},
-                  {ScriptVerb::Antialias, "antialias"},
-                  {ScriptVerb::Field, "field"},
-                  {ScriptVerb::Marker, "marker"},
-                  {ScriptVerb::FieldSet, "field-set"},
-                  {ScriptVerb::FieldSave, "field-save"},
-              });
+constexpr auto kVerbs = enumNames<ScriptVerb>("action", {
+                                                            {ScriptVerb::Open, "open"},
+                                                            {ScriptVerb::Drop, "drop"},
+                                                            {ScriptVerb::Mesh, "mesh"},
+                                                            {ScriptVerb::Mode, "mode"},
+                                                            {ScriptVerb::Compare, "compare"},
+                                                            {ScriptVerb::Light, "light"},
+                                                            {ScriptVerb::Exposure, "exposure"},
+                                                            {ScriptVerb::Edit, "edit"},
+                                                            {ScriptVerb::Alignment, "alignment"},
+                                                            {ScriptVerb::Source, "source"},
+                                                            {ScriptVerb::Camera, "camera"},
+                                                            {ScriptVerb::Undo, "undo"},
+                                                            {ScriptVerb::Reset, "reset"},
+                                                            {ScriptVerb::SaveParams, "save-params"},
+                                                            {ScriptVerb::LoadParams, "load-params"},
+                                                            {ScriptVerb::Wait, "wait"},
+                                                            {ScriptVerb::Screenshot, "screenshot"},
+                                                            {ScriptVerb::WindowShot, "window-shot"},
+                                                            {ScriptVerb::Quit, "quit"},
+                                                            {ScriptVerb::Redo, "redo"},
+                                                            {ScriptVerb::Fit, "fit"},
+                                                            {ScriptVerb::SaveScene, "save-scene"},
+                                                            {ScriptVerb::Sleep, "sleep"},
+                                                            {ScriptVerb::Layout, "layout"},
+                                                            {ScriptVerb::Probe, "probe"},
+                                                            {ScriptVerb::Wipe, "wipe"},
+                                                            {ScriptVerb::Antialias, "antialias"},
+                                                            {ScriptVerb::Field, "field"},
+                                                            {ScriptVerb::Marker, "marker"},
+                                                            {ScriptVerb::FieldSet, "field-set"},
+                                                            {ScriptVerb::FieldSave, "field-save"},
+                                                        });
 static_assert(kVerbs.unique());
 
 constexpr auto kCompareForms = enumNames<CompareForm>("compare form", {{CompareForm::Off, "off"},
@@ -94,10 +93,8 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
             throw FormatError(fileName + ":" + std::to_string(lineNo) + ": " + what + " (in '" + lineText + "')");
         };
         ScriptAction a{ScriptVerb::Quit, {}, {}, lineNo, lineText};
-        if (const std::optional<ScriptVerb> verb = kVerbs.find(w[0]))
-            a.verb = *verb;
-        else
-            fail("unknown action '" + w[0] + "', not one of " + kVerbs.list());
+        if (const std::optional<ScriptVerb> verb = kVerbs.find(w[0])) a.verb = *verb;
+        else fail("unknown action '" + w[0] + "', not one of " + kVerbs.list());
         const std::vector<std::string> args(w.begin() + 1, w.end());
         const auto wantArgs = [&](std::size_t lo, std::size_t hi) {
             if (args.size() < lo || args.size() > hi)
@@ -114,143 +111,142 @@ std::vector<ScriptAction> parseScript(const std::string& text, const std::filesy
         };
 
         switch (a.verb) {
-        case ScriptVerb::Open:
-        case ScriptVerb::Drop:
-        case ScriptVerb::Screenshot:
-        case ScriptVerb::WindowShot:
-        case ScriptVerb::SaveParams:
-        case ScriptVerb::LoadParams:
-        case ScriptVerb::SaveScene:
-        case ScriptVerb::Layout:
-        case ScriptVerb::FieldSave:
-            wantArgs(1, 1);
-            a.args = {resolve(args[0], baseDir)};
-            if (a.verb == ScriptVerb::Screenshot) {
-                const auto ext = std::filesystem::path(args[0]).extension().string();
-                if (ext != ".png" && ext != ".exr") fail("screenshot file must end in .png or .exr");
-            }
-            if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
-                fail("window-shot file must end in .png");
-            if ((a.verb == ScriptVerb::SaveScene || a.verb == ScriptVerb::Layout || a.verb == ScriptVerb::FieldSave) &&
-                std::filesystem::path(args[0]).extension() != ".json")
-                fail(std::string(scriptVerbName(a.verb)) + " file must end in .json");
-            break;
-        case ScriptVerb::Mesh:
-            wantArgs(1, 1);
-            a.args = {args[0] == "sphere" || args[0] == "car" ? args[0] : resolve(args[0], baseDir)};
-            break;
-        case ScriptVerb::Mode:
-        case ScriptVerb::Field:
-            wantArgs(1, 1);
-            a.args = args;
-            break;
-        case ScriptVerb::Antialias:
-        case ScriptVerb::Marker:
-            wantArgs(1, 1);
-            if (args[0] != "on" && args[0] != "off") fail(std::string(scriptVerbName(a.verb)) + " takes on or off");
-            a.args = args;
-            break;
-        case ScriptVerb::FieldSet: {
-            wantArgs(1, 1);
-            const auto eq = args[0].find('=');
-            if (eq == std::string::npos || eq == 0 || eq + 1 == args[0].size()) fail("field-set takes NAME=VALUE");
-            a.args = {args[0].substr(0, eq), args[0].substr(eq + 1)};
-            double v = 0.0;
-            if (!parseNumber(a.args[1], v)) fail("'" + a.args[1] + "' is not a finite number");
-            a.numbers.push_back(v);
-            break;
-        }
-        case ScriptVerb::Compare: {
-            wantArgs(1, 2);
-            a.args = args;
-            const std::optional<CompareForm> form = kCompareForms.find(args[0]);
-            if (!form) fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
-            if (*form == CompareForm::Off) {
-                if (args.size() != 1) fail("'compare off' takes no mode");
-            } else if (args.size() != 2) {
-                fail("'compare " + args[0] + "' needs a mode");
-            }
-            break;
-        }
-        case ScriptVerb::Light:
-            wantArgs(3, 4);
-            numbers(0);
-            if (a.numbers.size() == 4 && a.numbers[3] < 0.0) fail("light intensity must be >= 0");
-            break;
-        case ScriptVerb::Exposure:
-        case ScriptVerb::Alignment:
-            wantArgs(1, 1);
-            numbers(0);
-            break;
-        case ScriptVerb::Wait:
-            wantArgs(1, 1);
-            numbers(0);
-            if (a.numbers[0] < 0 || a.numbers[0] != std::floor(a.numbers[0]) || a.numbers[0] > 100000)
-                fail("wait takes a frame count 0..100000");
-            break;
-        case ScriptVerb::Edit: {
-            wantArgs(1, 1);
-            const auto eq = args[0].find('=');
-            if (eq == std::string::npos || eq == 0 || eq + 1 == args[0].size()) fail("edit takes NAME=VALUE");
-            a.args = {args[0].substr(0, eq), args[0].substr(eq + 1)};
-            double v = 0.0;
-            if (a.args[0] != "lobe" && a.args[0] != "symmetric") {
+            case ScriptVerb::Open:
+            case ScriptVerb::Drop:
+            case ScriptVerb::Screenshot:
+            case ScriptVerb::WindowShot:
+            case ScriptVerb::SaveParams:
+            case ScriptVerb::LoadParams:
+            case ScriptVerb::SaveScene:
+            case ScriptVerb::Layout:
+            case ScriptVerb::FieldSave:
+                wantArgs(1, 1);
+                a.args = {resolve(args[0], baseDir)};
+                if (a.verb == ScriptVerb::Screenshot) {
+                    const auto ext = std::filesystem::path(args[0]).extension().string();
+                    if (ext != ".png" && ext != ".exr") fail("screenshot file must end in .png or .exr");
+                }
+                if (a.verb == ScriptVerb::WindowShot && std::filesystem::path(args[0]).extension() != ".png")
+                    fail("window-shot file must end in .png");
+                if ((a.verb == ScriptVerb::SaveScene || a.verb == ScriptVerb::Layout ||
+                     a.verb == ScriptVerb::FieldSave) &&
+                    std::filesystem::path(args[0]).extension() != ".json")
+                    fail(std::string(scriptVerbName(a.verb)) + " file must end in .json");
+                break;
+            case ScriptVerb::Mesh:
+                wantArgs(1, 1);
+                a.args = {args[0] == "sphere" || args[0] == "car" ? args[0] : resolve(args[0], baseDir)};
+                break;
+            case ScriptVerb::Mode:
+            case ScriptVerb::Field:
+                wantArgs(1, 1);
+                a.args = args;
+                break;
+            case ScriptVerb::Antialias:
+            case ScriptVerb::Marker:
+                wantArgs(1, 1);
+                if (args[0] != "on" && args[0] != "off") fail(std::string(scriptVerbName(a.verb)) + " takes on or off");
+                a.args = args;
+                break;
+            case ScriptVerb::FieldSet: {
+                wantArgs(1, 1);
+                const auto eq = args[0].find('=');
+                if (eq == std::string::npos || eq == 0 || eq + 1 == args[0].size()) fail("field-set takes NAME=VALUE");
+                a.args = {args[0].substr(0, eq), args[0].substr(eq + 1)};
+                double v = 0.0;
                 if (!parseNumber(a.args[1], v)) fail("'" + a.args[1] + "' is not a finite number");
                 a.numbers.push_back(v);
+                break;
             }
-            break;
-        }
-        case ScriptVerb::Source:
-            wantArgs(1, 1);
-            a.args = args;
-            if (args[0] != "own" && args[0] != "model") {
+            case ScriptVerb::Compare: {
+                wantArgs(1, 2);
+                a.args = args;
+                const std::optional<CompareForm> form = kCompareForms.find(args[0]);
+                if (!form) fail("compare takes off, side MODE, diff MODE, relative MODE or wipe MODE");
+                if (*form == CompareForm::Off) {
+                    if (args.size() != 1) fail("'compare off' takes no mode");
+                } else if (args.size() != 2) {
+                    fail("'compare " + args[0] + "' needs a mode");
+                }
+                break;
+            }
+            case ScriptVerb::Light:
+                wantArgs(3, 4);
                 numbers(0);
-                if (a.numbers[0] < 1 || a.numbers[0] != std::floor(a.numbers[0]))
-                    fail("source takes own, model or a 1-based coating index");
-            }
-            break;
-        case ScriptVerb::Camera: {
-            if (args.empty()) fail("camera takes orbit DYAW DPITCH, zoom FACTOR, pan DX DY or fit");
-            a.args = {args[0]};
-            const std::optional<CameraMove> move = kCameraMoves.find(args[0]);
-            if (!move) fail("camera takes orbit, zoom, pan or fit");
-            switch (*move) {
-                case CameraMove::Orbit:
-                case CameraMove::Pan: wantArgs(3, 3); break;
-                case CameraMove::Zoom: wantArgs(2, 2); break;
-                case CameraMove::Fit: wantArgs(1, 1); break;
-            }
-            numbers(1);
-            if (*move == CameraMove::Zoom && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
-            break;
-        }
-        case ScriptVerb::Probe:
-            wantArgs(3, 3);
-            for (std::size_t i = 0; i < 2; ++i) {
+                if (a.numbers.size() == 4 && a.numbers[3] < 0.0) fail("light intensity must be >= 0");
+                break;
+            case ScriptVerb::Exposure:
+            case ScriptVerb::Alignment:
+                wantArgs(1, 1);
+                numbers(0);
+                break;
+            case ScriptVerb::Wait:
+                wantArgs(1, 1);
+                numbers(0);
+                if (a.numbers[0] < 0 || a.numbers[0] != std::floor(a.numbers[0]) || a.numbers[0] > 100000)
+                    fail("wait takes a frame count 0..100000");
+                break;
+            case ScriptVerb::Edit: {
+                wantArgs(1, 1);
+                const auto eq = args[0].find('=');
+                if (eq == std::string::npos || eq == 0 || eq + 1 == args[0].size()) fail("edit takes NAME=VALUE");
+                a.args = {args[0].substr(0, eq), args[0].substr(eq + 1)};
                 double v = 0.0;
-                if (!parseNumber(args[i], v)) fail("'" + args[i] + "' is not a finite number");
-                a.numbers.push_back(v);
+                if (a.args[0] != "lobe" && a.args[0] != "symmetric") {
+                    if (!parseNumber(a.args[1], v)) fail("'" + a.args[1] + "' is not a finite number");
+                    a.numbers.push_back(v);
+                }
+                break;
             }
-            if (std::filesystem::path(args[2]).extension() != ".json") fail("probe file must end in .json");
-            a.args = {resolve(args[2], baseDir)};
-            break;
-        case ScriptVerb::Wipe:
-            wantArgs(1, 1);
-            numbers(0);
-            if (a.numbers[0] < 0.0 || a.numbers[0] > 1.0) fail("wipe takes a fraction 0..1 of the view's width");
-            break;
-        case ScriptVerb::Sleep:
-            wantArgs(1, 1);
-            numbers(0);
-            if (a.numbers[0] < 0 || a.numbers[0] > 600) fail("sleep takes 0..600 seconds");
-            break;
-        case ScriptVerb::Undo:
-        case ScriptVerb::Redo:
-        case ScriptVerb::Fit:
-        case ScriptVerb::Reset:
-        case ScriptVerb::Quit:
-            wantArgs(0, 0);
-            break;
+            case ScriptVerb::Source:
+                wantArgs(1, 1);
+                a.args = args;
+                if (args[0] != "own" && args[0] != "model") {
+                    numbers(0);
+                    if (a.numbers[0] < 1 || a.numbers[0] != std::floor(a.numbers[0]))
+                        fail("source takes own, model or a 1-based coating index");
+                }
+                break;
+            case ScriptVerb::Camera: {
+                if (args.empty()) fail("camera takes orbit DYAW DPITCH, zoom FACTOR, pan DX DY or fit");
+                a.args = {args[0]};
+                const std::optional<CameraMove> move = kCameraMoves.find(args[0]);
+                if (!move) fail("camera takes orbit, zoom, pan or fit");
+                switch (*move) {
+                    case CameraMove::Orbit:
+                    case CameraMove::Pan: wantArgs(3, 3); break;
+                    case CameraMove::Zoom: wantArgs(2, 2); break;
+                    case CameraMove::Fit: wantArgs(1, 1); break;
+                }
+                numbers(1);
+                if (*move == CameraMove::Zoom && !(a.numbers[0] > 0.0)) fail("zoom factor must be > 0");
+                break;
+            }
+            case ScriptVerb::Probe:
+                wantArgs(3, 3);
+                for (std::size_t i = 0; i < 2; ++i) {
+                    double v = 0.0;
+                    if (!parseNumber(args[i], v)) fail("'" + args[i] + "' is not a finite number");
+                    a.numbers.push_back(v);
+                }
+                if (std::filesystem::path(args[2]).extension() != ".json") fail("probe file must end in .json");
+                a.args = {resolve(args[2], baseDir)};
+                break;
+            case ScriptVerb::Wipe:
+                wantArgs(1, 1);
+                numbers(0);
+                if (a.numbers[0] < 0.0 || a.numbers[0] > 1.0) fail("wipe takes a fraction 0..1 of the view's width");
+                break;
+            case ScriptVerb::Sleep:
+                wantArgs(1, 1);
+                numbers(0);
+                if (a.numbers[0] < 0 || a.numbers[0] > 600) fail("sleep takes 0..600 seconds");
+                break;
+            case ScriptVerb::Undo:
+            case ScriptVerb::Redo:
+            case ScriptVerb::Fit:
+            case ScriptVerb::Reset:
+            case ScriptVerb::Quit: wantArgs(0, 0); break;
         }
         actions.push_back(std::move(a));
     }

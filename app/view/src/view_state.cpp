@@ -86,9 +86,7 @@ void InteractiveResolution::update(double lastRenderMs, double lastOtherMs) {
     scale = std::clamp(std::clamp(next, scale * 0.5, scale * 2.0), kMinScale, 1.0);
 }
 
-int InteractiveResolution::apply(int size) const {
-    return std::max(16, static_cast<int>(std::lround(size * scale)));
-}
+int InteractiveResolution::apply(int size) const { return std::max(16, static_cast<int>(std::lround(size * scale))); }
 
 int dragSphereSegments(int height) {
     int n = 16;

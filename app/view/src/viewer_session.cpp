@@ -104,7 +104,8 @@ void ViewerSession::fitParams() {
 
 bool ViewerSession::modeUsesModel(RenderMode mode) const {
     if (mode == RenderMode::Parametric) return true;
-    return (mode == RenderMode::Shift || mode == RenderMode::Weighting) && m_source.kind == AnisotropySource::Kind::Model;
+    return (mode == RenderMode::Shift || mode == RenderMode::Weighting) &&
+           m_source.kind == AnisotropySource::Kind::Model;
 }
 
 bool ViewerSession::modelInUse() const {
@@ -226,15 +227,11 @@ ViewerSession::Tables ViewerSession::computeTables(const Coating& coating, const
     if (sourceTables || source.kind == AnisotropySource::Kind::Model) {
         AnisotropySlice slice;
         switch (source.kind) {
-        case AnisotropySource::Kind::Own:
-            slice = pipeline.ownSlice(coating);
-            break;
-        case AnisotropySource::Kind::Model:
-            slice = pipeline.modelSlice(params);
-            break;
-        case AnisotropySource::Kind::Coating:
-            slice = EditPipeline::transferredSlice(m_sources.at(source.coating).coating, coating);
-            break;
+            case AnisotropySource::Kind::Own: slice = pipeline.ownSlice(coating); break;
+            case AnisotropySource::Kind::Model: slice = pipeline.modelSlice(params); break;
+            case AnisotropySource::Kind::Coating:
+                slice = EditPipeline::transferredSlice(m_sources.at(source.coating).coating, coating);
+                break;
         }
         if (source.kind == AnisotropySource::Kind::Model && t.parametric) {
             t.shift = t.parametric;
@@ -382,7 +379,8 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
             const glm::dvec3 bg = m_settings.background;
             for (int y = 0; y < img.height(); ++y)
                 for (int x = 0; x < img.width(); ++x)
-                    if (img.at(x, y, 0) == float(bg.x) && img.at(x, y, 1) == float(bg.y) && img.at(x, y, 2) == float(bg.z))
+                    if (img.at(x, y, 0) == float(bg.x) && img.at(x, y, 1) == float(bg.y) &&
+                        img.at(x, y, 2) == float(bg.z))
                         for (int c = 0; c < 3; ++c) img.at(x, y, c) = 0.0f;
             exposureEv = autoExposureEv(img);
         } catch (const std::exception&) {
@@ -397,8 +395,8 @@ bool ViewerSession::renderViews(int width, int height, bool dragging) {
         for (int y = 0; y < m_frame.height(); ++y)
             for (int x = 0; x < m_frame.width(); ++x)
                 for (int c = 0; c < 3; ++c)
-                    rgba[(static_cast<std::size_t>(y) * m_frame.width() + x) * 4 + c] = static_cast<unsigned char>(
-                        std::lround(std::clamp(m_frame.at(x, y, c), 0.0f, 1.0f) * 255.0f));
+                    rgba[(static_cast<std::size_t>(y) * m_frame.width() + x) * 4 + c] =
+                        static_cast<unsigned char>(std::lround(std::clamp(m_frame.at(x, y, c), 0.0f, 1.0f) * 255.0f));
         m_falseDisplay.upload(rgba, m_frame.width(), m_frame.height());
     }
     return true;
@@ -451,16 +449,12 @@ bool ViewerSession::readFrame() {
     const auto t0 = Clock::now();
     try {
         Image a = m_renderer->readPixels(0);
-        if (m_renderedCompare == CompareMode::SideBySide)
-            m_frame = sideBySide(a, m_renderer->readPixels(1));
-        else if (falseColour())
-            m_frame = relativeDifference(a, m_renderer->readPixels(1));
-        else if (m_renderedCompare == CompareMode::Difference)
-            m_frame = differenceX3(a, m_renderer->readPixels(1));
+        if (m_renderedCompare == CompareMode::SideBySide) m_frame = sideBySide(a, m_renderer->readPixels(1));
+        else if (falseColour()) m_frame = relativeDifference(a, m_renderer->readPixels(1));
+        else if (m_renderedCompare == CompareMode::Difference) m_frame = differenceX3(a, m_renderer->readPixels(1));
         else if (m_renderedCompare == CompareMode::Wipe)
             m_frame = wipeCompose(a, m_renderer->readPixels(1), wipeColumn(a.width()));
-        else
-            m_frame = std::move(a);
+        else m_frame = std::move(a);
     } catch (const std::exception& e) {
         m_lastError = e.what();
         return false;
@@ -490,12 +484,10 @@ ProbeResult ViewerSession::probe(double px, double py, int* half) {
     const std::size_t key = 2 * m_tablesVersion + (model ? 1 : 0);
     if (m_meanBrdfVersion != key) {
         AnisotropySlice slice;
-        if (model || m_source.kind == AnisotropySource::Kind::Model)
-            slice = m_pipeline.modelSlice(m_params);
+        if (model || m_source.kind == AnisotropySource::Kind::Model) slice = m_pipeline.modelSlice(m_params);
         else if (m_source.kind == AnisotropySource::Kind::Coating)
             slice = EditPipeline::transferredSlice(m_sources.at(m_source.coating).coating, *m_coating);
-        else
-            slice = m_pipeline.ownSlice(*m_coating);
+        else slice = m_pipeline.ownSlice(*m_coating);
         m_meanBrdf = m_pipeline.composed(slice);
         m_meanBrdfVersion = key;
     }
@@ -520,7 +512,8 @@ const AngleMap& ViewerSession::angleMap(int maxSide) {
 SceneFile ViewerSession::sceneFile() const {
     if (!m_coating || m_viewW == 0) throw ValueError("save scene: nothing is rendered yet");
     if (m_coatingDir.empty()) throw ValueError("save scene: the coating has no folder");
-    if (m_source.kind == AnisotropySource::Kind::Coating && (m_mode == RenderMode::Shift || m_mode == RenderMode::Weighting))
+    if (m_source.kind == AnisotropySource::Kind::Coating &&
+        (m_mode == RenderMode::Shift || m_mode == RenderMode::Weighting))
         throw ValueError("save scene: an anisotropy transferred from another coating is not stored in scene files");
     SceneFile f;
     std::error_code ec;
@@ -551,10 +544,8 @@ void ViewerSession::screenshot(const std::filesystem::path& path) {
     if (ext != ".exr" && ext != ".png")
         throw ValueError("screenshot " + path.string() + ": the name must end in .png or .exr");
     if (!readFrame()) throw ValueError("screenshot " + path.string() + ": " + m_lastError);
-    if (ext == ".exr")
-        writeExr(path, m_frame, PixelStorage::Float);
-    else
-        writePng8(path, falseColour() ? m_frame : toDisplay(m_frame, exposureEv, toneCurve));
+    if (ext == ".exr") writeExr(path, m_frame, PixelStorage::Float);
+    else writePng8(path, falseColour() ? m_frame : toDisplay(m_frame, exposureEv, toneCurve));
 }
 
 }  // namespace anicoat

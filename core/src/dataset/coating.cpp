@@ -25,8 +25,7 @@ void checkImage(const Image& img, int w, int h, const std::string& what) {
 
 void Coating::validate() const {
     grid.validate();
-    if (tileWidthPx <= 0 || tileHeightPx <= 0)
-        throw FormatError("coating '" + name + "': tile size must be positive");
+    if (tileWidthPx <= 0 || tileHeightPx <= 0) throw FormatError("coating '" + name + "': tile size must be positive");
     if (!(pixelPitchUm > 0.0) || !std::isfinite(pixelPitchUm))
         throw FormatError("coating '" + name + "': pixel pitch must be positive");
     if (characteristic) {

@@ -28,7 +28,6 @@ bool gridsAgree(const AngularGrid& a, const AngularGrid& b, double toleranceDeg)
            std::abs(a.phi_d - b.phi_d) <= tol;
 }
 
-
 void CompareOptions::validate() const {
     if (!std::isfinite(nearSpecularDeg) || nearSpecularDeg < 0.0)
         throw ValueError("compare option nearSpecularDeg = " + std::to_string(nearSpecularDeg) + " must be >= 0");
@@ -161,8 +160,10 @@ ComparisonAggregate aggregate(const std::vector<ImageComparison>& images, const 
     a.meanRmse /= double(images.size());
     a.meanRelativeBrdfError /= double(images.size());
     a.medianSparkleFidelity = median(fid);
-    a.fractionFidelityInBand = fid.empty() ? std::numeric_limits<double>::quiet_NaN() : double(inBand) / double(fid.size());
-    a.typicalFidelityFactor = fid.empty() ? std::numeric_limits<double>::quiet_NaN() : std::exp(sumAbsLog / double(fid.size()));
+    a.fractionFidelityInBand =
+        fid.empty() ? std::numeric_limits<double>::quiet_NaN() : double(inBand) / double(fid.size());
+    a.typicalFidelityFactor =
+        fid.empty() ? std::numeric_limits<double>::quiet_NaN() : std::exp(sumAbsLog / double(fid.size()));
     return a;
 }
 
@@ -172,40 +173,45 @@ ComparisonReport compareSets(const AngularGrid& grid, const FullSet& reconstruct
     const std::size_t n = grid.nTheta_h() * grid.nTheta_d() * grid.nPhi_h();
     if (reconstruction.images.size() != n || reference.images.size() != n)
         throw FormatError("compare: the reconstruction holds " + std::to_string(reconstruction.images.size()) +
-                          " images and the reference " + std::to_string(reference.images.size()) +
-                          ", the grid needs " + std::to_string(n));
+                          " images and the reference " + std::to_string(reference.images.size()) + ", the grid needs " +
+                          std::to_string(n));
     for (std::size_t i = 0; i < n; ++i)
         if (!reconstruction.images[i].sameShape(reference.images[i]) || reference.images[i].empty())
-            throw FormatError("compare: image " + std::to_string(i) + " differs in size or channels from the reference");
+            throw FormatError("compare: image " + std::to_string(i) +
+                              " differs in size or channels from the reference");
 
     ComparisonReport r;
     r.grid = grid;
     r.options = options;
     r.images.resize(n);
     std::vector<double> bref(n);
-    parallelFor(n, [&](std::size_t i) { bref[i] = meanLuminance(reference.images[i]); }, 16);
+    parallelFor(
+        n, [&](std::size_t i) { bref[i] = meanLuminance(reference.images[i]); }, 16);
     // Guard of the relative error: 1e-6 of the brightest reference image, far below any diffuse
     // floor, so only truly black references are affected.
     const double floor = std::max(1e-12, 1e-6 * *std::max_element(bref.begin(), bref.end()));
     const double nearRad = degToRad(options.nearSpecularDeg) + 1e-9;
-    parallelFor(n, [&](std::size_t i) {
-        ImageComparison& c = r.images[i];
-        c.ip = i % grid.nPhi_h();
-        c.id = (i / grid.nPhi_h()) % grid.nTheta_d();
-        c.ih = i / (grid.nPhi_h() * grid.nTheta_d());
-        const Image& a = reconstruction.images[i];
-        const Image& b = reference.images[i];
-        c.rmse = imageRmse(a, b);
-        c.brdfReconstruction = meanLuminance(a);
-        c.brdfReference = bref[i];
-        c.relativeBrdfError = std::abs(c.brdfReconstruction - c.brdfReference) / std::max(c.brdfReference, floor);
-        c.hfReconstruction = highFrequencyEnergy(a, options.highPassRadiusPx);
-        c.hfReference = highFrequencyEnergy(b, options.highPassRadiusPx);
-        // A flat reference (no texture at float precision) has no sparkle to be faithful to.
-        c.sparkleFidelity = c.hfReference > 1e-30 ? c.hfReconstruction / c.hfReference
-                                                  : std::numeric_limits<double>::quiet_NaN();
-        c.nearSpecular = grid.theta_h[c.ih] <= nearRad;
-    }, 4);
+    parallelFor(
+        n,
+        [&](std::size_t i) {
+            ImageComparison& c = r.images[i];
+            c.ip = i % grid.nPhi_h();
+            c.id = (i / grid.nPhi_h()) % grid.nTheta_d();
+            c.ih = i / (grid.nPhi_h() * grid.nTheta_d());
+            const Image& a = reconstruction.images[i];
+            const Image& b = reference.images[i];
+            c.rmse = imageRmse(a, b);
+            c.brdfReconstruction = meanLuminance(a);
+            c.brdfReference = bref[i];
+            c.relativeBrdfError = std::abs(c.brdfReconstruction - c.brdfReference) / std::max(c.brdfReference, floor);
+            c.hfReconstruction = highFrequencyEnergy(a, options.highPassRadiusPx);
+            c.hfReference = highFrequencyEnergy(b, options.highPassRadiusPx);
+            // A flat reference (no texture at float precision) has no sparkle to be faithful to.
+            c.sparkleFidelity =
+                c.hfReference > 1e-30 ? c.hfReconstruction / c.hfReference : std::numeric_limits<double>::quiet_NaN();
+            c.nearSpecular = grid.theta_h[c.ih] <= nearRad;
+        },
+        4);
 
     std::vector<ImageComparison> near, off;
     std::vector<std::vector<ImageComparison>> perRow(grid.nTheta_h());

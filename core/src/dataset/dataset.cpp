@@ -110,7 +110,8 @@ std::vector<double> degAxis(const json& obj, const char* key, const std::string&
         throw FormatError("field '" + name + "' has " + std::to_string(a.size()) + " values, at most " +
                           std::to_string(kMaxAxisSamples));
     std::vector<double> v;
-    for (std::size_t i = 0; i < a.size(); ++i) v.push_back(degToRad(number(a[i], name + "[" + std::to_string(i) + "]")));
+    for (std::size_t i = 0; i < a.size(); ++i)
+        v.push_back(degToRad(number(a[i], name + "[" + std::to_string(i) + "]")));
     return v;
 }
 
@@ -215,7 +216,8 @@ bool Reader::parseManifest(Coating& c, json& m) {
     }
     try {
         if (!m.is_object() || !m.contains("format") || m["format"] != kFormatTag) {
-            add(DatasetProblem::BadManifest, m_manifestPath, std::string("field 'format' must be \"") + kFormatTag + "\"");
+            add(DatasetProblem::BadManifest, m_manifestPath,
+                std::string("field 'format' must be \"") + kFormatTag + "\"");
             return false;
         }
         if (!m.contains("format_version") || !m["format_version"].is_number_integer()) {
@@ -330,8 +332,7 @@ void Reader::parseImageList(const json& list, const char* what, Coating& c, std:
         } catch (const FormatError& ex) {
             add(DatasetProblem::BadManifest, m_manifestPath, ex.what());
         } catch (const json::exception& ex) {
-            add(DatasetProblem::BadManifest, m_manifestPath,
-                where + " is missing or mistypes a field: " + ex.what());
+            add(DatasetProblem::BadManifest, m_manifestPath, where + " is missing or mistypes a field: " + ex.what());
         }
     }
     if (actual) {
@@ -359,7 +360,8 @@ void Reader::readAnisotropic(Coating& c) {
     }
     const bool withActual = line.find("actual_theta_h_deg") != std::string::npos;
     if (line.rfind("theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf", 0) != 0) {
-        add(DatasetProblem::BadManifest, path, "header must start with theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf");
+        add(DatasetProblem::BadManifest, path,
+            "header must start with theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf");
         return;
     }
     const AngularGrid& g = c.grid;
@@ -388,8 +390,9 @@ void Reader::readAnisotropic(Coating& c) {
         }
         const std::size_t need = withActual ? 9 : 5;
         if (!numeric || f.size() != need) {
-            add(DatasetProblem::BadManifest, path, "line " + std::to_string(lineNo) + " is not " + std::to_string(need) +
-                                                       " comma-separated numbers ('" + line.substr(0, 80) + "')");
+            add(DatasetProblem::BadManifest, path,
+                "line " + std::to_string(lineNo) + " is not " + std::to_string(need) + " comma-separated numbers ('" +
+                    line.substr(0, 80) + "')");
             continue;
         }
         const long ih = AngularGrid::findIndex(g.theta_h, degToRad(f[0]), tol);
@@ -402,79 +405,85 @@ void Reader::readAnisotropic(Coating& c) {
         }
         const std::size_t idx = g.anisoIndex(ih, ip);
         if (seen[idx]) {
-            add(DatasetProblem::GridMismatch, path, "line " + std::to_string(lineNo) + " repeats an earlier (theta_h, phi_h)");
+            add(DatasetProblem::GridMismatch, path,
+                "line " + std::to_string(lineNo) + " repeats an earlier (theta_h, phi_h)");
             continue;
         }
         seen[idx] = true;
         if (m_options.checkValues && (!std::isfinite(f[4]) || f[4] < 0.0)) {
             add(DatasetProblem::BadValue, path,
-                "line " + std::to_string(lineNo) + ": BRDF value " + std::to_string(f[4]) + " is negative, NaN or infinite");
+                "line " + std::to_string(lineNo) + ": BRDF value " + std::to_string(f[4]) +
+                    " is negative, NaN or infinite");
             continue;
         }
         slice.values[idx] = f[4];
-        if (withActual)
-            slice.actual[idx] = {degToRad(f[5]), degToRad(f[6]), degToRad(f[7]), degToRad(f[8])};
+        if (withActual) slice.actual[idx] = {degToRad(f[5]), degToRad(f[6]), degToRad(f[7]), degToRad(f[8])};
     }
     const std::size_t count = static_cast<std::size_t>(std::count(seen.begin(), seen.end(), true));
     if (count != expected)
         add(DatasetProblem::GridMismatch, path,
-            "holds " + std::to_string(count) + " of the " + std::to_string(expected) + " (theta_h, phi_h) values the grid needs");
+            "holds " + std::to_string(count) + " of the " + std::to_string(expected) +
+                " (theta_h, phi_h) values the grid needs");
     c.anisotropic = std::move(slice);
 }
 
 void Reader::readImages() {
-    parallelFor(m_slots.size(), [&](std::size_t i) {
-        const ImageSlot& s = m_slots[i];
-        const fs::path path = m_dir / s.relative;
-        if (!fs::is_regular_file(path)) {
-            add(DatasetProblem::MissingFile, path, "missing: listed in coating.json");
-            return;
-        }
-        // The header is checked against the tile size before any pixel is decoded: a small
-        // compressed file claiming 14000 x 14000 pixels costs nothing.
-        ImageHeader h;
-        try {
-            h = readImageHeader(path);
-        } catch (const Error& e) {
-            add(DatasetProblem::UnreadableFile, path, std::string("cannot be read as an image (") + e.what() + ")");
-            return;
-        }
-        if (h.format != ImageFormat::Exr) {
-            add(DatasetProblem::UnreadableFile, path,
-                std::string("is ") + (h.format == ImageFormat::Unknown ? "not an image anicoat knows" : imageFormatName(h.format)) +
-                    " by its content; coating tiles are OpenEXR");
-            return;
-        }
-        if (h.width != m_tileW || h.height != m_tileH) {
-            add(DatasetProblem::BadImageSize, path,
-                "is " + std::to_string(h.width) + "x" + std::to_string(h.height) + " pixels, the tile is " +
-                    std::to_string(m_tileW) + "x" + std::to_string(m_tileH));
-            return;
-        }
-        Image img;
-        try {
-            img = readImage(path, ImageExpectation{m_tileW, m_tileH, ImageFormat::Exr});
-        } catch (const Error& e) {
-            add(DatasetProblem::UnreadableFile, path, std::string("cannot be read as an image (") + e.what() + ")");
-            return;
-        }
-        if (img.channels() != 3) {
-            add(DatasetProblem::BadChannelCount, path,
-                "has " + std::to_string(img.channels()) + " channels, expected 3 (linear RGB)");
-            return;
-        }
-        if (m_options.checkValues) {
-            for (float v : img.values()) {
-                if (!std::isfinite(v) || v < 0.0f) {
-                    add(DatasetProblem::BadValue, path,
-                        std::string("holds a ") + (std::isfinite(v) ? "negative" : "NaN or infinite") +
-                            " value; BRDF values are finite and non-negative");
-                    return;
+    parallelFor(
+        m_slots.size(),
+        [&](std::size_t i) {
+            const ImageSlot& s = m_slots[i];
+            const fs::path path = m_dir / s.relative;
+            if (!fs::is_regular_file(path)) {
+                add(DatasetProblem::MissingFile, path, "missing: listed in coating.json");
+                return;
+            }
+            // The header is checked against the tile size before any pixel is decoded: a small
+            // compressed file claiming 14000 x 14000 pixels costs nothing.
+            ImageHeader h;
+            try {
+                h = readImageHeader(path);
+            } catch (const Error& e) {
+                add(DatasetProblem::UnreadableFile, path, std::string("cannot be read as an image (") + e.what() + ")");
+                return;
+            }
+            if (h.format != ImageFormat::Exr) {
+                add(DatasetProblem::UnreadableFile, path,
+                    std::string("is ") +
+                        (h.format == ImageFormat::Unknown ? "not an image anicoat knows" : imageFormatName(h.format)) +
+                        " by its content; coating tiles are OpenEXR");
+                return;
+            }
+            if (h.width != m_tileW || h.height != m_tileH) {
+                add(DatasetProblem::BadImageSize, path,
+                    "is " + std::to_string(h.width) + "x" + std::to_string(h.height) + " pixels, the tile is " +
+                        std::to_string(m_tileW) + "x" + std::to_string(m_tileH));
+                return;
+            }
+            Image img;
+            try {
+                img = readImage(path, ImageExpectation{m_tileW, m_tileH, ImageFormat::Exr});
+            } catch (const Error& e) {
+                add(DatasetProblem::UnreadableFile, path, std::string("cannot be read as an image (") + e.what() + ")");
+                return;
+            }
+            if (img.channels() != 3) {
+                add(DatasetProblem::BadChannelCount, path,
+                    "has " + std::to_string(img.channels()) + " channels, expected 3 (linear RGB)");
+                return;
+            }
+            if (m_options.checkValues) {
+                for (float v : img.values()) {
+                    if (!std::isfinite(v) || v < 0.0f) {
+                        add(DatasetProblem::BadValue, path,
+                            std::string("holds a ") + (std::isfinite(v) ? "negative" : "NaN or infinite") +
+                                " value; BRDF values are finite and non-negative");
+                        return;
+                    }
                 }
             }
-        }
-        *s.target = std::move(img);
-    }, 4);
+            *s.target = std::move(img);
+        },
+        4);
 }
 
 void Reader::findExtraFiles() {
@@ -490,12 +499,13 @@ void Reader::findExtraFiles() {
             const fs::path target = fs::weakly_canonical(it->path(), lec);
             const std::string d = fs::weakly_canonical(m_dir, lec).string() + "/";
             if (target.string().rfind(d, 0) != 0) {
-                add(DatasetProblem::UnsafePath, it->path(), "is a symbolic link that leaves the coating folder (to " +
-                                                                target.string() + ")");
+                add(DatasetProblem::UnsafePath, it->path(),
+                    "is a symbolic link that leaves the coating folder (to " + target.string() + ")");
                 continue;
             }
         }
-        add(DatasetProblem::ExtraFile, it->path(), "is not listed in coating.json (remove it or add it to the manifest)");
+        add(DatasetProblem::ExtraFile, it->path(),
+            "is not listed in coating.json (remove it or add it to the manifest)");
     }
 }
 
@@ -597,7 +607,8 @@ Coating loadCoating(const fs::path& dir, const LoadOptions& options) {
     const std::vector<DatasetIssue> issues = r.run(&c);
     if (!issues.empty()) {
         std::string msg = issues.front().message;
-        if (issues.size() > 1) msg += " (and " + std::to_string(issues.size() - 1) + " more problems; run 'anicoat validate')";
+        if (issues.size() > 1)
+            msg += " (and " + std::to_string(issues.size() - 1) + " more problems; run 'anicoat validate')";
         if (issues.front().problem == DatasetProblem::UnreadableFile) throw IoError(msg);
         throw FormatError(msg);
     }
@@ -700,11 +711,14 @@ void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOption
                         list.push_back(e);
                     }
             std::mutex doneMutex;
-            parallelFor(names.size(), [&](std::size_t i) {
-                writeExr(tmp / names[i], coating.full->images[i], PixelStorage::Half, WriteMode::Staged);
-                std::lock_guard<std::mutex> lock(doneMutex);
-                fileDone();
-            }, 8);
+            parallelFor(
+                names.size(),
+                [&](std::size_t i) {
+                    writeExr(tmp / names[i], coating.full->images[i], PixelStorage::Half, WriteMode::Staged);
+                    std::lock_guard<std::mutex> lock(doneMutex);
+                    fileDone();
+                },
+                8);
             m["full"] = {{"images", list}};
         }
         // The manifest goes last: a folder without it is never taken for a coating. The staging
@@ -793,8 +807,8 @@ std::string describeCoating(const Coating& c) {
     if (c.characteristic) {
         double lo, hi, mlo, mhi;
         imageRange(c.characteristic->images, lo, hi, mlo, mhi);
-        o << "characteristic:  " << c.characteristic->images.size() << " RGB images at phi_h = "
-          << cleanDeg(c.characteristic->phi_h) << " deg; pixel BRDF " << lo << ".." << hi
+        o << "characteristic:  " << c.characteristic->images.size()
+          << " RGB images at phi_h = " << cleanDeg(c.characteristic->phi_h) << " deg; pixel BRDF " << lo << ".." << hi
           << " 1/sr; mean luminance " << mlo << ".." << mhi << " 1/sr\n";
     } else {
         o << "characteristic:  absent\n";

@@ -6,8 +6,7 @@
 
 namespace anicoat {
 
-Image::Image(int width, int height, int channels, float fill)
-    : m_width(width), m_height(height), m_channels(channels) {
+Image::Image(int width, int height, int channels, float fill) : m_width(width), m_height(height), m_channels(channels) {
     if (width <= 0 || height <= 0 || channels <= 0)
         throw ValueError("image size " + std::to_string(width) + "x" + std::to_string(height) + "x" +
                          std::to_string(channels) + " is not positive");
@@ -23,9 +22,7 @@ std::vector<double> Image::channelMeans() const {
     return sums;
 }
 
-double srgbEncode(double v) {
-    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-}
+double srgbEncode(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055; }
 
 double srgbDecode(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
 

@@ -26,18 +26,22 @@ std::string lastOiioError() {
 
 void writeWith(const fs::path& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc type,
                WriteMode mode = WriteMode::Durable) {
-    writeFileAtomicWith(path, [&](const fs::path& tmp) {
-        // The writer is chosen from the final name; the temporary keeps the same extension.
-        auto out = OIIO::ImageOutput::create(path.string());
-        if (!out) throw IoError(path.string() + ": cannot create an image writer: " + lastOiioError());
-        if (!out->open(tmp.string(), spec)) throw IoError(path.string() + ": cannot open for writing: " + out->geterror());
-        if (!out->write_image(type, pixels)) {
-            const std::string err = out->geterror();
-            out->close();
-            throw IoError(path.string() + ": write failed: " + err);
-        }
-        if (!out->close()) throw IoError(path.string() + ": close failed: " + out->geterror());
-    }, mode);
+    writeFileAtomicWith(
+        path,
+        [&](const fs::path& tmp) {
+            // The writer is chosen from the final name; the temporary keeps the same extension.
+            auto out = OIIO::ImageOutput::create(path.string());
+            if (!out) throw IoError(path.string() + ": cannot create an image writer: " + lastOiioError());
+            if (!out->open(tmp.string(), spec))
+                throw IoError(path.string() + ": cannot open for writing: " + out->geterror());
+            if (!out->write_image(type, pixels)) {
+                const std::string err = out->geterror();
+                out->close();
+                throw IoError(path.string() + ": write failed: " + err);
+            }
+            if (!out->close()) throw IoError(path.string() + ": close failed: " + out->geterror());
+        },
+        mode);
 }
 
 std::unique_ptr<OIIO::ImageInput> openInput(const fs::path& path) {
@@ -87,8 +91,9 @@ ImageHeader headerOf(const OIIO::ImageSpec& spec, ImageFormat format) {
 
 void checkHeader(const fs::path& path, const ImageHeader& h, const ImageExpectation& e) {
     if (e.format != ImageFormat::Unknown && h.format != e.format)
-        throw FormatError(path.string() + ": is " + (h.format == ImageFormat::Unknown ? std::string("not an image anicoat knows")
-                                                                                     : std::string("a ") + imageFormatName(h.format) + " file") +
+        throw FormatError(path.string() + ": is " +
+                          (h.format == ImageFormat::Unknown ? std::string("not an image anicoat knows")
+                                                            : std::string("a ") + imageFormatName(h.format) + " file") +
                           " (by its content), expected " + imageFormatName(e.format));
     if (h.width <= 0 || h.height <= 0 || h.channels <= 0) throw FormatError(path.string() + ": image has no pixels");
     if (h.channels > kMaxImageChannels)

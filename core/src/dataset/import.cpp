@@ -126,9 +126,11 @@ std::vector<Entry> entriesFromNames(const ImportOptions& o) {
         double th = 0, td = 0;
         std::optional<double> ph, pd;
         if (!anglesFromFileName(f.filename().string(), th, td, ph, pd))
-            throw FormatError(f.string() + ": the file name carries no angles (expected e.g. th05_td15_ph030.exr); "
+            throw FormatError(f.string() +
+                              ": the file name carries no angles (expected e.g. th05_td15_ph030.exr); "
                               "give an angles CSV (parameter 'anglesCsv')");
-        if (!ph && !o.phi_hDeg) throw FormatError(f.string() + ": the file name has no phi_h and no parameter 'phi_hDeg' was given");
+        if (!ph && !o.phi_hDeg)
+            throw FormatError(f.string() + ": the file name has no phi_h and no parameter 'phi_hDeg' was given");
         out.push_back({f, th, td, ph ? *ph : *o.phi_hDeg, pd ? *pd : o.phi_dDeg, "file name"});
     }
     return out;
@@ -173,7 +175,8 @@ Image readTile(const Entry& e, const ImportOptions& o) {
     if (!fs::is_regular_file(e.file)) throw IoError(e.file.string() + ": missing (named by " + e.origin + ")");
     const ImageHeader hdr = readImageHeader(e.file);
     if (hdr.format == ImageFormat::Unknown)
-        throw FormatError(e.file.string() + ": is not an image anicoat knows by its content (EXR, HDR, PNG, JPEG, "
+        throw FormatError(e.file.string() +
+                          ": is not an image anicoat knows by its content (EXR, HDR, PNG, JPEG, "
                           "TIFF, BMP)");
     if (hdr.channels < 3 && hdr.channels != 1)
         throw FormatError(e.file.string() + ": has " + std::to_string(hdr.channels) + " channels; need gray or RGB");
@@ -210,13 +213,14 @@ Image readTile(const Entry& e, const ImportOptions& o) {
 // Every image (in parallel); all must have the first one's size.
 std::vector<Image> readTiles(const std::vector<Entry>& entries, const ImportOptions& o) {
     std::vector<Image> images(entries.size());
-    parallelFor(entries.size(), [&](std::size_t i) { images[i] = readTile(entries[i], o); }, 2);
+    parallelFor(
+        entries.size(), [&](std::size_t i) { images[i] = readTile(entries[i], o); }, 2);
     const int w = images.front().width(), h = images.front().height();
     for (std::size_t i = 0; i < images.size(); ++i)
         if (images[i].width() != w || images[i].height() != h)
             throw FormatError(entries[i].file.string() + ": is " + std::to_string(images[i].width()) + "x" +
-                              std::to_string(images[i].height()) + ", the first image " + entries.front().file.string() +
-                              " is " + std::to_string(w) + "x" + std::to_string(h));
+                              std::to_string(images[i].height()) + ", the first image " +
+                              entries.front().file.string() + " is " + std::to_string(w) + "x" + std::to_string(h));
     return images;
 }
 
@@ -260,8 +264,9 @@ std::optional<AnisotropicSlice> anisotropicSliceOf(const AngularGrid& g, const s
 
 // The characteristic azimuth: the one azimuth whose θh × θd set is complete, or, with a full
 // set and an anisotropic slice, the one `rule` picks; none otherwise.
-std::optional<std::size_t> characteristicAzimuthOf(const AngularGrid& g, const std::map<std::size_t, std::size_t>& byCell,
-                                                   bool fullSet, const std::optional<AnisotropicSlice>& anisotropic,
+std::optional<std::size_t> characteristicAzimuthOf(const AngularGrid& g,
+                                                   const std::map<std::size_t, std::size_t>& byCell, bool fullSet,
+                                                   const std::optional<AnisotropicSlice>& anisotropic,
                                                    AzimuthRule rule) {
     std::vector<std::size_t> completePhi;
     for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
@@ -293,8 +298,8 @@ void refuseLeftoverImages(const Coating& c, const std::vector<Entry>& entries,
 std::string describeImport(const Coating& c, std::size_t images) {
     const AngularGrid& g = c.grid;
     std::ostringstream d;
-    d << images << " images on a " << g.nTheta_h() << " x " << g.nTheta_d() << " x " << g.nPhi_h()
-      << " grid (phi_d " << radToDeg(g.phi_d) << " deg), tiles " << c.tileWidthPx << "x" << c.tileHeightPx
+    d << images << " images on a " << g.nTheta_h() << " x " << g.nTheta_d() << " x " << g.nPhi_h() << " grid (phi_d "
+      << radToDeg(g.phi_d) << " deg), tiles " << c.tileWidthPx << "x" << c.tileHeightPx
       << "; slices: " << (c.characteristic ? "characteristic " : "") << (c.anisotropic ? "anisotropic " : "")
       << (c.full ? "full" : "");
     return d.str();
@@ -306,7 +311,8 @@ void ImportOptions::validate() const {
     if (imagesDir.empty()) throw ValueError("import: no image folder given");
     if (!fs::is_directory(imagesDir)) throw IoError(imagesDir.string() + ": is not a folder");
     if (!(pixelPitchUm > 0.0)) throw ValueError("import: parameter 'pixelPitchUm' must be positive");
-    if (!(scale > 0.0) || !std::isfinite(scale)) throw ValueError("import: parameter 'scale' must be positive and finite");
+    if (!(scale > 0.0) || !std::isfinite(scale))
+        throw ValueError("import: parameter 'scale' must be positive and finite");
     if (crop && ((*crop)[2] <= 0 || (*crop)[3] <= 0 || (*crop)[0] < 0 || (*crop)[1] < 0))
         throw ValueError("import: parameter 'crop' needs x,y >= 0 and width,height > 0");
     if (crop && static_cast<long long>((*crop)[2]) * (*crop)[3] > kMaxImagePixels)
@@ -350,7 +356,8 @@ Coating importCoating(const ImportOptions& o, ImportSummary* summary) {
     std::map<std::size_t, std::size_t> byCell = placeOnGrid(entries, g);
     const bool fullSet = byCell.size() == g.nTheta_h() * g.nTheta_d() * g.nPhi_h();
     c.anisotropic = anisotropicSliceOf(g, images, byCell);
-    const std::optional<std::size_t> charPhi = characteristicAzimuthOf(g, byCell, fullSet, c.anisotropic, o.azimuthRule);
+    const std::optional<std::size_t> charPhi =
+        characteristicAzimuthOf(g, byCell, fullSet, c.anisotropic, o.azimuthRule);
     if (charPhi) {
         CharacteristicSlice ch;
         ch.phi_h = g.phi_h[*charPhi];

@@ -14,9 +14,12 @@ namespace {
 FullSet replicate(const AngularGrid& g, const std::vector<const Image*>& subspace) {
     FullSet out;
     out.images.resize(g.nTheta_h() * g.nTheta_d() * g.nPhi_h());
-    parallelFor(out.images.size(), [&](std::size_t cell) {
-        out.images[cell] = *subspace[cell / g.nPhi_h()];  // cell / nφh = charIndex(ih, id)
-    }, 8);
+    parallelFor(
+        out.images.size(),
+        [&](std::size_t cell) {
+            out.images[cell] = *subspace[cell / g.nPhi_h()];  // cell / nφh = charIndex(ih, id)
+        },
+        8);
     return out;
 }
 
@@ -62,14 +65,17 @@ FullSet weightingBaseline(const Coating& coating, const std::vector<double>& b) 
     const std::vector<float> scale = weightingScale(g, bc, b);
     FullSet out;
     out.images.resize(b.size());
-    parallelFor(b.size(), [&](std::size_t cell) {
-        const Image& src = coating.characteristic->images[cell / g.nPhi_h()];
-        const float w = scale[cell];
-        Image dst(src.width(), src.height(), src.channels());
-        const std::size_t n = src.values().size();
-        for (std::size_t k = 0; k < n; ++k) dst.data()[k] = w * src.data()[k];
-        out.images[cell] = std::move(dst);
-    }, 8);
+    parallelFor(
+        b.size(),
+        [&](std::size_t cell) {
+            const Image& src = coating.characteristic->images[cell / g.nPhi_h()];
+            const float w = scale[cell];
+            Image dst(src.width(), src.height(), src.channels());
+            const std::size_t n = src.values().size();
+            for (std::size_t k = 0; k < n; ++k) dst.data()[k] = w * src.data()[k];
+            out.images[cell] = std::move(dst);
+        },
+        8);
     return out;
 }
 

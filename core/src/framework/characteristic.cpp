@@ -47,7 +47,8 @@ std::vector<double> columnDistancesToMedian(const std::vector<double>& values, s
         for (std::size_t c = 0; c < nColumns; ++c) row[c] = std::log(epsilon + values[r * nColumns + c]);
         sorted = row;
         std::sort(sorted.begin(), sorted.end());
-        const double med = nColumns % 2 ? sorted[nColumns / 2] : 0.5 * (sorted[nColumns / 2 - 1] + sorted[nColumns / 2]);
+        const double med =
+            nColumns % 2 ? sorted[nColumns / 2] : 0.5 * (sorted[nColumns / 2 - 1] + sorted[nColumns / 2]);
         for (std::size_t c = 0; c < nColumns; ++c) dist[c] += (row[c] - med) * (row[c] - med);
     }
     return dist;
@@ -61,8 +62,8 @@ std::vector<double> azimuthCandidateDistances(const AngularGrid& grid, const std
 
 namespace {
 
-constexpr auto kAzimuthRules =
-    enumNames<AzimuthRule>("azimuth rule", {{AzimuthRule::LogMean, "log-mean"}, {AzimuthRule::LogMedian, "log-median"}});
+constexpr auto kAzimuthRules = enumNames<AzimuthRule>(
+    "azimuth rule", {{AzimuthRule::LogMean, "log-mean"}, {AzimuthRule::LogMedian, "log-median"}});
 static_assert(kAzimuthRules.unique());
 
 }  // namespace
@@ -82,7 +83,8 @@ std::size_t argmin(const std::vector<double>& v) {
 
 }  // namespace
 
-std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic, double epsilon) {
+std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
+                                       double epsilon) {
     return argmin(columnDistancesToMean(anisotropic, grid.nTheta_h(), grid.nPhi_h(), epsilon));
 }
 
@@ -101,15 +103,17 @@ std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector
     const std::vector<double> dl = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::LogMean);
     const std::vector<double> dr = azimuthCandidateDistances(grid, anisotropic, AzimuthRule::LogMedian);
     const std::size_t il = argmin(dl), ir = argmin(dr);
-    std::string s = "phi* candidates (distance of each anisotropic-slice column to the mean column):\n"
-                    "  phi_h deg   log-mean   log-median\n";
+    std::string s =
+        "phi* candidates (distance of each anisotropic-slice column to the mean column):\n"
+        "  phi_h deg   log-mean   log-median\n";
     char buf[128];
     for (std::size_t ip = 0; ip < grid.nPhi_h(); ++ip) {
-        std::snprintf(buf, sizeof buf, "  %9.6g %10.4g%s %10.4g%s\n", radToDeg(grid.phi_h[ip]), dl[ip], ip == il ? "*" : " ",
-                      dr[ip], ip == ir ? "*" : " ");
+        std::snprintf(buf, sizeof buf, "  %9.6g %10.4g%s %10.4g%s\n", radToDeg(grid.phi_h[ip]), dl[ip],
+                      ip == il ? "*" : " ", dr[ip], ip == ir ? "*" : " ");
         s += buf;
     }
-    std::snprintf(buf, sizeof buf, "  * = chosen: log-mean (the paper's rule) %.6g deg, log-median %.6g deg (%s is the default)\n",
+    std::snprintf(buf, sizeof buf,
+                  "  * = chosen: log-mean (the paper's rule) %.6g deg, log-median %.6g deg (%s is the default)\n",
                   radToDeg(grid.phi_h[il]), radToDeg(grid.phi_h[ir]), azimuthRuleName(kDefaultAzimuthRule));
     s += buf;
     return s;

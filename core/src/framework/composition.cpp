@@ -19,8 +19,8 @@ void CompositionOptions::validate() const {
 
 namespace {
 
-constexpr auto kCompositionRules =
-    enumNames<CompositionRule>("composition", {{CompositionRule::Paper, "paper"}, {CompositionRule::Internal, "internal"}});
+constexpr auto kCompositionRules = enumNames<CompositionRule>(
+    "composition", {{CompositionRule::Paper, "paper"}, {CompositionRule::Internal, "internal"}});
 static_assert(kCompositionRules.unique());
 
 }  // namespace
@@ -82,7 +82,8 @@ std::vector<double> composeInternal(const AngularGrid& grid, const std::vector<d
                 if (std::abs(te - grid.theta_h[ih]) > 1e-9) {
                     j = 0;
                     while (j + 1 < nh && grid.theta_h[j + 1] <= te) ++j;
-                    if (j + 1 < nh) w = std::clamp((te - grid.theta_h[j]) / (grid.theta_h[j + 1] - grid.theta_h[j]), 0.0, 1.0);
+                    if (j + 1 < nh)
+                        w = std::clamp((te - grid.theta_h[j]) / (grid.theta_h[j + 1] - grid.theta_h[j]), 0.0, 1.0);
                 }
             }
             for (std::size_t ip = 0; ip < np; ++ip) {
@@ -90,7 +91,8 @@ std::vector<double> composeInternal(const AngularGrid& grid, const std::vector<d
                 if (w > 0.0) {
                     // Geometric between rows: a lobe falls off exponentially in θh.
                     const double v1 = ba[grid.anisoIndex(j + 1, ip)];
-                    v = v > 0.0 && v1 > 0.0 ? std::exp((1.0 - w) * std::log(v) + w * std::log(v1)) : (1.0 - w) * v + w * v1;
+                    v = v > 0.0 && v1 > 0.0 ? std::exp((1.0 - w) * std::log(v) + w * std::log(v1))
+                                            : (1.0 - w) * v + w * v1;
                 }
                 a[ip] = v - f0;
             }

@@ -31,8 +31,9 @@ public:
     TilePlan(int w, int h) : m_w(w), m_h(h), m_nc(static_cast<std::size_t>(h) * (w / 2 + 1)) {
         m_real.reset(static_cast<float*>(fftwf_malloc(sizeof(float) * std::size_t(w) * h)));
         m_spec.reset(static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * m_nc)));
-        if (!m_real || !m_spec) throw Error("low-frequency removal: out of memory for a " + std::to_string(w) + "x" +
-                                            std::to_string(h) + " transform");
+        if (!m_real || !m_spec)
+            throw Error("low-frequency removal: out of memory for a " + std::to_string(w) + "x" + std::to_string(h) +
+                        " transform");
         std::lock_guard<std::mutex> lock(plannerMutex());
         // FFTW_ESTIMATE: planning must not overwrite the buffers and stays cheap per tile.
         m_forward = fftwf_plan_dft_r2c_2d(h, w, m_real.get(), m_spec.get(), FFTW_ESTIMATE);
@@ -70,8 +71,9 @@ private:
 void checkCutoff(const Image& image, int cutoff) {
     const int limit = std::min(image.width(), image.height()) / 2;
     if (cutoff < 0 || (cutoff > 0 && cutoff >= limit))
-        throw ValueError("low-frequency cut-off " + std::to_string(cutoff) + " must be in [0, " + std::to_string(limit) +
-                         ") for a " + std::to_string(image.width()) + "x" + std::to_string(image.height()) + " tile");
+        throw ValueError("low-frequency cut-off " + std::to_string(cutoff) + " must be in [0, " +
+                         std::to_string(limit) + ") for a " + std::to_string(image.width()) + "x" +
+                         std::to_string(image.height()) + " tile");
 }
 
 }  // namespace

@@ -96,8 +96,8 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
     if (options.phiStarDeg) {
         const long ip = AngularGrid::findIndex(out.grid.phi_h, degToRad(*options.phiStarDeg), degToRad(1e-6));
         if (ip < 0)
-            throw ValueError("phi* = " + std::to_string(*options.phiStarDeg) + " deg is not a phi_h value of the grid of '" +
-                             out.name + "'");
+            throw ValueError("phi* = " + std::to_string(*options.phiStarDeg) +
+                             " deg is not a phi_h value of the grid of '" + out.name + "'");
         phiStar = std::size_t(ip);
     }
     if (options.lowFreqCutoff > 0) removeLowFrequencies(out.characteristic->images, options.lowFreqCutoff);

@@ -69,9 +69,10 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
                 const double target = b[cell];
                 if (columnBlack && target > 0.0)
                     throw ValueError("shift table: the characteristic slice is black at theta_d = " +
-                                     std::to_string(radToDeg(grid.theta_d[id])) + " deg but the target at theta_h = " +
-                                     std::to_string(radToDeg(grid.theta_h[iT])) + ", phi_h = " +
-                                     std::to_string(radToDeg(grid.phi_h[ip])) + " deg is " + std::to_string(target));
+                                     std::to_string(radToDeg(grid.theta_d[id])) +
+                                     " deg but the target at theta_h = " + std::to_string(radToDeg(grid.theta_h[iT])) +
+                                     ", phi_h = " + std::to_string(radToDeg(grid.phi_h[ip])) + " deg is " +
+                                     std::to_string(target));
                 // Filip et al. 2021, Fig. 13, line 7: the candidates are all θh indices (Nearest)
                 // or those below iT (the pseudocode's literal i_S < i_T); row 0 keeps its own.
                 const std::size_t end = options.search == ShiftSearch::Nearest ? nh : std::max<std::size_t>(iT, 1);
@@ -136,45 +137,48 @@ void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& ta
         throw FormatError("shift: colour-true gains need RGB characteristic images");
     out.images.resize(table.size());
     const std::size_t np = g.nPhi_h();
-    parallelFor(table.size(), [&](std::size_t cell) {
-        // fullIndex = (ih · nθd + id) · nφh + ip, so the source's charIndex(iS, id) needs id.
-        const std::size_t id = (cell / np) % g.nTheta_d();
-        const std::size_t iS = table.source[cell];
-        ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
-        const Image& src = slice.images[g.charIndex(iS, id)];
-        const float s = table.scale[cell];
-        Image& dst = out.images[cell];
-        if (colour) {
-            // Colour-true: one factor per channel, s · g_c (luminance s · Y(iS) kept).
-            const std::array<float, 3>& gc = table.channelGain[cell];
-            const float k0 = s * gc[0], k1 = s * gc[1], k2 = s * gc[2];
-            if (!dst.sameShape(src)) dst = Image(src.width(), src.height(), 3);
-            const float* in = src.data();
-            float* o = dst.data();
-            const std::size_t n = src.values().size();
-            for (std::size_t k = 0; k + 2 < n; k += 3) {
-                o[k] = k0 * in[k];
-                o[k + 1] = k1 * in[k + 1];
-                o[k + 2] = k2 * in[k + 2];
+    parallelFor(
+        table.size(),
+        [&](std::size_t cell) {
+            // fullIndex = (ih · nθd + id) · nφh + ip, so the source's charIndex(iS, id) needs id.
+            const std::size_t id = (cell / np) % g.nTheta_d();
+            const std::size_t iS = table.source[cell];
+            ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
+            const Image& src = slice.images[g.charIndex(iS, id)];
+            const float s = table.scale[cell];
+            Image& dst = out.images[cell];
+            if (colour) {
+                // Colour-true: one factor per channel, s · g_c (luminance s · Y(iS) kept).
+                const std::array<float, 3>& gc = table.channelGain[cell];
+                const float k0 = s * gc[0], k1 = s * gc[1], k2 = s * gc[2];
+                if (!dst.sameShape(src)) dst = Image(src.width(), src.height(), 3);
+                const float* in = src.data();
+                float* o = dst.data();
+                const std::size_t n = src.values().size();
+                for (std::size_t k = 0; k + 2 < n; k += 3) {
+                    o[k] = k0 * in[k];
+                    o[k + 1] = k1 * in[k + 1];
+                    o[k + 2] = k2 * in[k + 2];
+                }
+                return;
             }
-            return;
-        }
-        if (dst.sameShape(src)) {
-            const float* in = src.data();
-            float* o = dst.data();
-            const std::size_t n = src.values().size();
-            for (std::size_t k = 0; k < n; ++k) o[k] = s * in[k];  // Fig. 13, line 9
-            return;
-        }
-        // Copy-construct, then scale in place: no zero fill of the new image, and the second
-        // pass runs on a tile that is still in cache (270 KiB at 150 × 150 RGB).
-        dst = src;
-        if (s != 1.0f) {
-            float* o = dst.data();
-            const std::size_t n = dst.values().size();
-            for (std::size_t k = 0; k < n; ++k) o[k] *= s;  // Fig. 13, line 9
-        }
-    }, 8);
+            if (dst.sameShape(src)) {
+                const float* in = src.data();
+                float* o = dst.data();
+                const std::size_t n = src.values().size();
+                for (std::size_t k = 0; k < n; ++k) o[k] = s * in[k];  // Fig. 13, line 9
+                return;
+            }
+            // Copy-construct, then scale in place: no zero fill of the new image, and the second
+            // pass runs on a tile that is still in cache (270 KiB at 150 × 150 RGB).
+            dst = src;
+            if (s != 1.0f) {
+                float* o = dst.data();
+                const std::size_t n = dst.values().size();
+                for (std::size_t k = 0; k < n; ++k) o[k] *= s;  // Fig. 13, line 9
+            }
+        },
+        8);
 }
 
 HalfTile toHalfTile(const Image& image) {
@@ -219,7 +223,8 @@ bool checkHalfInputs(const std::vector<HalfTile>& slice, const ShiftTable& table
     if (colour && table.channelGain.size() != table.size())
         throw FormatError("shift: table holds " + std::to_string(table.channelGain.size()) + " colour gains for " +
                           std::to_string(table.size()) + " cells");
-    if (colour && slice.front().channels != 3) throw FormatError("shift: colour-true gains need RGB characteristic images");
+    if (colour && slice.front().channels != 3)
+        throw FormatError("shift: colour-true gains need RGB characteristic images");
     return colour;
 }
 
@@ -228,16 +233,19 @@ template <class Write>
 void forEachHalfCell(const std::vector<HalfTile>& slice, const ShiftTable& table, bool colour, Write write) {
     const AngularGrid& g = table.grid;
     const std::size_t np = g.nPhi_h();
-    parallelFor(table.size(), [&](std::size_t cell) {
-        const std::size_t id = (cell / np) % g.nTheta_d();
-        const std::size_t iS = table.source[cell];
-        ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
-        const float s = table.scale[cell];
-        std::array<float, 3> k{s, s, s};
-        if (colour)
-            for (int c = 0; c < 3; ++c) k[c] = s * table.channelGain[cell][c];  // Fig. 13, line 9, per channel
-        write(cell, slice[g.charIndex(iS, id)], colour, k);
-    }, 8);
+    parallelFor(
+        table.size(),
+        [&](std::size_t cell) {
+            const std::size_t id = (cell / np) % g.nTheta_d();
+            const std::size_t iS = table.source[cell];
+            ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
+            const float s = table.scale[cell];
+            std::array<float, 3> k{s, s, s};
+            if (colour)
+                for (int c = 0; c < 3; ++c) k[c] = s * table.channelGain[cell][c];  // Fig. 13, line 9, per channel
+            write(cell, slice[g.charIndex(iS, id)], colour, k);
+        },
+        8);
 }
 
 }  // namespace
@@ -245,37 +253,39 @@ void forEachHalfCell(const std::vector<HalfTile>& slice, const ShiftTable& table
 void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, FullSet& out) {
     const bool colour = checkHalfInputs(slice, table);
     out.images.resize(table.size());
-    forEachHalfCell(slice, table, colour, [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
-        Image& dst = out.images[cell];
-        if (dst.width() != src.width || dst.height() != src.height || dst.channels() != src.channels)
-            dst = Image(src.width, src.height, src.channels);
-        const std::size_t n = src.values.size();
-        if (!rgb) {
-            scaleHalvesToFloats(src.values.data(), n, k[0], dst.data());
-            return;
-        }
-        scaleHalvesRgbToFloats(src.values.data(), n, k.data(), dst.data());
-    });
+    forEachHalfCell(slice, table, colour,
+                    [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
+                        Image& dst = out.images[cell];
+                        if (dst.width() != src.width || dst.height() != src.height || dst.channels() != src.channels)
+                            dst = Image(src.width, src.height, src.channels);
+                        const std::size_t n = src.values.size();
+                        if (!rgb) {
+                            scaleHalvesToFloats(src.values.data(), n, k[0], dst.data());
+                            return;
+                        }
+                        scaleHalvesRgbToFloats(src.values.data(), n, k.data(), dst.data());
+                    });
 }
 
 void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, std::vector<HalfTile>& out) {
     const bool colour = checkHalfInputs(slice, table);
     out.resize(table.size());
-    forEachHalfCell(slice, table, colour, [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
-        HalfTile& dst = out[cell];
-        if (!dst.sameShape(src) || dst.values.size() != src.values.size()) {
-            dst.width = src.width;
-            dst.height = src.height;
-            dst.channels = src.channels;
-            dst.values.resize(src.values.size());
-        }
-        const std::size_t n = src.values.size();
-        if (!rgb) {
-            scaleHalves(src.values.data(), n, k[0], dst.values.data());
-            return;
-        }
-        scaleHalvesRgb(src.values.data(), n, k.data(), dst.values.data());
-    });
+    forEachHalfCell(slice, table, colour,
+                    [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
+                        HalfTile& dst = out[cell];
+                        if (!dst.sameShape(src) || dst.values.size() != src.values.size()) {
+                            dst.width = src.width;
+                            dst.height = src.height;
+                            dst.channels = src.channels;
+                            dst.values.resize(src.values.size());
+                        }
+                        const std::size_t n = src.values.size();
+                        if (!rgb) {
+                            scaleHalves(src.values.data(), n, k[0], dst.values.data());
+                            return;
+                        }
+                        scaleHalvesRgb(src.values.data(), n, k.data(), dst.values.data());
+                    });
 }
 
 void markGuardedRows(ShiftTable& table, const std::vector<bool>& guardedRows) {
@@ -335,8 +345,9 @@ void saveShiftTableCsv(const ShiftTable& table, const std::filesystem::path& pat
             const std::size_t ip = cell % g.nPhi_h(), id = (cell / g.nPhi_h()) % g.nTheta_d(),
                               ih = cell / (g.nPhi_h() * g.nTheta_d());
             const std::uint8_t f = cell < table.flags.size() ? table.flags[cell] : 0;
-            std::snprintf(buf, sizeof buf, "%zu,%zu,%zu,%zu,%u,%.9g,%d,%d", cell, ih, id, ip, unsigned(table.source[cell]),
-                          double(table.scale[cell]), (f & kShiftCapped) ? 1 : 0, (f & kShiftGuarded) ? 1 : 0);
+            std::snprintf(buf, sizeof buf, "%zu,%zu,%zu,%zu,%u,%.9g,%d,%d", cell, ih, id, ip,
+                          unsigned(table.source[cell]), double(table.scale[cell]), (f & kShiftCapped) ? 1 : 0,
+                          (f & kShiftGuarded) ? 1 : 0);
             out << buf;
             if (colour) {
                 const auto& gc = table.channelGain[cell];
@@ -380,9 +391,11 @@ ShiftTable loadShiftTableCsv(const std::filesystem::path& path, const AngularGri
         if (f.size() != (colour ? 11u : 8u)) throw FormatError(where + " has " + std::to_string(f.size()) + " fields");
         try {
             const std::size_t cell = std::stoul(f[0]);
-            if (cell != row || cell >= n) throw FormatError(where + ": field cell = " + f[0] + " out of order or range");
+            if (cell != row || cell >= n)
+                throw FormatError(where + ": field cell = " + f[0] + " out of order or range");
             const unsigned long src = std::stoul(f[4]);
-            if (src >= grid.nTheta_h()) throw FormatError(where + ": field source_theta_h_index = " + f[4] + " out of range");
+            if (src >= grid.nTheta_h())
+                throw FormatError(where + ": field source_theta_h_index = " + f[4] + " out of range");
             t.source[cell] = static_cast<std::uint16_t>(src);
             t.scale[cell] = std::stof(f[5]);
             t.flags[cell] = (f[6] == "1" ? kShiftCapped : 0) | (f[7] == "1" ? kShiftGuarded : 0);
@@ -394,7 +407,8 @@ ShiftTable loadShiftTableCsv(const std::filesystem::path& path, const AngularGri
         if (t.flags[row] & kShiftCapped) ++t.cappedCells;
         ++row;
     }
-    if (row != n) throw FormatError(path.string() + ": " + std::to_string(row) + " cells, the grid needs " + std::to_string(n));
+    if (row != n)
+        throw FormatError(path.string() + ": " + std::to_string(row) + " cells, the grid needs " + std::to_string(n));
     return t;
 }
 

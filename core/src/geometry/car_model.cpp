@@ -81,8 +81,8 @@ double lowerField(const glm::dvec3& p) {
     // Sides: a shoulder character line at y 0.84 (the side steps out 18 mm above it and falls
     // back towards the belt), a slight tumblehome, and a sill that tucks in at the bottom.
     const double shoulder = 0.018 * std::max(0.0, 1.0 - std::fabs(p.y - 0.84) / 0.09);
-    const double halfW = kHalfWidth - 0.05 * smoothstep(0.86, 1.0, p.y) - 0.03 * smoothstep(0.32, 0.18, p.y) +
-                         shoulder - 0.018;
+    const double halfW =
+        kHalfWidth - 0.05 * smoothstep(0.86, 1.0, p.y) - 0.03 * smoothstep(0.32, 0.18, p.y) + shoulder - 0.018;
     const double side = std::fabs(p.z) - halfW;
     const double top = p.y - lowerTop(p.x);
     const double bottom = kBottom - p.y;
@@ -146,36 +146,43 @@ const Region kRegions[] = {
     // Underbody and the sills below the bumper line, facing down: dark.
     {kTrim, [](const glm::dvec3& p, const glm::dvec3& n) { return std::min(0.3 - p.y, -0.3 - n.y); }},
     // Wheel wells: the inner surface of the arches.
-    {kTrim, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kTrim,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          const double a = archField(p);
          return min3(a + 0.02, 0.03 - a, kHalfWidth - 0.04 - std::fabs(p.z));
      }},
     // Side glass: above the belt, from the A pillar (10 cm behind the windscreen plane) to the C
     // pillar, the B pillar excluded, on the cabin's sides.
-    {kGlass, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kGlass,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          const double pillarB = std::max(p.x + 0.3, -0.42 - p.x);
          return std::min(softMin({p.y - 1.0, kRoof - 0.09 - p.y, -0.1 - windscreenPlane(p), p.x + 1.3, pillarB}),
                          std::min(cabinSurface(p), std::fabs(p.z) - 0.5));
      }},
     // Windscreen and rear window: where the cabin's surface is the window plane (within 2 cm).
-    {kGlass, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kGlass,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          return std::min(softMin({p.y - 1.0, kRoof - 0.05 - p.y, 0.6 - std::fabs(p.z)}),
                          std::min(cabinSurface(p), windscreenPlane(p) + 0.02));
      }},
-    {kGlass, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kGlass,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          return std::min(softMin({p.y - 1.0, kRoof - 0.05 - p.y, 0.56 - std::fabs(p.z)}),
                          std::min(cabinSurface(p), rearWindowPlane(p) + 0.02));
      }},
     // Head lamps in the front corners below the bonnet line, the grille between them, tail lamps
     // at the rear below the boot deck.
-    {kHeadlight, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kHeadlight,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          return softMin({p.x - 1.85, p.y - 0.6, std::min(0.78, lowerTop(p.x) - 0.03) - p.y, std::fabs(p.z) - 0.42,
                          0.84 - std::fabs(p.z)});
      }},
-    {kTrim, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kTrim,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          return softMin({p.x - 2.0, p.y - 0.34, 0.56 - p.y, 0.48 - std::fabs(p.z)});
      }},
-    {kTaillight, [](const glm::dvec3& p, const glm::dvec3&) {
+    {kTaillight,
+     [](const glm::dvec3& p, const glm::dvec3&) {
          return softMin({-2.0 - p.x, p.y - 0.78, std::min(0.93, lowerTop(p.x) - 0.03) - p.y, std::fabs(p.z) - 0.4,
                          0.86 - std::fabs(p.z)});
      }},
@@ -272,7 +279,9 @@ std::vector<int> cutAlongRegions(Mesh& body) {
             const int alone = count == 1 ? inLabel : l, pair = count == 1 ? l : inLabel;
             emit(a, ab, ca, alone);
             // The quad b, c, ca, ab split along its shorter diagonal.
-            auto len = [&](std::uint32_t i, std::uint32_t j) { return glm::length(body.positions[i] - body.positions[j]); };
+            auto len = [&](std::uint32_t i, std::uint32_t j) {
+                return glm::length(body.positions[i] - body.positions[j]);
+            };
             if (len(b, ca) <= len(c, ab)) {
                 emit(ab, b, ca, pair);
                 emit(b, c, ca, pair);
@@ -323,11 +332,11 @@ void polygonizeBody(const glm::dvec3& h, const glm::dvec3& fine, Assembly& out) 
     const glm::dvec3 lo{-kHalfLength - 0.08, kBottom - 0.06, -kHalfWidth - 0.06};
     const glm::dvec3 hi{kHalfLength + 0.08, kRoof + 0.06, kHalfWidth + 0.06};
     const std::vector<double> gx = gridLine(lo.x, hi.x, h.x, fine.x, refineAlongX),
-                              gy = gridLine(lo.y, hi.y, h.y, fine.y, noRefine), gz = gridLine(lo.z, hi.z, h.z, fine.z, refineAcross);
-    const int nx = static_cast<int>(gx.size()) - 1, ny = static_cast<int>(gy.size()) - 1, nz = static_cast<int>(gz.size()) - 1;
-    auto vid = [&](int i, int j, int k) {
-        return (static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i;
-    };
+                              gy = gridLine(lo.y, hi.y, h.y, fine.y, noRefine),
+                              gz = gridLine(lo.z, hi.z, h.z, fine.z, refineAcross);
+    const int nx = static_cast<int>(gx.size()) - 1, ny = static_cast<int>(gy.size()) - 1,
+              nz = static_cast<int>(gz.size()) - 1;
+    auto vid = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i; };
     auto cid = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * ny + j) * nx + i; };
     auto at = [&](int i, int j, int k) { return glm::dvec3(gx[i], gy[j], gz[k]); };
     std::vector<float> f(static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1));
@@ -411,7 +420,8 @@ void polygonizeBody(const glm::dvec3& h, const glm::dvec3& fine, Assembly& out) 
                 }
     }
     body.normals.resize(body.positions.size());
-    for (std::size_t v = 0; v < body.positions.size(); ++v) body.normals[v] = glm::vec3(fieldGradient(body.positions[v]));
+    for (std::size_t v = 0; v < body.positions.size(); ++v)
+        body.normals[v] = glm::vec3(fieldGradient(body.positions[v]));
     std::vector<int> labels = cutAlongRegions(body);
     const auto offset = static_cast<std::uint32_t>(out.mesh.positions.size());
     out.mesh.positions.insert(out.mesh.positions.end(), body.positions.begin(), body.positions.end());
@@ -479,12 +489,12 @@ Mesh makeCarBody(double cellSize) {
     };
     // (r, z): inner bead at r 0.215, sidewalls bulging to the tread at R, rounded shoulders.
     tyre.push_back({0.215, -W + 0.01});
-    arc(tyre, {R - 0.045, -W + 0.045}, 0.045, -0.5 * kPi, 0.0, 5);   // lower (z−) shoulder
-    arc(tyre, {R - 0.045, W - 0.045}, 0.045, 0.0, 0.5 * kPi, 5);     // upper (z+) shoulder
+    arc(tyre, {R - 0.045, -W + 0.045}, 0.045, -0.5 * kPi, 0.0, 5);  // lower (z−) shoulder
+    arc(tyre, {R - 0.045, W - 0.045}, 0.045, 0.0, 0.5 * kPi, 5);    // upper (z+) shoulder
     tyre.push_back({0.215, W - 0.01});
     // Rim: outer face at z 0.09 (dished to 0.05 between the spokes), barrel r 0.215, hub hole 0.035.
     const std::vector<glm::dvec2> rim{{0.035, -0.07}, {0.212, -0.07}, {0.212, 0.085}, {0.19, 0.095},
-                                      {0.12, 0.095}, {0.06, 0.1}, {0.035, 0.1}};
+                                      {0.12, 0.095},  {0.06, 0.1},    {0.035, 0.1}};
     auto spokes = [](int q, double phi) {
         // Points 4 and 5 (the face between r 0.06 and 0.12) sink between five spokes.
         if (q != 4 && q != 5) return 0.0;

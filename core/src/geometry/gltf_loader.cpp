@@ -94,8 +94,9 @@ public:
     std::vector<float> readFloats(int accessorIndex, int components, const char* what) const {
         const tinygltf::Accessor& a = accessor(accessorIndex, what);
         const int n = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-        if (n != components) fail(std::string(what) + " has " + std::to_string(n) + " components, expected " +
-                                  std::to_string(components));
+        if (n != components)
+            fail(std::string(what) + " has " + std::to_string(n) + " components, expected " +
+                 std::to_string(components));
         const int csize = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
         if (csize <= 0) fail(std::string(what) + " has an unknown component type");
         if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && !a.normalized)
@@ -111,7 +112,9 @@ public:
                 switch (a.componentType) {
                     case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, p, 4); break;
                     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = *p / 255.0f; break;
-                    case TINYGLTF_COMPONENT_TYPE_BYTE: v = std::max(static_cast<signed char>(*p) / 127.0f, -1.0f); break;
+                    case TINYGLTF_COMPONENT_TYPE_BYTE:
+                        v = std::max(static_cast<signed char>(*p) / 127.0f, -1.0f);
+                        break;
                     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
                         std::uint16_t s;
                         std::memcpy(&s, p, 2);
@@ -153,8 +156,8 @@ public:
                 std::memcpy(&s, p, 2);
                 v = s;
             } else std::memcpy(&v, p, 4);
-            if (v >= vertexCount) fail("index " + std::to_string(v) + " is out of range (" +
-                                       std::to_string(vertexCount) + " vertices)");
+            if (v >= vertexCount)
+                fail("index " + std::to_string(v) + " is out of range (" + std::to_string(vertexCount) + " vertices)");
             out[i] = v;
         }
         return out;
@@ -198,7 +201,8 @@ private:
 glm::dmat4 nodeMatrix(const tinygltf::Node& n) {
     if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());
     glm::dmat4 m(1.0);
-    if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+    if (n.translation.size() == 3)
+        m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
     if (n.rotation.size() == 4) {
         const glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);  // glTF stores x, y, z, w
         m = m * glm::mat4_cast(glm::normalize(q));
@@ -285,10 +289,10 @@ std::vector<int> readMaterials(const tinygltf::Model& model, const Reader& reade
         SimpleMaterial sm;
         sm.name = mat.name;
         if (pbr.baseColorFactor.size() >= 3)
-            sm.baseColor = glm::clamp(glm::vec3(static_cast<float>(pbr.baseColorFactor[0]),
-                                                static_cast<float>(pbr.baseColorFactor[1]),
-                                                static_cast<float>(pbr.baseColorFactor[2])),
-                                      0.0f, 1.0f);
+            sm.baseColor = glm::clamp(
+                glm::vec3(static_cast<float>(pbr.baseColorFactor[0]), static_cast<float>(pbr.baseColorFactor[1]),
+                          static_cast<float>(pbr.baseColorFactor[2])),
+                0.0f, 1.0f);
         sm.metallic = std::clamp(static_cast<float>(pbr.metallicFactor), 0.0f, 1.0f);
         sm.roughness = std::clamp(static_cast<float>(pbr.roughnessFactor), 0.0f, 1.0f);
         if (!std::isfinite(sm.metallic) || !std::isfinite(sm.roughness) || !std::isfinite(sm.baseColor.x) ||
@@ -342,7 +346,8 @@ Mesh PrimitiveAppender::readGeometry(const tinygltf::Primitive& prim, int positi
     if (m_out.positions.size() + n > m_options.maxVertices)
         m_reader.fail("more than " + std::to_string(m_options.maxVertices) + " vertices");
     for (std::size_t i = 0; i < n; ++i)
-        p.positions.emplace_back(glm::dvec3(m * glm::dvec4(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0)));
+        p.positions.emplace_back(
+            glm::dvec3(m * glm::dvec4(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2], 1.0)));
     if (prim.indices >= 0) {
         p.indices = m_reader.readIndices(prim.indices, n);
     } else {
@@ -461,8 +466,9 @@ void PrimitiveAppender::groupParts() const {
         if (!m_out.parts.empty() && m_out.parts.back().material == mat) {
             m_out.parts.back().indexCount += end - begin;
         } else {
-            m_out.parts.push_back({begin, end - begin, mat,
-                                   mat == MeshPart::kCoatingMaterial ? "paint" : m_out.materials[static_cast<std::size_t>(mat)].name});
+            m_out.parts.push_back(
+                {begin, end - begin, mat,
+                 mat == MeshPart::kCoatingMaterial ? "paint" : m_out.materials[static_cast<std::size_t>(mat)].name});
         }
         begin = end;
     }
@@ -575,7 +581,8 @@ void saveGltf(const Mesh& mesh, const std::filesystem::path& path) {
     // One primitive per part, each with its own index accessor over the shared index view;
     // the coating parts refer to a material named "paint" (loadGltf's convention).
     std::vector<MeshPart> parts = mesh.parts;
-    if (parts.empty()) parts.push_back({0, static_cast<std::uint32_t>(mesh.indices.size()), MeshPart::kCoatingMaterial, "paint"});
+    if (parts.empty())
+        parts.push_back({0, static_cast<std::uint32_t>(mesh.indices.size()), MeshPart::kCoatingMaterial, "paint"});
     json primitives = json::array(), materials = json::array();
     const bool withMaterials = !mesh.parts.empty();
     if (withMaterials) {
@@ -606,15 +613,22 @@ void saveGltf(const Mesh& mesh, const std::filesystem::path& path) {
     }
     j["bufferViews"] = views;
     json accessors = json::array({
-        {{"bufferView", 0}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"},
-         {"min", {b.min.x, b.min.y, b.min.z}}, {"max", {b.max.x, b.max.y, b.max.z}}},
+        {{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", n},
+         {"type", "VEC3"},
+         {"min", {b.min.x, b.min.y, b.min.z}},
+         {"max", {b.max.x, b.max.y, b.max.z}}},
         {{"bufferView", 1}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}},
         {{"bufferView", 2}, {"componentType", 5126}, {"count", n}, {"type", "VEC2"}},
         {{"bufferView", 3}, {"componentType", 5126}, {"count", n}, {"type", "VEC4"}},
     });
     for (const MeshPart& part : parts)
-        accessors.push_back({{"bufferView", 4}, {"byteOffset", std::size_t{part.firstIndex} * 4}, {"componentType", 5125},
-                             {"count", part.indexCount}, {"type", "SCALAR"}});
+        accessors.push_back({{"bufferView", 4},
+                             {"byteOffset", std::size_t{part.firstIndex} * 4},
+                             {"componentType", 5125},
+                             {"count", part.indexCount},
+                             {"type", "SCALAR"}});
     j["accessors"] = accessors;
     auto writeAtomic = [](const std::filesystem::path& p, const void* data, std::size_t bytes) {
         writeFileAtomic(p, std::string_view(static_cast<const char*>(data), bytes));

@@ -10,9 +10,9 @@
 namespace anicoat {
 
 AngularGrid AngularGrid::uniformDeg(std::size_t nTheta_h, double stepTheta_hDeg, std::size_t nTheta_d,
-                                    double stepTheta_dDeg, std::size_t nPhi_h, double stepPhi_hDeg,
-                                    double phi_dDeg) {
-    const std::pair<const char*, std::size_t> counts[] = {{"theta_h", nTheta_h}, {"theta_d", nTheta_d}, {"phi_h", nPhi_h}};
+                                    double stepTheta_dDeg, std::size_t nPhi_h, double stepPhi_hDeg, double phi_dDeg) {
+    const std::pair<const char*, std::size_t> counts[] = {
+        {"theta_h", nTheta_h}, {"theta_d", nTheta_d}, {"phi_h", nPhi_h}};
     for (const auto& [name, n] : counts)
         if (n > kMaxAxisSamples)
             throw ValueError(std::string("grid axis ") + name + ": " + std::to_string(n) + " samples, at most " +
@@ -38,8 +38,8 @@ namespace {
 void checkAxis(const std::vector<double>& axis, const char* name, double lo, double hiExclusive) {
     if (axis.empty()) throw ValueError(std::string("grid axis ") + name + " is empty");
     if (axis.size() > kMaxAxisSamples)
-        throw ValueError(std::string("grid axis ") + name + " has " + std::to_string(axis.size()) + " values, at most " +
-                         std::to_string(kMaxAxisSamples));
+        throw ValueError(std::string("grid axis ") + name + " has " + std::to_string(axis.size()) +
+                         " values, at most " + std::to_string(kMaxAxisSamples));
     for (std::size_t i = 0; i < axis.size(); ++i) {
         const double v = axis[i];
         if (!std::isfinite(v) || v < lo - 1e-12 || v >= hiExclusive)

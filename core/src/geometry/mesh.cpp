@@ -30,7 +30,8 @@ void Mesh::validate() const {
     if (normals.size() != n || uvs.size() != n || tangents.size() != n)
         throw FormatError(what + ": normals/uvs/tangents do not match the " + std::to_string(n) + " positions");
     if (indices.empty() || indices.size() % 3 != 0)
-        throw FormatError(what + ": index count " + std::to_string(indices.size()) + " is not a positive multiple of 3");
+        throw FormatError(what + ": index count " + std::to_string(indices.size()) +
+                          " is not a positive multiple of 3");
     for (std::uint32_t i : indices)
         if (i >= n) throw FormatError(what + ": index " + std::to_string(i) + " out of range");
     for (std::size_t i = 0; i < n; ++i) {
@@ -100,7 +101,8 @@ void generateNormals(Mesh& mesh) {
     for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         const auto i0 = mesh.indices[t], i1 = mesh.indices[t + 1], i2 = mesh.indices[t + 2];
         // Unnormalized cross product: area weighting.
-        const glm::vec3 f = glm::cross(mesh.positions[i1] - mesh.positions[i0], mesh.positions[i2] - mesh.positions[i0]);
+        const glm::vec3 f =
+            glm::cross(mesh.positions[i1] - mesh.positions[i0], mesh.positions[i2] - mesh.positions[i0]);
         mesh.normals[i0] += f;
         mesh.normals[i1] += f;
         mesh.normals[i2] += f;

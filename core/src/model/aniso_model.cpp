@@ -47,8 +47,8 @@ namespace {
 
 // JSON keys of the block, in AnisoParamIndex order; angles in degrees, w per degree.
 constexpr std::array<const char*, kAnisoParamCount> kJsonKeys = {
-    "a1", "sigmaTheta1Deg", "muPhi1Deg", "sigmaPhi1Deg", "a2", "muTheta2Deg",
-    "sigmaTheta2Deg", "muPhi2Deg", "sigmaPhi2Deg", "c", "wPerDeg"};
+    "a1",        "sigmaTheta1Deg", "muPhi1Deg", "sigmaPhi1Deg", "a2", "muTheta2Deg", "sigmaTheta2Deg",
+    "muPhi2Deg", "sigmaPhi2Deg",   "c",         "wPerDeg"};
 
 // Factor from internal units to file units.
 double fileScale(std::size_t i) {
@@ -57,11 +57,17 @@ double fileScale(std::size_t i) {
 }
 
 // The struct field of each block index, in AnisoParamIndex order.
-constexpr std::array<double AnisoModelParams::*, kAnisoParamCount> kFields = {
-    &AnisoModelParams::a1,     &AnisoModelParams::sigmaTheta1, &AnisoModelParams::muPhi1,
-    &AnisoModelParams::sigmaPhi1, &AnisoModelParams::a2,       &AnisoModelParams::muTheta2,
-    &AnisoModelParams::sigmaTheta2, &AnisoModelParams::muPhi2, &AnisoModelParams::sigmaPhi2,
-    &AnisoModelParams::c,      &AnisoModelParams::w};
+constexpr std::array<double AnisoModelParams::*, kAnisoParamCount> kFields = {&AnisoModelParams::a1,
+                                                                              &AnisoModelParams::sigmaTheta1,
+                                                                              &AnisoModelParams::muPhi1,
+                                                                              &AnisoModelParams::sigmaPhi1,
+                                                                              &AnisoModelParams::a2,
+                                                                              &AnisoModelParams::muTheta2,
+                                                                              &AnisoModelParams::sigmaTheta2,
+                                                                              &AnisoModelParams::muPhi2,
+                                                                              &AnisoModelParams::sigmaPhi2,
+                                                                              &AnisoModelParams::c,
+                                                                              &AnisoModelParams::w};
 
 double* fieldOf(AnisoModelParams& p, std::size_t i) { return &(p.*kFields[i]); }
 
@@ -222,8 +228,7 @@ double requireNumber(const json& obj, const std::string& key, const std::string&
 AnisoModelParams paramsFromJson(const json& j, std::span<const LobeType> lobes) {
     if (!j.is_object()) throw FormatError("params: the file must hold a JSON object");
     const json& ver = requireField(j, "version", "");
-    if (!ver.is_number_integer())
-        throw FormatError("params: field 'version' must be an integer");
+    if (!ver.is_number_integer()) throw FormatError("params: field 'version' must be an integer");
     if (ver.get<long long>() != kAnisoParamsVersion)
         throw FormatError("params: field 'version' is " + std::to_string(ver.get<long long>()) +
                           ", this anicoat reads version " + std::to_string(kAnisoParamsVersion));
@@ -240,8 +245,8 @@ AnisoModelParams paramsFromJson(const json& j, std::span<const LobeType> lobes) 
     p.symmetric = sym.get<bool>();
     p.nu = j.contains("nu") ? requireNumber(j, "nu", "") : 4.0;
     if (p.nu < kNuLower || p.nu > kNuUpper)
-        throw FormatError("params: field 'nu' = " + num(p.nu) + " is outside [" + num(kNuLower) + ", " +
-                          num(kNuUpper) + "]");
+        throw FormatError("params: field 'nu' = " + num(p.nu) + " is outside [" + num(kNuLower) + ", " + num(kNuUpper) +
+                          "]");
     p.rhoRef = requireNumber(j, "rhoRef", "");
     if (p.rhoRef < 0.0) throw FormatError("params: field 'rhoRef' = " + num(p.rhoRef) + " must be >= 0");
     const json& params = requireField(j, "params", "");
@@ -549,8 +554,8 @@ Coating transferAnisotropy(const AngularGrid& sourceGrid, const AnisotropicSlice
     result.full.reset();
     result.characteristic->phi_h = tg.phi_h[jt];
     result.provenance["anisotropyTransfer"] = {{"intensity", intensity},
-                                              {"sourceCharacteristicPhiDeg", radToDeg(phiStar)},
-                                              {"characteristicPhiDeg", radToDeg(tg.phi_h[jt])}};
+                                               {"sourceCharacteristicPhiDeg", radToDeg(phiStar)},
+                                               {"characteristicPhiDeg", radToDeg(tg.phi_h[jt])}};
     return result;
 }
 

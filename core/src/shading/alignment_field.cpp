@@ -23,14 +23,18 @@ using nlohmann::json;
 
 namespace {
 
-constexpr auto kKinds = enumNames<FieldKind>(
-    "alignment field kind",
-    {
-        {FieldKind::Uniform, "uniform"},       {FieldKind::WorldAxis, "axis"},        {FieldKind::Body, "body"},
-        {FieldKind::Radial, "radial"},         {FieldKind::Concentric, "concentric"}, {FieldKind::Stripes, "stripes"},
-        {FieldKind::Swirl, "swirl"},           {FieldKind::Swipe, "swipe"},           {FieldKind::AngleMap, "angle-map"},
-        {FieldKind::DirectionMap, "direction-map"},
-    });
+constexpr auto kKinds = enumNames<FieldKind>("alignment field kind", {
+                                                                         {FieldKind::Uniform, "uniform"},
+                                                                         {FieldKind::WorldAxis, "axis"},
+                                                                         {FieldKind::Body, "body"},
+                                                                         {FieldKind::Radial, "radial"},
+                                                                         {FieldKind::Concentric, "concentric"},
+                                                                         {FieldKind::Stripes, "stripes"},
+                                                                         {FieldKind::Swirl, "swirl"},
+                                                                         {FieldKind::Swipe, "swipe"},
+                                                                         {FieldKind::AngleMap, "angle-map"},
+                                                                         {FieldKind::DirectionMap, "direction-map"},
+                                                                     });
 static_assert(kKinds.unique());
 
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -213,7 +217,8 @@ AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, dou
     swipe.validate();
     o.validate();
     if (swipe.kind != FieldKind::Swipe) throw ValueError("swipe bake: the field is not a swipe");
-    if (!(std::isfinite(metresPerUnit) && metresPerUnit > 0.0)) throw ValueError("swipe bake: metres per unit must be > 0");
+    if (!(std::isfinite(metresPerUnit) && metresPerUnit > 0.0))
+        throw ValueError("swipe bake: metres per unit must be > 0");
     mesh.validate();
     if (mesh.uvs.size() != mesh.positions.size() || mesh.tangents.size() != mesh.positions.size())
         throw ValueError("swipe bake: mesh '" + mesh.name + "' has no uvs or tangents");
@@ -273,7 +278,8 @@ AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, dou
                   y1 = std::min(H - 1, static_cast<int>(std::ceil(std::max({A.y, B.y, C.y}) + kReach - 0.5)));
         const glm::dvec3 pa(mesh.positions[ia]), pb(mesh.positions[ib]), pc(mesh.positions[ic]);
         const glm::dvec3 na(mesh.normals[ia]), nb(mesh.normals[ib]), nc(mesh.normals[ic]);
-        const glm::dvec3 ta(glm::vec3(mesh.tangents[ia])), tb(glm::vec3(mesh.tangents[ib])), tc(glm::vec3(mesh.tangents[ic]));
+        const glm::dvec3 ta(glm::vec3(mesh.tangents[ia])), tb(glm::vec3(mesh.tangents[ib])),
+            tc(glm::vec3(mesh.tangents[ic]));
         for (int y = y0; y <= y1; ++y)
             for (int x = x0; x <= x1; ++x) {
                 const glm::dvec2 q(x + 0.5, y + 0.5);
@@ -281,7 +287,7 @@ AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, dou
                 for (int e = 0; e < 3; ++e) {
                     const glm::dvec2 u = P[(e + 1) % 3], v = P[(e + 2) % 3];
                     const double cr = (v.x - u.x) * (q.y - u.y) - (v.y - u.y) * (q.x - u.x);
-                    b[e] = cr / area;  // barycentric of vertex e
+                    b[e] = cr / area;                                                // barycentric of vertex e
                     outside = std::max(outside, -b[e] * std::fabs(area) / elen[e]);  // texels beyond edge e
                 }
                 if (outside > kReach) continue;
@@ -340,7 +346,8 @@ AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, dou
 Image decodeAngleMap(const Image& img, double valueDegrees, const std::string& what) {
     if (img.width() <= 0 || img.height() <= 0) throw FormatError(what + ": image: empty");
     if (img.channels() != 1 && img.channels() != 3 && img.channels() != 4 && img.channels() != 2)
-        throw FormatError(what + ": image: an angle map needs one channel (got " + std::to_string(img.channels()) + ")");
+        throw FormatError(what + ": image: an angle map needs one channel (got " + std::to_string(img.channels()) +
+                          ")");
     Image out(img.width(), img.height(), 2);
     for (int y = 0; y < img.height(); ++y)
         for (int x = 0; x < img.width(); ++x) {
@@ -358,8 +365,8 @@ Image decodeAngleMap(const Image& img, double valueDegrees, const std::string& w
 Image decodeDirectionMap(const Image& img, bool unsignedEncoding, const std::string& what) {
     if (img.width() <= 0 || img.height() <= 0) throw FormatError(what + ": image: empty");
     if (img.channels() < 2)
-        throw FormatError(what + ": image: a direction map needs two channels (got " +
-                          std::to_string(img.channels()) + ")");
+        throw FormatError(what + ": image: a direction map needs two channels (got " + std::to_string(img.channels()) +
+                          ")");
     Image out(img.width(), img.height(), 2);
     for (int y = 0; y < img.height(); ++y)
         for (int x = 0; x < img.width(); ++x) {
@@ -506,8 +513,7 @@ AlignmentField alignmentFieldFromJsonText(const std::string& text, const fs::pat
             if (f.kind == FieldKind::AngleMap)
                 f.directions = std::make_shared<Image>(
                     decodeAngleMap(img, std::isnan(valueDegrees) ? (isPng(file) ? 360.0 : 1.0) : valueDegrees, iw));
-            else
-                f.directions = std::make_shared<Image>(decodeDirectionMap(img, isPng(file), iw));
+            else f.directions = std::make_shared<Image>(decodeDirectionMap(img, isPng(file), iw));
         } catch (const FormatError& e) {
             throw FormatError(e.what());
         }
@@ -533,7 +539,9 @@ AlignmentField loadAlignmentField(const fs::path& path) {
 
 std::string alignmentFieldToJson(const AlignmentField& f) {
     auto v3 = [](const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); };
-    json j = {{"format", "anicoat-alignment-field"}, {"version", 1}, {"kind", fieldKindName(f.kind)},
+    json j = {{"format", "anicoat-alignment-field"},
+              {"version", 1},
+              {"kind", fieldKindName(f.kind)},
               {"rotationDeg", f.rotationDeg}};
     switch (f.kind) {
         case FieldKind::Uniform: j["angleDeg"] = f.angleDeg; break;

@@ -31,7 +31,8 @@ CpuShadingData::CpuShadingData(const Coating& coating, const RenderTable& table,
     m_means = tileMeans(tiles);
     m_albedo = tableAlbedo(coating.grid, table, m_means);
     // The padded atlas stores image levels up to kAtlasMaxLod only (coating_renderer.cpp alike).
-    m_footprint = buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
+    m_footprint =
+        buildFootprintModel(coating, m_layout.oneTilePerLayer ? m_layout.levels() - 1.0 : double(kAtlasMaxLod));
 }
 
 glm::dvec3 CpuShadingData::bilinear(int layer, int level, double u, double v, double ramp) const {
@@ -82,7 +83,7 @@ glm::dvec3 CpuShadingData::sampleTile(std::uint32_t image, const glm::dvec2& til
 }
 
 glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, double texelsPerPixel,
-                                 bool footprintStatistics) const {
+                                bool footprintStatistics) const {
     const double lod = mipLevel(texelsPerPixel);
     // tile_sampling.h: the cell's random offset, the footprint's lod and sharpened weights, and
     // the blend towards the (interpolated) mean by g ≤ 1.
@@ -96,10 +97,10 @@ glm::dvec3 CpuShadingData::brdf(const LookupAngles& a, const glm::dvec2& tile, d
         const std::size_t iT = m_grid.fullIndex(c.ih, c.id, c.ip);
         const double w = c.weight * static_cast<double>(m_table.scale[iT]);
         // Colour-true gains per channel (RenderTable::channelGain), as surface_coating.frag.
-        const glm::dvec3 wc = m_table.channelGain.empty()
-                                  ? glm::dvec3(w)
-                                  : w * glm::dvec3(m_table.channelGain[iT][0], m_table.channelGain[iT][1],
-                                                   m_table.channelGain[iT][2]);
+        const glm::dvec3 wc =
+            m_table.channelGain.empty()
+                ? glm::dvec3(w)
+                : w * glm::dvec3(m_table.channelGain[iT][0], m_table.channelGain[iT][1], m_table.channelGain[iT][2]);
         sum += wc * sampleTile(m_table.source[iT], at, sampled, ramp);
         mean += wc * glm::dvec3(m_means[m_table.source[iT]]);
     }

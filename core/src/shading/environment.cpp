@@ -39,7 +39,7 @@ glm::dvec3 envToLocal(const glm::dvec3& w, double a) { return envToWorld(w, -a);
 glm::dvec3 EnvironmentMap::texel(int level, int x, int y) const {
     const Image& im = levels[static_cast<std::size_t>(level)];
     const int w = im.width(), h = im.height();
-    x = ((x % w) + w) % w;  // GL_REPEAT along u
+    x = ((x % w) + w) % w;        // GL_REPEAT along u
     y = std::clamp(y, 0, h - 1);  // GL_CLAMP_TO_EDGE along v
     return {im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)};
 }
@@ -403,9 +403,14 @@ std::vector<DirectionalLight> medianCut(const EnvironmentMap& env, int count, do
 // Real SH basis to order 2 (Ramamoorthi & Hanrahan 2001, Eq. 3).
 std::array<double, 9> shBasis(const glm::dvec3& d) {
     return {0.282095,
-            0.488603 * d.y, 0.488603 * d.z, 0.488603 * d.x,
-            1.092548 * d.x * d.y, 1.092548 * d.y * d.z, 0.315392 * (3.0 * d.z * d.z - 1.0),
-            1.092548 * d.x * d.z, 0.546274 * (d.x * d.x - d.y * d.y)};
+            0.488603 * d.y,
+            0.488603 * d.z,
+            0.488603 * d.x,
+            1.092548 * d.x * d.y,
+            1.092548 * d.y * d.z,
+            0.315392 * (3.0 * d.z * d.z - 1.0),
+            1.092548 * d.x * d.z,
+            0.546274 * (d.x * d.x - d.y * d.y)};
 }
 
 }  // namespace
@@ -423,7 +428,8 @@ std::vector<std::vector<DirectionalLight>> environmentLightBatches(const Environ
     int groupCount = 0;
     for (int g : group) groupCount = std::max(groupCount, g + 1);
     std::vector<std::vector<int>> members(static_cast<std::size_t>(groupCount));
-    for (std::size_t i = 0; i < lights.size(); ++i) members[static_cast<std::size_t>(group[i])].push_back(static_cast<int>(i));
+    for (std::size_t i = 0; i < lights.size(); ++i)
+        members[static_cast<std::size_t>(group[i])].push_back(static_cast<int>(i));
     const int batches = (static_cast<int>(lights.size()) + groupCount - 1) / groupCount;
     // Which lights batch j takes from a region of n lights: light j mod n when n <= batches,
     // else lights j, j + batches, ...; then each light's weight batches / (its uses), so that
@@ -435,7 +441,8 @@ std::vector<std::vector<DirectionalLight>> environmentLightBatches(const Environ
         for (int j = 0; j < batches; ++j) {
             if (n <= batches) pick[static_cast<std::size_t>(j)].push_back(m[static_cast<std::size_t>(j % n)]);
             else
-                for (int k = j; k < n; k += batches) pick[static_cast<std::size_t>(j)].push_back(m[static_cast<std::size_t>(k)]);
+                for (int k = j; k < n; k += batches)
+                    pick[static_cast<std::size_t>(j)].push_back(m[static_cast<std::size_t>(k)]);
         }
     }
     for (const auto& p : pick)
@@ -462,7 +469,8 @@ ShCoefficients environmentSh(const EnvironmentMap& env, double rotationRad, doub
             const glm::dvec3 d = envToWorld(envUvToDirection({(x + 0.5) / w, (y + 0.5) / h}), rotationRad);
             const glm::dvec3 L(im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2));
             const auto b = shBasis(d);
-            for (int k = 0; k < 9; ++k) sh[static_cast<std::size_t>(k)] += L * (b[static_cast<std::size_t>(k)] * om * intensity);
+            for (int k = 0; k < 9; ++k)
+                sh[static_cast<std::size_t>(k)] += L * (b[static_cast<std::size_t>(k)] * om * intensity);
         }
     }
     return sh;
@@ -487,8 +495,8 @@ ShCoefficients environmentRemainder(const EnvironmentMap& env, const std::vector
 
 glm::dvec3 shIrradiance(const ShCoefficients& sh, const glm::dvec3& n) {
     const auto b = shBasis(n);
-    static constexpr double kA[9] = {kPi, 2.0 * kPi / 3.0, 2.0 * kPi / 3.0, 2.0 * kPi / 3.0,
-                                     kPi / 4.0, kPi / 4.0, kPi / 4.0, kPi / 4.0, kPi / 4.0};
+    static constexpr double kA[9] = {kPi,       2.0 * kPi / 3.0, 2.0 * kPi / 3.0, 2.0 * kPi / 3.0, kPi / 4.0,
+                                     kPi / 4.0, kPi / 4.0,       kPi / 4.0,       kPi / 4.0};
     glm::dvec3 e(0.0);
     for (int k = 0; k < 9; ++k) e += sh[static_cast<std::size_t>(k)] * (kA[k] * b[static_cast<std::size_t>(k)]);
     return e;

@@ -66,7 +66,8 @@ constexpr auto kToneCurves =
     enumNames<ToneCurve>("tone curve", {{ToneCurve::Clip, "clip"}, {ToneCurve::Aces, "aces"}, {ToneCurve::Agx, "agx"}});
 static_assert(kToneCurves.unique());
 constexpr auto kBackgroundModes = enumNames<BackgroundMode>(
-    "background", {{BackgroundMode::Colour, "colour"}, {BackgroundMode::Environment, "env"}, {BackgroundMode::Blurred, "blur"}});
+    "background",
+    {{BackgroundMode::Colour, "colour"}, {BackgroundMode::Environment, "env"}, {BackgroundMode::Blurred, "blur"}});
 static_assert(kBackgroundModes.unique());
 }  // namespace
 
@@ -199,12 +200,13 @@ void RenderTable::validate(const AngularGrid& grid, std::size_t imageCount) cons
     }
     if (!channelGain.empty()) {
         if (channelGain.size() != n)
-            throw ValueError("render table has " + std::to_string(channelGain.size()) + " channel gains, the grid needs " +
-                             std::to_string(n));
+            throw ValueError("render table has " + std::to_string(channelGain.size()) +
+                             " channel gains, the grid needs " + std::to_string(n));
         for (std::size_t i = 0; i < n; ++i)
             for (float g : channelGain[i])
                 if (!(g >= 0.0f) || !std::isfinite(g))
-                    throw ValueError("render table entry " + std::to_string(i) + " has channel gain " + std::to_string(g));
+                    throw ValueError("render table entry " + std::to_string(i) + " has channel gain " +
+                                     std::to_string(g));
     }
 }
 
@@ -274,8 +276,7 @@ std::vector<Half> atlasLevelToRgbHalf(const std::vector<float>& rgba) {
     return out;
 }
 
-AtlasLayout makeAtlasLayout(std::size_t tiles, int tileW, int tileH, int maxLayers, int maxTextureSize,
-                            int maxArrays) {
+AtlasLayout makeAtlasLayout(std::size_t tiles, int tileW, int tileH, int maxLayers, int maxTextureSize, int maxArrays) {
     if (tiles == 0 || tileW <= 0 || tileH <= 0) throw ValueError("atlas: no tiles to pack");
     AtlasLayout l;
     l.tiles = tiles;
@@ -367,9 +368,7 @@ std::vector<float> areaResample(const std::vector<float>& src, int w, int h, int
 // source texels starting at round((x + ½) w / dw − box / 2), wrapped (separable, rows then
 // columns, in double).
 std::vector<float> periodicBoxLevel(const std::vector<float>& src, int w, int h, int dw, int dh, int box) {
-    auto start = [box](int x, int n, int m) {
-        return static_cast<int>(std::lround((x + 0.5) * n / m - 0.5 * box));
-    };
+    auto start = [box](int x, int n, int m) { return static_cast<int>(std::lround((x + 0.5) * n / m - 0.5 * box)); };
     std::vector<double> rows(static_cast<std::size_t>(dw) * h * 4, 0.0);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < dw; ++x) {
@@ -390,7 +389,8 @@ std::vector<float> periodicBoxLevel(const std::vector<float>& src, int w, int h,
                 const int j = ((s0 + k) % h + h) % h;
                 for (int c = 0; c < 4; ++c) acc[c] += rows[(static_cast<std::size_t>(j) * dw + x) * 4 + c];
             }
-            for (int c = 0; c < 4; ++c) out[(static_cast<std::size_t>(y) * dw + x) * 4 + c] = static_cast<float>(acc[c] * norm);
+            for (int c = 0; c < 4; ++c)
+                out[(static_cast<std::size_t>(y) * dw + x) * 4 + c] = static_cast<float>(acc[c] * norm);
         }
     }
     return out;
@@ -420,9 +420,9 @@ AtlasLayer buildSingleTileLayer(const AtlasLayout& layout, const Image& img, boo
     // exact area average of level 0, the last one the tile's mean.
     for (int lv = 1; lv < layout.levels(); ++lv) {
         const int w = layout.levelWidth(lv), h = layout.levelHeight(lv);
-        out.levels[static_cast<std::size_t>(lv)] =
-            std::min(w, h) >= 8 ? periodicBoxLevel(l0, layout.tileW, layout.tileH, w, h, 1 << lv)
-                                : areaResample(l0, layout.tileW, layout.tileH, w, h);
+        out.levels[static_cast<std::size_t>(lv)] = std::min(w, h) >= 8
+                                                       ? periodicBoxLevel(l0, layout.tileW, layout.tileH, w, h, 1 << lv)
+                                                       : areaResample(l0, layout.tileW, layout.tileH, w, h);
     }
     if (roundHalf)
         for (auto& level : out.levels)
@@ -520,7 +520,8 @@ std::vector<const Image*> tileImages(const Coating& coating, TileSource source) 
     return out;
 }
 
-std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table, const std::vector<glm::vec3>& means) {
+std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table,
+                                   const std::vector<glm::vec3>& means) {
     const UniformAxes axes = uniformAxes(grid);
     // Cosine-weighted stratified directions (Malley's method): albedo = π × the mean BRDF.
     constexpr int kRings = 24, kSectors = 48, kAzimuths = 4;
@@ -553,7 +554,8 @@ glm::dvec3 albedoAt(const std::vector<glm::vec3>& albedo, double cosTheta_o) {
     const double x = std::clamp(cosTheta_o * kAlbedoSamples - 0.5, 0.0, kAlbedoSamples - 1.0);
     const int i = std::min(static_cast<int>(x), kAlbedoSamples - 2);
     const double f = x - i;
-    return glm::dvec3(albedo[static_cast<std::size_t>(i)]) * (1.0 - f) + glm::dvec3(albedo[static_cast<std::size_t>(i + 1)]) * f;
+    return glm::dvec3(albedo[static_cast<std::size_t>(i)]) * (1.0 - f) +
+           glm::dvec3(albedo[static_cast<std::size_t>(i + 1)]) * f;
 }
 
 }  // namespace anicoat

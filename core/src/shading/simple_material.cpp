@@ -9,7 +9,8 @@
 
 namespace anicoat {
 
-glm::dvec3 simpleMaterialBrdf(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi, const glm::dvec3& wo) {
+glm::dvec3 simpleMaterialBrdf(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi,
+                              const glm::dvec3& wo) {
     const double nl = glm::dot(n, wi), nv = glm::dot(n, wo);
     if (nl <= 0.0 || nv <= 0.0) return glm::dvec3(0.0);
     const glm::dvec3 h = glm::normalize(wi + wo);
@@ -29,7 +30,8 @@ glm::dvec3 simpleMaterialBrdf(const SimpleMaterial& m, const glm::dvec3& n, cons
     return dielectric * (1.0 - k) + metal * k;
 }
 
-glm::dvec3 simpleMaterialDiffuse(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi, const glm::dvec3& wo) {
+glm::dvec3 simpleMaterialDiffuse(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi,
+                                 const glm::dvec3& wo) {
     const double nl = glm::dot(n, wi), nv = glm::dot(n, wo);
     if (nl <= 0.0 || nv <= 0.0) return glm::dvec3(0.0);
     const glm::dvec3 h = glm::normalize(wi + wo);

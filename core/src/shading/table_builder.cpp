@@ -11,9 +11,7 @@ namespace anicoat {
 TableBuilder::TableBuilder(const Coating& coating)
     : m_grid(coating.grid), m_bc(characteristicBrdf(coating)), m_phiStar(characteristicPhiIndex(coating)) {}
 
-AnisotropySlice TableBuilder::ownSlice(const Coating& coating) const {
-    return {anisotropicBrdf(coating), m_phiStar};
-}
+AnisotropySlice TableBuilder::ownSlice(const Coating& coating) const { return {anisotropicBrdf(coating), m_phiStar}; }
 
 AnisotropySlice TableBuilder::modelSlice(const AnisoModelParams& params) const {
     params.validate();
@@ -21,8 +19,7 @@ AnisotropySlice TableBuilder::modelSlice(const AnisoModelParams& params) const {
 }
 
 AnisotropySlice TableBuilder::transferredSlice(const Coating& source, const Coating& target) {
-    if (!source.anisotropic)
-        throw ValueError("anisotropy source '" + source.name + "' has no anisotropic slice");
+    if (!source.anisotropic) throw ValueError("anisotropy source '" + source.name + "' has no anisotropic slice");
     Coating moved = transferAnisotropy(source.grid, *source.anisotropic, target);
     return {std::move(moved.anisotropic->values), characteristicPhiIndex(moved)};
 }

@@ -57,7 +57,8 @@ struct Pyramid {
             j = ((j % h) + h) % h;
             return d[static_cast<std::size_t>(j) * w + i];
         };
-        return (at(x0, y0) * (1 - fx) + at(x0 + 1, y0) * fx) * (1 - fy) + (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
+        return (at(x0, y0) * (1 - fx) + at(x0 + 1, y0) * fx) * (1 - fy) +
+               (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy;
     }
     // Variance of the texel luminances of one level (the box pixels of 2^level texels).
     double levelVariance(int level) const {
@@ -94,7 +95,8 @@ FootprintModel::Entry FootprintModel::at(double lod) const {
     const double p = (l - row) * (kPerLevel - 1);
     const int k = std::min(static_cast<int>(std::floor(p)), kPerLevel - 2);
     const float f = static_cast<float>(p - k);
-    const Entry &a = table[static_cast<std::size_t>(row * kPerLevel + k)], &b = table[static_cast<std::size_t>(row * kPerLevel + k + 1)];
+    const Entry &a = table[static_cast<std::size_t>(row * kPerLevel + k)],
+                &b = table[static_cast<std::size_t>(row * kPerLevel + k + 1)];
     return {a.ramp + (b.ramp - a.ramp) * f, a.gain + (b.gain - a.gain) * f};
 }
 
@@ -148,8 +150,10 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
         for (const auto& lv : levelVar) {
             if (lod < top) {
                 const int l0 = static_cast<int>(std::floor(lod));
-                const double f = lod - l0, v0 = lv[static_cast<std::size_t>(l0)], v1 = lv[static_cast<std::size_t>(l0 + 1)];
-                total += v0 > 0.0 && v1 > 0.0 ? std::exp(std::log(v0) * (1.0 - f) + std::log(v1) * f) : v0 * (1.0 - f) + v1 * f;
+                const double f = lod - l0, v0 = lv[static_cast<std::size_t>(l0)],
+                             v1 = lv[static_cast<std::size_t>(l0 + 1)];
+                total += v0 > 0.0 && v1 > 0.0 ? std::exp(std::log(v0) * (1.0 - f) + std::log(v1) * f)
+                                              : v0 * (1.0 - f) + v1 * f;
             } else {
                 total += lv[static_cast<std::size_t>(top)] * std::exp2(-2.0 * (lod - top));
             }
@@ -188,8 +192,8 @@ FootprintModel buildFootprintModel(const std::vector<const Image*>& tiles, doubl
 }
 
 FootprintModel buildFootprintModel(const Coating& coating, double maxSampledLod) {
-    return buildFootprintModel(tileImages(coating, coating.characteristic ? TileSource::Characteristic : TileSource::Full),
-                               maxSampledLod);
+    return buildFootprintModel(
+        tileImages(coating, coating.characteristic ? TileSource::Characteristic : TileSource::Full), maxSampledLod);
 }
 
 }  // namespace anicoat

@@ -31,7 +31,7 @@ public:
         z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
         return z ^ (z >> 31);
     }
-    double uniform() { return double(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+    double uniform() { return double(next() >> 11) * 0x1.0p-53; }              // [0, 1)
     double uniformOpen() { return (double(next() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
     double normal();
 
@@ -41,10 +41,10 @@ private:
 
 // Inverse of the standard normal CDF (Acklam 2003 rational approximation, |rel. error| < 1.2e-9).
 double inverseNormalCdf(double p) {
-    static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+    static constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
                                    1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
     static constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
-                                   6.680131188771972e+01,  -1.328068155288572e+01};
+                                   6.680131188771972e+01, -1.328068155288572e+01};
     static constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
                                    -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
     static constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
@@ -111,9 +111,7 @@ struct LowFrequencyField {
         }
         return a > 0.0 ? s / a : 0.0;
     }
-    double flowWave(double u, double v) const {
-        return std::sin(2.0 * kPi * (flow.kx * u + flow.ky * v) + flow.phase);
-    }
+    double flowWave(double u, double v) const { return std::sin(2.0 * kPi * (flow.kx * u + flow.ky * v) + flow.phase); }
     // Relative flake density, mean ≈ 1, within [1 − cloudiness − flowLines, 1 + cloudiness + flowLines].
     double density(double u, double v) const { return 1.0 + cloudiness * cloud(u, v) + flowLines * flowWave(u, v); }
 };
@@ -148,15 +146,15 @@ LowFrequencyField makeField(const SynthParams& p, double tileWmm, double tileHmm
 // ---- flakes ----
 
 struct Flake {
-    double x, y;          // centre, µm
-    double radius;        // µm
-    int cls;              // index into params.flakes
+    double x, y;    // centre, µm
+    double radius;  // µm
+    int cls;        // index into params.flakes
     bool aligned;
-    int tableRow;         // reflectance table row
+    int tableRow;  // reflectance table row
     glm::dvec3 normal{0.0, 0.0, 1.0};
 };
 
-constexpr int kCos = 65;          // reflectance table columns over cos θ in [0, 1]
+constexpr int kCos = 65;  // reflectance table columns over cos θ in [0, 1]
 constexpr int kThicknessBins = 16;
 // Copies of an isotropic flake at equal azimuth steps; 24 matches the 15° steps of the paper's
 // grid (and its divisors 30°, 45°, 60°, 90°).
@@ -193,7 +191,6 @@ glm::dvec3 classReflectance(const FlakeClass& c, double thicknessNm, double cosT
     }
     return glm::dvec3(0.0);
 }
-
 
 // ---- the constructor's steps, in the order it takes them ----
 
@@ -232,9 +229,8 @@ std::vector<int> buildReflectanceTables(const SynthParams& p, std::vector<glm::v
         for (int b = 0; b < binsOf(p.flakes[c]); ++b)
             for (int k = 0; k < kCos; ++k) {
                 const double cosTheta = double(k) / (kCos - 1);
-                const glm::dvec3 r =
-                    classReflectance(p.flakes[c], binThickness(p.flakes[c], b, binsOf(p.flakes[c])), cosTheta,
-                                     p.binderIndex);
+                const glm::dvec3 r = classReflectance(p.flakes[c], binThickness(p.flakes[c], b, binsOf(p.flakes[c])),
+                                                      cosTheta, p.binderIndex);
                 table[(rowOffset[c] + b) * kCos + k] = glm::vec3(glm::clamp(r, 0.0, 1.0));
             }
     return rowOffset;
@@ -439,7 +435,8 @@ public:
     }
     bool uniform() const { return m_table.empty(); }
     double at(double x, double y) const {
-        const int i = std::min(kField - 1, int(x / m_tileW * kField)), j = std::min(kField - 1, int(y / m_tileH * kField));
+        const int i = std::min(kField - 1, int(x / m_tileW * kField)),
+                  j = std::min(kField - 1, int(y / m_tileH * kField));
         return m_table[std::size_t(j) * kField + i];
     }
 
@@ -482,8 +479,8 @@ void placeFlakes(const SynthParams& p, const LowFrequencyField& field, double ti
         if (f.aligned && p.flowLines > 0.0) {
             // Flow lines bend the alignment locally (up to ±0.5 rad at flowLines = 1).
             const double tilt = std::acos(std::clamp(f.normal.z, -1.0, 1.0));
-            const double phi = std::atan2(f.normal.y, f.normal.x) +
-                               0.5 * p.flowLines * field.flowWave(f.x / tileW, f.y / tileH);
+            const double phi =
+                std::atan2(f.normal.y, f.normal.x) + 0.5 * p.flowLines * field.flowWave(f.x / tileW, f.y / tileH);
             f.normal = sphericalDirection(tilt, phi);
         }
         placed.insert(f.x, f.y, f.radius);
@@ -661,14 +658,14 @@ std::vector<glm::vec3> surfaceNormals(const SynthParams& p, std::uint64_t seed, 
 // Direction-dependent terms of one (ωi, ωo), shared by all pixels.
 struct FlakeCoatingModel::Prepared {
     bool valid = false;
-    glm::dvec3 hOut{0.0, 0.0, 1.0};  // half vector outside the binder
+    glm::dvec3 hOut{0.0, 0.0, 1.0};                         // half vector outside the binder
     glm::dvec3 wiOut{0.0, 0.0, 1.0}, woOut{0.0, 0.0, 1.0};  // the directions outside, unit
-    double topScale = 0.0;           // F(ωi·h) G1(ωi) G1(ωo) / (4 cos θi cos θo) of the top interface
-    double alpha2 = 0.0;             // GGX α² of the surface within a pixel
-    glm::dvec3 innerScale{0.0};  // T(θi) T(θo) / n² × binder attenuation
+    double topScale = 0.0;               // F(ωi·h) G1(ωi) G1(ωo) / (4 cos θi cos θo) of the top interface
+    double alpha2 = 0.0;                 // GGX α² of the surface within a pixel
+    glm::dvec3 innerScale{0.0};          // T(θi) T(θo) / n² × binder attenuation
     glm::vec3 wi{0.f}, wo{0.f}, h{0.f};  // refracted directions and their half vector
     float cosI = 1.f, cosO = 1.f;
-    float inv4cc = 0.25f;        // 1 / (4 cos θi' cos θo')
+    float inv4cc = 0.25f;                // 1 / (4 cos θi' cos θo')
     std::vector<glm::vec3> reflectance;  // per table row at cos θd'
 };
 
@@ -909,10 +906,8 @@ Coating synthesizeCoating(const SynthParams& p, const std::string& name, const S
             const std::size_t ip = i % g.nPhi_h(), id = (i / g.nPhi_h()) % g.nTheta_d(),
                               ih = i / (g.nPhi_h() * g.nTheta_d());
             // The same evaluation as the characteristic slice: at φ* the images are identical.
-            if (ip == starIndex)
-                fs.images[i] = ch.images[g.charIndex(ih, id)];
-            else
-                fs.images[i] = model.renderImage(HalfDiff{g.theta_h[ih], g.phi_h[ip], g.theta_d[id], g.phi_d});
+            if (ip == starIndex) fs.images[i] = ch.images[g.charIndex(ih, id)];
+            else fs.images[i] = model.renderImage(HalfDiff{g.theta_h[ih], g.phi_h[ip], g.theta_d[id], g.phi_d});
         });
         c.full = std::move(fs);
     }

@@ -91,8 +91,8 @@ double lobe(double x, double mu, double s1, double s2) {
     return std::exp(-0.5 * t * t);
 }
 glm::dvec3 cieXyz(double l) {
-    const double x = 1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7) -
-                     0.065 * lobe(l, 501.1, 20.4, 26.2);
+    const double x =
+        1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7) - 0.065 * lobe(l, 501.1, 20.4, 26.2);
     const double y = 0.821 * lobe(l, 568.8, 46.9, 40.5) + 0.286 * lobe(l, 530.9, 16.3, 31.1);
     const double z = 1.217 * lobe(l, 437.0, 11.8, 36.0) + 0.681 * lobe(l, 459.0, 26.0, 13.8);
     return {x, y, z};

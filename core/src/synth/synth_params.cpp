@@ -77,7 +77,8 @@ void SynthParams::validate() const {
     requireRgb(binderAbsorption, 0.0, 5.0, "binderAbsorption");
     requireRgb(baseColor, 0.0, 0.5, "baseColor");
     if (flakes.empty() || flakes.size() > 16)
-        throw ValueError("synth parameter 'flakes' must hold 1 to 16 flake classes, not " + std::to_string(flakes.size()));
+        throw ValueError("synth parameter 'flakes' must hold 1 to 16 flake classes, not " +
+                         std::to_string(flakes.size()));
     double total = 0.0;
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         const FlakeClass& f = flakes[i];
@@ -109,7 +110,8 @@ void SynthParams::validate() const {
     requireRange(flowPeriodMm, 0.05, 100.0, "flowPeriodMm");
     requireRange(flowAzimuthDeg, -360.0, 360.0, "flowAzimuthDeg");
     if (cloudiness + flowLines > 0.95)
-        throw ValueError("synth parameters 'cloudiness' + 'flowLines' must stay below 0.95 (density must stay positive)");
+        throw ValueError(
+            "synth parameters 'cloudiness' + 'flowLines' must stay below 0.95 (density must stay positive)");
 }
 
 nlohmann::json SynthParams::toJson() const {
@@ -152,13 +154,30 @@ nlohmann::json SynthParams::toJson() const {
 }
 
 SynthParams SynthParams::fromJson(const nlohmann::json& j) {
-    static const std::set<std::string> known = {
-        "binderIndex", "glossRoughness", "topReflection", "surfaceSlopeDeg", "binderAbsorption", "baseColor", "flakes", "coverage",
-        "flakeSizeUm", "flakeSizeSpread", "tiltSigmaDeg", "alignedFraction", "alignmentAzimuthDeg", "alignmentConcentration",
-        "symmetry", "alignedTiltMeanDeg", "alignedTiltSigmaDeg", "cloudiness", "cloudScaleMm", "flowLines",
-        "flowPeriodMm", "flowAzimuthDeg"};
-    static const std::set<std::string> knownFlake = {"kind", "weight", "tint", "filmIndex", "filmThicknessNm",
-                                                     "filmThicknessSpreadNm", "roughnessDeg"};
+    static const std::set<std::string> known = {"binderIndex",
+                                                "glossRoughness",
+                                                "topReflection",
+                                                "surfaceSlopeDeg",
+                                                "binderAbsorption",
+                                                "baseColor",
+                                                "flakes",
+                                                "coverage",
+                                                "flakeSizeUm",
+                                                "flakeSizeSpread",
+                                                "tiltSigmaDeg",
+                                                "alignedFraction",
+                                                "alignmentAzimuthDeg",
+                                                "alignmentConcentration",
+                                                "symmetry",
+                                                "alignedTiltMeanDeg",
+                                                "alignedTiltSigmaDeg",
+                                                "cloudiness",
+                                                "cloudScaleMm",
+                                                "flowLines",
+                                                "flowPeriodMm",
+                                                "flowAzimuthDeg"};
+    static const std::set<std::string> knownFlake = {
+        "kind", "weight", "tint", "filmIndex", "filmThicknessNm", "filmThicknessSpreadNm", "roughnessDeg"};
     rejectUnknown(j, known, "");
     SynthParams p;
     auto num = [&](const char* key, double& dst) {
@@ -168,7 +187,8 @@ SynthParams SynthParams::fromJson(const nlohmann::json& j) {
     num("glossRoughness", p.glossRoughness);
     num("surfaceSlopeDeg", p.surfaceSlopeDeg);
     if (j.contains("topReflection")) {
-        if (!j.at("topReflection").is_boolean()) throw ValueError("synth parameter 'topReflection' must be true or false");
+        if (!j.at("topReflection").is_boolean())
+            throw ValueError("synth parameter 'topReflection' must be true or false");
         p.topReflection = j.at("topReflection").get<bool>();
     }
     if (j.contains("binderAbsorption")) p.binderAbsorption = rgbFrom(j.at("binderAbsorption"), "binderAbsorption");
@@ -266,38 +286,42 @@ struct PresetEntry {
 
 std::vector<PresetEntry> makePresets() {
     std::vector<PresetEntry> v;
-    {   // coating1 analogue: strongly aligned fine silver.
+    {  // coating1 analogue: strongly aligned fine silver.
         SynthParams p = aligned(0.85, 8.0, 20.0, 6.0, 0.0, 20.0);
         p.flakes = {metallic({0.97, 0.97, 0.98}, 2.0)};
         p.coverage = 0.5;
-        v.push_back({{"aligned-silver", "strongly aligned silver aluminium flakes, 20 um, tilt 20 deg towards 0 deg", true},
-                     p});
+        v.push_back(
+            {{"aligned-silver", "strongly aligned silver aluminium flakes, 20 um, tilt 20 deg towards 0 deg", true},
+             p});
     }
-    {   // coating2 analogue: weaker alignment, gold tint, larger tilt, larger flakes.
+    {  // coating2 analogue: weaker alignment, gold tint, larger tilt, larger flakes.
         SynthParams p = aligned(0.7, 4.5, 21.0, 7.0, 90.0, 28.0);
         p.flakes = {metallic({1.0, 0.80, 0.45}, 2.5)};
         p.coverage = 0.5;
         p.cloudiness = 0.15;
-        v.push_back({{"aligned-gold", "moderately aligned gold-tinted metallic, 28 um, tilt 21 deg towards 90 deg", true},
-                     p});
+        v.push_back(
+            {{"aligned-gold", "moderately aligned gold-tinted metallic, 28 um, tilt 21 deg towards 90 deg", true}, p});
     }
-    {   // coating3 analogue: coarse sparkling bronze, small tilt.
+    {  // coating3 analogue: coarse sparkling bronze, small tilt.
         SynthParams p = aligned(0.7, 4.0, 16.0, 7.0, 45.0, 40.0);
         p.flakes = {metallic({0.95, 0.62, 0.42}, 1.5)};
         p.coverage = 0.45;
         p.flowLines = 0.15;
         p.flowPeriodMm = 1.2;
         p.flowAzimuthDeg = 45.0;
-        v.push_back({{"aligned-bronze-coarse", "coarse sparkling bronze metallic, 40 um, tilt 16 deg towards 45 deg", true},
-                     p});
+        v.push_back(
+            {{"aligned-bronze-coarse", "coarse sparkling bronze metallic, 40 um, tilt 16 deg towards 45 deg", true},
+             p});
     }
-    {   // coating4 analogue: aligned interference pigment mixed with silver, colour shifting.
+    {  // coating4 analogue: aligned interference pigment mixed with silver, colour shifting.
         SynthParams p = aligned(0.75, 5.0, 19.0, 6.0, 135.0, 16.0);
-        p.flakes = {film(FlakeKind::Interference, 200.0, 6.0, {0, 0, 0}, 2.0, 0.6), metallic({0.9, 0.9, 0.95}, 2.0, 0.4)};
+        p.flakes = {film(FlakeKind::Interference, 200.0, 6.0, {0, 0, 0}, 2.0, 0.6),
+                    metallic({0.9, 0.9, 0.95}, 2.0, 0.4)};
         p.coverage = 0.5;
-        v.push_back({{"aligned-violet-interference",
-                      "aligned violet-to-orange interference flakes with silver, 16 um, tilt 19 deg towards 135 deg", true},
-                     p});
+        v.push_back(
+            {{"aligned-violet-interference",
+              "aligned violet-to-orange interference flakes with silver, 16 um, tilt 19 deg towards 135 deg", true},
+             p});
     }
     {
         SynthParams p;
@@ -321,7 +345,9 @@ std::vector<PresetEntry> makePresets() {
         p.flakeSizeUm = 16.0;
         p.coverage = 0.5;
         p.tiltSigmaDeg = 10.0;
-        v.push_back({{"interference-gonio", "isotropic green-to-cyan interference pigment (TiO2 on mica), goniochromatic", false}, p});
+        v.push_back({{"interference-gonio",
+                      "isotropic green-to-cyan interference pigment (TiO2 on mica), goniochromatic", false},
+                     p});
     }
     {
         SynthParams p;
@@ -345,8 +371,8 @@ std::vector<PresetEntry> makePresets() {
         p.flowLines = 0.3;
         p.flowPeriodMm = 1.5;
         p.flowAzimuthDeg = 30.0;
-        v.push_back({{"silver-cloudy", "isotropic silver with clouds and applicator flow lines (low frequencies)", false},
-                     p});
+        v.push_back(
+            {{"silver-cloudy", "isotropic silver with clouds and applicator flow lines (low frequencies)", false}, p});
     }
     for (PresetEntry& e : v) e.info.topReflection = e.params.topReflection;
     return v;

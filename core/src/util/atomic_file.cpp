@@ -28,8 +28,7 @@ std::string uniqueTempSuffix() {
 }
 
 fs::path temporarySiblingOf(const fs::path& path) {
-    return path.parent_path() /
-           ("." + path.stem().string() + ".tmp-" + uniqueTempSuffix() + path.extension().string());
+    return path.parent_path() / ("." + path.stem().string() + ".tmp-" + uniqueTempSuffix() + path.extension().string());
 }
 
 void syncFile(const fs::path& path) {
@@ -66,12 +65,16 @@ void renameIntoPlace(const fs::path& tmp, const fs::path& path) {
 
 void writeFileAtomic(const fs::path& path, std::string_view bytes, WriteMode mode) {
     if (mode == WriteMode::Staged) {
-        writeFileAtomicWith(path, [&](const fs::path& target) {
-            std::FILE* f = std::fopen(target.c_str(), "wb");
-            if (!f) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
-            const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-            if (std::fclose(f) != 0 || !ok) throw IoError(path.string() + ": write failed: " + std::strerror(errno));
-        }, mode);
+        writeFileAtomicWith(
+            path,
+            [&](const fs::path& target) {
+                std::FILE* f = std::fopen(target.c_str(), "wb");
+                if (!f) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
+                const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+                if (std::fclose(f) != 0 || !ok)
+                    throw IoError(path.string() + ": write failed: " + std::strerror(errno));
+            },
+            mode);
         return;
     }
     // Temporaries of this name left by killed writers go first.

@@ -59,7 +59,7 @@ __attribute__((target("avx,f16c"))) void halvesToFloatsF16c(const Half* in, std:
 // Interleaved RGB with one factor per channel: 24 values (8 pixels) per step, three factor
 // vectors in the rotation the channels take through the lanes. outF or outH receives the result.
 __attribute__((target("avx,f16c"))) void scaleRgbF16c(const Half* in, std::size_t n, const float k[3], float* outF,
-                                                     Half* outH) {
+                                                      Half* outH) {
     const __m256 kv[3] = {_mm256_setr_ps(k[0], k[1], k[2], k[0], k[1], k[2], k[0], k[1]),
                           _mm256_setr_ps(k[2], k[0], k[1], k[2], k[0], k[1], k[2], k[0]),
                           _mm256_setr_ps(k[1], k[2], k[0], k[1], k[2], k[0], k[1], k[2])};

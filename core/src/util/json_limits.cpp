@@ -23,8 +23,8 @@ void checkJsonDepth(std::string_view text, const std::string& what, int maxDepth
         if (c == '"') inString = true;
         else if (c == '[' || c == '{') {
             if (++depth > maxDepth)
-                throw FormatError((what.empty() ? std::string() : what + ": ") + "JSON nests deeper than " + std::to_string(maxDepth) + " levels (at byte " +
-                                  std::to_string(i) + ")");
+                throw FormatError((what.empty() ? std::string() : what + ": ") + "JSON nests deeper than " +
+                                  std::to_string(maxDepth) + " levels (at byte " + std::to_string(i) + ")");
         } else if (c == ']' || c == '}') {
             --depth;
         }
@@ -61,8 +61,8 @@ nlohmann::json readJsonFile(const fs::path& path, int maxDepth) {
 }
 
 std::string jsonTypeMessage(const std::string& field, const char* expected, const nlohmann::json& value) {
-    return "field '" + field + "' must be " + expected + ", is " + (value.is_null() ? std::string("missing or null")
-                                                                                      : std::string(value.type_name()));
+    return "field '" + field + "' must be " + expected + ", is " +
+           (value.is_null() ? std::string("missing or null") : std::string(value.type_name()));
 }
 
 }  // namespace anicoat

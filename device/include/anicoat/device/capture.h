@@ -24,12 +24,12 @@ public:
 };
 
 struct CaptureProgress {
-    std::size_t done = 0;      // acquisitions finished, resumed ones included
-    std::size_t total = 0;     // expected acquisitions (phase 2's exact count once φ* is known)
+    std::size_t done = 0;   // acquisitions finished, resumed ones included
+    std::size_t total = 0;  // expected acquisitions (phase 2's exact count once φ* is known)
     int phase = 1;
-    std::string key;           // the acquisition just finished
-    double elapsedS = 0.0;     // of this run
-    double etaS = -1.0;        // remaining, from this run's rate; -1 before the first one
+    std::string key;        // the acquisition just finished
+    double elapsedS = 0.0;  // of this run
+    double etaS = -1.0;     // remaining, from this run's rate; -1 before the first one
 };
 
 struct CaptureOptions {
@@ -40,8 +40,8 @@ struct CaptureOptions {
     std::string name = "captured";
     ClientOptions client;
     PlanOptions plan;
-    int maxAttempts = 5;       // per acquisition, for recoverable faults (reset, lost frame, ...)
-    int maxMoveTries = 3;      // moves to one target before the position counts as unreachable
+    int maxAttempts = 5;   // per acquisition, for recoverable faults (reset, lost frame, ...)
+    int maxMoveTries = 3;  // moves to one target before the position counts as unreachable
     // How φ* is chosen from the phase-1 data (characteristic.h; LogMean is the paper's rule). A
     // resumed capture keeps the rule its journal records (log-mean when it records none).
     AzimuthRule azimuthRule = kDefaultAzimuthRule;
@@ -50,8 +50,8 @@ struct CaptureOptions {
 };
 
 struct CaptureSummary {
-    std::size_t acquiredNow = 0;    // in this run
-    std::size_t resumed = 0;        // found complete in the journal
+    std::size_t acquiredNow = 0;  // in this run
+    std::size_t resumed = 0;      // found complete in the journal
     std::size_t total = 0;
     std::size_t acquisitionRetries = 0;
     std::size_t phiStarIndex = 0;
@@ -73,10 +73,10 @@ struct JournalEntry {
     std::string key;
     int phase = 1;
     std::string file;
-    AxisPositions axes{};    // read-back (verified) positions
-    AxisPositions planned{}; // commanded positions
+    AxisPositions axes{};     // read-back (verified) positions
+    AxisPositions planned{};  // commanded positions
     HalfDiff actual;
-    double value = 0.0;      // mean luminance of the HDR tile, 1/sr
+    double value = 0.0;  // mean luminance of the HDR tile, 1/sr
 };
 
 // Reads the journal: finished acquisitions in order and the recorded φ* index (or -1). A

@@ -12,8 +12,8 @@
 namespace anicoat::device {
 
 struct HdrResult {
-    Image brdf;                     // 1/sr, linear RGB, without the cosine factor
-    std::size_t clippedSamples = 0; // saturated even in the shortest exposure (lower bounds)
+    Image brdf;                      // 1/sr, linear RGB, without the cosine factor
+    std::size_t clippedSamples = 0;  // saturated even in the shortest exposure (lower bounds)
     // Per-channel spatial mean before negative estimates (noise in black pixels) are clipped to
     // 0 for the image: the unbiased input of a BRDF value.
     std::vector<double> meanRgb;

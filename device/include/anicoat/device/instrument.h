@@ -34,13 +34,13 @@ struct InstrumentSpec {
     std::string name;
     std::uint16_t usbVendorId = 0, usbProductId = 0;
     int baud = 115200;
-    double minLightCamera = 0.0;       // radians: the arms can't come closer than this
-    double positionTolerance = 0.0;    // radians: a read-back position further away fails
+    double minLightCamera = 0.0;     // radians: the arms can't come closer than this
+    double positionTolerance = 0.0;  // radians: a read-back position further away fails
     // The axis arrangement; `axes` lists its axes in its order (kinematics->axisNames()).
     std::shared_ptr<const Kinematics> kinematics;
     std::vector<AxisSpec> axes;
     CameraSpec camera;
-    nlohmann::json source;             // the JSON it was read from (recorded in provenance)
+    nlohmann::json source;  // the JSON it was read from (recorded in provenance)
 
     std::size_t axisCount() const { return axes.size(); }
     AxisPositions home() const;

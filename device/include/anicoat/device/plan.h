@@ -31,12 +31,12 @@ enum class AcquisitionKind { Value, Image };
 
 struct Acquisition {
     int phase = 1;
-    int id = 0;                       // unique within its phase, in raster order from 1
+    int id = 0;  // unique within its phase, in raster order from 1
     AcquisitionKind kind = AcquisitionKind::Value;
-    RealisedGeometry geometry;        // nominal and actual angles, directions, axis positions
-    std::vector<SliceCell> cells;     // the slice cells this one geometry serves
-    std::vector<double> bracketMs;    // exposure bracket
-    std::string key() const;          // "p1-0007": journal and file name key
+    RealisedGeometry geometry;      // nominal and actual angles, directions, axis positions
+    std::vector<SliceCell> cells;   // the slice cells this one geometry serves
+    std::vector<double> bracketMs;  // exposure bracket
+    std::string key() const;        // "p1-0007": journal and file name key
 };
 
 struct UnreachableCell {
@@ -53,7 +53,7 @@ struct PhasePlan {
     // Cells served by an earlier phase's acquisition (its key), not measured again.
     std::vector<std::pair<SliceCell, std::string>> reused;
     std::vector<UnreachableCell> unreachable;
-    std::vector<std::string> axisNames;     // the instrument's axes, in the order of `axes` below
+    std::vector<std::string> axisNames;  // the instrument's axes, in the order of `axes` below
     AxisPositions start{}, end{};
     double motionS = 0.0;        // estimated, in execution order
     double rasterMotionS = 0.0;  // estimated, in nominal (raster) order
@@ -63,7 +63,7 @@ struct PhasePlan {
 
 struct PlanOptions {
     bool optimiseOrder = true;
-    double orderBudgetS = 0.5;   // wall-time cap on 2-opt improvement
+    double orderBudgetS = 0.5;  // wall-time cap on 2-opt improvement
     // Two realised geometries are the same when both directions agree within this (radians):
     // 0.001°, far below the instrument's 0.03° repeatability (Filip et al. 2021, Sec. 4).
     double mergeTolerance = 1.7e-5;

@@ -31,9 +31,9 @@ public:
 std::unique_ptr<LineTransport> openSerialTransport(const std::string& port, int baud);
 
 struct SerialPortInfo {
-    std::string name;         // e.g. /dev/ttyUSB0
+    std::string name;  // e.g. /dev/ttyUSB0
     std::string description;
-    std::string transport;    // "native", "usb", "bluetooth"
+    std::string transport;  // "native", "usb", "bluetooth"
     bool hasUsbIds = false;
     std::uint16_t vendorId = 0, productId = 0;
     std::string manufacturer, product, serial;

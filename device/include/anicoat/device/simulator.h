@@ -17,13 +17,13 @@
 namespace anicoat::device {
 
 struct SimFaults {
-    double dropReply = 0.0;       // probability that a reply is never sent
-    double corruptReply = 0.0;    // probability that one byte of a reply is altered
-    double corruptRequest = 0.0;  // probability that a received request is damaged on the line
-    long stallAtRequest = -1;     // the controller hangs at this request (1-based) ...
-    double stallMs = 0.0;         // ... for this long (real milliseconds), losing what arrives
-    long resetAtRequest = -1;     // the controller reboots at this request: homing, frames lost
-    long unreachableMove = -1;    // this MOVE (1-based) and every later MOVE to the same target
+    double dropReply = 0.0;                // probability that a reply is never sent
+    double corruptReply = 0.0;             // probability that one byte of a reply is altered
+    double corruptRequest = 0.0;           // probability that a received request is damaged on the line
+    long stallAtRequest = -1;              // the controller hangs at this request (1-based) ...
+    double stallMs = 0.0;                  // ... for this long (real milliseconds), losing what arrives
+    long resetAtRequest = -1;              // the controller reboots at this request: homing, frames lost
+    long unreachableMove = -1;             // this MOVE (1-based) and every later MOVE to the same target
     double unreachableShortfallDeg = 1.5;  // ... stop this far short on this axis
     std::size_t unreachableAxis = 1;       // (1: the four-axis gonio's light azimuth)
     std::uint64_t seed = 7;

@@ -15,8 +15,8 @@ struct UsbDeviceInfo {
 };
 
 struct UsbScan {
-    bool available = false;   // libusb could enumerate the bus
-    std::string note;         // why not, when it could not (no /dev/bus/usb in a container, ...)
+    bool available = false;  // libusb could enumerate the bus
+    std::string note;        // why not, when it could not (no /dev/bus/usb in a container, ...)
     std::vector<UsbDeviceInfo> matches;
     std::size_t deviceCount = 0;
 };

@@ -23,9 +23,9 @@ struct FitOptions {
     // score best after their amplitudes are solved linearly, then seeded perturbations if more
     // are asked for than there are structured starts.
     int multiStart = 8;
-    int maxIterations = 100;     // LM iterations per start (MATLAB's default was 400)
-    std::uint64_t seed = 1;      // of the perturbed starts (only used past the structured ones)
-    double nu = 4.0;             // Student-t degrees of freedom (not fitted)
+    int maxIterations = 100;  // LM iterations per start (MATLAB's default was 400)
+    std::uint64_t seed = 1;   // of the perturbed starts (only used past the structured ones)
+    double nu = 4.0;          // Student-t degrees of freedom (not fitted)
     // The remap reference. Empty: fitted as a twelfth parameter (started at the slice minimum).
     // Set: held fixed at that value (defaultRhoRef(slice) reproduces the older fixed choice).
     std::optional<double> rhoRef;
@@ -35,9 +35,9 @@ struct FitOptions {
 };
 
 struct FitResult {
-    AnisoModelParams params;     // the winner, azimuths wrapped to [0, 2π)
+    AnisoModelParams params;  // the winner, azimuths wrapped to [0, 2π)
     FitSummary summary;
-    AnisoModelParams firstGuess; // the data-driven first guess (start 0)
+    AnisoModelParams firstGuess;  // the data-driven first guess (start 0)
     // Standard errors of the winner's parameter block (AnisoParamIndex order, radians and 1/rad),
     // from the heteroscedasticity-consistent sandwich covariance (JᵀJ)⁺JᵀD(r²/(1 − h)²)J(JᵀJ)⁺ at
     // the solution (HC3, h the leverage of each cell); and of ρ_ref (0 when fixed).

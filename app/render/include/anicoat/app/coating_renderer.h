@@ -36,9 +36,9 @@ struct UploadSummary {
 };
 
 struct RendererOptions {
-    bool uploadFullSet = true;          // false: skip the reference set (saves its memory)
-    int maxArrayLayers = 0;             // > 0: use at most this many array layers (below the GL limit)
-    ShaderLibrary shaders;              // where the GLSL files come from
+    bool uploadFullSet = true;  // false: skip the reference set (saves its memory)
+    int maxArrayLayers = 0;     // > 0: use at most this many array layers (below the GL limit)
+    ShaderLibrary shaders;      // where the GLSL files come from
 };
 
 class CoatingRenderer {

@@ -12,10 +12,11 @@
 
 namespace anicoat {
 
-inline constexpr int kMaxFieldPathPoints = 16;   // alignment_field.h kMaxSwipePoints (static_assert in coating_renderer.cpp)
-inline constexpr int kFootprintEntries = 80;      // FootprintModel::table size (static_assert in coating_renderer.cpp)
+inline constexpr int kMaxFieldPathPoints =
+    16;  // alignment_field.h kMaxSwipePoints (static_assert in coating_renderer.cpp)
+inline constexpr int kFootprintEntries = 80;  // FootprintModel::table size (static_assert in coating_renderer.cpp)
 inline constexpr int kShRemainderCoefficients = 9;  // ShCoefficients: the order-2 SH of the remainder
-inline constexpr int kAlbedoEntries = 16;          // kAlbedoSamples (static_assert in coating_renderer.cpp)
+inline constexpr int kAlbedoEntries = 16;           // kAlbedoSamples (static_assert in coating_renderer.cpp)
 
 // std140 member types (OpenGL 4.6 core, Sec. 7.6.2.2): C++ alignment = the std140 base
 // alignment, C++ size >= the std140 size (a vec3 takes 16 bytes here, 12 in the block; the
@@ -115,73 +116,72 @@ static_assert(sizeof(Mat4) == 64 && alignof(Mat4) == 16);
 static_assert(sizeof(Array<float, 4>) == 64 && sizeof(Array<Vec3, 2>) == 32);
 }  // namespace std140
 
-
 // X(type, name, comment): the members in block order. A new uniform is one line here (and its
 // value in CoatingRenderer's fillUniforms); the block, its offsets and the checks follow.
-#define ANICOAT_COATING_UNIFORMS(X)                                                                            \
-    /* surface_coating.vert */                                                                                 \
-    X(Mat4, uViewProjection, "world to clip")                                                                  \
-    /* surface_coating.frag: the lookup and the atlas (shading.h UniformAxes, AtlasLayout) */                  \
-    X(Vec3, uAxisStart, "theta_h0, theta_d0, phi_h0")                                                          \
-    X(Vec3, uAxisStep, "dtheta_h, dtheta_d, dphi_h")                                                           \
-    X(IVec3, uAxisCount, "n theta_h, n theta_d, n phi_h")                                                      \
-    X(Vec3, uAtlasCells, "tiles per layer, cells per row, 1 / tiles per layer")                                \
-    X(Vec2, uCellSize, "cell size, normalized to the layer")                                                   \
-    X(Vec2, uPadOrigin, "the tile's start inside its cell, normalized to the layer")                           \
-    X(Vec2, uLayerSize, "layer size, texels")                                                                  \
-    X(Vec2, uTileSizePx, "tile size, texels")                                                                  \
-    X(Float, uMaxLod, "the last image level; the level after it holds the tile means")                         \
-    X(Float, uMeanSpan, "atlasFadeSpan")                                                                       \
-    X(Float, uTileScale, "tiles per scene unit of uv (bench_floor.frag: of the layer)")                       \
-    X(Vec3, uEye, "camera position, scene units")                                                             \
-    X(Vec3, uLightPos, "the point light, also light 0 of uLights when its intensity is > 0")                   \
-    X(Float, uLightIntensity, "the point light's intensity")                                                   \
-    X(Int, uChannelGain, "1: colour-true gains in uTableGain")                                                 \
-    X(Int, uCoat, "1: clear coat on (ShadingSettings::coat)")                                                  \
-    X(Float, uCoatIor, "clear coat index of refraction")                                                       \
-    X(Float, uCoatRoughness, "GGX alpha of the coat's highlight of the point light")                           \
-    X(Int, uCoatEnvironment, "1: the coat reflects the environment (one is set)")                              \
-    X(Int, uRemainder, "1: add the environment's smooth remainder")                                            \
-    X(ShRemainder, uShRemainder, "environmentRemainder, world frame")                                          \
-    X(AlbedoTable, uAlbedo, "tableAlbedo at cos theta_o = (k + 1/2) / 16")                                     \
-    X(Float, uCoatRestTransmission, "1 - fresnelHemisphericalMean(ior)")                                       \
-    X(Float, uCoatLevel, "the prefiltered environment level (coatEnvironmentLevel)")                           \
-    X(Vec2, uAlignment, "cos, sin of the alignment angle")                                                     \
-    X(Int, uAxisMode, "0 uv tangent, 1 world direction")                                                       \
-    X(Vec3, uAxisDirection, "unit world direction of the anisotropy axis (uAxisMode 1)")                      \
-    /* environment_lighting.glsl */                                                                            \
-    X(Int, uLightCount, "texels of uLights (the light list)")                                                  \
-    X(Vec2, uEnvRotation, "cos, sin of the environment rotation about +y")                                     \
-    X(Float, uEnvIntensity, "environment radiance scale")                                                      \
-    /* common_alignment.glsl (alignment_field.h) */                                                            \
-    X(Int, uFieldKind, "FieldKind order: 0 uniform ... 9 direction map; -1 no field")                          \
-    X(Vec2, uFieldRotation, "cos, sin of alignmentDeg + rotationDeg (+ angleDeg for uniform)")                 \
-    X(Vec3, uFieldCentre, "scene units")                                                                       \
-    X(Vec3, uFieldDirection, "unit: the world axis, the body axis or the stripes' direction")                  \
-    X(Vec3, uFieldAcross, "unit: the stripes alternate along it")                                              \
-    X(Vec4, uFieldParams, "angle (rad), angle2 (rad), mm per scene unit, 1 / period (1/mm)")                   \
-    X(Vec2, uFieldParams2, "stripes: transition half-width (periods); swirl: twist (rad/mm)")                  \
-    X(Int, uFieldPathCount, "swipe path points in use")                                                        \
-    X(FieldPath, uFieldPath, "swipe path, scene units")                            \
-    X(Float, uFieldSigma2, "swipe: (width in scene units)^2")                                                  \
-    X(Int, uFieldBaked, "swipe: 1 when uFieldMap holds the baked path (bakeSwipeField)")                       \
-    X(Vec4, uFieldMapTransform, "origin (mm), 1 / size (mm)")                                                  \
-    X(Float, uFieldUvScale, "mesh uv to scene units")                                                          \
-    /* common_tiling.glsl (tile_sampling.h) */                                                                 \
-    X(Float, uReliableLod, "FootprintModel::reliableLod: the highest level read")                              \
-    X(FootprintTable, uFootprint, "FootprintModel::table: (ramp, gain), 5 per level at lod l + k / 4")         \
-    /* scene_background.frag */                                                                                \
-    X(Vec3, uForward, "unit view direction")                                                                   \
-    X(Vec3, uRightTan, "right x tan(fov_x / 2)")                                                               \
-    X(Vec3, uUpTan, "up x tan(fov_y / 2)")                                                                     \
-    X(Int, uBackgroundMode, "0 colour, 1 environment, 2 blurred")                                              \
-    X(Float, uBlurLevel, "kBlurredBackgroundLevel")                                                            \
-    X(Vec3, uBackground, "linear RGB background colour")                                                      \
-    X(Int, uGround, "1: ground plane on")                                                                      \
-    X(Float, uGroundAlbedo, "ground albedo")                                                                   \
-    X(Float, uGroundHeight, "y of the ground plane")                                                          \
-    X(Vec3, uGroundCentre, "the object's bounding box centre")                                                \
-    X(Vec3, uGroundHalfExtent, "the object's bounding box half extent")                                       \
+#define ANICOAT_COATING_UNIFORMS(X)                                                                    \
+    /* surface_coating.vert */                                                                         \
+    X(Mat4, uViewProjection, "world to clip")                                                          \
+    /* surface_coating.frag: the lookup and the atlas (shading.h UniformAxes, AtlasLayout) */          \
+    X(Vec3, uAxisStart, "theta_h0, theta_d0, phi_h0")                                                  \
+    X(Vec3, uAxisStep, "dtheta_h, dtheta_d, dphi_h")                                                   \
+    X(IVec3, uAxisCount, "n theta_h, n theta_d, n phi_h")                                              \
+    X(Vec3, uAtlasCells, "tiles per layer, cells per row, 1 / tiles per layer")                        \
+    X(Vec2, uCellSize, "cell size, normalized to the layer")                                           \
+    X(Vec2, uPadOrigin, "the tile's start inside its cell, normalized to the layer")                   \
+    X(Vec2, uLayerSize, "layer size, texels")                                                          \
+    X(Vec2, uTileSizePx, "tile size, texels")                                                          \
+    X(Float, uMaxLod, "the last image level; the level after it holds the tile means")                 \
+    X(Float, uMeanSpan, "atlasFadeSpan")                                                               \
+    X(Float, uTileScale, "tiles per scene unit of uv (bench_floor.frag: of the layer)")                \
+    X(Vec3, uEye, "camera position, scene units")                                                      \
+    X(Vec3, uLightPos, "the point light, also light 0 of uLights when its intensity is > 0")           \
+    X(Float, uLightIntensity, "the point light's intensity")                                           \
+    X(Int, uChannelGain, "1: colour-true gains in uTableGain")                                         \
+    X(Int, uCoat, "1: clear coat on (ShadingSettings::coat)")                                          \
+    X(Float, uCoatIor, "clear coat index of refraction")                                               \
+    X(Float, uCoatRoughness, "GGX alpha of the coat's highlight of the point light")                   \
+    X(Int, uCoatEnvironment, "1: the coat reflects the environment (one is set)")                      \
+    X(Int, uRemainder, "1: add the environment's smooth remainder")                                    \
+    X(ShRemainder, uShRemainder, "environmentRemainder, world frame")                                  \
+    X(AlbedoTable, uAlbedo, "tableAlbedo at cos theta_o = (k + 1/2) / 16")                             \
+    X(Float, uCoatRestTransmission, "1 - fresnelHemisphericalMean(ior)")                               \
+    X(Float, uCoatLevel, "the prefiltered environment level (coatEnvironmentLevel)")                   \
+    X(Vec2, uAlignment, "cos, sin of the alignment angle")                                             \
+    X(Int, uAxisMode, "0 uv tangent, 1 world direction")                                               \
+    X(Vec3, uAxisDirection, "unit world direction of the anisotropy axis (uAxisMode 1)")               \
+    /* environment_lighting.glsl */                                                                    \
+    X(Int, uLightCount, "texels of uLights (the light list)")                                          \
+    X(Vec2, uEnvRotation, "cos, sin of the environment rotation about +y")                             \
+    X(Float, uEnvIntensity, "environment radiance scale")                                              \
+    /* common_alignment.glsl (alignment_field.h) */                                                    \
+    X(Int, uFieldKind, "FieldKind order: 0 uniform ... 9 direction map; -1 no field")                  \
+    X(Vec2, uFieldRotation, "cos, sin of alignmentDeg + rotationDeg (+ angleDeg for uniform)")         \
+    X(Vec3, uFieldCentre, "scene units")                                                               \
+    X(Vec3, uFieldDirection, "unit: the world axis, the body axis or the stripes' direction")          \
+    X(Vec3, uFieldAcross, "unit: the stripes alternate along it")                                      \
+    X(Vec4, uFieldParams, "angle (rad), angle2 (rad), mm per scene unit, 1 / period (1/mm)")           \
+    X(Vec2, uFieldParams2, "stripes: transition half-width (periods); swirl: twist (rad/mm)")          \
+    X(Int, uFieldPathCount, "swipe path points in use")                                                \
+    X(FieldPath, uFieldPath, "swipe path, scene units")                                                \
+    X(Float, uFieldSigma2, "swipe: (width in scene units)^2")                                          \
+    X(Int, uFieldBaked, "swipe: 1 when uFieldMap holds the baked path (bakeSwipeField)")               \
+    X(Vec4, uFieldMapTransform, "origin (mm), 1 / size (mm)")                                          \
+    X(Float, uFieldUvScale, "mesh uv to scene units")                                                  \
+    /* common_tiling.glsl (tile_sampling.h) */                                                         \
+    X(Float, uReliableLod, "FootprintModel::reliableLod: the highest level read")                      \
+    X(FootprintTable, uFootprint, "FootprintModel::table: (ramp, gain), 5 per level at lod l + k / 4") \
+    /* scene_background.frag */                                                                        \
+    X(Vec3, uForward, "unit view direction")                                                           \
+    X(Vec3, uRightTan, "right x tan(fov_x / 2)")                                                       \
+    X(Vec3, uUpTan, "up x tan(fov_y / 2)")                                                             \
+    X(Int, uBackgroundMode, "0 colour, 1 environment, 2 blurred")                                      \
+    X(Float, uBlurLevel, "kBlurredBackgroundLevel")                                                    \
+    X(Vec3, uBackground, "linear RGB background colour")                                               \
+    X(Int, uGround, "1: ground plane on")                                                              \
+    X(Float, uGroundAlbedo, "ground albedo")                                                           \
+    X(Float, uGroundHeight, "y of the ground plane")                                                   \
+    X(Vec3, uGroundCentre, "the object's bounding box centre")                                         \
+    X(Vec3, uGroundHalfExtent, "the object's bounding box half extent")                                \
     X(Float, uGroundFade, "fade radius, in bounding radii")
 
 struct CoatingUniforms {
@@ -196,8 +196,8 @@ struct CoatingUniforms {
 static_assert(std::is_standard_layout_v<CoatingUniforms>);
 static_assert(sizeof(CoatingUniforms) % 16 == 0);
 static_assert(sizeof(CoatingUniforms) <= 16384);
-#define ANICOAT_UNIFORM_ALIGNED(type, name, comment)                                                 \
-    static_assert(offsetof(CoatingUniforms, name) % std140::Traits<std140::type>::kAlign == 0,        \
+#define ANICOAT_UNIFORM_ALIGNED(type, name, comment)                                           \
+    static_assert(offsetof(CoatingUniforms, name) % std140::Traits<std140::type>::kAlign == 0, \
                   #name " is not on its std140 base alignment");
 ANICOAT_COATING_UNIFORMS(ANICOAT_UNIFORM_ALIGNED)
 #undef ANICOAT_UNIFORM_ALIGNED

@@ -19,11 +19,11 @@ namespace anicoat {
 
 struct ProbeResult {
     bool hit = false;
-    bool lit = false;             // light and viewer above the surface (else the pixel is black)
+    bool lit = false;  // light and viewer above the surface (else the pixel is black)
     glm::dvec3 position{0.0}, normal{0.0};
     LookupAngles angles;
     std::size_t ih = 0, id = 0, ip = 0;  // the nearest grid cell (θh, θd, φh)
-    double brdf = 0.0;            // the mean BRDF B at that cell (1/sr, luminance); 0 when !lit
+    double brdf = 0.0;                   // the mean BRDF B at that cell (1/sr, luminance); 0 when !lit
 };
 
 // The ray through (px, py) of a width × height view, pixel units with rows from the top, as the

@@ -13,13 +13,13 @@
 namespace anicoat {
 
 struct SlicePlots {
-    std::size_t rows = 0, cols = 0;  // θh, φh (AngularGrid::anisoIndex layout)
-    std::vector<double> measured;    // remap(slice, ρ_ref of the params); empty without a slice
-    std::vector<double> model;       // the model, remapped
-    std::vector<double> residual;    // model − measured; empty without a slice
-    double lo = 0.0, hi = 1.0;       // common colour range of measured and model
-    double residualMax = 0.0;        // the residual's range is ±residualMax
-    double rmse = 0.0;               // of the residual (remapped units)
+    std::size_t rows = 0, cols = 0;        // θh, φh (AngularGrid::anisoIndex layout)
+    std::vector<double> measured;          // remap(slice, ρ_ref of the params); empty without a slice
+    std::vector<double> model;             // the model, remapped
+    std::vector<double> residual;          // model − measured; empty without a slice
+    double lo = 0.0, hi = 1.0;             // common colour range of measured and model
+    double residualMax = 0.0;              // the residual's range is ±residualMax
+    double rmse = 0.0;                     // of the residual (remapped units)
     std::vector<std::size_t> profileRows;  // θh rows of the azimuthal profiles
 };
 

@@ -40,8 +40,8 @@ enum class ScriptVerb {
     Antialias,   // antialias on|off                2 × 2 supersampling of the 3D view (the panel's checkbox)
     Marker,      // marker on|off                   the light's marker over the view (the panel's checkbox)
     Field,       // field KIND|off                  the alignment panel's pattern (alignment_field.h kinds)
-    FieldSet,    // field-set NAME=VALUE            a pattern parameter: rotationDeg, angleDeg, widthMm, … (degrees, mm)
-    FieldSave,   // field-save FILE.json            the panel's Save: the field as alignment.json
+    FieldSet,  // field-set NAME=VALUE            a pattern parameter: rotationDeg, angleDeg, widthMm, … (degrees, mm)
+    FieldSave,  // field-save FILE.json            the panel's Save: the field as alignment.json
 };
 
 // The forms of `compare` and of `camera`, by their first word (view_script.cpp names them).

@@ -67,8 +67,8 @@ Image differenceX3(const Image& a, const Image& b);
 // at full size when the drag ends. The fraction adapts so that the whole frame meets `budgetMs`.
 struct InteractiveResolution {
     static constexpr double kMinScale = 0.125;  // 1/8 of the window side: still shows the highlight's shape
-    double budgetMs = 16.0;  // the whole frame: edit, render, display and UI
-    double scale = 1.0;      // fraction of the window's width and height
+    double budgetMs = 16.0;                     // the whole frame: edit, render, display and UI
+    double scale = 1.0;                         // fraction of the window's width and height
     // Updates the scale from the last reduced frame: its render time (∝ pixel count ∝ scale²) and
     // the time of the rest of that frame (the edit, display, UI), which the scale does not change
     // and which comes off the budget first.

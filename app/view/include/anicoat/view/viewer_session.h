@@ -92,7 +92,9 @@ public:
     enum class DifferenceStyle { Grey3, Relative };
     void setDifferenceStyle(DifferenceStyle style) { m_diffStyle = style; }
     DifferenceStyle differenceStyle() const { return m_diffStyle; }
-    bool falseColour() const { return m_renderedCompare == CompareMode::Difference && m_renderedDiffStyle == DifferenceStyle::Relative; }
+    bool falseColour() const {
+        return m_renderedCompare == CompareMode::Difference && m_renderedDiffStyle == DifferenceStyle::Relative;
+    }
     // Where the wipe line is, as a fraction of the view's width (clamped to [0, 1]).
     void setWipe(double fraction) { m_wipe = std::clamp(fraction, 0.0, 1.0); }
     double wipe() const { return m_wipe; }
@@ -114,8 +116,8 @@ public:
         m_history.push(before);
         m_origin = ParamsOrigin::Edited;
     }
-    bool undo();    // false when nothing to undo
-    bool redo();    // false when nothing to redo
+    bool undo();  // false when nothing to undo
+    bool redo();  // false when nothing to redo
     // Fits the model to the coating's own anisotropic slice (anicoat_fit, Filip et al. 2021,
     // Sec. 7) with the current lobe type and symmetry; one undo step. ValueError when the coating
     // has no anisotropic slice, FitError when the fit fails (params unchanged).
@@ -180,7 +182,7 @@ public:
     const Image& frame() const { return m_frame; }
     const std::string& lastError() const { return m_lastError; }
     const FrameTimes& frameTimes() const { return m_times; }
-    int viewWidth() const { return m_viewW; }    // size of the last renderViews
+    int viewWidth() const { return m_viewW; }  // size of the last renderViews
     int viewHeight() const { return m_viewH; }
 
     // Reads back the last rendered views (readFrame) and writes them: .exr linear (float), .png
@@ -247,7 +249,7 @@ private:
 
     AngleMap m_angleMap;
     std::size_t m_renderCount = 0, m_angleMapRender = ~std::size_t(0);
-    std::vector<double> m_meanBrdf;      // B for probe(), rebuilt when m_tablesVersion moves on
+    std::vector<double> m_meanBrdf;  // B for probe(), rebuilt when m_tablesVersion moves on
     std::size_t m_tablesVersion = 0, m_meanBrdfVersion = ~std::size_t(0);
     ParamsOrigin m_origin = ParamsOrigin::Defaults;
     ParamsOrigin m_openedOrigin = ParamsOrigin::Defaults;

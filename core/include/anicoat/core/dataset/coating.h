@@ -16,21 +16,21 @@ namespace anicoat {
 
 // Characteristic SVBRDF slice: θh × θd images at one azimuth φh = phi_h.
 struct CharacteristicSlice {
-    double phi_h = 0.0;           // radians
-    std::vector<Image> images;    // index grid.charIndex(ih, id)
+    double phi_h = 0.0;         // radians
+    std::vector<Image> images;  // index grid.charIndex(ih, id)
     // Angles actually realised by the instrument, one per image; empty when they are nominal.
     std::vector<HalfDiff> actual;
 };
 
 // Anisotropic BRDF slice: θh × φh luminance values at θd = 0 (retro-reflection).
 struct AnisotropicSlice {
-    std::vector<double> values;   // index grid.anisoIndex(ih, ip)
-    std::vector<HalfDiff> actual; // as above
+    std::vector<double> values;    // index grid.anisoIndex(ih, ip)
+    std::vector<HalfDiff> actual;  // as above
 };
 
 // The complete θh × θd × φh reference set.
 struct FullSet {
-    std::vector<Image> images;    // index grid.fullIndex(ih, id, ip)
+    std::vector<Image> images;  // index grid.fullIndex(ih, id, ip)
 };
 
 struct Coating {

@@ -36,13 +36,13 @@ struct CompareOptions {
 
 struct ImageComparison {
     std::size_t ih = 0, id = 0, ip = 0;
-    double rmse = 0.0;                  // RGB, over all pixels and channels, 1/sr
-    double brdfReconstruction = 0.0;    // mean luminance
+    double rmse = 0.0;                // RGB, over all pixels and channels, 1/sr
+    double brdfReconstruction = 0.0;  // mean luminance
     double brdfReference = 0.0;
-    double relativeBrdfError = 0.0;     // |B_rec − B_ref| / B_ref (guarded)
-    double hfReconstruction = 0.0;      // high-frequency energy (mean square of the residual)
+    double relativeBrdfError = 0.0;  // |B_rec − B_ref| / B_ref (guarded)
+    double hfReconstruction = 0.0;   // high-frequency energy (mean square of the residual)
     double hfReference = 0.0;
-    double sparkleFidelity = 0.0;       // hfReconstruction / hfReference; NaN when the reference is flat
+    double sparkleFidelity = 0.0;  // hfReconstruction / hfReference; NaN when the reference is flat
     bool nearSpecular = false;
 };
 
@@ -51,8 +51,8 @@ struct ComparisonAggregate {
     double meanRmse = 0.0;
     double meanRelativeBrdfError = 0.0;
     double maxRelativeBrdfError = 0.0;
-    double medianSparkleFidelity = 0.0;     // over images with a defined fidelity
-    double fractionFidelityInBand = 0.0;    // share of those within [fidelityLow, fidelityHigh]
+    double medianSparkleFidelity = 0.0;   // over images with a defined fidelity
+    double fractionFidelityInBand = 0.0;  // share of those within [fidelityLow, fidelityHigh]
     // exp(mean |ln fidelity|): the typical factor by which the sparkle energy is off (1 = exact).
     // The median alone hides a two-sided spread, since the images at φ* all sit at 1.
     double typicalFidelityFactor = 0.0;
@@ -61,8 +61,8 @@ struct ComparisonAggregate {
 struct ComparisonReport {
     AngularGrid grid;
     CompareOptions options;
-    std::vector<ImageComparison> images;           // fullIndex layout
-    std::vector<ComparisonAggregate> perTheta_h;    // one per θh
+    std::vector<ImageComparison> images;          // fullIndex layout
+    std::vector<ComparisonAggregate> perTheta_h;  // one per θh
     ComparisonAggregate nearSpecular, offSpecular, overall;
 
     nlohmann::json toJson() const;

@@ -40,8 +40,8 @@ struct DatasetIssue {
 };
 
 struct LoadOptions {
-    bool loadFull = true;        // read the full reference set when present
-    bool checkValues = true;     // scan every value for NaN, Inf and negatives
+    bool loadFull = true;     // read the full reference set when present
+    bool checkValues = true;  // scan every value for NaN, Inf and negatives
 };
 
 // Every problem found in the folder, in a stable order; empty when it is a valid coating.

@@ -36,9 +36,9 @@ ImageHeader readImageHeader(const std::filesystem::path& path);
 
 // What a reader expects of a file; checked on the header before decoding.
 struct ImageExpectation {
-    int width = 0;                                // 0: any
-    int height = 0;                               // 0: any
-    ImageFormat format = ImageFormat::Unknown;    // Unknown: any
+    int width = 0;                              // 0: any
+    int height = 0;                             // 0: any
+    ImageFormat format = ImageFormat::Unknown;  // Unknown: any
     long long maxPixels = kMaxImagePixels;
 };
 

@@ -14,15 +14,15 @@
 namespace anicoat {
 
 struct ImportOptions {
-    std::filesystem::path imagesDir;             // folder with the images
+    std::filesystem::path imagesDir;                 // folder with the images
     std::optional<std::filesystem::path> anglesCsv;  // file,theta_h_deg,theta_d_deg,phi_h_deg[,phi_d_deg]
-    std::string name;                            // coating name (default: the folder's name)
+    std::string name;                                // coating name (default: the folder's name)
     double pixelPitchUm = 42.0;
-    double phi_dDeg = 90.0;                      // used when neither the CSV nor the name gives φd
-    std::optional<double> phi_hDeg;              // for file names that carry no φh
-    double scale = 1.0;                          // multiplies pixel values into BRDF (1/sr)
-    bool decodeSrgb = true;                      // PNG/JPEG values are sRGB-encoded: linearize
-    std::optional<std::array<int, 4>> crop;      // x, y, width, height in pixels
+    double phi_dDeg = 90.0;                  // used when neither the CSV nor the name gives φd
+    std::optional<double> phi_hDeg;          // for file names that carry no φh
+    double scale = 1.0;                      // multiplies pixel values into BRDF (1/sr)
+    bool decodeSrgb = true;                  // PNG/JPEG values are sRGB-encoded: linearize
+    std::optional<std::array<int, 4>> crop;  // x, y, width, height in pixels
     // A full set's characteristic slice is taken at φ* of its anisotropic slice by this rule.
     AzimuthRule azimuthRule = kDefaultAzimuthRule;
     void validate() const;

@@ -63,8 +63,7 @@ const char* azimuthRuleName(AzimuthRule rule);
 std::string describeAzimuthCandidates(const AngularGrid& grid, const std::vector<double>& anisotropic);
 
 // The paper's rule (AzimuthRule::LogMean) with another ε of the log distance.
-std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic,
-                                       double epsilon);
+std::size_t characteristicAzimuthIndex(const AngularGrid& grid, const std::vector<double>& anisotropic, double epsilon);
 
 // The same rule over whole θh × θd subspaces of reference data: `meanLuminance` is laid out as
 // AngularGrid::fullIndex; returns the φh index whose subspace is closest to the mean subspace.

@@ -54,13 +54,12 @@ struct CompositionOptions {
 // At φh = φ* the result is B_C exactly; at θd = 0 it is B_A wherever B_C(θh, 0) = B_A(θh, φ*).
 // `bc` is charIndex layout, `ba` anisoIndex layout. Throws ValueError when the sizes disagree
 // with the grid, φ* is out of range, a value is NaN, infinite or negative, or B_A is all zero.
-std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<double>& bc,
-                                const std::vector<double>& ba, std::size_t phiStarIndex);
+std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<double>& bc, const std::vector<double>& ba,
+                                std::size_t phiStarIndex);
 
 // The same by the chosen rule; CompositionRule::Paper gives exactly the four-argument result.
-std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<double>& bc,
-                                const std::vector<double>& ba, std::size_t phiStarIndex,
-                                const CompositionOptions& options);
+std::vector<double> composeBrdf(const AngularGrid& grid, const std::vector<double>& bc, const std::vector<double>& ba,
+                                std::size_t phiStarIndex, const CompositionOptions& options);
 
 // Number of θh rows whose B_A(θh, φ*) was raised by the guard.
 std::size_t guardedCompositionRows(const AngularGrid& grid, const std::vector<double>& ba, std::size_t phiStarIndex);

@@ -37,12 +37,12 @@ struct ReconstructOptions {
 };
 
 struct ReconstructSummary {
-    std::size_t phiStarIndex = 0;        // φh index of the characteristic slice
-    std::size_t cells = 0;               // images reconstructed
-    std::size_t cappedCells = 0;         // shift: no source bright enough (see ShiftTable)
+    std::size_t phiStarIndex = 0;  // φh index of the characteristic slice
+    std::size_t cells = 0;         // images reconstructed
+    std::size_t cappedCells = 0;   // shift: no source bright enough (see ShiftTable)
     std::size_t gainLimitedCells = 0;
-    std::size_t guardedRows = 0;         // composition rows whose B_A(θh, φ*) was guarded
-    ShiftTable table;                    // shift: the table the images were made from
+    std::size_t guardedRows = 0;  // composition rows whose B_A(θh, φ*) was guarded
+    ShiftTable table;             // shift: the table the images were made from
 };
 
 // Returns a coating with the input's slices (low-frequency filtered when asked) and the

@@ -25,8 +25,7 @@ struct AngularGrid {
     // A uniform grid from counts and steps in degrees, all starting at 0. Throws ValueError for
     // a count above kMaxAxisSamples (before allocating).
     static AngularGrid uniformDeg(std::size_t nTheta_h, double stepTheta_hDeg, std::size_t nTheta_d,
-                                  double stepTheta_dDeg, std::size_t nPhi_h, double stepPhi_hDeg,
-                                  double phi_dDeg);
+                                  double stepTheta_dDeg, std::size_t nPhi_h, double stepPhi_hDeg, double phi_dDeg);
 
     std::size_t nTheta_h() const { return theta_h.size(); }
     std::size_t nTheta_d() const { return theta_d.size(); }

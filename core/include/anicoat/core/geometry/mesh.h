@@ -18,16 +18,16 @@ namespace anicoat {
 // distribution with separable Smith masking, Schlick Fresnel; F0 = 0.04 for dielectrics).
 struct SimpleMaterial {
     std::string name;
-    glm::vec3 baseColor{0.5f};   // linear Rec.709
+    glm::vec3 baseColor{0.5f};  // linear Rec.709
     float metallic = 0.0f;
-    float roughness = 0.5f;      // perceptual roughness; GGX α = roughness²
+    float roughness = 0.5f;  // perceptual roughness; GGX α = roughness²
 };
 
 // A range of triangles with one material: `material` indexes Mesh::materials, or is
 // kCoatingMaterial for the effect coating. A mesh without parts is coating everywhere.
 struct MeshPart {
     static constexpr int kCoatingMaterial = -1;
-    std::uint32_t firstIndex = 0;   // into Mesh::indices, a multiple of 3
+    std::uint32_t firstIndex = 0;  // into Mesh::indices, a multiple of 3
     std::uint32_t indexCount = 0;
     int material = kCoatingMaterial;
     std::string name;
@@ -39,13 +39,13 @@ struct MeshPart {
 struct Mesh {
     std::string name;
     std::vector<glm::vec3> positions;
-    std::vector<glm::vec3> normals;    // unit length
+    std::vector<glm::vec3> normals;  // unit length
     std::vector<glm::vec2> uvs;
-    std::vector<glm::vec4> tangents;   // xyz unit tangent along +u, w = ±1 handedness (glTF convention)
+    std::vector<glm::vec4> tangents;  // xyz unit tangent along +u, w = ±1 handedness (glTF convention)
     std::vector<std::uint32_t> indices;
-    double uvScale = 1.0;              // scene units per uv unit
+    double uvScale = 1.0;  // scene units per uv unit
     std::vector<SimpleMaterial> materials;
-    std::vector<MeshPart> parts;       // consecutive, covering `indices`; empty: all coating
+    std::vector<MeshPart> parts;  // consecutive, covering `indices`; empty: all coating
 
     std::size_t vertexCount() const { return positions.size(); }
     std::size_t triangleCount() const { return indices.size() / 3; }
@@ -103,7 +103,7 @@ double estimateUvScale(const Mesh& mesh);
 
 // Options of the glTF loader.
 struct GltfLoadOptions {
-    std::size_t maxVertices = 20'000'000;   // refuse files that would exhaust memory
+    std::size_t maxVertices = 20'000'000;  // refuse files that would exhaust memory
     std::size_t maxIndices = 60'000'000;
 };
 

@@ -43,9 +43,10 @@ T evalAnisoModelPrecision(const T* q, LobeType lobe, bool symmetric, double nu, 
 // a1·L(θh/σθ1, Δ(φh, μφ1)/σφ1) + a2·L((θh − μθ2)/σθ2, Δ(φh, μφ2)/σφ2) + c·exp(w·θh).
 template <class T, class A>
 T evalAnisoModel(const T* p, LobeType lobe, bool symmetric, double nu, A theta_h, A phi_h) {
-    const T q[kAnisoParamCount] = {p[kA1], p[kSigmaTheta1], p[kMuPhi1], T(1.0) / (p[kSigmaPhi1] * p[kSigmaPhi1]),
-                                   p[kA2], p[kMuTheta2],    p[kSigmaTheta2], p[kMuPhi2],
-                                   T(1.0) / (p[kSigmaPhi2] * p[kSigmaPhi2]), p[kC], p[kW]};
+    const T q[kAnisoParamCount] = {
+        p[kA1],       p[kSigmaTheta1], p[kMuPhi1], T(1.0) / (p[kSigmaPhi1] * p[kSigmaPhi1]), p[kA2],
+        p[kMuTheta2], p[kSigmaTheta2], p[kMuPhi2], T(1.0) / (p[kSigmaPhi2] * p[kSigmaPhi2]), p[kC],
+        p[kW]};
     return evalAnisoModelPrecision<T, A>(q, lobe, symmetric, nu, theta_h, phi_h);
 }
 

@@ -16,8 +16,7 @@ struct AnisoModelParams {
     // Specular lobe, centred at θh = 0 (remapped amplitude, widths and azimuth in radians).
     double a1 = 3.0, sigmaTheta1 = degToRad(8.0), muPhi1 = 0.0, sigmaPhi1 = degToRad(60.0);
     // Azimuthal (anisotropic) highlight.
-    double a2 = 1.0, muTheta2 = degToRad(30.0), sigmaTheta2 = degToRad(12.0), muPhi2 = 0.0,
-           sigmaPhi2 = degToRad(25.0);
+    double a2 = 1.0, muTheta2 = degToRad(30.0), sigmaTheta2 = degToRad(12.0), muPhi2 = 0.0, sigmaPhi2 = degToRad(25.0);
     // c·exp(w·θh): the decline of intensity with θh; w in 1/rad.
     double c = 2.0, w = -4.0;
     double nu = 4.0;      // Student-t degrees of freedom (fixed during a fit)
@@ -30,7 +29,17 @@ struct AnisoModelParams {
 
 // The eleven fitted parameters, in this order, as one block (what Ceres optimises).
 enum AnisoParamIndex : std::size_t {
-    kA1 = 0, kSigmaTheta1, kMuPhi1, kSigmaPhi1, kA2, kMuTheta2, kSigmaTheta2, kMuPhi2, kSigmaPhi2, kC, kW,
+    kA1 = 0,
+    kSigmaTheta1,
+    kMuPhi1,
+    kSigmaPhi1,
+    kA2,
+    kMuTheta2,
+    kSigmaTheta2,
+    kMuPhi2,
+    kSigmaPhi2,
+    kC,
+    kW,
     kAnisoParamCount
 };
 using AnisoParamBlock = std::array<double, kAnisoParamCount>;
@@ -45,7 +54,7 @@ struct ParamBound {
     const char* name;  // the struct field name
     double lower;
     double upper;
-    bool angle;        // shown in degrees at the edges
+    bool angle;  // shown in degrees at the edges
 };
 extern const std::array<ParamBound, kAnisoParamCount> kAnisoBounds;
 inline constexpr double kNuLower = 1.0, kNuUpper = 100.0;

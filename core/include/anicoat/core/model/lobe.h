@@ -50,10 +50,8 @@ namespace detail {
 
 template <Lobe L>
 constexpr std::span<const std::string_view> lobeAliases() {
-    if constexpr (requires { L::kAliases; })
-        return std::span<const std::string_view>(L::kAliases);
-    else
-        return {};
+    if constexpr (requires { L::kAliases; }) return std::span<const std::string_view>(L::kAliases);
+    else return {};
 }
 
 template <Lobe L>

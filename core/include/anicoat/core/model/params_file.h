@@ -17,14 +17,14 @@ inline constexpr int kAnisoParamsVersion = 1;
 
 // How a fit went; written into the params file next to the parameters.
 struct FitSummary {
-    double cost = 0.0;            // ½ Σ r² in the remapped domain (Ceres' convention)
-    double rmseRemapped = 0.0;    // RMSE of remapped values
-    double rmseLinear = 0.0;      // RMSE of linear BRDF values, 1/sr
-    int iterations = 0;           // LM iterations of the winning start
-    double timeMs = 0.0;          // wall time of the whole fit, all starts
-    int starts = 0;               // starts tried
-    int winningStart = 0;         // index of the start that won (0 = data-driven first guess)
-    bool converged = false;       // Ceres reported convergence for the winning start
+    double cost = 0.0;          // ½ Σ r² in the remapped domain (Ceres' convention)
+    double rmseRemapped = 0.0;  // RMSE of remapped values
+    double rmseLinear = 0.0;    // RMSE of linear BRDF values, 1/sr
+    int iterations = 0;         // LM iterations of the winning start
+    double timeMs = 0.0;        // wall time of the whole fit, all starts
+    int starts = 0;             // starts tried
+    int winningStart = 0;       // index of the start that won (0 = data-driven first guess)
+    bool converged = false;     // Ceres reported convergence for the winning start
 };
 
 // Versioned JSON: {"version", "lobe", "symmetric", "nu", "rhoRef", "params": {...}, "fit": {...}};

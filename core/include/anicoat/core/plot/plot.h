@@ -129,8 +129,7 @@ void labelPanel(Image& display, std::string_view utf8, int scale = 1);
 void letterPanels(std::vector<Image>& panels, int first = 0);
 
 // A horizontal false-colour scale `width` px wide: the map from vmin to vmax with ticks and a label.
-Image colorScale(int width, ColorMap map, double vmin, double vmax, const std::string& label,
-                 Rgb background = kWhite);
+Image colorScale(int width, ColorMap map, double vmin, double vmax, const std::string& label, Rgb background = kWhite);
 
 // Saves as an 8-bit PNG (writePng8: atomic, IoError naming the file).
 void savePng(const std::filesystem::path& path, const Image& figure);

@@ -47,23 +47,23 @@ struct AlignmentField {
     // Uniform: the angle. Stripes: the angle of the even stripes from `direction`. Swirl: the
     // spiral angle at the centre (0 radial, 90 concentric).
     double angleDeg = 0.0;
-    double angle2Deg = 0.0;                 // Stripes: the angle of the odd stripes
-    glm::dvec3 centre{0.0, 0.0, 0.0};       // Radial, Concentric, Swirl, Stripes (phase): scene units
-    glm::dvec3 direction{1.0, 0.0, 0.0};    // WorldAxis: the axis; Stripes: the direction they run along
-    glm::dvec3 across{0.0, 1.0, 0.0};       // Stripes: the direction in which they alternate
-    double periodMm = 10.0;                 // Stripes: width of one stripe
-    double transitionMm = 1.0;              // Stripes: width of the smooth turn between two stripes
-    double twistDegPerMm = 0.0;             // Swirl: extra turn per millimetre of radius
-    std::vector<glm::dvec3> path;           // Swipe: 2..kMaxSwipePoints points, scene units
-    double widthMm = 20.0;                  // Swipe: σ of the segment weights (σ² / (σ² + d²))²
+    double angle2Deg = 0.0;               // Stripes: the angle of the odd stripes
+    glm::dvec3 centre{0.0, 0.0, 0.0};     // Radial, Concentric, Swirl, Stripes (phase): scene units
+    glm::dvec3 direction{1.0, 0.0, 0.0};  // WorldAxis: the axis; Stripes: the direction they run along
+    glm::dvec3 across{0.0, 1.0, 0.0};     // Stripes: the direction in which they alternate
+    double periodMm = 10.0;               // Stripes: width of one stripe
+    double transitionMm = 1.0;            // Stripes: width of the smooth turn between two stripes
+    double twistDegPerMm = 0.0;           // Swirl: extra turn per millimetre of radius
+    std::vector<glm::dvec3> path;         // Swipe: 2..kMaxSwipePoints points, scene units
+    double widthMm = 20.0;                // Swipe: σ of the segment weights (σ² / (σ² + d²))²
     // AngleMap / DirectionMap: the file (as given), and the image it decodes to: two channels,
     // (cos, sin) of the angle from the uv tangent, so that bilinear filtering interpolates
     // directions and angles wrap correctly (the GL renderer uploads this image as it is).
     std::string image;
     std::shared_ptr<const Image> directions;
-    glm::dvec2 originMm{0.0, 0.0};          // uv (mm) of the image's first texel corner
-    glm::dvec2 sizeMm{100.0, 100.0};        // uv extent (mm) one repetition of the image covers
-    double valueDegrees = std::nan("");     // AngleMap: degrees per stored unit (NaN: 360 for PNG, else 1)
+    glm::dvec2 originMm{0.0, 0.0};       // uv (mm) of the image's first texel corner
+    glm::dvec2 sizeMm{100.0, 100.0};     // uv extent (mm) one repetition of the image covers
+    double valueDegrees = std::nan("");  // AngleMap: degrees per stored unit (NaN: 360 for PNG, else 1)
     // Swipe baked by bakeSwipeField: `directions` then holds the path's directions in uv space
     // (the mesh's, at this metres-per-unit; NaN: not baked). Never written to alignment.json.
     double bakedMetresPerUnit = std::nan("");
@@ -115,9 +115,9 @@ struct SwipeBakeOptions {
 };
 struct SwipeBakeSummary {
     int width = 0, height = 0;
-    double texelMm = 0.0;          // the texel's side (the larger of u and v)
-    std::size_t texelsWritten = 0; // texels some triangle wrote
-    std::size_t texelsExact = 0;   // of those, left zero: conflicting or undefined
+    double texelMm = 0.0;           // the texel's side (the larger of u and v)
+    std::size_t texelsWritten = 0;  // texels some triangle wrote
+    std::size_t texelsExact = 0;    // of those, left zero: conflicting or undefined
     double ms = 0.0;
 };
 // Needs a swipe (validate()) and a mesh with uvs; the coating parts only (MeshPart). Throws

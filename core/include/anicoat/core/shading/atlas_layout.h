@@ -39,10 +39,10 @@ struct AtlasLayout {
     // k / arrays of array k % arrays. Two let a full paper set (2160 tiles) use one tile per
     // layer under a 2048-layer limit; see atlasArrays.
     int arrays = 1;
-    int pad = kAtlasPad;        // wrap padding around each tile in its cell (0 for one tile per layer)
-    int cellW = 0, cellH = 0;   // tile + 2 pad, rounded up to a multiple of 2^kAtlasMeanLevel
-    int cols = 0, rows = 0;     // cells per layer
-    int layers = 0;             // per array
+    int pad = kAtlasPad;       // wrap padding around each tile in its cell (0 for one tile per layer)
+    int cellW = 0, cellH = 0;  // tile + 2 pad, rounded up to a multiple of 2^kAtlasMeanLevel
+    int cols = 0, rows = 0;    // cells per layer
+    int layers = 0;            // per array
     int layerW = 0, layerH = 0;
     int levelCount = kAtlasMeanLevel + 1;
     std::size_t tiles = 0;
@@ -107,7 +107,6 @@ inline double atlasLevel(double lod, double fadeSpan) {
     if (lod <= kAtlasMaxLod) return std::max(lod, 0.0);
     return kAtlasMaxLod + std::min((lod - kAtlasMaxLod) / fadeSpan, 1.0);
 }
-
 
 // The mip level the renderer uses for a footprint of `texelsPerPixel` level-0 texels.
 inline double mipLevel(double texelsPerPixel) { return texelsPerPixel > 1.0 ? std::log2(texelsPerPixel) : 0.0; }

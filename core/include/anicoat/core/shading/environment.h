@@ -33,8 +33,8 @@ glm::dvec3 envToWorld(const glm::dvec3& local, double rotationRad);
 // A radiance map (linear RGB, W = 2H) with its mip chain: level L is the 2 × 2 box average of
 // level L − 1 down to a 2 × 1 image (the average over all texels, not over solid angle).
 struct EnvironmentMap {
-    std::string name;               // "studio", a blender-data name or the file path
-    std::vector<Image> levels;      // levels[0]: the map, 3 channels
+    std::string name;           // "studio", a blender-data name or the file path
+    std::vector<Image> levels;  // levels[0]: the map, 3 channels
     int width() const { return levels.empty() ? 0 : levels[0].width(); }
     int height() const { return levels.empty() ? 0 : levels[0].height(); }
     int levelCount() const { return static_cast<int>(levels.size()); }

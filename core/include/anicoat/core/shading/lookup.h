@@ -31,7 +31,6 @@ struct LookupAngles {
 };
 LookupAngles lookupAngles(const glm::dvec3& wiLocal, const glm::dvec3& woLocal);
 
-
 // ---------------------------------------------------------------------------------------------
 // Trilinear lookup over the grid
 

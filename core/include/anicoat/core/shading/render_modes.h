@@ -26,7 +26,8 @@ RenderTable modeTable(const Coating& coating, RenderMode mode, const AnisoModelP
 // what the environment's smooth remainder (ShadingSettings::lightRemainder) is shaded with.
 // `means` per image of the table's source (tileMeans).
 inline constexpr int kAlbedoSamples = 16;
-std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table, const std::vector<glm::vec3>& means);
+std::vector<glm::vec3> tableAlbedo(const AngularGrid& grid, const RenderTable& table,
+                                   const std::vector<glm::vec3>& means);
 // Linear in cosθo between the samples, clamped at the ends (environment_lighting.glsl alike).
 glm::dvec3 albedoAt(const std::vector<glm::vec3>& albedo, double cosTheta_o);
 // Modes a coating can render without params: reference needs the full set; iso, weight and

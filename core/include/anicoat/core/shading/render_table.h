@@ -40,7 +40,6 @@ RenderTable shiftRenderTable(const AngularGrid& grid, const std::vector<std::uin
                              const std::vector<float>& scale,
                              const std::vector<std::array<float, 3>>& channelGain = {});
 
-
 // The images a table refers to, in order.
 std::vector<const Image*> tileImages(const Coating& coating, TileSource source);
 

@@ -53,7 +53,7 @@ enum class BackgroundMode {
     Blurred,      // the environment at a coarse prefiltered level (kBlurredBackgroundLevel)
 };
 inline constexpr double kBlurredBackgroundLevel = 5.0;
-const char* backgroundModeName(BackgroundMode mode);           // colour, env, blur
+const char* backgroundModeName(BackgroundMode mode);          // colour, env, blur
 BackgroundMode parseBackgroundMode(const std::string& name);  // throws ValueError listing the names
 // The cast shadow's penumbra: that of an area light of angular radius 1 / 3 (about 18°, a
 // studio softbox seen from the ground).
@@ -77,9 +77,9 @@ glm::dvec3 applyToneCurve(ToneCurve curve, const glm::dvec3& linear);
 struct GroundPlane {
     bool enabled = false;
     double albedo = 0.15;
-    double height = 0.0;                    // y of the plane
+    double height = 0.0;                      // y of the plane
     glm::dvec3 centre{0.0}, halfExtent{1.0};  // the object's bounding box (the occluder)
-    double fadeRadius = 4.0;                // in bounding radii
+    double fadeRadius = 4.0;                  // in bounding radii
     void validate() const;
 };
 

@@ -20,7 +20,8 @@ glm::dvec3 simpleMaterialBrdf(const SimpleMaterial& m, const glm::dvec3& n, cons
 // The diffuse term of simpleMaterialBrdf alone, base · (1 − F(v·h)) / π · (1 − metallic): what
 // the environment's directional lights add under an environment, whose specular part is the
 // prefiltered reflection below (as the clear coat's is, cpu_render.cpp shadePoint).
-glm::dvec3 simpleMaterialDiffuse(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi, const glm::dvec3& wo);
+glm::dvec3 simpleMaterialDiffuse(const SimpleMaterial& m, const glm::dvec3& n, const glm::dvec3& wi,
+                                 const glm::dvec3& wo);
 
 // The specular lobe's directional albedo under a smooth environment at n·v = cosO, the
 // split-sum weight F0 · A + B of the prefiltered reflection (Karis 2014, "Physically Based

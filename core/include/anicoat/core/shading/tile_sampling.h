@@ -77,11 +77,11 @@ struct FootprintModel {
         float ramp = 1.0f;  // the sharpened bilinear weights' ramp, texels (1 = bilinear)
         float gain = 1.0f;  // g ≤ 1 of v = μ + g (s − μ)
     };
-    double reliableLod = 0.0;     // the highest level read; beyond it only g changes
-    std::vector<Entry> table;     // kSteps entries, row after row
+    double reliableLod = 0.0;  // the highest level read; beyond it only g changes
+    std::vector<Entry> table;  // kSteps entries, row after row
     // The level read at footprint `lod`: ⌊lod⌋, at most the reliable level.
     int level(double lod) const;
-    Entry at(double lod) const;   // linear within the row of ⌊lod⌋
+    Entry at(double lod) const;  // linear within the row of ⌊lod⌋
 };
 
 // The table for a set of tiles (the same images the atlas holds, half-rounded as uploaded): up

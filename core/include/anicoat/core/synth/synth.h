@@ -34,25 +34,25 @@ enum class AlignmentSymmetry {
 
 struct FlakeClass {
     FlakeKind kind = FlakeKind::Metallic;
-    double weight = 1.0;                    // share of the flakes (by number) in this class
-    glm::dvec3 tint{1.0, 1.0, 1.0};         // Metallic: multiplies the aluminium reflectance;
-                                            // Pearl: body colour (diffuse albedo of the flake)
-    double filmIndex = 2.6;                 // Interference/Pearl: refractive index of the TiO2 layer
-    double filmThicknessNm = 0.0;           // Interference/Pearl: mean thickness of that layer
-    double filmThicknessSpreadNm = 0.0;     // standard deviation of the thickness between flakes
-    double roughnessDeg = 2.0;              // width σ of the flake's micro-roughness lobe
+    double weight = 1.0;                 // share of the flakes (by number) in this class
+    glm::dvec3 tint{1.0, 1.0, 1.0};      // Metallic: multiplies the aluminium reflectance;
+                                         // Pearl: body colour (diffuse albedo of the flake)
+    double filmIndex = 2.6;              // Interference/Pearl: refractive index of the TiO2 layer
+    double filmThicknessNm = 0.0;        // Interference/Pearl: mean thickness of that layer
+    double filmThicknessSpreadNm = 0.0;  // standard deviation of the thickness between flakes
+    double roughnessDeg = 2.0;           // width σ of the flake's micro-roughness lobe
 };
 
 struct SynthParams {
     // Binder and top interface.
-    double binderIndex = 1.5;                     // refractive index of the clear binder
+    double binderIndex = 1.5;  // refractive index of the clear binder
     // The binder surface, seen pixel by pixel: each pixel's patch of surface has its own mean
     // normal (surface texture on the scale of the pixel: binder telegraphing the flakes beneath,
     // short-wave waviness) and, within the pixel, a GGX micro-roughness (haze).
-    double glossRoughness = 0.03;                 // GGX α within a pixel (Walter et al. 2007)
-    double surfaceSlopeDeg = 2.5;                 // Rayleigh σ of the tilt of a pixel's mean surface normal
-    glm::dvec3 binderAbsorption{0.0, 0.0, 0.0};   // optical depth of the binder layer per channel
-    glm::dvec3 baseColor{0.02, 0.02, 0.02};       // diffuse albedo of the black base under the binder
+    double glossRoughness = 0.03;                // GGX α within a pixel (Walter et al. 2007)
+    double surfaceSlopeDeg = 2.5;                // Rayleigh σ of the tilt of a pixel's mean surface normal
+    glm::dvec3 binderAbsorption{0.0, 0.0, 0.0};  // optical depth of the binder layer per channel
+    glm::dvec3 baseColor{0.02, 0.02, 0.02};      // diffuse albedo of the black base under the binder
     // Which form the images take (the manifest's "top_surface_reflection"). true: as measured,
     // the top interface's GGX reflection plus the layer beneath times the interface's Fresnel
     // transmission T(θi) T(θo). false, the coat-free form: the layer beneath alone, without the
@@ -62,26 +62,26 @@ struct SynthParams {
 
     // Flakes.
     std::vector<FlakeClass> flakes{FlakeClass{}};
-    double coverage = 0.45;           // fraction of the area covered by flake discs (face-on), ≤ 0.6
-    double flakeSizeUm = 20.0;        // median flake diameter
-    double flakeSizeSpread = 0.3;     // σ of log(diameter)
+    double coverage = 0.45;        // fraction of the area covered by flake discs (face-on), ≤ 0.6
+    double flakeSizeUm = 20.0;     // median flake diameter
+    double flakeSizeSpread = 0.3;  // σ of log(diameter)
 
     // Orientation. The isotropic population has a Rayleigh polar tilt (a 2D Gaussian of slopes)
     // and uniform azimuth; the aligned population a Gaussian signed tilt in the alignment plane.
-    double tiltSigmaDeg = 10.0;               // isotropic population: Rayleigh σ of the tilt
-    double alignedFraction = 0.0;             // share of aligned flakes; 0 = isotropic coating
-    double alignmentAzimuthDeg = 0.0;         // φ0
-    double alignmentConcentration = 4.0;      // von Mises κ of the tilt azimuth around φ0
+    double tiltSigmaDeg = 10.0;           // isotropic population: Rayleigh σ of the tilt
+    double alignedFraction = 0.0;         // share of aligned flakes; 0 = isotropic coating
+    double alignmentAzimuthDeg = 0.0;     // φ0
+    double alignmentConcentration = 4.0;  // von Mises κ of the tilt azimuth around φ0
     AlignmentSymmetry symmetry = AlignmentSymmetry::OneSided;
-    double alignedTiltMeanDeg = 18.0;         // mean signed tilt towards φ0
-    double alignedTiltSigmaDeg = 7.0;         // its standard deviation
+    double alignedTiltMeanDeg = 18.0;  // mean signed tilt towards φ0
+    double alignedTiltSigmaDeg = 7.0;  // its standard deviation
 
     // Low-frequency non-uniformity.
-    double cloudiness = 0.0;          // relative amplitude of smooth flake-density variation, [0, 1)
-    double cloudScaleMm = 2.0;        // typical size of the clouds
-    double flowLines = 0.0;           // amplitude of applicator flow lines (density and azimuth), [0, 1)
-    double flowPeriodMm = 1.0;        // spacing of the flow lines
-    double flowAzimuthDeg = 0.0;      // direction the lines run along
+    double cloudiness = 0.0;      // relative amplitude of smooth flake-density variation, [0, 1)
+    double cloudScaleMm = 2.0;    // typical size of the clouds
+    double flowLines = 0.0;       // amplitude of applicator flow lines (density and azimuth), [0, 1)
+    double flowPeriodMm = 1.0;    // spacing of the flow lines
+    double flowAzimuthDeg = 0.0;  // direction the lines run along
 
     // Throws ValueError naming the field when a value is outside its range.
     void validate() const;
@@ -149,14 +149,14 @@ private:
 
     // Per sub-pixel (pixel when m_sub is 1) the visible flakes, contiguous: flakes m_pixelStart[p] .. m_pixelStart[p+1]-1.
     std::vector<std::uint32_t> m_pixelStart;
-    std::vector<float> m_normal;        // 3 per flake entry, unit, z > 0
-    std::vector<float> m_weight;        // area fraction of the pixel / cos(tilt)
-    std::vector<float> m_kappa;         // lobe concentration 1/σ²
-    std::vector<float> m_lobeNorm;      // normalisation of the spherical Gaussian lobe
-    std::vector<float> m_cosCut;        // lobe cut-off: h·m below this contributes < 1e-4 of the peak
-    std::vector<std::uint16_t> m_table; // reflectance table row of the flake (class, thickness bin)
-    std::vector<float> m_uncovered;     // per pixel: fraction not covered by flakes
-    std::vector<glm::vec3> m_body;      // per pixel: Σ area × body albedo of pearl flakes
+    std::vector<float> m_normal;             // 3 per flake entry, unit, z > 0
+    std::vector<float> m_weight;             // area fraction of the pixel / cos(tilt)
+    std::vector<float> m_kappa;              // lobe concentration 1/σ²
+    std::vector<float> m_lobeNorm;           // normalisation of the spherical Gaussian lobe
+    std::vector<float> m_cosCut;             // lobe cut-off: h·m below this contributes < 1e-4 of the peak
+    std::vector<std::uint16_t> m_table;      // reflectance table row of the flake (class, thickness bin)
+    std::vector<float> m_uncovered;          // per pixel: fraction not covered by flakes
+    std::vector<glm::vec3> m_body;           // per pixel: Σ area × body albedo of pearl flakes
     std::vector<glm::vec3> m_surfaceNormal;  // per pixel: mean normal of the binder surface
 
     // Reflectance tables: row r, column c holds the RGB reflectance at cos θ = c / (kCos − 1).

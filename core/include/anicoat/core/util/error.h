@@ -56,7 +56,7 @@ namespace detail {
 }  // namespace anicoat
 
 // Always-on invariant check (also in release builds).
-#define ANICOAT_CHECK(cond, msg)                                                   \
-    do {                                                                           \
+#define ANICOAT_CHECK(cond, msg)                                                     \
+    do {                                                                             \
         if (!(cond)) ::anicoat::detail::failCheck(#cond, (msg), __FILE__, __LINE__); \
     } while (0)

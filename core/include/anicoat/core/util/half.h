@@ -32,7 +32,7 @@ inline Half toHalf(float x) {
         if (a < 0x33000000u) return {static_cast<std::uint16_t>(sign)};  // below 2^-25: ±0
         const std::uint32_t e = a >> 23;                                 // 102 … 112
         const std::uint32_t m = (a & 0x007fffffu) | 0x00800000u;
-        const std::uint32_t shift = 126u - e;                            // 14 … 24
+        const std::uint32_t shift = 126u - e;  // 14 … 24
         std::uint32_t h = m >> shift;
         const std::uint32_t rest = m & ((1u << shift) - 1u), halfway = 1u << (shift - 1u);
         if (rest > halfway || (rest == halfway && (h & 1u))) ++h;
