@@ -1,5 +1,5 @@
 // The project's car (mesh.h makeCarBody): a saloon body shell from a smooth signed distance
-// field, polygonized by marching tetrahedra, plus wheels as closed surfaces of revolution, with
+// field, polygonized by naive surface nets, plus wheels as closed surfaces of revolution, with
 // the non-paint parts (glass, lights, tyres, rims, underbody) as their own simple materials.
 // Generated in code (models/car.gltf is written from it) so that the project can redistribute it.
 #include <algorithm>
