@@ -26,6 +26,16 @@ if(ANICOAT_TSAN)
   target_link_options(anicoat_warnings INTERFACE -fsanitize=thread)
 endif()
 
+# anicoat_sanitizer_o0(TARGET): in the sanitizer trees, a target whose own code is not where the
+# time goes (test cases, command-line front ends: template-heavy JSON, Catch2 and CLI11 code) builds
+# at -O0, which halves its compile time there (dataset.cpp 20.5 s -> 10.9 s, capture_main.cpp
+# 24.3 s -> 12.7 s); the libraries keep -O1. Reports are as exact at -O0.
+function(anicoat_sanitizer_o0 target)
+  if(ANICOAT_SANITIZE OR ANICOAT_TSAN)
+    target_compile_options(${target} PRIVATE -O0)
+  endif()
+endfunction()
+
 # anicoat_test(NAME SOURCES... LIBS lib...) builds one Catch2 executable and registers each of its
 # test cases with ctest (catch_discover_tests), so that `ctest -j` spreads them over the cores.
 # Every case is labelled with its layer (anicoat_core_tests -> core); cases tagged [slow] (large
@@ -37,6 +47,7 @@ function(anicoat_test name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain anicoat_test_support anicoat_warnings ${ARG_LIBS})
+  anicoat_sanitizer_o0(${name})
   target_compile_definitions(${name} PRIVATE
     ANICOAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANICOAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   string(REGEX REPLACE "^anicoat_(.*)_tests$" "\\1" layer "${name}")

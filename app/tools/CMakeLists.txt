@@ -18,6 +18,7 @@ add_executable(anicoat
 target_include_directories(anicoat PRIVATE anicoat)
 target_link_libraries(anicoat PRIVATE anicoat_render anicoat_headless anicoat_fit anicoat_core CLI11::CLI11
   anicoat_warnings)
+anicoat_sanitizer_o0(anicoat)
 
 # Generates models/car.gltf (committed; rerun only when makeCarBody changes).
 add_executable(anicoat-make-car make-car/make_car.cpp)
