@@ -453,8 +453,8 @@ void requireSameCoating(const fs::path& a, const fs::path& b) {
 
 TEST_CASE("a second --resume on a running capture is refused and the folder stays resumable",
           "[device][capture][hostile]") {
-    // The first run talks to an instrument 25 times slower than the others (a whole capture takes
-    // about 40 s), so that it is still going while the second and third start; that it is, is checked.
+    // The first run talks to an instrument 25 times slower than the others, so that it is still
+    // going while the second and third start; that it is, is checked.
     SimOptions slow = simOptions(31);
     slow.timeScale = 25 * kTimeScale;
     Simulator sim(slow);
