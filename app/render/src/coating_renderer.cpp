@@ -15,6 +15,7 @@
 #include "anicoat/core/shading/simple_material.h"
 #include "anicoat/core/shading/alignment_field.h"
 #include "anicoat/core/shading/light.h"
+#include "anicoat/core/shading/render_modes.h"
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/shading/tile_sampling.h"
@@ -942,6 +943,21 @@ const Bounds& CoatingRenderer::meshBounds() const { return m_impl->bounds; }
 const ShadingSettings& CoatingRenderer::settings() const { return m_impl->settings; }
 const std::string& CoatingRenderer::lastError() const { return m_impl->lastError; }
 
+namespace {
+
+// What setTable requires of a table for the atlas it reads (ValueError otherwise).
+void checkTable(RenderMode mode, const RenderTable& table, const AtlasTexture& atlas, const AngularGrid& grid) {
+    if (!atlas.atlas[0])
+        throw ValueError(std::string("setTable: the coating has no ") +
+                         (table.tiles == TileSource::Full ? "full set" : "characteristic slice"));
+    table.validate(grid, atlas.layout.tiles);
+    if (atlas.layout.arrays == 2 && !alternatesAlongPhi(table, grid))
+        throw ValueError(std::string("setTable: the table for mode ") + renderModeName(mode) +
+                         " does not alternate image parity along phi_h, which the split full-set atlas needs");
+}
+
+}  // namespace
+
 UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
     Impl& d = *m_impl;
     const auto t0 = std::chrono::steady_clock::now();
@@ -949,6 +965,7 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
     if (!coating.characteristic && !coating.full)
         throw ValueError("coating '" + coating.name + "' has neither a characteristic slice nor a full set");
     AtlasTexture charAtlas, fullAtlas;
+    std::vector<std::pair<RenderMode, RenderTable>> tileTables;
     try {
         if (coating.characteristic)
             charAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Characteristic), coating.tileWidthPx,
@@ -957,6 +974,20 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
             fullAtlas = d.uploadAtlas(coating, tileImages(coating, TileSource::Full), coating.tileWidthPx,
                                       coating.tileHeightPx, atlasArrays(TileSource::Full, coating.grid));
         d.checkGl("uploading the coating");
+        // The tables that follow from the tiles alone (reference, iso, and any such registered
+        // mode), for the tiles uploaded; the other modes' tables come through setTable.
+        for (const RenderModeSpec& m : renderModes()) {
+            if (!m.needs.tilesAlone() || (m.needs.full && !fullAtlas.atlas[0]) ||
+                (m.needs.characteristic && !charAtlas.atlas[0]))
+                continue;
+            try {
+                RenderTable t = modeTable(coating, m.mode);
+                checkTable(m.mode, t, t.tiles == TileSource::Full ? fullAtlas : charAtlas, coating.grid);
+                tileTables.emplace_back(m.mode, std::move(t));
+            } catch (const Error& e) {
+                throw ValueError("coating '" + coating.name + "', render mode " + std::string(m.name) + ": " + e.what());
+            }
+        }
     } catch (...) {
         d.freeAtlas(charAtlas);
         d.freeAtlas(fullAtlas);
@@ -971,8 +1002,7 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
     d.axes = axes;
     d.tileSizeMm = coating.tileSizeMm();
     d.hasCoating = true;
-    if (d.charAtlas.atlas[0]) d.tables[RenderMode::Isotropic] = d.uploadTable(isotropicTable(d.grid));
-    if (d.fullAtlas.atlas[0]) d.tables[RenderMode::Reference] = d.uploadTable(referenceTable(d.grid));
+    for (const auto& [mode, table] : tileTables) d.tables[mode] = d.uploadTable(table);
     d.mode = d.fullAtlas.atlas[0] ? RenderMode::Reference : RenderMode::Isotropic;
     d.gl.Finish();
     UploadSummary s;
@@ -986,14 +1016,7 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
 void CoatingRenderer::setTable(RenderMode mode, const RenderTable& table) {
     Impl& d = *m_impl;
     if (!d.hasCoating) throw ValueError("setTable: no coating uploaded");
-    const AtlasTexture& atlas = table.tiles == TileSource::Full ? d.fullAtlas : d.charAtlas;
-    if (!atlas.atlas[0])
-        throw ValueError(std::string("setTable: the coating has no ") +
-                         (table.tiles == TileSource::Full ? "full set" : "characteristic slice"));
-    table.validate(d.grid, atlas.layout.tiles);
-    if (atlas.layout.arrays == 2 && !alternatesAlongPhi(table, d.grid))
-        throw ValueError(std::string("setTable: the table for mode ") + renderModeName(mode) +
-                         " does not alternate image parity along phi_h, which the split full-set atlas needs");
+    checkTable(mode, table, table.tiles == TileSource::Full ? d.fullAtlas : d.charAtlas, d.grid);
     TableTexture t = d.uploadTable(table);
     auto it = d.tables.find(mode);
     if (it != d.tables.end()) Impl::deleteTable(d.gl, it->second);

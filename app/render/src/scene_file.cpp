@@ -69,7 +69,8 @@ private:
 void SceneFile::validate() const {
     if (coating.empty()) throw ValueError("scene: coating.dir is empty");
     if (mesh.empty()) throw ValueError("scene: mesh.name is empty");
-    if (mode == RenderMode::Parametric && !model) throw ValueError("scene: mode parametric needs mode.model params");
+    if (renderModeSpec(mode).needs.model && !model)
+        throw ValueError(std::string("scene: mode ") + renderModeName(mode) + " needs mode.model params");
     if (anisotropyFromModel && !model) throw ValueError("scene: mode.anisotropy model needs mode.model params");
     if (model) model->validate();
     if (tone != "srgb") (void)sceneToneCurve(*this);  // ValueError naming the accepted words
@@ -256,7 +257,8 @@ ToneCurve sceneToneCurve(const SceneFile& scene) {
 Image renderSceneFile(const SceneFile& scene, int width, int height, GlGetProcAddress getProcAddress) {
     scene.validate();
     LoadOptions lo;
-    lo.loadFull = scene.mode == RenderMode::Reference;
+    const RenderModeSpec& spec = renderModeSpec(scene.mode);
+    lo.loadFull = spec.needs.full;
     const Coating coating = loadCoating(scene.coating, lo);
     const SceneMesh mesh = loadSceneMesh(scene.mesh);
     RendererOptions ro;
@@ -266,12 +268,14 @@ Image renderSceneFile(const SceneFile& scene, int width, int height, GlGetProcAd
     renderer.setMesh(mesh.mesh);
     renderer.setSettings(scene.settings);
     const AnisoModelParams* params = scene.model ? &*scene.model : nullptr;
-    if (scene.mode == RenderMode::Shift && scene.anisotropyFromModel) {
-        // The model as the shift mode's anisotropy is the parametric mode's table (Sec. 7).
+    if (scene.anisotropyFromModel && spec.needs.anisotropic) {
+        // The model as the shift mode's anisotropy is the parametric mode's table (Sec. 7); no
+        // other mode's table takes the model in place of the coating's slice yet.
+        if (scene.mode != RenderMode::Shift)
+            throw ValueError("scene: mode " + std::string(spec.name) +
+                             " with the model's anisotropy is not rendered headless yet");
         renderer.setTable(RenderMode::Shift, modeTable(coating, RenderMode::Parametric, params));
-    } else if (scene.mode != RenderMode::Reference && scene.mode != RenderMode::Isotropic) {
-        if (scene.mode == RenderMode::Weighting && scene.anisotropyFromModel)
-            throw ValueError("scene: the weighting mode with the model's anisotropy is not rendered headless yet");
+    } else if (!spec.needs.tilesAlone()) {  // setCoating has set the others' tables
         renderer.setTable(scene.mode, modeTable(coating, scene.mode, params));
     }
     renderer.setMode(scene.mode);

@@ -122,7 +122,7 @@ private:
     void drawEnvironmentAndFieldPanels();
     void drawFilesSection();
     void drawSplitter(const Rect& panel);
-    // A combo over the render modes (kRenderModes), unavailable ones disabled.
+    // A combo over the render modes (renderModes()), unavailable ones disabled.
     template <class F>
     void modeCombo(const char* label, RenderMode current, F&& onPick);
     void drawModelSection();
@@ -898,8 +898,8 @@ template <class F>
 void ViewerApp::modeCombo(const char* label, RenderMode current, F&& onPick) {
     ViewerSession& s = *m_session;
     if (ImGui::BeginCombo(label, renderModeName(current))) {
-        for (const RenderModeInfo& info : kRenderModes) {  // render_mode.h, the one list
-            const RenderMode m = info.mode;
+        for (const RenderModeSpec& spec : renderModes()) {  // render_mode.h, builtin and registered
+            const RenderMode m = spec.mode;
             ImGui::BeginDisabled(!s.modeAvailable(m));
             if (ImGui::Selectable(renderModeName(m), m == current)) onPick(m);
             ImGui::EndDisabled();

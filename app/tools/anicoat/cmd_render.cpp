@@ -208,7 +208,7 @@ void openSession(const RenderArgs& a, Session& s, bool needFull) {
 }
 
 void useMode(Session& s, RenderMode mode) {
-    if (mode != RenderMode::Reference && mode != RenderMode::Isotropic)
+    if (!renderModeSpec(mode).needs.tilesAlone())  // setCoating has set the others' tables
         s.renderer->setTable(mode, modeTable(s.coating, mode, s.params ? &*s.params : nullptr, s.colourTrue));
     s.renderer->setMode(mode);
 }
@@ -352,12 +352,13 @@ void runRender(const RenderArgs& a) {
     bool needFull = true;
     if (!a.mode.empty()) {
         mode = parseRenderMode(a.mode);
-        needFull = mode == RenderMode::Reference;
+        needFull = renderModeSpec(mode).needs.full;
     }
     Session s;
     openSession(a, s, needFull);
     if (a.mode.empty()) mode = defaultMode(s.coating);
-    if (mode == RenderMode::Parametric && !s.params) throw ValueError("--mode parametric needs --params P.json");
+    if (renderModeSpec(mode).needs.model && !s.params)
+        throw ValueError(std::string("--mode ") + renderModeName(mode) + " needs --params P.json");
     useMode(s, mode);
 
     const ToneCurve curve = toneCurveOf(a);

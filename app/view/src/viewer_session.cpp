@@ -103,9 +103,8 @@ void ViewerSession::fitParams() {
 }
 
 bool ViewerSession::modeUsesModel(RenderMode mode) const {
-    if (mode == RenderMode::Parametric) return true;
-    return (mode == RenderMode::Shift || mode == RenderMode::Weighting) &&
-           m_source.kind == AnisotropySource::Kind::Model;
+    const RenderModeNeeds& needs = renderModeSpec(mode).needs;
+    return needs.model || (needs.anisotropic && m_source.kind == AnisotropySource::Kind::Model);
 }
 
 bool ViewerSession::modelInUse() const {
@@ -512,8 +511,7 @@ const AngleMap& ViewerSession::angleMap(int maxSide) {
 SceneFile ViewerSession::sceneFile() const {
     if (!m_coating || m_viewW == 0) throw ValueError("save scene: nothing is rendered yet");
     if (m_coatingDir.empty()) throw ValueError("save scene: the coating has no folder");
-    if (m_source.kind == AnisotropySource::Kind::Coating &&
-        (m_mode == RenderMode::Shift || m_mode == RenderMode::Weighting))
+    if (m_source.kind == AnisotropySource::Kind::Coating && renderModeSpec(m_mode).needs.anisotropic)
         throw ValueError("save scene: an anisotropy transferred from another coating is not stored in scene files");
     SceneFile f;
     std::error_code ec;

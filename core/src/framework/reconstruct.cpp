@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "anicoat/core/geometry/angles.h"
@@ -16,7 +17,7 @@ namespace anicoat {
 
 void ReconstructOptions::validate() const {
     bool reconstructs = false;
-    for (const RenderModeInfo& m : kRenderModes) reconstructs = reconstructs || (m.mode == method && m.reconstructs);
+    for (const RenderModeSpec& m : renderModes()) reconstructs = reconstructs || (m.mode == method && m.reconstructs());
     if (!reconstructs)
         throw ValueError(std::string("reconstruct option method = ") + renderModeName(method) + " is not one of " +
                          renderModeNames(true));
@@ -29,8 +30,8 @@ void ReconstructOptions::validate() const {
 }
 
 ReconstructMethod parseReconstructMethod(const std::string& word) {
-    for (const RenderModeInfo& m : kRenderModes)
-        if (m.reconstructs && (word == m.name || (!m.alias.empty() && word == m.alias))) return m.mode;
+    for (const RenderModeSpec& m : renderModes())
+        if (m.reconstructs() && (word == m.name || (!m.alias.empty() && word == m.alias))) return m.mode;
     throw ValueError("reconstruction method '" + word + "' is not one of " + renderModeNames(true));
 }
 
@@ -86,6 +87,22 @@ Coating withAnisotropy(const Coating& target, const AnisotropicSlice& slice, con
     return out;
 }
 
+FullSet reconstructShift(const ReconstructContext& c, ReconstructSummary& s) {
+    const AngularGrid& g = c.slices.grid;
+    s.table = buildShiftTable(g, c.bc, c.b, c.options.shift);
+    markGuardedRows(s.table, guardedCompositionRowMask(g, c.ba, c.phiStarIndex));
+    if (c.options.colourTrue) colourTrueGains(s.table, characteristicBrdfRgb(c.slices));
+    s.cappedCells = s.table.cappedCells;
+    s.gainLimitedCells = s.table.gainLimitedCells;
+    return materializeShift(*c.slices.characteristic, s.table);
+}
+
+FullSet reconstructWeighting(const ReconstructContext& c, ReconstructSummary&) {
+    return weightingBaseline(c.slices, c.b);
+}
+
+FullSet reconstructIsotropic(const ReconstructContext& c, ReconstructSummary&) { return isotropicBaseline(c.slices); }
+
 Coating reconstructCoating(const Coating& input, const ReconstructOptions& options, ReconstructSummary* summary) {
     options.validate();
     Coating out = slicesOf(input);
@@ -108,22 +125,13 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
     s.phiStarIndex = phiStar;
     s.cells = b.size();
     s.guardedRows = guardedCompositionRows(out.grid, ba, phiStar);
-    switch (options.method) {
-        case ReconstructMethod::Shift: {
-            s.table = buildShiftTable(out.grid, bc, b, options.shift);
-            markGuardedRows(s.table, guardedCompositionRowMask(out.grid, ba, phiStar));
-            if (options.colourTrue) colourTrueGains(s.table, characteristicBrdfRgb(out));
-            s.cappedCells = s.table.cappedCells;
-            s.gainLimitedCells = s.table.gainLimitedCells;
-            out.full = materializeShift(*out.characteristic, s.table);
-            break;
-        }
-        case RenderMode::Weighting: out.full = weightingBaseline(out, b); break;
-        case RenderMode::Isotropic: out.full = isotropicBaseline(out); break;
-        case RenderMode::Reference:
-        case RenderMode::Parametric:  // refused by ReconstructOptions::validate
-            throw ValueError(std::string("mode ") + renderModeName(options.method) + " is no reconstruction method");
-    }
+    const ReconstructContext context{out, bc, ba, b, phiStar, options};
+    FullSet full = renderModeSpec(options.method).reconstruct(context, s);  // validate: the mode has one
+    if (full.images.size() != s.cells)
+        throw ValueError(std::string("reconstruction method ") + renderModeName(options.method) + " gave " +
+                         std::to_string(full.images.size()) + " images for the " + std::to_string(s.cells) +
+                         " cells of the grid");
+    out.full = std::move(full);
     nlohmann::json rec = {{"method", renderModeName(options.method)},
                           {"phi_star_deg", radToDeg(out.grid.phi_h[phiStar])},
                           {"lowfreq_cutoff", options.lowFreqCutoff},

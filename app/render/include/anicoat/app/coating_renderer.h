@@ -55,8 +55,9 @@ public:
     const std::vector<std::string>& shaderLog() const;
 
     // Uploads the coating's characteristic slice and (if present and enabled) full set, and sets
-    // the isotropic and reference tables. Throws Error / ValueError on bad data; on failure the
-    // previous coating stays.
+    // the tables of the modes whose table follows from those tiles alone (RenderModeNeeds::
+    // tilesAlone: reference, iso and any such registered mode). Throws Error / ValueError on bad
+    // data, or naming the mode whose table fails; on failure the previous coating stays.
     UploadSummary setCoating(const Coating& coating);
     bool hasCoating() const;
     const AngularGrid& grid() const;

@@ -128,8 +128,9 @@ public:
     // opened with what it did ("fit failed: ...").
     const std::filesystem::path& paramsFile() const { return m_paramsFile; }
     const std::string& paramsNote() const { return m_paramsNote; }
-    // Whether the current mode (or the comparison mode) reads the model params: the parametric
-    // mode, and shift / weighting when the anisotropy source is the model.
+    // Whether the current mode (or the comparison mode) reads the model params: a mode that needs
+    // the model (parametric), and one that takes an anisotropic slice (shift, weight) when the
+    // anisotropy source is the model (RenderModeNeeds).
     bool modelInUse() const;
     bool modeUsesModel(RenderMode mode) const;
     void resetParams();  // back to the params the coating opened with (undoable)

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "anicoat/core/dataset/coating.h"
 #include "anicoat/core/framework/composition.h"
@@ -14,8 +15,8 @@
 
 namespace anicoat {
 
-// The reconstruction methods are the render modes with RenderModeInfo::reconstructs (shift,
-// weight, iso): one vocabulary (render_mode.h).
+// The reconstruction methods are the render modes with a RenderModeSpec::reconstruct (shift,
+// weight, iso, and any registered one that has it): one vocabulary (render_mode.h).
 using ReconstructMethod = RenderMode;
 
 struct ReconstructOptions {
@@ -45,6 +46,24 @@ struct ReconstructSummary {
     ShiftTable table;             // shift: the table the images were made from
 };
 
+// What a method's full-set builder (RenderModeSpec::reconstruct) gets from reconstructCoating,
+// after the options are checked and the composition is done (Sec. 6 steps 1-3).
+struct ReconstructContext {
+    const Coating& slices;           // the input's slices (low-frequency filtered when asked), no full set
+    const std::vector<double>& bc;   // B_C, characteristicBrdf(slices)
+    const std::vector<double>& ba;   // B_A, anisotropicBrdf(slices)
+    const std::vector<double>& b;    // B = composeBrdf(B_C, B_A) (fullIndex layout)
+    std::size_t phiStarIndex;        // φh index of the characteristic slice (or the override)
+    const ReconstructOptions& options;
+};
+
+// The builtin methods' full sets (builtinRenderModes() names them): the shift method (Sec. 6
+// step 4; fills summary.table and its counts), the weighting baseline and the isotropic one
+// (baselines.h).
+FullSet reconstructShift(const ReconstructContext& context, ReconstructSummary& summary);
+FullSet reconstructWeighting(const ReconstructContext& context, ReconstructSummary& summary);
+FullSet reconstructIsotropic(const ReconstructContext& context, ReconstructSummary& summary);
+
 // Returns a coating with the input's slices (low-frequency filtered when asked) and the
 // reconstructed full set; provenance gains a "reconstruction" record. Any full set of the input
 // is not carried over. Throws FormatError when a slice is missing or disagrees with the grid,
@@ -58,7 +77,8 @@ Coating reconstructCoating(const Coating& input, const ReconstructOptions& optio
 // evaluates into an AnisotropicSlice on target.grid and goes through here as well.
 Coating withAnisotropy(const Coating& target, const AnisotropicSlice& slice, const AngularGrid& sliceGrid);
 
-// A render mode that reconstructs (kRenderModes: "shift" | "weight" | "iso", and their aliases);
+// A render mode that reconstructs (renderModes(): "shift" | "weight" | "iso", their aliases and
+// the registered methods);
 // "nearest" | "below". ValueError naming the accepted words otherwise.
 ReconstructMethod parseReconstructMethod(const std::string& word);
 ShiftSearch parseShiftSearch(const std::string& word);
