@@ -11,6 +11,7 @@
 #include "anicoat/core/synth/synth.h"
 #include "support/render_fixture.h"
 #include "support/test_coating.h"
+#include "support/test_render_mode.h"
 
 using namespace anicoat;
 using namespace anicoat::test;
@@ -265,6 +266,41 @@ TEST_CASE("A coating without phi_h dependence renders the same in every mode", "
     const RenderTable shift = modeTable(aniso, RenderMode::Shift);
     CHECK(meanRelativeDifference(renderGl(aniso, RenderMode::Shift, s, &shift),
                                  renderGl(aniso, RenderMode::Isotropic, s)) > 0.01);
+}
+
+TEST_CASE("A render mode added as the recipe says renders through setTable and setMode", "[gpu][modes]") {
+    // tests/support/test_render_mode.h: half-iso, iso's table at half the scale, registered here.
+    const RenderMode half = halfIsoMode();
+    const Coating coating = analyticCoating(32, 1.0);
+    const ShadingSettings s = testSettings();
+    CoatingRenderer& r = gl().renderer;
+    // Its table follows from the characteristic tiles alone, so setCoating has set it already.
+    r.setCoating(coating);
+    CHECK(r.hasMode(half));
+    r.setMode(half);
+    CHECK(r.mode() == half);
+
+    const Image iso = renderGl(coating, RenderMode::Isotropic, s);
+    const RenderTable table = modeTable(coating, half);
+    const Image img = renderGl(coating, half, s, &table);  // setTable, setMode, render
+    CHECK(renderModeName(r.mode()) == std::string("half-iso"));
+    // Against the CPU reference of the same table, as the builtin modes (1%).
+    const CpuShadingData data(coating, table);
+    std::vector<unsigned char> coverage;
+    const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
+    const auto mask = interior(coverage, kSize, kSize);
+    const double dCpu = meanRelativeDifference(img, cpu, &mask);
+    // What its table means: every cell's image at half iso's scale, so on the sphere the render
+    // is the iso render halved (the shading is linear in the table's scale).
+    Image halfIso = iso;
+    for (float& v : halfIso.values()) v *= kHalfIsoScale;
+    const double dHalf = meanRelativeDifference(img, halfIso, &mask);
+    const double dIso = meanRelativeDifference(img, iso, &mask);
+    WARN("half-iso GL vs CPU: " << dCpu << ", vs iso GL x 0.5: " << dHalf << ", vs iso GL: " << dIso);
+    CHECK(imageSum(img) > 1.0);
+    CHECK(dCpu < 0.01);
+    CHECK(dHalf < 1e-5);
+    CHECK(dIso > 0.4);  // |0.5 − 1| / 1 = 0.5: the check can fail
 }
 
 TEST_CASE("The renderer reports problems instead of throwing from render", "[gpu]") {

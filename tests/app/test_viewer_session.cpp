@@ -20,6 +20,7 @@
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "support/test_coating.h"
+#include "support/test_render_mode.h"
 #include "support/window_target.h"
 #include "support/temp_dir.h"
 #include "anicoat/view/viewer_session.h"
@@ -322,6 +323,46 @@ TEST_CASE("Viewer session: a narrow view moves the camera back so the framed sph
         CHECK(radius / glm::length(p.eye - p.target) == Approx(std::sin(b)).epsilon(1e-9));
         CHECK(glm::length(glm::normalize(p.eye - p.target) - glm::normalize(wide.eye - wide.target)) < 1e-12);
     }
+}
+
+TEST_CASE("Viewer session: a registered render mode is offered, rendered and saved in scene files",
+          "[viewer][gpu][modes]") {
+    // tests/support/test_render_mode.h: half-iso, iso's table at half the scale.
+    const RenderMode half = test::halfIsoMode();
+    test::TempDir dir("viewer-registered-mode");
+    ViewerSession& s = fixture().session;
+    saveCoating(test::analyticCoating(16), dir / "coat");
+    s.openCoating(dir / "coat");
+    // The combo and the `mode` script action list and parse through the registry.
+    bool listed = false;
+    for (const RenderModeSpec& m : renderModes()) listed = listed || m.mode == half;
+    CHECK(listed);
+    REQUIRE(s.modeAvailable(half));
+    s.setMode(RenderMode::Isotropic);
+    const Image iso = render(s);
+    s.setMode(parseRenderMode("half-iso"));
+    CHECK_FALSE(s.modelInUse());
+    const Image img = render(s);
+    // Every linear value is iso's halved (the sphere) or iso's own (the background, which no
+    // table scales), and the sphere covers a good part of the frame.
+    REQUIRE(img.sameShape(iso));
+    std::size_t halvedValues = 0, otherValues = 0;
+    for (std::size_t i = 0; i < img.values().size(); ++i) {
+        const float a = img.values()[i], b = iso.values()[i];
+        if (std::fabs(a - b) <= 1e-6f) continue;
+        if (std::fabs(a - test::kHalfIsoScale * b) <= 1e-6f) ++halvedValues;
+        else ++otherValues;
+    }
+    INFO("halved " << halvedValues << ", other " << otherValues << " of " << img.values().size());
+    CHECK(otherValues == 0);
+    CHECK(halvedValues > img.values().size() / 10);
+
+    s.saveScene(dir / "scene.json");
+    const SceneFile f = loadSceneFile(dir / "scene.json");
+    CHECK(f.mode == half);
+    CHECK(sceneToJson(f)["mode"]["name"] == "half-iso");
+    const Image again = renderSceneFile(f, kViewW, kViewH, HeadlessContext::getProcAddress());
+    CHECK(maxAbsDiff(again, s.frame()) < 1e-5);
 }
 
 TEST_CASE("Viewer session: the scene file holds what was rendered and reads back", "[viewer][gpu]") {

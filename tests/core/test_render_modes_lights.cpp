@@ -94,7 +94,8 @@ TEST_CASE("a render mode added as the recipe says is parsed, listed, tabled and 
     CHECK_THROWS_WITH(parseReconstructMethod("warp"), Catch::Contains("not one of shift, iso, weight, half-iso"));
     // Words are unique over names and aliases, and a spec needs a table builder.
     RenderModeSpec again = test::kHalfIsoSpec;
-    CHECK_THROWS_WITH(registerRenderMode(again), Catch::Contains("the word 'half-iso' is already render mode half-iso"));
+    CHECK_THROWS_WITH(registerRenderMode(again),
+                      Catch::Contains("the word 'half-iso' is already render mode half-iso"));
     again.name = "half-iso-2";
     again.alias = "isotropic";
     CHECK_THROWS_WITH(registerRenderMode(again), Catch::Contains("the word 'isotropic' is already render mode iso"));

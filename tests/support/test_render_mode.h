@@ -29,8 +29,8 @@ inline FullSet halfIsoFullSet(const ReconstructContext& context, ReconstructSumm
     return full;
 }
 
-inline constexpr RenderModeSpec kHalfIsoSpec{
-    RenderMode{0}, "half-iso", "half-isotropic", {.characteristic = true}, &halfIsoTable, &halfIsoFullSet};
+inline constexpr RenderModeSpec kHalfIsoSpec{RenderMode{0}, "half-iso",     "half-isotropic", {.characteristic = true},
+                                             &halfIsoTable, &halfIsoFullSet};
 
 // The mode's handle, registered on first use (once per process: a second registration of the
 // same word is refused).

@@ -985,7 +985,8 @@ UploadSummary CoatingRenderer::setCoating(const Coating& coating) {
                 checkTable(m.mode, t, t.tiles == TileSource::Full ? fullAtlas : charAtlas, coating.grid);
                 tileTables.emplace_back(m.mode, std::move(t));
             } catch (const Error& e) {
-                throw ValueError("coating '" + coating.name + "', render mode " + std::string(m.name) + ": " + e.what());
+                throw ValueError("coating '" + coating.name + "', render mode " + std::string(m.name) + ": " +
+                                 e.what());
             }
         }
     } catch (...) {

@@ -76,8 +76,9 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
     rec->add_option("DIR", r->in, "Coating folder with a characteristic and an anisotropic slice")->required();
     rec->add_option("--out", r->out, "Coating folder to write (slices plus the reconstructed full set)")->required();
     rec->add_option("--method", r->method,
-                    "shift (the paper's method), weight (image weighting baseline) or iso "
-                    "(isotropic baseline)")
+                    renderModeNames(true) +
+                        " (shift: the paper's method, weight: the image weighting baseline, iso: the isotropic "
+                        "baseline)")
         ->capture_default_str();
     rec->add_option("--search", r->search,
                     "Shift source search: nearest (all theta_h) or below (the pseudocode's "

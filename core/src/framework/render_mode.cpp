@@ -22,7 +22,8 @@ struct Registry {
     std::mutex mutex;
     std::deque<Row> rows;
     Registry() {
-        for (const RenderModeSpec& s : builtinRenderModes()) rows.push_back({std::string(s.name), std::string(s.alias), s});
+        for (const RenderModeSpec& s : builtinRenderModes())
+            rows.push_back({std::string(s.name), std::string(s.alias), s});
     }
 };
 

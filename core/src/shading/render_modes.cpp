@@ -16,9 +16,7 @@ namespace {
 
 RenderTable referenceModeTable(const Coating& coating, const ModeTableInputs&) { return referenceTable(coating.grid); }
 
-RenderTable isotropicModeTable(const Coating& coating, const ModeTableInputs&) {
-    return isotropicTable(coating.grid);
-}
+RenderTable isotropicModeTable(const Coating& coating, const ModeTableInputs&) { return isotropicTable(coating.grid); }
 
 // table_builder.h, the builder of the viewer's live edits: B = composeBrdf(B_C, B_A) with B_A the
 // coating's own slice or the model's (Sec. 6 step 3, Sec. 7), then the shift table (step 4).
@@ -47,14 +45,16 @@ RenderTable parametricModeTable(const Coating& coating, const ModeTableInputs& i
 
 // The one list of the builtin modes (render_mode.h): a new builtin mode is one row here and its
 // table builder above (and a RenderMode constant when code names it).
+constexpr RenderModeNeeds kFullSet{.full = true};
+constexpr RenderModeNeeds kCharacteristic{.characteristic = true};
+constexpr RenderModeNeeds kBothSlices{.characteristic = true, .anisotropic = true};
+constexpr RenderModeNeeds kModel{.characteristic = true, .model = true};
 constexpr std::array<RenderModeSpec, 5> kBuiltinRenderModes{{
-    {RenderMode::Reference, "reference", "", {.full = true}, &referenceModeTable, nullptr},
-    {RenderMode::Shift, "shift", "", {.characteristic = true, .anisotropic = true}, &shiftModeTable,
-     &reconstructShift},
-    {RenderMode::Isotropic, "iso", "isotropic", {.characteristic = true}, &isotropicModeTable, &reconstructIsotropic},
-    {RenderMode::Weighting, "weight", "weighting", {.characteristic = true, .anisotropic = true}, &weightingModeTable,
-     &reconstructWeighting},
-    {RenderMode::Parametric, "parametric", "", {.characteristic = true, .model = true}, &parametricModeTable, nullptr},
+    {RenderMode::Reference, "reference", "", kFullSet, &referenceModeTable, nullptr},
+    {RenderMode::Shift, "shift", "", kBothSlices, &shiftModeTable, &reconstructShift},
+    {RenderMode::Isotropic, "iso", "isotropic", kCharacteristic, &isotropicModeTable, &reconstructIsotropic},
+    {RenderMode::Weighting, "weight", "weighting", kBothSlices, &weightingModeTable, &reconstructWeighting},
+    {RenderMode::Parametric, "parametric", "", kModel, &parametricModeTable, nullptr},
 }};
 
 // The RenderMode constants are the rows' positions (the registry's handles).

@@ -49,11 +49,11 @@ struct ReconstructSummary {
 // What a method's full-set builder (RenderModeSpec::reconstruct) gets from reconstructCoating,
 // after the options are checked and the composition is done (Sec. 6 steps 1-3).
 struct ReconstructContext {
-    const Coating& slices;           // the input's slices (low-frequency filtered when asked), no full set
-    const std::vector<double>& bc;   // B_C, characteristicBrdf(slices)
-    const std::vector<double>& ba;   // B_A, anisotropicBrdf(slices)
-    const std::vector<double>& b;    // B = composeBrdf(B_C, B_A) (fullIndex layout)
-    std::size_t phiStarIndex;        // φh index of the characteristic slice (or the override)
+    const Coating& slices;          // the input's slices (low-frequency filtered when asked), no full set
+    const std::vector<double>& bc;  // B_C, characteristicBrdf(slices)
+    const std::vector<double>& ba;  // B_A, anisotropicBrdf(slices)
+    const std::vector<double>& b;   // B = composeBrdf(B_C, B_A) (fullIndex layout)
+    std::size_t phiStarIndex;       // φh index of the characteristic slice (or the override)
     const ReconstructOptions& options;
 };
 
