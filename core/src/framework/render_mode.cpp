@@ -22,8 +22,13 @@ struct Registry {
     std::mutex mutex;
     std::deque<Row> rows;
     Registry() {
-        for (const RenderModeSpec& s : builtinRenderModes())
-            rows.push_back({std::string(s.name), std::string(s.alias), s});
+        for (const RenderModeSpec& s : builtinRenderModes()) add(s);
+    }
+    Row& add(const RenderModeSpec& spec) {
+        Row& row = rows.emplace_back(Row{std::string(spec.name), std::string(spec.alias), spec});
+        row.spec.name = row.name;
+        row.spec.alias = row.alias;
+        return row;
     }
 };
 
@@ -57,10 +62,8 @@ RenderMode registerRenderMode(const RenderModeSpec& spec) {
                                  "' is already render mode " + row.name);
     if (r.rows.size() > std::numeric_limits<std::uint16_t>::max())
         throw ValueError("render mode '" + name + "': too many render modes");
-    Row& row = r.rows.emplace_back(Row{name, std::string(spec.alias), spec});
+    Row& row = r.add(spec);
     row.spec.mode = RenderMode(static_cast<std::uint16_t>(r.rows.size() - 1));
-    row.spec.name = row.name;
-    row.spec.alias = row.alias;
     return row.spec.mode;
 }
 
