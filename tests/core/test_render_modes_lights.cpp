@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
+#include <unordered_set>
 
 #include <nlohmann/json.hpp>
 
@@ -69,6 +71,17 @@ TEST_CASE("every render mode is named, parsed and tabled through the one list", 
     CHECK(builtinMethods == "shift, iso, weight");
     CHECK(renderModeNames().starts_with("reference, shift, iso, weight, parametric"));
     CHECK(renderModeNames(true).starts_with("shift, iso, weight"));
+    // Handles key ordered and hashed containers (the renderer's tables, a viewer's caches).
+    std::map<RenderMode, std::string> ordered;
+    std::unordered_set<RenderMode> hashed;
+    for (const RenderModeSpec& m : renderModes()) {
+        ordered.emplace(m.mode, std::string(m.name));
+        hashed.insert(m.mode);
+    }
+    CHECK(ordered.size() == renderModes().size());
+    CHECK(hashed.size() == renderModes().size());
+    CHECK(ordered.begin()->second == "reference");
+    CHECK(hashed.count(RenderMode::Weighting) == 1);
     CHECK(renderModeName(RenderMode::Shift) == std::string("shift"));
     CHECK(renderModeName(RenderMode::Isotropic) == std::string("iso"));
     CHECK(std::string(renderModeName(RenderMode(60000))) == "?");
