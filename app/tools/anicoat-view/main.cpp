@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     app.add_option("--params", params, "Model params (JSON) for the first coating instead of DIR/params.json");
     app.add_option("--script", script, "Replay the UI actions of FILE (docs/viewer.md), then quit");
     app.add_option("--mesh", o.mesh, "sphere, car or a glTF file")->capture_default_str();
-    app.add_option("--mode", o.mode, anicoat::renderModeNames() + " (the render modes, render_mode.h)");
+    app.add_option("--mode", o.mode, "Render mode: " + anicoat::renderModeNames());
     app.add_option("--size", size, "Window size WxH in screen coordinates (default 1280x800)");
     app.add_flag("--no-panel", o.hidePanel, "Hide the control panel");
     bool noRecent = false;
