@@ -584,6 +584,198 @@ void recoverAndClean(const fs::path& parent, const fs::path& dir) {
     removeStaleTemporaries(parent, "." + name + ".old-");
 }
 
+// The folder that will hold `dir`, created when missing; refuses a `dir` that is something other
+// than a coating folder or an empty one, and a parent it cannot write into.
+fs::path prepareParent(const fs::path& dir) {
+    std::error_code ec;
+    if (fs::exists(dir) && !fs::is_regular_file(dir / kManifestName) && !fs::is_empty(dir, ec))
+        throw IoError(dir.string() + ": exists and is not a coating folder; refusing to replace it");
+    const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
+    fs::create_directories(parent, ec);
+    if (ec) throw IoError(parent.string() + ": cannot create folder: " + ec.message());
+    if (::access(parent.c_str(), W_OK) != 0)
+        throw IoError(parent.string() + ": cannot write into this folder: " + std::strerror(errno));
+    return parent;
+}
+
+// SaveOptions' two callbacks: the count of files written so far and the swap's steps.
+class SaveProgress {
+public:
+    explicit SaveProgress(const SaveOptions& options) : m_options(options) {}
+    void fileDone() {
+        ++m_written;
+        if (m_options.onFileWritten) m_options.onFileWritten(m_written);
+    }
+    void step(const char* name) const {
+        if (m_options.onSwapStep) m_options.onSwapStep(name);
+    }
+
+private:
+    const SaveOptions& m_options;
+    std::size_t m_written = 0;
+};
+
+void createFolder(const fs::path& folder) {
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) throw IoError(folder.string() + ": cannot create folder: " + ec.message());
+}
+
+// The manifest's fields other than the slices (which saveSlices fills in).
+json manifestHead(const Coating& coating) {
+    json m;
+    m["format"] = kFormatTag;
+    m["format_version"] = kDatasetFormatVersion;
+    m["name"] = coating.name;
+    m["grid"] = gridToJson(coating.grid);
+    m["tile"] = {{"width_px", coating.tileWidthPx},
+                 {"height_px", coating.tileHeightPx},
+                 {"pixel_pitch_um", coating.pixelPitchUm}};
+    m["color_space"] = "linear-rec709";
+    m["values"] = "brdf_per_sr_without_cosine";
+    m["provenance"] = coating.provenance.json();
+    if (coating.topSurfaceReflection) m["top_surface_reflection"] = *coating.topSurfaceReflection;
+    return m;
+}
+
+// One EXR per (theta_h, theta_d) under characteristic/; returns the manifest's entry.
+json saveCharacteristic(const CharacteristicSlice& ch, const AngularGrid& g, const fs::path& tmp,
+                        SaveProgress& progress) {
+    createFolder(tmp / "characteristic");
+    json list = json::array();
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
+            const std::size_t idx = g.charIndex(ih, id);
+            const std::string rel = characteristicFileName(g.theta_h[ih], g.theta_d[id]);
+            writeExr(tmp / rel, ch.images[idx], PixelStorage::Half, WriteMode::Staged);
+            progress.fileDone();
+            json e = angleJson({g.theta_h[ih], ch.phi_h, g.theta_d[id], g.phi_d});
+            e["file"] = rel;
+            if (!ch.actual.empty()) e["actual"] = angleJson(ch.actual[idx]);
+            list.push_back(e);
+        }
+    return {{"phi_h_deg", cleanDeg(ch.phi_h)}, {"images", list}};
+}
+
+// The anisotropic slice's values as one CSV; returns the manifest's entry.
+json saveAnisotropic(const AnisotropicSlice& an, const AngularGrid& g, const fs::path& tmp, SaveProgress& progress) {
+    std::ostringstream out;
+    out << "theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf";
+    if (!an.actual.empty()) out << ",actual_theta_h_deg,actual_phi_h_deg,actual_theta_d_deg,actual_phi_d_deg";
+    out << "\n";
+    char buf[256];
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+            const std::size_t idx = g.anisoIndex(ih, ip);
+            // %.17g: doubles survive the text round trip bit-exactly.
+            std::snprintf(buf, sizeof buf, "%.12g,%.12g,0,%.12g,%.17g", cleanDeg(g.theta_h[ih]), cleanDeg(g.phi_h[ip]),
+                          cleanDeg(g.phi_d), an.values[idx]);
+            out << buf;
+            if (!an.actual.empty()) {
+                const HalfDiff& a = an.actual[idx];
+                std::snprintf(buf, sizeof buf, ",%.12g,%.12g,%.12g,%.12g", cleanDeg(a.theta_h), cleanDeg(a.phi_h),
+                              cleanDeg(a.theta_d), cleanDeg(a.phi_d));
+                out << buf;
+            }
+            out << "\n";
+        }
+    writeFileAtomic(tmp / kAnisotropicFile, out.str(), WriteMode::Staged);
+    progress.fileDone();
+    return {{"file", kAnisotropicFile}};
+}
+
+// One EXR per cell of the full grid under full/, written in parallel; returns the manifest's entry.
+json saveFull(const FullSet& full, const AngularGrid& g, const fs::path& tmp, SaveProgress& progress) {
+    createFolder(tmp / "full");
+    json list = json::array();
+    std::vector<std::string> names(full.images.size());
+    for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
+        for (std::size_t id = 0; id < g.nTheta_d(); ++id)
+            for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
+                const std::size_t idx = g.fullIndex(ih, id, ip);
+                names[idx] = fullFileName(g.theta_h[ih], g.theta_d[id], g.phi_h[ip]);
+                json e = angleJson({g.theta_h[ih], g.phi_h[ip], g.theta_d[id], g.phi_d});
+                e["file"] = names[idx];
+                list.push_back(e);
+            }
+    std::mutex doneMutex;
+    parallelFor(
+        names.size(),
+        [&](std::size_t i) {
+            writeExr(tmp / names[i], full.images[i], PixelStorage::Half, WriteMode::Staged);
+            std::lock_guard<std::mutex> lock(doneMutex);
+            progress.fileDone();
+        },
+        8);
+    return {{"images", list}};
+}
+
+// Every file of the coating into the staging folder `tmp`, the manifest last, then flushed.
+void writeStagingFolder(const Coating& coating, const fs::path& tmp, SaveProgress& progress) {
+    createFolder(tmp);
+    json m = manifestHead(coating);
+    m["characteristic"] = nullptr;
+    m["anisotropic"] = nullptr;
+    m["full"] = nullptr;
+    if (coating.characteristic)
+        m["characteristic"] = saveCharacteristic(*coating.characteristic, coating.grid, tmp, progress);
+    if (coating.anisotropic) m["anisotropic"] = saveAnisotropic(*coating.anisotropic, coating.grid, tmp, progress);
+    if (coating.full) m["full"] = saveFull(*coating.full, coating.grid, tmp, progress);
+    // The manifest goes last: a folder without it is never taken for a coating. The staging
+    // folder's files are written without an fsync each; one syncfs flushes them all before
+    // the folder is swapped into place.
+    const fs::path manifest = tmp / kManifestName;
+    writeFileAtomic(manifest, m.dump(1) + "\n", WriteMode::Staged);
+    syncFileSystem(tmp);
+    syncDirectory(tmp);
+    progress.fileDone();
+}
+
+// The staged folder `tmp` takes the place of `dir`: one atomic exchange where the file system
+// has it, else old -> aside, new -> place, then the old one is dropped. `tmp` is gone afterwards.
+void swapIntoPlace(const fs::path& tmp, const fs::path& dir, const fs::path& parent, bool forceTwoRenames,
+                   const SaveProgress& progress) {
+    std::error_code ec;
+    const bool hadOld = fs::exists(dir);
+    try {
+        // One atomic exchange: `dir` holds the old or the new folder at every instant.
+        if (hadOld && !forceTwoRenames) {
+            progress.step("exchange");
+            if (exchangePaths(tmp, dir)) {
+                syncDirectory(parent);
+                progress.step("exchanged");
+                fs::remove_all(tmp, ec);  // now the previous version
+                return;
+            }
+        }
+    } catch (const IoError&) {
+        fs::remove_all(tmp, ec);
+        throw;
+    }
+    // Fallback: old -> aside, new -> place, then drop the old one.
+    const fs::path aside = parent / ("." + dir.filename().string() + ".old-" + uniqueTempSuffix());
+    if (hadOld) {
+        progress.step("aside");
+        fs::rename(dir, aside, ec);
+        if (ec) {
+            const std::string why = ec.message();
+            fs::remove_all(tmp, ec);
+            throw IoError(dir.string() + ": cannot move the previous coating aside: " + why);
+        }
+    }
+    progress.step("place");
+    fs::rename(tmp, dir, ec);
+    if (ec) {
+        const std::string why = ec.message();
+        if (hadOld) fs::rename(aside, dir, ec);
+        fs::remove_all(tmp, ec);
+        throw IoError(dir.string() + ": cannot move the saved coating into place: " + why);
+    }
+    syncDirectory(parent);
+    progress.step("placed");
+    if (hadOld) fs::remove_all(aside, ec);
+}
+
 }  // namespace
 
 std::string characteristicFileName(double theta_h, double theta_d) {
@@ -618,162 +810,18 @@ Coating loadCoating(const fs::path& dir, const LoadOptions& options) {
 void saveCoating(const Coating& coating, const fs::path& dirIn, const SaveOptions& options) {
     coating.validate();
     const fs::path dir = dirIn.has_filename() ? dirIn : dirIn.parent_path();
-    std::error_code ec;
-    if (fs::exists(dir) && !fs::is_regular_file(dir / kManifestName) && !fs::is_empty(dir, ec))
-        throw IoError(dir.string() + ": exists and is not a coating folder; refusing to replace it");
-    const fs::path parent = dir.parent_path().empty() ? fs::path(".") : dir.parent_path();
-    fs::create_directories(parent, ec);
-    if (ec) throw IoError(parent.string() + ": cannot create folder: " + ec.message());
-    if (::access(parent.c_str(), W_OK) != 0)
-        throw IoError(parent.string() + ": cannot write into this folder: " + std::strerror(errno));
+    const fs::path parent = prepareParent(dir);
     recoverAndClean(parent, dir);
     const fs::path tmp = parent / ("." + dir.filename().string() + ".saving-" + uniqueTempSuffix());
-    const AngularGrid& g = coating.grid;
-    std::size_t written = 0;
-    auto fileDone = [&] {
-        ++written;
-        if (options.onFileWritten) options.onFileWritten(written);
-    };
+    SaveProgress progress(options);
+    std::error_code ec;
     try {
-        fs::create_directories(tmp, ec);
-        if (ec) throw IoError(tmp.string() + ": cannot create folder: " + ec.message());
-        json m;
-        m["format"] = kFormatTag;
-        m["format_version"] = kDatasetFormatVersion;
-        m["name"] = coating.name;
-        m["grid"] = gridToJson(g);
-        m["tile"] = {{"width_px", coating.tileWidthPx},
-                     {"height_px", coating.tileHeightPx},
-                     {"pixel_pitch_um", coating.pixelPitchUm}};
-        m["color_space"] = "linear-rec709";
-        m["values"] = "brdf_per_sr_without_cosine";
-        m["provenance"] = coating.provenance.json();
-        if (coating.topSurfaceReflection) m["top_surface_reflection"] = *coating.topSurfaceReflection;
-        m["characteristic"] = nullptr;
-        m["anisotropic"] = nullptr;
-        m["full"] = nullptr;
-        if (coating.characteristic) {
-            const CharacteristicSlice& ch = *coating.characteristic;
-            fs::create_directories(tmp / "characteristic", ec);
-            if (ec) throw IoError((tmp / "characteristic").string() + ": cannot create folder: " + ec.message());
-            json list = json::array();
-            for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
-                for (std::size_t id = 0; id < g.nTheta_d(); ++id) {
-                    const std::size_t idx = g.charIndex(ih, id);
-                    const std::string rel = characteristicFileName(g.theta_h[ih], g.theta_d[id]);
-                    writeExr(tmp / rel, ch.images[idx], PixelStorage::Half, WriteMode::Staged);
-                    fileDone();
-                    json e = angleJson({g.theta_h[ih], ch.phi_h, g.theta_d[id], g.phi_d});
-                    e["file"] = rel;
-                    if (!ch.actual.empty()) e["actual"] = angleJson(ch.actual[idx]);
-                    list.push_back(e);
-                }
-            m["characteristic"] = {{"phi_h_deg", cleanDeg(ch.phi_h)}, {"images", list}};
-        }
-        if (coating.anisotropic) {
-            const AnisotropicSlice& an = *coating.anisotropic;
-            std::ostringstream out;
-            out << "theta_h_deg,phi_h_deg,theta_d_deg,phi_d_deg,brdf";
-            if (!an.actual.empty()) out << ",actual_theta_h_deg,actual_phi_h_deg,actual_theta_d_deg,actual_phi_d_deg";
-            out << "\n";
-            char buf[256];
-            for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
-                for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
-                    const std::size_t idx = g.anisoIndex(ih, ip);
-                    // %.17g: doubles survive the text round trip bit-exactly.
-                    std::snprintf(buf, sizeof buf, "%.12g,%.12g,0,%.12g,%.17g", cleanDeg(g.theta_h[ih]),
-                                  cleanDeg(g.phi_h[ip]), cleanDeg(g.phi_d), an.values[idx]);
-                    out << buf;
-                    if (!an.actual.empty()) {
-                        const HalfDiff& a = an.actual[idx];
-                        std::snprintf(buf, sizeof buf, ",%.12g,%.12g,%.12g,%.12g", cleanDeg(a.theta_h),
-                                      cleanDeg(a.phi_h), cleanDeg(a.theta_d), cleanDeg(a.phi_d));
-                        out << buf;
-                    }
-                    out << "\n";
-                }
-            writeFileAtomic(tmp / kAnisotropicFile, out.str(), WriteMode::Staged);
-            fileDone();
-            m["anisotropic"] = {{"file", kAnisotropicFile}};
-        }
-        if (coating.full) {
-            fs::create_directories(tmp / "full", ec);
-            if (ec) throw IoError((tmp / "full").string() + ": cannot create folder: " + ec.message());
-            json list = json::array();
-            std::vector<std::string> names(coating.full->images.size());
-            for (std::size_t ih = 0; ih < g.nTheta_h(); ++ih)
-                for (std::size_t id = 0; id < g.nTheta_d(); ++id)
-                    for (std::size_t ip = 0; ip < g.nPhi_h(); ++ip) {
-                        const std::size_t idx = g.fullIndex(ih, id, ip);
-                        names[idx] = fullFileName(g.theta_h[ih], g.theta_d[id], g.phi_h[ip]);
-                        json e = angleJson({g.theta_h[ih], g.phi_h[ip], g.theta_d[id], g.phi_d});
-                        e["file"] = names[idx];
-                        list.push_back(e);
-                    }
-            std::mutex doneMutex;
-            parallelFor(
-                names.size(),
-                [&](std::size_t i) {
-                    writeExr(tmp / names[i], coating.full->images[i], PixelStorage::Half, WriteMode::Staged);
-                    std::lock_guard<std::mutex> lock(doneMutex);
-                    fileDone();
-                },
-                8);
-            m["full"] = {{"images", list}};
-        }
-        // The manifest goes last: a folder without it is never taken for a coating. The staging
-        // folder's files are written without an fsync each; one syncfs flushes them all before
-        // the folder is swapped into place.
-        const fs::path manifest = tmp / kManifestName;
-        writeFileAtomic(manifest, m.dump(1) + "\n", WriteMode::Staged);
-        syncFileSystem(tmp);
-        syncDirectory(tmp);
-        fileDone();
+        writeStagingFolder(coating, tmp, progress);
     } catch (...) {
         fs::remove_all(tmp, ec);
         throw;
     }
-    auto step = [&](const char* name) {
-        if (options.onSwapStep) options.onSwapStep(name);
-    };
-    const bool hadOld = fs::exists(dir);
-    try {
-        // One atomic exchange: `dir` holds the old or the new folder at every instant.
-        if (hadOld && !options.forceTwoRenames) {
-            step("exchange");
-            if (exchangePaths(tmp, dir)) {
-                syncDirectory(parent);
-                step("exchanged");
-                fs::remove_all(tmp, ec);  // now the previous version
-                return;
-            }
-        }
-    } catch (const IoError&) {
-        fs::remove_all(tmp, ec);
-        throw;
-    }
-    // Fallback: old -> aside, new -> place, then drop the old one.
-    const fs::path aside = parent / ("." + dir.filename().string() + ".old-" + uniqueTempSuffix());
-    if (hadOld) {
-        step("aside");
-        fs::rename(dir, aside, ec);
-        if (ec) {
-            const std::string why = ec.message();
-            fs::remove_all(tmp, ec);
-            throw IoError(dir.string() + ": cannot move the previous coating aside: " + why);
-        }
-    }
-    step("place");
-    fs::rename(tmp, dir, ec);
-    if (ec) {
-        const std::string why = ec.message();
-        if (hadOld) fs::rename(aside, dir, ec);
-        fs::remove_all(tmp, ec);
-        throw IoError(dir.string() + ": cannot move the saved coating into place: " + why);
-    }
-    syncDirectory(parent);
-    step("placed");
-    if (hadOld) fs::remove_all(aside, ec);
+    swapIntoPlace(tmp, dir, parent, options.forceTwoRenames, progress);
 }
 
 std::string describeCoating(const Coating& c) {
