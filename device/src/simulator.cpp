@@ -66,6 +66,15 @@ struct StoredFrame {
     std::vector<std::uint16_t> samples;
 };
 
+// Replies to request m: OK with its arguments, ERR with a code and an optional text.
+Message okReply(const Message& m, std::vector<std::string> args = {}) { return Message{m.seq, "OK", std::move(args)}; }
+
+Message errReply(const Message& m, const std::string& code, const std::string& text = "") {
+    std::vector<std::string> a{code};
+    if (!text.empty()) a.push_back(text);
+    return Message{m.seq, "ERR", a};
+}
+
 }  // namespace
 
 struct Simulator::State {
@@ -195,136 +204,157 @@ struct Simulator::State {
         return renderCache.emplace(key, std::move(img)).first->second;
     }
 
+    // One request's reply; a word the instrument does not know is ERR UNKNOWN.
     Message execute(const Message& m) {
-        auto ok = [&](std::vector<std::string> a = {}) { return Message{m.seq, "OK", std::move(a)}; };
-        auto err = [&](const std::string& code, const std::string& text = "") {
-            std::vector<std::string> a{code};
-            if (!text.empty()) a.push_back(text);
-            return Message{m.seq, "ERR", a};
-        };
         const std::string& w = m.word;
-        if (w == "ID") return ok({"anicoat-gonio-sim", "1.0", "serial=SIM" + std::to_string(opt.seed)});
-        if (w == "STATUS") {
-            const char* st = moving() ? (homing ? "HOMING" : "MOVING") : "IDLE";
-            return ok({"boot=" + std::to_string(boot), std::string("state=") + st,
-                       std::string("homed=") + (homed ? "1" : "0"), std::string("light=") + (light ? "1" : "0"),
-                       "frames=" + std::to_string(frames.size())});
-        }
-        if (w == "POS") {
-            const AxisPositions p = current();
-            std::vector<std::string> a;
-            for (double v : p) {
-                char b[32];
-                std::snprintf(b, sizeof b, "%.4f", radToDeg(v));
-                a.push_back(b);
-            }
-            a.push_back(moving() ? (homing ? "HOMING" : "MOVING") : "IDLE");
-            a.push_back(homed ? "1" : "0");
-            return ok(a);
-        }
-        if (w == "HOME") {
-            if (!m.args.empty()) return err("ARG", "HOME_takes_no_arguments");
-            if (moving()) return err("BUSY");
-            startMove(opt.spec.home());
-            homing = true;
-            homed = true;
-            return ok();
-        }
-        if (w == "MOVE") {
-            const std::size_t n = opt.spec.axisCount();
-            if (m.args.size() != n) return err("ARG", "MOVE_needs_" + std::to_string(n) + "_positions");
-            if (!homed) return err("NOTHOMED");
-            if (moving()) return err("BUSY");
-            AxisPositions target(n);
-            std::string key;
-            for (std::size_t k = 0; k < n; ++k) {
-                const AxisSpec& axis = opt.spec.axes[k];
-                double d = 0;
-                if (!parseDouble(m.args[k], d)) return err("ARG", "bad_number_for_" + axis.name);
-                target[k] = degToRad(d);
-                if (target[k] < axis.min - 1e-9 || target[k] > axis.max + 1e-9) return err("LIMIT", axis.name);
-                key += m.args[k] + " ";
-            }
-            bump(&SimCounters::moves);
-            std::uint64_t moveNo;
-            {
-                std::lock_guard<std::mutex> g(mutex);
-                moveNo = counters.moves;
-            }
-            if (opt.faults.unreachableMove > 0 && static_cast<long>(moveNo) == opt.faults.unreachableMove)
-                unreachableTarget = key;
-            AxisPositions realised = jitter(target, key);
-            if (!unreachableTarget.empty() && key == unreachableTarget) {
-                const std::size_t k = opt.faults.unreachableAxis;
-                const AxisSpec& axis = opt.spec.axes[k];
-                const double shortfall = degToRad(opt.faults.unreachableShortfallDeg);
-                realised[k] = realised[k] - shortfall >= axis.min ? realised[k] - shortfall : realised[k] + shortfall;
-            }
-            homing = false;
-            startMove(realised);
+        if (w == "ID") return okReply(m, {"anicoat-gonio-sim", "1.0", "serial=SIM" + std::to_string(opt.seed)});
+        if (w == "STATUS") return status(m);
+        if (w == "POS") return position(m);
+        if (w == "HOME") return homeAxes(m);
+        if (w == "MOVE") return moveAxes(m);
+        if (w == "LIGHT") return switchLight(m);
+        if (w == "EXPOSE") return expose(m);
+        if (w == "READ") return readChunk(m);
+        return errReply(m, "UNKNOWN", w.substr(0, 16));
+    }
+
+    const char* motionState() const { return moving() ? (homing ? "HOMING" : "MOVING") : "IDLE"; }
+
+    Message status(const Message& m) const {
+        return okReply(m, {"boot=" + std::to_string(boot), std::string("state=") + motionState(),
+                           std::string("homed=") + (homed ? "1" : "0"), std::string("light=") + (light ? "1" : "0"),
+                           "frames=" + std::to_string(frames.size())});
+    }
+
+    Message position(const Message& m) const {
+        const AxisPositions p = current();
+        std::vector<std::string> a;
+        for (double v : p) {
             char b[32];
-            std::snprintf(b, sizeof b, "%.0f", moveDurationS * 1e3);
-            return ok({b});
+            std::snprintf(b, sizeof b, "%.4f", radToDeg(v));
+            a.push_back(b);
         }
-        if (w == "LIGHT") {
-            if (m.args.size() != 1 || (m.args[0] != "ON" && m.args[0] != "OFF")) return err("ARG", "LIGHT_ON_or_OFF");
-            light = m.args[0] == "ON";
-            return ok();
+        a.push_back(motionState());
+        a.push_back(homed ? "1" : "0");
+        return okReply(m, a);
+    }
+
+    Message homeAxes(const Message& m) {
+        if (!m.args.empty()) return errReply(m, "ARG", "HOME_takes_no_arguments");
+        if (moving()) return errReply(m, "BUSY");
+        startMove(opt.spec.home());
+        homing = true;
+        homed = true;
+        return okReply(m);
+    }
+
+    // MOVE: checks the target, then starts a move to it with the repeatability's jitter (and the
+    // unreachable-target fault's shortfall); the reply is the move's duration in ms.
+    Message moveAxes(const Message& m) {
+        const std::size_t n = opt.spec.axisCount();
+        if (m.args.size() != n) return errReply(m, "ARG", "MOVE_needs_" + std::to_string(n) + "_positions");
+        if (!homed) return errReply(m, "NOTHOMED");
+        if (moving()) return errReply(m, "BUSY");
+        AxisPositions target(n);
+        std::string key;
+        for (std::size_t k = 0; k < n; ++k) {
+            const AxisSpec& axis = opt.spec.axes[k];
+            double d = 0;
+            if (!parseDouble(m.args[k], d)) return errReply(m, "ARG", "bad_number_for_" + axis.name);
+            target[k] = degToRad(d);
+            if (target[k] < axis.min - 1e-9 || target[k] > axis.max + 1e-9) return errReply(m, "LIMIT", axis.name);
+            key += m.args[k] + " ";
         }
-        if (w == "EXPOSE") {
-            double ms = 0;
-            if (m.args.size() != 1 || !parseDouble(m.args[0], ms) || !(ms > 0.0 && ms <= 1e5))
-                return err("ARG", "exposure_ms");
-            if (!homed) return err("NOTHOMED");
-            if (moving()) return err("BUSY");
-            bump(&SimCounters::exposures);
-            std::this_thread::sleep_for(
-                std::chrono::duration<double>((ms + opt.spec.camera.readoutMs) * 1e-3 * opt.timeScale));
-            const AxisPositions p = current();
-            StoredFrame f;
-            f.width = opt.width;
-            f.height = opt.height;
-            f.bits = opt.spec.camera.bits;
-            const double full = opt.spec.camera.fullScaleDn();
-            f.samples.resize(static_cast<std::size_t>(f.width) * f.height * 3);
-            const Image& brdf = render(p);
-            const double cosTheta_i = std::max(0.0, forwardKinematics(opt.spec, p).wi.z);
-            // Noise depends only on the position and exposure, so that a repeated acquisition
-            // returns the same frame (what makes resumed and uninterrupted captures comparable).
-            std::mt19937_64 rng(hashString(posKey(p) + "|" + m.args[0], opt.seed));
-            std::normal_distribution<double> n01(0.0, 1.0);
-            for (std::size_t k = 0; k < f.samples.size(); ++k) {
-                const double signal =
-                    light ? brdf.values()[k] * cosTheta_i * opt.spec.camera.dnPerRadianceMs * ms : 0.0;
-                const double sd = std::sqrt(signal / opt.electronsPerDn + opt.readNoiseDn * opt.readNoiseDn);
-                const double dn = opt.spec.camera.blackLevelDn + signal + sd * n01(rng);
-                f.samples[k] = static_cast<std::uint16_t>(std::clamp(std::round(dn), 0.0, full));
-            }
-            const std::uint64_t id = nextFrame++;
-            const std::size_t chunks = (f.samples.size() + kChunkSamples - 1) / kChunkSamples;
-            frames[id] = std::move(f);
-            while (frames.size() > 16) frames.erase(frames.begin());
-            return ok({std::to_string(id), std::to_string(opt.width), std::to_string(opt.height), "3",
-                       std::to_string(opt.spec.camera.bits), std::to_string(chunks)});
+        bump(&SimCounters::moves);
+        std::uint64_t moveNo;
+        {
+            std::lock_guard<std::mutex> g(mutex);
+            moveNo = counters.moves;
         }
-        if (w == "READ") {
-            std::uint64_t id = 0, k = 0;
-            if (m.args.size() != 2 || !parseUnsigned(m.args[0], id) || !parseUnsigned(m.args[1], k))
-                return err("ARG", "READ_frame_chunk");
-            auto it = frames.find(id);
-            if (it == frames.end()) return err("NOFRAME");
-            const auto& s = it->second.samples;
-            const std::size_t begin = k * kChunkSamples;
-            if (begin >= s.size()) return err("ARG", "chunk_out_of_range");
-            const std::size_t end = std::min(s.size(), begin + kChunkSamples);
-            std::vector<std::uint8_t> bytes;
-            for (std::size_t q = begin; q < end; ++q) {
-                bytes.push_back(static_cast<std::uint8_t>(s[q] & 0xFF));
-                bytes.push_back(static_cast<std::uint8_t>(s[q] >> 8));
-            }
-            return ok({m.args[0], m.args[1], base64Encode(bytes.data(), bytes.size())});
+        if (opt.faults.unreachableMove > 0 && static_cast<long>(moveNo) == opt.faults.unreachableMove)
+            unreachableTarget = key;
+        AxisPositions realised = jitter(target, key);
+        if (!unreachableTarget.empty() && key == unreachableTarget) {
+            const std::size_t k = opt.faults.unreachableAxis;
+            const AxisSpec& axis = opt.spec.axes[k];
+            const double shortfall = degToRad(opt.faults.unreachableShortfallDeg);
+            realised[k] = realised[k] - shortfall >= axis.min ? realised[k] - shortfall : realised[k] + shortfall;
         }
-        return err("UNKNOWN", w.substr(0, 16));
+        homing = false;
+        startMove(realised);
+        char b[32];
+        std::snprintf(b, sizeof b, "%.0f", moveDurationS * 1e3);
+        return okReply(m, {b});
+    }
+
+    Message switchLight(const Message& m) {
+        if (m.args.size() != 1 || (m.args[0] != "ON" && m.args[0] != "OFF"))
+            return errReply(m, "ARG", "LIGHT_ON_or_OFF");
+        light = m.args[0] == "ON";
+        return okReply(m);
+    }
+
+    // EXPOSE: waits out the exposure and readout, stores the frame and replies with its id, size
+    // and chunk count.
+    Message expose(const Message& m) {
+        double ms = 0;
+        if (m.args.size() != 1 || !parseDouble(m.args[0], ms) || !(ms > 0.0 && ms <= 1e5))
+            return errReply(m, "ARG", "exposure_ms");
+        if (!homed) return errReply(m, "NOTHOMED");
+        if (moving()) return errReply(m, "BUSY");
+        bump(&SimCounters::exposures);
+        std::this_thread::sleep_for(
+            std::chrono::duration<double>((ms + opt.spec.camera.readoutMs) * 1e-3 * opt.timeScale));
+        StoredFrame f = frameAt(current(), ms, m.args[0]);
+        const std::uint64_t id = nextFrame++;
+        const std::size_t chunks = (f.samples.size() + kChunkSamples - 1) / kChunkSamples;
+        frames[id] = std::move(f);
+        while (frames.size() > 16) frames.erase(frames.begin());
+        return okReply(m, {std::to_string(id), std::to_string(opt.width), std::to_string(opt.height), "3",
+                           std::to_string(opt.spec.camera.bits), std::to_string(chunks)});
+    }
+
+    // The camera's frame at positions p for an exposure of `ms` (written `msText` in the request):
+    // the scene's BRDF times cos(theta_i) in DN, with shot and read noise, clipped at full scale.
+    StoredFrame frameAt(const AxisPositions& p, double ms, const std::string& msText) {
+        StoredFrame f;
+        f.width = opt.width;
+        f.height = opt.height;
+        f.bits = opt.spec.camera.bits;
+        const double full = opt.spec.camera.fullScaleDn();
+        f.samples.resize(static_cast<std::size_t>(f.width) * f.height * 3);
+        const Image& brdf = render(p);
+        const double cosTheta_i = std::max(0.0, forwardKinematics(opt.spec, p).wi.z);
+        // Noise depends only on the position and exposure, so that a repeated acquisition
+        // returns the same frame (what makes resumed and uninterrupted captures comparable).
+        std::mt19937_64 rng(hashString(posKey(p) + "|" + msText, opt.seed));
+        std::normal_distribution<double> n01(0.0, 1.0);
+        for (std::size_t k = 0; k < f.samples.size(); ++k) {
+            const double signal = light ? brdf.values()[k] * cosTheta_i * opt.spec.camera.dnPerRadianceMs * ms : 0.0;
+            const double sd = std::sqrt(signal / opt.electronsPerDn + opt.readNoiseDn * opt.readNoiseDn);
+            const double dn = opt.spec.camera.blackLevelDn + signal + sd * n01(rng);
+            f.samples[k] = static_cast<std::uint16_t>(std::clamp(std::round(dn), 0.0, full));
+        }
+        return f;
+    }
+
+    // READ FRAME CHUNK: one chunk of a stored frame's samples, little-endian, in base64.
+    Message readChunk(const Message& m) const {
+        std::uint64_t id = 0, k = 0;
+        if (m.args.size() != 2 || !parseUnsigned(m.args[0], id) || !parseUnsigned(m.args[1], k))
+            return errReply(m, "ARG", "READ_frame_chunk");
+        auto it = frames.find(id);
+        if (it == frames.end()) return errReply(m, "NOFRAME");
+        const auto& s = it->second.samples;
+        const std::size_t begin = k * kChunkSamples;
+        if (begin >= s.size()) return errReply(m, "ARG", "chunk_out_of_range");
+        const std::size_t end = std::min(s.size(), begin + kChunkSamples);
+        std::vector<std::uint8_t> bytes;
+        for (std::size_t q = begin; q < end; ++q) {
+            bytes.push_back(static_cast<std::uint8_t>(s[q] & 0xFF));
+            bytes.push_back(static_cast<std::uint8_t>(s[q] >> 8));
+        }
+        return okReply(m, {m.args[0], m.args[1], base64Encode(bytes.data(), bytes.size())});
     }
 
     void handleLine(const std::string& raw) {
