@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include <filesystem>
 #include <new>
@@ -56,18 +57,10 @@ void progressBar(const CaptureProgress& p, bool tty) {
     std::fflush(stderr);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-    CLI::App app{"anicoat-capture: two-slice capture of an anisotropic effect coating on a gonioreflectometer"};
-    app.require_subcommand(1);
-    int rc = 0;
-    std::string instrument;
-    app.add_option("--instrument", instrument,
-                   "instrument JSON (default: the built-in device/instruments/default.json)");
-
+// `ports`: the serial ports with their USB ids and the USB devices with the instrument's ids.
+void addPortsCommand(CLI::App& app, const std::string& instrument) {
     auto* ports = app.add_subcommand("ports", "list serial ports with USB ids and USB devices matching the instrument");
-    ports->callback([&] {
+    ports->callback([&instrument] {
         const InstrumentSpec spec = tools::instrumentFrom(instrument);
         const auto list = listSerialPorts();
         std::cout << "serial ports (" << list.size() << "):\n";
@@ -89,32 +82,40 @@ int main(int argc, char** argv) {
             for (const auto& m : usb.matches) std::cout << "  bus " << m.bus << " address " << m.address << "\n";
         }
     });
+}
 
-    auto* plan = app.add_subcommand("plan", "print the two-phase plan, its merges and its estimated duration");
-    tools::GridOptions planGrid;
-    planGrid.add(*plan);
+struct PlanArgs {
+    tools::GridOptions grid;
     double phiStarDeg = 0.0;
-    std::string planOut;
+    std::string out;
     bool raster = false;
-    plan->add_option("--phi-star-deg", phiStarDeg,
+};
+
+// `plan`: both phases' acquisitions, their counts and durations, optionally written to a file.
+void addPlanCommand(CLI::App& app, const std::string& instrument) {
+    auto a = std::make_shared<PlanArgs>();
+    auto* plan = app.add_subcommand("plan", "print the two-phase plan, its merges and its estimated duration");
+    a->grid.add(*plan);
+    plan->add_option("--phi-star-deg", a->phiStarDeg,
                      "provisional characteristic azimuth for phase 2 (the capture computes it from phase 1)")
         ->capture_default_str();
-    plan->add_option("--out", planOut, "write the plan to this .csv or .json file");
-    plan->add_flag("--raster", raster, "keep the raster order instead of optimising the motion");
-    plan->callback([&] {
+    plan->add_option("--out", a->out, "write the plan to this .csv or .json file");
+    plan->add_flag("--raster", a->raster, "keep the raster order instead of optimising the motion");
+    plan->callback([a, &instrument] {
         const InstrumentSpec spec = tools::instrumentFrom(instrument);
-        const AngularGrid grid = planGrid.grid();
-        const long k = AngularGrid::findIndex(grid.phi_h, degToRad(phiStarDeg), 1e-6);
+        const AngularGrid grid = a->grid.grid();
+        const long k = AngularGrid::findIndex(grid.phi_h, degToRad(a->phiStarDeg), 1e-6);
         if (k < 0)
-            throw ValueError("--phi-star-deg " + std::to_string(phiStarDeg) + " is not one of the grid's phi_h values");
+            throw ValueError("--phi-star-deg " + std::to_string(a->phiStarDeg) +
+                             " is not one of the grid's phi_h values");
         PlanOptions po;
-        po.optimiseOrder = !raster;
+        po.optimiseOrder = !a->raster;
         const PhasePlan p1 = planAnisotropicPhase(spec, grid, spec.home(), po);
         const PhasePlan p2 = planCharacteristicPhase(spec, grid, static_cast<std::size_t>(k), p1, po);
         std::cout << "instrument: " << spec.name << "\n";
         std::cout << "phase 1: anisotropic slice, " << p1.acquisitions.size() << " BRDF values (bracket of "
                   << spec.camera.valueBracketMs.size() << " exposures)\n";
-        std::cout << "phase 2: characteristic slice at phi* = " << phiStarDeg << " deg (provisional), "
+        std::cout << "phase 2: characteristic slice at phi* = " << a->phiStarDeg << " deg (provisional), "
                   << p2.acquisitions.size() << " HDR images (bracket of " << spec.camera.imageBracketMs.size() << ")\n";
         std::cout << explainCounts(grid, p1, p2) << explainDurations(p1, p2);
         std::cout << "ordering took " << p1.planningMs + p2.planningMs << " ms\n";
@@ -122,48 +123,58 @@ int main(int argc, char** argv) {
             for (const auto& u : p->unreachable)
                 std::cout << "unreachable: " << sliceName(u.cell.slice) << " (" << u.cell.ih << ", " << u.cell.j
                           << "): " << u.why << "\n";
-        if (!planOut.empty()) {
-            if (planOut.size() > 5 && planOut.substr(planOut.size() - 5) == ".json") {
-                writeFileAtomic(planOut, planToJson({&p1, &p2}).dump(1) + "\n");
+        if (!a->out.empty()) {
+            if (a->out.size() > 5 && a->out.substr(a->out.size() - 5) == ".json") {
+                writeFileAtomic(a->out, planToJson({&p1, &p2}).dump(1) + "\n");
             } else {
-                writePlanCsv(planOut, {&p1, &p2});
+                writePlanCsv(a->out, {&p1, &p2});
             }
-            std::cout << "plan written to " << planOut << "\n";
+            std::cout << "plan written to " << a->out << "\n";
         }
     });
+}
 
-    auto* run = app.add_subcommand("run", "run or resume a capture into a folder (its coating/ is the dataset)");
+struct RunArgs {
     CaptureOptions co;
-    tools::GridOptions runGrid;
-    runGrid.add(*run);
+    tools::GridOptions grid;
     std::string outDir;
     long replyMs = 300;
     bool noProgress = false;
     std::string phiRule = azimuthRuleName(kDefaultAzimuthRule);
-    run->add_option("--phi-rule", phiRule,
+};
+
+// `run`: a capture (or its resumption) through the serial port, with a progress bar and a summary.
+void addRunCommand(CLI::App& app, const std::string& instrument) {
+    auto a = std::make_shared<RunArgs>();
+    auto* run = app.add_subcommand("run", "run or resume a capture into a folder (its coating/ is the dataset)");
+    CaptureOptions& o = a->co;
+    a->grid.add(*run);
+    run->add_option("--phi-rule", a->phiRule,
                     "how phi* is chosen from the phase-1 data: log-median, or log-mean (the paper's rule); a resumed "
                     "capture keeps the rule its journal records")
         ->capture_default_str();
-    run->add_option("--port", co.port, "serial port of the instrument (the simulator prints its path)")->required();
-    run->add_option("--out", outDir, "capture folder")->required();
-    run->add_flag("--resume", co.resume, "continue the capture in --out where it stopped");
-    run->add_option("--name", co.name, "coating name")->capture_default_str();
-    run->add_option("--time-scale", co.client.timeScale, "the instrument's time scale (the simulator's --time-scale)")
+    run->add_option("--port", o.port, "serial port of the instrument (the simulator prints its path)")->required();
+    run->add_option("--out", a->outDir, "capture folder")->required();
+    run->add_flag("--resume", o.resume, "continue the capture in --out where it stopped");
+    run->add_option("--name", o.name, "coating name")->capture_default_str();
+    run->add_option("--time-scale", o.client.timeScale, "the instrument's time scale (the simulator's --time-scale)")
         ->capture_default_str();
-    run->add_option("--reply-timeout-ms", replyMs, "wait for a reply before retransmitting, ms")->capture_default_str();
-    run->add_option("--tries", co.client.maxTries, "transmissions of one request before giving up")
+    run->add_option("--reply-timeout-ms", a->replyMs, "wait for a reply before retransmitting, ms")
         ->capture_default_str();
-    run->add_flag("--no-progress", noProgress, "do not print the progress bar");
-    run->callback([&] {
+    run->add_option("--tries", o.client.maxTries, "transmissions of one request before giving up")
+        ->capture_default_str();
+    run->add_flag("--no-progress", a->noProgress, "do not print the progress bar");
+    run->callback([a, &instrument] {
         const InstrumentSpec spec = tools::instrumentFrom(instrument);
-        co.outDir = outDir;
-        co.grid = runGrid.grid();
-        co.azimuthRule = parseAzimuthRule(phiRule);
-        co.client.replyTimeout = std::chrono::milliseconds(replyMs);
+        CaptureOptions& co = a->co;
+        co.outDir = a->outDir;
+        co.grid = a->grid.grid();
+        co.azimuthRule = parseAzimuthRule(a->phiRule);
+        co.client.replyTimeout = std::chrono::milliseconds(a->replyMs);
         const bool tty = ::isatty(2);
-        if (!noProgress) co.onProgress = [tty](const CaptureProgress& p) { progressBar(p, tty); };
+        if (!a->noProgress) co.onProgress = [tty](const CaptureProgress& p) { progressBar(p, tty); };
         const CaptureSummary s = runCapture(spec, co);
-        if (!noProgress && tty) std::fprintf(stderr, "\n");
+        if (!a->noProgress && tty) std::fprintf(stderr, "\n");
         std::cout << "capture complete: " << s.total << " acquisitions (" << s.acquiredNow << " now, " << s.resumed
                   << " resumed), phi* = " << s.phiStarDeg << " deg\n";
         std::cout << "link: " << s.link.requests << " requests, " << s.link.retransmissions << " retransmissions, "
@@ -171,6 +182,19 @@ int main(int argc, char** argv) {
                   << " controller resets, " << s.acquisitionRetries << " acquisition retries\n";
         std::cout << "coating: " << s.coatingDir.string() << "\n";
     });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"anicoat-capture: two-slice capture of an anisotropic effect coating on a gonioreflectometer"};
+    app.require_subcommand(1);
+    std::string instrument;
+    app.add_option("--instrument", instrument,
+                   "instrument JSON (default: the built-in device/instruments/default.json)");
+    addPortsCommand(app, instrument);
+    addPlanCommand(app, instrument);
+    addRunCommand(app, instrument);
 
     try {
         app.parse(argc, argv);
@@ -197,5 +221,5 @@ int main(int argc, char** argv) {
         std::cerr << "anicoat-capture: internal error: " << e.what() << "\n";
         return 2;
     }
-    return rc;
+    return 0;
 }
