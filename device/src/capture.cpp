@@ -276,7 +276,7 @@ private:
                 throw FormatError(manifest.string() + ": " + e.what());
             }
             m_name = j.contains("name") && j["name"].is_string() ? j["name"].get<std::string>() : m_o.name;
-            if (j.contains("instrument") && j["instrument"] != m_spec.source)
+            if (j.contains("instrument") && j["instrument"] != m_spec.source.json())
                 throw ValueError("capture folder " + m_o.outDir.string() +
                                  " was started with a different instrument description");
             // Cut a truncated last journal line so that appends start on a fresh line.
@@ -314,7 +314,7 @@ private:
             if (ec) throw IoError("cannot create " + (m_o.outDir / "frames").string() + ": " + ec.message());
             m_grid = m_o.grid;
             m_name = m_o.name;
-            json j{{"format", 1}, {"name", m_name}, {"grid", gridToJson(m_grid)}, {"instrument", m_spec.source}};
+            json j{{"format", 1}, {"name", m_name}, {"grid", gridToJson(m_grid)}, {"instrument", m_spec.source.json()}};
             detail::writeFileAtomic(manifest, j.dump(2) + "\n");
         }
         fs::create_directories(m_o.outDir / "frames", ec);

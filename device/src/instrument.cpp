@@ -93,10 +93,15 @@ std::vector<double> msList(const nlohmann::json& j, const char* key, const std::
 
 }  // namespace
 
+InstrumentSource::InstrumentSource() : m_json(std::make_shared<const nlohmann::json>()) {}
+InstrumentSource::InstrumentSource(const nlohmann::json& j) : m_json(std::make_shared<const nlohmann::json>(j)) {}
+const nlohmann::json& InstrumentSource::json() const { return *m_json; }
+bool InstrumentSource::operator==(const InstrumentSource& other) const { return *m_json == *other.m_json; }
+
 InstrumentSpec parseInstrument(const nlohmann::json& j, const std::string& origin) {
     if (!j.is_object()) throw FormatError(origin + ": the instrument must be a JSON object");
     InstrumentSpec s;
-    s.source = j;
+    s.source = InstrumentSource(j);
     s.name = j.value("name", std::string("unnamed instrument"));
     if (j.contains("usb")) {
         s.usbVendorId = hexId(j["usb"], "vendor_id", origin + " usb");

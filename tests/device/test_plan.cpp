@@ -5,6 +5,8 @@
 #include <random>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/device/plan.h"

@@ -10,13 +10,29 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include "anicoat/device/axes.h"
 
 namespace anicoat::device {
 
 class Kinematics;
+
+// The JSON an instrument was read from (a capture folder's capture.json records it, and a resumed
+// capture compares against it), held behind a shared, immutable pointer so that this header needs
+// only nlohmann/json_fwd.hpp (docs/development.md, "Compile time"). Reads as the JSON it holds.
+class InstrumentSource {
+public:
+    InstrumentSource();  // JSON null
+    explicit InstrumentSource(const nlohmann::json& j);
+
+    const nlohmann::json& json() const;
+    operator const nlohmann::json&() const { return json(); }
+    bool operator==(const InstrumentSource& other) const;
+
+private:
+    std::shared_ptr<const nlohmann::json> m_json;  // never null
+};
 
 struct CameraSpec {
     int bits = 12;
@@ -40,7 +56,7 @@ struct InstrumentSpec {
     std::shared_ptr<const Kinematics> kinematics;
     std::vector<AxisSpec> axes;
     CameraSpec camera;
-    nlohmann::json source;  // the JSON it was read from (recorded in provenance)
+    InstrumentSource source;  // the JSON it was read from
 
     std::size_t axisCount() const { return axes.size(); }
     AxisPositions home() const;
