@@ -211,20 +211,10 @@ void SwipeBakeOptions::validate() const {
     if (!(std::isfinite(conflictDeg) && conflictDeg > 0.0)) throw ValueError("swipe bake: conflictDeg must be > 0");
 }
 
-AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, double metresPerUnit,
-                              const SwipeBakeOptions& o, SwipeBakeSummary* summary) {
-    const auto t0 = std::chrono::steady_clock::now();
-    swipe.validate();
-    o.validate();
-    if (swipe.kind != FieldKind::Swipe) throw ValueError("swipe bake: the field is not a swipe");
-    if (!(std::isfinite(metresPerUnit) && metresPerUnit > 0.0))
-        throw ValueError("swipe bake: metres per unit must be > 0");
-    mesh.validate();
-    if (mesh.uvs.size() != mesh.positions.size() || mesh.tangents.size() != mesh.positions.size())
-        throw ValueError("swipe bake: mesh '" + mesh.name + "' has no uvs or tangents");
-    const double mmPerUnit = metresPerUnit * 1e3, uvMm = mesh.uvScale * mmPerUnit, sigma = swipe.widthMm / mmPerUnit;
+namespace {
 
-    // The coating's triangles (all of them for a mesh without parts).
+// The coating's triangles (all of them for a mesh without parts).
+std::vector<std::uint32_t> coatingTriangles(const Mesh& mesh) {
     std::vector<std::uint32_t> tris;
     if (mesh.parts.empty()) {
         tris = mesh.indices;
@@ -235,39 +225,42 @@ AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, dou
                             mesh.indices.begin() + part.firstIndex + part.indexCount);
     }
     if (tris.empty()) throw ValueError("swipe bake: mesh '" + mesh.name + "' has no coating triangles");
-    glm::dvec2 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
-    for (const std::uint32_t i : tris) {
-        const glm::dvec2 uv = glm::dvec2(mesh.uvs[i]) * uvMm;
-        lo = glm::min(lo, uv);
-        hi = glm::max(hi, uv);
-    }
-    // One texel of margin on every side, so that GL_REPEAT never pairs opposite edges of the
-    // mesh's uv range; the size cap makes texels larger (less accurate, more exact fallbacks).
-    double texel = swipe.widthMm / o.texelsPerWidth;
-    const glm::dvec2 ext = glm::max(hi - lo, glm::dvec2(1e-9));
-    texel = std::max({texel, ext.x / (o.maxSize - 2), ext.y / (o.maxSize - 2)});
-    const int W = static_cast<int>(std::ceil(ext.x / texel)) + 2, H = static_cast<int>(std::ceil(ext.y / texel)) + 2;
-    AlignmentField out = swipe;
-    out.originMm = lo - glm::dvec2(texel);
-    out.sizeMm = glm::dvec2(W * texel, H * texel);
-    out.bakedMetresPerUnit = metresPerUnit;
+    return tris;
+}
 
-    struct Texel {
-        glm::dvec2 c{0.0};
-        double dist = std::numeric_limits<double>::max();
-        bool written = false, conflict = false;
-    };
-    std::vector<Texel> tex(static_cast<std::size_t>(W) * H);
-    const double cosConflict = std::cos(degToRad(o.conflictDeg));
-    constexpr double kReach = 1.4142135623730951;  // √2 texels: the bilinear footprint of a point
-    for (std::size_t t = 0; t + 2 < tris.size(); t += 3) {
-        const std::uint32_t ia = tris[t], ib = tris[t + 1], ic = tris[t + 2];
+struct BakeTexel {
+    glm::dvec2 c{0.0};
+    double dist = std::numeric_limits<double>::max();
+    bool written = false, conflict = false;
+};
+
+// Writes the swipe's tangent-space direction into every texel within the bilinear reach of one
+// triangle; a texel keeps the direction of the triangle it lies deepest in, and is marked a
+// conflict when two triangles disagree by more than the conflict angle (or one has none).
+class SwipeRasterizer {
+public:
+    SwipeRasterizer(const AlignmentField& swipe, const Mesh& mesh, const AlignmentField& out, double uvMm, double texel,
+                    int W, int H, double sigma, double conflictDeg)
+        : m_swipe(swipe),
+          m_mesh(mesh),
+          m_originMm(out.originMm),
+          m_uvMm(uvMm),
+          m_texel(texel),
+          m_W(W),
+          m_H(H),
+          m_sigma(sigma),
+          m_cosConflict(std::cos(degToRad(conflictDeg))),
+          m_tex(static_cast<std::size_t>(W) * H) {}
+
+    void triangle(std::uint32_t ia, std::uint32_t ib, std::uint32_t ic) {
+        const Mesh& mesh = m_mesh;
+        const int W = m_W, H = m_H;
         // Texel coordinates of the vertices (texel centres at integer + 0.5).
-        const glm::dvec2 A = (glm::dvec2(mesh.uvs[ia]) * uvMm - out.originMm) / texel,
-                         B = (glm::dvec2(mesh.uvs[ib]) * uvMm - out.originMm) / texel,
-                         C = (glm::dvec2(mesh.uvs[ic]) * uvMm - out.originMm) / texel;
+        const glm::dvec2 A = (glm::dvec2(mesh.uvs[ia]) * m_uvMm - m_originMm) / m_texel,
+                         B = (glm::dvec2(mesh.uvs[ib]) * m_uvMm - m_originMm) / m_texel,
+                         C = (glm::dvec2(mesh.uvs[ic]) * m_uvMm - m_originMm) / m_texel;
         const double area = (B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x);
-        if (std::fabs(area) < 1e-12) continue;
+        if (std::fabs(area) < 1e-12) return;
         // Signed distance (texels) of q to each edge, positive inside, and the barycentrics.
         const glm::dvec2 P[3] = {A, B, C};
         double elen[3];
@@ -296,42 +289,105 @@ AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, dou
                 const glm::dvec3 p = b[0] * pa + b[1] * pb + b[2] * pc;
                 const glm::dvec3 n = glm::normalize(b[0] * na + b[1] * nb + b[2] * nc);
                 const glm::dvec3 tu = b[0] * ta + b[1] * tb + b[2] * tc;
-                // shadingFrame's tangent and bitangent (shading.cpp, common_shading.glsl).
-                glm::dvec3 tt = tu - n * glm::dot(n, tu);
-                glm::dvec2 c(0.0);
-                const glm::dvec3 sum = swipeSum(swipe, p, sigma), sp = sum - n * glm::dot(n, sum);
-                if (glm::dot(tt, tt) > 1e-12 && glm::dot(sp, sp) > 1e-16 * glm::dot(sum, sum) + 1e-30) {
-                    tt = glm::normalize(tt);
-                    const glm::dvec3 bt = glm::cross(n, tt);
-                    c = glm::normalize(glm::dvec2(glm::dot(sp, tt), glm::dot(sp, bt)));
-                }
-                Texel& k = tex[static_cast<std::size_t>(y) * W + x];
-                if (k.written) {
-                    const bool zero = glm::dot(c, c) == 0.0 || glm::dot(k.c, k.c) == 0.0;
-                    if (zero || glm::dot(c, k.c) < cosConflict) k.conflict = true;
-                }
-                if (!k.written || outside < k.dist) {
-                    k.c = c;
-                    k.dist = outside;
-                }
-                k.written = true;
+                write(x, y, direction(p, n, tu), outside);
             }
     }
-    auto img = std::make_shared<Image>(W, H, 2, 0.0f);
-    SwipeBakeSummary sum;
-    for (int y = 0; y < H; ++y)
-        for (int x = 0; x < W; ++x) {
-            const Texel& k = tex[static_cast<std::size_t>(y) * W + x];
-            if (!k.written) continue;
-            ++sum.texelsWritten;
-            if (k.conflict || glm::dot(k.c, k.c) == 0.0) {
-                ++sum.texelsExact;
-                continue;
+
+    // The texels as a two-channel image (zero where unwritten or exact) and their counts.
+    std::shared_ptr<Image> image(SwipeBakeSummary& sum) const {
+        auto img = std::make_shared<Image>(m_W, m_H, 2, 0.0f);
+        for (int y = 0; y < m_H; ++y)
+            for (int x = 0; x < m_W; ++x) {
+                const BakeTexel& k = m_tex[static_cast<std::size_t>(y) * m_W + x];
+                if (!k.written) continue;
+                ++sum.texelsWritten;
+                if (k.conflict || glm::dot(k.c, k.c) == 0.0) {
+                    ++sum.texelsExact;
+                    continue;
+                }
+                img->at(x, y, 0) = static_cast<float>(k.c.x);
+                img->at(x, y, 1) = static_cast<float>(k.c.y);
             }
-            img->at(x, y, 0) = static_cast<float>(k.c.x);
-            img->at(x, y, 1) = static_cast<float>(k.c.y);
+        return img;
+    }
+
+private:
+    static constexpr double kReach = 1.4142135623730951;  // √2 texels: the bilinear footprint of a point
+
+    // The swipe's direction at surface point p in the (tangent, bitangent) frame of normal n and
+    // interpolated tangent tu; zero where either is degenerate.
+    glm::dvec2 direction(const glm::dvec3& p, const glm::dvec3& n, const glm::dvec3& tu) const {
+        // shadingFrame's tangent and bitangent (shading.cpp, common_shading.glsl).
+        glm::dvec3 tt = tu - n * glm::dot(n, tu);
+        glm::dvec2 c(0.0);
+        const glm::dvec3 sum = swipeSum(m_swipe, p, m_sigma), sp = sum - n * glm::dot(n, sum);
+        if (glm::dot(tt, tt) > 1e-12 && glm::dot(sp, sp) > 1e-16 * glm::dot(sum, sum) + 1e-30) {
+            tt = glm::normalize(tt);
+            const glm::dvec3 bt = glm::cross(n, tt);
+            c = glm::normalize(glm::dvec2(glm::dot(sp, tt), glm::dot(sp, bt)));
         }
-    out.directions = img;
+        return c;
+    }
+
+    void write(int x, int y, const glm::dvec2& c, double outside) {
+        BakeTexel& k = m_tex[static_cast<std::size_t>(y) * m_W + x];
+        if (k.written) {
+            const bool zero = glm::dot(c, c) == 0.0 || glm::dot(k.c, k.c) == 0.0;
+            if (zero || glm::dot(c, k.c) < m_cosConflict) k.conflict = true;
+        }
+        if (!k.written || outside < k.dist) {
+            k.c = c;
+            k.dist = outside;
+        }
+        k.written = true;
+    }
+
+    const AlignmentField& m_swipe;
+    const Mesh& m_mesh;
+    glm::dvec2 m_originMm;
+    double m_uvMm, m_texel;
+    int m_W, m_H;
+    double m_sigma, m_cosConflict;
+    std::vector<BakeTexel> m_tex;
+};
+
+}  // namespace
+
+AlignmentField bakeSwipeField(const AlignmentField& swipe, const Mesh& mesh, double metresPerUnit,
+                              const SwipeBakeOptions& o, SwipeBakeSummary* summary) {
+    const auto t0 = std::chrono::steady_clock::now();
+    swipe.validate();
+    o.validate();
+    if (swipe.kind != FieldKind::Swipe) throw ValueError("swipe bake: the field is not a swipe");
+    if (!(std::isfinite(metresPerUnit) && metresPerUnit > 0.0))
+        throw ValueError("swipe bake: metres per unit must be > 0");
+    mesh.validate();
+    if (mesh.uvs.size() != mesh.positions.size() || mesh.tangents.size() != mesh.positions.size())
+        throw ValueError("swipe bake: mesh '" + mesh.name + "' has no uvs or tangents");
+    const double mmPerUnit = metresPerUnit * 1e3, uvMm = mesh.uvScale * mmPerUnit, sigma = swipe.widthMm / mmPerUnit;
+
+    const std::vector<std::uint32_t> tris = coatingTriangles(mesh);
+    glm::dvec2 lo(std::numeric_limits<double>::max()), hi(std::numeric_limits<double>::lowest());
+    for (const std::uint32_t i : tris) {
+        const glm::dvec2 uv = glm::dvec2(mesh.uvs[i]) * uvMm;
+        lo = glm::min(lo, uv);
+        hi = glm::max(hi, uv);
+    }
+    // One texel of margin on every side, so that GL_REPEAT never pairs opposite edges of the
+    // mesh's uv range; the size cap makes texels larger (less accurate, more exact fallbacks).
+    double texel = swipe.widthMm / o.texelsPerWidth;
+    const glm::dvec2 ext = glm::max(hi - lo, glm::dvec2(1e-9));
+    texel = std::max({texel, ext.x / (o.maxSize - 2), ext.y / (o.maxSize - 2)});
+    const int W = static_cast<int>(std::ceil(ext.x / texel)) + 2, H = static_cast<int>(std::ceil(ext.y / texel)) + 2;
+    AlignmentField out = swipe;
+    out.originMm = lo - glm::dvec2(texel);
+    out.sizeMm = glm::dvec2(W * texel, H * texel);
+    out.bakedMetresPerUnit = metresPerUnit;
+
+    SwipeRasterizer raster(swipe, mesh, out, uvMm, texel, W, H, sigma, o.conflictDeg);
+    for (std::size_t t = 0; t + 2 < tris.size(); t += 3) raster.triangle(tris[t], tris[t + 1], tris[t + 2]);
+    SwipeBakeSummary sum;
+    out.directions = raster.image(sum);
     sum.width = W;
     sum.height = H;
     sum.texelMm = texel;
