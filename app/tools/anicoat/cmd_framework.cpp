@@ -67,7 +67,9 @@ void printAggregate(const char* what, const ComparisonAggregate& a) {
 
 }  // namespace
 
-void addFrameworkCommands(CLI::App& app, int& rc) {
+// `reconstruct`: the full set from the two slices (shift, weight or iso), optionally with another
+// anisotropic slice and the shift table as CSV.
+static void addReconstructCommand(CLI::App& app, int& rc) {
     auto r = std::make_shared<ReconstructArgs>();
     CLI::App* rec = app.add_subcommand(
         "reconstruct",
@@ -155,7 +157,10 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         }
         rc = 0;
     });
+}
 
+// `compare`: a reconstructed full set against a reference (RMSE, BRDF error, sparkle fidelity).
+static void addCompareCommand(CLI::App& app, int& rc) {
     auto c = std::make_shared<CompareArgs>();
     CLI::App* cmp = app.add_subcommand(
         "compare", "Compare a reconstructed full set with a reference: RMSE, BRDF error, sparkle fidelity");
@@ -199,6 +204,11 @@ void addFrameworkCommands(CLI::App& app, int& rc) {
         }
         rc = 0;
     });
+}
+
+void addFrameworkCommands(CLI::App& app, int& rc) {
+    addReconstructCommand(app, rc);
+    addCompareCommand(app, rc);
 }
 
 }  // namespace anicoat::cli
