@@ -81,6 +81,24 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
     }
     if (!ImGui::CollapsingHeader("Alignment field", ImGuiTreeNodeFlags_DefaultOpen)) return changed;
     if (ImGui::Checkbox("use a field", &m_enabled)) changed = true;
+    if (drawPattern()) changed = true;
+    const FieldKind k = m_field.kind;
+    const bool hasCentre =
+        k == FieldKind::Radial || k == FieldKind::Concentric || k == FieldKind::Swirl || k == FieldKind::Stripes;
+    if (drawParameters(k, hasCentre)) changed = true;
+    if (pickOnObject(mesh, camera, viewX, viewY, viewW, viewH, hasCentre)) changed = true;
+    if (drawFileButtons()) changed = true;
+    if (!m_message.empty()) ImGui::TextWrapped("%s", m_message.c_str());
+    // A swipe needs two points before it is a field.
+    if (changed && !(k == FieldKind::Swipe && m_field.path.size() < 2) &&
+        !((k == FieldKind::AngleMap || k == FieldKind::DirectionMap) && !m_field.directions))
+        apply(settings);
+    else if (changed && !m_enabled) apply(settings);
+    return changed;
+}
+
+bool AlignmentPanel::drawPattern() {
+    bool changed = false;
     if (ImGui::BeginCombo("pattern", fieldKindName(m_field.kind))) {
         for (int k = 0; k <= static_cast<int>(FieldKind::DirectionMap); ++k) {
             const FieldKind kind = static_cast<FieldKind>(k);
@@ -92,13 +110,19 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
         }
         ImGui::EndCombo();
     }
+    return changed;
+}
+
+// The rotation and the pattern's own parameters: angles, period, twist, width, direction,
+// centre, the swipe's path and a map's image.
+bool AlignmentPanel::drawParameters(FieldKind k, bool hasCentre) {
+    bool changed = false;
     auto slider = [&](const char* label, double& v, double lo, double hi, bool log = false) {
         if (ImGui::SliderScalar(label, ImGuiDataType_Double, &v, &lo, &hi, "%.2f",
                                 log ? ImGuiSliderFlags_Logarithmic : ImGuiSliderFlags_None))
             changed = true;
     };
     slider("rotation deg", m_field.rotationDeg, -180.0, 180.0);
-    const FieldKind k = m_field.kind;
     if (k == FieldKind::Uniform || k == FieldKind::Swirl || k == FieldKind::Stripes)
         slider(k == FieldKind::Stripes ? "even stripes deg" : "angle deg", m_field.angleDeg, -180.0, 180.0);
     if (k == FieldKind::Stripes) {
@@ -116,8 +140,6 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
             changed = true;
         }
     }
-    const bool hasCentre =
-        k == FieldKind::Radial || k == FieldKind::Concentric || k == FieldKind::Swirl || k == FieldKind::Stripes;
     if (hasCentre) {
         double c[3] = {m_field.centre.x, m_field.centre.y, m_field.centre.z};
         if (ImGui::InputScalarN("centre", ImGuiDataType_Double, c, 3, nullptr, nullptr, "%.3f")) {
@@ -135,35 +157,46 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
         }
         ImGui::TextDisabled("ctrl+click on the object: add a point (2 to 16)");
     }
-    if (k == FieldKind::AngleMap || k == FieldKind::DirectionMap) {
-        ImGui::InputText("image", &m_image);
-        ImGui::SameLine();
-        if (ImGui::Button("Load image")) {
-            try {
-                const Image img = readImage(m_image);
-                m_field.directions =
-                    std::make_shared<Image>(k == FieldKind::AngleMap ? decodeAngleMap(img, 360.0, m_image)
-                                                                     : decodeDirectionMap(img, true, m_image));
-                m_field.image = m_image;
-                changed = true;
-                m_message.clear();
-            } catch (const Error& e) {
-                m_message = e.what();
-            }
-        }
-        double o[2] = {m_field.originMm.x, m_field.originMm.y}, sz[2] = {m_field.sizeMm.x, m_field.sizeMm.y};
-        if (ImGui::InputScalarN("origin mm", ImGuiDataType_Double, o, 2, nullptr, nullptr, "%.1f")) {
-            m_field.originMm = {o[0], o[1]};
+    if ((k == FieldKind::AngleMap || k == FieldKind::DirectionMap) && drawMapImage(k)) changed = true;
+    return changed;
+}
+
+// An angle or direction map: its image file and where it lies on the uv plane.
+bool AlignmentPanel::drawMapImage(FieldKind k) {
+    bool changed = false;
+    ImGui::InputText("image", &m_image);
+    ImGui::SameLine();
+    if (ImGui::Button("Load image")) {
+        try {
+            const Image img = readImage(m_image);
+            m_field.directions =
+                std::make_shared<Image>(k == FieldKind::AngleMap ? decodeAngleMap(img, 360.0, m_image)
+                                                                 : decodeDirectionMap(img, true, m_image));
+            m_field.image = m_image;
             changed = true;
-        }
-        if (ImGui::InputScalarN("size mm", ImGuiDataType_Double, sz, 2, nullptr, nullptr, "%.1f") && sz[0] > 0 &&
-            sz[1] > 0) {
-            m_field.sizeMm = {sz[0], sz[1]};
-            changed = true;
+            m_message.clear();
+        } catch (const Error& e) {
+            m_message = e.what();
         }
     }
+    double o[2] = {m_field.originMm.x, m_field.originMm.y}, sz[2] = {m_field.sizeMm.x, m_field.sizeMm.y};
+    if (ImGui::InputScalarN("origin mm", ImGuiDataType_Double, o, 2, nullptr, nullptr, "%.1f")) {
+        m_field.originMm = {o[0], o[1]};
+        changed = true;
+    }
+    if (ImGui::InputScalarN("size mm", ImGuiDataType_Double, sz, 2, nullptr, nullptr, "%.1f") && sz[0] > 0 &&
+        sz[1] > 0) {
+        m_field.sizeMm = {sz[0], sz[1]};
+        changed = true;
+    }
+    return changed;
+}
 
-    // Picking on the object with ctrl held, outside the panel.
+// Picking on the object with ctrl held, outside the panel: drag the centre, click a swipe's points.
+bool AlignmentPanel::pickOnObject(const Mesh& mesh, const Camera& camera, float viewX, float viewY, int viewW,
+                                  int viewH, bool hasCentre) {
+    const FieldKind k = m_field.kind;
+    bool changed = false;
     const ImGuiIO& io = ImGui::GetIO();
     if (io.KeyCtrl && !io.WantCaptureMouse && (hasCentre || k == FieldKind::Swipe)) {
         const bool press = ImGui::IsMouseClicked(ImGuiMouseButton_Left);
@@ -179,7 +212,12 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
     } else {
         m_dragging = false;
     }
+    return changed;
+}
 
+// The alignment.json file name with Save and Open.
+bool AlignmentPanel::drawFileButtons() {
+    bool changed = false;
     ImGui::InputText("file", &m_file);
     if (ImGui::Button("Save")) {
         try {
@@ -201,12 +239,6 @@ bool AlignmentPanel::draw(ShadingSettings& settings, const Mesh& mesh, const Cam
             m_message = e.what();
         }
     }
-    if (!m_message.empty()) ImGui::TextWrapped("%s", m_message.c_str());
-    // A swipe needs two points before it is a field.
-    if (changed && !(k == FieldKind::Swipe && m_field.path.size() < 2) &&
-        !((k == FieldKind::AngleMap || k == FieldKind::DirectionMap) && !m_field.directions))
-        apply(settings);
-    else if (changed && !m_enabled) apply(settings);
     return changed;
 }
 

@@ -44,6 +44,13 @@ public:
 
 private:
     void apply(ShadingSettings& settings);
+    // draw's steps; each returns true when it changed the field.
+    bool drawPattern();
+    bool drawParameters(FieldKind k, bool hasCentre);
+    bool drawMapImage(FieldKind k);
+    bool pickOnObject(const Mesh& mesh, const Camera& camera, float viewX, float viewY, int viewW, int viewH,
+                      bool hasCentre);
+    bool drawFileButtons();
     AlignmentField m_field;
     bool m_enabled = false;
     bool m_dragging = false;
