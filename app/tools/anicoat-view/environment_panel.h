@@ -35,6 +35,14 @@ public:
     static constexpr int kBatchLights = 16;
 
 private:
+    // draw's steps.
+    bool drawControls(std::string& error);  // the section's widgets; true when one changed
+    bool turnByDrag();                      // alt+drag outside the panel; true when it turned
+    void clearEnvironment(ShadingSettings& s);
+    void applyEnvironment(ShadingSettings& s, const Mesh& mesh, bool changed, bool lost);
+    void chooseLights(ShadingSettings& s, bool restart);
+    ShCoefficients remainderOf(const std::vector<DirectionalLight>& lights) const;
+
     int m_choice = 0;  // 0: off, else environmentNames()[m_choice − 1]
     std::shared_ptr<const EnvironmentMap> m_env;
     float m_rotationDeg = 0.0f, m_intensity = 1.0f;
