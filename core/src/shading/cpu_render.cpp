@@ -325,34 +325,45 @@ Image renderSphereCpu(const CpuShadingData& data, const ShadingSettings& s, int 
     return out;
 }
 
-Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings, const Mesh& mesh, int width,
-                    int height, std::vector<unsigned char>* coverage) {
-    settings.validate();
-    mesh.validate();
-    // A body field follows this mesh's length, as in the GL renderer (CoatingRenderer::setMesh).
-    ShadingSettings s = settings;
-    if (s.field && s.field->kind == FieldKind::Body) {
-        auto f = std::make_shared<AlignmentField>(*s.field);
-        f->bodyAxis = bodyLengthAxis(meshBounds(mesh).extent());
-        s.field = std::move(f);
-    }
-    if (width <= 0 || height <= 0) throw ValueError("render size must be positive");
-    const glm::dvec3 fwd = glm::normalize(s.camera.target - s.camera.eye);
-    const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up));
-    const glm::dvec3 up = glm::cross(right, fwd);
-    const double ty = std::tan(degToRad(s.camera.fovYDeg) * 0.5), tx = ty * width / height;
-    // Camera space: x right, y up, z = distance along the view direction.
-    struct Projected {
-        double sx, sy, z;
-    };
+namespace {
+
+// The pinhole camera's frame: x right, y up, z = distance along the view direction.
+struct ViewFrame {
+    glm::dvec3 fwd, right, up;
+    double tx, ty;  // tangents of the half field of view across and up
+};
+
+ViewFrame viewFrame(const Camera& camera, int width, int height) {
+    ViewFrame v;
+    v.fwd = glm::normalize(camera.target - camera.eye);
+    v.right = glm::normalize(glm::cross(v.fwd, camera.up));
+    v.up = glm::cross(v.right, v.fwd);
+    v.ty = std::tan(degToRad(camera.fovYDeg) * 0.5);
+    v.tx = v.ty * width / height;
+    return v;
+}
+
+// A vertex in pixel coordinates (sx, sy) and its distance z along the view direction.
+struct Projected {
+    double sx, sy, z;
+};
+
+std::vector<Projected> projectVertices(const Mesh& mesh, const glm::dvec3& eye, const ViewFrame& v, int width,
+                                       int height) {
     std::vector<Projected> pv(mesh.vertexCount());
     for (std::size_t i = 0; i < pv.size(); ++i) {
-        const glm::dvec3 d = glm::dvec3(mesh.positions[i]) - s.camera.eye;
-        const double z = glm::dot(d, fwd);
+        const glm::dvec3 d = glm::dvec3(mesh.positions[i]) - eye;
+        const double z = glm::dot(d, v.fwd);
         if (!(z > 1e-9)) throw ValueError("renderMeshCpu: the mesh reaches behind the camera");
-        const double nx = glm::dot(d, right) / (z * tx), ny = glm::dot(d, up) / (z * ty);
+        const double nx = glm::dot(d, v.right) / (z * v.tx), ny = glm::dot(d, v.up) / (z * v.ty);
         pv[i] = {(nx + 1.0) * 0.5 * width, (1.0 - ny) * 0.5 * height, z};
     }
+    return pv;
+}
+
+// The nearest triangle (its first index in mesh.indices) covering each pixel centre, -1 where
+// none does: a depth-buffered rasterization with perspective-correct depth.
+std::vector<std::int64_t> nearestTriangles(const Mesh& mesh, const std::vector<Projected>& pv, int width, int height) {
     const std::size_t n = static_cast<std::size_t>(width) * height;
     std::vector<double> depth(n, std::numeric_limits<double>::infinity());
     std::vector<std::int64_t> tri(n, -1);
@@ -381,6 +392,34 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings,
                 }
             }
     }
+    return tri;
+}
+
+// Material per triangle (mesh.h MeshPart): the coating or a simple material.
+std::vector<int> triangleMaterials(const Mesh& mesh) {
+    std::vector<int> triMaterial(mesh.triangleCount(), MeshPart::kCoatingMaterial);
+    for (const MeshPart& part : mesh.parts)
+        std::fill_n(triMaterial.begin() + part.firstIndex / 3, part.indexCount / 3, part.material);
+    return triMaterial;
+}
+
+}  // namespace
+
+Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings, const Mesh& mesh, int width,
+                    int height, std::vector<unsigned char>* coverage) {
+    settings.validate();
+    mesh.validate();
+    // A body field follows this mesh's length, as in the GL renderer (CoatingRenderer::setMesh).
+    ShadingSettings s = settings;
+    if (s.field && s.field->kind == FieldKind::Body) {
+        auto f = std::make_shared<AlignmentField>(*s.field);
+        f->bodyAxis = bodyLengthAxis(meshBounds(mesh).extent());
+        s.field = std::move(f);
+    }
+    if (width <= 0 || height <= 0) throw ValueError("render size must be positive");
+    const ViewFrame view = viewFrame(s.camera, width, height);
+    const std::vector<Projected> pv = projectVertices(mesh, s.camera.eye, view, width, height);
+    const std::vector<std::int64_t> tri = nearestTriangles(mesh, pv, width, height);
     // Perspective-correct barycentrics of triangle t at a pixel centre (also outside it, as a
     // GPU's helper invocations extrapolate a triangle's attributes for derivatives).
     auto bary = [&](std::size_t t, double px, double py) {
@@ -398,15 +437,12 @@ Image renderMeshCpu(const CpuShadingData& data, const ShadingSettings& settings,
         return glm::dvec2(mesh.uvs[mesh.indices[t]]) * w.x + glm::dvec2(mesh.uvs[mesh.indices[t + 1]]) * w.y +
                glm::dvec2(mesh.uvs[mesh.indices[t + 2]]) * w.z;
     };
-    // Material per triangle (mesh.h MeshPart): the coating or a simple material.
-    std::vector<int> triMaterial(mesh.triangleCount(), MeshPart::kCoatingMaterial);
-    for (const MeshPart& part : mesh.parts)
-        std::fill_n(triMaterial.begin() + part.firstIndex / 3, part.indexCount / 3, part.material);
+    const std::vector<int> triMaterial = triangleMaterials(mesh);
     Image out(width, height, 3);
-    if (coverage) coverage->assign(n, 0);
+    if (coverage) coverage->assign(static_cast<std::size_t>(width) * height, 0);
     auto pixelRay = [&](double px, double py) {
-        const double x = (2.0 * px / width - 1.0) * tx, y = (1.0 - 2.0 * py / height) * ty;
-        return glm::normalize(fwd + x * right + y * up);
+        const double x = (2.0 * px / width - 1.0) * view.tx, y = (1.0 - 2.0 * py / height) * view.ty;
+        return glm::normalize(view.fwd + x * view.right + y * view.up);
     };
     const double tileScale = s.metresPerUnit * mesh.uvScale / (data.tileSizeMm() * 1e-3);
     const glm::dvec2 texel{data.layout().tileW, data.layout().tileH};
