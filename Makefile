@@ -5,6 +5,9 @@ DEMO_OUT ?= out/demo
 CMAKE_FLAGS ?=
 # Warnings are errors in every tree the Makefile configures (CI included); WERROR=OFF to relax.
 WERROR ?= ON
+# Unity builds (CMake batches of 8 sources per target) in every tree the Makefile configures: about
+# half the compile time of a fresh tree; UNITY=OFF for a tree where single files are edited often.
+UNITY ?= ON
 
 .PHONY: all deps build test test-fast sanitize tsan demo bench clean
 
@@ -14,7 +17,7 @@ deps:
 	@bash scripts/install-deps.sh
 
 build: deps
-	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DANICOAT_WERROR=$(WERROR) $(CMAKE_FLAGS) >/dev/null
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
 	@cmake --build $(BUILD)
 
 # The whole suite: the release build, then the sanitizer build (ASan + UBSan).
@@ -27,7 +30,7 @@ test-fast: build
 
 sanitize: deps
 	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_SANITIZE=ON \
-	  -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) $(CMAKE_FLAGS) >/dev/null
+	  -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
 	@cmake --build $(ASAN_BUILD)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
@@ -36,7 +39,7 @@ sanitize: deps
 # ThreadSanitizer over the suite's fast cases (not part of `make test`).
 tsan: deps
 	@cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_TSAN=ON \
-	  -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) $(CMAKE_FLAGS) >/dev/null
+	  -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
 	@cmake --build build-tsan
 	TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan --output-on-failure -j 2 -LE slow
 

@@ -12,6 +12,11 @@ if(ANICOAT_WERROR)
       -Wno-error=maybe-uninitialized)
   endif()
 endif()
+# In a unity build each source is an #included file of the batch, so GCC's -Wsubobject-linkage
+# (meant for headers) reports every class of a source that holds a type of its anonymous namespace.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(anicoat_warnings INTERFACE -Wno-subobject-linkage)
+endif()
 if(ANICOAT_SANITIZE AND ANICOAT_TSAN)
   message(FATAL_ERROR "ANICOAT_SANITIZE (ASan/UBSan) and ANICOAT_TSAN cannot be combined: use two build trees")
 endif()

@@ -23,7 +23,7 @@ using namespace anicoat::test;
 
 namespace {
 
-constexpr int kSize = 128;
+constexpr int kAlignSize = 128;
 
 Image renderField(const Coating& coating, const ShadingSettings& s) {
     CoatingRenderer& r = gl().renderer;
@@ -31,7 +31,7 @@ Image renderField(const Coating& coating, const ShadingSettings& s) {
     r.setMode(RenderMode::Reference);
     r.setMesh(makeUvSphere(1.0, 192, 96));
     r.setSettings(s);
-    REQUIRE(r.render(kSize, kSize));
+    REQUIRE(r.render(kAlignSize, kAlignSize));
     return r.readPixels();
 }
 
@@ -105,8 +105,8 @@ TEST_CASE("GL and CPU renders agree for every alignment field kind", "[gpu][alig
         const ShadingSettings s = fieldSettings(f);
         const Image glImg = renderField(coating, s);
         std::vector<unsigned char> coverage;
-        const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
-        const auto mask = interior(coverage, kSize, kSize);
+        const Image cpu = renderSphereCpu(data, s, kAlignSize, kAlignSize, &coverage);
+        const auto mask = interior(coverage, kAlignSize, kAlignSize);
         const double d = meanRelativeDifference(glImg, cpu, &mask);
         const double change = meanRelativeDifference(glImg, uniform0, &mask);
         WARN("field " << name << ": GL vs CPU " << d << ", against the plain uv tangent " << change);

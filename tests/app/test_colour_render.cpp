@@ -17,7 +17,7 @@ using namespace anicoat::test;
 
 namespace {
 
-constexpr int kSize = 128;
+constexpr int kColourSize = 128;
 
 const Coating& goldCoating() {
     static const Coating c = [] {
@@ -31,7 +31,7 @@ const Coating& goldCoating() {
 }
 
 Image renderGl(const Coating& coating, RenderMode mode, const RenderTable* table, const ShadingSettings& s) {
-    return test::renderGl(coating, mode, s, table, kSize);
+    return test::renderGl(coating, mode, s, table, kColourSize);
 }
 
 // Red chromaticity r = R / (R + G + B) of the RGB summed over the masked pixels.
@@ -66,13 +66,13 @@ TEST_CASE("GL and CPU agree on a colour-true shift table", "[gpu][colour]") {
         const Image glImg = renderGl(c, RenderMode::Shift, &table, s);
         const CpuShadingData data(c, table);
         std::vector<unsigned char> coverage;
-        const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
-        const auto mask = interior(coverage, kSize, kSize);
+        const Image cpu = renderSphereCpu(data, s, kColourSize, kColourSize, &coverage);
+        const auto mask = interior(coverage, kColourSize, kColourSize);
         const double d = meanRelativeDifference(glImg, cpu, &mask);
         // The same comparison with the plain table: what GL and CPU differ by on this coating
         // without gains.
         const Image glPlain = renderGl(c, RenderMode::Shift, &plainTable, s);
-        const Image cpuPlain = renderSphereCpu(CpuShadingData(c, plainTable), s, kSize, kSize);
+        const Image cpuPlain = renderSphereCpu(CpuShadingData(c, plainTable), s, kColourSize, kColourSize);
         const double dBase = meanRelativeDifference(glPlain, cpuPlain, &mask);
         // The plain table differs from the colour-true one by more than the agreement.
         const double dTables = meanRelativeDifference(cpuPlain, cpu, &mask);
@@ -101,15 +101,15 @@ TEST_CASE("the GL render of the gold highlight has the reference's colour with c
     const Image weight = renderGl(c, RenderMode::Weighting, &weightTable, s);
     // The highlight: the brightest fifth of the sphere's pixels in the reference render.
     std::vector<double> lum;
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x)
+    for (int y = 0; y < kColourSize; ++y)
+        for (int x = 0; x < kColourSize; ++x)
             if (luminance(ref, x, y) > 0.0) lum.push_back(luminance(ref, x, y));
     REQUIRE(lum.size() > 1000);
     std::sort(lum.begin(), lum.end());
     const double cut = lum[lum.size() * 4 / 5];
-    std::vector<unsigned char> mask(std::size_t(kSize) * kSize, 0);
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x) mask[y * kSize + x] = luminance(ref, x, y) >= cut;
+    std::vector<unsigned char> mask(std::size_t(kColourSize) * kColourSize, 0);
+    for (int y = 0; y < kColourSize; ++y)
+        for (int x = 0; x < kColourSize; ++x) mask[y * kColourSize + x] = luminance(ref, x, y) >= cut;
     const double rRef = redChromaticity(ref, mask), rPlain = redChromaticity(plain, mask),
                  rColour = redChromaticity(colour, mask), rWeight = redChromaticity(weight, mask);
     std::printf(

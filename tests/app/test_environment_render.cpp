@@ -20,9 +20,9 @@ using namespace anicoat::test;
 
 namespace {
 
-constexpr int kSize = 128;
+constexpr int kEnvSize = 128;
 
-Image renderSphereGl(const Coating& coating, RenderMode mode, const ShadingSettings& s, int size = kSize) {
+Image renderSphereGl(const Coating& coating, RenderMode mode, const ShadingSettings& s, int size = kEnvSize) {
     CoatingRenderer& r = gl().renderer;
     r.setCoating(coating);
     r.setMode(mode);
@@ -75,8 +75,8 @@ TEST_CASE("GL and CPU agree under the environment on the sphere", "[gpu][environ
         const Image glImg = renderSphereGl(coating, RenderMode::Reference, s);
         const CpuShadingData data(coating, referenceTable(coating.grid));
         std::vector<unsigned char> coverage;
-        const Image cpu = renderSphereCpu(data, s, kSize, kSize, &coverage);
-        const auto in = interior(coverage, kSize, kSize), out = exterior(coverage, kSize, kSize);
+        const Image cpu = renderSphereCpu(data, s, kEnvSize, kEnvSize, &coverage);
+        const auto in = interior(coverage, kEnvSize, kEnvSize), out = exterior(coverage, kEnvSize, kEnvSize);
         const double d = meanRelativeDifference(glImg, cpu, &in), bg = meanRelativeDifference(glImg, cpu, &out);
         WARN("GL vs CPU, sphere, studio, 16 lights, coat " << coat << ": object " << d << ", background " << bg);
         CHECK(imageSum(cpu) > 1.0);
@@ -103,12 +103,12 @@ TEST_CASE("GL and CPU agree under the environment on the car with the ground", "
     r.setMode(RenderMode::Shift);
     r.setMesh(car.mesh);
     r.setSettings(s);
-    REQUIRE(r.render(kSize, kSize));
+    REQUIRE(r.render(kEnvSize, kEnvSize));
     const Image glImg = r.readPixels();
     const CpuShadingData data(coating, modeTable(coating, RenderMode::Shift));
     std::vector<unsigned char> coverage;
-    const Image cpu = renderMeshCpu(data, s, car.mesh, kSize, kSize, &coverage);
-    const auto in = interior(coverage, kSize, kSize), out = exterior(coverage, kSize, kSize);
+    const Image cpu = renderMeshCpu(data, s, car.mesh, kEnvSize, kEnvSize, &coverage);
+    const auto in = interior(coverage, kEnvSize, kEnvSize), out = exterior(coverage, kEnvSize, kEnvSize);
     const double d = meanRelativeDifference(glImg, cpu, &in), bg = meanRelativeDifference(glImg, cpu, &out);
     WARN("GL vs CPU, car, studio, 16 lights, coat, ground: object " << d << ", background + ground " << bg);
     CHECK(imageSum(cpu) > 1.0);
@@ -124,16 +124,16 @@ TEST_CASE("White furnace on the GL renderer", "[gpu][environment]") {
     s.lights = environmentLights(*s.environment, 256, 0.0, 1.0);
     std::vector<unsigned char> coverage;
     const CpuShadingData data(coating, referenceTable(coating.grid));
-    renderSphereCpu(data, s, kSize, kSize, &coverage);
-    const auto in = interior(coverage, kSize, kSize);
+    renderSphereCpu(data, s, kEnvSize, kEnvSize, &coverage);
+    const auto in = interior(coverage, kEnvSize, kEnvSize);
     for (bool coat : {false, true}) {
         s.coat.enabled = coat;
         const Image img = renderSphereGl(coating, RenderMode::Reference, s);
         double sum = 0.0, worst = 0.0, most = 0.0;
         int n = 0;
-        for (int y = 0; y < kSize; ++y)
-            for (int x = 0; x < kSize; ++x)
-                if (in[y * kSize + x]) {
+        for (int y = 0; y < kEnvSize; ++y)
+            for (int x = 0; x < kEnvSize; ++x)
+                if (in[y * kEnvSize + x]) {
                     const double v = img.at(x, y, 1);
                     sum += v;
                     worst = std::max(worst, std::fabs(v - 1.0));
@@ -184,12 +184,12 @@ TEST_CASE("The coat reflects a bright patch where the mapping says (GL)", "[gpu]
     const glm::dvec3 right = glm::normalize(glm::cross(fwd, s.camera.up)), up = glm::cross(right, fwd);
     const double ty = std::tan(degToRad(s.camera.fovYDeg) * 0.5);
     const glm::dvec3 rel = n - s.camera.eye;
-    const double ex = (glm::dot(rel, right) / (glm::dot(rel, fwd) * ty) + 1.0) * 0.5 * kSize;
-    const double ey = (1.0 - glm::dot(rel, up) / (glm::dot(rel, fwd) * ty)) * 0.5 * kSize;
+    const double ex = (glm::dot(rel, right) / (glm::dot(rel, fwd) * ty) + 1.0) * 0.5 * kEnvSize;
+    const double ey = (1.0 - glm::dot(rel, up) / (glm::dot(rel, fwd) * ty)) * 0.5 * kEnvSize;
     const Image img = renderSphereGl(coating, RenderMode::Reference, s);
     int bx = 0, by = 0;
-    for (int y = 0; y < kSize; ++y)
-        for (int x = 0; x < kSize; ++x)
+    for (int y = 0; y < kEnvSize; ++y)
+        for (int x = 0; x < kEnvSize; ++x)
             if (img.at(x, y, 1) > img.at(bx, by, 1)) bx = x, by = y;
     WARN("GL: patch reflection expected at (" << ex << ", " << ey << "), brightest pixel (" << bx + 0.5 << ", "
                                               << by + 0.5 << ")");
@@ -236,10 +236,10 @@ TEST_CASE("readPixels reports the object's coverage under a background and groun
     renderSphereGl(coating, RenderMode::Reference, s);
     std::vector<unsigned char> glCoverage, cpuCoverage;
     const Image img = gl().renderer.readPixels(0, &glCoverage);
-    REQUIRE(glCoverage.size() == static_cast<std::size_t>(kSize) * kSize);
+    REQUIRE(glCoverage.size() == static_cast<std::size_t>(kEnvSize) * kEnvSize);
     const CpuShadingData data(coating, referenceTable(coating.grid));
-    renderSphereCpu(data, s, kSize, kSize, &cpuCoverage);
-    const auto in = interior(cpuCoverage, kSize, kSize), out = exterior(cpuCoverage, kSize, kSize);
+    renderSphereCpu(data, s, kEnvSize, kEnvSize, &cpuCoverage);
+    const auto in = interior(cpuCoverage, kEnvSize, kEnvSize), out = exterior(cpuCoverage, kEnvSize, kEnvSize);
     int inside = 0, outside = 0, wrong = 0;
     for (std::size_t i = 0; i < glCoverage.size(); ++i) {
         if (in[i]) ++inside, wrong += !glCoverage[i];
@@ -264,8 +264,8 @@ TEST_CASE("GL and CPU agree with the smooth remainder and the coat's point-light
          {std::pair{"16 lights + remainder, coat", s}, std::pair{"point light + coat", point}}) {
         const Image glImg = renderSphereGl(coating, RenderMode::Reference, st);
         std::vector<unsigned char> coverage;
-        const Image cpu = renderSphereCpu(data, st, kSize, kSize, &coverage);
-        const auto in = interior(coverage, kSize, kSize);
+        const Image cpu = renderSphereCpu(data, st, kEnvSize, kEnvSize, &coverage);
+        const auto in = interior(coverage, kEnvSize, kEnvSize);
         const double d = meanRelativeDifference(glImg, cpu, &in);
         WARN("GL vs CPU, sphere, " << what << ": object " << d);
         CHECK(imageSum(cpu) > 1.0);
@@ -286,7 +286,7 @@ TEST_CASE("Accumulating the refinement batches gives the render with all their l
     for (std::size_t j = 0; j < batches.size(); ++j) {
         s.lights = batches[j];
         r.setSettings(s);
-        REQUIRE(r.accumulate(kSize, kSize, 0, static_cast<int>(j)));
+        REQUIRE(r.accumulate(kEnvSize, kEnvSize, 0, static_cast<int>(j)));
         if (j == 0) firstOnly = meanRelativeDifference(r.readPixels(), all);
     }
     const double d = meanRelativeDifference(r.readPixels(), all);
@@ -295,7 +295,7 @@ TEST_CASE("Accumulating the refinement batches gives the render with all their l
     CHECK(d < 1e-3);
     CHECK(firstOnly > 10.0 * d);
     // A slot of another size cannot be accumulated into.
-    CHECK_FALSE(r.accumulate(kSize / 2, kSize, 0, 1));
+    CHECK_FALSE(r.accumulate(kEnvSize / 2, kEnvSize, 0, 1));
     CHECK(r.lastError().find("accumulate") != std::string::npos);
 }
 
@@ -355,11 +355,11 @@ TEST_CASE("The car's glass, chrome, lights and tyres reflect the environment, GL
     auto both = [&](const Mesh& mesh, const ShadingSettings& settings, std::vector<unsigned char>& mask) {
         r.setMesh(mesh);
         r.setSettings(settings);
-        REQUIRE(r.render(kSize, kSize));
+        REQUIRE(r.render(kEnvSize, kEnvSize));
         const Image glImg = r.readPixels();
         std::vector<unsigned char> coverage;
-        const Image cpu = renderMeshCpu(data, settings, mesh, kSize, kSize, &coverage);
-        mask = interior(coverage, kSize, kSize);
+        const Image cpu = renderMeshCpu(data, settings, mesh, kEnvSize, kEnvSize, &coverage);
+        mask = interior(coverage, kEnvSize, kEnvSize);
         return std::pair<Image, Image>(glImg, cpu);
     };
     // Every part that is not paint: GL and the CPU reference within 1 % (as the whole car).

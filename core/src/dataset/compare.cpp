@@ -88,14 +88,6 @@ double median(std::vector<double> v) {
     return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
 }
 
-// Degrees rounded to 12 significant digits: grid values defined in degrees read back exactly
-// (15, not 14.999999999999998).
-double cleanDeg(double rad) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.12g", radToDeg(rad));
-    return std::strtod(buf, nullptr);
-}
-
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json aggregateJson(const ComparisonAggregate& a) {

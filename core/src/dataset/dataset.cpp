@@ -34,14 +34,6 @@ constexpr const char* kFormatTag = "anicoat-coating";
 constexpr const char* kAnisotropicFile = "anisotropic.csv";
 constexpr double kAngleTolDeg = 1e-6;
 
-// Degrees with 12 significant digits: grid values defined in degrees survive the round trip
-// through radians exactly (5 -> 0.0872... -> "5").
-double cleanDeg(double rad) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.12g", radToDeg(rad));
-    return std::strtod(buf, nullptr);
-}
-
 std::string formatDeg(double rad, const char* fmt) {
     char buf[64];
     std::snprintf(buf, sizeof buf, fmt, cleanDeg(rad));

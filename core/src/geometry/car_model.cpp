@@ -17,6 +17,7 @@
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/geometry/mesh.h"
+#include "anicoat/core/util/scalar.h"
 
 namespace anicoat {
 
@@ -28,10 +29,6 @@ constexpr double kAxleX = 1.36, kWheelRadius = 0.33, kTyreHalfWidth = 0.11, kWhe
 constexpr double kArchRadius = 0.41, kArchInnerZ = 0.6;
 
 double clamp01(double x) { return std::clamp(x, 0.0, 1.0); }
-double smoothstep(double a, double b, double x) {
-    const double t = clamp01((x - a) / (b - a));
-    return t * t * (3.0 - 2.0 * t);
-}
 // Polynomial smooth minimum / maximum (Quilez 2013, "smooth minimum"): rounds the junction of
 // two fields over a width k, which gives the body its fillets.
 double smin(double a, double b, double k) {

@@ -15,6 +15,7 @@
 #include "anicoat/core/util/enum_names.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/util/scalar.h"
 
 namespace anicoat {
 
@@ -41,10 +42,6 @@ bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v
 
 // The smoothed square wave of the stripes: 0 inside even stripes, 1 inside odd ones, a smoothstep
 // of half-width h (in periods) across each boundary; f is the position in [0, 2) periods.
-double smoothstep(double e0, double e1, double x) {
-    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-    return t * t * (3.0 - 2.0 * t);
-}
 double stripeBlend(double f, double h) {
     return smoothstep(1.0 - h, 1.0 + h, f) - smoothstep(2.0 - h, 2.0 + h, f) + 1.0 - smoothstep(-h, h, f);
 }
@@ -445,7 +442,7 @@ Image decodeDirectionMap(const Image& img, bool unsignedEncoding, const std::str
 
 namespace {
 
-constexpr int kMaxJsonDepth = 16;
+constexpr int kMaxFieldJsonDepth = 16;
 
 bool isPng(const fs::path& p) {
     std::string e = p.extension().string();
@@ -503,8 +500,8 @@ AlignmentField alignmentFieldFromJsonText(const std::string& text, const fs::pat
     try {
         // Depth limit: the parser callback sees every nesting level before it is built.
         j = json::parse(text, [&](int depth, json::parse_event_t, json&) {
-            if (depth > kMaxJsonDepth)
-                throw FormatError(what + ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+            if (depth > kMaxFieldJsonDepth)
+                throw FormatError(what + ": nested deeper than " + std::to_string(kMaxFieldJsonDepth) + " levels");
             return true;
         });
     } catch (const json::exception& e) {

@@ -15,6 +15,7 @@
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/util/parallel.h"
 #include "anicoat/core/shading/simple_material.h"
+#include "anicoat/core/util/scalar.h"
 
 namespace anicoat {
 
@@ -120,11 +121,6 @@ glm::dvec3 shadeLight(const CpuShadingData& data, const ShadingFrame& f, const g
     if (wiL.z <= 0.0 || woL.z <= 0.0) return glm::dvec3(0.0);
     const LookupAngles a = lookupAngles(wiL, woL);
     return data.brdf(a, tile, texelsPerPixel, footprintStatistics) * a.cosTheta_i;
-}
-
-double smoothstep(double e0, double e1, double x) {
-    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-    return t * t * (3.0 - 2.0 * t);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "anicoat/core/geometry/angles.h"
 #include "anicoat/core/util/error.h"
 #include "anicoat/core/dataset/image_io.h"
+#include "anicoat/core/util/scalar.h"
 
 namespace anicoat {
 
@@ -87,11 +88,6 @@ Image downsample(const Image& src) {
             for (int c = 0; c < 3; ++c) out.at(x, y, c) = static_cast<float>(sum[c] / wsum);
         }
     return out;
-}
-
-double smoothstep(double e0, double e1, double x) {
-    const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
-    return t * t * (3.0 - 2.0 * t);
 }
 
 // A rectangular softbox seen from the origin: centre direction, its width and height axes and

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 namespace anicoat {
@@ -11,6 +13,14 @@ inline constexpr double kPi = std::numbers::pi;
 
 constexpr double degToRad(double deg) { return deg * (kPi / 180.0); }
 constexpr double radToDeg(double rad) { return rad * (180.0 / kPi); }
+
+// Degrees rounded to 12 significant digits, for files and reports: grid values defined in degrees
+// survive the round trip through radians exactly (5 -> 0.0872... -> 5, not 4.999999999999999).
+inline double cleanDeg(double rad) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.12g", radToDeg(rad));
+    return std::strtod(buf, nullptr);
+}
 
 // Wraps an azimuth to [0, 2π).
 inline double wrapAzimuth(double phi) {
