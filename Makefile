@@ -41,7 +41,7 @@ tsan: deps
 	@cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_TSAN=ON \
 	  -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
 	@cmake --build build-tsan
-	TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan --output-on-failure -j 2 -LE slow
+	TSAN_OPTIONS=halt_on_error=1:suppressions=$(CURDIR)/tests/tsan.supp ctest --test-dir build-tsan --output-on-failure -j 2 -LE slow
 
 demo: build
 	$(BUILD)/app/anicoat demo --out $(DEMO_OUT)
