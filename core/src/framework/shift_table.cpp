@@ -116,6 +116,32 @@ ShiftTable buildShiftTable(const AngularGrid& grid, const std::vector<double>& b
     return t;
 }
 
+namespace {
+
+// Every cell of the table with its source tile and its factor per channel, s or, colour-true,
+// s · g_c (Fig. 13, line 9): fullIndex = (ih · nθd + id) · nφh + ip, so the source's
+// charIndex(iS, id) needs id. For the float and the half-float slices alike.
+template <class Tile, class Write>
+void forEachShiftCell(const std::vector<Tile>& slice, const ShiftTable& table, bool colour, Write write) {
+    const AngularGrid& g = table.grid;
+    const std::size_t np = g.nPhi_h();
+    parallelFor(
+        table.size(),
+        [&](std::size_t cell) {
+            const std::size_t id = (cell / np) % g.nTheta_d();
+            const std::size_t iS = table.source[cell];
+            ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
+            const float s = table.scale[cell];
+            std::array<float, 3> k{s, s, s};
+            if (colour)
+                for (int c = 0; c < 3; ++c) k[c] = s * table.channelGain[cell][c];
+            write(cell, slice[g.charIndex(iS, id)], k);
+        },
+        8);
+}
+
+}  // namespace
+
 void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& table, FullSet& out) {
     const AngularGrid& g = table.grid;
     const std::size_t expected = g.nTheta_h() * g.nTheta_d();
@@ -136,49 +162,39 @@ void materializeShiftInto(const CharacteristicSlice& slice, const ShiftTable& ta
     if (colour && slice.images.front().channels() != 3)
         throw FormatError("shift: colour-true gains need RGB characteristic images");
     out.images.resize(table.size());
-    const std::size_t np = g.nPhi_h();
-    parallelFor(
-        table.size(),
-        [&](std::size_t cell) {
-            // fullIndex = (ih · nθd + id) · nφh + ip, so the source's charIndex(iS, id) needs id.
-            const std::size_t id = (cell / np) % g.nTheta_d();
-            const std::size_t iS = table.source[cell];
-            ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
-            const Image& src = slice.images[g.charIndex(iS, id)];
-            const float s = table.scale[cell];
-            Image& dst = out.images[cell];
-            if (colour) {
-                // Colour-true: one factor per channel, s · g_c (luminance s · Y(iS) kept).
-                const std::array<float, 3>& gc = table.channelGain[cell];
-                const float k0 = s * gc[0], k1 = s * gc[1], k2 = s * gc[2];
-                if (!dst.sameShape(src)) dst = Image(src.width(), src.height(), 3);
-                const float* in = src.data();
-                float* o = dst.data();
-                const std::size_t n = src.values().size();
-                for (std::size_t k = 0; k + 2 < n; k += 3) {
-                    o[k] = k0 * in[k];
-                    o[k + 1] = k1 * in[k + 1];
-                    o[k + 2] = k2 * in[k + 2];
-                }
-                return;
-            }
-            if (dst.sameShape(src)) {
-                const float* in = src.data();
-                float* o = dst.data();
-                const std::size_t n = src.values().size();
-                for (std::size_t k = 0; k < n; ++k) o[k] = s * in[k];  // Fig. 13, line 9
-                return;
-            }
-            // Copy-construct, then scale in place: no zero fill of the new image, and the second
-            // pass runs on a tile that is still in cache (270 KiB at 150 × 150 RGB).
-            dst = src;
-            if (s != 1.0f) {
-                float* o = dst.data();
-                const std::size_t n = dst.values().size();
-                for (std::size_t k = 0; k < n; ++k) o[k] *= s;  // Fig. 13, line 9
-            }
-        },
-        8);
+    forEachShiftCell(slice.images, table, colour,
+                     [&](std::size_t cell, const Image& src, const std::array<float, 3>& k) {
+                         Image& dst = out.images[cell];
+                         if (colour) {
+                             // Colour-true: one factor per channel, s · g_c (luminance s · Y(iS) kept).
+                             if (!dst.sameShape(src)) dst = Image(src.width(), src.height(), 3);
+                             const float* in = src.data();
+                             float* o = dst.data();
+                             const std::size_t n = src.values().size();
+                             for (std::size_t i = 0; i + 2 < n; i += 3) {
+                                 o[i] = k[0] * in[i];
+                                 o[i + 1] = k[1] * in[i + 1];
+                                 o[i + 2] = k[2] * in[i + 2];
+                             }
+                             return;
+                         }
+                         const float s = k[0];
+                         if (dst.sameShape(src)) {
+                             const float* in = src.data();
+                             float* o = dst.data();
+                             const std::size_t n = src.values().size();
+                             for (std::size_t i = 0; i < n; ++i) o[i] = s * in[i];  // Fig. 13, line 9
+                             return;
+                         }
+                         // Copy-construct, then scale in place: no zero fill of the new image, and the second
+                         // pass runs on a tile that is still in cache (270 KiB at 150 × 150 RGB).
+                         dst = src;
+                         if (s != 1.0f) {
+                             float* o = dst.data();
+                             const std::size_t n = dst.values().size();
+                             for (std::size_t i = 0; i < n; ++i) o[i] *= s;  // Fig. 13, line 9
+                         }
+                     });
 }
 
 HalfTile toHalfTile(const Image& image) {
@@ -228,64 +244,42 @@ bool checkHalfInputs(const std::vector<HalfTile>& slice, const ShiftTable& table
     return colour;
 }
 
-// Cell → (source tile, per-channel factor) as in materializeShiftInto.
-template <class Write>
-void forEachHalfCell(const std::vector<HalfTile>& slice, const ShiftTable& table, bool colour, Write write) {
-    const AngularGrid& g = table.grid;
-    const std::size_t np = g.nPhi_h();
-    parallelFor(
-        table.size(),
-        [&](std::size_t cell) {
-            const std::size_t id = (cell / np) % g.nTheta_d();
-            const std::size_t iS = table.source[cell];
-            ANICOAT_CHECK(iS < g.nTheta_h(), "shift table source index out of range");
-            const float s = table.scale[cell];
-            std::array<float, 3> k{s, s, s};
-            if (colour)
-                for (int c = 0; c < 3; ++c) k[c] = s * table.channelGain[cell][c];  // Fig. 13, line 9, per channel
-            write(cell, slice[g.charIndex(iS, id)], colour, k);
-        },
-        8);
-}
-
 }  // namespace
 
 void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, FullSet& out) {
     const bool colour = checkHalfInputs(slice, table);
     out.images.resize(table.size());
-    forEachHalfCell(slice, table, colour,
-                    [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
-                        Image& dst = out.images[cell];
-                        if (dst.width() != src.width || dst.height() != src.height || dst.channels() != src.channels)
-                            dst = Image(src.width, src.height, src.channels);
-                        const std::size_t n = src.values.size();
-                        if (!rgb) {
-                            scaleHalvesToFloats(src.values.data(), n, k[0], dst.data());
-                            return;
-                        }
-                        scaleHalvesRgbToFloats(src.values.data(), n, k.data(), dst.data());
-                    });
+    forEachShiftCell(slice, table, colour, [&](std::size_t cell, const HalfTile& src, const std::array<float, 3>& k) {
+        Image& dst = out.images[cell];
+        if (dst.width() != src.width || dst.height() != src.height || dst.channels() != src.channels)
+            dst = Image(src.width, src.height, src.channels);
+        const std::size_t n = src.values.size();
+        if (!colour) {
+            scaleHalvesToFloats(src.values.data(), n, k[0], dst.data());
+            return;
+        }
+        scaleHalvesRgbToFloats(src.values.data(), n, k.data(), dst.data());
+    });
 }
 
 void materializeShiftInto(const std::vector<HalfTile>& slice, const ShiftTable& table, std::vector<HalfTile>& out) {
     const bool colour = checkHalfInputs(slice, table);
     out.resize(table.size());
-    forEachHalfCell(slice, table, colour,
-                    [&](std::size_t cell, const HalfTile& src, bool rgb, const std::array<float, 3>& k) {
-                        HalfTile& dst = out[cell];
-                        if (!dst.sameShape(src) || dst.values.size() != src.values.size()) {
-                            dst.width = src.width;
-                            dst.height = src.height;
-                            dst.channels = src.channels;
-                            dst.values.resize(src.values.size());
-                        }
-                        const std::size_t n = src.values.size();
-                        if (!rgb) {
-                            scaleHalves(src.values.data(), n, k[0], dst.values.data());
-                            return;
-                        }
-                        scaleHalvesRgb(src.values.data(), n, k.data(), dst.values.data());
-                    });
+    forEachShiftCell(slice, table, colour, [&](std::size_t cell, const HalfTile& src, const std::array<float, 3>& k) {
+        HalfTile& dst = out[cell];
+        if (!dst.sameShape(src) || dst.values.size() != src.values.size()) {
+            dst.width = src.width;
+            dst.height = src.height;
+            dst.channels = src.channels;
+            dst.values.resize(src.values.size());
+        }
+        const std::size_t n = src.values.size();
+        if (!colour) {
+            scaleHalves(src.values.data(), n, k[0], dst.values.data());
+            return;
+        }
+        scaleHalvesRgb(src.values.data(), n, k.data(), dst.values.data());
+    });
 }
 
 void markGuardedRows(ShiftTable& table, const std::vector<bool>& guardedRows) {
