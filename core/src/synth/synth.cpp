@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <string>
+#include <utility>
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
@@ -281,6 +282,20 @@ std::vector<Group> drawGroups(const SynthParams& p, const std::vector<int>& rowO
     return groups;
 }
 
+// Indices of the groups that `take` selects by radius, ascending or descending, ties in index
+// order: what a stable sort of the indices by radius gives. The keys are sorted next to their
+// indices, where a comparator reading groups[i].radius would reach into memory at random.
+template <class Take>
+std::vector<std::size_t> sizeOrder(const std::vector<Group>& groups, bool descending, Take take) {
+    std::vector<std::pair<double, std::size_t>> keys;
+    for (std::size_t i = 0; i < groups.size(); ++i)
+        if (take(groups[i])) keys.push_back({descending ? -groups[i].radius : groups[i].radius, i});
+    std::sort(keys.begin(), keys.end());
+    std::vector<std::size_t> order(keys.size());
+    for (std::size_t n = 0; n < keys.size(); ++n) order[n] = keys[n].second;
+    return order;
+}
+
 // The two steps of the R2 low-discrepancy sequence (Roberts 2018): 1/g and 1/g² of the plastic
 // number g.
 constexpr double kPlasticNumber = 1.32471795724474602596;
@@ -293,11 +308,8 @@ void orientGroups(const SynthParams& p, std::vector<Group>& groups, Rng& rng) {
     const VonMisesInverse vonMises(p.alignmentConcentration);
     const double phi0 = degToRad(p.alignmentAzimuthDeg);
     for (int population = 0; population < 2; ++population) {
-        std::vector<std::size_t> order;
-        for (std::size_t i = 0; i < groups.size(); ++i)
-            if (groups[i].aligned == (population == 1)) order.push_back(i);
-        std::stable_sort(order.begin(), order.end(),
-                         [&](std::size_t a, std::size_t b) { return groups[a].radius < groups[b].radius; });
+        const std::vector<std::size_t> order =
+            sizeOrder(groups, false, [&](const Group& gr) { return gr.aligned == (population == 1); });
         const double s1 = rng.uniform(), s2 = rng.uniform();
         for (std::size_t n = 0; n < order.size(); ++n) {
             Group& gr = groups[order[n]];
@@ -322,10 +334,19 @@ void orientGroups(const SynthParams& p, std::vector<Group>& groups, Rng& rng) {
     }
 }
 
-// One flake per aligned group, kOrbit per isotropic one (their azimuths 2π j / kOrbit apart).
+// One flake per aligned group, kOrbit per isotropic one (their azimuths 2π j / kOrbit apart),
+// the largest first as the placement takes them. The copies of a group share its radius and
+// follow one another, so a stable order of the groups by size gives the flakes the order a
+// stable sort of the flakes would, at a fraction of the cost (a flake is 64 bytes, a group
+// stands for up to kOrbit of them).
 std::vector<Flake> expandOrbits(const std::vector<Group>& groups) {
+    const std::vector<std::size_t> order = sizeOrder(groups, true, [](const Group&) { return true; });
+    std::size_t count = 0;
+    for (const Group& gr : groups) count += gr.aligned ? 1 : kOrbit;
     std::vector<Flake> flakes;
-    for (const Group& gr : groups) {
+    flakes.reserve(count);
+    for (const std::size_t g : order) {
+        const Group& gr = groups[g];
         const int copies = gr.aligned ? 1 : kOrbit;
         for (int j = 0; j < copies; ++j) {
             Flake f;
@@ -447,12 +468,12 @@ private:
 };
 
 // Placement: random sequential adsorption of non-overlapping discs (Feder 1980), the largest
-// first, on the periodic tile. Positions are drawn with the density of the low-frequency field
-// (rejection sampling), so clouds and flow lines change where flakes lie, not how they are
-// oriented. A flake that finds no free place in kPlacementTries lies over others.
+// first (expandOrbits' order), on the periodic tile. Positions are drawn with the density of
+// the low-frequency field (rejection sampling), so clouds and flow lines change where flakes
+// lie, not how they are oriented. A flake that finds no free place in kPlacementTries lies
+// over others.
 void placeFlakes(const SynthParams& p, const LowFrequencyField& field, double tileW, double tileH,
                  std::vector<Flake>& flakes, Rng& rng) {
-    std::stable_sort(flakes.begin(), flakes.end(), [](const Flake& a, const Flake& b) { return a.radius > b.radius; });
     double rMax = 0.0, rSum = 0.0;
     for (const Flake& f : flakes) {
         rMax = std::max(rMax, f.radius);
