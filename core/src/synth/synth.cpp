@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
+#include <unordered_map>
 #include <utility>
 
 #include <glm/geometric.hpp>
@@ -361,16 +363,17 @@ std::vector<Flake> expandOrbits(const std::vector<Group>& groups) {
     return flakes;
 }
 
-// The placed discs on the periodic tile, hashed in cells about four mean radii wide: a disc of
-// radius r can only overlap discs whose centres lie within r + rMax, so a query scans the cells
-// of that square and nothing else. With cells of 2 rMax (and the 3 × 3 block) a query of a
-// typical flake scanned several times the area it needs; the lognormal sizes put rMax at up to
-// e^{3σ} times the median. The predicate is the same either way (any overlapping disc is found),
-// so the placement is too. At most 1024 cells per side, which only matters without flakes
-// (coverage 0).
+// The placed discs on the periodic tile, hashed in cells about four mean radii wide. Each disc
+// is listed in every cell from which a query of a radius no larger than its own can reach it,
+// so that a query reads one cell and nothing else: the placement asks about random positions
+// over a tile of up to a million discs, and its time goes to memory latency. The placement
+// takes the flakes largest first, so every query's radius is at most that of any placed disc.
+// A query tests the same predicate on every disc that can overlap it, so the answer, and the
+// placement, are those of a scan over the neighbouring cells. At most 1024 cells per side,
+// which only matters without flakes (coverage 0).
 class DiscHash {
 public:
-    DiscHash(double tileW, double tileH, double rMax, double rMean) : m_tileW(tileW), m_tileH(tileH), m_rMax(rMax) {
+    DiscHash(double tileW, double tileH, double rMean) : m_tileW(tileW), m_tileH(tileH) {
         const double hashCell = std::max(4.0 * rMean, 1e-3);
         m_hx = std::clamp(int(tileW / hashCell), 1, 1024);
         m_hy = std::clamp(int(tileH / hashCell), 1, 1024);
@@ -379,14 +382,31 @@ public:
         m_cells.resize(std::size_t(m_hx) * m_hy);
     }
 
+    // Whether a disc of radius r at (x, y) overlaps a placed one; r is at most the radius of
+    // every disc inserted so far.
     bool overlaps(double x, double y, double r) const {
-        // The query's own cell first: in a dense layer most tries land on a disc there, and the
-        // answer is the same whichever cell finds it.
-        const int ox = std::min(m_hx - 1, int(x / m_cw)), oy = std::min(m_hy - 1, int(y / m_ch));
-        if (overlapsIn(ox, oy, x, y, r)) return true;
-        // A hundredth of a cell more: the stored centres are floats and cell indices of wrapped
-        // positions may round across a boundary.
-        const double reach = r + m_rMax + 0.01 * std::min(m_cw, m_ch);
+        ANICOAT_CHECK(r <= m_smallest, "DiscHash queries come in order of decreasing radius");
+        const std::size_t index = cellOf(x, y);
+        const Cell& c = m_cells[index];
+        const std::uint32_t n = std::min(c.count, kInline);
+        for (std::uint32_t k = 0; k < n; ++k)
+            if (overlapsDisc(c.disc[k], x, y, r)) return true;
+        if (c.count > kInline)
+            for (const Disc& q : m_spill.at(index))
+                if (overlapsDisc(q, x, y, r)) return true;
+        return false;
+    }
+
+    // Starts loading the cell that overlaps(x, y, r) reads, ahead of the query.
+    void prefetch(double x, double y) const { __builtin_prefetch(&m_cells[cellOf(x, y)]); }
+
+    void insert(double x, double y, double r) {
+        m_smallest = std::min(m_smallest, r);
+        const Disc d{float(x), float(y), float(r)};
+        // A later query of radius r' ≤ r overlaps the disc only within r + r' ≤ 2r of its
+        // centre; a hundredth of a cell more, since the stored centres are floats and cell
+        // indices of wrapped positions may round across a boundary.
+        const double reach = 2.0 * r + 0.01 * std::min(m_cw, m_ch);
         int fx0, nx, fy0, ny;
         cellSpan(x, reach, m_cw, m_hx, fx0, nx);
         cellSpan(y, reach, m_ch, m_hy, fy0, ny);
@@ -394,24 +414,33 @@ public:
             const int cy = ((fy0 + j) % m_hy + m_hy) % m_hy;
             for (int i = 0; i < nx; ++i) {
                 const int cx = ((fx0 + i) % m_hx + m_hx) % m_hx;
-                if ((cx != ox || cy != oy) && overlapsIn(cx, cy, x, y, r)) return true;
+                const std::size_t index = std::size_t(cy) * m_hx + cx;
+                Cell& c = m_cells[index];
+                if (c.count < kInline) c.disc[c.count] = d;
+                else m_spill[index].push_back(d);
+                ++c.count;
             }
         }
-        return false;
-    }
-
-    void insert(double x, double y, double r) {
-        const int cx = std::min(m_hx - 1, int(x / m_cw)), cy = std::min(m_hy - 1, int(y / m_ch));
-        m_cells[std::size_t(cy) * m_hx + cx].push_back({float(x), float(y), float(r)});
     }
 
 private:
-    // Each hash cell keeps its discs inline (x, y, r): the test touches few cache lines.
     struct Disc {
         float x, y, r;
     };
-    // Candidates lie within r + rMax ≤ 2 rMax; a tile is many flakes wide, so one period at
-    // most separates a disc from the nearest image of another.
+    // A cell keeps its first discs inline, three cache lines in all; a disc is listed in about
+    // four cells, and cells of the presets' layers hold 9 on average and more than 15 in about
+    // one in 10⁴. The rest, and the discs of flakes that lie over others, go to m_spill.
+    static constexpr std::uint32_t kInline = 15;
+    struct alignas(64) Cell {
+        Disc disc[kInline];
+        std::uint32_t count = 0;
+    };
+    std::size_t cellOf(double x, double y) const {
+        const int cx = std::min(m_hx - 1, int(x / m_cw)), cy = std::min(m_hy - 1, int(y / m_ch));
+        return std::size_t(cy) * m_hx + cx;
+    }
+    // Candidates lie within r + r' ≤ 2r; a tile is many flakes wide, so one period at most
+    // separates a disc from the nearest image of another.
     static double wrapDelta(double d, double period) {
         if (d > 0.5 * period) return d - period;
         if (d < -0.5 * period) return d + period;
@@ -427,19 +456,18 @@ private:
             n = count;
         }
     }
-    bool overlapsIn(int cx, int cy, double x, double y, double r) const {
-        for (const Disc& q : m_cells[std::size_t(cy) * m_hx + cx]) {
-            const double ddx = wrapDelta(x - q.x, m_tileW), ddy = wrapDelta(y - q.y, m_tileH);
-            const double rr = r + q.r;
-            if (ddx * ddx + ddy * ddy < rr * rr) return true;
-        }
-        return false;
+    bool overlapsDisc(const Disc& q, double x, double y, double r) const {
+        const double ddx = wrapDelta(x - q.x, m_tileW), ddy = wrapDelta(y - q.y, m_tileH);
+        const double rr = r + q.r;
+        return ddx * ddx + ddy * ddy < rr * rr;
     }
 
-    double m_tileW, m_tileH, m_rMax;
+    double m_tileW, m_tileH;
+    double m_smallest = std::numeric_limits<double>::infinity();
     int m_hx = 1, m_hy = 1;
     double m_cw = 0.0, m_ch = 0.0;
-    std::vector<std::vector<Disc>> m_cells;
+    std::vector<Cell> m_cells;
+    std::unordered_map<std::size_t, std::vector<Disc>> m_spill;
 };
 
 // The density field tabulated at 128 × 128 points over the tile (it varies over millimetres,
@@ -474,28 +502,50 @@ private:
 // over others.
 void placeFlakes(const SynthParams& p, const LowFrequencyField& field, double tileW, double tileH,
                  std::vector<Flake>& flakes, Rng& rng) {
-    double rMax = 0.0, rSum = 0.0;
-    for (const Flake& f : flakes) {
-        rMax = std::max(rMax, f.radius);
-        rSum += f.radius;
-    }
+    double rSum = 0.0;
+    for (const Flake& f : flakes) rSum += f.radius;
     const double rMean = flakes.empty() ? 0.0 : rSum / double(flakes.size());
-    DiscHash placed(tileW, tileH, rMax, rMean);
+    DiscHash placed(tileW, tileH, rMean);
     const DensityTable density(p, field, tileW, tileH);
     const double densityMax = 1.0 + p.cloudiness + p.flowLines;
+    // The tries of a flake are drawn kAhead at a time on a copy of the generator, and their
+    // cells prefetched, so that the hash's cache misses overlap instead of following one
+    // another; the generator then takes the state after the try that succeeded (or the last
+    // one), which leaves the draws exactly those of one try after the other.
+    struct Try {
+        double x, y;
+        Rng after;
+    };
+    constexpr int kAhead = 8;
+    std::vector<Try> tries;
+    tries.reserve(kAhead);
     for (std::size_t i = 0; i < flakes.size(); ++i) {
         Flake& f = flakes[i];
-        for (int t = 0; t < kPlacementTries; ++t) {
-            double x = rng.uniform() * tileW, y = rng.uniform() * tileH;
-            if (!density.uniform()) {
-                while (rng.uniform() * densityMax > density.at(x, y)) {
-                    x = rng.uniform() * tileW;
-                    y = rng.uniform() * tileH;
+        bool free = false;
+        for (int t = 0; t < kPlacementTries && !free;) {
+            Rng ahead = rng;
+            tries.clear();
+            for (int b = std::min(kAhead, kPlacementTries - t); b > 0; --b) {
+                double x = ahead.uniform() * tileW, y = ahead.uniform() * tileH;
+                if (!density.uniform()) {
+                    while (ahead.uniform() * densityMax > density.at(x, y)) {
+                        x = ahead.uniform() * tileW;
+                        y = ahead.uniform() * tileH;
+                    }
+                }
+                placed.prefetch(x, y);
+                tries.push_back({x, y, ahead});
+            }
+            for (const Try& tr : tries) {
+                ++t;
+                f.x = tr.x;
+                f.y = tr.y;
+                rng = tr.after;
+                if (!placed.overlaps(tr.x, tr.y, f.radius)) {
+                    free = true;
+                    break;
                 }
             }
-            f.x = x;
-            f.y = y;
-            if (!placed.overlaps(x, y, f.radius)) break;
         }
         if (f.aligned && p.flowLines > 0.0) {
             // Flow lines bend the alignment locally (up to ±0.5 rad at flowLines = 1).
