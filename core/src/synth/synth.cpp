@@ -606,10 +606,11 @@ FlakeRaster rasterizeFlakes(const SynthParams& p, const std::vector<Flake>& flak
 
 // Flakes with at least one visible sub-cell.
 std::size_t countVisibleFlakes(const FlakeRaster& raster, std::size_t nFlakes) {
-    std::vector<std::uint32_t> visibleCells(nFlakes + 1, 0u);
-    for (std::uint32_t o : raster.owner) ++visibleCells[o];
-    return std::size_t(
-        std::count_if(visibleCells.begin() + 1, visibleCells.end(), [](std::uint32_t c) { return c > 0; }));
+    // A byte per flake rather than a cell count: the owners come in random order, and 1 MB of
+    // flags stays in cache where 4 MB of counts does not.
+    std::vector<std::uint8_t> visible(nFlakes + 1, 0);
+    for (std::uint32_t o : raster.owner) visible[o] = 1;
+    return std::size_t(std::count(visible.begin() + 1, visible.end(), std::uint8_t(1)));
 }
 
 // The visible flakes of one sub-pixel: their ids (index + 1) and sub-cell counts, in the order
@@ -618,17 +619,22 @@ void flakesInPixel(const FlakeRaster& raster, int px, int py, std::vector<std::u
                    std::vector<int>& counts) {
     ids.clear();
     counts.clear();
+    // Sub-cells along a row mostly belong to the flake of the one before.
+    std::uint32_t last = 0;
+    std::size_t lastAt = 0;
     for (int sy = 0; sy < raster.S; ++sy)
         for (int sx = 0; sx < raster.S; ++sx) {
             const std::uint32_t o = raster.owner[std::size_t(py * raster.S + sy) * raster.gw + (px * raster.S + sx)];
             if (o == 0) continue;
-            auto it = std::find(ids.begin(), ids.end(), o);
-            if (it == ids.end()) {
-                ids.push_back(o);
-                counts.push_back(1);
-            } else {
-                ++counts[std::size_t(it - ids.begin())];
+            if (o != last) {
+                last = o;
+                lastAt = std::size_t(std::find(ids.begin(), ids.end(), o) - ids.begin());
+                if (lastAt == ids.size()) {
+                    ids.push_back(o);
+                    counts.push_back(0);
+                }
             }
+            ++counts[lastAt];
         }
 }
 
@@ -653,6 +659,19 @@ PixelFlakeLists listPixelFlakes(const SynthParams& p, const std::vector<Flake>& 
     out.start.assign(nPixels + 1, 0u);
     out.uncovered.assign(nPixels, 0.f);
     out.body.assign(nPixels, glm::vec3(0.f));
+    // The lobe of each class, as the entries store it.
+    struct Lobe {
+        float kappa, lobeNorm, cosCut;
+    };
+    std::vector<Lobe> lobes;
+    for (const FlakeClass& fc : p.flakes) {
+        const double sigma = degToRad(fc.roughnessDeg);
+        const double kappa = 1.0 / (sigma * sigma);
+        // Spherical Gaussian normalized over the sphere: κ / (2π (1 − e^{−2κ})); the cut-off at
+        // e^{−9.2} ≈ 1e-4 of the peak.
+        lobes.push_back(
+            {float(kappa), float(kappa / (2.0 * kPi * (1.0 - std::exp(-2.0 * kappa)))), float(1.0 - 9.2 / kappa)});
+    }
     std::vector<std::uint32_t> ids;
     std::vector<int> counts;
     std::vector<double> shares;
@@ -675,19 +694,16 @@ PixelFlakeLists listPixelFlakes(const SynthParams& p, const std::vector<Flake>& 
                 const Flake& f = flakes[ids[k] - 1];
                 const FlakeClass& fc = p.flakes[f.cls];
                 const double share = shares[k] * scale;
-                const double sigma = degToRad(fc.roughnessDeg);
-                const double kappa = 1.0 / (sigma * sigma);
+                const Lobe& lobe = lobes[std::size_t(f.cls)];
                 out.normal.push_back(float(f.normal.x));
                 out.normal.push_back(float(f.normal.y));
                 out.normal.push_back(float(f.normal.z));
                 // Area fraction over cos(tilt): the flakes' normal distribution is normalized
                 // to their projected area (Walter et al. 2007, Eq. 4).
                 out.weight.push_back(float(share / f.normal.z));
-                out.kappa.push_back(float(kappa));
-                // Spherical Gaussian normalized over the sphere: κ / (2π (1 − e^{−2κ})).
-                out.lobeNorm.push_back(float(kappa / (2.0 * kPi * (1.0 - std::exp(-2.0 * kappa)))));
-                // e^{−9.2} ≈ 1e-4 of the peak.
-                out.cosCut.push_back(float(1.0 - 9.2 / kappa));
+                out.kappa.push_back(lobe.kappa);
+                out.lobeNorm.push_back(lobe.lobeNorm);
+                out.cosCut.push_back(lobe.cosCut);
                 out.table.push_back(std::uint16_t(f.tableRow));
                 if (fc.kind == FlakeKind::Pearl) out.body[pix] += glm::vec3(share * kPearlBodyShare * fc.tint);
             }
