@@ -31,7 +31,8 @@ struct Stats {
     }
 };
 
-Stats stats(std::vector<double> y) {
+// Mean, sd and kurtosis only (no sorted sample, no quantiles).
+Stats moments(const std::vector<double>& y) {
     Stats s;
     s.n = y.size();
     for (double v : y) s.mean += v;
@@ -45,6 +46,11 @@ Stats stats(std::vector<double> y) {
     s.sd /= static_cast<double>(y.size());
     s.kurtosis = s.sd > 0.0 ? m4 / static_cast<double>(y.size()) / (s.sd * s.sd) : 3.0;
     s.sd = std::sqrt(s.sd);
+    return s;
+}
+
+Stats stats(std::vector<double> y) {
+    Stats s = moments(y);
     std::sort(y.begin(), y.end());
     s.sorted = std::move(y);
     s.p99 = s.quantile(0.99);
@@ -201,7 +207,7 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
                     for (int yy = 0; yy < img.height(); ++yy)
                         for (int x = 0; x < img.width(); ++x)
                             v.push_back(luminance709(img.at(x, yy, 0), img.at(x, yy, 1), img.at(x, yy, 2)));
-                    tileSd = stats(v).sd;
+                    tileSd = moments(v).sd;
                 }
                 for (int k : footprints) {
                     const Stats ref = stats(boxed(sim, kFinePx, k));
@@ -212,7 +218,7 @@ TEST_CASE("Rendered pixel statistics at footprint F match the simulator run at p
                     const int level = std::min(top, static_cast<int>(std::floor(std::log2(double(k)))));
                     const double tileValues = std::pow(kTilePx / std::exp2(level), 2.0);
                     // The kurtosis of those values: the simulator's at the level's pitch.
-                    const double levelKurtosis = stats(boxed(sim, kFinePx, std::min(k, 1 << level))).kurtosis;
+                    const double levelKurtosis = moments(boxed(sim, kFinePx, std::min(k, 1 << level))).kurtosis;
                     // Mean: within three standard errors of the difference (the tile's mean from
                     // its 22 500 texels, the simulator's, the renderer's 4096 samples) plus 3 %.
                     const double seMean = std::sqrt(tileSd * tileSd / (kTilePx * kTilePx) +
