@@ -7,6 +7,9 @@ find_package(CLI11 REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(TinyGLTF REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3f)
+find_package(Imath 3 REQUIRED CONFIG)
+find_package(OpenEXR 3 REQUIRED CONFIG)
+find_package(PNG REQUIRED)
 
 # Debian's OpenImageIO config names /usr/include/opencv4, which libopenimageio-dev does not
 # install; CMake then refuses the target. Drop the missing directory from the imported targets.

@@ -23,6 +23,9 @@ add_library(anicoat_core
   src/geometry/halfdiff.cpp
   src/dataset/image.cpp
   src/dataset/image_io.cpp
+  src/dataset/exr_codec.cpp
+  src/dataset/png_codec.cpp
+  src/dataset/oiio_codec.cpp
   src/util/json_limits.cpp
   src/dataset/import.cpp
   src/framework/lowfreq.cpp
@@ -48,5 +51,17 @@ find_package(Freetype REQUIRED)
 target_include_directories(anicoat_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(anicoat_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO Freetype::Freetype PkgConfig::FFTW3 anicoat_warnings)
+  PRIVATE TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenEXR::OpenEXRCore PNG::PNG Freetype::Freetype PkgConfig::FFTW3
+          ${CMAKE_DL_LIBS} anicoat_warnings)
+
+# OpenImageIO (every image format but EXR and PNG) as a module that core loads on first use:
+# linked into core, its 260 shared libraries cost every anicoat process a quarter of a second
+# of symbol binding at start (docs/development.md). Built before core, so before anything that
+# can load it.
+add_library(anicoat_oiio MODULE src/dataset/oiio_module.cpp)
+target_link_libraries(anicoat_oiio PRIVATE OpenImageIO::OpenImageIO anicoat_warnings)
+set_target_properties(anicoat_oiio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                                              CXX_VISIBILITY_PRESET hidden)
+add_dependencies(anicoat_core anicoat_oiio)
+target_compile_definitions(anicoat_core PRIVATE "ANICOAT_OIIO_MODULE_PATH=\"$<TARGET_FILE:anicoat_oiio>\"")
 

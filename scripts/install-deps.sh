@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libglm-dev nlohmann-json3-dev libcli11-dev catch2
-  libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev
+  libopenimageio-dev openimageio-tools libopenexr-dev libimath-dev libpng-dev
   libfftw3-dev libceres-dev libtinygltf-dev
   libserialport-dev libusb-1.0-0-dev
   libglfw3-dev libimgui-dev libstb-dev

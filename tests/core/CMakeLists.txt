@@ -3,6 +3,7 @@ anicoat_test(anicoat_core_tests
   test_half.cpp
   test_grid.cpp
   test_dataset.cpp
+  test_image_io.cpp
   test_aniso_model.cpp
   test_lobes.cpp
   test_characteristic.cpp

@@ -1,16 +1,16 @@
-// The OpenImageIO adapter: the only file of anicoat that includes OpenImageIO.
+// Image files: the format sniffed from the content, the header checked before any pixel is
+// decoded, and the codec chosen by format (image_codecs.h).
 #include "anicoat/core/dataset/image_io.h"
 
 #include <cstring>
 #include <fstream>
-#include <limits>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 #include <Imath/half.h>
 
 #include "anicoat/core/util/atomic_file.h"
 #include "anicoat/core/util/error.h"
+#include "image_codecs.h"
 
 namespace anicoat {
 
@@ -18,38 +18,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lastOiioError() {
-    std::string e = OIIO::geterror();
-    while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
-    return e.empty() ? std::string("unknown OpenImageIO error") : e;
-}
-
-void writeWith(const fs::path& path, const OIIO::ImageSpec& spec, const void* pixels, OIIO::TypeDesc type,
-               WriteMode mode = WriteMode::Durable) {
-    writeFileAtomicWith(
-        path,
-        [&](const fs::path& tmp) {
-            // The writer is chosen from the final name; the temporary keeps the same extension.
-            auto out = OIIO::ImageOutput::create(path.string());
-            if (!out) throw IoError(path.string() + ": cannot create an image writer: " + lastOiioError());
-            if (!out->open(tmp.string(), spec))
-                throw IoError(path.string() + ": cannot open for writing: " + out->geterror());
-            if (!out->write_image(type, pixels)) {
-                const std::string err = out->geterror();
-                out->close();
-                throw IoError(path.string() + ": write failed: " + err);
-            }
-            if (!out->close()) throw IoError(path.string() + ": close failed: " + out->geterror());
-        },
-        mode);
-}
-
-std::unique_ptr<OIIO::ImageInput> openInput(const fs::path& path) {
+// The decoder for the file's content: OpenEXR and libpng directly, every other format (and PNG
+// with alpha) through the OpenImageIO module.
+std::unique_ptr<detail::ImageDecoder> openDecoder(const fs::path& path, ImageFormat format) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw IoError(path.string() + ": no such image file");
-    auto in = OIIO::ImageInput::open(path.string());
-    if (!in) throw IoError(path.string() + ": cannot open image: " + lastOiioError());
-    return in;
+    if (format == ImageFormat::Exr) return detail::openExr(path);
+    if (format == ImageFormat::Png)
+        if (auto png = detail::openPng(path)) return png;
+    return detail::openWithOpenImageIO(path, format);
 }
 
 }  // namespace
@@ -85,10 +62,6 @@ ImageFormat sniffImageFormat(const fs::path& path) {
 
 namespace {
 
-ImageHeader headerOf(const OIIO::ImageSpec& spec, ImageFormat format) {
-    return ImageHeader{spec.width, spec.height, spec.nchannels, format, spec.format.is_floating_point()};
-}
-
 void checkHeader(const fs::path& path, const ImageHeader& h, const ImageExpectation& e) {
     if (e.format != ImageFormat::Unknown && h.format != e.format)
         throw FormatError(path.string() + ": is " +
@@ -112,50 +85,31 @@ void checkHeader(const fs::path& path, const ImageHeader& h, const ImageExpectat
 }  // namespace
 
 ImageHeader readImageHeader(const fs::path& path) {
-    auto in = openInput(path);
-    const ImageHeader h = headerOf(in->spec(), sniffImageFormat(path));
-    in->close();
+    const ImageFormat format = sniffImageFormat(path);
+    ImageHeader h = openDecoder(path, format)->header();
+    h.format = format;
     return h;
 }
 
 Image readImage(const fs::path& path, const ImageExpectation& expect) {
-    auto in = openInput(path);
-    const OIIO::ImageSpec& spec = in->spec();
-    checkHeader(path, headerOf(spec, sniffImageFormat(path)), expect);
-    Image img(spec.width, spec.height, spec.nchannels);
-    const std::size_t count = img.values().size();
-    bool ok = false;
-    if (spec.tile_width == 0 && spec.channelformats.empty() && !spec.deep &&
-        count <= static_cast<std::size_t>(std::numeric_limits<int>::max())) {
-        // Scanlines in the file's own pixel type, converted here: OpenImageIO's read_image stages
-        // every image through a 64 MB buffer whatever its size (under ASan a fresh mapping per image).
-        const int y0 = spec.y, y1 = spec.y + spec.height;
-        if (spec.format == OIIO::TypeDesc::FLOAT) {
-            ok = in->read_native_scanlines(0, 0, y0, y1, spec.z, 0, spec.nchannels, img.data());
-        } else {
-            std::vector<unsigned char> native(count * spec.format.size());
-            ok = in->read_native_scanlines(0, 0, y0, y1, spec.z, 0, spec.nchannels, native.data()) &&
-                 OIIO::convert_pixel_values(spec.format, native.data(), OIIO::TypeDesc::FLOAT, img.data(),
-                                            static_cast<int>(count));
-        }
-    } else {
-        ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.data());
-    }
-    if (!ok) throw FormatError(path.string() + ": cannot read pixels: " + in->geterror());
-    in->close();
+    const ImageFormat format = sniffImageFormat(path);
+    std::error_code ec;
+    // A file of another format than expected is refused before any library opens it.
+    if (expect.format != ImageFormat::Unknown && format != expect.format && fs::is_regular_file(path, ec))
+        checkHeader(path, ImageHeader{0, 0, 0, format, false}, expect);
+    auto decoder = openDecoder(path, format);
+    ImageHeader h = decoder->header();
+    h.format = format;
+    checkHeader(path, h, expect);
+    Image img(h.width, h.height, h.channels);
+    decoder->readPixels(img.data());
     return img;
 }
 
 void writeExr(const fs::path& path, const Image& image, PixelStorage storage, WriteMode mode) {
     if (image.empty()) throw ValueError(path.string() + ": refusing to write an empty image");
-    OIIO::ImageSpec spec(image.width(), image.height(), image.channels(),
-                         storage == PixelStorage::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-    spec.attribute("compression", "zip");
-    // OpenImageIO stamps the write time into the EXR header (capDate) unless DateTime is set;
-    // an empty one keeps files byte-identical for identical images.
-    spec.attribute("DateTime", "");
-    if (image.channels() == 1) spec.channelnames = {"Y"};
-    writeWith(path, spec, image.data(), OIIO::TypeDesc::FLOAT, mode);
+    writeFileAtomicWith(
+        path, [&](const fs::path& tmp) { detail::writeExrFile(path, tmp, image, storage); }, mode);
 }
 
 void writePng8(const fs::path& path, const Image& display) {
@@ -166,8 +120,9 @@ void writePng8(const fs::path& path, const Image& display) {
         v = v != v ? 0.0f : (v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v));
         bytes[i] = static_cast<unsigned char>(v * 255.0f + 0.5f);
     }
-    OIIO::ImageSpec spec(display.width(), display.height(), display.channels(), OIIO::TypeDesc::UINT8);
-    writeWith(path, spec, bytes.data(), OIIO::TypeDesc::UINT8);
+    writeFileAtomicWith(path, [&](const fs::path& tmp) {
+        detail::writePngFile(path, tmp, display.width(), display.height(), display.channels(), bytes.data());
+    });
 }
 
 void roundToHalf(Image& image) {

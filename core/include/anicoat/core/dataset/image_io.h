@@ -1,5 +1,5 @@
-// Image files. This is the only place that talks to OpenImageIO; its failures become IoError or
-// FormatError naming the file.
+// Image files: EXR through OpenEXR, PNG through libpng, every other format through OpenImageIO
+// (a module loaded on first use). Every failure becomes an IoError or FormatError naming the file.
 #pragma once
 
 #include <filesystem>
@@ -42,8 +42,9 @@ struct ImageExpectation {
     long long maxPixels = kMaxImagePixels;
 };
 
-// Reads any format OpenImageIO knows (EXR, HDR, PNG, TIFF, ...) into linear float values as
-// stored in the file (no colour transfer is undone: PNG values come back in [0, 1]). The header
+// Reads EXR, PNG and any format OpenImageIO knows (HDR, JPEG, TIFF, ...) into float values as
+// stored in the file (no colour transfer is undone: PNG values come back in [0, 1]; integers
+// are scaled by 1 / (2^bits − 1) in float, as OpenImageIO scales them). The header
 // is checked first (size, channels, the global pixel cap and `expect`): FormatError naming the
 // file, before any pixel memory is allocated.
 Image readImage(const std::filesystem::path& path, const ImageExpectation& expect = {});

@@ -55,7 +55,7 @@ std::shared_ptr<const EnvironmentMap> studioEnvironment();
 
 // "studio" (procedural), a name of Debian's blender-data HDRIs (city, courtyard, forest,
 // interior, night, sunrise, sunset; "blender-studio" for its studio.exr) or a file (.exr,
-// .hdr, anything OpenImageIO reads). Throws IoError / FormatError naming the file.
+// .hdr, anything readImage reads). Throws IoError / FormatError naming the file.
 std::shared_ptr<const EnvironmentMap> loadEnvironment(const std::string& nameOrFile);
 // Where the blender-data HDRIs are looked for: $ANICOAT_HDRI_DIR, then
 // /usr/share/blender/datafiles/studiolights/world.

@@ -14,8 +14,8 @@ namespace anicoat {
 std::string uniqueTempSuffix();
 
 // The temporary sibling used for `path`: ".<name>.tmp-<pid>-<random><ext>" in the same folder
-// (same file system, so the final rename is atomic). The extension stays last because some
-// writers (OpenImageIO) pick the format from it.
+// (same file system, so the final rename is atomic). The extension stays last so that a tool
+// which picks the format from the name still recognises a temporary left behind.
 std::filesystem::path temporarySiblingOf(const std::filesystem::path& path);
 
 // How a file is written. Durable: its own temporary, fsync, rename and folder fsync. Staged: for
