@@ -34,6 +34,8 @@ add_executable(anicoat-view anicoat-view/main.cpp anicoat-view/viewer_app.cpp
 target_include_directories(anicoat-view PRIVATE anicoat-view)
 target_link_libraries(anicoat-view PRIVATE anicoat_view PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::OpenGL
   CLI11::CLI11 ${CMAKE_DL_LIBS} anicoat_warnings)
+# Its own files are the window, panels and options; the viewer's work is in anicoat_view.
+anicoat_sanitizer_o0(anicoat-view)
 
 # The executables sit together in build/app/ (the README, the Makefile and the tests run them there).
 set_target_properties(anicoat anicoat-view anicoat-make-car PROPERTIES
