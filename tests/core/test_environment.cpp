@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 
 #include <unistd.h>
 
@@ -17,6 +16,7 @@
 #include "anicoat/core/dataset/dataset.h"
 #include "anicoat/core/shading/environment.h"
 #include "anicoat/core/util/error.h"
+#include "support/error_message.h"
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/geometry/mesh.h"
 #include "anicoat/core/synth/synth.h"
@@ -48,15 +48,6 @@ Coating constantCoating(float brdf) {
     if (c.anisotropic)
         for (double& v : c.anisotropic->values) v = brdf;
     return c;
-}
-
-std::string messageOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
 }
 
 // The scene of the CPU checks: the unit sphere seen from +z.
@@ -91,33 +82,33 @@ TEST_CASE("The environment mapping is Mitsuba 3's envmap mapping", "[environment
 
 TEST_CASE("Bad environment files give one clear line naming the file", "[environment]") {
     const fs::path missing = scratch("missing.exr");
-    std::string m = messageOf([&] { loadEnvironment(missing.string()); });
+    std::string m = test::errorMessageOf([&] { loadEnvironment(missing.string()); });
     CHECK(m.find(missing.string()) != std::string::npos);
     const fs::path broken = scratch("broken.exr");
     std::ofstream(broken) << "not an image";
-    m = messageOf([&] { loadEnvironment(broken.string()); });
+    m = test::errorMessageOf([&] { loadEnvironment(broken.string()); });
     INFO(m);
     CHECK(m.find(broken.string()) != std::string::npos);
     const fs::path square = scratch("square.exr");
     writeExr(square, constantImage(64, 64, 1.0f), PixelStorage::Float);
-    m = messageOf([&] { loadEnvironment(square.string()); });
+    m = test::errorMessageOf([&] { loadEnvironment(square.string()); });
     CHECK(m.find(square.string()) != std::string::npos);
     CHECK(m.find("2:1") != std::string::npos);
     Image bad = constantImage(64, 32, 1.0f);
     bad.at(5, 7, 1) = std::nanf("");
     const fs::path nan = scratch("nan.exr");
     writeExr(nan, bad, PixelStorage::Float);
-    m = messageOf([&] { loadEnvironment(nan.string()); });
+    m = test::errorMessageOf([&] { loadEnvironment(nan.string()); });
     CHECK(m.find(nan.string()) != std::string::npos);
     CHECK(m.find("NaN") != std::string::npos);
     bad.at(5, 7, 1) = -0.5f;
     const fs::path neg = scratch("negative.exr");
     writeExr(neg, bad, PixelStorage::Float);
-    m = messageOf([&] { loadEnvironment(neg.string()); });
+    m = test::errorMessageOf([&] { loadEnvironment(neg.string()); });
     CHECK(m.find(neg.string()) != std::string::npos);
     CHECK(m.find("negative") != std::string::npos);
     for (const std::string& s : {m}) CHECK(s.find('\n') == std::string::npos);
-    m = messageOf([&] { loadEnvironment("no-such-name"); });
+    m = test::errorMessageOf([&] { loadEnvironment("no-such-name"); });
     CHECK(m.find("no-such-name") != std::string::npos);
     CHECK(m.find("studio") != std::string::npos);  // lists the names
     fs::remove_all(scratch("").parent_path());
@@ -269,7 +260,7 @@ TEST_CASE("The manifest says whether the images contain the top-surface reflecti
     edit("true");
     CHECK(*loadCoating(dir).topSurfaceReflection);
     edit("\"yes\"");
-    const std::string m = messageOf([&] { loadCoating(dir); });
+    const std::string m = test::errorMessageOf([&] { loadCoating(dir); });
     CHECK(m.find("coating.json") != std::string::npos);
     fs::remove_all(dir.parent_path());
 }
@@ -352,7 +343,7 @@ TEST_CASE("The coat-free form is written to and read from the manifest", "[envir
     REQUIRE(c.topSurfaceReflection.has_value());
     CHECK_FALSE(*c.topSurfaceReflection);
     CHECK_FALSE(SynthParams::fromJson(p.toJson()).topReflection);
-    CHECK(messageOf([] {
+    CHECK(test::errorMessageOf([] {
               SynthParams::fromJson(nlohmann::json{{"topReflection", 1}});
           }).find("topReflection") != std::string::npos);
     for (const SynthPresetInfo& info : synthPresets())

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <functional>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -17,6 +16,7 @@
 
 #include "anicoat/core/dataset/image_io.h"
 #include "anicoat/core/util/error.h"
+#include "support/error_message.h"
 #include "support/temp_dir.h"
 
 using namespace anicoat;
@@ -41,15 +41,6 @@ void writeSmallHdr(const fs::path& path) {
     const unsigned char px[6][4] = {{32, 64, 128, 130}, {64, 64, 64, 130},    {128, 32, 32, 130},
                                     {0, 0, 0, 0},       {128, 128, 128, 130}, {32, 32, 32, 130}};
     f.write(reinterpret_cast<const char*>(px), sizeof px);
-}
-
-std::string imageErrorOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
 }
 
 // The child process of the module tests: this executable started with ANICOAT_IMAGE_CHILD_DIR
@@ -185,14 +176,14 @@ TEST_CASE("Truncated EXR and PNG files fail in one line naming the file", "[imag
         for (std::size_t keep : {std::size_t(12), bytes.size() / 2, bytes.size() - 3}) {
             const fs::path cut = dir / ("cut-" + std::to_string(keep) + "-" + name);
             std::ofstream(cut, std::ios::binary).write(bytes.data(), std::streamsize(keep));
-            const std::string m = imageErrorOf([&] { (void)readImage(cut); });
+            const std::string m = test::errorMessageOf([&] { (void)readImage(cut); });
             INFO(name << " cut at " << keep << ": " << m);
             CHECK(m.find(cut.string()) != std::string::npos);
             CHECK(m.find('\n') == std::string::npos);
         }
     }
     // The content decides, not the name: an EXR expected where a PNG lies is refused unread.
-    const std::string m = imageErrorOf([&] {
+    const std::string m = test::errorMessageOf([&] {
         (void)readImage(dir / "full.png", ImageExpectation{0, 0, ImageFormat::Exr});
     });
     CHECK(m.find("a PNG file") != std::string::npos);
