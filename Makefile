@@ -8,6 +8,10 @@ WERROR ?= ON
 # Unity builds (CMake batches of 8 sources per target) in every tree the Makefile configures: about
 # half the compile time of a fresh tree; UNITY=OFF for a tree where single files are edited often.
 UNITY ?= ON
+# The sanitizer tree's compiler: Clang builds it in half GCC's time (instrumented -O1 objects) and
+# checks the sources with a second compiler's warnings; SANITIZE_CXX=g++ SANITIZE_CC=gcc for GCC's.
+SANITIZE_CC ?= clang
+SANITIZE_CXX ?= clang++
 
 .PHONY: all deps build test test-fast sanitize tsan demo bench clean
 
@@ -30,7 +34,7 @@ test-fast: build
 
 sanitize: deps
 	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_SANITIZE=ON \
-	  -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
+	  -DCMAKE_C_COMPILER=$(SANITIZE_CC) -DCMAKE_CXX_COMPILER=$(SANITIZE_CXX) -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
 	@cmake --build $(ASAN_BUILD)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \

@@ -1,7 +1,14 @@
 # Warning flags and sanitizers live in one INTERFACE target that every anicoat target links.
 add_library(anicoat_warnings INTERFACE)
 target_compile_options(anicoat_warnings INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-missing-field-initializers)
+  -Wall -Wextra -Wpedantic -Wnon-virtual-dtor -Wno-missing-field-initializers)
+# A local that shadows another local or a parameter: GCC's -Wshadow=local; Clang (the sanitizer
+# tree's compiler) has no such level, its -Wshadow also covers namespace-scope names.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(anicoat_warnings INTERFACE -Wshadow=local)
+elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(anicoat_warnings INTERFACE -Wshadow)
+endif()
 if(ANICOAT_WERROR)
   target_compile_options(anicoat_warnings INTERFACE -Werror)
   # GCC 12 reports -Wrestrict and -Wstringop-overflow on libstdc++'s std::string concatenation

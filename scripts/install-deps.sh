@@ -14,7 +14,7 @@ packages=(
   xvfb xauth libx11-dev
   blender-data
   ffmpeg chromium libfreetype-dev fonts-dejavu-core
-  clang-format
+  clang libclang-rt-14-dev clang-format
 )
 
 missing=()

@@ -21,7 +21,9 @@
 
 namespace anicoat::device {
 
+namespace {
 using Clock = std::chrono::steady_clock;
+}  // namespace
 
 void SimFaults::validate() const {
     for (double p : {dropReply, corruptReply, corruptRequest})

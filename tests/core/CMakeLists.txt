@@ -36,7 +36,8 @@ add_test(NAME core.lobe_concept.forgotten_function_fails
          COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only
                  -I${PROJECT_SOURCE_DIR}/core/include ${CMAKE_CURRENT_SOURCE_DIR}/compile_checks/lobe_concept_check.cpp)
 # Passes only on the compiler's constraint diagnostic for the missing `inverse` (its exit status
-# is ignored with a pass expression; any other failure, a missing header say, does not match).
+# is ignored with a pass expression; any other failure, a missing header say, does not match):
+# GCC says the required expression "is invalid", Clang that it "would be invalid".
 set_tests_properties(core.lobe_concept.forgotten_function_fails PROPERTIES
-                     PASS_REGULAR_EXPRESSION "L::inverse\\(q, nu\\)[^\n]*is invalid")
+                     PASS_REGULAR_EXPRESSION "L::inverse\\(q, nu\\)[^\n]*(is|would be) invalid")
 set_tests_properties(core.lobe_concept.complete core.lobe_concept.forgotten_function_fails PROPERTIES LABELS core)

@@ -447,7 +447,7 @@ struct CoatingRenderer::Impl {
         }
     }
 
-    AtlasTexture uploadAtlas(const Coating& coating, const std::vector<const Image*>& tiles, int tileW, int tileH,
+    AtlasTexture uploadAtlas(const Coating& source, const std::vector<const Image*>& tiles, int tileW, int tileH,
                              int maxArrays) {
         AtlasTexture t;
         const int layers = options.maxArrayLayers > 0 ? std::min(options.maxArrayLayers, limits.maxArrayLayers)
@@ -482,7 +482,7 @@ struct CoatingRenderer::Impl {
         gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
         t.bytes = l.bytesRgb16f();
         t.means = tileMeans(tiles);
-        t.footprint = buildFootprintModel(coating, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
+        t.footprint = buildFootprintModel(source, l.oneTilePerLayer ? l.levels() - 1.0 : double(kAtlasMaxLod));
         return t;
     }
 

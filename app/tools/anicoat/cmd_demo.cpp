@@ -674,11 +674,7 @@ void Demo::finishReport(std::chrono::steady_clock::time_point t0) {
     m_report.table(m_psycho);
     m_report.table(m_fits);
     ReportTable timing{"Timings of the steps (this run)", {"step", "seconds"}, {}, ""};
-    double total = 0.0;
-    for (const StepRecord& r : m_runner->steps()) {
-        timing.rows.push_back({r.label, fmt(r.seconds, 2)});
-        total += r.seconds;
-    }
+    for (const StepRecord& r : m_runner->steps()) timing.rows.push_back({r.label, fmt(r.seconds, 2)});
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     timing.rows.push_back({"total (wall clock, including in-process work)", fmt(wall, 1)});
     m_report.table(timing);

@@ -73,7 +73,7 @@ void VideoOptions::validate() const {
 }
 
 VideoWriter::VideoWriter(const fs::path& out, SequenceFormat format, int width, int height, VideoOptions o)
-    : m_out(out), m_format(format), m_width(width), m_height(height) {
+    : m_out(out), m_width(width), m_height(height) {
     o.validate();
     if (format == SequenceFormat::Png) throw InvariantError("VideoWriter: PNG sequences are written frame by frame");
     // H.264 in 4:2:0 needs even sizes.

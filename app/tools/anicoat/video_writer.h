@@ -42,7 +42,6 @@ public:
 private:
     void abort();
     std::filesystem::path m_out, m_tmp, m_log;
-    SequenceFormat m_format;
     int m_width, m_height, m_frames = 0;
     int m_pid = -1;
     std::FILE* m_pipe = nullptr;

@@ -3,6 +3,7 @@
 #include <array>
 
 #if defined(__x86_64__) || defined(__i386__)
+#include <cpuid.h>
 #include <immintrin.h>
 #define ANICOAT_HALF_F16C 1
 #endif
@@ -35,8 +36,13 @@ void scaleRgbPortable(const Half* in, std::size_t n, const float k[3], float* ou
 #ifdef ANICOAT_HALF_F16C
 // F16C (x86 since 2012) converts 8 values per instruction, rounding to nearest even exactly as
 // toHalf does (subnormals, overflow to infinity and NaN included); chosen at run time.
+// F16C is CPUID leaf 1, ECX bit 29, read directly: not every compiler's __builtin_cpu_supports
+// knows its name (Clang 14 does not). "avx" also checks that the system saves the YMM registers.
 bool hasF16c() {
-    static const bool yes = __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
+    static const bool yes = [] {
+        unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+        return __builtin_cpu_supports("avx") && __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & (1u << 29)) != 0;
+    }();
     return yes;
 }
 
