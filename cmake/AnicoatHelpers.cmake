@@ -60,6 +60,9 @@ function(anicoat_test name)
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE Catch2::Catch2WithMain anicoat_test_support anicoat_warnings ${ARG_LIBS})
   anicoat_sanitizer_o0(${name})
+  # In a Release tree the test code itself (Catch2 cases, their fixtures) builds at -O1: the code
+  # under test is the libraries', which keep -O3, and -O1 compiles the Catch2-heavy cases faster.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   target_compile_definitions(${name} PRIVATE
     ANICOAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ANICOAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   string(REGEX REPLACE "^anicoat_(.*)_tests$" "\\1" layer "${name}")
