@@ -33,6 +33,12 @@ test-fast: build
 	ctest --test-dir $(BUILD) --output-on-failure -j 2
 
 sanitize: deps
+	@# A tree configured with another compiler starts afresh: CMake would drop the -D options
+	@# below when it deletes the cache itself on a compiler change.
+	@cxx=$$(command -v $(SANITIZE_CXX)); if [ -f $(ASAN_BUILD)/CMakeCache.txt ] && \
+	  ! grep -q "^CMAKE_CXX_COMPILER:[A-Z]*=$$cxx$$" $(ASAN_BUILD)/CMakeCache.txt; then \
+	  echo "anicoat: $(ASAN_BUILD) was configured with another compiler; configuring it afresh with $$cxx"; \
+	  rm -rf $(ASAN_BUILD)/CMakeCache.txt $(ASAN_BUILD)/CMakeFiles; fi
 	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DANICOAT_SANITIZE=ON \
 	  -DCMAKE_C_COMPILER=$(SANITIZE_CC) -DCMAKE_CXX_COMPILER=$(SANITIZE_CXX) -DANICOAT_BUILD_BENCH=OFF -DANICOAT_WERROR=$(WERROR) -DCMAKE_UNITY_BUILD=$(UNITY) $(CMAKE_FLAGS) >/dev/null
 	@cmake --build $(ASAN_BUILD)
