@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -19,6 +18,7 @@
 #include <OpenEXR/openexr.h>
 
 #include "anicoat/core/util/error.h"
+#include "anicoat/core/util/half.h"
 #include "image_codecs.h"
 
 namespace anicoat::detail {
@@ -172,13 +172,14 @@ void writeExrFile(const fs::path& path, const fs::path& tmp, const Image& image,
         const bool half = storage == PixelStorage::Half;
         const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
         // The frame buffer holds the file's own type (OpenEXR converts on reading only): halves
-        // rounded to nearest, ties to even, as roundToHalf does.
-        std::vector<Imath::half> halves;
+        // rounded to nearest, ties to even (util/half.h, as Imath::half and roundToHalf round).
+        std::vector<Half> halves;
         if (half) {
             halves.resize(image.values().size());
-            for (std::size_t i = 0; i < halves.size(); ++i) halves[i] = Imath::half(image.values()[i]);
+            floatsToHalves(image.data(), halves.size(), halves.data());
         }
-        const std::size_t sample = half ? sizeof(Imath::half) : sizeof(float);
+        static_assert(sizeof(Half) == 2, "OpenEXR's HALF samples are 16-bit binary16");
+        const std::size_t sample = half ? sizeof(Half) : sizeof(float);
         const std::size_t xStride = sample * std::size_t(nc), yStride = xStride * std::size_t(image.width());
         // OpenEXR reads the frame buffer only; the cast is its interface's.
         char* base =

@@ -19,14 +19,17 @@ namespace fs = std::filesystem;
 namespace {
 
 // The decoder for the file's content: OpenEXR and libpng directly, every other format (and PNG
-// with alpha) through the OpenImageIO module.
-std::unique_ptr<detail::ImageDecoder> openDecoder(const fs::path& path, ImageFormat format) {
+// with alpha) through the OpenImageIO module. `header` receives its header with the sniffed format.
+std::unique_ptr<detail::ImageDecoder> openDecoder(const fs::path& path, ImageFormat format, ImageHeader& header) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw IoError(path.string() + ": no such image file");
-    if (format == ImageFormat::Exr) return detail::openExr(path);
-    if (format == ImageFormat::Png)
-        if (auto png = detail::openPng(path)) return png;
-    return detail::openWithOpenImageIO(path, format);
+    std::unique_ptr<detail::ImageDecoder> d;
+    if (format == ImageFormat::Exr) d = detail::openExr(path);
+    else if (format == ImageFormat::Png) d = detail::openPng(path);
+    if (!d) d = detail::openWithOpenImageIO(path, format);
+    header = d->header();
+    header.format = format;
+    return d;
 }
 
 }  // namespace
@@ -85,9 +88,8 @@ void checkHeader(const fs::path& path, const ImageHeader& h, const ImageExpectat
 }  // namespace
 
 ImageHeader readImageHeader(const fs::path& path) {
-    const ImageFormat format = sniffImageFormat(path);
-    ImageHeader h = openDecoder(path, format)->header();
-    h.format = format;
+    ImageHeader h;
+    openDecoder(path, sniffImageFormat(path), h);
     return h;
 }
 
@@ -97,9 +99,8 @@ Image readImage(const fs::path& path, const ImageExpectation& expect) {
     // A file of another format than expected is refused before any library opens it.
     if (expect.format != ImageFormat::Unknown && format != expect.format && fs::is_regular_file(path, ec))
         checkHeader(path, ImageHeader{0, 0, 0, format, false}, expect);
-    auto decoder = openDecoder(path, format);
-    ImageHeader h = decoder->header();
-    h.format = format;
+    ImageHeader h;
+    auto decoder = openDecoder(path, format, h);
     checkHeader(path, h, expect);
     Image img(h.width, h.height, h.channels);
     decoder->readPixels(img.data());
