@@ -6,10 +6,9 @@
 #include <fstream>
 #include <vector>
 
-#include <Imath/half.h>
-
 #include "anicoat/core/util/atomic_file.h"
 #include "anicoat/core/util/error.h"
+#include "anicoat/core/util/half.h"
 #include "image_codecs.h"
 
 namespace anicoat {
@@ -127,7 +126,7 @@ void writePng8(const fs::path& path, const Image& display) {
 }
 
 void roundToHalf(Image& image) {
-    for (float& v : image.values()) v = static_cast<float>(Imath::half(v));
+    for (float& v : image.values()) v = roundToHalf(v);  // util/half.h: the bits Imath::half gives
 }
 
 }  // namespace anicoat
